@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(stepmap LANGUAGES C CXX VERSION 0.1.0)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
+  message(FATAL_ERROR "In-source builds are not supported: use `cmake -S . -B build`.")
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(STEPMAP_WERROR "Treat warnings as errors" OFF)
+option(STEPMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STEPMAP_BUILD_TESTS "Build the test suite" ON)
+option(STEPMAP_BUILD_VIEWER "Build the windowed sample app (needs GLFW and Dear ImGui)" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(StepmapHelpers)
+
+find_package(Vulkan REQUIRED)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+# Debian's OpenImageIO CMake package references tools from other packages; pkg-config is reliable.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+add_subdirectory(shaders)
+add_subdirectory(engine)
+add_subdirectory(tools)
+if(STEPMAP_BUILD_VIEWER)
+  add_subdirectory(samples)
+endif()
+if(STEPMAP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,54 @@
+// Errors a user can cause (bad file, bad scene, bad parameter, no device) travel as values.
+// Tools turn an Error into one line on stderr and a nonzero exit; nothing here aborts.
+#pragma once
+
+#include <cassert>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace stepmap {
+
+struct Error {
+    std::string message; // what went wrong and where: "scene.json: material.sigma_s: must be >= 0"
+};
+
+// A value or an Error. Minimal stand-in for C++23 std::expected.
+template <class T> class Expected {
+  public:
+    Expected(T value) : v_(std::move(value)) {}
+    Expected(Error error) : v_(std::move(error)) {}
+
+    bool ok() const { return v_.index() == 0; }
+    explicit operator bool() const { return ok(); }
+
+    T& value() & { assert(ok()); return std::get<0>(v_); }
+    const T& value() const& { assert(ok()); return std::get<0>(v_); }
+    T&& value() && { assert(ok()); return std::get<0>(std::move(v_)); }
+    T* operator->() { return &value(); }
+    const T* operator->() const { return &value(); }
+    T& operator*() & { return value(); }
+    const T& operator*() const& { return value(); }
+
+    const Error& error() const { assert(!ok()); return std::get<1>(v_); }
+
+  private:
+    std::variant<T, Error> v_;
+};
+
+// Expected<void>: success or an Error.
+struct Status {
+    Status() = default;
+    Status(Error e) : error_(std::move(e.message)), failed_(true) {}
+    bool ok() const { return !failed_; }
+    explicit operator bool() const { return ok(); }
+    Error error() const { return Error{error_}; }
+
+  private:
+    std::string error_;
+    bool failed_ = false;
+};
+
+inline Error makeError(std::string message) { return Error{std::move(message)}; }
+
+} // namespace stepmap

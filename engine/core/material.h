@@ -1,0 +1,61 @@
+// What the step map needs to know about the object's medium and the light.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace stepmap {
+
+// A per-voxel density multiplier for heterogeneous media: a dense 3D array over a box in the
+// object's own (undeformed) frame, sampled trilinearly at each voxel centre; outside the box the
+// nearest edge value is used. sigma_t(voxel) = (sigma_s + sigma_a) * density(voxel centre).
+struct DensityField {
+    glm::ivec3 dims{0};          // samples along x, y, z; empty (0) means homogeneous
+    glm::vec3 boxMin{0.0f};      // the box the samples span (sample i sits at boxMin + i * step)
+    glm::vec3 boxMax{0.0f};
+    std::vector<float> values;   // x fastest, then y, then z; all >= 0
+    bool empty() const { return values.empty(); }
+};
+
+struct Material {
+    glm::vec3 sigmaS{100.0f};     // scattering coefficient per world unit (grey: all three equal)
+    glm::vec3 sigmaA{5.0f};       // absorption coefficient per world unit
+    float transmittance = 0.5f;   // T of eq. (1): share of incident light that enters
+    float g = 0.0f;               // Henyey-Greenstein asymmetry; the paper (and this engine) use 0
+    glm::vec3 colour{1.0f};       // albedo colour the subsurface radiance is multiplied by
+    float specular = 0.25f;       // strength of the plain surface reflection term in the draw pass
+    float shininess = 48.0f;
+    DensityField density;         // heterogeneous medium; empty = homogeneous
+
+    bool isGrey() const { return sigmaS.x == sigmaS.y && sigmaS.y == sigmaS.z && sigmaA.x == sigmaA.y && sigmaA.y == sigmaA.z; }
+    bool isHeterogeneous() const { return !density.empty(); }
+};
+
+// eq. (4) with g = 0: the Henyey-Greenstein phase function is the constant 1 / (4 pi).
+inline constexpr float kIsotropicPhase = 0.0795774715459476678f;
+
+// Step cost per world unit of entering a voxel whose density multiplier is `density`, eq. (3):
+// (sigma_s + sigma_a) * p(theta), channel `c`. The step length R multiplies this.
+inline float stepCostPerUnit(const Material& m, int c, float density = 1.0f) {
+    return (m.sigmaS[c] + m.sigmaA[c]) * kIsotropicPhase * density;
+}
+
+struct DirectionalLight {
+    glm::vec3 direction{0.0f, 0.0f, -1.0f}; // the way the light travels (from the light), unit length
+    glm::vec3 colour{1.0f};
+    float intensity = 1.0f;
+};
+
+// Optical-depth cutoff: propagation stops where exp(-w) < cutoffRadiance. Default 1/1024.
+// A cutoff of 0 means "off": every reachable voxel gets its exact value.
+struct PropagationSettings {
+    float cutoffRadiance = 1.0f / 1024.0f;
+    float cutoffDepth() const {
+        return cutoffRadiance > 0.0f ? -std::log(cutoffRadiance) : std::numeric_limits<float>::infinity();
+    }
+};
+
+} // namespace stepmap

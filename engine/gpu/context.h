@@ -1,0 +1,78 @@
+// The Vulkan instance, the chosen physical device, one queue and the debug messenger.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "core/error.h"
+
+namespace stepmap::gpu {
+
+struct ContextOptions {
+    // Pick the first device whose name contains this (case-insensitive); empty = automatic:
+    // a discrete GPU, else an integrated one, else any other (lavapipe). $STEPMAP_DEVICE overrides
+    // an empty value.
+    std::string deviceSubstring;
+    // Enable VK_LAYER_KHRONOS_validation and count its messages. Also on when $STEPMAP_VALIDATION=1.
+    bool validation = false;
+    // Synchronization validation (slower); also on when $STEPMAP_SYNC_VALIDATION=1.
+    bool syncValidation = false;
+};
+
+struct Context {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t queueFamily = 0;
+    VkCommandPool commandPool = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties{};
+    VkPhysicalDeviceMemoryProperties memoryProperties{};
+    uint64_t deviceMemoryBytes = 0; // size of the largest device-local heap
+    bool validation = false;
+    bool debugUtils = false;
+    bool hasTimestamps = false;
+    PFN_vkCmdPushDescriptorSetKHR cmdPushDescriptorSet = nullptr;
+    PFN_vkCmdPipelineBarrier2 cmdPipelineBarrier2 = nullptr;
+    PFN_vkSetDebugUtilsObjectNameEXT setObjectName = nullptr;
+    PFN_vkCmdBeginDebugUtilsLabelEXT cmdBeginLabel = nullptr;
+    PFN_vkCmdEndDebugUtilsLabelEXT cmdEndLabel = nullptr;
+};
+
+// Create the instance and device. When no device is usable, the error lists every device found
+// and why each was rejected (API version, missing extension or feature, no compute queue).
+// Instance extensions the window system needs (e.g. from GLFW) can be added in `instanceExtensions`,
+// and then the chosen device must also support VK_KHR_swapchain.
+Expected<Context*> createContext(const ContextOptions& options, const std::vector<const char*>& instanceExtensions = {},
+                                 bool needSwapchain = false);
+void destroyContext(Context* context);
+
+// Validation messages (warnings and errors) seen since the context was created; tests assert 0.
+uint32_t validationMessageCount();
+// The last few messages, for test failure output.
+std::string validationMessages();
+
+// Name an object for debuggers and validation messages.
+void setName(const Context& context, VkObjectType type, uint64_t handle, const std::string& name);
+
+// Record and submit a one-off command buffer, then wait for it (at most timeoutSeconds). A lost
+// device or a timeout is an Error, so tools can report it and exit cleanly.
+Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer, void*), void* user,
+                         double timeoutSeconds);
+
+template <class F> Status submitAndWait(const Context& context, F&& record, double timeoutSeconds = 120.0) {
+    return submitAndWaitImpl(
+        context, [](VkCommandBuffer cmd, void* user) { (*static_cast<std::remove_reference_t<F>*>(user))(cmd); },
+        static_cast<void*>(&record), timeoutSeconds);
+}
+
+// Wait for a fence; a lost device or a timeout becomes an Error naming `what`.
+Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds, const char* what);
+
+} // namespace stepmap::gpu

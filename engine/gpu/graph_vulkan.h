@@ -1,0 +1,62 @@
+// The Vulkan side of the frame graph: maps each graph::Usage to pipeline stage, access and image
+// layout in one table, turns the graph's barriers into one vkCmdPipelineBarrier2 per pass, and
+// wraps every pass in a debug label and a GPU timestamp pair.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "gpu/context.h"
+#include "graph/framegraph.h"
+
+namespace stepmap::gpu {
+
+struct UsageScope {
+    VkPipelineStageFlags2 stages;
+    VkAccessFlags2 access;
+    VkImageLayout layout; // for images
+};
+
+// The one table: stage, access and layout of every usage.
+UsageScope usageScope(graph::Usage usage);
+
+// What a graph resource is on the GPU.
+struct GraphResource {
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkImage image = VK_NULL_HANDLE;
+    VkImageAspectFlags aspect = VK_IMAGE_ASPECT_COLOR_BIT;
+};
+
+// GPU timestamps, two per pass, read back after the frame's fence.
+struct PassTimer {
+    VkQueryPool pool = VK_NULL_HANDLE;
+    uint32_t capacity = 0;                // passes
+    std::vector<char> written;            // per pass slot: timestamps recorded this submit
+    double nanosecondsPerTick = 1.0;
+};
+
+PassTimer createPassTimer(const Context& ctx, uint32_t passCount);
+void destroyPassTimer(const Context& ctx, PassTimer& timer);
+void resetPassTimer(VkCommandBuffer cmd, PassTimer& timer);
+// Milliseconds per pass slot for this submit; 0 for passes that did not run.
+std::vector<double> readPassTimes(const Context& ctx, const PassTimer& timer);
+
+class VulkanExecutor final : public graph::Executor {
+  public:
+    // `resources` is indexed by graph ResourceId; parameters have empty entries.
+    VulkanExecutor(const Context& ctx, VkCommandBuffer cmd, const std::vector<GraphResource>& resources, PassTimer* timer);
+    void barrier(const std::vector<graph::Barrier>& barriers) override;
+    void beginPass(const graph::PassInfo& pass) override;
+    void endPass(const graph::PassInfo& pass) override;
+    void* userData() override { return &cmd_; }
+
+  private:
+    const Context& ctx_;
+    VkCommandBuffer cmd_;
+    const std::vector<GraphResource>& resources_;
+    PassTimer* timer_;
+};
+
+} // namespace stepmap::gpu

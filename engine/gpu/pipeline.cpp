@@ -1,0 +1,121 @@
+#include "gpu/pipeline.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "gpu/shaders.h"
+#include "gpu/vk_check.h"
+
+namespace stepmap::gpu {
+
+VkShaderModule createShaderModule(const Context& ctx, const char* shader) {
+    auto code = shaderCode(shader);
+    if (code.empty()) {
+        std::fprintf(stderr, "stepmap: shader %s is not compiled into this binary\n", shader);
+        std::abort();
+    }
+    VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    ci.codeSize = code.size() * sizeof(uint32_t);
+    ci.pCode = code.data();
+    VkShaderModule module;
+    VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &module));
+    setName(ctx, VK_OBJECT_TYPE_SHADER_MODULE, uint64_t(module), shader);
+    return module;
+}
+
+Expected<ComputePipeline> createComputePipeline(const Context& ctx, const ComputePipelineDesc& desc) {
+    ComputePipeline p;
+    p.name = desc.shader;
+    p.bindings = desc.bindings;
+    p.pushConstantSize = desc.pushConstantSize;
+    p.workgroupSize = desc.workgroupSize;
+
+    std::vector<VkDescriptorSetLayoutBinding> b(desc.bindings.size());
+    for (size_t i = 0; i < b.size(); ++i) {
+        b[i].binding = uint32_t(i);
+        b[i].descriptorType = desc.bindings[i];
+        b[i].descriptorCount = 1;
+        b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    }
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    sli.bindingCount = uint32_t(b.size());
+    sli.pBindings = b.data();
+    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
+
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.pushConstantSize};
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = &p.setLayout;
+    pli.pushConstantRangeCount = desc.pushConstantSize ? 1 : 0;
+    pli.pPushConstantRanges = &range;
+    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+
+    std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
+    for (size_t i = 0; i < entries.size(); ++i) entries[i] = {uint32_t(i), uint32_t(i * 4), 4};
+    VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), desc.specialization.size() * 4,
+                              desc.specialization.data()};
+
+    VkShaderModule module = createShaderModule(ctx, desc.shader);
+    VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    ci.stage.module = module;
+    ci.stage.pName = "main";
+    ci.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
+    ci.layout = p.layout;
+    VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p.pipeline);
+    vkDestroyShaderModule(ctx.device, module, nullptr);
+    if (r != VK_SUCCESS) return makeError(std::string("cannot create compute pipeline ") + desc.shader + ": " + resultName(r));
+    setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(p.pipeline), desc.shader);
+    setName(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, uint64_t(p.layout), desc.shader);
+    return p;
+}
+
+void destroyComputePipeline(const Context& ctx, ComputePipeline& p) {
+    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+    if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+    p = ComputePipeline{};
+}
+
+void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline& p,
+                 std::initializer_list<BufferBinding> buffers, const void* pushConstants) {
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+    std::vector<VkDescriptorBufferInfo> infos;
+    infos.reserve(buffers.size());
+    for (const BufferBinding& b : buffers) infos.push_back({b.buffer, b.offset, b.range});
+    std::vector<VkWriteDescriptorSet> writes(infos.size());
+    for (size_t i = 0; i < writes.size(); ++i) {
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstBinding = uint32_t(i);
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = p.bindings.at(i);
+        writes[i].pBufferInfo = &infos[i];
+    }
+    if (!writes.empty())
+        ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, uint32_t(writes.size()), writes.data());
+    if (pushConstants && p.pushConstantSize)
+        vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, p.pushConstantSize, pushConstants);
+}
+
+void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& p, glm::uvec3 threads) {
+    glm::uvec3 groups = (threads + p.workgroupSize - 1u) / p.workgroupSize;
+    if (groups.x == 0 || groups.y == 0 || groups.z == 0) return;
+    vkCmdDispatch(cmd, groups.x, groups.y, groups.z);
+}
+
+void computeToComputeBarrier(const Context& ctx, VkCommandBuffer cmd) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
+                       VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &mb;
+    ctx.cmdPipelineBarrier2(cmd, &dep);
+}
+
+} // namespace stepmap::gpu

@@ -1,0 +1,64 @@
+// Compute pipelines from embedded SPIR-V, with push descriptors (every binding is a buffer) and
+// push constants. A pipeline is named after its shader.
+#pragma once
+
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <vulkan/vulkan.h>
+
+#include "core/error.h"
+#include "gpu/context.h"
+#include "gpu/resources.h"
+
+namespace stepmap::gpu {
+
+struct ComputePipeline {
+    std::string name;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    std::vector<VkDescriptorType> bindings;
+    uint32_t pushConstantSize = 0;
+    glm::uvec3 workgroupSize{1};
+};
+
+struct ComputePipelineDesc {
+    const char* shader;                      // e.g. "propagate.comp"
+    std::vector<VkDescriptorType> bindings;  // binding i has type bindings[i]
+    uint32_t pushConstantSize = 0;
+    glm::uvec3 workgroupSize{64, 1, 1};      // must match the shader's local_size (from shaders/shared)
+    std::vector<uint32_t> specialization;    // constant_id i = specialization[i]
+};
+
+Expected<ComputePipeline> createComputePipeline(const Context& ctx, const ComputePipelineDesc& desc);
+void destroyComputePipeline(const Context& ctx, ComputePipeline& pipeline);
+
+// Shader module from embedded SPIR-V; aborts with a message if the shader is not compiled in.
+VkShaderModule createShaderModule(const Context& ctx, const char* shader);
+
+// A buffer, or a range of one, for a descriptor binding.
+struct BufferBinding {
+    BufferBinding(const Buffer* b) : buffer(b->buffer) {}
+    BufferBinding(const Buffer& b, VkDeviceSize rangeOffset, VkDeviceSize rangeSize)
+        : buffer(b.buffer), offset(rangeOffset), range(rangeSize) {}
+    VkBuffer buffer;
+    VkDeviceSize offset = 0;
+    VkDeviceSize range = VK_WHOLE_SIZE;
+};
+
+// Bind `pipeline`, push all its buffers (in binding order) and push constants. All bindings are
+// pushed in one call: a later push replaces the whole set.
+void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline& pipeline,
+                 std::initializer_list<BufferBinding> buffers, const void* pushConstants = nullptr);
+
+// Dispatch enough workgroups to cover `threads` invocations (rounded up per axis).
+void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& pipeline, glm::uvec3 threads);
+
+// One compute-to-compute memory barrier, for passes that run several dependent dispatches of their
+// own (the graph derives every barrier between passes).
+void computeToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
+
+} // namespace stepmap::gpu

@@ -1,0 +1,150 @@
+#include "gpu/resources.h"
+
+#include <cstring>
+
+#include "gpu/vk_check.h"
+
+namespace stepmap::gpu {
+namespace {
+
+int findMemoryType(const Context& ctx, uint32_t typeBits, VkMemoryPropertyFlags want) {
+    for (uint32_t i = 0; i < ctx.memoryProperties.memoryTypeCount; ++i)
+        if ((typeBits & (1u << i)) && (ctx.memoryProperties.memoryTypes[i].propertyFlags & want) == want) return int(i);
+    return -1;
+}
+
+std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; }
+
+} // namespace
+
+Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind,
+                              const std::string& name) {
+    Buffer b;
+    b.size = (size + 15) & ~VkDeviceSize(15);
+    if (b.size == 0) b.size = 16;
+    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    bci.size = b.size;
+    bci.usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+    bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VkResult r = vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer);
+    if (r != VK_SUCCESS) return makeError("cannot create buffer " + name + " (" + mib(size) + "): " + resultName(r));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
+    VkMemoryPropertyFlags want = kind == MemoryKind::HostVisible
+                                     ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                     : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    int type = findMemoryType(ctx, req.memoryTypeBits, want);
+    if (type < 0) type = findMemoryType(ctx, req.memoryTypeBits, 0);
+    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = uint32_t(type);
+    r = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
+    if (r != VK_SUCCESS) {
+        vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+        return makeError("out of GPU memory: buffer " + name + " needs " + mib(req.size) + " (" + resultName(r) + ")");
+    }
+    VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+    if (ctx.memoryProperties.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
+        VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    // Host-visible but not coherent memory would need flushes; treat it as device memory then.
+    if (b.mapped && !(ctx.memoryProperties.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
+        vkUnmapMemory(ctx.device, b.memory);
+        b.mapped = nullptr;
+    }
+    setName(ctx, VK_OBJECT_TYPE_BUFFER, uint64_t(b.buffer), name);
+    setName(ctx, VK_OBJECT_TYPE_DEVICE_MEMORY, uint64_t(b.memory), name + ".memory");
+    return b;
+}
+
+void destroyBuffer(const Context& ctx, Buffer& b) {
+    if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(ctx.device, b.memory, nullptr);
+    b = Buffer{};
+}
+
+Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDeviceSize size, VkDeviceSize offset) {
+    if (size == 0) return {};
+    if (buffer.mapped) {
+        std::memcpy(static_cast<char*>(buffer.mapped) + offset, data, size);
+        return {};
+    }
+    auto staging = createBuffer(ctx, size, 0, MemoryKind::HostVisible, "staging.upload");
+    if (!staging) return staging.error();
+    std::memcpy(staging->mapped, data, size);
+    Status s = submitAndWait(ctx, [&](VkCommandBuffer cmd) {
+        VkBufferCopy copy{0, offset, size};
+        vkCmdCopyBuffer(cmd, staging->buffer, buffer.buffer, 1, &copy);
+    });
+    destroyBuffer(ctx, *staging);
+    return s;
+}
+
+Status downloadBuffer(const Context& ctx, const Buffer& buffer, void* data, VkDeviceSize size, VkDeviceSize offset) {
+    if (size == 0) return {};
+    if (buffer.mapped) {
+        std::memcpy(data, static_cast<const char*>(buffer.mapped) + offset, size);
+        return {};
+    }
+    auto staging = createBuffer(ctx, size, 0, MemoryKind::HostVisible, "staging.download");
+    if (!staging) return staging.error();
+    Status s = submitAndWait(ctx, [&](VkCommandBuffer cmd) {
+        VkBufferCopy copy{offset, 0, size};
+        vkCmdCopyBuffer(cmd, buffer.buffer, staging->buffer, 1, &copy);
+    });
+    if (s) std::memcpy(data, staging->mapped, size);
+    destroyBuffer(ctx, *staging);
+    return s;
+}
+
+Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
+                            VkImageAspectFlags aspect, VkSampleCountFlagBits samples, const std::string& name) {
+    Image img;
+    img.format = format;
+    img.extent = extent;
+    img.samples = samples;
+    VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    ici.imageType = VK_IMAGE_TYPE_2D;
+    ici.format = format;
+    ici.extent = {extent.width, extent.height, 1};
+    ici.mipLevels = 1;
+    ici.arrayLayers = 1;
+    ici.samples = samples;
+    ici.tiling = VK_IMAGE_TILING_OPTIMAL;
+    ici.usage = usage;
+    ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VkResult r = vkCreateImage(ctx.device, &ici, nullptr, &img.image);
+    if (r != VK_SUCCESS)
+        return makeError("cannot create image " + name + " (" + std::to_string(extent.width) + "x" +
+                         std::to_string(extent.height) + "): " + resultName(r));
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(ctx.device, img.image, &req);
+    int type = findMemoryType(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (type < 0) type = findMemoryType(ctx, req.memoryTypeBits, 0);
+    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = uint32_t(type);
+    r = vkAllocateMemory(ctx.device, &mai, nullptr, &img.memory);
+    if (r != VK_SUCCESS) {
+        vkDestroyImage(ctx.device, img.image, nullptr);
+        return makeError("out of GPU memory: image " + name + " needs " + mib(req.size));
+    }
+    VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
+    VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    vci.image = img.image;
+    vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    vci.format = format;
+    vci.subresourceRange = {aspect, 0, 1, 0, 1};
+    VK_CHECK(vkCreateImageView(ctx.device, &vci, nullptr, &img.view));
+    setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(img.image), name);
+    setName(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, uint64_t(img.view), name + ".view");
+    return img;
+}
+
+void destroyImage(const Context& ctx, Image& img) {
+    if (img.view) vkDestroyImageView(ctx.device, img.view, nullptr);
+    if (img.image) vkDestroyImage(ctx.device, img.image, nullptr);
+    if (img.memory) vkFreeMemory(ctx.device, img.memory, nullptr);
+    img = Image{};
+}
+
+} // namespace stepmap::gpu

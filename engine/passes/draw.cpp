@@ -1,0 +1,181 @@
+#include "passes/draw.h"
+
+#include "gpu/pipeline.h"
+#include "gpu/vk_check.h"
+
+namespace stepmap::passes {
+
+Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples) {
+    DrawPass p;
+    p.colourFormat = colourFormat;
+    p.depthFormat = kDepthFormat;
+    VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+    };
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    sli.bindingCount = 2;
+    sli.pBindings = bindings;
+    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = &p.setLayout;
+    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+
+    VkShaderModule vs = gpu::createShaderModule(ctx, "draw.vert");
+    VkShaderModule fs = gpu::createShaderModule(ctx, "draw.frag");
+    VkPipelineShaderStageCreateInfo stages[2] = {
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main", nullptr},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", nullptr},
+    };
+    VkVertexInputBindingDescription vb[3] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
+                                             {1, 12, VK_VERTEX_INPUT_RATE_VERTEX},
+                                             {2, 4, VK_VERTEX_INPUT_RATE_VERTEX}};
+    VkVertexInputAttributeDescription va[3] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                               {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
+                                               {2, 2, VK_FORMAT_R32_UINT, 0}};
+    VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+    vi.vertexBindingDescriptionCount = 3;
+    vi.pVertexBindingDescriptions = vb;
+    vi.vertexAttributeDescriptionCount = 3;
+    vi.pVertexAttributeDescriptions = va;
+    VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+    ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+    VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+    vp.viewportCount = 1;
+    vp.scissorCount = 1;
+    VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+    rs.polygonMode = VK_POLYGON_MODE_FILL;
+    rs.cullMode = VK_CULL_MODE_NONE; // translucent objects: scanned meshes may be inconsistently wound
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    rs.lineWidth = 1.0f;
+    VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+    ms.rasterizationSamples = samples;
+    VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+    ds.depthTestEnable = VK_TRUE;
+    ds.depthWriteEnable = VK_TRUE;
+    ds.depthCompareOp = VK_COMPARE_OP_LESS;
+    VkPipelineColorBlendAttachmentState cba{};
+    cba.colorWriteMask = 0xF;
+    VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+    cb.attachmentCount = 1;
+    cb.pAttachments = &cba;
+    VkDynamicState dyn[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+    dy.dynamicStateCount = 2;
+    dy.pDynamicStates = dyn;
+    VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+    rendering.colorAttachmentCount = 1;
+    rendering.pColorAttachmentFormats = &p.colourFormat;
+    rendering.depthAttachmentFormat = p.depthFormat;
+
+    VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO, &rendering};
+    gci.stageCount = 2;
+    gci.pStages = stages;
+    gci.pVertexInputState = &vi;
+    gci.pInputAssemblyState = &ia;
+    gci.pViewportState = &vp;
+    gci.pRasterizationState = &rs;
+    gci.pMultisampleState = &ms;
+    gci.pDepthStencilState = &ds;
+    gci.pColorBlendState = &cb;
+    gci.pDynamicState = &dy;
+    gci.layout = p.layout;
+    VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &gci, nullptr, &p.pipeline);
+    vkDestroyShaderModule(ctx.device, vs, nullptr);
+    vkDestroyShaderModule(ctx.device, fs, nullptr);
+    if (r != VK_SUCCESS) return makeError(std::string("cannot create the draw pipeline: ") + gpu::resultName(r));
+    gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(p.pipeline), "draw.vert+draw.frag");
+    return p;
+}
+
+void destroyDrawPass(const gpu::Context& ctx, DrawPass& p) {
+    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+    if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+    p = DrawPass{};
+}
+
+Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D extent, VkFormat colourFormat,
+                                        VkSampleCountFlagBits samples, VkImageUsageFlags extraUsage) {
+    DrawTargets t;
+    t.samples = samples;
+    auto colour = gpu::createImage(ctx, extent, colourFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | extraUsage,
+                                   VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, "draw.colour");
+    if (!colour) return colour.error();
+    t.colour = *colour;
+    if (samples != VK_SAMPLE_COUNT_1_BIT) {
+        auto msaa = gpu::createImage(ctx, extent, colourFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+                                     VK_IMAGE_ASPECT_COLOR_BIT, samples, "draw.colour.msaa");
+        if (!msaa) return msaa.error();
+        t.colourMsaa = *msaa;
+    }
+    auto depth = gpu::createImage(ctx, extent, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                  VK_IMAGE_ASPECT_DEPTH_BIT, samples, "draw.depth");
+    if (!depth) return depth.error();
+    t.depth = *depth;
+    return t;
+}
+
+void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& t) {
+    gpu::destroyImage(ctx, t.colour);
+    gpu::destroyImage(ctx, t.colourMsaa);
+    gpu::destroyImage(ctx, t.depth);
+}
+
+void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p, const FrameResources& r,
+                const gpu::Buffer& drawParams, const DrawTargets& t, VkImageView colourView, VkExtent2D extent,
+                glm::vec3 background) {
+    VkRenderingAttachmentInfo colour{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    colour.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    colour.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    colour.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+    colour.clearValue.color = {{background.r, background.g, background.b, 1.0f}};
+    if (t.samples != VK_SAMPLE_COUNT_1_BIT) {
+        colour.imageView = t.colourMsaa.view;
+        colour.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
+        colour.resolveImageView = colourView;
+        colour.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        colour.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    } else {
+        colour.imageView = colourView;
+    }
+    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    depth.imageView = t.depth.view;
+    depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+    depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+    depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+    depth.clearValue.depthStencil = {1.0f, 0};
+    VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    ri.renderArea = {{0, 0}, extent};
+    ri.layerCount = 1;
+    ri.colorAttachmentCount = 1;
+    ri.pColorAttachments = &colour;
+    ri.pDepthAttachment = &depth;
+    vkCmdBeginRendering(cmd, &ri);
+    VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
+    VkRect2D scissor{{0, 0}, extent};
+    vkCmdSetViewport(cmd, 0, 1, &viewport);
+    vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+    VkDescriptorBufferInfo infos[2] = {{drawParams.buffer, 0, VK_WHOLE_SIZE}, {r.vertexRadiance.buffer, 0, VK_WHOLE_SIZE}};
+    VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+    writes[0].dstBinding = 0;
+    writes[0].descriptorCount = 1;
+    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    writes[0].pBufferInfo = &infos[0];
+    writes[1].dstBinding = 1;
+    writes[1].descriptorCount = 1;
+    writes[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[1].pBufferInfo = &infos[1];
+    ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 2, writes);
+    VkBuffer vbs[3] = {r.drawPositions.buffer, r.drawNormals.buffer, r.drawWeldIds.buffer};
+    VkDeviceSize offsets[3] = {0, 0, 0};
+    vkCmdBindVertexBuffers(cmd, 0, 3, vbs, offsets);
+    vkCmdBindIndexBuffer(cmd, r.drawIndices.buffer, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, r.drawIndexCount, 1, 0, 0, 0);
+    vkCmdEndRendering(cmd);
+}
+
+} // namespace stepmap::passes

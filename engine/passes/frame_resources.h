@@ -1,0 +1,50 @@
+// The GPU buffers the passes share. Created by the renderer, sized for one grid and one mesh.
+#pragma once
+
+#include <cstdint>
+
+#include "gpu/context.h"
+#include "gpu/resources.h"
+#include "stepmap_shared.h"
+
+namespace stepmap::passes {
+
+struct FrameResources {
+    // Host-written parameters.
+    gpu::Buffer gridParams;       // GridParams (uniform)
+    shader::GridParams grid{};    // host copy of gridParams
+    // Mesh, welded for voxelization and shading.
+    gpu::Buffer weldedPositions;  // vec4 per welded vertex
+    gpu::Buffer weldedIndices;    // 3 uints per triangle, into weldedPositions
+    uint32_t triangleCount = 0;
+    uint32_t weldedVertexCount = 0;
+    // Mesh, as drawn.
+    gpu::Buffer drawPositions;    // vec3 per render vertex
+    gpu::Buffer drawNormals;      // vec3 per render vertex
+    gpu::Buffer drawWeldIds;      // uint per render vertex: its welded vertex
+    gpu::Buffer drawIndices;      // uint32 indices
+    uint32_t drawIndexCount = 0;
+    // Voxel grid.
+    gpu::Buffer columnBits;       // solid parity bits, dims.w words per (x, y) column
+    gpu::Buffer flags;            // uint per voxel: STEPMAP_FLAG_SOLID | STEPMAP_FLAG_SURFACE
+    gpu::Buffer density;          // heterogeneous density samples (a dummy when homogeneous)
+    gpu::Buffer cost;             // per voxel and channel step cost per unit (heterogeneous only)
+    gpu::Buffer accum;            // uvec4 per voxel: eq. (2) sums as 64-bit fixed point
+    gpu::Buffer sourceDepth;      // a, eq. (1), per voxel
+    gpu::Buffer stepMap;          // w, per voxel and channel
+    gpu::Buffer radiance;         // exp(-w), per voxel and channel
+    gpu::Buffer control;          // PropagateControl (host-visible)
+    gpu::Buffer vertexRadiance;   // vec4 per welded vertex
+    gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
+    gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)
+    gpu::Buffer shadeCounters;    // GridCounters: w = unshaded vertices (shade)
+    bool heterogeneous = false;
+    uint32_t channels = 1;
+
+    uint32_t voxelCount() const { return uint32_t(grid.dims.x) * uint32_t(grid.dims.y) * uint32_t(grid.dims.z); }
+};
+
+// Barrier from a transfer (fill/update at a pass's start) to the pass's compute dispatches.
+void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd);
+
+} // namespace stepmap::passes

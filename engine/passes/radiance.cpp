@@ -1,0 +1,19 @@
+#include "passes/radiance.h"
+
+namespace stepmap::passes {
+
+Expected<RadiancePass> createRadiancePass(const gpu::Context& ctx) {
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    auto p = gpu::createComputePipeline(ctx, {"radiance.comp", {UB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!p) return p.error();
+    return RadiancePass{*p};
+}
+
+void destroyRadiancePass(const gpu::Context& ctx, RadiancePass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
+
+void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
+    gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, &r.stepMap, &r.radiance});
+    gpu::dispatchThreads(cmd, p.pipeline, {r.voxelCount() * r.channels, 1, 1});
+}
+
+} // namespace stepmap::passes

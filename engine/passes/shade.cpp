@@ -1,0 +1,22 @@
+#include "passes/shade.h"
+
+namespace stepmap::passes {
+
+Expected<ShadePass> createShadePass(const gpu::Context& ctx) {
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!p) return p.error();
+    return ShadePass{*p};
+}
+
+void destroyShadePass(const gpu::Context& ctx, ShadePass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
+
+void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
+    vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    transferToComputeBarrier(ctx, cmd);
+    gpu::bindCompute(ctx, cmd, p.pipeline,
+                     {&r.gridParams, &r.weldedPositions, &r.flags, &r.radiance, &r.vertexRadiance, &r.shadeCounters});
+    gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
+}
+
+} // namespace stepmap::passes

@@ -1,0 +1,47 @@
+#include "passes/voxelize.h"
+
+namespace stepmap::passes {
+
+void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
+                       VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &mb;
+    ctx.cmdPipelineBarrier2(cmd, &dep);
+}
+
+Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
+    VoxelizePass p;
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    auto columns = gpu::createComputePipeline(ctx, {"voxelize_columns.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!columns) return columns.error();
+    p.columns = *columns;
+    auto classify = gpu::createComputePipeline(
+        ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+    if (!classify) return classify.error();
+    p.classify = *classify;
+    return p;
+}
+
+void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& p) {
+    gpu::destroyComputePipeline(ctx, p.columns);
+    gpu::destroyComputePipeline(ctx, p.classify);
+}
+
+void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& p, const FrameResources& r) {
+    vkCmdFillBuffer(cmd, r.columnBits.buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, r.voxelCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    transferToComputeBarrier(ctx, cmd);
+    gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.columnBits});
+    gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
+    gpu::computeToComputeBarrier(ctx, cmd);
+    gpu::bindCompute(ctx, cmd, p.classify, {&r.gridParams, &r.columnBits, &r.flags, &r.voxelCounters, &r.density, &r.cost});
+    gpu::dispatchThreads(cmd, p.classify, {r.voxelCount(), 1, 1});
+}
+
+} // namespace stepmap::passes

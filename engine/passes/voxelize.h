@@ -1,0 +1,23 @@
+// voxelize: solid voxelization of the mesh on the GPU, every frame it changes (PAPER.md,
+// Pipeline 1). Ray parity along z (voxelize_columns.comp), then solid/surface classification and,
+// for heterogeneous media, the per-voxel step cost (voxelize_classify.comp).
+// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, flags, cost,
+// voxelCounters.
+#pragma once
+
+#include "core/error.h"
+#include "gpu/pipeline.h"
+#include "passes/frame_resources.h"
+
+namespace stepmap::passes {
+
+struct VoxelizePass {
+    gpu::ComputePipeline columns;
+    gpu::ComputePipeline classify;
+};
+
+Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous);
+void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& pass);
+void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& pass, const FrameResources& r);
+
+} // namespace stepmap::passes

@@ -1,0 +1,63 @@
+// Light initialisation, eq. (1)-(2) (reference.h: light).
+#include <algorithm>
+#include <cmath>
+
+#include "geometry.h"
+#include "reference/index_math.h"
+#include "reference/reference.h"
+
+namespace stepmap::reference {
+
+using detail::clampedFloor;
+using detail::kInfinity;
+
+void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices, glm::vec3 lightDir,
+           float transmittance, VoxelGrid& grid) {
+    const GridSpec& spec = grid.spec;
+    const size_t count = spec.voxelCount();
+    grid.lambertSum.assign(count, 0.0);
+    grid.areaSum.assign(count, 0.0);
+    grid.a.assign(count, kInfinity);
+
+    const float h = spec.voxelSize;
+    const glm::vec3 halfSize(h); // the voxel's box grown to twice its edge
+    for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+        glm::vec3 a = positions[indices[t]], b = positions[indices[t + 1]], c = positions[indices[t + 2]];
+        // n is computed in float exactly as the shaders do; the two per-triangle terms are then
+        // evaluated and summed in double, the exact value the GPU's float sums approximate.
+        glm::vec3 n = shader::crossPrecise(b - a, c - a);
+        double nx = n.x, ny = n.y, nz = n.z;
+        double facing = -(double(lightDir.x) * nx + double(lightDir.y) * ny + double(lightDir.z) * nz);
+        double lambert = std::max(0.0, facing) / 2.0;
+        double area = std::sqrt(nx * nx + ny * ny + nz * nz) / 2.0;
+
+        // Voxels whose grown box can touch the triangle's bounding box, plus one voxel of slack;
+        // triangleOverlapsBox alone decides.
+        glm::vec3 lo = glm::min(a, glm::min(b, c)) - spec.origin;
+        glm::vec3 hi = glm::max(a, glm::max(b, c)) - spec.origin;
+        glm::ivec3 first(0), last(0);
+        for (int axis = 0; axis < 3; ++axis) {
+            first[axis] = clampedFloor(lo[axis] / h - 2.0f, 0, spec.dims[axis] - 1);
+            last[axis] = clampedFloor(hi[axis] / h + 2.0f, 0, spec.dims[axis] - 1);
+        }
+        for (int z = first.z; z <= last.z; ++z)
+            for (int y = first.y; y <= last.y; ++y)
+                for (int x = first.x; x <= last.x; ++x) {
+                    size_t v = spec.index(x, y, z);
+                    if (!grid.surface[v]) continue;
+                    if (!shader::triangleOverlapsBox(a, b, c, spec.center(x, y, z), halfSize)) continue;
+                    grid.lambertSum[v] += lambert;
+                    grid.areaSum[v] += area;
+                }
+    }
+
+    // eq. (2) then eq. (1), in double; only the result is rounded to float.
+    for (size_t v = 0; v < count; ++v) {
+        if (!(grid.areaSum[v] > 0.0)) continue;
+        double e = grid.lambertSum[v] / grid.areaSum[v];
+        double entering = e * double(transmittance);
+        if (entering > 0.0) grid.a[v] = float(-std::log(entering));
+    }
+}
+
+} // namespace stepmap::reference

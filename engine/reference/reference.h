@@ -1,0 +1,84 @@
+// CPU reference implementations of every GPU stage, written plainly so tests can trust them.
+// The GPU passes must reproduce these results: voxel occupancy and surface flags exactly, `a` to
+// 1e-5, `w` to 1e-4 relative, vertex radiance to 1e-4 relative.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/grid.h"
+#include "core/material.h"
+#include "core/mesh.h"
+
+namespace stepmap::reference {
+
+// Everything the stages compute on the voxel grid. Arrays are indexed by GridSpec::index.
+// Per-channel arrays (cost, w, radiance) hold `channels` blocks of voxelCount() values, channel
+// c at offset c * voxelCount(). channels is 1 for a grey material, 3 for RGB.
+struct VoxelGrid {
+    GridSpec spec;
+    int channels = 1;
+    std::vector<uint8_t> solid;    // 1 where the voxel centre is inside the mesh
+    std::vector<uint8_t> surface;  // 1 where solid and fewer than 6 face neighbours are solid
+    std::vector<double> lambertSum; // eq. (2) numerator:   sum_t s(t) * max(0, -L.N(t))
+    std::vector<double> areaSum;    // eq. (2) denominator: sum_t s(t)
+    std::vector<float> a;          // eq. (1): -ln(e * T); +inf where not a source
+    std::vector<float> cost;       // eq. (3) cost per world unit of entering the voxel; 0 if not solid
+    std::vector<float> w;          // the step map (optical depth); +inf where unreached
+    std::vector<float> radiance;   // eq. (5): exp(-w) where w < cutoff depth, else 0
+};
+
+// Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
+// voxel centres at (cx, cy); a voxel is solid when an odd number of triangles cross the column
+// strictly below its centre (shaders/shared/geometry.h: columnCrossing + crossingBelow, with the
+// top-left rule for points on shared edges). `positions`/`indices` are in the grid's frame.
+// Surface: solid with at least one of the 6 face neighbours not solid (outside the grid counts as
+// not solid). Fills spec, solid and surface; resizes the other arrays to match.
+VoxelGrid voxelize(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+                   const GridSpec& spec);
+
+// Light initialisation, eq. (1)-(2), for a directional light travelling along `lightDir` (unit,
+// grid frame). A triangle t contributes to every *surface* voxel whose box grown to twice its
+// edge (centre +- voxelSize on each axis) touches t (geometry.h: triangleOverlapsBox): so every
+// surface voxel of a closed mesh receives at least the triangles crossing it or its face
+// neighbours. With n = cross(b - a, c - a): s(t) = |n| / 2, s(t) * max(0, -L.N(t)) =
+// max(0, -dot(L, n)) / 2. e = lambertSum / areaSum; a = -ln(e * T) where areaSum > 0 and
+// e * T > 0, else +inf.
+void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+           glm::vec3 lightDir, float transmittance, VoxelGrid& grid);
+
+// Step cost per world unit of entering each voxel, eq. (3) with p = 1 / (4 pi) (g = 0):
+// (sigma_s + sigma_a) * p * density(voxel centre), per channel; 0 for voxels that are not solid.
+// `objectFromGrid` maps grid-frame voxel centres into the frame the density field is defined in
+// (identity for a static mesh). Density is sampled trilinearly (sampleDensity).
+// Sets channels from the material (1 when isGrey(), else 3) and resizes cost, w and radiance to match.
+void cost(const Material& material, const glm::mat4& objectFromGrid, VoxelGrid& grid);
+
+// Trilinear sample of a density field at point p (its frame), clamped to the box edges.
+float sampleDensity(const DensityField& field, glm::vec3 p);
+
+// The step map, eq. (3): multi-source shortest path by Dijkstra with a binary heap, per channel.
+// Sources: voxels with finite a, starting at w = a. Moving from u into a solid neighbour v (26-
+// neighbourhood) costs fl(cost(v) * R), R = the centre distance in world units, taken as the
+// float values voxelSize, voxelSize * 1.41421356f, voxelSize * 1.73205081f (stepLengths()).
+// w(v) = fl(w(u) + fl(cost(v) * R)). Voxels whose w reaches the cutoff depth are not expanded, so
+// every voxel with w < cutoff is exact and every other holds a value >= cutoff, or +inf.
+void propagate(const PropagationSettings& settings, VoxelGrid& grid);
+
+// The three step lengths of the 26-neighbourhood, in world units, as floats (face, edge, corner).
+glm::vec3 stepLengths(float voxelSize);
+
+// eq. (5): radiance = exp(-w) where w < cutoff depth, else 0.
+void radiance(const PropagationSettings& settings, VoxelGrid& grid);
+
+// Per-vertex shading, eq. (6) in its normalised reading (PAPER.md): for a vertex x (grid frame),
+// take the voxel containing it, ijk = floor((x - origin) * invVoxelSize) clamped into the grid,
+// where invVoxelSize = 1.0f / voxelSize. A(x) = the surface voxels in the 3x3x3 block around ijk;
+// if none, the 5x5x5 block; if still none, the vertex gets 0 and is counted in `unshaded`.
+// I(x) = sum_u L(u) k(u, x) / sum_u k(u, x), k = exp(-2 |centre(u) - x| / (sqrt(3) * voxelSize)).
+// Returns `channels` values per vertex (vertex-major: vertex i channel c at i * channels + c).
+std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid& grid, uint32_t* unshaded = nullptr);
+
+} // namespace stepmap::reference

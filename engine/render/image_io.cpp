@@ -1,0 +1,97 @@
+#include "render/image_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <system_error>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+namespace stepmap {
+
+namespace {
+std::string lowerExtension(const std::filesystem::path& p) {
+    std::string e = p.extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return e;
+}
+} // namespace
+
+float linearToSrgb(float v) {
+    v = std::clamp(v, 0.0f, 1.0f);
+    return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+float srgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
+
+Status checkImagePath(const std::filesystem::path& path) {
+    std::string ext = lowerExtension(path);
+    if (ext != ".png" && ext != ".exr")
+        return makeError(path.string() + ": unsupported image format \"" + ext + "\" (use .png or .exr)");
+    std::filesystem::path dir = path.parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) return makeError(path.string() + ": the folder " + dir.string() + " does not exist");
+    if (access(dir.c_str(), W_OK) != 0) return makeError(path.string() + ": the folder " + dir.string() + " is not writable");
+    return {};
+}
+
+Status writeImage(const std::filesystem::path& path, const std::vector<float>& rgba, int width, int height) {
+    Status s = checkImagePath(path);
+    if (!s) return s;
+    std::string ext = lowerExtension(path);
+    // Keep the real extension last so OpenImageIO picks the format from the temporary name.
+    std::filesystem::path temp = path.parent_path() / (".tmp-" + std::to_string(getpid()) + "-" + path.filename().string());
+    auto out = OIIO::ImageOutput::create(temp.string());
+    if (!out) return makeError(path.string() + ": cannot create an image writer: " + OIIO::geterror());
+    bool ok;
+    if (ext == ".png") {
+        std::vector<unsigned char> pixels(size_t(width) * height * 3);
+        for (size_t i = 0; i < size_t(width) * height; ++i)
+            for (int c = 0; c < 3; ++c) pixels[i * 3 + c] = (unsigned char)std::lround(linearToSrgb(rgba[i * 4 + c]) * 255.0f);
+        OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+        spec.attribute("oiio:ColorSpace", "sRGB");
+        ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, pixels.data());
+    } else {
+        OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::HALF);
+        spec.attribute("oiio:ColorSpace", "Linear");
+        ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, rgba.data());
+    }
+    std::string err = ok ? "" : out->geterror();
+    ok = out->close() && ok;
+    if (!ok) {
+        std::error_code ec;
+        std::filesystem::remove(temp, ec);
+        return makeError(path.string() + ": writing the image failed: " + (err.empty() ? std::string("disk full?") : err));
+    }
+    std::error_code ec;
+    std::filesystem::rename(temp, path, ec);
+    if (ec) {
+        std::filesystem::remove(temp, ec);
+        return makeError(path.string() + ": cannot move the finished image into place: " + ec.message());
+    }
+    return {};
+}
+
+Status readImage(const std::filesystem::path& path, std::vector<float>& rgba, int& width, int& height) {
+    auto in = OIIO::ImageInput::open(path.string());
+    if (!in) return makeError(path.string() + ": cannot read image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    width = spec.width;
+    height = spec.height;
+    int channels = spec.nchannels;
+    std::vector<float> pixels(size_t(width) * height * channels);
+    bool ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, pixels.data());
+    bool srgb = lowerExtension(path) == ".png";
+    in->close();
+    if (!ok) return makeError(path.string() + ": cannot decode image");
+    rgba.assign(size_t(width) * height * 4, 1.0f);
+    for (size_t i = 0; i < size_t(width) * height; ++i)
+        for (int c = 0; c < std::min(channels, 4); ++c) {
+            float v = pixels[i * channels + c];
+            rgba[i * 4 + c] = (srgb && c < 3) ? srgbToLinear(v) : v;
+        }
+    return {};
+}
+
+} // namespace stepmap

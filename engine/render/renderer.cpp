@@ -1,0 +1,695 @@
+#include "render/renderer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/gtc/packing.hpp>
+
+#include "gpu/graph_vulkan.h"
+#include "gpu/vk_check.h"
+#include "graph/framegraph.h"
+#include "passes/draw.h"
+#include "passes/frame_resources.h"
+#include "passes/light.h"
+#include "passes/propagate.h"
+#include "passes/radiance.h"
+#include "passes/shade.h"
+#include "passes/voxelize.h"
+
+namespace stepmap {
+
+using graph::Usage;
+
+namespace {
+
+// Bytes of GPU memory one voxel needs, and the largest single buffer per voxel.
+struct GridFootprint {
+    uint64_t total = 0;
+    uint64_t largestBuffer = 0;
+};
+
+GridFootprint gridFootprint(const GridSpec& g, int channels, bool heterogeneous) {
+    uint64_t v = g.voxelCount();
+    uint64_t words = uint64_t(g.dims.x) * g.dims.y * ((g.dims.z + 31) / 32);
+    GridFootprint f;
+    uint64_t perChannel = v * 4 * channels;
+    f.total = words * 4 + v * 4 /*flags*/ + v * 16 /*accum*/ + v * 4 /*a*/ + 2 * perChannel /*w, radiance*/ +
+              (heterogeneous ? perChannel : 0);
+    f.largestBuffer = std::max<uint64_t>(v * 16, perChannel);
+    return f;
+}
+
+bool gridFits(const gpu::Context& ctx, const GridSpec& g, int channels, bool heterogeneous) {
+    GridFootprint f = gridFootprint(g, channels, heterogeneous);
+    uint64_t maxRange = ctx.properties.limits.maxStorageBufferRange;
+    uint64_t budget = ctx.deviceMemoryBytes ? ctx.deviceMemoryBytes / 2 : ~uint64_t(0);
+    return f.largestBuffer <= maxRange && f.total <= budget && g.voxelCount() < (uint64_t(1) << 31);
+}
+
+glm::mat4 identity() { return glm::mat4(1.0f); }
+
+} // namespace
+
+int largestFittingResolution(const gpu::Context& ctx, const Bounds& bounds, int channels, bool heterogeneous) {
+    int lo = 2, hi = 4096, best = 0;
+    while (lo <= hi) {
+        int mid = (lo + hi) / 2;
+        if (gridFits(ctx, fitGrid(bounds, mid), channels, heterogeneous)) {
+            best = mid;
+            lo = mid + 1;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    return best;
+}
+
+struct Renderer::Impl {
+    gpu::Context& ctx;
+    Scene scene;
+    RenderOptions options;
+    passes::FrameResources res;
+    passes::VoxelizePass voxelize;
+    passes::LightPass light;
+    passes::PropagatePass propagate;
+    passes::RadiancePass radiance;
+    passes::ShadePass shade;
+    passes::DrawPass draw;
+    passes::DrawTargets targets;
+    gpu::Buffer drawParams;
+    gpu::Buffer readback;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    gpu::PassTimer timer;
+
+    graph::FrameGraph graph;
+    std::vector<gpu::GraphResource> graphResources;
+    struct {
+        graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
+        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
+        graph::ResourceId columnBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
+            radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
+    } id;
+    graph::PassId propagatePass;
+    std::vector<graph::PassId> passOrder;
+
+    uint32_t roundsPerSubmit = 8;
+    bool restartPropagation = true;
+    reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
+    bool cpuDirty = true;
+
+    explicit Impl(gpu::Context& c) : ctx(c) {}
+    ~Impl() {
+        if (ctx.device) vkDeviceWaitIdle(ctx.device);
+        passes::destroyVoxelizePass(ctx, voxelize);
+        passes::destroyLightPass(ctx, light);
+        passes::destroyPropagatePass(ctx, propagate);
+        passes::destroyRadiancePass(ctx, radiance);
+        passes::destroyShadePass(ctx, shade);
+        passes::destroyDrawPass(ctx, draw);
+        passes::destroyDrawTargets(ctx, targets);
+        for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
+        gpu::destroyBuffer(ctx, drawParams);
+        gpu::destroyBuffer(ctx, readback);
+        gpu::destroyPassTimer(ctx, timer);
+        if (fence) vkDestroyFence(ctx.device, fence, nullptr);
+        if (cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    }
+
+    std::vector<gpu::Buffer*> allBuffers() {
+        return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
+                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.flags, &res.density, &res.cost, &res.accum,
+                &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.vertexRadiance, &res.voxelCounters,
+                &res.sourceCounters, &res.shadeCounters};
+    }
+
+    // Cost per object-space unit: the coefficients are per world unit and the object is scaled.
+    Material objectMaterial() const {
+        Material m = scene.material;
+        m.sigmaS *= scene.transform.scale;
+        m.sigmaA *= scene.transform.scale;
+        return m;
+    }
+
+    glm::vec3 objectLightDirection() const {
+        glm::mat3 linear(scene.transform.matrix());
+        glm::vec3 d = glm::inverse(linear) * scene.light.direction;
+        return glm::normalize(d);
+    }
+
+    void writeGridParams() {
+        const GridSpec& g = gridSpecOf();
+        shader::GridParams& p = res.grid;
+        p.dims = glm::ivec4(g.dims, (g.dims.z + 31) / 32);
+        p.origin = glm::vec4(g.origin, g.voxelSize);
+        glm::vec3 steps = reference::stepLengths(g.voxelSize);
+        p.steps = glm::vec4(steps, 1.0f / g.voxelSize);
+        p.light = glm::vec4(objectLightDirection(), scene.material.transmittance);
+        Material m = objectMaterial();
+        p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
+        p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
+        const DensityField& d = scene.material.density;
+        p.densityMin = glm::vec4(d.boxMin, 0.0f);
+        p.densityMax = glm::vec4(d.boxMax, 0.0f);
+        p.densityDims = glm::ivec4(d.dims, 0);
+        std::memcpy(res.gridParams.mapped, &p, sizeof(p));
+    }
+
+    GridSpec spec;
+    const GridSpec& gridSpecOf() const { return spec; }
+
+    void writeDrawParams() {
+        shader::DrawParams d{};
+        float aspect = float(scene.imageSize.x) / float(scene.imageSize.y);
+        d.model = scene.transform.matrix();
+        d.normalMatrix = glm::inverseTranspose(d.model);
+        d.viewProjection = scene.camera.projection(aspect) * scene.camera.view();
+        d.eye = glm::vec4(scene.camera.position, 1.0f);
+        d.lightDirection = glm::vec4(glm::normalize(scene.light.direction), 0.0f);
+        d.lightColour = glm::vec4(scene.light.colour * scene.light.intensity, 1.0f);
+        d.albedo = glm::vec4(scene.material.colour, scene.material.specular);
+        d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
+        std::memcpy(drawParams.mapped, &d, sizeof(d));
+    }
+
+    Status createBuffers() {
+        const Mesh& mesh = scene.mesh;
+        const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        uint64_t v = spec.voxelCount();
+        uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
+        struct Item {
+            gpu::Buffer* buffer;
+            uint64_t size;
+            VkBufferUsageFlags usage;
+            gpu::MemoryKind kind;
+            const char* name;
+        };
+        using gpu::MemoryKind;
+        uint64_t perChannel = v * 4 * res.channels;
+        Item items[] = {
+            {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "gridParams"},
+            {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
+            {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
+            {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawPositions"},
+            {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawNormals"},
+            {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawWeldIds"},
+            {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
+            {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
+            {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
+            {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
+            {&res.cost, res.heterogeneous ? perChannel : 16, SB, MemoryKind::DeviceLocal, "stepCost"},
+            {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
+            {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
+            {&res.stepMap, perChannel, SB, MemoryKind::DeviceLocal, "stepMap"},
+            {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
+            {&res.control, sizeof(shader::PropagateControl) * 3, SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
+            {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
+            {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
+            {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
+            {&res.shadeCounters, 16, SB, MemoryKind::HostVisible, "shadeCounters"},
+        };
+        for (const Item& it : items) {
+            auto b = gpu::createBuffer(ctx, it.size, it.usage, it.kind, it.name);
+            if (!b) return b.error();
+            *it.buffer = *b;
+            if (!it.buffer->mapped && it.kind == MemoryKind::HostVisible)
+                return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
+        }
+        auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
+        if (!dp) return dp.error();
+        drawParams = *dp;
+        auto rb = gpu::createBuffer(ctx, uint64_t(scene.imageSize.x) * scene.imageSize.y * 8, 0, MemoryKind::HostVisible, "readback");
+        if (!rb) return rb.error();
+        readback = *rb;
+
+        // Mesh data.
+        std::vector<glm::vec4> welded(mesh.weldedPositions.size());
+        for (size_t i = 0; i < welded.size(); ++i) welded[i] = glm::vec4(mesh.weldedPositions[i], 1.0f);
+        std::vector<uint32_t> weldedIdx(mesh.indices.size());
+        for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
+        Status s;
+        if (!(s = gpu::uploadBuffer(ctx, res.weldedPositions, welded.data(), welded.size() * 16))) return s;
+        if (!(s = gpu::uploadBuffer(ctx, res.weldedIndices, weldedIdx.data(), weldedIdx.size() * 4))) return s;
+        if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
+        if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
+        if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
+        if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, mesh.indices.data(), mesh.indices.size() * 4))) return s;
+        if (res.heterogeneous &&
+            !(s = gpu::uploadBuffer(ctx, res.density, scene.material.density.values.data(), scene.material.density.values.size() * 4)))
+            return s;
+        return {};
+    }
+
+    graph::ResourceId buffer(const char* name, const gpu::Buffer& b) {
+        graph::ResourceId r = graph.addBuffer(name);
+        graphResources.resize(r.index + 1);
+        graphResources[r.index].buffer = b.buffer;
+        return r;
+    }
+    graph::ResourceId image(const char* name, const gpu::Image& img, VkImageAspectFlags aspect) {
+        graph::ResourceId r = graph.addImage(name);
+        graphResources.resize(r.index + 1);
+        graphResources[r.index].image = img.image;
+        graphResources[r.index].aspect = aspect;
+        return r;
+    }
+    graph::ResourceId parameter(const char* name) {
+        graph::ResourceId r = graph.addParameter(name);
+        graphResources.resize(r.index + 1);
+        return r;
+    }
+
+    static VkCommandBuffer& commandBuffer(graph::PassContext& pc) { return pc.userAs<VkCommandBuffer>(); }
+
+    Status buildGraph() {
+        id.geometry = parameter("geometry");
+        id.lightParam = parameter("light");
+        id.medium = parameter("medium");
+        id.cutoff = parameter("cutoff");
+        id.view = parameter("view");
+        id.look = parameter("look");
+        id.weldedPositions = buffer("weldedPositions", res.weldedPositions);
+        id.weldedIndices = buffer("weldedIndices", res.weldedIndices);
+        id.density = buffer("density", res.density);
+        id.drawPositions = buffer("drawPositions", res.drawPositions);
+        id.drawNormals = buffer("drawNormals", res.drawNormals);
+        id.drawWeldIds = buffer("drawWeldIds", res.drawWeldIds);
+        id.drawIndices = buffer("drawIndices", res.drawIndices);
+        for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
+            graph.markImported(r, Usage::TransferDst);
+        id.columnBits = buffer("columnBits", res.columnBits);
+        id.flags = buffer("voxelFlags", res.flags);
+        id.cost = buffer("stepCost", res.cost);
+        id.voxelCounters = buffer("voxelCounters", res.voxelCounters);
+        id.accum = buffer("lightSums", res.accum);
+        id.sourceDepth = buffer("sourceDepth", res.sourceDepth);
+        id.stepMap = buffer("stepMap", res.stepMap);
+        id.sourceCounters = buffer("sourceCounters", res.sourceCounters);
+        id.control = buffer("propagateControl", res.control);
+        id.radiance = buffer("voxelRadiance", res.radiance);
+        id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
+        id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
+        id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
+        if (targets.colourMsaa.image) id.colourMsaa = image("colourMsaa", targets.colourMsaa, VK_IMAGE_ASPECT_COLOR_BIT);
+        id.depth = image("depth", targets.depth, VK_IMAGE_ASPECT_DEPTH_BIT);
+        id.readback = buffer("readback", readback);
+        graph.markOutput(id.readback);
+
+        if (!options.cpuReference) {
+            graph.addPass("voxelize", [this](graph::PassContext& pc) { passes::recordVoxelize(ctx, commandBuffer(pc), voxelize, res); })
+                .read(id.geometry, Usage::ParameterRead)
+                .read(id.medium, Usage::ParameterRead)
+                .read(id.weldedPositions, Usage::StorageRead)
+                .read(id.weldedIndices, Usage::StorageRead)
+                .read(id.density, Usage::StorageRead)
+                .write(id.columnBits, Usage::StorageWrite)
+                .write(id.flags, Usage::StorageWrite)
+                .write(id.cost, Usage::StorageWrite)
+                .write(id.voxelCounters, Usage::StorageWrite);
+            graph.addPass("light", [this](graph::PassContext& pc) { passes::recordLight(ctx, commandBuffer(pc), light, res); })
+                .read(id.geometry, Usage::ParameterRead)
+                .read(id.lightParam, Usage::ParameterRead)
+                .read(id.weldedPositions, Usage::StorageRead)
+                .read(id.weldedIndices, Usage::StorageRead)
+                .read(id.flags, Usage::StorageRead)
+                .write(id.accum, Usage::StorageWrite)
+                .write(id.sourceDepth, Usage::StorageWrite)
+                .write(id.stepMap, Usage::StorageWrite)
+                .write(id.sourceCounters, Usage::StorageWrite);
+            propagatePass = graph
+                                .addPass("propagate",
+                                         [this](graph::PassContext& pc) {
+                                             passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, roundsPerSubmit,
+                                                                     restartPropagation);
+                                         })
+                                .read(id.medium, Usage::ParameterRead)
+                                .read(id.cutoff, Usage::ParameterRead)
+                                .read(id.flags, Usage::StorageRead)
+                                .read(id.cost, Usage::StorageRead)
+                                .write(id.stepMap, Usage::StorageReadWrite)
+                                .write(id.control, Usage::StorageReadWrite);
+            graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); })
+                .read(id.cutoff, Usage::ParameterRead)
+                .read(id.stepMap, Usage::StorageRead)
+                .write(id.radiance, Usage::StorageWrite);
+            graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
+                .read(id.geometry, Usage::ParameterRead)
+                .read(id.weldedPositions, Usage::StorageRead)
+                .read(id.flags, Usage::StorageRead)
+                .read(id.radiance, Usage::StorageRead)
+                .write(id.vertexRadiance, Usage::StorageWrite)
+                .write(id.shadeCounters, Usage::StorageWrite);
+        } else {
+            // The CPU path uploads vertex radiance itself before the frame.
+            graph.markImported(id.vertexRadiance, Usage::TransferDst);
+        }
+        auto drawPass = graph.addPass("draw", [this](graph::PassContext& pc) {
+            passes::recordDraw(ctx, commandBuffer(pc), draw, res, drawParams, targets, targets.colour.view,
+                               {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, scene.background);
+        });
+        drawPass.read(id.view, Usage::ParameterRead)
+            .read(id.lightParam, Usage::ParameterRead)
+            .read(id.look, Usage::ParameterRead)
+            .read(id.vertexRadiance, Usage::StorageRead)
+            .read(id.drawPositions, Usage::VertexInput)
+            .read(id.drawNormals, Usage::VertexInput)
+            .read(id.drawWeldIds, Usage::VertexInput)
+            .read(id.drawIndices, Usage::IndexInput)
+            .write(id.colour, Usage::ColorAttachment)
+            .write(id.depth, Usage::DepthAttachment);
+        if (targets.colourMsaa.image) drawPass.write(id.colourMsaa, Usage::ColorAttachment);
+        graph.addPass("readback",
+                      [this](graph::PassContext& pc) {
+                          VkCommandBuffer c = commandBuffer(pc);
+                          VkBufferImageCopy region{};
+                          region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+                          region.imageExtent = {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y), 1};
+                          vkCmdCopyImageToBuffer(c, targets.colour.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
+                          // Everything the host reads after the fence (image, counters, control) becomes visible.
+                          VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+                          mb.srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+                          mb.srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT;
+                          mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+                          mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+                          VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+                          dep.memoryBarrierCount = 1;
+                          dep.pMemoryBarriers = &mb;
+                          ctx.cmdPipelineBarrier2(c, &dep);
+                      })
+            .read(id.colour, Usage::TransferSrc)
+            .write(id.readback, Usage::TransferDst)
+            .alwaysRun();
+        Status s = graph.compile();
+        if (!s) return makeError("frame graph: " + s.error().message);
+        return {};
+    }
+
+    Status submitOnce(FrameStats& stats) {
+        VK_CHECK(vkResetCommandBuffer(cmd, 0));
+        VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+        gpu::resetPassTimer(cmd, timer);
+        gpu::VulkanExecutor executor(ctx, cmd, graphResources, &timer);
+        Status s = graph.execute(executor);
+        VK_CHECK(vkEndCommandBuffer(cmd));
+        if (!s) return makeError("frame graph: " + s.error().message);
+        VK_CHECK(vkResetFences(ctx.device, 1, &fence));
+        VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        si.commandBufferCount = 1;
+        si.pCommandBuffers = &cmd;
+        VkResult r = vkQueueSubmit(ctx.queue, 1, &si, fence);
+        if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
+        if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
+        if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
+        std::vector<double> ms = gpu::readPassTimes(ctx, timer);
+        const graph::FrameReport& report = graph.lastReport();
+        for (PassTiming& p : stats.passes) {
+            for (const std::string& ran : report.ran)
+                if (ran == p.name) p.ran = true;
+        }
+        for (graph::PassId pid : graph.executionOrder()) {
+            std::string_view name = graph.passName(pid);
+            for (PassTiming& p : stats.passes)
+                if (p.name == name) p.gpuMs += ms[pid.index];
+        }
+        ++stats.submits;
+        return {};
+    }
+
+    Status runCpuStages(FrameStats& stats) {
+        auto t0 = std::chrono::steady_clock::now();
+        const Mesh& mesh = scene.mesh;
+        std::vector<uint32_t> weldedIdx(mesh.indices.size());
+        for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
+        cpuGrid = reference::voxelize(mesh.weldedPositions, weldedIdx, spec);
+        cpuGrid.channels = int(res.channels);
+        reference::light(mesh.weldedPositions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
+        reference::cost(objectMaterial(), identity(), cpuGrid);
+        reference::propagate(scene.propagation, cpuGrid);
+        reference::radiance(scene.propagation, cpuGrid);
+        uint32_t unshaded = 0;
+        std::vector<float> shaded = reference::shade(mesh.weldedPositions, cpuGrid, &unshaded);
+        stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<glm::vec4> packed(mesh.weldedPositions.size());
+        for (size_t i = 0; i < packed.size(); ++i) {
+            const float* v = &shaded[i * res.channels];
+            packed[i] = res.channels == 3 ? glm::vec4(v[0], v[1], v[2], 1.0f) : glm::vec4(v[0], v[0], v[0], 1.0f);
+        }
+        Status s = gpu::uploadBuffer(ctx, res.vertexRadiance, packed.data(), packed.size() * 16);
+        if (!s) return s;
+        s = graph.touch(id.vertexRadiance);
+        if (!s) return s;
+        cpuDirty = false;
+        return {};
+    }
+};
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() = default;
+
+int Renderer::channels() const { return int(impl_->res.channels); }
+
+Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Scene& scene, const RenderOptions& options) {
+    if (scene.mesh.triangleCount() == 0) return makeError("the mesh has no triangles to draw");
+    if (scene.resolution < 2) return makeError("resolution " + std::to_string(scene.resolution) + " is too small: N must be >= 2");
+    if (scene.imageSize.x <= 0 || scene.imageSize.y <= 0) return makeError("image size must be positive");
+    if (options.msaaSamples != 1 && options.msaaSamples != 2 && options.msaaSamples != 4 && options.msaaSamples != 8)
+        return makeError("MSAA samples must be 1, 2, 4 or 8");
+    auto impl = std::make_unique<Impl>(ctx);
+    Impl& m = *impl;
+    m.scene = scene;
+    m.options = options;
+    m.res.channels = scene.material.isGrey() ? 1 : 3;
+    m.res.heterogeneous = scene.material.isHeterogeneous();
+    m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
+    m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
+    m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
+    Bounds bounds = scene.mesh.bounds();
+    if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
+        return makeError("the mesh has no extent: all vertices are at one point");
+    m.spec = fitGrid(bounds, scene.resolution);
+    if (!gridFits(ctx, m.spec, int(m.res.channels), m.res.heterogeneous)) {
+        int best = largestFittingResolution(ctx, bounds, int(m.res.channels), m.res.heterogeneous);
+        GridFootprint f = gridFootprint(m.spec, int(m.res.channels), m.res.heterogeneous);
+        return makeError("resolution " + std::to_string(scene.resolution) + " needs a " + std::to_string(m.spec.dims.x) + "x" +
+                         std::to_string(m.spec.dims.y) + "x" + std::to_string(m.spec.dims.z) + " grid (" +
+                         std::to_string(f.total >> 20) + " MiB) which does not fit this device (" +
+                         ctx.properties.deviceName + "); the largest resolution that fits is " + std::to_string(best));
+    }
+    VkSampleCountFlagBits samples = VkSampleCountFlagBits(options.msaaSamples);
+    if (!(ctx.properties.limits.framebufferColorSampleCounts & samples)) return makeError("this device does not support that MSAA sample count");
+
+    Status s = m.createBuffers();
+    if (!s) return s.error();
+    m.writeGridParams();
+    m.writeDrawParams();
+    if (!options.cpuReference) {
+        auto v = passes::createVoxelizePass(ctx, m.res.heterogeneous);
+        if (!v) return v.error();
+        m.voxelize = *v;
+        auto l = passes::createLightPass(ctx);
+        if (!l) return l.error();
+        m.light = *l;
+        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous);
+        if (!p) return p.error();
+        m.propagate = *p;
+        auto r = passes::createRadiancePass(ctx);
+        if (!r) return r.error();
+        m.radiance = *r;
+        auto sh = passes::createShadePass(ctx);
+        if (!sh) return sh.error();
+        m.shade = *sh;
+    }
+    auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples);
+    if (!d) return d.error();
+    m.draw = *d;
+    auto t = passes::createDrawTargets(ctx, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, passes::kColourFormat,
+                                       samples, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    if (!t) return t.error();
+    m.targets = *t;
+
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = ctx.commandPool;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &m.cmd));
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VK_CHECK(vkCreateFence(ctx.device, &fci, nullptr, &m.fence));
+    s = m.buildGraph();
+    if (!s) return s.error();
+    m.timer = gpu::createPassTimer(ctx, uint32_t(m.graph.executionOrder().size() + 8));
+
+    std::unique_ptr<Renderer> renderer(new Renderer(std::move(impl)));
+    renderer->gridSpec_ = renderer->impl_->spec;
+    renderer->imageSize_ = scene.imageSize;
+    return renderer;
+}
+
+Status Renderer::renderFrame() {
+    Impl& m = *impl_;
+    FrameStats stats;
+    stats.grid = m.spec;
+    stats.triangles = m.res.triangleCount;
+    stats.weldedVertices = m.res.weldedVertexCount;
+    stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
+    stats.boundaryEdges = m.scene.mesh.boundaryEdges;
+    for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
+
+    if (m.options.cpuReference) {
+        if (m.cpuDirty) {
+            Status s = m.runCpuStages(stats);
+            if (!s) return s;
+        }
+        Status s = m.submitOnce(stats);
+        if (!s) return s;
+        auto count = [](const std::vector<uint8_t>& v) { uint32_t n = 0; for (uint8_t x : v) n += x; return n; };
+        stats.solidVoxels = count(m.cpuGrid.solid);
+        stats.surfaceVoxels = count(m.cpuGrid.surface);
+        for (float a : m.cpuGrid.a) stats.sourceVoxels += std::isfinite(a) ? 1u : 0u;
+        stats_ = stats;
+        return {};
+    }
+
+    m.restartPropagation = true;
+    uint32_t totalRounds = 0;
+    for (;;) {
+        Status s = m.submitOnce(stats);
+        if (!s) return s;
+        m.restartPropagation = false;
+        bool propagated = false;
+        for (const std::string& ran : m.graph.lastReport().ran) propagated |= ran == "propagate";
+        if (!propagated) break;
+        const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
+        bool converged = true;
+        uint32_t rounds = 0;
+        for (uint32_t c = 0; c < m.res.channels; ++c) {
+            converged &= control[c].state.z != 0;
+            rounds += control[c].state.y;
+        }
+        totalRounds = rounds;
+        if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
+            for (uint32_t c = 0; c < m.res.channels; ++c)
+                std::fprintf(stderr, "propagate channel %u: args %u %u %u | %u %u %u | %u %u %u state %u %u %u %u\n", c,
+                             control[c].argsX.x, control[c].argsX.y, control[c].argsX.z, control[c].argsY.x, control[c].argsY.y,
+                             control[c].argsY.z, control[c].argsZ.x, control[c].argsZ.y, control[c].argsZ.z, control[c].state.x,
+                             control[c].state.y, control[c].state.z, control[c].state.w);
+        if (converged) break;
+        // The hard cap: a round relaxes every edge at least once, so no shortest path needs more
+        // rounds than it has voxels. More means a bug; stop rather than hang.
+        const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
+        uint32_t cap = (vc->voxels.x + 2) * m.res.channels;
+        if (rounds > cap)
+            return makeError("propagation did not converge within " + std::to_string(cap) + " rounds (this is a bug)");
+        m.roundsPerSubmit = std::min<uint32_t>(m.roundsPerSubmit * 2, 1024);
+        Status f = m.graph.forceRun(m.propagatePass);
+        if (!f) return f;
+    }
+    // Next frame: record a little more than this one needed, so it usually converges in one submit.
+    if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds / m.res.channels + 2);
+
+    const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
+    const auto* sc = static_cast<const shader::GridCounters*>(m.res.sourceCounters.mapped);
+    const auto* hc = static_cast<const shader::GridCounters*>(m.res.shadeCounters.mapped);
+    stats.solidVoxels = vc->voxels.x;
+    stats.surfaceVoxels = vc->voxels.y;
+    stats.sourceVoxels = sc->voxels.z;
+    stats.unshadedVertices = hc->voxels.w;
+    stats.propagationRounds = totalRounds ? totalRounds : stats_.propagationRounds;
+    stats_ = stats;
+    return {};
+}
+
+Status Renderer::readImage(std::vector<float>& rgba) const {
+    const Impl& m = *impl_;
+    size_t n = size_t(m.scene.imageSize.x) * m.scene.imageSize.y * 4;
+    rgba.resize(n);
+    const uint16_t* half = static_cast<const uint16_t*>(m.readback.mapped);
+    for (size_t i = 0; i < n; ++i) rgba[i] = glm::unpackHalf1x16(half[i]);
+    return {};
+}
+
+Expected<reference::VoxelGrid> Renderer::readGrid() const {
+    const Impl& m = *impl_;
+    if (m.options.cpuReference) return m.cpuGrid;
+    reference::VoxelGrid g;
+    g.spec = m.spec;
+    g.channels = int(m.res.channels);
+    size_t v = m.spec.voxelCount(), c = m.res.channels;
+    std::vector<uint32_t> flags(v);
+    std::vector<glm::uvec4> accum(v);
+    g.a.resize(v);
+    g.w.resize(v * c);
+    g.radiance.resize(v * c);
+    Status s;
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
+    g.solid.resize(v);
+    g.surface.resize(v);
+    g.lambertSum.resize(v);
+    g.areaSum.resize(v);
+    double scale = 4294967296.0 / (double(m.spec.voxelSize) * double(m.spec.voxelSize));
+    for (size_t i = 0; i < v; ++i) {
+        g.solid[i] = (flags[i] & STEPMAP_FLAG_SOLID) ? 1 : 0;
+        g.surface[i] = (flags[i] & STEPMAP_FLAG_SURFACE) ? 1 : 0;
+        g.lambertSum[i] = (double(accum[i].y) * 4294967296.0 + double(accum[i].x)) / scale;
+        g.areaSum[i] = (double(accum[i].w) * 4294967296.0 + double(accum[i].z)) / scale;
+    }
+    if (m.res.heterogeneous) {
+        g.cost.resize(v * c);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.cost, g.cost.data(), v * 4 * c))) return s.error();
+    } else {
+        g.cost.assign(v * c, 0.0f);
+        for (size_t ch = 0; ch < c; ++ch)
+            for (size_t i = 0; i < v; ++i) g.cost[ch * v + i] = g.solid[i] ? m.res.grid.medium[1 + int(ch)] : 0.0f;
+    }
+    return g;
+}
+
+Expected<std::vector<float>> Renderer::readVertexRadiance() const {
+    const Impl& m = *impl_;
+    std::vector<glm::vec4> packed(m.res.weldedVertexCount);
+    Status s = gpu::downloadBuffer(m.ctx, m.res.vertexRadiance, packed.data(), packed.size() * 16);
+    if (!s) return s.error();
+    size_t c = m.res.channels;
+    std::vector<float> out(packed.size() * c);
+    for (size_t i = 0; i < packed.size(); ++i)
+        for (size_t ch = 0; ch < c; ++ch) out[i * c + ch] = packed[i][int(ch)];
+    return out;
+}
+
+void Renderer::setLight(const DirectionalLight& light) {
+    Impl& m = *impl_;
+    m.scene.light = light;
+    m.writeGridParams();
+    m.writeDrawParams();
+    m.cpuDirty = true;
+    (void)m.graph.touch(m.id.lightParam);
+}
+
+void Renderer::setCamera(const Camera& camera) {
+    Impl& m = *impl_;
+    m.scene.camera = camera;
+    m.writeDrawParams();
+    (void)m.graph.touch(m.id.view);
+}
+
+void Renderer::setTransform(const Transform& transform) {
+    Impl& m = *impl_;
+    m.scene.transform = transform;
+    m.writeGridParams();
+    m.writeDrawParams();
+    m.cpuDirty = true;
+    (void)m.graph.touch(m.id.view);
+    (void)m.graph.touch(m.id.lightParam); // the light's direction in the object's frame changed
+    (void)m.graph.touch(m.id.medium);     // the scale changes the step cost
+}
+
+} // namespace stepmap

@@ -1,0 +1,16 @@
+# Scene: meshes (glTF loading, checking, welding, procedural shapes), materials and their density
+# fields, the scene file, and .npy output. CPU only; no Vulkan.
+add_library(stepmap_scene STATIC
+  mesh.cpp
+  procedural.cpp
+  gltf.cpp
+  density.cpp
+  scene.cpp
+  npy.cpp)
+# Debian's libtinygltf.so already holds the tinygltf implementation, so no .cpp here defines
+# TINYGLTF_IMPLEMENTATION; the header is only included.
+target_link_libraries(stepmap_scene
+  PUBLIC stepmap_core
+  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+
+target_link_libraries(stepmap_engine INTERFACE stepmap_scene)

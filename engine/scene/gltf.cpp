@@ -1,0 +1,383 @@
+// glTF 2.0 loading through tinygltf (whose implementation lives in Debian's libtinygltf.so).
+// tinygltf parses; everything that points into a buffer is checked here before it is read.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <string>
+#include <system_error>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <tiny_gltf.h>
+
+#include "scene/mesh_io.h"
+
+namespace stepmap {
+
+namespace {
+
+// Thrown inside the loader, turned into an Error at loadGltf's boundary.
+struct GltfFailure {
+    std::string message;
+};
+
+const char* modeName(int mode) {
+    switch (mode) {
+    case TINYGLTF_MODE_POINTS: return "POINTS";
+    case TINYGLTF_MODE_LINE: return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
+    case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
+    case TINYGLTF_MODE_TRIANGLES: return "TRIANGLES";
+    case TINYGLTF_MODE_TRIANGLE_STRIP: return "TRIANGLE_STRIP";
+    case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
+    default: return "unknown-mode";
+    }
+}
+
+size_t componentSize(int componentType) {
+    switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+    default: return 0;
+    }
+}
+
+size_t componentCount(int type) {
+    switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+    }
+}
+
+// Images are not used; accepting them unread keeps textured files (CesiumMan) loading fast.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+               void*) {
+    return true;
+}
+
+std::string trimmed(std::string s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    size_t start = 0;
+    while (start < s.size() && std::isspace(static_cast<unsigned char>(s[start]))) ++start;
+    return s.substr(start);
+}
+
+// An accessor whose every byte has been checked to lie inside its buffer.
+struct CheckedAccessor {
+    const unsigned char* data = nullptr;
+    size_t stride = 0;
+    size_t count = 0;
+    int componentType = 0;
+};
+
+class GltfReader {
+  public:
+    explicit GltfReader(const tinygltf::Model& model) : model_(model) {}
+
+    Mesh read() {
+        if (model_.meshes.empty()) fail("no meshes");
+        if (model_.scenes.empty()) {
+            for (size_t m = 0; m < model_.meshes.size(); ++m) addMesh(int(m), glm::dmat4(1.0));
+        } else {
+            int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
+            if (size_t(sceneIndex) >= model_.scenes.size())
+                fail("scene " + std::to_string(sceneIndex), "does not exist (the default scene)");
+            for (int node : model_.scenes[size_t(sceneIndex)].nodes) addNode(node, glm::dmat4(1.0), 0);
+        }
+        if (trianglePrimitives_ == 0) {
+            std::string found;
+            for (const auto& [mode, count] : skipped_)
+                found += (found.empty() ? "" : ", ") + std::to_string(count) + " " + mode +
+                         (count == 1 ? " primitive" : " primitives");
+            fail("no triangle primitives (found: " + (found.empty() ? std::string("none") : found) + ")");
+        }
+        if (!allHaveNormals_) mesh_.normals.clear(); // finalizeMesh computes them for every vertex
+        return std::move(mesh_);
+    }
+
+  private:
+    [[noreturn]] static void fail(const std::string& problem) { throw GltfFailure{problem}; }
+    [[noreturn]] static void fail(const std::string& element, const std::string& problem) {
+        throw GltfFailure{element + ": " + problem};
+    }
+
+    static glm::dmat4 localMatrix(const tinygltf::Node& node, const std::string& element) {
+        if (!node.matrix.empty()) {
+            if (node.matrix.size() != 16) fail(element, "matrix must have 16 numbers");
+            return glm::make_mat4(node.matrix.data()); // glTF matrices are column-major, like glm
+        }
+        glm::dmat4 m(1.0);
+        if (!node.translation.empty()) {
+            if (node.translation.size() != 3) fail(element, "translation must have 3 numbers");
+            m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+        }
+        if (!node.rotation.empty()) {
+            if (node.rotation.size() != 4) fail(element, "rotation must have 4 numbers (a quaternion)");
+            glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]); // w, x, y, z
+            double len = glm::length(q);
+            if (!(len > 0.0) || !std::isfinite(len)) fail(element, "rotation is not a valid quaternion");
+            m = m * glm::mat4_cast(q / len);
+        }
+        if (!node.scale.empty()) {
+            if (node.scale.size() != 3) fail(element, "scale must have 3 numbers");
+            m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+        }
+        return m;
+    }
+
+    void addNode(int nodeIndex, const glm::dmat4& parent, size_t depth) {
+        const std::string element = "node " + std::to_string(nodeIndex);
+        if (nodeIndex < 0 || size_t(nodeIndex) >= model_.nodes.size()) fail(element, "does not exist");
+        if (depth > model_.nodes.size()) fail(element, "the node hierarchy has a cycle");
+        const tinygltf::Node& node = model_.nodes[size_t(nodeIndex)];
+        const glm::dmat4 world = parent * localMatrix(node, element);
+        if (node.mesh >= 0) {
+            if (size_t(node.mesh) >= model_.meshes.size())
+                fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
+            addMesh(node.mesh, world);
+        }
+        for (int child : node.children) addNode(child, world, depth + 1);
+    }
+
+    CheckedAccessor checkAccessor(int index, const std::string& user) const {
+        if (index < 0 || size_t(index) >= model_.accessors.size())
+            fail(user, "accessor " + std::to_string(index) + " does not exist");
+        const std::string element = "accessor " + std::to_string(index);
+        const tinygltf::Accessor& acc = model_.accessors[size_t(index)];
+        if (acc.sparse.isSparse) fail(element, "sparse accessors are not supported");
+        if (acc.bufferView < 0 || size_t(acc.bufferView) >= model_.bufferViews.size())
+            fail(element, "bufferView " + std::to_string(acc.bufferView) + " does not exist");
+        const tinygltf::BufferView& view = model_.bufferViews[size_t(acc.bufferView)];
+        const std::string viewElement = "bufferView " + std::to_string(acc.bufferView);
+        if (view.buffer < 0 || size_t(view.buffer) >= model_.buffers.size())
+            fail(viewElement, "buffer " + std::to_string(view.buffer) + " does not exist");
+        const tinygltf::Buffer& buffer = model_.buffers[size_t(view.buffer)];
+        if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
+            fail(viewElement, "bytes " + std::to_string(view.byteOffset) + " + " +
+                                  std::to_string(view.byteLength) + " run past the end of buffer " +
+                                  std::to_string(view.buffer) + " (" + std::to_string(buffer.data.size()) +
+                                  " bytes)");
+        const size_t elementSize = componentSize(acc.componentType) * componentCount(acc.type);
+        if (elementSize == 0) fail(element, "unknown componentType or type");
+        if (acc.count == 0) fail(element, "count is 0");
+        const size_t stride = view.byteStride != 0 ? view.byteStride : elementSize;
+        if (stride < elementSize)
+            fail(element, "byteStride " + std::to_string(stride) + " is smaller than one element (" +
+                              std::to_string(elementSize) + " bytes)");
+        // Last byte read: byteOffset + (count - 1) * stride + elementSize, checked without overflow.
+        const size_t available = view.byteLength;
+        bool fits = acc.byteOffset <= available && elementSize <= available - acc.byteOffset &&
+                    (acc.count - 1) <= (available - acc.byteOffset - elementSize) / stride;
+        if (!fits)
+            fail(element, std::to_string(acc.count) + " elements of " + std::to_string(elementSize) +
+                              " bytes (stride " + std::to_string(stride) + ", offset " +
+                              std::to_string(acc.byteOffset) + ") run past the end of " + viewElement + " (" +
+                              std::to_string(view.byteLength) + " bytes)");
+        return {buffer.data.data() + view.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType};
+    }
+
+    CheckedAccessor checkFloatVec3(int index, const std::string& user, const char* semantic) const {
+        CheckedAccessor a = checkAccessor(index, user);
+        const tinygltf::Accessor& acc = model_.accessors[size_t(index)];
+        if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || acc.type != TINYGLTF_TYPE_VEC3)
+            fail("accessor " + std::to_string(index), std::string(semantic) + " must be float VEC3");
+        return a;
+    }
+
+    static glm::vec3 readVec3(const CheckedAccessor& a, size_t i) {
+        float v[3];
+        std::memcpy(v, a.data + i * a.stride, sizeof v);
+        return {v[0], v[1], v[2]};
+    }
+
+    static uint32_t readIndex(const CheckedAccessor& a, size_t i) {
+        const unsigned char* p = a.data + i * a.stride;
+        switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, sizeof v);
+            return v;
+        }
+        default: {
+            uint32_t v;
+            std::memcpy(&v, p, sizeof v);
+            return v;
+        }
+        }
+    }
+
+    void addMesh(int meshIndex, const glm::dmat4& world) {
+        const tinygltf::Mesh& gltfMesh = model_.meshes[size_t(meshIndex)];
+        if (mesh_.name.empty()) mesh_.name = gltfMesh.name;
+        for (size_t p = 0; p < gltfMesh.primitives.size(); ++p) {
+            const std::string element = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(p);
+            addPrimitive(gltfMesh.primitives[p], world, element);
+        }
+    }
+
+    void addPrimitive(const tinygltf::Primitive& prim, const glm::dmat4& world, const std::string& element) {
+        const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode; // absent means TRIANGLES
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+            ++skipped_[modeName(mode)];
+            return;
+        }
+        auto position = prim.attributes.find("POSITION");
+        if (position == prim.attributes.end()) fail(element, "has no POSITION attribute");
+        const CheckedAccessor positions = checkFloatVec3(position->second, element + " POSITION", "POSITION");
+        CheckedAccessor normals;
+        auto normal = prim.attributes.find("NORMAL");
+        if (normal != prim.attributes.end()) {
+            normals = checkFloatVec3(normal->second, element + " NORMAL", "NORMAL");
+            if (normals.count != positions.count)
+                fail("accessor " + std::to_string(normal->second),
+                     "NORMAL has " + std::to_string(normals.count) + " elements but POSITION has " +
+                         std::to_string(positions.count));
+        } else {
+            allHaveNormals_ = false;
+        }
+
+        // Corner list of this primitive, as indices into its own vertices.
+        std::vector<uint32_t> corners;
+        if (prim.indices >= 0) {
+            const CheckedAccessor indices = checkAccessor(prim.indices, element + " indices");
+            const tinygltf::Accessor& acc = model_.accessors[size_t(prim.indices)];
+            if (acc.type != TINYGLTF_TYPE_SCALAR ||
+                (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                 acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                 acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+                fail("accessor " + std::to_string(prim.indices),
+                     "indices must be unsigned byte, short or int SCALAR");
+            corners.resize(indices.count);
+            for (size_t i = 0; i < indices.count; ++i) {
+                corners[i] = readIndex(indices, i);
+                if (corners[i] >= positions.count)
+                    fail(element, "index " + std::to_string(i) + " is " + std::to_string(corners[i]) +
+                                      ", but POSITION has only " + std::to_string(positions.count) +
+                                      " vertices");
+            }
+        } else {
+            corners.resize(positions.count);
+            for (size_t i = 0; i < positions.count; ++i) corners[i] = uint32_t(i);
+        }
+
+        std::vector<uint32_t> triangles;
+        if (mode == TINYGLTF_MODE_TRIANGLES) {
+            if (corners.size() % 3 != 0)
+                fail(element, std::to_string(corners.size()) + " indices is not a multiple of 3");
+            triangles = std::move(corners);
+        } else {
+            for (size_t i = 0; i + 2 < corners.size(); ++i) {
+                if (mode == TINYGLTF_MODE_TRIANGLE_FAN)
+                    triangles.insert(triangles.end(), {corners[0], corners[i + 1], corners[i + 2]});
+                else if (i % 2 == 0) // strips alternate their winding
+                    triangles.insert(triangles.end(), {corners[i], corners[i + 1], corners[i + 2]});
+                else
+                    triangles.insert(triangles.end(), {corners[i + 1], corners[i], corners[i + 2]});
+            }
+        }
+
+        const glm::dmat3 linear(world);
+        const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(linear));
+        const bool mirrored = glm::determinant(linear) < 0.0; // a mirror flips the winding back
+        const uint32_t base = uint32_t(mesh_.positions.size());
+        for (size_t i = 0; i < positions.count; ++i) {
+            glm::dvec4 p = world * glm::dvec4(glm::dvec3(readVec3(positions, i)), 1.0);
+            mesh_.positions.push_back(glm::vec3(p));
+            if (normals.data) {
+                glm::dvec3 n = normalMatrix * glm::dvec3(readVec3(normals, i));
+                double len = glm::length(n);
+                mesh_.normals.push_back(glm::vec3(len > 0.0 ? n / len : n));
+            }
+        }
+        for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+            uint32_t a = triangles[t], b = triangles[t + 1], c = triangles[t + 2];
+            if (mirrored) std::swap(b, c);
+            mesh_.indices.insert(mesh_.indices.end(), {base + a, base + b, base + c});
+        }
+        ++trianglePrimitives_;
+    }
+
+    const tinygltf::Model& model_;
+    Mesh mesh_;
+    std::map<std::string, int> skipped_; // mode name -> primitives skipped
+    size_t trianglePrimitives_ = 0;
+    bool allHaveNormals_ = true;
+};
+
+} // namespace
+
+Expected<Mesh> loadGltf(const std::filesystem::path& path) {
+    const std::string file = path.string();
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return makeError(file + ": no such file");
+    if (std::filesystem::is_directory(path, ec)) return makeError(file + ": is a folder, not a glTF file");
+    if (std::filesystem::file_size(path, ec) == 0 && !ec) return makeError(file + ": file is empty");
+
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".glb" && ext != ".gltf")
+        return makeError(file + ": unknown extension \"" + path.extension().string() +
+                         "\" (expected .glb or .gltf)");
+
+    if (ext == ".glb") {
+        // tinygltf says only "Invalid glTF binary." for a cut-off file; say what is wrong.
+        std::ifstream in(path, std::ios::binary);
+        unsigned char header[12] = {};
+        in.read(reinterpret_cast<char*>(header), sizeof header);
+        const uint64_t size = std::filesystem::file_size(path, ec);
+        if (in.gcount() == 12 && std::memcmp(header, "glTF", 4) == 0 && !ec) {
+            const uint64_t declared = uint64_t(header[8]) | uint64_t(header[9]) << 8 | uint64_t(header[10]) << 16 |
+                                      uint64_t(header[11]) << 24;
+            if (declared > size)
+                return makeError(file + ": truncated: the .glb header says " + std::to_string(declared) +
+                                 " bytes, the file has " + std::to_string(size));
+        }
+    }
+
+    tinygltf::Model model;
+    tinygltf::TinyGLTF gltf;
+    gltf.SetImageLoader(&skipImage, nullptr);
+    std::string err, warn;
+    const bool loaded = ext == ".glb" ? gltf.LoadBinaryFromFile(&model, &err, &warn, file)
+                                      : gltf.LoadASCIIFromFile(&model, &err, &warn, file);
+    if (!loaded) {
+        std::string problem = err.empty() ? std::string("tinygltf could not load it") : trimmed(err);
+        // tinygltf passes nlohmann's parse errors through: "[json.exception.parse_error.101] parse error at ...".
+        if (problem.rfind("[json.exception", 0) == 0 && problem.find("] ") != std::string::npos)
+            problem = "not valid JSON: " + problem.substr(problem.find("] ") + 2);
+        std::string message = file + ": " + problem;
+        if (!trimmed(warn).empty()) message += " (warnings: " + trimmed(warn) + ")";
+        return makeError(message);
+    }
+
+    Mesh mesh;
+    try {
+        mesh = GltfReader(model).read();
+    } catch (const GltfFailure& failure) {
+        return makeError(file + ": " + failure.message);
+    }
+    if (mesh.name.empty()) mesh.name = path.stem().string();
+    Expected<Mesh> finalized = finalizeMesh(std::move(mesh));
+    if (!finalized) return makeError(file + ": " + finalized.error().message);
+    return finalized;
+}
+
+} // namespace stepmap

@@ -1,0 +1,434 @@
+// Camera and transform matrices, the default scene, and the scene file (docs/scene-format.md).
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "scene/density.h"
+#include "scene/mesh_io.h"
+#include "scene/scene.h"
+
+namespace stepmap {
+
+glm::mat4 Camera::view() const { return glm::lookAt(position, target, up); }
+
+glm::mat4 Camera::projection(float aspect) const {
+    glm::mat4 p = glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
+    p[1][1] *= -1.0f; // Vulkan's clip space has y pointing down
+    return p;
+}
+
+glm::mat4 Transform::matrix() const {
+    glm::mat4 m = glm::translate(glm::mat4(1.0f), translation);
+    m = glm::rotate(m, glm::radians(rotationDegrees.z), glm::vec3(0.0f, 0.0f, 1.0f));
+    m = glm::rotate(m, glm::radians(rotationDegrees.y), glm::vec3(0.0f, 1.0f, 0.0f));
+    m = glm::rotate(m, glm::radians(rotationDegrees.x), glm::vec3(1.0f, 0.0f, 0.0f));
+    return glm::scale(m, glm::vec3(scale));
+}
+
+Scene defaultScene() {
+    Scene scene;
+    scene.meshSource = "procedural:torus";
+    scene.mesh = makeTorus();
+    // Marble-like: strongly scattering, weakly absorbing, slightly warm.
+    scene.material.colour = {0.95f, 0.93f, 0.88f};
+    scene.material.sigmaS = glm::vec3(100.0f);
+    scene.material.sigmaA = glm::vec3(5.0f);
+    scene.material.transmittance = 0.5f;
+    // Back-lit: the light travels towards the camera (on +z), so the camera sees the side away
+    // from the light and only light that went through the body.
+    scene.light.direction = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    scene.camera.position = {0.0f, 0.0f, 2.2f};
+    scene.camera.target = glm::vec3(0.0f);
+    scene.resolution = 32;
+    scene.imageSize = {256, 256};
+    return scene;
+}
+
+std::filesystem::path resolveMeshPath(const std::string& source, const std::filesystem::path& baseDir) {
+    std::filesystem::path path(source);
+    if (path.is_relative() && !baseDir.empty()) path = baseDir / path;
+    return path.lexically_normal();
+}
+
+Expected<Mesh> loadMeshSource(const std::string& source, const std::filesystem::path& baseDir) {
+    const std::string prefix = "procedural:";
+    if (source.rfind(prefix, 0) == 0) {
+        const std::string name = source.substr(prefix.size());
+        if (name == "sphere") return makeSphere();
+        if (name == "torus") return makeTorus();
+        if (name == "box") return makeBox();
+        if (name == "plate") return makePlate();
+        return makeError("\"" + source + "\": unknown procedural mesh (known: sphere, torus, box, plate)");
+    }
+    if (source.empty()) return makeError("mesh source is empty");
+    return loadGltf(resolveMeshPath(source, baseDir));
+}
+
+namespace {
+
+using nlohmann::json;
+
+// Thrown while reading the JSON, turned into an Error at parseScene's boundary.
+struct SceneFailure {
+    std::string message;
+};
+
+[[noreturn]] void fail(const std::string& path, const std::string& problem) {
+    throw SceneFailure{path + ": " + problem};
+}
+
+std::string child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+std::string element(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+std::string show(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+const json* find(const json& object, const char* key) {
+    auto it = object.find(key);
+    return it == object.end() ? nullptr : &*it;
+}
+
+void checkKeys(const json& object, const std::string& path, std::initializer_list<const char*> known) {
+    if (!object.is_object())
+        fail(path.empty() ? std::string("scene") : path, std::string("expected an object, got ") + object.type_name());
+    for (auto it = object.begin(); it != object.end(); ++it) {
+        bool isKnown = false;
+        for (const char* k : known) isKnown = isKnown || it.key() == k;
+        if (isKnown) continue;
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(child(path, it.key()), "unknown key (expected one of: " + list + ")");
+    }
+}
+
+double number(const json& v, const std::string& path) {
+    if (!v.is_number()) fail(path, std::string("expected a number, got ") + v.type_name());
+    double d = v.get<double>();
+    if (!std::isfinite(d)) fail(path, "must be finite");
+    return d;
+}
+
+int integer(const json& v, const std::string& path) {
+    if (!v.is_number()) fail(path, std::string("expected an integer, got ") + v.type_name());
+    double d = number(v, path);
+    if (d != std::floor(d) || std::fabs(d) > 2147483647.0) fail(path, "expected an integer, got " + show(d));
+    return int(d);
+}
+
+bool boolean(const json& v, const std::string& path) {
+    if (!v.is_boolean()) fail(path, std::string("expected true or false, got ") + v.type_name());
+    return v.get<bool>();
+}
+
+std::string stringValue(const json& v, const std::string& path) {
+    if (!v.is_string()) fail(path, std::string("expected a string, got ") + v.type_name());
+    return v.get<std::string>();
+}
+
+glm::vec3 vec3(const json& v, const std::string& path) {
+    if (!v.is_array()) fail(path, std::string("expected an array of 3 numbers, got ") + v.type_name());
+    if (v.size() != 3)
+        fail(path, "expected an array of 3 numbers, got " + std::to_string(v.size()) +
+                       (v.size() == 1 ? " element" : " elements"));
+    return {float(number(v[0], element(path, 0))), float(number(v[1], element(path, 1))),
+            float(number(v[2], element(path, 2)))};
+}
+
+// Range checks. Messages say the allowed range and what was given.
+float atLeast(double v, double min, const std::string& path) {
+    if (v < min) fail(path, "must be >= " + show(min) + ", got " + show(v));
+    return float(v);
+}
+float above(double v, double min, const std::string& path) {
+    if (!(v > min)) fail(path, "must be > " + show(min) + ", got " + show(v));
+    return float(v);
+}
+
+// A non-negative colour-like value: one number for all three channels, or [r, g, b].
+glm::vec3 nonNegativeRgb(const json& v, const std::string& path) {
+    if (v.is_number()) {
+        float x = atLeast(number(v, path), 0.0, path);
+        return glm::vec3(x);
+    }
+    if (!v.is_array()) fail(path, std::string("expected a number or an array of 3 numbers, got ") + v.type_name());
+    glm::vec3 c = vec3(v, path);
+    for (size_t i = 0; i < 3; ++i) atLeast(c[int(i)], 0.0, element(path, i));
+    return c;
+}
+
+glm::vec3 nonNegativeVec3(const json& v, const std::string& path) {
+    glm::vec3 c = vec3(v, path);
+    for (size_t i = 0; i < 3; ++i) atLeast(c[int(i)], 0.0, element(path, i));
+    return c;
+}
+
+// What the "density" object asks for; baked once the mesh (and so its bounds) is known.
+struct DensityRequest {
+    enum class Kind { Uniform, Core, Veins } kind = Kind::Uniform;
+    int samples = 32;
+    CoreDensity core;
+    VeinDensity veins;
+};
+
+int densitySamples(const json& d, const std::string& path) {
+    const json* v = find(d, "samples");
+    if (!v) return 32;
+    int n = integer(*v, child(path, "samples"));
+    if (n < 2 || n > 256) fail(child(path, "samples"), "must be in [2, 256], got " + std::to_string(n));
+    return n;
+}
+
+DensityRequest readDensity(const json& d, const std::string& path) {
+    if (!d.is_object()) fail(path, std::string("expected an object, got ") + d.type_name());
+    const json* kindValue = find(d, "kind");
+    if (!kindValue) fail(child(path, "kind"), "required key is missing (\"uniform\", \"core\" or \"veins\")");
+    const std::string kind = stringValue(*kindValue, child(path, "kind"));
+    DensityRequest r;
+    if (kind == "uniform") {
+        checkKeys(d, path, {"kind"});
+        r.kind = DensityRequest::Kind::Uniform;
+    } else if (kind == "core") {
+        checkKeys(d, path, {"kind", "inner_radius", "inner_density", "outer_density", "samples"});
+        r.kind = DensityRequest::Kind::Core;
+        if (const json* v = find(d, "inner_radius"))
+            r.core.innerRadius = above(number(*v, child(path, "inner_radius")), 0.0, child(path, "inner_radius"));
+        if (const json* v = find(d, "inner_density"))
+            r.core.innerDensity = atLeast(number(*v, child(path, "inner_density")), 0.0, child(path, "inner_density"));
+        if (const json* v = find(d, "outer_density"))
+            r.core.outerDensity = atLeast(number(*v, child(path, "outer_density")), 0.0, child(path, "outer_density"));
+        r.samples = densitySamples(d, path);
+    } else if (kind == "veins") {
+        checkKeys(d, path, {"kind", "frequency", "contrast", "seed", "samples"});
+        r.kind = DensityRequest::Kind::Veins;
+        if (const json* v = find(d, "frequency"))
+            r.veins.frequency = above(number(*v, child(path, "frequency")), 0.0, child(path, "frequency"));
+        if (const json* v = find(d, "contrast"))
+            r.veins.contrast = atLeast(number(*v, child(path, "contrast")), 0.0, child(path, "contrast"));
+        if (const json* v = find(d, "seed")) {
+            int seed = integer(*v, child(path, "seed"));
+            if (seed < 0) fail(child(path, "seed"), "must be >= 0, got " + std::to_string(seed));
+            r.veins.seed = uint32_t(seed);
+        }
+        r.samples = densitySamples(d, path);
+    } else {
+        fail(child(path, "kind"), "unknown density kind \"" + kind + "\" (expected uniform, core or veins)");
+    }
+    return r;
+}
+
+void readMaterial(const json& m, Material& material, DensityRequest& density) {
+    const std::string path = "material";
+    checkKeys(m, path,
+              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density"});
+    if (const json* v = find(m, "sigma_s")) material.sigmaS = nonNegativeRgb(*v, "material.sigma_s");
+    if (const json* v = find(m, "sigma_a")) material.sigmaA = nonNegativeRgb(*v, "material.sigma_a");
+    if (const json* v = find(m, "transmittance")) {
+        double t = number(*v, "material.transmittance");
+        if (t < 0.0 || t > 1.0) fail("material.transmittance", "must be in [0, 1], got " + show(t));
+        material.transmittance = float(t);
+    }
+    if (const json* v = find(m, "g")) {
+        double g = number(*v, "material.g");
+        if (g < -1.0 || g > 1.0) fail("material.g", "must be in [-1, 1], got " + show(g));
+        if (g != 0.0)
+            fail("material.g", "only g = 0 (isotropic scattering, as in the paper) is implemented, got " + show(g));
+        material.g = 0.0f;
+    }
+    if (const json* v = find(m, "colour")) material.colour = nonNegativeVec3(*v, "material.colour");
+    if (const json* v = find(m, "specular"))
+        material.specular = atLeast(number(*v, "material.specular"), 0.0, "material.specular");
+    if (const json* v = find(m, "shininess"))
+        material.shininess = above(number(*v, "material.shininess"), 0.0, "material.shininess");
+    if (const json* v = find(m, "density")) density = readDensity(*v, "material.density");
+}
+
+void readLight(const json& l, DirectionalLight& light) {
+    checkKeys(l, "light", {"type", "direction", "colour", "intensity"});
+    if (const json* v = find(l, "type")) {
+        std::string type = stringValue(*v, "light.type");
+        if (type != "directional")
+            fail("light.type", "only \"directional\" is supported, got \"" + type + "\"");
+    }
+    if (const json* v = find(l, "direction")) {
+        glm::vec3 d = vec3(*v, "light.direction");
+        float len = glm::length(d);
+        if (!(len > 0.0f) || !std::isfinite(len)) fail("light.direction", "must be nonzero (the way the light travels)");
+        light.direction = d / len;
+    }
+    if (const json* v = find(l, "colour")) light.colour = nonNegativeVec3(*v, "light.colour");
+    if (const json* v = find(l, "intensity"))
+        light.intensity = atLeast(number(*v, "light.intensity"), 0.0, "light.intensity");
+}
+
+void readCamera(const json& c, Camera& camera) {
+    checkKeys(c, "camera", {"position", "target", "up", "fov_y_degrees", "near", "far"});
+    if (const json* v = find(c, "position")) camera.position = vec3(*v, "camera.position");
+    if (const json* v = find(c, "target")) camera.target = vec3(*v, "camera.target");
+    if (const json* v = find(c, "up")) camera.up = vec3(*v, "camera.up");
+    if (const json* v = find(c, "fov_y_degrees")) {
+        double fov = number(*v, "camera.fov_y_degrees");
+        if (!(fov > 0.0 && fov < 180.0)) fail("camera.fov_y_degrees", "must be in (0, 180), got " + show(fov));
+        camera.fovYDegrees = float(fov);
+    }
+    if (const json* v = find(c, "near")) camera.nearPlane = above(number(*v, "camera.near"), 0.0, "camera.near");
+    if (const json* v = find(c, "far")) camera.farPlane = float(number(*v, "camera.far"));
+    if (!(camera.farPlane > camera.nearPlane))
+        fail("camera.far", "must be greater than camera.near (" + show(camera.nearPlane) + "), got " +
+                               show(camera.farPlane));
+
+    const glm::vec3 forward = camera.target - camera.position;
+    if (glm::length(forward) <= 0.0f) fail("camera.target", "must differ from camera.position");
+    if (glm::length(camera.up) <= 0.0f) fail("camera.up", "must be nonzero");
+    if (glm::length(glm::cross(glm::normalize(forward), glm::normalize(camera.up))) < 1e-4f)
+        fail("camera.up", "is parallel to the view direction (target - position)");
+}
+
+void readTransform(const json& t, Transform& transform) {
+    checkKeys(t, "transform", {"translation", "rotation_degrees", "scale"});
+    if (const json* v = find(t, "translation")) transform.translation = vec3(*v, "transform.translation");
+    if (const json* v = find(t, "rotation_degrees")) transform.rotationDegrees = vec3(*v, "transform.rotation_degrees");
+    if (const json* v = find(t, "scale")) transform.scale = above(number(*v, "transform.scale"), 0.0, "transform.scale");
+}
+
+// nlohmann keeps the last of two equal keys; a scene with both is almost surely a mistake, so a
+// parser callback records the first duplicate with its path.
+struct DuplicateKeyFinder {
+    struct Frame {
+        std::set<std::string> keys;
+        std::string current;
+    };
+    std::vector<Frame> frames;
+    std::string duplicate; // path of the first duplicate key
+
+    bool operator()(int, json::parse_event_t event, json& parsed) {
+        switch (event) {
+        case json::parse_event_t::object_start: frames.emplace_back(); break;
+        case json::parse_event_t::object_end:
+            if (!frames.empty()) frames.pop_back();
+            break;
+        case json::parse_event_t::key:
+            if (!frames.empty() && parsed.is_string()) {
+                Frame& f = frames.back();
+                f.current = parsed.get<std::string>();
+                if (!f.keys.insert(f.current).second && duplicate.empty()) {
+                    for (const Frame& outer : frames) duplicate = child(duplicate, outer.current);
+                }
+            }
+            break;
+        default: break;
+        }
+        return true;
+    }
+};
+
+Scene readScene(const json& root, const std::filesystem::path& baseDir) {
+    checkKeys(root, "", {"mesh", "normalise", "transform", "material", "light", "camera", "resolution", "image",
+                         "cutoff", "background"});
+    const json* meshValue = find(root, "mesh");
+    if (!meshValue) fail("mesh", "required key is missing (\"procedural:torus\" or a path to a .glb/.gltf file)");
+    const std::string source = stringValue(*meshValue, "mesh");
+    if (source.empty()) fail("mesh", "must not be empty");
+    const bool procedural = source.rfind("procedural:", 0) == 0;
+    std::optional<bool> normalise;
+    if (const json* v = find(root, "normalise")) normalise = boolean(*v, "normalise");
+
+    // Every key not given keeps the built-in default scene's value.
+    Scene scene = defaultScene();
+    DensityRequest density;
+    if (const json* v = find(root, "transform")) readTransform(*v, scene.transform);
+    if (const json* v = find(root, "material")) readMaterial(*v, scene.material, density);
+    if (const json* v = find(root, "light")) readLight(*v, scene.light);
+    if (const json* v = find(root, "camera")) readCamera(*v, scene.camera);
+    if (const json* v = find(root, "resolution")) {
+        int n = integer(*v, "resolution");
+        if (n < 2 || n > 1024) fail("resolution", "must be in [2, 1024], got " + std::to_string(n));
+        scene.resolution = n;
+    }
+    if (const json* v = find(root, "image")) {
+        checkKeys(*v, "image", {"width", "height"});
+        for (int axis = 0; axis < 2; ++axis) {
+            const char* key = axis == 0 ? "width" : "height";
+            if (const json* s = find(*v, key)) {
+                int size = integer(*s, child("image", key));
+                if (size <= 0 || size > 16384)
+                    fail(child("image", key), "must be in [1, 16384], got " + std::to_string(size));
+                scene.imageSize[axis] = size;
+            }
+        }
+    }
+    if (const json* v = find(root, "cutoff")) {
+        double c = number(*v, "cutoff");
+        if (c < 0.0 || c >= 1.0) fail("cutoff", "must be in [0, 1) (0 turns the cutoff off), got " + show(c));
+        scene.propagation.cutoffRadiance = float(c);
+    }
+    if (const json* v = find(root, "background")) scene.background = nonNegativeVec3(*v, "background");
+
+    // The mesh last: everything cheap to check has been checked.
+    Expected<Mesh> mesh = loadMeshSource(source, baseDir);
+    if (!mesh) fail("mesh", mesh.error().message);
+    scene.mesh = std::move(mesh).value();
+    if (normalise.value_or(!procedural)) normaliseMesh(scene.mesh);
+    if (procedural) {
+        scene.meshSource = source;
+    } else {
+        scene.meshSource = resolveMeshPath(source, baseDir).string();
+    }
+
+    const Bounds box = scene.mesh.bounds();
+    switch (density.kind) {
+    case DensityRequest::Kind::Uniform: scene.material.density = {}; break;
+    case DensityRequest::Kind::Core: scene.material.density = bakeCoreDensity(box, density.samples, density.core); break;
+    case DensityRequest::Kind::Veins:
+        scene.material.density = bakeVeinDensity(box, density.samples, density.veins);
+        break;
+    }
+    return scene;
+}
+
+} // namespace
+
+Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourceName,
+                           const std::filesystem::path& baseDir) {
+    DuplicateKeyFinder duplicates;
+    json root;
+    try {
+        root = json::parse(jsonText, std::ref(duplicates), /*allow_exceptions=*/true, /*ignore_comments=*/true);
+    } catch (const json::parse_error& e) {
+        // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep "line L, column C: ...".
+        std::string what = e.what();
+        size_t bracket = what.find("] ");
+        if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
+        return makeError(sourceName + ": not valid JSON: " + what);
+    }
+    if (!duplicates.duplicate.empty())
+        return makeError(sourceName + ": " + duplicates.duplicate + ": duplicate key");
+    try {
+        return readScene(root, baseDir);
+    } catch (const SceneFailure& failure) {
+        return makeError(sourceName + ": " + failure.message);
+    }
+}
+
+Expected<Scene> loadSceneFile(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return makeError(path.string() + ": no such file");
+    if (std::filesystem::is_directory(path, ec)) return makeError(path.string() + ": is a folder, not a scene file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return makeError(path.string() + ": cannot be read");
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (in.bad()) return makeError(path.string() + ": read failed");
+    return parseScene(text.str(), path.string(), path.parent_path());
+}
+
+} // namespace stepmap

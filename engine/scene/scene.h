@@ -1,0 +1,66 @@
+// A scene: one mesh, its transform, material, light, camera and render settings.
+// The JSON format is documented in docs/scene-format.md.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "core/error.h"
+#include "core/material.h"
+#include "core/mesh.h"
+
+namespace stepmap {
+
+struct Camera {
+    glm::vec3 position{0.0f, 0.0f, 2.2f};
+    glm::vec3 target{0.0f};
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+    float fovYDegrees = 40.0f;
+    float nearPlane = 0.01f;
+    float farPlane = 100.0f;
+    glm::mat4 view() const;
+    glm::mat4 projection(float aspect) const; // Vulkan clip space (y down, depth 0..1)
+};
+
+// Object-to-world: scale, then rotate (degrees about x, then y, then z), then translate.
+struct Transform {
+    glm::vec3 translation{0.0f};
+    glm::vec3 rotationDegrees{0.0f};
+    float scale = 1.0f;
+    glm::mat4 matrix() const;
+};
+
+struct Scene {
+    std::string meshSource = "procedural:torus"; // "procedural:<name>" or a glTF path
+    Mesh mesh;                                    // loaded, validated, welded
+    Transform transform;
+    Material material;
+    DirectionalLight light;                       // direction in world space
+    Camera camera;
+    int resolution = 32;                          // N: voxels across the object's longest side
+    glm::ivec2 imageSize{256, 256};
+    PropagationSettings propagation;
+    glm::vec3 background{0.02f, 0.02f, 0.025f};
+};
+
+// The built-in default scene: a back-lit translucent torus (thin ring, thick body) that shows
+// light through its thin parts. Needs no files.
+Scene defaultScene();
+
+// Parse a scene file. Unknown keys, wrong types, missing required fields and out-of-range values
+// are errors naming the file and the key ("scene.json: material.sigma_s[1]: must be >= 0").
+// Relative mesh paths are resolved against the scene file's folder. Loads the mesh.
+Expected<Scene> loadSceneFile(const std::filesystem::path& path);
+Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourceName,
+                           const std::filesystem::path& baseDir);
+
+// A mesh by source string: "procedural:sphere|torus|plate|box" or a .glb/.gltf path.
+Expected<Mesh> loadMeshSource(const std::string& source, const std::filesystem::path& baseDir);
+
+// The file a (non-procedural) mesh source names: a relative path is taken from baseDir, and the
+// result is lexically normalised. parseScene stores this in Scene::meshSource for glTF meshes.
+std::filesystem::path resolveMeshPath(const std::string& source, const std::filesystem::path& baseDir);
+
+} // namespace stepmap

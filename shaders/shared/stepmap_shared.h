@@ -1,0 +1,59 @@
+// Layouts shared by the shaders and the C++ passes: written once, checked with static_assert.
+// All members are vec4-sized so std140/std430 and C++ agree without padding rules.
+#ifndef STEPMAP_SHARED_H
+#define STEPMAP_SHARED_H
+
+#include "glsl_cpp.h"
+
+SHADER_NS_BEGIN
+
+// Workgroup sizes, used by the shaders' local_size and by dispatchThreads on the C++ side.
+#define STEPMAP_WG_LINEAR 64     // one thread per triangle, voxel or vertex
+#define STEPMAP_WG_ROWS_X 8      // propagate: one thread per row, 2D over the other two axes
+#define STEPMAP_WG_ROWS_Y 8
+
+// Voxel flag bits (voxel flags buffer, one uint per voxel).
+#define STEPMAP_FLAG_SOLID 1u
+#define STEPMAP_FLAG_SURFACE 2u
+
+// Per-frame grid and light parameters (uniform buffer "grid").
+struct GridParams {
+    ivec4 dims;    // xyz voxels per axis, w = uint words per z column in the solid bit mask
+    vec4 origin;   // xyz grid origin (object frame), w = voxel size h
+    vec4 steps;    // x, y, z = the 26-neighbour step lengths h, h*sqrt2, h*sqrt3; w = 1 / h
+    vec4 light;    // xyz = direction the light travels (object frame, unit), w = transmittance T
+    vec4 medium;   // x = cutoff depth (-ln cutoff radiance, +inf when off), yzw = homogeneous cost per unit, RGB
+    ivec4 counts;  // x = triangles, y = welded vertices, z = channels (1 or 3), w = 1 if heterogeneous
+    vec4 densityMin;  // heterogeneous: xyz = density box min (object frame), w unused
+    vec4 densityMax;  // xyz = density box max
+    ivec4 densityDims; // xyz = density samples per axis
+};
+
+// Propagation control block: indirect dispatch arguments for the three row walks, which the
+// control shader zeroes once a whole round changed nothing.
+struct PropagateControl {
+    uvec4 argsX;   // xyz = workgroups of the walk along x (w unused)
+    uvec4 argsY;
+    uvec4 argsZ;
+    uvec4 state;   // x = changed in this round, y = rounds run, z = converged (1), w = unused
+};
+
+// Statistics the passes count on the GPU.
+struct GridCounters {
+    uvec4 voxels;  // x = solid voxels, y = surface voxels, z = surface voxels that are sources, w = unshaded vertices
+};
+
+struct ChannelPush {
+    uvec4 value;   // x = channel, y = voxel count, z = walk axis (propagate), w unused
+};
+
+SHADER_NS_END
+
+#ifdef __cplusplus
+static_assert(sizeof(stepmap::shader::GridParams) == 9 * 16);
+static_assert(sizeof(stepmap::shader::PropagateControl) == 64);
+static_assert(sizeof(stepmap::shader::GridCounters) == 16);
+static_assert(sizeof(stepmap::shader::ChannelPush) == 16);
+#endif
+
+#endif

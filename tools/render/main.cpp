@@ -1,0 +1,191 @@
+// stepmap-render: render a scene headless to PNG or EXR.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "gpu/context.h"
+#include "render/grid_dump.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "scene/mesh_io.h"
+#include "scene/scene.h"
+
+namespace {
+
+const char* kUsage = R"(usage: stepmap-render [scene.json] [options]
+
+Renders a translucent object with the voxel step map (Ozawa et al.) headless, to PNG or EXR.
+With no scene file it renders the built-in default scene: a back-lit translucent torus.
+
+options:
+  --out FILE          output image, .png (8-bit sRGB) or .exr (linear half float);
+                      default stepmap.png
+  --mesh FILE         render this glTF mesh (.glb/.gltf), normalised to a longest side of 1, in the
+                      default scene's setup (camera, light, material); replaces the scene's mesh
+  --res N             voxels across the object's longest side (N >= 2; the grid adds 1 voxel of
+                      padding on each side)
+  --size WxH          image size in pixels (default 256x256, or the scene's)
+  --cutoff X          stop propagating where exp(-w) < X (default 1/1024; 0 = off, exact everywhere)
+  --msaa N            multisampling: 1, 2, 4 or 8 samples (default 1)
+  --reference-cpu     run voxelize, light, propagate, radiance and shade on the CPU reference
+                      path instead of the GPU (the draw still uses Vulkan)
+  --dump-grid DIR     write the voxel grid as NumPy .npy files (solid, surface, a, w, cost) and
+                      grid.json into DIR
+  --stats             print per-pass GPU milliseconds and voxel counts
+  --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
+  --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
+  -h, --help          show this help
+
+exit status: 0 on success, 1 on an error (one line on stderr saying what and where), 2 on bad usage.
+)";
+
+int fail(const std::string& message) {
+    std::fprintf(stderr, "stepmap-render: error: %s\n", message.c_str());
+    return 1;
+}
+
+int usageError(const std::string& message) {
+    std::fprintf(stderr, "stepmap-render: %s (see --help)\n", message.c_str());
+    return 2;
+}
+
+bool parseInt(const char* s, int& out) {
+    char* end = nullptr;
+    long v = std::strtol(s, &end, 10);
+    if (!s[0] || *end || v < -1000000000L || v > 1000000000L) return false;
+    out = int(v);
+    return true;
+}
+
+bool parseFloat(const char* s, float& out) {
+    char* end = nullptr;
+    out = std::strtof(s, &end);
+    return s[0] && !*end;
+}
+
+void printStats(const stepmap::Renderer& r) {
+    const stepmap::FrameStats& s = r.stats();
+    std::printf("grid %dx%dx%d, voxel size %.6g, %u solid, %u surface, %u sources\n", s.grid.dims.x, s.grid.dims.y,
+                s.grid.dims.z, s.grid.voxelSize, s.solidVoxels, s.surfaceVoxels, s.sourceVoxels);
+    std::printf("mesh %u triangles, %u welded vertices, %u degenerate triangles skipped, %u boundary edges\n", s.triangles,
+                s.weldedVertices, s.degenerateTriangles, s.boundaryEdges);
+    std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
+    double total = 0.0;
+    for (const auto& p : s.passes) {
+        std::printf("  %-10s %8.3f ms%s\n", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
+        total += p.gpuMs;
+    }
+    std::printf("  %-10s %8.3f ms\n", "total", total);
+    if (s.cpuReferenceMs > 0.0) std::printf("  cpu stages %8.3f ms (reference path)\n", s.cpuReferenceMs);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, device;
+    int res = -1, msaa = 1, width = -1, height = -1;
+    float cutoff = -1.0f;
+    bool stats = false, cpu = false, validation = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto value = [&](const char* name) -> const char* {
+            if (i + 1 >= argc) return nullptr;
+            (void)name;
+            return argv[++i];
+        };
+        if (a == "-h" || a == "--help") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
+                   a == "--msaa" || a == "--cutoff") {
+            const char* v = value(a.c_str());
+            if (!v) return usageError(a + " needs a value");
+            if (a == "--out") outPath = v;
+            else if (a == "--mesh") meshPath = v;
+            else if (a == "--dump-grid") dumpDir = v;
+            else if (a == "--device") device = v;
+            else if (a == "--res") {
+                if (!parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
+                if (res < 2) return fail("--res " + std::string(v) + ": the resolution must be at least 2");
+            } else if (a == "--msaa") {
+                if (!parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
+            } else if (a == "--cutoff") {
+                if (!parseFloat(v, cutoff) || !(cutoff >= 0.0f && cutoff < 1.0f))
+                    return fail("--cutoff " + std::string(v) + ": must be a number in [0, 1)");
+            } else if (a == "--size") {
+                if (std::sscanf(v, "%dx%d", &width, &height) != 2) return usageError("--size: expected WxH, got \"" + std::string(v) + "\"");
+                if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+                    return fail("--size " + std::string(v) + ": width and height must be in 1..16384");
+            }
+        } else if (a == "--stats") stats = true;
+        else if (a == "--reference-cpu") cpu = true;
+        else if (a == "--validation") validation = true;
+        else if (!a.empty() && a[0] == '-') return usageError("unknown option " + a);
+        else if (scenePath.empty()) scenePath = a;
+        else return usageError("more than one scene file given (" + scenePath + ", " + a + ")");
+    }
+
+    stepmap::Status outOk = stepmap::checkImagePath(outPath);
+    if (!outOk) return fail(outOk.error().message);
+
+    stepmap::Scene scene;
+    if (!scenePath.empty()) {
+        auto loaded = stepmap::loadSceneFile(scenePath);
+        if (!loaded) return fail(loaded.error().message);
+        scene = std::move(*loaded);
+    } else {
+        scene = stepmap::defaultScene();
+    }
+    if (!meshPath.empty()) {
+        auto mesh = stepmap::loadGltf(meshPath);
+        if (!mesh) return fail(mesh.error().message);
+        stepmap::normaliseMesh(*mesh);
+        scene.mesh = std::move(*mesh);
+        scene.meshSource = meshPath;
+    }
+    if (scene.mesh.degenerateTriangles > 0)
+        std::fprintf(stderr, "stepmap-render: warning: %s: skipped %u zero-area triangles\n", scene.meshSource.c_str(),
+                     scene.mesh.degenerateTriangles);
+    if (scene.mesh.boundaryEdges > 0)
+        std::fprintf(stderr, "stepmap-render: warning: %s: the mesh is not closed (%u boundary edges); the solid may leak\n",
+                     scene.meshSource.c_str(), scene.mesh.boundaryEdges);
+    if (res > 0) scene.resolution = res;
+    if (width > 0) scene.imageSize = {width, height};
+    if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
+
+    stepmap::gpu::ContextOptions copt;
+    copt.deviceSubstring = device;
+    copt.validation = validation;
+    auto ctx = stepmap::gpu::createContext(copt);
+    if (!ctx) return fail(ctx.error().message);
+    int code = 0;
+    {
+        stepmap::RenderOptions ropt;
+        ropt.cpuReference = cpu;
+        ropt.msaaSamples = msaa;
+        auto renderer = stepmap::Renderer::create(**ctx, scene, ropt);
+        if (!renderer) {
+            code = fail(renderer.error().message);
+        } else {
+            stepmap::Status s = (*renderer)->renderFrame();
+            std::vector<float> rgba;
+            if (s) s = (*renderer)->readImage(rgba);
+            if (s) s = stepmap::writeImage(outPath, rgba, scene.imageSize.x, scene.imageSize.y);
+            if (s && !dumpDir.empty()) {
+                auto grid = (*renderer)->readGrid();
+                s = grid ? stepmap::dumpGrid(dumpDir, *grid, scene.propagation) : stepmap::Status(grid.error());
+            }
+            if (!s) code = fail(s.error().message);
+            else {
+                if (stats) printStats(**renderer);
+                std::fprintf(stderr, "stepmap-render: wrote %s (%dx%d, N=%d)\n", outPath.c_str(), scene.imageSize.x,
+                             scene.imageSize.y, scene.resolution);
+            }
+        }
+    }
+    if (code == 0 && stepmap::gpu::validationMessageCount() > 0)
+        code = fail(std::to_string(stepmap::gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
+    stepmap::gpu::destroyContext(*ctx);
+    return code;
+}
