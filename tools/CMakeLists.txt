@@ -1,4 +1,4 @@
-foreach(tool render)
+foreach(tool render bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
     add_subdirectory(${tool})
   endif()

@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""End-to-end checks of the command-line tools, as a user runs them.
+
+- Every bad input in tests/data/bad/ (listed in its README with the message it must produce) makes
+  stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
+- Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
+- The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
+Usage: cli_test.py <path to stepmap-render>
+"""
+import json
+import os
+import re
+import struct
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BAD = os.path.join(ROOT, "tests", "data", "bad")
+failures = []
+passed = 0
+
+
+def run(render, args, cwd=None):
+    return subprocess.run([render] + args, capture_output=True, text=True, timeout=300, cwd=cwd)
+
+
+def check(name, ok, detail=""):
+    global passed
+    if ok:
+        passed += 1
+        print(f"ok   {name}")
+    else:
+        failures.append(name)
+        print(f"FAIL {name}: {detail}")
+
+
+def expect_error(render, name, args, substring, out):
+    r = run(render, args + ["--out", out])
+    lines = [l for l in r.stderr.splitlines() if "error:" in l]
+    check(name, r.returncode == 1 and len(lines) == 1 and substring in lines[0] and not os.path.exists(out),
+          f"exit {r.returncode}, stderr {r.stderr.strip()!r}, expected {substring!r}")
+
+
+def bad_cases():
+    rows = []
+    with open(os.path.join(BAD, "README.md")) as f:
+        for line in f:
+            m = re.match(r"\|\s*`([^`]+)`\s*\|\s*`([^`]+)`\s*\|", line)
+            if m:
+                rows.append((m.group(1), m.group(2)))
+    return rows
+
+
+def read_npy_shape(path):
+    with open(path, "rb") as f:
+        magic = f.read(6)
+        assert magic == b"\x93NUMPY", path
+        f.read(2)
+        (hlen,) = struct.unpack("<H", f.read(2))
+        header = f.read(hlen).decode()
+    return tuple(int(x) for x in re.search(r"'shape': \(([^)]*)\)", header).group(1).split(",") if x.strip())
+
+
+def main():
+    render = sys.argv[1]
+    tmp = tempfile.mkdtemp(prefix="stepmap-cli-")
+    out = os.path.join(tmp, "out.png")
+    cases = bad_cases()
+    check("bad-input table is not empty", len(cases) >= 10, f"{len(cases)} rows")
+    for fname, substring in cases:
+        path = os.path.join(BAD, fname)
+        args = [path] if fname.endswith(".json") else ["--mesh", path]
+        expect_error(render, f"bad input {fname}", args, substring, out)
+    expect_error(render, "resolution below 2", ["--res", "1"], "at least 2", out)
+    expect_error(render, "unsupported extension", [], "unsupported image format", os.path.join(tmp, "out.bmp"))
+    expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
+    expect_error(render, "missing scene file", [os.path.join(tmp, "absent.json")], "absent.json", out)
+    r = run(render, ["--frobnicate"])
+    check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
+
+    # The default scene, its grid dump and its stats.
+    dump = os.path.join(tmp, "grid")
+    r = run(render, ["--out", out, "--dump-grid", dump, "--stats", "--res", "16"])
+    check("default scene renders", r.returncode == 0 and os.path.getsize(out) > 1000, r.stderr)
+    check("--stats prints every pass", all(p in r.stdout for p in ["voxelize", "light", "propagate", "radiance", "shade", "draw"]),
+          r.stdout)
+    with open(os.path.join(dump, "grid.json")) as f:
+        grid = json.load(f)
+    dims = grid["dims"]
+    check("grid.json fields", all(k in grid for k in ["dims", "origin", "voxel_size", "cutoff"]) and max(dims) == 18, str(grid))
+    for field in ["solid", "surface", "a", "w", "cost"]:
+        shape = read_npy_shape(os.path.join(dump, field + ".npy"))
+        check(f"{field}.npy has the grid's shape", shape == (dims[2], dims[1], dims[0]), f"{shape} vs {dims}")
+    leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
+    check("no temporary files left", not leftovers, str(leftovers))
+
+    print(f"{passed} passed, {len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

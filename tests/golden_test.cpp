@@ -1,0 +1,81 @@
+// Whole-image regression: every scene in tests/golden/scenes.txt rendered at 256x256 against its
+// golden PNG. Metric and tolerance: tests/golden/README.md.
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "gpu_fixture.h"
+#include "render/image_io.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
+#include "test_assets.h"
+
+namespace {
+
+using namespace stepmap;
+
+std::vector<std::string> goldenScenes() {
+    std::vector<std::string> names;
+    std::ifstream in(test::sourceDir() / "tests/golden/scenes.txt");
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        names.push_back(line.substr(0, line.rfind(".json")));
+    }
+    return names;
+}
+
+class GoldenImage : public test::GpuParamTest<std::string> {};
+
+TEST_P(GoldenImage, MatchesWithinTolerance) {
+    const std::string name = GetParam();
+    auto scenePath = test::sourceDir() / "tests/data/scenes" / (name + ".json");
+    std::ifstream probe(scenePath);
+    std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
+    if (text.find("shared/assets") != std::string::npos && !std::filesystem::exists(test::assetsDir()))
+        GTEST_SKIP() << name << " needs " << test::assetsDir();
+    auto scene = loadSceneFile(scenePath);
+    ASSERT_TRUE(scene.ok()) << scene.error().message;
+    scene->imageSize = {256, 256};
+
+    auto renderer = Renderer::create(ctx(), *scene, {});
+    ASSERT_TRUE(renderer.ok()) << renderer.error().message;
+    ASSERT_TRUE((*renderer)->renderFrame().ok());
+    std::vector<float> rendered;
+    ASSERT_TRUE((*renderer)->readImage(rendered).ok());
+
+    std::vector<float> golden;
+    int w = 0, h = 0;
+    Status read = readImage(test::sourceDir() / "tests/golden" / (name + ".png"), golden, w, h);
+    ASSERT_TRUE(read.ok()) << read.error().message << " (create it with tools/update-goldens.sh " << name << ")";
+    ASSERT_EQ(w, 256);
+    ASSERT_EQ(h, 256);
+
+    // Compare as 8-bit sRGB, the way the PNG stores it.
+    double sumSquares = 0.0;
+    size_t bad = 0, pixels = size_t(w) * h;
+    for (size_t i = 0; i < pixels; ++i) {
+        bool pixelBad = false;
+        for (int c = 0; c < 3; ++c) {
+            float a = std::round(linearToSrgb(rendered[i * 4 + c]) * 255.0f) / 255.0f;
+            float b = std::round(linearToSrgb(golden[i * 4 + c]) * 255.0f) / 255.0f;
+            float d = a - b;
+            sumSquares += double(d) * d;
+            pixelBad |= std::fabs(d) > 0.05f;
+        }
+        bad += pixelBad ? 1 : 0;
+    }
+    double rmse = std::sqrt(sumSquares / double(pixels * 3));
+    double badShare = double(bad) / double(pixels);
+    EXPECT_LE(rmse, 0.01) << name << ": RMSE " << rmse;
+    EXPECT_LE(badShare, 0.005) << name << ": " << bad << " pixels differ by more than 0.05";
+    RecordProperty("rmse", std::to_string(rmse));
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, GoldenImage, ::testing::ValuesIn(goldenScenes()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+} // namespace

@@ -1,0 +1,464 @@
+// stepmap-bench: per-pass GPU times, frame times and the CPU Dijkstra reference for each
+// (model, N), like the paper's Table 1.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "gpu/context.h"
+#include "reference/reference.h"
+#include "render/renderer.h"
+#include "scene/mesh_io.h"
+#include "scene/npy.h"
+#include "scene/scene.h"
+
+namespace fs = std::filesystem;
+using namespace stepmap;
+
+namespace {
+
+const char* kUsage = R"(usage: stepmap-bench [options]
+
+Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: setup, per-pass GPU
+milliseconds (from the passes' timestamps), frame wall time and FPS, and the CPU Dijkstra reference
+on the same voxel grid. The main table shows "full" frames, where every pass is forced to run
+again each frame; the second shows the static steady state (the frame graph skips passes whose
+inputs did not change) and the ratio propagate (GPU) / Dijkstra (CPU).
+
+options:
+  --models LIST     comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon,
+                    dragon_lo, buddha, buddha_lo (Stanford meshes from the assets folder:
+                    $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets);
+                    or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist
+  --res LIST        comma list of resolutions N >= 2 (default 16,32,64)
+  --frames K        frames measured per row; medians over them (default 10)
+  --warmup W        frames run and discarded before measuring (default 3)
+  --size WxH        image size in pixels (default 800x600)
+  --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
+  --deform          time a deforming mesh (not available yet: there is no deform pass)
+  --json FILE       also write the rows as a JSON list (written atomically)
+  --csv FILE        also write the rows as CSV (written atomically)
+  --device NAME     use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
+  -h, --help        show this help
+
+exit status: 0 on success, 1 on an error (one line on stderr), 2 on bad usage.
+)";
+
+int fail(const std::string& message) {
+    std::fprintf(stderr, "stepmap-bench: error: %s\n", message.c_str());
+    return 1;
+}
+
+int usageError(const std::string& message) {
+    std::fprintf(stderr, "stepmap-bench: %s (see --help)\n", message.c_str());
+    return 2;
+}
+
+bool parseInt(const std::string& s, int& out) {
+    char* end = nullptr;
+    long v = std::strtol(s.c_str(), &end, 10);
+    if (s.empty() || *end || v < -1000000000L || v > 1000000000L) return false;
+    out = int(v);
+    return true;
+}
+
+std::vector<std::string> splitCommas(const std::string& s) {
+    std::vector<std::string> parts;
+    size_t start = 0;
+    for (;;) {
+        size_t comma = s.find(',', start);
+        parts.push_back(s.substr(start, comma - start));
+        if (comma == std::string::npos) return parts;
+        start = comma + 1;
+    }
+}
+
+// The table's pass columns, in pipeline order. A pass the renderer does not have prints "-".
+constexpr const char* kPasses[] = {"deform", "voxelize", "light", "propagate", "radiance", "shade", "draw"};
+constexpr int kPassCount = int(std::size(kPasses));
+constexpr const char* kStanford[] = {"bunny", "bunny_lo", "dragon", "dragon_lo", "buddha", "buddha_lo"};
+constexpr const char* kProcedural[] = {"sphere", "torus", "plate", "box"};
+
+struct Model {
+    std::string name;   // as given on the command line
+    std::string source; // "procedural:<name>" or the glTF path
+    Mesh mesh;
+};
+
+struct Row {
+    std::string model, source, device;
+    int res = 0;
+    glm::ivec3 dims{0};
+    uint32_t triangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
+    double setupMs = 0, firstFrameMs = 0;
+    std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
+    double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
+    double steadyMs = 0, steadyFps = 0;
+    std::string steadyPasses; // what still ran in a static frame
+    double dijkstraMs = 0;
+    std::optional<double> ratio;
+    double wMaxRelDiff = 0; // GPU step map vs Dijkstra's, below the cutoff depth
+};
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The assets folder: $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets
+// or ../shared/assets from the current folder. Empty when none exists.
+fs::path findAssets(std::vector<std::string>& looked) {
+    std::vector<fs::path> candidates;
+    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) candidates.emplace_back(env);
+    candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / ".." / "shared" / "assets");
+    candidates.emplace_back("assets");
+    candidates.push_back(fs::path("..") / "shared" / "assets");
+    std::error_code ec;
+    for (const fs::path& c : candidates) {
+        looked.push_back(c.lexically_normal().string());
+        if (fs::is_directory(c, ec)) return c.lexically_normal();
+    }
+    return {};
+}
+
+Expected<Model> loadModel(const std::string& name, const fs::path& assets, const std::vector<std::string>& looked) {
+    Model m{name, "", {}};
+    bool procedural = std::find(std::begin(kProcedural), std::end(kProcedural), name) != std::end(kProcedural);
+    bool stanford = std::find(std::begin(kStanford), std::end(kStanford), name) != std::end(kStanford);
+    fs::path path(name);
+    if (procedural) {
+        m.source = "procedural:" + name;
+    } else if (stanford) {
+        if (assets.empty()) {
+            std::string where;
+            for (const std::string& l : looked) where += (where.empty() ? "" : ", ") + l;
+            return makeError("model \"" + name + "\": the assets folder was not found (looked in " + where + "; set $STEPMAP_ASSETS)");
+        }
+        m.source = (assets / (name + ".glb")).string();
+        if (!fs::exists(m.source)) return makeError("model \"" + name + "\": " + m.source + " does not exist");
+    } else if (path.extension() == ".glb" || path.extension() == ".gltf") {
+        if (!fs::exists(path)) return makeError("model \"" + name + "\": no such file");
+        m.source = name;
+    } else {
+        return makeError("unknown model \"" + name +
+                         "\" (known: sphere, torus, plate, box, bunny, bunny_lo, dragon, dragon_lo, buddha, buddha_lo, or a .glb/.gltf path)");
+    }
+    auto mesh = loadMeshSource(m.source, {});
+    if (!mesh) return makeError("model \"" + name + "\": " + mesh.error().message);
+    m.mesh = std::move(*mesh);
+    if (!procedural) normaliseMesh(m.mesh); // as stepmap-render --mesh: longest side 1, centred
+    return m;
+}
+
+// A file we will write at the end: fail now, not after minutes of measuring.
+Status checkWritable(const std::string& option, const fs::path& path) {
+    std::error_code ec;
+    fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    if (fs::is_directory(path, ec)) return makeError(option + " " + path.string() + ": is a folder");
+    if (!fs::is_directory(dir, ec)) return makeError(option + " " + path.string() + ": folder " + dir.string() + " does not exist");
+    if (access(dir.c_str(), W_OK) != 0) return makeError(option + " " + path.string() + ": folder " + dir.string() + " is not writable");
+    return {};
+}
+
+struct Settings {
+    int frames = 10, warmup = 3, dijkstraRuns = 3;
+    glm::ivec2 size{800, 600};
+    float cutoff = -1.0f; // < 0: the scene's default
+};
+
+// Runs one row: setup, W + K full frames, W + K static frames, the CPU Dijkstra on the GPU's grid.
+Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
+    Scene scene = defaultScene();
+    scene.mesh = model.mesh;
+    scene.meshSource = model.source;
+    scene.resolution = res;
+    scene.imageSize = set.size;
+    if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
+
+    Row row;
+    row.model = model.name;
+    row.source = model.source;
+    row.device = ctx.properties.deviceName;
+    row.res = res;
+    auto t0 = std::chrono::steady_clock::now();
+    auto created = Renderer::create(ctx, scene, RenderOptions{});
+    if (!created) return makeError(model.name + " N=" + std::to_string(res) + ": " + created.error().message);
+    row.setupMs = msSince(t0);
+    Renderer& r = **created;
+
+    // (a) Full frames. setTransform with the unchanged transform touches the geometry-dependent
+    // parameters (view, light, medium), and voxelize reads `medium`, so every pass runs again.
+    std::vector<double> frameMs, passMs[kPassCount];
+    for (int i = 0; i < set.warmup + set.frames; ++i) {
+        r.setTransform(scene.transform);
+        t0 = std::chrono::steady_clock::now();
+        Status s = r.renderFrame();
+        double ms = msSince(t0);
+        if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+        if (i == 0) row.firstFrameMs = ms;
+        for (const PassTiming& p : r.stats().passes)
+            if (!p.ran) return makeError("pass " + p.name + " did not run in a forced full frame: the measurement would be wrong");
+        if (i < set.warmup) continue;
+        frameMs.push_back(ms);
+        for (int c = 0; c < kPassCount; ++c)
+            for (const PassTiming& p : r.stats().passes)
+                if (p.name == kPasses[c]) passMs[c].push_back(p.gpuMs);
+    }
+    const FrameStats& st = r.stats();
+    row.dims = st.grid.dims;
+    row.triangles = st.triangles;
+    row.solid = st.solidVoxels;
+    row.surface = st.surfaceVoxels;
+    row.sources = st.sourceVoxels;
+    row.rounds = st.propagationRounds;
+    row.submits = st.submits;
+    row.frameMs = median(frameMs);
+    row.frameMin = *std::min_element(frameMs.begin(), frameMs.end());
+    row.frameMax = *std::max_element(frameMs.begin(), frameMs.end());
+    row.fps = 1000.0 / row.frameMs;
+    for (int c = 0; c < kPassCount; ++c)
+        if (!passMs[c].empty() && ctx.hasTimestamps) row.passMs[c] = median(passMs[c]);
+
+    // The CPU reference on this very grid (same solid, cost and sources), before the static
+    // frames so the GPU's step map is the one the full frames computed.
+    auto grid = r.readGrid();
+    if (!grid) return makeError(model.name + " N=" + std::to_string(res) + ": reading the grid: " + grid.error().message);
+    std::vector<float> gpuW = grid->w;
+    std::vector<double> dijkstraMs;
+    for (int i = 0; i < set.dijkstraRuns; ++i) {
+        t0 = std::chrono::steady_clock::now();
+        reference::propagate(scene.propagation, *grid);
+        dijkstraMs.push_back(msSince(t0));
+    }
+    row.dijkstraMs = median(dijkstraMs);
+    int propagateColumn = 3;
+    if (row.passMs[propagateColumn] && row.dijkstraMs > 0) row.ratio = *row.passMs[propagateColumn] / row.dijkstraMs;
+    const float cutoffDepth = scene.propagation.cutoffDepth();
+    for (size_t i = 0; i < gpuW.size(); ++i) {
+        float cpu = grid->w[i], gpu = gpuW[i];
+        double d = cpu < cutoffDepth ? std::fabs(double(gpu) - cpu) / std::max(std::fabs(double(cpu)), 1e-6)
+                                     : (gpu < cutoffDepth ? std::numeric_limits<double>::infinity() : 0.0);
+        row.wMaxRelDiff = std::max(row.wMaxRelDiff, d);
+    }
+    if (row.wMaxRelDiff > 1e-4)
+        std::fprintf(stderr, "stepmap-bench: warning: %s N=%d: GPU step map differs from Dijkstra's (max relative %.3g)\n",
+                     model.name.c_str(), res, row.wMaxRelDiff);
+
+    // (b) The static steady state: nothing changes, the frame graph skips what it can.
+    frameMs.clear();
+    for (int i = 0; i < set.warmup + set.frames; ++i) {
+        t0 = std::chrono::steady_clock::now();
+        Status s = r.renderFrame();
+        double ms = msSince(t0);
+        if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+        if (i >= set.warmup) frameMs.push_back(ms);
+    }
+    for (const PassTiming& p : r.stats().passes)
+        if (p.ran) row.steadyPasses += (row.steadyPasses.empty() ? "" : "+") + p.name;
+    row.steadyMs = median(frameMs);
+    row.steadyFps = 1000.0 / row.steadyMs;
+    return row;
+}
+
+std::string cell(const std::optional<double>& v, int width, int precision) {
+    char buf[64];
+    if (v) std::snprintf(buf, sizeof buf, "%*.*f", width, precision, *v);
+    else std::snprintf(buf, sizeof buf, "%*s", width, "-");
+    return buf;
+}
+
+void printTables(const std::vector<Row>& rows, const Settings& set) {
+    std::printf("full frames (every pass forced each frame), %dx%d, median of %d after %d warm-up; GPU ms per pass\n",
+                set.size.x, set.size.y, set.frames, set.warmup);
+    std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
+    for (const char* p : kPasses) std::printf(" %9.9s", p);
+    std::printf(" %9s %8s %8s %7s\n", "frame", "min", "max", "fps");
+    for (const Row& r : rows) {
+        char dims[32];
+        std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
+        std::printf("%-10.10s %4d %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, dims, r.solid, r.surface, r.setupMs);
+        for (int c = 0; c < kPassCount; ++c) std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
+        std::printf(" %9.2f %8.2f %8.2f %7.1f\n", r.frameMs, r.frameMin, r.frameMax, r.fps);
+    }
+    std::printf("\nstatic steady state and the CPU reference (single-threaded Dijkstra, median of %d, same grid)\n", set.dijkstraRuns);
+    std::printf("%-10s %4s %9s %8s %-16s %7s %10s %12s %9s\n", "model", "N", "steady ms", "fps", "still runs", "rounds",
+                "propagate", "dijkstra ms", "gpu/cpu");
+    for (const Row& r : rows)
+        std::printf("%-10.10s %4d %9.2f %8.1f %-16s %7u %s %12.3f %s\n", r.model.c_str(), r.res, r.steadyMs, r.steadyFps,
+                    r.steadyPasses.c_str(), r.rounds, cell(r.passMs[3], 10, 3).c_str(), r.dijkstraMs, cell(r.ratio, 9, 3).c_str());
+}
+
+nlohmann::json toJson(const Row& r) {
+    auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+    nlohmann::json j = {
+        {"model", r.model}, {"source", r.source}, {"device", r.device}, {"res", r.res},
+        {"dims", {r.dims.x, r.dims.y, r.dims.z}}, {"triangles", r.triangles}, {"solid", r.solid},
+        {"surface", r.surface}, {"sources", r.sources}, {"setup_ms", r.setupMs}, {"first_frame_ms", r.firstFrameMs},
+        {"fps", r.fps}, {"frame_ms", r.frameMs}, {"frame_ms_min", r.frameMin}, {"frame_ms_max", r.frameMax},
+        {"steady_frame_ms", r.steadyMs}, {"steady_fps", r.steadyFps}, {"steady_passes", r.steadyPasses},
+        {"dijkstra_ms", r.dijkstraMs}, {"ratio", opt(r.ratio)}, {"propagation_rounds", r.rounds},
+        {"submits", r.submits}, {"w_max_rel_diff", std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
+    };
+    for (int c = 0; c < kPassCount; ++c) j[std::string(kPasses[c]) + "_ms"] = opt(r.passMs[c]);
+    return j;
+}
+
+std::string toCsv(const std::vector<Row>& rows) {
+    std::vector<std::string> keys = {"model", "res", "dims", "triangles", "solid", "surface", "setup_ms"};
+    for (const char* p : kPasses) keys.push_back(std::string(p) + "_ms");
+    for (const char* k : {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "steady_frame_ms", "steady_fps",
+                          "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
+        keys.push_back(k);
+    std::string out;
+    for (size_t k = 0; k < keys.size(); ++k) out += (k ? "," : "") + keys[k];
+    out += "\n";
+    for (const Row& r : rows) {
+        nlohmann::json j = toJson(r);
+        j["dims"] = std::to_string(r.dims.x) + "x" + std::to_string(r.dims.y) + "x" + std::to_string(r.dims.z);
+        for (size_t k = 0; k < keys.size(); ++k) {
+            const nlohmann::json& v = j[keys[k]];
+            out += k ? "," : "";
+            if (v.is_string()) out += "\"" + v.get<std::string>() + "\"";
+            else if (!v.is_null()) out += v.dump();
+        }
+        out += "\n";
+    }
+    return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Settings set;
+    std::vector<std::string> modelNames;
+    std::vector<int> resolutions = {16, 32, 64};
+    std::string jsonPath, csvPath, device;
+    bool deform = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == "-h" || a == "--help") {
+            std::fputs(kUsage, stdout);
+            return 0;
+        } else if (a == "--deform") {
+            deform = true;
+        } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" || a == "--cutoff" ||
+                   a == "--json" || a == "--csv" || a == "--device") {
+            if (i + 1 >= argc) return usageError(a + " needs a value");
+            std::string v = argv[++i];
+            if (a == "--models") {
+                modelNames = splitCommas(v);
+                for (const std::string& m : modelNames)
+                    if (m.empty()) return usageError("--models: empty name in \"" + v + "\"");
+            } else if (a == "--res") {
+                resolutions.clear();
+                for (const std::string& n : splitCommas(v)) {
+                    int res = 0;
+                    if (!parseInt(n, res)) return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer");
+                    if (res < 2) return fail("--res " + v + ": every N must be at least 2, got " + n);
+                    resolutions.push_back(res);
+                }
+            } else if (a == "--frames" || a == "--warmup") {
+                int n = 0;
+                if (!parseInt(v, n)) return usageError(a + ": \"" + v + "\" is not an integer");
+                if (a == "--frames" && n < 1) return fail("--frames " + v + ": must be at least 1");
+                if (a == "--warmup" && n < 0) return fail("--warmup " + v + ": must be at least 0");
+                (a == "--frames" ? set.frames : set.warmup) = n;
+            } else if (a == "--size") {
+                int w = 0, h = 0;
+                char extra = 0;
+                if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &extra) != 2) return usageError("--size: expected WxH, got \"" + v + "\"");
+                if (w <= 0 || h <= 0 || w > 16384 || h > 16384) return fail("--size " + v + ": width and height must be in 1..16384");
+                set.size = {w, h};
+            } else if (a == "--cutoff") {
+                char* end = nullptr;
+                set.cutoff = std::strtof(v.c_str(), &end);
+                if (v.empty() || *end || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
+                    return fail("--cutoff " + v + ": must be a number in [0, 1)");
+            } else if (a == "--json") jsonPath = v;
+            else if (a == "--csv") csvPath = v;
+            else device = v;
+        } else {
+            return usageError(a[0] == '-' ? "unknown option " + a : "unexpected argument " + a);
+        }
+    }
+    if (deform) return fail("--deform: deformation is not available yet (the renderer has no deform pass)");
+    for (const auto& [option, path] : {std::pair{"--json", jsonPath}, std::pair{"--csv", csvPath}}) {
+        if (path.empty()) continue;
+        Status s = checkWritable(option, path);
+        if (!s) return fail(s.error().message);
+    }
+
+    std::vector<std::string> looked;
+    fs::path assets = findAssets(looked);
+    if (modelNames.empty()) {
+        modelNames = {"torus", "sphere"};
+        if (!assets.empty() && fs::exists(assets / "bunny_lo.glb")) modelNames.push_back("bunny_lo");
+    }
+    std::vector<Model> models;
+    for (const std::string& name : modelNames) {
+        auto m = loadModel(name, assets, looked);
+        if (!m) return fail(m.error().message);
+        models.push_back(std::move(*m));
+    }
+
+    gpu::ContextOptions copt;
+    copt.deviceSubstring = device;
+    auto ctx = gpu::createContext(copt);
+    if (!ctx) return fail(ctx.error().message);
+    if (!(*ctx)->hasTimestamps)
+        std::fprintf(stderr, "stepmap-bench: warning: %s has no GPU timestamps; per-pass times are not available\n",
+                     (*ctx)->properties.deviceName);
+    std::fprintf(stderr, "stepmap-bench: device %s\n", (*ctx)->properties.deviceName);
+
+    std::vector<Row> rows;
+    int code = 0;
+    size_t total = models.size() * resolutions.size(), done = 0;
+    auto started = std::chrono::steady_clock::now();
+    for (const Model& model : models) {
+        for (int res : resolutions) {
+            std::fprintf(stderr, "stepmap-bench: [%zu/%zu] %s N=%d (%.0f s so far)\n", ++done, total, model.name.c_str(), res,
+                         msSince(started) / 1000.0);
+            auto row = measure(**ctx, model, res, set);
+            if (!row) {
+                code = fail(row.error().message);
+                break;
+            }
+            rows.push_back(std::move(*row));
+        }
+        if (code) break;
+    }
+    gpu::destroyContext(*ctx);
+    if (code) return code;
+
+    printTables(rows, set);
+    if (!jsonPath.empty()) {
+        nlohmann::json list = nlohmann::json::array();
+        for (const Row& r : rows) list.push_back(toJson(r));
+        std::string text = list.dump(2) + "\n";
+        Status s = writeFileAtomically(jsonPath, text.data(), text.size());
+        if (!s) return fail(s.error().message);
+    }
+    if (!csvPath.empty()) {
+        std::string text = toCsv(rows);
+        Status s = writeFileAtomically(csvPath, text.data(), text.size());
+        if (!s) return fail(s.error().message);
+    }
+    return 0;
+}
