@@ -36,7 +36,7 @@ using test::makeTestScene;
 
 // --- The cases -----------------------------------------------------------------------------
 
-enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha };
+enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen };
 enum class Medium { Grey, Rgb };
 enum class Density { None, Core, Veins, Random };
 
@@ -54,6 +54,7 @@ struct StageCase {
     Density density;
     bool cutoff; // false: cutoffRadiance = 0, the exact solution everywhere
     glm::vec3 light;
+    Transform transform{}; // object to world; the stages run in the object's frame
 };
 
 // N = 64 only where it adds something (a thick body, a thin plate), to keep the file fast.
@@ -74,6 +75,12 @@ const StageCase kCases[] = {
     {"bunny_n16_core_rgb_side", Shape::Bunny, 16, Medium::Rgb, Density::Core, true, kSide},
     {"dragon_n32_veins_oblique", Shape::Dragon, 32, Medium::Grey, Density::Veins, true, kOblique},
     {"buddha_n32_rgb_front_exact", Shape::Buddha, 32, Medium::Rgb, Density::None, false, kFront},
+    {"torus_n32_core_turned_scaled", Shape::Torus, 32, Medium::Grey, Density::Core, true, kBack, {{0.1f, 0.0f, 0.0f}, {30.0f, 45.0f, 10.0f}, 0.5f}},
+    {"X_bunny_open_n32", Shape::BunnyOpen, 32, Medium::Grey, Density::None, true, kBack},
+    {"X_bunny_n64_veins_back", Shape::Bunny, 64, Medium::Grey, Density::Veins, true, kBack},
+    {"X_dragon_n64_exact_side", Shape::Dragon, 64, Medium::Grey, Density::None, false, kSide},
+    {"X_buddha_n64_rgb_random_exact", Shape::Buddha, 64, Medium::Rgb, Density::Random, false, kOblique},
+    {"X_torus_n64_rgb_random_exact", Shape::Torus, 64, Medium::Rgb, Density::Random, false, kOblique},
 };
 
 const char* assetOf(Shape shape) {
@@ -81,6 +88,7 @@ const char* assetOf(Shape shape) {
     case Shape::Bunny: return "bunny_lo.glb";
     case Shape::Dragon: return "dragon_lo.glb";
     case Shape::Buddha: return "buddha_lo.glb";
+    case Shape::BunnyOpen: return "bunny_open.glb";
     default: return nullptr;
     }
 }
@@ -130,7 +138,9 @@ Scene sceneOf(const StageCase& c, Mesh mesh) {
     }
     PropagationSettings propagation;
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;
-    return makeTestScene(std::move(mesh), c.resolution, material, c.light, propagation);
+    Scene scene = makeTestScene(std::move(mesh), c.resolution, material, c.light, propagation);
+    scene.transform = c.transform;
+    return scene;
 }
 
 // --- Comparison ----------------------------------------------------------------------------
@@ -328,8 +338,9 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     EXPECT_EQ(gpuGrid->channels, channels);
     EXPECT_EQ((*gpuRenderer)->channels(), channels);
     EXPECT_EQ(std::max({spec.dims.x, spec.dims.y, spec.dims.z}), c.resolution + 2);
-    if (c.shape == Shape::Plate || c.shape == Shape::Box)
+    if (c.shape == Shape::Plate || c.shape == Shape::Box) {
         EXPECT_FALSE(spec.dims.x == spec.dims.y && spec.dims.y == spec.dims.z) << "expected a non-cubic grid";
+    }
     EXPECT_EQ(std::isinf(scene.propagation.cutoffDepth()), !c.cutoff);
 
     // Sanity: there is something to compare.
@@ -345,6 +356,9 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     (void)reference::shade(scene.mesh.weldedPositions, *cpuGrid, &unshaded);
     EXPECT_EQ(stats.unshadedVertices, unshaded);
 
+    std::printf("  grid %dx%dx%d, %u solid, %u surface, %u sources, %u propagation round(s) in %u submit(s)\n", spec.dims.x,
+                spec.dims.y, spec.dims.z, stats.solidVoxels, stats.surfaceVoxels, stats.sourceVoxels, stats.propagationRounds,
+                stats.submits);
     compareGrids(*gpuGrid, *cpuGrid, scene.propagation.cutoffDepth());
     compareVertexRadiance(*gpuVertices, *cpuVertices);
     ++runErrors().cases;

@@ -104,8 +104,8 @@ struct Row {
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
     double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
-    double steadyMs = 0, steadyFps = 0;
-    std::string steadyPasses; // what still ran in a static frame
+    double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0;
+    std::string steadyPasses, viewPasses; // what still ran in a static frame, in a camera-only frame
     double dijkstraMs = 0;
     std::optional<double> ratio;
     double wMaxRelDiff = 0; // GPU step map vs Dijkstra's, below the cutoff depth
@@ -203,24 +203,46 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.setupMs = msSince(t0);
     Renderer& r = **created;
 
+    // Runs W + K frames, `change` before each; returns the K measured wall times (and, through
+    // `perPass`, each pass's GPU ms). `requireAll`: every pass must have run (the forced frames).
+    auto runFrames = [&](auto change, bool requireAll, std::vector<double>* perPass) -> Expected<std::vector<double>> {
+        std::vector<double> wall;
+        for (int i = 0; i < set.warmup + set.frames; ++i) {
+            change();
+            auto start = std::chrono::steady_clock::now();
+            Status s = r.renderFrame();
+            double ms = msSince(start);
+            if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+            if (requireAll)
+                for (const PassTiming& p : r.stats().passes)
+                    if (!p.ran) return makeError("pass " + p.name + " did not run in a forced full frame: the measurement would be wrong");
+            if (i < set.warmup) continue;
+            wall.push_back(ms);
+            if (perPass)
+                for (int c = 0; c < kPassCount; ++c)
+                    for (const PassTiming& p : r.stats().passes)
+                        if (p.name == kPasses[c]) perPass[c].push_back(p.gpuMs);
+        }
+        return wall;
+    };
+    auto ranPasses = [&] {
+        std::string ran;
+        for (const PassTiming& p : r.stats().passes)
+            if (p.ran) ran += (ran.empty() ? "" : "+") + p.name;
+        return ran;
+    };
+
+    // The first frame alone: it also pays for first use of every pipeline and buffer.
+    t0 = std::chrono::steady_clock::now();
+    if (Status s = r.renderFrame(); !s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+    row.firstFrameMs = msSince(t0);
+
     // (a) Full frames. setTransform with the unchanged transform touches the geometry-dependent
     // parameters (view, light, medium), and voxelize reads `medium`, so every pass runs again.
-    std::vector<double> frameMs, passMs[kPassCount];
-    for (int i = 0; i < set.warmup + set.frames; ++i) {
-        r.setTransform(scene.transform);
-        t0 = std::chrono::steady_clock::now();
-        Status s = r.renderFrame();
-        double ms = msSince(t0);
-        if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
-        if (i == 0) row.firstFrameMs = ms;
-        for (const PassTiming& p : r.stats().passes)
-            if (!p.ran) return makeError("pass " + p.name + " did not run in a forced full frame: the measurement would be wrong");
-        if (i < set.warmup) continue;
-        frameMs.push_back(ms);
-        for (int c = 0; c < kPassCount; ++c)
-            for (const PassTiming& p : r.stats().passes)
-                if (p.name == kPasses[c]) passMs[c].push_back(p.gpuMs);
-    }
+    std::vector<double> passMs[kPassCount];
+    auto full = runFrames([&] { r.setTransform(scene.transform); }, true, passMs);
+    if (!full) return full.error();
+    std::vector<double>& frameMs = *full;
     const FrameStats& st = r.stats();
     row.dims = st.grid.dims;
     row.triangles = st.triangles;
@@ -262,18 +284,18 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
                      model.name.c_str(), res, row.wMaxRelDiff);
 
     // (b) The static steady state: nothing changes, the frame graph skips what it can.
-    frameMs.clear();
-    for (int i = 0; i < set.warmup + set.frames; ++i) {
-        t0 = std::chrono::steady_clock::now();
-        Status s = r.renderFrame();
-        double ms = msSince(t0);
-        if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
-        if (i >= set.warmup) frameMs.push_back(ms);
-    }
-    for (const PassTiming& p : r.stats().passes)
-        if (p.ran) row.steadyPasses += (row.steadyPasses.empty() ? "" : "+") + p.name;
-    row.steadyMs = median(frameMs);
+    auto steady = runFrames([] {}, false, nullptr);
+    if (!steady) return steady.error();
+    row.steadyPasses = ranPasses();
+    row.steadyMs = median(*steady);
     row.steadyFps = 1000.0 / row.steadyMs;
+
+    // (c) Only the view changes (an orbiting camera over a static object): draw + readback.
+    auto view = runFrames([&] { r.setCamera(scene.camera); }, false, nullptr);
+    if (!view) return view.error();
+    row.viewPasses = ranPasses();
+    row.viewMs = median(*view);
+    row.viewFps = 1000.0 / row.viewMs;
     return row;
 }
 
