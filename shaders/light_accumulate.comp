@@ -35,7 +35,7 @@ void main() {
     vec3 b = positions[indices[3 * t + 1]].xyz;
     vec3 c = positions[indices[3 * t + 2]].xyz;
     vec3 n = crossPrecise(b - a, c - a);
-    float lambertTerm = max(0.0, -dot(grid.light.xyz, n)) * 0.5; // s(t) * max(0, -L.N(t))
+    float lambertTerm = max(0.0, facingPrecise(grid.light.xyz, n)) * 0.5; // s(t) * max(0, -L.N(t))
     float area = length(n) * 0.5;                                 // s(t)
     if (!(area > 0.0)) return;
     ivec3 dims = grid.dims.xyz;
@@ -44,8 +44,11 @@ void main() {
     float scale = 4294967296.0 * invH * invH;
     vec3 lo = min(a, min(b, c));
     vec3 hi = max(a, max(b, c));
-    ivec3 v0 = max(ivec3(floor((lo - grid.origin.xyz) * invH - 0.5)) - 2, ivec3(0));
-    ivec3 v1 = min(ivec3(ceil((hi - grid.origin.xyz) * invH - 0.5)) + 2, dims - 1);
+    // Voxels whose grown box (centre +- h) can touch the triangle's bounds: centre index i with
+    // origin + (i + 0.5) h in [lo - h, hi + h]. The small margin only keeps the range a superset
+    // of what the exact test below accepts.
+    ivec3 v0 = max(ivec3(ceil((lo - grid.origin.xyz) * invH - 1.5 - 1e-3)), ivec3(0));
+    ivec3 v1 = min(ivec3(floor((hi - grid.origin.xyz) * invH + 0.5 + 1e-3)), dims - 1);
     for (int z = v0.z; z <= v1.z; ++z)
         for (int y = v0.y; y <= v1.y; ++y)
             for (int x = v0.x; x <= v1.x; ++x) {

@@ -37,8 +37,8 @@ struct TempDir {
     fs::path path;
     TempDir() {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path = fs::temp_directory_path() /
-               ("stepmap-scene-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" + info->name());
+        path = fs::temp_directory_path() / ("stepmap-scene-" + std::to_string(::getpid()) + "-" +
+                                            info->test_suite_name() + "-" + info->name());
         fs::remove_all(path);
         fs::create_directories(path);
     }
@@ -136,7 +136,8 @@ struct GltfBuilder {
 
     // Appends bytes (4-aligned) as a new bufferView; returns its index.
     int addView(const void* data, size_t size, size_t stride = 0) {
-        while (bin.size() % 4) bin.push_back(0);
+        while (bin.size() % 4)
+            bin.push_back(0);
         json view = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", size}};
         if (stride) view["byteStride"] = stride;
         const uint8_t* p = static_cast<const uint8_t*>(data);
@@ -145,9 +146,11 @@ struct GltfBuilder {
         return int(doc["bufferViews"].size()) - 1;
     }
     int addAccessor(int view, int componentType, size_t count, const char* type, size_t byteOffset = 0) {
-        doc["accessors"].push_back(
-            {{"bufferView", view}, {"componentType", componentType}, {"count", count}, {"type", type},
-             {"byteOffset", byteOffset}});
+        doc["accessors"].push_back({{"bufferView", view},
+                                    {"componentType", componentType},
+                                    {"count", count},
+                                    {"type", type},
+                                    {"byteOffset", byteOffset}});
         return int(doc["accessors"].size()) - 1;
     }
     int addPositions(const std::vector<glm::vec3>& p) {
@@ -177,12 +180,15 @@ struct GltfBuilder {
         json d = doc;
         d["buffers"] = json::array({{{"byteLength", bin.size()}}});
         std::string text = d.dump();
-        while (text.size() % 4) text += ' ';
+        while (text.size() % 4)
+            text += ' ';
         std::vector<uint8_t> data = bin;
-        while (data.size() % 4) data.push_back(0);
+        while (data.size() % 4)
+            data.push_back(0);
         std::vector<uint8_t> out;
         auto u32 = [&](uint32_t v) {
-            for (int k = 0; k < 4; ++k) out.push_back(uint8_t(v >> (8 * k)));
+            for (int k = 0; k < 4; ++k)
+                out.push_back(uint8_t(v >> (8 * k)));
         };
         u32(0x46546C67); // "glTF"
         u32(2);
@@ -218,9 +224,9 @@ struct ProceduralCase {
     double tolerance;
 };
 
-class Procedural : public ::testing::TestWithParam<ProceduralCase> {};
+class ProceduralMesh : public ::testing::TestWithParam<ProceduralCase> {};
 
-TEST_P(Procedural, ClosedOutwardAndClean) {
+TEST_P(ProceduralMesh, ClosedOutwardAndClean) {
     const ProceduralCase& c = GetParam();
     Mesh m = c.make();
     ASSERT_GT(m.triangleCount(), 12u);
@@ -249,9 +255,10 @@ TEST_P(Procedural, ClosedOutwardAndClean) {
 constexpr double kPi = 3.14159265358979323846;
 
 INSTANTIATE_TEST_SUITE_P(
-    Meshes, Procedural,
+    Meshes, ProceduralMesh,
     ::testing::Values(ProceduralCase{"sphere", [] { return makeSphere(); }, 4.0 / 3.0 * kPi * 0.125, 0.01},
-                      ProceduralCase{"torus", [] { return makeTorus(); }, 2.0 * kPi * kPi * 0.35 * 0.15 * 0.15, 0.01},
+                      ProceduralCase{"torus", [] { return makeTorus(); }, 2.0 * kPi* kPi * 0.35 * 0.15 * 0.15,
+                                     0.01},
                       ProceduralCase{"box", [] { return makeBox(); }, 1.0 * 0.6 * 0.4, 1e-5},
                       ProceduralCase{"plate", [] { return makePlate(); }, 1.0 * 0.7 * 0.05, 1e-5}),
     [](const auto& param) { return std::string(param.param.name); });
@@ -295,7 +302,8 @@ TEST(FinalizeMesh, WeldsDuplicatedSeamVertices) {
     EXPECT_EQ(r->weldIndex[0], r->weldIndex[3]);
     EXPECT_EQ(r->weldIndex[2], r->weldIndex[4]);
     EXPECT_NE(r->weldIndex[0], r->weldIndex[1]);
-    for (size_t i = 0; i < r->positions.size(); ++i) EXPECT_EQ(r->weldedPositions[r->weldIndex[i]], r->positions[i]);
+    for (size_t i = 0; i < r->positions.size(); ++i)
+        EXPECT_EQ(r->weldedPositions[r->weldIndex[i]], r->positions[i]);
     EXPECT_EQ(r->boundaryEdges, 4u); // the quad's outline; the seam edge is interior once welded
     // Computed normals are the same on both copies of a seam vertex.
     EXPECT_EQ(r->normals[0], r->normals[3]);
@@ -414,14 +422,16 @@ TEST(FinalizeMesh, RejectsBadInput) {
 
 TEST(NormaliseMesh, CentresAndScalesToUnitLongestSide) {
     Mesh m = tetrahedron();
-    for (glm::vec3& p : m.positions) p = p * 10.0f + glm::vec3(3, -2, 7);
+    for (glm::vec3& p : m.positions)
+        p = p * 10.0f + glm::vec3(3, -2, 7);
     Expected<Mesh> r = finalizeMesh(m);
     ASSERT_TRUE(r.ok());
     normaliseMesh(*r);
     Bounds b = r->bounds();
     EXPECT_NEAR(longestSide(b), 1.0f, 1e-6f);
     EXPECT_NEAR(glm::length(b.center()), 0.0f, 1e-6f);
-    for (size_t i = 0; i < r->positions.size(); ++i) EXPECT_EQ(r->weldedPositions[r->weldIndex[i]], r->positions[i]);
+    for (size_t i = 0; i < r->positions.size(); ++i)
+        EXPECT_EQ(r->weldedPositions[r->weldIndex[i]], r->positions[i]);
 }
 
 // =============================================================================================
@@ -434,9 +444,9 @@ struct AssetCase {
     size_t weldedVertices; // 0: not checked
 };
 
-class GltfAsset : public ::testing::TestWithParam<AssetCase> {};
+class SharedAsset : public ::testing::TestWithParam<AssetCase> {};
 
-TEST_P(GltfAsset, LoadsWithExpectedCounts) {
+TEST_P(SharedAsset, LoadsWithExpectedCounts) {
     const AssetCase& c = GetParam();
     STEPMAP_REQUIRE_ASSET(c.file);
     Expected<Mesh> r = loadGltf(test::assetPath(c.file));
@@ -453,19 +463,20 @@ TEST_P(GltfAsset, LoadsWithExpectedCounts) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Shared, GltfAsset,
-    ::testing::Values(AssetCase{"bunny_lo.glb", 4998, 0, 2501}, AssetCase{"dragon_lo.glb", 4848, 0, 2424},
-                      AssetCase{"buddha_lo.glb", 4992, 0, 2482}, AssetCase{"bunny_open.glb", 69451, 223, 0},
-                      AssetCase{"deforming/AnimatedMorphSphere.gltf", 960, 0, 482},
-                      AssetCase{"deforming/AnimatedMorphSphere.glb", 960, 0, 482},
-                      AssetCase{"deforming/CesiumMan.glb", 4672, 0, 2338}),
-    [](const auto& param) {
-        std::string name = fs::path(param.param.file).filename().string();
-        for (char& ch : name)
-            if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-        return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Shared, SharedAsset,
+                         ::testing::Values(AssetCase{"bunny_lo.glb", 4998, 0, 2501},
+                                           AssetCase{"dragon_lo.glb", 4848, 0, 2424},
+                                           AssetCase{"buddha_lo.glb", 4992, 0, 2482},
+                                           AssetCase{"bunny_open.glb", 69451, 223, 0},
+                                           AssetCase{"deforming/AnimatedMorphSphere.gltf", 960, 0, 482},
+                                           AssetCase{"deforming/AnimatedMorphSphere.glb", 960, 0, 482},
+                                           AssetCase{"deforming/CesiumMan.glb", 4672, 0, 2338}),
+                         [](const auto& param) {
+                             std::string name = fs::path(param.param.file).filename().string();
+                             for (char& ch : name)
+                                 if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                             return name;
+                         });
 
 TEST(GltfAsset, StaticMeshesAreNormalisedAlready) {
     STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
@@ -496,7 +507,8 @@ TEST(Gltf, AppliesNodeTransformsAndKeepsWindingUnderMirrors) {
     TempDir dir;
     // Translation, rotation 90 degrees about z, and a mirroring scale.
     const double s = std::sqrt(0.5);
-    json node = {{"translation", {1.0, 2.0, 3.0}}, {"rotation", {0.0, 0.0, s, s}}, {"scale", {-2.0, 2.0, 2.0}}};
+    json node = {
+        {"translation", {1.0, 2.0, 3.0}}, {"rotation", {0.0, 0.0, s, s}}, {"scale", {-2.0, 2.0, 2.0}}};
     tetrahedronGltf(node).writeGltf(dir / "trs.gltf");
     Expected<Mesh> r = loadGltf(dir / "trs.gltf");
     ASSERT_TRUE(r.ok()) << r.error().message;
@@ -511,9 +523,11 @@ TEST(Gltf, AppliesNodeTransformsAndKeepsWindingUnderMirrors) {
     Mesh t = tetrahedron();
     int pos = g.addPositions(t.positions);
     int idx = g.addIndices32(t.indices);
-    g.doc["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}})}}});
-    g.doc["nodes"] = json::array({{{"children", {1}}, {"translation", {10.0, 0.0, 0.0}}},
-                                  {{"mesh", 0}, {"matrix", {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 5, 1}}}});
+    g.doc["meshes"] = json::array(
+        {{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}})}}});
+    g.doc["nodes"] =
+        json::array({{{"children", {1}}, {"translation", {10.0, 0.0, 0.0}}},
+                     {{"mesh", 0}, {"matrix", {2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0, 0, 5, 1}}}});
     g.doc["scenes"] = json::array({{{"nodes", {0}}}});
     g.writeGltf(dir / "matrix.gltf");
     r = loadGltf(dir / "matrix.gltf");
@@ -552,7 +566,8 @@ TEST(Gltf, ReadsSmallIndicesInterleavedAttributesAndUnindexedPrimitives) {
     // Non-indexed: every three vertices are a triangle.
     GltfBuilder g;
     std::vector<glm::vec3> soup;
-    for (uint32_t i : t.indices) soup.push_back(t.positions[i]);
+    for (uint32_t i : t.indices)
+        soup.push_back(t.positions[i]);
     g.addPrimitive({{"POSITION", g.addPositions(soup)}});
     g.writeGltf(dir / "soup.gltf");
     Expected<Mesh> r = loadGltf(dir / "soup.gltf");
@@ -608,7 +623,8 @@ TEST(Gltf, BadFilesGiveErrorsThatSayWhatAndWhere) {
         std::vector<uint32_t> idx = {0, 1, 7};
         g.addPrimitive({{"POSITION", g.addPositions(t.positions)}}, g.addIndices32(idx));
         g.writeGltf(dir / "badindex.gltf");
-        cases.push_back({"badindex.gltf", "mesh 0 primitive 0: index 2 is 7, but POSITION has only 4 vertices"});
+        cases.push_back(
+            {"badindex.gltf", "mesh 0 primitive 0: index 2 is 7, but POSITION has only 4 vertices"});
     }
     {
         // An accessor that claims more elements than its bufferView holds.
@@ -616,8 +632,9 @@ TEST(Gltf, BadFilesGiveErrorsThatSayWhatAndWhere) {
         int view = g.addView(t.positions.data(), 4 * 12);
         g.addPrimitive({{"POSITION", g.addAccessor(view, 5126, 40, "VEC3")}});
         g.writeGltf(dir / "pastview.gltf");
-        cases.push_back({"pastview.gltf", "accessor 0: 40 elements of 12 bytes (stride 12, offset 0) run past the end "
-                                          "of bufferView 0 (48 bytes)"});
+        cases.push_back({"pastview.gltf",
+                         "accessor 0: 40 elements of 12 bytes (stride 12, offset 0) run past the end "
+                         "of bufferView 0 (48 bytes)"});
     }
     {
         // A bufferView that reaches past the end of its buffer.
@@ -626,7 +643,8 @@ TEST(Gltf, BadFilesGiveErrorsThatSayWhatAndWhere) {
         d["bufferViews"][0]["byteLength"] = 4096;
         d["accessors"][0]["count"] = 300;
         writeText(dir / "pastbuffer.gltf", d.dump());
-        cases.push_back({"pastbuffer.gltf", "bufferView 0: bytes 0 + 4096 run past the end of buffer 0 (96 bytes)"});
+        cases.push_back(
+            {"pastbuffer.gltf", "bufferView 0: bytes 0 + 4096 run past the end of buffer 0 (96 bytes)"});
     }
     {
         GltfBuilder g;
@@ -658,7 +676,8 @@ TEST(Gltf, BadFilesGiveErrorsThatSayWhatAndWhere) {
         Expected<Mesh> r = loadGltf(dir / name);
         ASSERT_FALSE(r.ok());
         EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
-        EXPECT_EQ(r.error().message.rfind((dir / name).string(), 0), 0u) << "names the file: " << r.error().message;
+        EXPECT_EQ(r.error().message.rfind((dir / name).string(), 0), 0u)
+            << "names the file: " << r.error().message;
     }
 }
 
@@ -734,7 +753,7 @@ TEST(Transform, ScalesThenRotatesXYZThenTranslates) {
 }
 
 TEST(DefaultScene, IsABackLitMarbleTorus) {
-    Scene s = defaultScene();
+    Scene s = sceneFileDefaults();
     EXPECT_EQ(s.meshSource, "procedural:torus");
     EXPECT_GT(s.mesh.triangleCount(), 0u);
     EXPECT_EQ(s.mesh.boundaryEdges, 0u);
@@ -748,6 +767,17 @@ TEST(DefaultScene, IsABackLitMarbleTorus) {
     EXPECT_TRUE(s.material.density.empty());
     EXPECT_EQ(s.resolution, 32);
     EXPECT_EQ(s.imageSize, glm::ivec2(256, 256));
+}
+
+TEST(DefaultScene, IsTheTiltedBackLitTorus) {
+    Scene s = defaultScene();
+    EXPECT_EQ(s.meshSource, "procedural:torus");
+    EXPECT_EQ(s.transform.rotationDegrees, glm::vec3(-55.0f, 0.0f, 20.0f));
+    EXPECT_NEAR(glm::length(s.light.direction), 1.0f, 1e-6f);
+    // Still back-lit: the light travels towards the camera.
+    EXPECT_GT(glm::dot(s.light.direction, glm::normalize(s.camera.position - s.camera.target)), 0.8f);
+    EXPECT_TRUE(s.material.isGrey());
+    EXPECT_TRUE(s.material.density.empty());
 }
 
 // =============================================================================================
@@ -778,6 +808,21 @@ TEST(SceneFile, ExampleScenesParse) {
     EXPECT_GE(parsed, 3);
 }
 
+TEST(SceneFile, TheExampleInTheFormatDocParses) {
+    STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
+    const std::string doc = readText(test::sourceDir() / "docs" / "scene-format.md");
+    const size_t start = doc.find("```json\n");
+    ASSERT_NE(start, std::string::npos);
+    const size_t end = doc.find("```", start + 8);
+    ASSERT_NE(end, std::string::npos);
+    // Its mesh path is written relative to tests/data/scenes/, like the example scenes.
+    Expected<Scene> r = parseScene(doc.substr(start + 8, end - start - 8), "scene-format.md",
+                                   test::sourceDir() / "tests" / "data" / "scenes");
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->material.sigmaA, glm::vec3(4, 5, 7));
+    EXPECT_EQ(r->material.density.dims, glm::ivec3(48));
+}
+
 TEST(SceneFile, BunnySceneFindsTheSharedAssetRelativeToItself) {
     STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
     Expected<Scene> r = loadSceneFile(test::sourceDir() / "tests" / "data" / "scenes" / "bunny_back.json");
@@ -789,7 +834,7 @@ TEST(SceneFile, BunnySceneFindsTheSharedAssetRelativeToItself) {
 TEST(SceneFile, MinimalSceneTakesTheDefaults) {
     Expected<Scene> r = parseScene(R"({"mesh": "procedural:sphere"})", "min.json", ".");
     ASSERT_TRUE(r.ok()) << r.error().message;
-    Scene d = defaultScene();
+    Scene d = sceneFileDefaults();
     EXPECT_EQ(r->meshSource, "procedural:sphere");
     EXPECT_EQ(r->mesh.triangleCount(), makeSphere().triangleCount());
     EXPECT_EQ(r->light.direction, d.light.direction);
@@ -878,7 +923,8 @@ TEST(SceneFile, BakesCoreAndVeinDensities) {
 
     auto veins = [](int seed) {
         std::string text = R"({"mesh": "procedural:torus", "material": {"density": {"kind": "veins",
-            "frequency": 5, "contrast": 2, "samples": 16, "seed": )" + std::to_string(seed) + "}}}";
+            "frequency": 5, "contrast": 2, "samples": 16, "seed": )" +
+                           std::to_string(seed) + "}}}";
         Expected<Scene> r = parseScene(text, "veins.json", ".");
         EXPECT_TRUE(r.ok()) << r.error().message;
         return r.ok() ? r->material.density.values : std::vector<float>{};
@@ -909,7 +955,8 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "material": {"sigma_x": 1}})", "material.sigma_x: unknown key"},
         {R"({"mesh": "procedural:torus", "camera": {"fov_y_degrees": "wide"}})",
          "camera.fov_y_degrees: expected a number, got string"},
-        {R"({"mesh": "procedural:torus", "camera": {"fov_y_degrees": 180}})", "camera.fov_y_degrees: must be in (0, 180)"},
+        {R"({"mesh": "procedural:torus", "camera": {"fov_y_degrees": 180}})",
+         "camera.fov_y_degrees: must be in (0, 180)"},
         {R"({"mesh": "procedural:torus", "camera": {"position": [1, 2]}})",
          "camera.position: expected an array of 3 numbers, got 2 elements"},
         {R"({"mesh": "procedural:torus", "camera": {"position": [0, 0, 2], "target": [0, 0, 0], "up": [0, 0, 1]}})",
@@ -917,8 +964,10 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "camera": {"position": [0, 0, 0]}})", "camera.target: must differ"},
         {R"({"mesh": "procedural:torus", "camera": {"fov_y_degrees": 40, "fov_y_degrees": 50}})",
          "camera.fov_y_degrees: duplicate key"},
-        {R"({"mesh": "procedural:torus", "material": {"sigma_s": -1}})", "material.sigma_s: must be >= 0, got -1"},
-        {R"({"mesh": "procedural:torus", "material": {"sigma_a": [1, -2, 3]}})", "material.sigma_a[1]: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"sigma_s": -1}})",
+         "material.sigma_s: must be >= 0, got -1"},
+        {R"({"mesh": "procedural:torus", "material": {"sigma_a": [1, -2, 3]}})",
+         "material.sigma_a[1]: must be >= 0"},
         {R"({"mesh": "procedural:torus", "material": {"sigma_a": [1, "x", 3]}})",
          "material.sigma_a[1]: expected a number, got string"},
         {R"({"mesh": "procedural:torus", "material": {"transmittance": 1.5}})",
@@ -926,26 +975,32 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "material": {"g": -1.5}})", "material.g: must be in [-1, 1]"},
         {R"({"mesh": "procedural:torus", "material": {"g": 0.3}})", "material.g: only g = 0"},
         {R"({"mesh": "procedural:torus", "material": {"shininess": 0}})", "material.shininess: must be > 0"},
-        {R"({"mesh": "procedural:torus", "material": {"colour": [1, 1, -1]}})", "material.colour[2]: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"colour": [1, 1, -1]}})",
+         "material.colour[2]: must be >= 0"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "npy"}}})",
          "material.density.kind: unknown density kind \"npy\""},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "core", "frequency": 2}}})",
          "material.density.frequency: unknown key"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "veins", "samples": 1}}})",
          "material.density.samples: must be in [2, 256]"},
-        {R"({"mesh": "procedural:torus", "material": {"density": {}}})", "material.density.kind: required key"},
-        {R"({"mesh": "procedural:torus", "light": {"direction": [0, 0, 0]}})", "light.direction: must be nonzero"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {}}})",
+         "material.density.kind: required key"},
+        {R"({"mesh": "procedural:torus", "light": {"direction": [0, 0, 0]}})",
+         "light.direction: must be nonzero"},
         {R"({"mesh": "procedural:torus", "light": {"type": "point"}})", "light.type: only \"directional\""},
         {R"({"mesh": "procedural:torus", "light": {"intensity": -1}})", "light.intensity: must be >= 0"},
         {R"({"mesh": "procedural:torus", "resolution": 1})", "resolution: must be in [2, 1024], got 1"},
         {R"({"mesh": "procedural:torus", "resolution": 3.5})", "resolution: expected an integer, got 3.5"},
-        {R"({"mesh": "procedural:torus", "image": {"width": 0}})", "image.width: must be in [1, 16384], got 0"},
+        {R"({"mesh": "procedural:torus", "image": {"width": 0}})",
+         "image.width: must be in [1, 16384], got 0"},
         {R"({"mesh": "procedural:torus", "image": {"height": -5}})", "image.height: must be in [1, 16384]"},
         {R"({"mesh": "procedural:torus", "image": [256, 256]})", "image: expected an object, got array"},
         {R"({"mesh": "procedural:torus", "cutoff": 1})", "cutoff: must be in [0, 1)"},
-        {R"({"mesh": "procedural:torus", "normalise": "yes"})", "normalise: expected true or false, got string"},
+        {R"({"mesh": "procedural:torus", "normalise": "yes"})",
+         "normalise: expected true or false, got string"},
         {R"({"mesh": "procedural:torus", "transform": {"scale": 0}})", "transform.scale: must be > 0"},
-        {R"({"mesh": "procedural:torus", "background": [0, 0]})", "background: expected an array of 3 numbers"},
+        {R"({"mesh": "procedural:torus", "background": [0, 0]})",
+         "background: expected an array of 3 numbers"},
     };
     for (const auto& [text, part] : cases) {
         SCOPED_TRACE(text);
@@ -982,7 +1037,8 @@ TEST(Npy, WritesFloatArrayWithNumpyHeader) {
     TempDir dir;
     const glm::ivec3 dims(3, 2, 4); // x, y, z
     std::vector<float> values(24);
-    for (size_t i = 0; i < values.size(); ++i) values[i] = float(i) * 0.5f - 3.0f;
+    for (size_t i = 0; i < values.size(); ++i)
+        values[i] = float(i) * 0.5f - 3.0f;
     ASSERT_TRUE(writeNpy(dir / "a.npy", values, dims).ok());
     std::vector<uint8_t> bytes = readBytes(dir / "a.npy");
     ASSERT_GT(bytes.size(), 10u);
@@ -1018,7 +1074,8 @@ TEST(Npy, RejectsMismatchedSizes) {
     TempDir dir;
     Status s = writeNpy(dir / "c.npy", std::vector<float>(5), glm::ivec3(2, 2, 2));
     ASSERT_FALSE(s.ok());
-    EXPECT_NE(s.error().message.find("5 values given for shape (2, 2, 2)"), std::string::npos) << s.error().message;
+    EXPECT_NE(s.error().message.find("5 values given for shape (2, 2, 2)"), std::string::npos)
+        << s.error().message;
     EXPECT_FALSE(fs::exists(dir / "c.npy"));
     EXPECT_FALSE(writeNpy(dir / "d.npy", std::vector<float>(), glm::ivec3(0, 1, 1)).ok());
 }
@@ -1030,7 +1087,8 @@ TEST(AtomicWrite, ReplacesTheFileAndLeavesNoTemporary) {
     ASSERT_TRUE(writeFileAtomically(dir / "f.txt", second.data(), second.size()).ok());
     EXPECT_EQ(readText(dir / "f.txt"), second);
     int files = 0;
-    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path)) ++files;
+    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path))
+        ++files;
     EXPECT_EQ(files, 1);
 }
 
@@ -1054,7 +1112,8 @@ TEST(AtomicWrite, FolderInTheWayFailsAndLeavesNoTemporary) {
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.error().message.find("taken: is a folder"), std::string::npos) << s.error().message;
     int files = 0;
-    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path)) ++files;
+    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path))
+        ++files;
     EXPECT_EQ(files, 1);
 }
 

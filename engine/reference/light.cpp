@@ -23,11 +23,12 @@ void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>&
     const glm::vec3 halfSize(h); // the voxel's box grown to twice its edge
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         glm::vec3 a = positions[indices[t]], b = positions[indices[t + 1]], c = positions[indices[t + 2]];
-        // n is computed in float exactly as the shaders do; the two per-triangle terms are then
-        // evaluated and summed in double, the exact value the GPU's float sums approximate.
+        // n and -L.n are computed in float exactly as the shaders do (a float dot product cancels
+        // where L is nearly perpendicular to n, so it must round the same on both sides); the two
+        // per-triangle terms are then summed in double, the exact value the GPU's sums approximate.
         glm::vec3 n = shader::crossPrecise(b - a, c - a);
         double nx = n.x, ny = n.y, nz = n.z;
-        double facing = -(double(lightDir.x) * nx + double(lightDir.y) * ny + double(lightDir.z) * nz);
+        double facing = double(shader::facingPrecise(lightDir, n));
         double lambert = std::max(0.0, facing) / 2.0;
         double area = std::sqrt(nx * nx + ny * ny + nz * nz) / 2.0;
 

@@ -44,11 +44,13 @@ float valueNoise(glm::vec3 p, uint32_t seed) {
     float corner[2][2][2];
     for (int dz = 0; dz < 2; ++dz)
         for (int dy = 0; dy < 2; ++dy)
-            for (int dx = 0; dx < 2; ++dx) corner[dz][dy][dx] = latticeValue(x + dx, y + dy, z + dz, seed);
+            for (int dx = 0; dx < 2; ++dx)
+                corner[dz][dy][dx] = latticeValue(x + dx, y + dy, z + dz, seed);
     auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
     float zy[2][2];
     for (int dz = 0; dz < 2; ++dz)
-        for (int dy = 0; dy < 2; ++dy) zy[dz][dy] = lerp(corner[dz][dy][0], corner[dz][dy][1], w.x);
+        for (int dy = 0; dy < 2; ++dy)
+            zy[dz][dy] = lerp(corner[dz][dy][0], corner[dz][dy][1], w.x);
     return lerp(lerp(zy[0][0], zy[0][1], w.y), lerp(zy[1][0], zy[1][1], w.y), w.z);
 }
 

@@ -12,9 +12,9 @@ namespace stepmap {
 // A sphere of one density at the centre of the box, another density around it (a stone with a
 // denser core, a fruit with a pit).
 struct CoreDensity {
-    float innerRadius = 0.25f;  // object-space units, around the box centre
-    float innerDensity = 4.0f;  // >= 0
-    float outerDensity = 1.0f;  // >= 0
+    float innerRadius = 0.25f; // object-space units, around the box centre
+    float innerDensity = 4.0f; // >= 0
+    float outerDensity = 1.0f; // >= 0
 };
 
 // Marble-like veins: thin sheets of denser medium, bent by fractal value noise.

@@ -27,41 +27,62 @@ struct GltfFailure {
 
 const char* modeName(int mode) {
     switch (mode) {
-    case TINYGLTF_MODE_POINTS: return "POINTS";
-    case TINYGLTF_MODE_LINE: return "LINES";
-    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
-    case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
-    case TINYGLTF_MODE_TRIANGLES: return "TRIANGLES";
-    case TINYGLTF_MODE_TRIANGLE_STRIP: return "TRIANGLE_STRIP";
-    case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
-    default: return "unknown-mode";
+    case TINYGLTF_MODE_POINTS:
+        return "POINTS";
+    case TINYGLTF_MODE_LINE:
+        return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP:
+        return "LINE_LOOP";
+    case TINYGLTF_MODE_LINE_STRIP:
+        return "LINE_STRIP";
+    case TINYGLTF_MODE_TRIANGLES:
+        return "TRIANGLES";
+    case TINYGLTF_MODE_TRIANGLE_STRIP:
+        return "TRIANGLE_STRIP";
+    case TINYGLTF_MODE_TRIANGLE_FAN:
+        return "TRIANGLE_FAN";
+    default:
+        return "unknown-mode";
     }
 }
 
 size_t componentSize(int componentType) {
     switch (componentType) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return 2;
     case TINYGLTF_COMPONENT_TYPE_INT:
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+        return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE:
+        return 8;
+    default:
+        return 0;
     }
 }
 
 size_t componentCount(int type) {
     switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return 1;
-    case TINYGLTF_TYPE_VEC2: return 2;
-    case TINYGLTF_TYPE_VEC3: return 3;
-    case TINYGLTF_TYPE_VEC4: return 4;
-    case TINYGLTF_TYPE_MAT2: return 4;
-    case TINYGLTF_TYPE_MAT3: return 9;
-    case TINYGLTF_TYPE_MAT4: return 16;
-    default: return 0;
+    case TINYGLTF_TYPE_SCALAR:
+        return 1;
+    case TINYGLTF_TYPE_VEC2:
+        return 2;
+    case TINYGLTF_TYPE_VEC3:
+        return 3;
+    case TINYGLTF_TYPE_VEC4:
+        return 4;
+    case TINYGLTF_TYPE_MAT2:
+        return 4;
+    case TINYGLTF_TYPE_MAT3:
+        return 9;
+    case TINYGLTF_TYPE_MAT4:
+        return 16;
+    default:
+        return 0;
     }
 }
 
@@ -72,9 +93,11 @@ bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int
 }
 
 std::string trimmed(std::string s) {
-    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
+        s.pop_back();
     size_t start = 0;
-    while (start < s.size() && std::isspace(static_cast<unsigned char>(s[start]))) ++start;
+    while (start < s.size() && std::isspace(static_cast<unsigned char>(s[start])))
+        ++start;
     return s.substr(start);
 }
 
@@ -93,12 +116,14 @@ class GltfReader {
     Mesh read() {
         if (model_.meshes.empty()) fail("no meshes");
         if (model_.scenes.empty()) {
-            for (size_t m = 0; m < model_.meshes.size(); ++m) addMesh(int(m), glm::dmat4(1.0));
+            for (size_t m = 0; m < model_.meshes.size(); ++m)
+                addMesh(int(m), glm::dmat4(1.0));
         } else {
             int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
             if (size_t(sceneIndex) >= model_.scenes.size())
                 fail("scene " + std::to_string(sceneIndex), "does not exist (the default scene)");
-            for (int node : model_.scenes[size_t(sceneIndex)].nodes) addNode(node, glm::dmat4(1.0), 0);
+            for (int node : model_.scenes[size_t(sceneIndex)].nodes)
+                addNode(node, glm::dmat4(1.0), 0);
         }
         if (trianglePrimitives_ == 0) {
             std::string found;
@@ -129,7 +154,8 @@ class GltfReader {
         }
         if (!node.rotation.empty()) {
             if (node.rotation.size() != 4) fail(element, "rotation must have 4 numbers (a quaternion)");
-            glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]); // w, x, y, z
+            glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1],
+                         node.rotation[2]); // w, x, y, z
             double len = glm::length(q);
             if (!(len > 0.0) || !std::isfinite(len)) fail(element, "rotation is not a valid quaternion");
             m = m * glm::mat4_cast(q / len);
@@ -152,7 +178,8 @@ class GltfReader {
                 fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
             addMesh(node.mesh, world);
         }
-        for (int child : node.children) addNode(child, world, depth + 1);
+        for (int child : node.children)
+            addNode(child, world, depth + 1);
     }
 
     CheckedAccessor checkAccessor(int index, const std::string& user) const {
@@ -209,7 +236,8 @@ class GltfReader {
     static uint32_t readIndex(const CheckedAccessor& a, size_t i) {
         const unsigned char* p = a.data + i * a.stride;
         switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return *p;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return *p;
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
             uint16_t v;
             std::memcpy(&v, p, sizeof v);
@@ -227,7 +255,8 @@ class GltfReader {
         const tinygltf::Mesh& gltfMesh = model_.meshes[size_t(meshIndex)];
         if (mesh_.name.empty()) mesh_.name = gltfMesh.name;
         for (size_t p = 0; p < gltfMesh.primitives.size(); ++p) {
-            const std::string element = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(p);
+            const std::string element =
+                "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(p);
             addPrimitive(gltfMesh.primitives[p], world, element);
         }
     }
@@ -275,7 +304,8 @@ class GltfReader {
             }
         } else {
             corners.resize(positions.count);
-            for (size_t i = 0; i < positions.count; ++i) corners[i] = uint32_t(i);
+            for (size_t i = 0; i < positions.count; ++i)
+                corners[i] = uint32_t(i);
         }
 
         std::vector<uint32_t> triangles;
@@ -332,7 +362,8 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
     if (std::filesystem::file_size(path, ec) == 0 && !ec) return makeError(file + ": file is empty");
 
     std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
     if (ext != ".glb" && ext != ".gltf")
         return makeError(file + ": unknown extension \"" + path.extension().string() +
                          "\" (expected .glb or .gltf)");
@@ -344,8 +375,8 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
         in.read(reinterpret_cast<char*>(header), sizeof header);
         const uint64_t size = std::filesystem::file_size(path, ec);
         if (in.gcount() == 12 && std::memcmp(header, "glTF", 4) == 0 && !ec) {
-            const uint64_t declared = uint64_t(header[8]) | uint64_t(header[9]) << 8 | uint64_t(header[10]) << 16 |
-                                      uint64_t(header[11]) << 24;
+            const uint64_t declared = uint64_t(header[8]) | uint64_t(header[9]) << 8 |
+                                      uint64_t(header[10]) << 16 | uint64_t(header[11]) << 24;
             if (declared > size)
                 return makeError(file + ": truncated: the .glb header says " + std::to_string(declared) +
                                  " bytes, the file has " + std::to_string(size));
@@ -360,7 +391,8 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
                                       : gltf.LoadASCIIFromFile(&model, &err, &warn, file);
     if (!loaded) {
         std::string problem = err.empty() ? std::string("tinygltf could not load it") : trimmed(err);
-        // tinygltf passes nlohmann's parse errors through: "[json.exception.parse_error.101] parse error at ...".
+        // tinygltf passes nlohmann's parse errors through: "[json.exception.parse_error.101] parse error at
+        // ...".
         if (problem.rfind("[json.exception", 0) == 0 && problem.find("] ") != std::string::npos)
             problem = "not valid JSON: " + problem.substr(problem.find("] ") + 2);
         std::string message = file + ": " + problem;

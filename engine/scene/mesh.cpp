@@ -22,7 +22,9 @@ Bounds Mesh::bounds() const {
 
 namespace {
 
-bool isFinite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool isFinite(glm::vec3 v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 std::string str(glm::vec3 v) {
     return "(" + std::to_string(v.x) + ", " + std::to_string(v.y) + ", " + std::to_string(v.z) + ")";
@@ -46,7 +48,8 @@ struct PositionKey {
 struct PositionKeyHash {
     size_t operator()(const PositionKey& k) const {
         uint64_t h = 1469598103934665603ull;
-        for (uint32_t b : k.bits) h = (h ^ b) * 1099511628211ull;
+        for (uint32_t b : k.bits)
+            h = (h ^ b) * 1099511628211ull;
         return size_t(h ^ (h >> 29));
     }
 };
@@ -111,8 +114,8 @@ Expected<Mesh> finalizeMesh(Mesh mesh) {
         std::unordered_map<PositionKey, uint32_t, PositionKeyHash> welded;
         welded.reserve(vertexCount);
         for (size_t i = 0; i < vertexCount; ++i) {
-            auto [it, inserted] = welded.try_emplace(PositionKey(mesh.positions[i]),
-                                                     uint32_t(mesh.weldedPositions.size()));
+            auto [it, inserted] =
+                welded.try_emplace(PositionKey(mesh.positions[i]), uint32_t(mesh.weldedPositions.size()));
             if (inserted) mesh.weldedPositions.push_back(mesh.positions[i]);
             mesh.weldIndex[i] = it->second;
         }
@@ -124,8 +127,8 @@ Expected<Mesh> finalizeMesh(Mesh mesh) {
         std::vector<glm::vec3> weldedNormals(mesh.weldedPositions.size(), glm::vec3(0.0f));
         for (size_t t = 0; t < kept; ++t) {
             uint32_t i0 = mesh.indices[3 * t], i1 = mesh.indices[3 * t + 1], i2 = mesh.indices[3 * t + 2];
-            glm::vec3 n = glm::cross(mesh.positions[i1] - mesh.positions[i0],
-                                     mesh.positions[i2] - mesh.positions[i0]);
+            glm::vec3 n =
+                glm::cross(mesh.positions[i1] - mesh.positions[i0], mesh.positions[i2] - mesh.positions[i0]);
             weldedNormals[mesh.weldIndex[i0]] += n;
             weldedNormals[mesh.weldIndex[i1]] += n;
             weldedNormals[mesh.weldIndex[i2]] += n;
@@ -165,9 +168,11 @@ void normaliseMesh(Mesh& mesh) {
     if (!(longest > 0.0f) || !std::isfinite(longest)) return;
     const glm::vec3 centre = b.center();
     const float scale = 1.0f / longest;
-    for (glm::vec3& p : mesh.positions) p = (p - centre) * scale;
+    for (glm::vec3& p : mesh.positions)
+        p = (p - centre) * scale;
     // Same arithmetic on the welded copy keeps it bit-identical to the render positions.
-    for (glm::vec3& p : mesh.weldedPositions) p = (p - centre) * scale;
+    for (glm::vec3& p : mesh.weldedPositions)
+        p = (p - centre) * scale;
 }
 
 } // namespace stepmap

@@ -22,7 +22,10 @@ Expected<Mesh> finalizeMesh(Mesh mesh);
 // Centre a mesh on the origin and scale it so its longest side is 1 (what --mesh does).
 void normaliseMesh(Mesh& mesh);
 
-// Procedural meshes (closed, outward-facing, counter-clockwise). Sizes in world units.
+// Procedural meshes (closed, outward-facing, counter-clockwise). Sizes in world units. Each comes
+// back already through finalizeMesh (normals, weldIndex, weldedPositions filled). The sphere has
+// its poles on y; the torus lies in the xy plane around the z axis (face-on to a camera on +z);
+// the box and the plate (thin along z) have every face subdivided into a grid, with flat normals.
 Mesh makeSphere(float radius = 0.5f, int segments = 48, int rings = 32);
 Mesh makeTorus(float majorRadius = 0.35f, float minorRadius = 0.15f, int segments = 64, int sides = 32);
 Mesh makeBox(glm::vec3 halfExtent = glm::vec3(0.5f, 0.3f, 0.2f));

@@ -13,14 +13,17 @@ namespace stepmap {
 
 namespace {
 
-static_assert(std::endian::native == std::endian::little, ".npy output writes the host's bytes as little-endian");
+static_assert(std::endian::native == std::endian::little,
+              ".npy output writes the host's bytes as little-endian");
 
 struct Chunk {
     const void* bytes;
     size_t size;
 };
 
-std::string describe(int error) { return std::error_code(error, std::generic_category()).message(); }
+std::string describe(int error) {
+    return std::error_code(error, std::generic_category()).message();
+}
 
 // Write every chunk to a temporary file beside `path`, flush it to disk, then rename it over
 // `path`. Readers see the old file or the whole new one, never a part.
@@ -65,7 +68,8 @@ Status writeChunksAtomically(const std::filesystem::path& path, std::initializer
     }
     if (::fsync(fd) != 0) {
         const int e = errno;
-        if (e != EINVAL && e != EROFS) return abandon("flush to disk failed: " + describe(e)); // EINVAL: no fsync here
+        if (e != EINVAL && e != EROFS)
+            return abandon("flush to disk failed: " + describe(e)); // EINVAL: no fsync here
     }
     if (::close(fd) != 0) {
         const int e = errno;
@@ -85,8 +89,8 @@ Status writeChunksAtomically(const std::filesystem::path& path, std::initializer
 // with '\n' so that the data starts at a multiple of 64 bytes.
 std::string npyHeader(const char* descr, glm::ivec3 dims) {
     std::string dict = std::string("{'descr': '") + descr + "', 'fortran_order': False, 'shape': (" +
-                       std::to_string(dims.z) + ", " + std::to_string(dims.y) + ", " + std::to_string(dims.x) +
-                       "), }";
+                       std::to_string(dims.z) + ", " + std::to_string(dims.y) + ", " +
+                       std::to_string(dims.x) + "), }";
     const size_t unpadded = 10 + dict.size() + 1;
     dict.append((unpadded + 63) / 64 * 64 - unpadded, ' ');
     dict += '\n';
@@ -99,17 +103,19 @@ std::string npyHeader(const char* descr, glm::ivec3 dims) {
 }
 
 template <class T>
-Status writeArray(const std::filesystem::path& path, const std::vector<T>& data, glm::ivec3 dims, const char* descr) {
+Status writeArray(const std::filesystem::path& path, const std::vector<T>& data, glm::ivec3 dims,
+                  const char* descr) {
     const std::string shape =
         "(" + std::to_string(dims.z) + ", " + std::to_string(dims.y) + ", " + std::to_string(dims.x) + ")";
     if (dims.x <= 0 || dims.y <= 0 || dims.z <= 0)
         return makeError(path.string() + ": array shape " + shape + " must be positive");
     const size_t expected = size_t(dims.x) * size_t(dims.y) * size_t(dims.z);
     if (data.size() != expected)
-        return makeError(path.string() + ": " + std::to_string(data.size()) + " values given for shape " + shape +
-                         " (" + std::to_string(expected) + " needed)");
+        return makeError(path.string() + ": " + std::to_string(data.size()) + " values given for shape " +
+                         shape + " (" + std::to_string(expected) + " needed)");
     const std::string header = npyHeader(descr, dims);
-    return writeChunksAtomically(path, {{header.data(), header.size()}, {data.data(), data.size() * sizeof(T)}});
+    return writeChunksAtomically(path,
+                                 {{header.data(), header.size()}, {data.data(), data.size() * sizeof(T)}});
 }
 
 } // namespace

@@ -101,7 +101,8 @@ Mesh makeSphere(float radius, int segments, int rings) {
         for (int k = 1; k + 1 < rings; ++k)
             addQuad(mesh.indices, ringVertex(k, j), ringVertex(k, j + 1), ringVertex(k + 1, j + 1),
                     ringVertex(k + 1, j));
-        mesh.indices.insert(mesh.indices.end(), {ringVertex(rings - 1, j), ringVertex(rings - 1, j + 1), bottom});
+        mesh.indices.insert(mesh.indices.end(),
+                            {ringVertex(rings - 1, j), ringVertex(rings - 1, j + 1), bottom});
     }
     return finalized(std::move(mesh));
 }

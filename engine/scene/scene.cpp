@@ -16,7 +16,9 @@
 
 namespace stepmap {
 
-glm::mat4 Camera::view() const { return glm::lookAt(position, target, up); }
+glm::mat4 Camera::view() const {
+    return glm::lookAt(position, target, up);
+}
 
 glm::mat4 Camera::projection(float aspect) const {
     glm::mat4 p = glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
@@ -32,7 +34,7 @@ glm::mat4 Transform::matrix() const {
     return glm::scale(m, glm::vec3(scale));
 }
 
-Scene defaultScene() {
+Scene sceneFileDefaults() {
     Scene scene;
     scene.meshSource = "procedural:torus";
     scene.mesh = makeTorus();
@@ -48,6 +50,20 @@ Scene defaultScene() {
     scene.camera.target = glm::vec3(0.0f);
     scene.resolution = 32;
     scene.imageSize = {256, 256};
+    return scene;
+}
+
+Scene defaultScene() {
+    Scene scene = sceneFileDefaults();
+    // Tilted towards the camera, so the view crosses the ring at every angle: short paths through
+    // the rim glow, long ones through the body stay dark.
+    scene.transform.rotationDegrees = {-55.0f, 0.0f, 20.0f};
+    scene.material.colour = {1.0f, 0.9f, 0.75f};
+    scene.material.sigmaS = glm::vec3(140.0f);
+    scene.material.sigmaA = glm::vec3(4.0f);
+    scene.light.direction = glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f));
+    scene.light.intensity = 3.0f;
+    scene.camera.position = {0.0f, 0.0f, 2.0f};
     return scene;
 }
 
@@ -84,8 +100,12 @@ struct SceneFailure {
     throw SceneFailure{path + ": " + problem};
 }
 
-std::string child(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-std::string element(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+}
+std::string element(const std::string& path, size_t i) {
+    return path + "[" + std::to_string(i) + "]";
+}
 
 std::string show(double v) {
     std::ostringstream s;
@@ -100,13 +120,16 @@ const json* find(const json& object, const char* key) {
 
 void checkKeys(const json& object, const std::string& path, std::initializer_list<const char*> known) {
     if (!object.is_object())
-        fail(path.empty() ? std::string("scene") : path, std::string("expected an object, got ") + object.type_name());
+        fail(path.empty() ? std::string("scene") : path,
+             std::string("expected an object, got ") + object.type_name());
     for (auto it = object.begin(); it != object.end(); ++it) {
         bool isKnown = false;
-        for (const char* k : known) isKnown = isKnown || it.key() == k;
+        for (const char* k : known)
+            isKnown = isKnown || it.key() == k;
         if (isKnown) continue;
         std::string list;
-        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        for (const char* k : known)
+            list += (list.empty() ? "" : ", ") + std::string(k);
         fail(child(path, it.key()), "unknown key (expected one of: " + list + ")");
     }
 }
@@ -160,15 +183,18 @@ glm::vec3 nonNegativeRgb(const json& v, const std::string& path) {
         float x = atLeast(number(v, path), 0.0, path);
         return glm::vec3(x);
     }
-    if (!v.is_array()) fail(path, std::string("expected a number or an array of 3 numbers, got ") + v.type_name());
+    if (!v.is_array())
+        fail(path, std::string("expected a number or an array of 3 numbers, got ") + v.type_name());
     glm::vec3 c = vec3(v, path);
-    for (size_t i = 0; i < 3; ++i) atLeast(c[int(i)], 0.0, element(path, i));
+    for (size_t i = 0; i < 3; ++i)
+        atLeast(c[int(i)], 0.0, element(path, i));
     return c;
 }
 
 glm::vec3 nonNegativeVec3(const json& v, const std::string& path) {
     glm::vec3 c = vec3(v, path);
-    for (size_t i = 0; i < 3; ++i) atLeast(c[int(i)], 0.0, element(path, i));
+    for (size_t i = 0; i < 3; ++i)
+        atLeast(c[int(i)], 0.0, element(path, i));
     return c;
 }
 
@@ -201,11 +227,14 @@ DensityRequest readDensity(const json& d, const std::string& path) {
         checkKeys(d, path, {"kind", "inner_radius", "inner_density", "outer_density", "samples"});
         r.kind = DensityRequest::Kind::Core;
         if (const json* v = find(d, "inner_radius"))
-            r.core.innerRadius = above(number(*v, child(path, "inner_radius")), 0.0, child(path, "inner_radius"));
+            r.core.innerRadius =
+                above(number(*v, child(path, "inner_radius")), 0.0, child(path, "inner_radius"));
         if (const json* v = find(d, "inner_density"))
-            r.core.innerDensity = atLeast(number(*v, child(path, "inner_density")), 0.0, child(path, "inner_density"));
+            r.core.innerDensity =
+                atLeast(number(*v, child(path, "inner_density")), 0.0, child(path, "inner_density"));
         if (const json* v = find(d, "outer_density"))
-            r.core.outerDensity = atLeast(number(*v, child(path, "outer_density")), 0.0, child(path, "outer_density"));
+            r.core.outerDensity =
+                atLeast(number(*v, child(path, "outer_density")), 0.0, child(path, "outer_density"));
         r.samples = densitySamples(d, path);
     } else if (kind == "veins") {
         checkKeys(d, path, {"kind", "frequency", "contrast", "seed", "samples"});
@@ -241,7 +270,8 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
         double g = number(*v, "material.g");
         if (g < -1.0 || g > 1.0) fail("material.g", "must be in [-1, 1], got " + show(g));
         if (g != 0.0)
-            fail("material.g", "only g = 0 (isotropic scattering, as in the paper) is implemented, got " + show(g));
+            fail("material.g",
+                 "only g = 0 (isotropic scattering, as in the paper) is implemented, got " + show(g));
         material.g = 0.0f;
     }
     if (const json* v = find(m, "colour")) material.colour = nonNegativeVec3(*v, "material.colour");
@@ -262,7 +292,8 @@ void readLight(const json& l, DirectionalLight& light) {
     if (const json* v = find(l, "direction")) {
         glm::vec3 d = vec3(*v, "light.direction");
         float len = glm::length(d);
-        if (!(len > 0.0f) || !std::isfinite(len)) fail("light.direction", "must be nonzero (the way the light travels)");
+        if (!(len > 0.0f) || !std::isfinite(len))
+            fail("light.direction", "must be nonzero (the way the light travels)");
         light.direction = d / len;
     }
     if (const json* v = find(l, "colour")) light.colour = nonNegativeVec3(*v, "light.colour");
@@ -277,10 +308,12 @@ void readCamera(const json& c, Camera& camera) {
     if (const json* v = find(c, "up")) camera.up = vec3(*v, "camera.up");
     if (const json* v = find(c, "fov_y_degrees")) {
         double fov = number(*v, "camera.fov_y_degrees");
-        if (!(fov > 0.0 && fov < 180.0)) fail("camera.fov_y_degrees", "must be in (0, 180), got " + show(fov));
+        if (!(fov > 0.0 && fov < 180.0))
+            fail("camera.fov_y_degrees", "must be in (0, 180), got " + show(fov));
         camera.fovYDegrees = float(fov);
     }
-    if (const json* v = find(c, "near")) camera.nearPlane = above(number(*v, "camera.near"), 0.0, "camera.near");
+    if (const json* v = find(c, "near"))
+        camera.nearPlane = above(number(*v, "camera.near"), 0.0, "camera.near");
     if (const json* v = find(c, "far")) camera.farPlane = float(number(*v, "camera.far"));
     if (!(camera.farPlane > camera.nearPlane))
         fail("camera.far", "must be greater than camera.near (" + show(camera.nearPlane) + "), got " +
@@ -296,8 +329,10 @@ void readCamera(const json& c, Camera& camera) {
 void readTransform(const json& t, Transform& transform) {
     checkKeys(t, "transform", {"translation", "rotation_degrees", "scale"});
     if (const json* v = find(t, "translation")) transform.translation = vec3(*v, "transform.translation");
-    if (const json* v = find(t, "rotation_degrees")) transform.rotationDegrees = vec3(*v, "transform.rotation_degrees");
-    if (const json* v = find(t, "scale")) transform.scale = above(number(*v, "transform.scale"), 0.0, "transform.scale");
+    if (const json* v = find(t, "rotation_degrees"))
+        transform.rotationDegrees = vec3(*v, "transform.rotation_degrees");
+    if (const json* v = find(t, "scale"))
+        transform.scale = above(number(*v, "transform.scale"), 0.0, "transform.scale");
 }
 
 // nlohmann keeps the last of two equal keys; a scene with both is almost surely a mistake, so a
@@ -312,7 +347,9 @@ struct DuplicateKeyFinder {
 
     bool operator()(int, json::parse_event_t event, json& parsed) {
         switch (event) {
-        case json::parse_event_t::object_start: frames.emplace_back(); break;
+        case json::parse_event_t::object_start:
+            frames.emplace_back();
+            break;
         case json::parse_event_t::object_end:
             if (!frames.empty()) frames.pop_back();
             break;
@@ -321,21 +358,25 @@ struct DuplicateKeyFinder {
                 Frame& f = frames.back();
                 f.current = parsed.get<std::string>();
                 if (!f.keys.insert(f.current).second && duplicate.empty()) {
-                    for (const Frame& outer : frames) duplicate = child(duplicate, outer.current);
+                    for (const Frame& outer : frames)
+                        duplicate = child(duplicate, outer.current);
                 }
             }
             break;
-        default: break;
+        default:
+            break;
         }
         return true;
     }
 };
 
 Scene readScene(const json& root, const std::filesystem::path& baseDir) {
-    checkKeys(root, "", {"mesh", "normalise", "transform", "material", "light", "camera", "resolution", "image",
-                         "cutoff", "background"});
+    checkKeys(root, "",
+              {"mesh", "normalise", "transform", "material", "light", "camera", "resolution", "image",
+               "cutoff", "background"});
     const json* meshValue = find(root, "mesh");
-    if (!meshValue) fail("mesh", "required key is missing (\"procedural:torus\" or a path to a .glb/.gltf file)");
+    if (!meshValue)
+        fail("mesh", "required key is missing (\"procedural:torus\" or a path to a .glb/.gltf file)");
     const std::string source = stringValue(*meshValue, "mesh");
     if (source.empty()) fail("mesh", "must not be empty");
     const bool procedural = source.rfind("procedural:", 0) == 0;
@@ -343,7 +384,7 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     if (const json* v = find(root, "normalise")) normalise = boolean(*v, "normalise");
 
     // Every key not given keeps the built-in default scene's value.
-    Scene scene = defaultScene();
+    Scene scene = sceneFileDefaults();
     DensityRequest density;
     if (const json* v = find(root, "transform")) readTransform(*v, scene.transform);
     if (const json* v = find(root, "material")) readMaterial(*v, scene.material, density);
@@ -386,8 +427,12 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
 
     const Bounds box = scene.mesh.bounds();
     switch (density.kind) {
-    case DensityRequest::Kind::Uniform: scene.material.density = {}; break;
-    case DensityRequest::Kind::Core: scene.material.density = bakeCoreDensity(box, density.samples, density.core); break;
+    case DensityRequest::Kind::Uniform:
+        scene.material.density = {};
+        break;
+    case DensityRequest::Kind::Core:
+        scene.material.density = bakeCoreDensity(box, density.samples, density.core);
+        break;
     case DensityRequest::Kind::Veins:
         scene.material.density = bakeVeinDensity(box, density.samples, density.veins);
         break;
@@ -402,12 +447,14 @@ Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourc
     DuplicateKeyFinder duplicates;
     json root;
     try {
-        root = json::parse(jsonText, std::ref(duplicates), /*allow_exceptions=*/true, /*ignore_comments=*/true);
+        root =
+            json::parse(jsonText, std::ref(duplicates), /*allow_exceptions=*/true, /*ignore_comments=*/true);
     } catch (const json::parse_error& e) {
         // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep "line L, column C: ...".
         std::string what = e.what();
         size_t bracket = what.find("] ");
-        if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) what = what.substr(bracket + 2);
+        if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos)
+            what = what.substr(bracket + 2);
         return makeError(sourceName + ": not valid JSON: " + what);
     }
     if (!duplicates.duplicate.empty())
@@ -422,7 +469,8 @@ Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourc
 Expected<Scene> loadSceneFile(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return makeError(path.string() + ": no such file");
-    if (std::filesystem::is_directory(path, ec)) return makeError(path.string() + ": is a folder, not a scene file");
+    if (std::filesystem::is_directory(path, ec))
+        return makeError(path.string() + ": is a folder, not a scene file");
     std::ifstream in(path, std::ios::binary);
     if (!in) return makeError(path.string() + ": cannot be read");
     std::ostringstream text;

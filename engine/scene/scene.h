@@ -34,20 +34,24 @@ struct Transform {
 
 struct Scene {
     std::string meshSource = "procedural:torus"; // "procedural:<name>" or a glTF path
-    Mesh mesh;                                    // loaded, validated, welded
+    Mesh mesh;                                   // loaded, validated, welded
     Transform transform;
     Material material;
-    DirectionalLight light;                       // direction in world space
+    DirectionalLight light; // direction in world space
     Camera camera;
-    int resolution = 32;                          // N: voxels across the object's longest side
+    int resolution = 32; // N: voxels across the object's longest side
     glm::ivec2 imageSize{256, 256};
     PropagationSettings propagation;
     glm::vec3 background{0.02f, 0.02f, 0.025f};
 };
 
-// The built-in default scene: a back-lit translucent torus (thin ring, thick body) that shows
-// light through its thin parts. Needs no files.
+// The built-in default scene: a tilted, back-lit translucent torus whose rim glows where the
+// light's path through it is short. Needs no files.
 Scene defaultScene();
+
+// What a scene file starts from before its keys are applied (docs/scene-format.md): an
+// untransformed torus, marble-like material, light from behind, camera on +z.
+Scene sceneFileDefaults();
 
 // Parse a scene file. Unknown keys, wrong types, missing required fields and out-of-range values
 // are errors naming the file and the key ("scene.json: material.sigma_s[1]: must be >= 0").

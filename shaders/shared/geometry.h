@@ -78,6 +78,14 @@ SHADER_INLINE vec3 crossPrecise(vec3 u, vec3 v) {
     return r;
 }
 
+// -dot(L, n) in a fixed order: twice s(t) * L.N(t) of eq. (2) with its sign flipped, for
+// n = crossPrecise(b - a, c - a). Shared so that the light pass and the reference agree bit for bit
+// even where L is nearly perpendicular to n and the sum cancels.
+SHADER_INLINE float facingPrecise(vec3 lightDir, vec3 n) {
+    PRECISE float r = -((lightDir.x * n.x + lightDir.y * n.y) + lightDir.z * n.z);
+    return r;
+}
+
 // Does triangle (a, b, c) touch the closed box centre +- halfSize?
 SHADER_INLINE bool triangleOverlapsBox(vec3 a, vec3 b, vec3 c, vec3 centre, vec3 halfSize) {
     PRECISE vec3 v0 = a - centre;

@@ -39,7 +39,8 @@ class GpuEnvironment : public ::testing::Environment {
     }
 };
 
-inline ::testing::Environment* const kGpuEnvironment = ::testing::AddGlobalTestEnvironment(new GpuEnvironment);
+inline ::testing::Environment* const kGpuEnvironment =
+    ::testing::AddGlobalTestEnvironment(new GpuEnvironment);
 
 } // namespace detail
 
@@ -50,8 +51,10 @@ inline gpu::Context* sharedGpuContext(std::string* why = nullptr) {
     if (!shared.tried) {
         shared.tried = true;
         Expected<gpu::Context*> created = gpu::createContext(gpu::ContextOptions{.validation = true});
-        if (created) shared.context = *created;
-        else shared.error = created.error().message;
+        if (created)
+            shared.context = *created;
+        else
+            shared.error = created.error().message;
     }
     if (why) *why = shared.error;
     return shared.context;
@@ -74,7 +77,8 @@ class GpuTest : public ::testing::Test {
     void TearDown() override {
         if (!ctx_) return;
         uint32_t added = gpu::validationMessageCount() - messagesBefore_;
-        EXPECT_EQ(added, 0u) << "validation reported " << added << " message(s) during this test; the last ones:\n"
+        EXPECT_EQ(added, 0u) << "validation reported " << added
+                             << " message(s) during this test; the last ones:\n"
                              << gpu::validationMessages();
     }
     gpu::Context& ctx() { return *ctx_; }

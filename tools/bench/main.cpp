@@ -34,7 +34,8 @@ Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: set
 milliseconds (from the passes' timestamps), frame wall time and FPS, and the CPU Dijkstra reference
 on the same voxel grid. The main table shows "full" frames, where every pass is forced to run
 again each frame; the second shows the static steady state (the frame graph skips passes whose
-inputs did not change) and the ratio propagate (GPU) / Dijkstra (CPU).
+inputs did not change), frames where only the camera moves, and the ratio propagate (GPU) /
+Dijkstra (CPU). A progress line per row goes to stderr.
 
 options:
   --models LIST     comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon,
@@ -42,8 +43,8 @@ options:
                     $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets);
                     or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist
   --res LIST        comma list of resolutions N >= 2 (default 16,32,64)
-  --frames K        frames measured per row; medians over them (default 10)
-  --warmup W        frames run and discarded before measuring (default 3)
+  --frames K        frames measured per row and kind of frame; medians over them (default 20)
+  --warmup W        frames run and discarded before measuring each kind (default 3)
   --size WxH        image size in pixels (default 800x600)
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
   --deform          time a deforming mesh (not available yet: there is no deform pass)
@@ -126,10 +127,13 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 // or ../shared/assets from the current folder. Empty when none exists.
 fs::path findAssets(std::vector<std::string>& looked) {
     std::vector<fs::path> candidates;
-    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) candidates.emplace_back(env);
-    candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / ".." / "shared" / "assets");
-    candidates.emplace_back("assets");
-    candidates.push_back(fs::path("..") / "shared" / "assets");
+    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) {
+        candidates.emplace_back(env); // set: the only place to look
+    } else {
+        candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / ".." / "shared" / "assets");
+        candidates.emplace_back("assets");
+        candidates.push_back(fs::path("..") / "shared" / "assets");
+    }
     std::error_code ec;
     for (const fs::path& c : candidates) {
         looked.push_back(c.lexically_normal().string());
@@ -138,9 +142,11 @@ fs::path findAssets(std::vector<std::string>& looked) {
     return {};
 }
 
-Expected<Model> loadModel(const std::string& name, const fs::path& assets, const std::vector<std::string>& looked) {
+Expected<Model> loadModel(const std::string& name, const fs::path& assets,
+                          const std::vector<std::string>& looked) {
     Model m{name, "", {}};
-    bool procedural = std::find(std::begin(kProcedural), std::end(kProcedural), name) != std::end(kProcedural);
+    bool procedural =
+        std::find(std::begin(kProcedural), std::end(kProcedural), name) != std::end(kProcedural);
     bool stanford = std::find(std::begin(kStanford), std::end(kStanford), name) != std::end(kStanford);
     fs::path path(name);
     if (procedural) {
@@ -148,17 +154,22 @@ Expected<Model> loadModel(const std::string& name, const fs::path& assets, const
     } else if (stanford) {
         if (assets.empty()) {
             std::string where;
-            for (const std::string& l : looked) where += (where.empty() ? "" : ", ") + l;
-            return makeError("model \"" + name + "\": the assets folder was not found (looked in " + where + "; set $STEPMAP_ASSETS)");
+            for (const std::string& l : looked)
+                where += (where.empty() ? "" : ", ") + l;
+            return makeError("model \"" + name + "\": the assets folder was not found (looked in " + where +
+                             "; set $STEPMAP_ASSETS)");
         }
         m.source = (assets / (name + ".glb")).string();
-        if (!fs::exists(m.source)) return makeError("model \"" + name + "\": " + m.source + " does not exist");
+        if (!fs::exists(m.source))
+            return makeError("model \"" + name + "\": " + m.source + " does not exist");
     } else if (path.extension() == ".glb" || path.extension() == ".gltf") {
         if (!fs::exists(path)) return makeError("model \"" + name + "\": no such file");
         m.source = name;
+        m.name = path.stem().string(); // the table's name; the JSON's source keeps the path
     } else {
         return makeError("unknown model \"" + name +
-                         "\" (known: sphere, torus, plate, box, bunny, bunny_lo, dragon, dragon_lo, buddha, buddha_lo, or a .glb/.gltf path)");
+                         "\" (known: sphere, torus, plate, box, bunny, bunny_lo, dragon, dragon_lo, buddha, "
+                         "buddha_lo, or a .glb/.gltf path)");
     }
     auto mesh = loadMeshSource(m.source, {});
     if (!mesh) return makeError("model \"" + name + "\": " + mesh.error().message);
@@ -167,23 +178,31 @@ Expected<Model> loadModel(const std::string& name, const fs::path& assets, const
     return m;
 }
 
-// A file we will write at the end: fail now, not after minutes of measuring.
+// A file we will write at the end: fail now, not after minutes of measuring. Probes by creating
+// (and removing) a file beside it, since access() says yes to root even on read-only folders.
 Status checkWritable(const std::string& option, const fs::path& path) {
     std::error_code ec;
     fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
     if (fs::is_directory(path, ec)) return makeError(option + " " + path.string() + ": is a folder");
-    if (!fs::is_directory(dir, ec)) return makeError(option + " " + path.string() + ": folder " + dir.string() + " does not exist");
-    if (access(dir.c_str(), W_OK) != 0) return makeError(option + " " + path.string() + ": folder " + dir.string() + " is not writable");
+    if (!fs::is_directory(dir, ec))
+        return makeError(option + " " + path.string() + ": folder " + dir.string() + " does not exist");
+    fs::path probe = path;
+    probe += ".probe-" + std::to_string(getpid());
+    std::FILE* f = std::fopen(probe.c_str(), "wb");
+    if (!f) return makeError(option + " " + path.string() + ": folder " + dir.string() + " is not writable");
+    std::fclose(f);
+    fs::remove(probe, ec);
     return {};
 }
 
 struct Settings {
-    int frames = 10, warmup = 3, dijkstraRuns = 3;
+    int frames = 20, warmup = 3, dijkstraRuns = 3;
     glm::ivec2 size{800, 600};
     float cutoff = -1.0f; // < 0: the scene's default
 };
 
-// Runs one row: setup, W + K full frames, W + K static frames, the CPU Dijkstra on the GPU's grid.
+// One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
+// W + K static frames and W + K camera-only frames.
 Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
     Scene scene = defaultScene();
     scene.mesh = model.mesh;
@@ -205,7 +224,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
 
     // Runs W + K frames, `change` before each; returns the K measured wall times (and, through
     // `perPass`, each pass's GPU ms). `requireAll`: every pass must have run (the forced frames).
-    auto runFrames = [&](auto change, bool requireAll, std::vector<double>* perPass) -> Expected<std::vector<double>> {
+    auto runFrames = [&](auto change, bool requireAll,
+                         std::vector<double>* perPass) -> Expected<std::vector<double>> {
         std::vector<double> wall;
         for (int i = 0; i < set.warmup + set.frames; ++i) {
             change();
@@ -215,7 +235,10 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
             if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
             if (requireAll)
                 for (const PassTiming& p : r.stats().passes)
-                    if (!p.ran) return makeError("pass " + p.name + " did not run in a forced full frame: the measurement would be wrong");
+                    if (!p.ran)
+                        return makeError(
+                            "pass " + p.name +
+                            " did not run in a forced full frame: the measurement would be wrong");
             if (i < set.warmup) continue;
             wall.push_back(ms);
             if (perPass)
@@ -234,7 +257,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
 
     // The first frame alone: it also pays for first use of every pipeline and buffer.
     t0 = std::chrono::steady_clock::now();
-    if (Status s = r.renderFrame(); !s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+    if (Status s = r.renderFrame(); !s)
+        return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
     row.firstFrameMs = msSince(t0);
 
     // (a) Full frames. setTransform with the unchanged transform touches the geometry-dependent
@@ -261,7 +285,9 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     // The CPU reference on this very grid (same solid, cost and sources), before the static
     // frames so the GPU's step map is the one the full frames computed.
     auto grid = r.readGrid();
-    if (!grid) return makeError(model.name + " N=" + std::to_string(res) + ": reading the grid: " + grid.error().message);
+    if (!grid)
+        return makeError(model.name + " N=" + std::to_string(res) +
+                         ": reading the grid: " + grid.error().message);
     std::vector<float> gpuW = grid->w;
     std::vector<double> dijkstraMs;
     for (int i = 0; i < set.dijkstraRuns; ++i) {
@@ -271,7 +297,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     }
     row.dijkstraMs = median(dijkstraMs);
     int propagateColumn = 3;
-    if (row.passMs[propagateColumn] && row.dijkstraMs > 0) row.ratio = *row.passMs[propagateColumn] / row.dijkstraMs;
+    if (row.passMs[propagateColumn] && row.dijkstraMs > 0)
+        row.ratio = *row.passMs[propagateColumn] / row.dijkstraMs;
     const float cutoffDepth = scene.propagation.cutoffDepth();
     for (size_t i = 0; i < gpuW.size(); ++i) {
         float cpu = grid->w[i], gpu = gpuW[i];
@@ -280,8 +307,10 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
         row.wMaxRelDiff = std::max(row.wMaxRelDiff, d);
     }
     if (row.wMaxRelDiff > 1e-4)
-        std::fprintf(stderr, "stepmap-bench: warning: %s N=%d: GPU step map differs from Dijkstra's (max relative %.3g)\n",
-                     model.name.c_str(), res, row.wMaxRelDiff);
+        std::fprintf(
+            stderr,
+            "stepmap-bench: warning: %s N=%d: GPU step map differs from Dijkstra's (max relative %.3g)\n",
+            model.name.c_str(), res, row.wMaxRelDiff);
 
     // (b) The static steady state: nothing changes, the frame graph skips what it can.
     auto steady = runFrames([] {}, false, nullptr);
@@ -301,64 +330,108 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
 
 std::string cell(const std::optional<double>& v, int width, int precision) {
     char buf[64];
-    if (v) std::snprintf(buf, sizeof buf, "%*.*f", width, precision, *v);
-    else std::snprintf(buf, sizeof buf, "%*s", width, "-");
+    if (v)
+        std::snprintf(buf, sizeof buf, "%*.*f", width, precision, *v);
+    else
+        std::snprintf(buf, sizeof buf, "%*s", width, "-");
     return buf;
 }
 
 void printTables(const std::vector<Row>& rows, const Settings& set) {
-    std::printf("full frames (every pass forced each frame), %dx%d, median of %d after %d warm-up; GPU ms per pass\n",
+    std::printf("full frames (every pass forced each frame), %dx%d, median of %d after the first frame and "
+                "%d warm-up; GPU ms per pass\n",
                 set.size.x, set.size.y, set.frames, set.warmup);
     std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
-    for (const char* p : kPasses) std::printf(" %9.9s", p);
+    for (const char* p : kPasses)
+        std::printf(" %9.9s", p);
     std::printf(" %9s %8s %8s %7s\n", "frame", "min", "max", "fps");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
-        std::printf("%-10.10s %4d %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, dims, r.solid, r.surface, r.setupMs);
-        for (int c = 0; c < kPassCount; ++c) std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
+        std::printf("%-10.10s %4d %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, dims,
+                    r.solid, r.surface, r.setupMs);
+        for (int c = 0; c < kPassCount; ++c)
+            std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
         std::printf(" %9.2f %8.2f %8.2f %7.1f\n", r.frameMs, r.frameMin, r.frameMax, r.fps);
     }
-    std::printf("\nstatic steady state and the CPU reference (single-threaded Dijkstra, median of %d, same grid)\n", set.dijkstraRuns);
-    std::printf("%-10s %4s %9s %8s %-16s %7s %10s %12s %9s\n", "model", "N", "steady ms", "fps", "still runs", "rounds",
-                "propagate", "dijkstra ms", "gpu/cpu");
+    std::printf("\nstatic frames (nothing changes), camera-only frames, and the CPU reference "
+                "(single-threaded Dijkstra,\n"
+                "median of %d, on the GPU's grid); gpu/cpu = propagate GPU ms / Dijkstra ms\n",
+                set.dijkstraRuns);
+    std::printf("%-10s %4s %9s %8s %-10s %9s %8s %-14s %7s %10s %12s %9s\n", "model", "N", "static ms", "fps",
+                "runs", "camera ms", "fps", "runs", "rounds", "propagate", "dijkstra ms", "gpu/cpu");
     for (const Row& r : rows)
-        std::printf("%-10.10s %4d %9.2f %8.1f %-16s %7u %s %12.3f %s\n", r.model.c_str(), r.res, r.steadyMs, r.steadyFps,
-                    r.steadyPasses.c_str(), r.rounds, cell(r.passMs[3], 10, 3).c_str(), r.dijkstraMs, cell(r.ratio, 9, 3).c_str());
+        std::printf("%-10.10s %4d %9.2f %8.1f %-10s %9.2f %8.1f %-14s %7u %s %12.3f %s\n", r.model.c_str(),
+                    r.res, r.steadyMs, r.steadyFps, r.steadyPasses.c_str(), r.viewMs, r.viewFps,
+                    r.viewPasses.c_str(), r.rounds, cell(r.passMs[3], 10, 3).c_str(), r.dijkstraMs,
+                    cell(r.ratio, 9, 3).c_str());
 }
 
 nlohmann::json toJson(const Row& r) {
-    auto opt = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-    nlohmann::json j = {
-        {"model", r.model}, {"source", r.source}, {"device", r.device}, {"res", r.res},
-        {"dims", {r.dims.x, r.dims.y, r.dims.z}}, {"triangles", r.triangles}, {"solid", r.solid},
-        {"surface", r.surface}, {"sources", r.sources}, {"setup_ms", r.setupMs}, {"first_frame_ms", r.firstFrameMs},
-        {"fps", r.fps}, {"frame_ms", r.frameMs}, {"frame_ms_min", r.frameMin}, {"frame_ms_max", r.frameMax},
-        {"steady_frame_ms", r.steadyMs}, {"steady_fps", r.steadyFps}, {"steady_passes", r.steadyPasses},
-        {"dijkstra_ms", r.dijkstraMs}, {"ratio", opt(r.ratio)}, {"propagation_rounds", r.rounds},
-        {"submits", r.submits}, {"w_max_rel_diff", std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
+    auto opt = [](const std::optional<double>& v) {
+        return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
     };
-    for (int c = 0; c < kPassCount; ++c) j[std::string(kPasses[c]) + "_ms"] = opt(r.passMs[c]);
+    nlohmann::json j = {
+        {"model", r.model},
+        {"source", r.source},
+        {"device", r.device},
+        {"res", r.res},
+        {"dims", {r.dims.x, r.dims.y, r.dims.z}},
+        {"triangles", r.triangles},
+        {"solid", r.solid},
+        {"surface", r.surface},
+        {"sources", r.sources},
+        {"setup_ms", r.setupMs},
+        {"first_frame_ms", r.firstFrameMs},
+        {"fps", r.fps},
+        {"frame_ms", r.frameMs},
+        {"frame_ms_min", r.frameMin},
+        {"frame_ms_max", r.frameMax},
+        {"steady_frame_ms", r.steadyMs},
+        {"steady_fps", r.steadyFps},
+        {"steady_passes", r.steadyPasses},
+        {"view_frame_ms", r.viewMs},
+        {"view_fps", r.viewFps},
+        {"view_passes", r.viewPasses},
+        {"dijkstra_ms", r.dijkstraMs},
+        {"ratio", opt(r.ratio)},
+        {"propagation_rounds", r.rounds},
+        {"submits", r.submits},
+        {"w_max_rel_diff",
+         std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
+    };
+    for (int c = 0; c < kPassCount; ++c)
+        j[std::string(kPasses[c]) + "_ms"] = opt(r.passMs[c]);
     return j;
 }
 
 std::string toCsv(const std::vector<Row>& rows) {
     std::vector<std::string> keys = {"model", "res", "dims", "triangles", "solid", "surface", "setup_ms"};
-    for (const char* p : kPasses) keys.push_back(std::string(p) + "_ms");
-    for (const char* k : {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "steady_frame_ms", "steady_fps",
-                          "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
+    for (const char* p : kPasses)
+        keys.push_back(std::string(p) + "_ms");
+    for (const char* k :
+         {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "steady_frame_ms", "steady_fps", "view_frame_ms",
+          "view_fps", "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
         keys.push_back(k);
     std::string out;
-    for (size_t k = 0; k < keys.size(); ++k) out += (k ? "," : "") + keys[k];
+    for (size_t k = 0; k < keys.size(); ++k)
+        out += (k ? "," : "") + keys[k];
     out += "\n";
     for (const Row& r : rows) {
         nlohmann::json j = toJson(r);
-        j["dims"] = std::to_string(r.dims.x) + "x" + std::to_string(r.dims.y) + "x" + std::to_string(r.dims.z);
+        j["dims"] =
+            std::to_string(r.dims.x) + "x" + std::to_string(r.dims.y) + "x" + std::to_string(r.dims.z);
         for (size_t k = 0; k < keys.size(); ++k) {
             const nlohmann::json& v = j[keys[k]];
             out += k ? "," : "";
-            if (v.is_string()) out += "\"" + v.get<std::string>() + "\"";
-            else if (!v.is_null()) out += v.dump();
+            if (v.is_string()) {
+                std::string text = v.get<std::string>();
+                for (size_t q = text.find('"'); q != std::string::npos; q = text.find('"', q + 2))
+                    text.insert(q, 1, '"');
+                out += "\"" + text + "\"";
+            } else if (!v.is_null()) {
+                out += v.dump();
+            }
         }
         out += "\n";
     }
@@ -380,8 +453,8 @@ int main(int argc, char** argv) {
             return 0;
         } else if (a == "--deform") {
             deform = true;
-        } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" || a == "--cutoff" ||
-                   a == "--json" || a == "--csv" || a == "--device") {
+        } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
+                   a == "--cutoff" || a == "--json" || a == "--csv" || a == "--device") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--models") {
@@ -392,7 +465,8 @@ int main(int argc, char** argv) {
                 resolutions.clear();
                 for (const std::string& n : splitCommas(v)) {
                     int res = 0;
-                    if (!parseInt(n, res)) return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer");
+                    if (!parseInt(n, res))
+                        return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer");
                     if (res < 2) return fail("--res " + v + ": every N must be at least 2, got " + n);
                     resolutions.push_back(res);
                 }
@@ -405,17 +479,22 @@ int main(int argc, char** argv) {
             } else if (a == "--size") {
                 int w = 0, h = 0;
                 char extra = 0;
-                if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &extra) != 2) return usageError("--size: expected WxH, got \"" + v + "\"");
-                if (w <= 0 || h <= 0 || w > 16384 || h > 16384) return fail("--size " + v + ": width and height must be in 1..16384");
+                if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &extra) != 2)
+                    return usageError("--size: expected WxH, got \"" + v + "\"");
+                if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
+                    return fail("--size " + v + ": width and height must be in 1..16384");
                 set.size = {w, h};
             } else if (a == "--cutoff") {
                 char* end = nullptr;
                 set.cutoff = std::strtof(v.c_str(), &end);
                 if (v.empty() || *end || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
-            } else if (a == "--json") jsonPath = v;
-            else if (a == "--csv") csvPath = v;
-            else device = v;
+            } else if (a == "--json")
+                jsonPath = v;
+            else if (a == "--csv")
+                csvPath = v;
+            else
+                device = v;
         } else {
             return usageError(a[0] == '-' ? "unknown option " + a : "unexpected argument " + a);
         }
@@ -445,7 +524,8 @@ int main(int argc, char** argv) {
     auto ctx = gpu::createContext(copt);
     if (!ctx) return fail(ctx.error().message);
     if (!(*ctx)->hasTimestamps)
-        std::fprintf(stderr, "stepmap-bench: warning: %s has no GPU timestamps; per-pass times are not available\n",
+        std::fprintf(stderr,
+                     "stepmap-bench: warning: %s has no GPU timestamps; per-pass times are not available\n",
                      (*ctx)->properties.deviceName);
     std::fprintf(stderr, "stepmap-bench: device %s\n", (*ctx)->properties.deviceName);
 
@@ -455,8 +535,8 @@ int main(int argc, char** argv) {
     auto started = std::chrono::steady_clock::now();
     for (const Model& model : models) {
         for (int res : resolutions) {
-            std::fprintf(stderr, "stepmap-bench: [%zu/%zu] %s N=%d (%.0f s so far)\n", ++done, total, model.name.c_str(), res,
-                         msSince(started) / 1000.0);
+            std::fprintf(stderr, "stepmap-bench: [%zu/%zu] %s N=%d (%.0f s so far)\n", ++done, total,
+                         model.name.c_str(), res, msSince(started) / 1000.0);
             auto row = measure(**ctx, model, res, set);
             if (!row) {
                 code = fail(row.error().message);
@@ -472,7 +552,8 @@ int main(int argc, char** argv) {
     printTables(rows, set);
     if (!jsonPath.empty()) {
         nlohmann::json list = nlohmann::json::array();
-        for (const Row& r : rows) list.push_back(toJson(r));
+        for (const Row& r : rows)
+            list.push_back(toJson(r));
         std::string text = list.dump(2) + "\n";
         Status s = writeFileAtomically(jsonPath, text.data(), text.size());
         if (!s) return fail(s.error().message);
