@@ -14,9 +14,9 @@ layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
 layout(std430, binding = 3) readonly buffer Flags { uint flags[]; };
 layout(std430, binding = 4) buffer Accum { uvec4 accum[]; }; // lambert lo, hi, area lo, hi
 
-// Fixed point: value / h^2 * 2^32, so a triangle of one voxel face area is 2^32 units.
+// Fixed point: value / h^2 * STEPMAP_LIGHT_FIXED_SCALE, rounded to the nearest unit.
 void addFixed(uint slot, uint lane, float value, float scale) {
-    float f = value * scale;
+    float f = floor(value * scale + 0.5);
     float hiF = floor(f / 4294967296.0);
     uint hi = uint(hiF);
     uint lo = uint(f - hiF * 4294967296.0);
@@ -41,7 +41,7 @@ void main() {
     ivec3 dims = grid.dims.xyz;
     float h = grid.origin.w;
     float invH = grid.steps.w;
-    float scale = 4294967296.0 * invH * invH;
+    float scale = STEPMAP_LIGHT_FIXED_SCALE * invH * invH;
     vec3 lo = min(a, min(b, c));
     vec3 hi = max(a, max(b, c));
     // Voxels whose grown box (centre +- h) can touch the triangle's bounds: centre index i with

@@ -428,16 +428,14 @@ std::string caseName(const ::testing::TestParamInfo<StageCase>& test) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuStages, ::testing::ValuesIn(kCases), caseName);
 
-// Known to fail; run with --gtest_also_run_disabled_tests. The light pass sums eq. (2) in 64-bit
-// fixed point with one unit = 2^-32 voxel faces and truncates each triangle's term to whole units,
-// so a voxel lit by a single grazing triangle can miss 1e-5 relative: in the open (scanned) bunny
-// at N = 32, voxel (25, 2, 19) gets one term of 5819.5 units and keeps 5819 (8.6e-5 relative;
-// `a` off by 8.6e-5). Enable once the fixed point (or the tolerance for such voxels) changes.
-const StageCase kKnownIssues[] = {
+// The open (scanned) bunny: voxels lit by a single small, grazing triangle test the precision of the
+// light pass's fixed-point sums (at 2^-32 voxel faces per unit, voxel (25, 2, 19) at N = 32 missed
+// 1e-5 relative; the sums now use 2^-40 and round to nearest).
+const StageCase kOpenMeshCases[] = {
     {"bunny_open_n32_grey_back", Shape::BunnyOpen, 32, Medium::Grey, Density::None, true, kBack},
 };
 
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownIssues, GpuStages, ::testing::ValuesIn(kKnownIssues), caseName);
+INSTANTIATE_TEST_SUITE_P(OpenMesh, GpuStages, ::testing::ValuesIn(kOpenMeshCases), caseName);
 
 // A live light change re-runs light, propagate, radiance and shade; the result must equal a fresh
 // renderer's, on the GPU as on the CPU.

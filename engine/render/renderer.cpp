@@ -101,6 +101,7 @@ struct Renderer::Impl {
     bool restartPropagation = true;
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
+    uint32_t cpuUnshaded = 0;
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
     ~Impl() {
@@ -435,6 +436,7 @@ struct Renderer::Impl {
         uint32_t unshaded = 0;
         std::vector<float> shaded = reference::shade(mesh.weldedPositions, cpuGrid, &unshaded);
         stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        cpuUnshaded = unshaded;
         std::vector<glm::vec4> packed(mesh.weldedPositions.size());
         for (size_t i = 0; i < packed.size(); ++i) {
             const float* v = &shaded[i * res.channels];
@@ -551,6 +553,7 @@ Status Renderer::renderFrame() {
         stats.solidVoxels = count(m.cpuGrid.solid);
         stats.surfaceVoxels = count(m.cpuGrid.surface);
         for (float a : m.cpuGrid.a) stats.sourceVoxels += std::isfinite(a) ? 1u : 0u;
+        stats.unshadedVertices = m.cpuUnshaded;
         stats_ = stats;
         return {};
     }
@@ -635,7 +638,7 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     g.surface.resize(v);
     g.lambertSum.resize(v);
     g.areaSum.resize(v);
-    double scale = 4294967296.0 / (double(m.spec.voxelSize) * double(m.spec.voxelSize));
+    double scale = STEPMAP_LIGHT_FIXED_SCALE / (double(m.spec.voxelSize) * double(m.spec.voxelSize));
     for (size_t i = 0; i < v; ++i) {
         g.solid[i] = (flags[i] & STEPMAP_FLAG_SOLID) ? 1 : 0;
         g.surface[i] = (flags[i] & STEPMAP_FLAG_SURFACE) ? 1 : 0;

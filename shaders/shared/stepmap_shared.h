@@ -12,6 +12,11 @@ SHADER_NS_BEGIN
 #define STEPMAP_WG_ROWS_X 8      // propagate: one thread per row, 2D over the other two axes
 #define STEPMAP_WG_ROWS_Y 8
 
+// The light pass sums eq. (2)'s terms per voxel as 64-bit fixed point (two uints with carry), in
+// units of 2^-40 of a voxel face's area: fine enough that a single small or grazing triangle's
+// term keeps about 1e-7 of its value, with headroom for triangles thousands of voxels large.
+#define STEPMAP_LIGHT_FIXED_SCALE 1099511627776.0
+
 // Voxel flag bits (voxel flags buffer, one uint per voxel).
 #define STEPMAP_FLAG_SOLID 1u
 #define STEPMAP_FLAG_SURFACE 2u
