@@ -10,3 +10,9 @@ file(GLOB stepmap_test_areas CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cma
 foreach(area ${stepmap_test_areas})
   include(${area})
 endforeach()
+
+# libFuzzer targets for the scene and glTF readers (clang only): see tests/fuzz/run.sh.
+option(STEPMAP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+if(STEPMAP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
