@@ -76,6 +76,7 @@ def main():
     expect_error(render, "unsupported extension", [], "unsupported image format", os.path.join(tmp, "out.bmp"))
     expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
     expect_error(render, "missing scene file", [os.path.join(tmp, "absent.json")], "absent.json", out)
+    expect_error(render, "no matching Vulkan device", ["--device", "no-such-gpu"], "no usable Vulkan device; found", out)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -244,8 +244,8 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
         std::string why = rejectReason(pd, props, needSwapchain, family, sync2Core);
         if (why.empty() && !wanted.empty() && lower(props.deviceName).find(wanted) == std::string::npos)
             why = "name does not contain \"" + wanted + "\" (--device / STEPMAP_DEVICE)";
-        report += std::string("\n  ") + props.deviceName + " (" + typeName(props.deviceType) + "): " +
-                  (why.empty() ? "usable" : why);
+        report += std::string(report.empty() ? " " : "; ") + props.deviceName + " (" + typeName(props.deviceType) +
+                  "): " + (why.empty() ? "usable" : why);
         if (why.empty()) usable.push_back({pd, props, family, sync2Core});
     }
     if (usable.empty()) {
@@ -253,7 +253,7 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
         if (devices.empty())
             return makeError("no Vulkan device found (on a machine without a GPU, install Mesa's lavapipe: "
                              "apt-get install mesa-vulkan-drivers)");
-        return makeError("no usable Vulkan device; devices found:" + report);
+        return makeError("no usable Vulkan device; found" + report);
     }
     std::stable_sort(usable.begin(), usable.end(), [](const Candidate& a, const Candidate& b) {
         return typeRank(a.props.deviceType) < typeRank(b.props.deviceType);

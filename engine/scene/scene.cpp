@@ -449,7 +449,8 @@ Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourc
     try {
         root =
             json::parse(jsonText, std::ref(duplicates), /*allow_exceptions=*/true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error, or out_of_range.406 for a number that overflows a double (1e999).
         // Drop nlohmann's "[json.exception.parse_error.101] " prefix; keep "line L, column C: ...".
         std::string what = e.what();
         size_t bracket = what.find("] ");
