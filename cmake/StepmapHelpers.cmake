@@ -11,6 +11,9 @@ target_compile_options(stepmap_warnings INTERFACE -ffp-contract=off)
 
 if(STEPMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12's flow analysis under the sanitizers reports false 'maybe uninitialized' warnings inside
+  # libstdc++ (std::regex, std::function); they are not in our code.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
