@@ -106,12 +106,11 @@ struct Candidate {
     VkPhysicalDevice device;
     VkPhysicalDeviceProperties props;
     uint32_t queueFamily;
-    bool sync2Core;
 };
 
 // Why `pd` cannot run stepmap, or "" if it can.
 std::string rejectReason(VkPhysicalDevice pd, const VkPhysicalDeviceProperties& props, bool needSwapchain,
-                         uint32_t& queueFamily, bool& sync2Core) {
+                         uint32_t& queueFamily) {
     if (VK_API_VERSION_MINOR(props.apiVersion) < 3 && VK_API_VERSION_MAJOR(props.apiVersion) == 1)
         return "supports Vulkan " + std::to_string(VK_API_VERSION_MAJOR(props.apiVersion)) + "." +
                std::to_string(VK_API_VERSION_MINOR(props.apiVersion)) +
@@ -125,7 +124,6 @@ std::string rejectReason(VkPhysicalDevice pd, const VkPhysicalDeviceProperties& 
             if (std::strcmp(e.extensionName, name) == 0) return true;
         return false;
     };
-    sync2Core = VK_API_VERSION_MINOR(props.apiVersion) >= 3;
     if (!has(VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME)) return "lacks " VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME;
     if (needSwapchain && !has(VK_KHR_SWAPCHAIN_EXTENSION_NAME)) return "lacks " VK_KHR_SWAPCHAIN_EXTENSION_NAME;
 
@@ -240,13 +238,12 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(pd, &props);
         uint32_t family = 0;
-        bool sync2Core = false;
-        std::string why = rejectReason(pd, props, needSwapchain, family, sync2Core);
+        std::string why = rejectReason(pd, props, needSwapchain, family);
         if (why.empty() && !wanted.empty() && lower(props.deviceName).find(wanted) == std::string::npos)
             why = "name does not contain \"" + wanted + "\" (--device / STEPMAP_DEVICE)";
         report += std::string(report.empty() ? " " : "; ") + props.deviceName + " (" + typeName(props.deviceType) +
                   "): " + (why.empty() ? "usable" : why);
-        if (why.empty()) usable.push_back({pd, props, family, sync2Core});
+        if (why.empty()) usable.push_back({pd, props, family});
     }
     if (usable.empty()) {
         destroyContext(ctx);
