@@ -15,6 +15,30 @@ if(STEPMAP_SANITIZE)
   # libstdc++ (std::regex, std::function); they are not in our code.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
+  # The Vulkan loader dlclose()s Mesa's lavapipe driver and the validation layer before
+  # LeakSanitizer runs at exit, which leaves their allocations as "<unknown module>". Preloading
+  # them into the test programs keeps them mapped, so every leak report names its module and
+  # scripts/lsan.supp can suppress exactly lavapipe's own (see the reasons there). The ASan
+  # runtime must come first in the list. Script tests (Python) get the list as
+  # $STEPMAP_TEST_PRELOAD and pass it on to the programs they start, not to the interpreter.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE _asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_library(STEPMAP_LAVAPIPE_LIB vulkan_lvp)
+  find_library(STEPMAP_VALIDATION_LAYER_LIB VkLayer_khronos_validation)
+  set(_preload "${_asan_runtime}")
+  foreach(_lib ${STEPMAP_LAVAPIPE_LIB} ${STEPMAP_VALIDATION_LAYER_LIB})
+    if(_lib)
+      string(APPEND _preload ":${_lib}")
+    endif()
+  endforeach()
+  set(STEPMAP_TEST_PRELOAD "${_preload}")
+endif()
+
+# Environment of the script tests (Python): validation on, and under the sanitizers the preload
+# list above for the programs they start.
+set(STEPMAP_SCRIPT_TEST_ENV "STEPMAP_VALIDATION=1")
+if(STEPMAP_TEST_PRELOAD)
+  list(APPEND STEPMAP_SCRIPT_TEST_ENV "STEPMAP_TEST_PRELOAD=${STEPMAP_TEST_PRELOAD}")
 endif()
 
 # stepmap_add_test(name SOURCES a.cpp b.cpp [LABELS l1 l2]): one GoogleTest executable, registered with CTest.
@@ -22,8 +46,13 @@ function(stepmap_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE stepmap_engine stepmap_test_support GTest::gtest GTest::gtest_main ${T_LIBS})
+  # gtest_discover_tests splits a list-valued ENVIRONMENT into separate properties, so a test gets
+  # one variable that way; the sanitizer preload goes in through the test launcher instead.
+  if(STEPMAP_TEST_PRELOAD)
+    set_target_properties(${name} PROPERTIES CROSSCOMPILING_EMULATOR "env;LD_PRELOAD=${STEPMAP_TEST_PRELOAD}")
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "STEPMAP_VALIDATION=1;STEPMAP_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "STEPMAP_VALIDATION=1"
     DISCOVERY_TIMEOUT 60)
 endfunction()

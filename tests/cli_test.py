@@ -21,8 +21,15 @@ failures = []
 passed = 0
 
 
+# The sanitizer job (scripts/sanitize.sh) preloads libraries into the programs under test only:
+# it passes them as $STEPMAP_TEST_PRELOAD so that this interpreter itself runs without them.
+child_env = dict(os.environ)
+if os.environ.get("STEPMAP_TEST_PRELOAD"):
+    child_env["LD_PRELOAD"] = os.environ["STEPMAP_TEST_PRELOAD"]
+
+
 def run(render, args, cwd=None):
-    return subprocess.run([render] + args, capture_output=True, text=True, timeout=300, cwd=cwd)
+    return subprocess.run([render] + args, capture_output=True, text=True, timeout=300, cwd=cwd, env=child_env)
 
 
 def check(name, ok, detail=""):
