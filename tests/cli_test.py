@@ -5,6 +5,7 @@
   stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
 - Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
+- A mesh with zero-area triangles renders, with one warning that counts them.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -100,6 +101,15 @@ def main():
     for field in ["solid", "surface", "a", "w", "cost"]:
         shape = read_npy_shape(os.path.join(dump, field + ".npy"))
         check(f"{field}.npy has the grid's shape", shape == (dims[2], dims[1], dims[0]), f"{shape} vs {dims}")
+    # An imperfect but usable mesh renders, with one warning that counts what was skipped.
+    cube = os.path.join(tmp, "cube.png")
+    r = run(render, ["--mesh", os.path.join(ROOT, "tests", "data", "meshes", "cube_with_degenerates.gltf"), "--res", "8",
+                     "--stats", "--out", cube])
+    warnings = [l for l in r.stderr.splitlines() if "warning:" in l]
+    check("zero-area triangles are skipped with a counted warning",
+          r.returncode == 0 and os.path.exists(cube) and len(warnings) == 1 and "skipped 2 zero-area triangles" in warnings[0]
+          and "2 degenerate triangles skipped" in r.stdout, f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
+
     leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
     check("no temporary files left", not leftovers, str(leftovers))
 

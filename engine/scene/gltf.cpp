@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -328,6 +329,19 @@ class GltfReader {
         const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(linear));
         const bool mirrored = glm::determinant(linear) < 0.0; // a mirror flips the winding back
         const uint32_t base = uint32_t(mesh_.positions.size());
+        // Check the file's own values before the node transform smears one NaN over every component.
+        auto finite = [](glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+        auto text = [](glm::vec3 v) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, "(%g, %g, %g)", double(v.x), double(v.y), double(v.z));
+            return std::string(buf);
+        };
+        for (size_t i = 0; i < positions.count; ++i) {
+            if (!finite(readVec3(positions, i)))
+                fail(element + " POSITION", "vertex " + std::to_string(i) + " is not finite " + text(readVec3(positions, i)));
+            if (normals.data && !finite(readVec3(normals, i)))
+                fail(element + " NORMAL", "vertex " + std::to_string(i) + " is not finite " + text(readVec3(normals, i)));
+        }
         for (size_t i = 0; i < positions.count; ++i) {
             glm::dvec4 p = world * glm::dvec4(glm::dvec3(readVec3(positions, i)), 1.0);
             mesh_.positions.push_back(glm::vec3(p));
