@@ -235,6 +235,7 @@ TEST_P(ProceduralMesh, ClosedOutwardAndClean) {
     EXPECT_EQ(m.normals.size(), m.positions.size());
     EXPECT_EQ(m.weldIndex.size(), m.positions.size());
     EXPECT_TRUE(consistentlyWound(m));
+    EXPECT_TRUE(m.outwardClosed);
     double v = signedVolume(m);
     EXPECT_GT(v, 0.0);
     EXPECT_NEAR(v, c.volume, c.tolerance * c.volume);
@@ -308,6 +309,32 @@ TEST(FinalizeMesh, WeldsDuplicatedSeamVertices) {
     // Computed normals are the same on both copies of a seam vertex.
     EXPECT_EQ(r->normals[0], r->normals[3]);
     EXPECT_NEAR(r->normals[0].z, 1.0f, 1e-6f);
+}
+
+TEST(FinalizeMesh, OutwardClosedNeedsAClosedConsistentOutwardWinding) {
+    Expected<Mesh> closed = finalizeMesh(tetrahedron());
+    ASSERT_TRUE(closed.ok()) << closed.error().message;
+    EXPECT_TRUE(closed->outwardClosed);
+
+    Mesh inward = tetrahedron(); // every triangle flipped: closed and consistent, but inside out
+    for (size_t t = 0; t < inward.indices.size(); t += 3) std::swap(inward.indices[t + 1], inward.indices[t + 2]);
+    Expected<Mesh> r = finalizeMesh(inward);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_FALSE(r->outwardClosed);
+
+    Mesh oneFlipped = tetrahedron();
+    std::swap(oneFlipped.indices[1], oneFlipped.indices[2]);
+    r = finalizeMesh(oneFlipped);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->boundaryEdges, 0u);
+    EXPECT_FALSE(r->outwardClosed);
+
+    Mesh open = tetrahedron();
+    open.indices.resize(9);
+    r = finalizeMesh(open);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->boundaryEdges, 3u);
+    EXPECT_FALSE(r->outwardClosed);
 }
 
 TEST(FinalizeMesh, WeldsPlusAndMinusZero) {

@@ -34,6 +34,9 @@ struct Mesh {
     // What the loader found wrong but could live with; reported as warnings and in --stats.
     uint32_t degenerateTriangles = 0; // zero-area triangles removed from `indices`
     uint32_t boundaryEdges = 0;       // welded edges used by exactly one triangle (holes)
+    // Closed, every welded edge shared by exactly two triangles wound in opposite directions, and
+    // counter-clockwise seen from outside: seen from outside, only front faces are visible.
+    bool outwardClosed = false;
 
     size_t triangleCount() const { return indices.size() / 3; }
     size_t vertexCount() const { return positions.size(); }

@@ -3,7 +3,31 @@
 #include "gpu/pipeline.h"
 #include "gpu/vk_check.h"
 
+#include <cmath>
+
 namespace stepmap::passes {
+
+DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
+                          float fovYDegrees, float aspect) {
+    DrawCulling c;
+    c.mirrored = glm::determinant(glm::mat3(model)) < 0.0f;
+    if (!outwardClosed) return c;
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::vec3 p((corner & 1) ? bounds.max.x : bounds.min.x, (corner & 2) ? bounds.max.y : bounds.min.y,
+                    (corner & 4) ? bounds.max.z : bounds.min.z);
+        glm::vec3 w = glm::vec3(model * glm::vec4(p, 1.0f));
+        lo = glm::min(lo, w);
+        hi = glm::max(hi, w);
+    }
+    float distance = glm::length(glm::max(glm::vec3(0.0f), glm::max(lo - eye, eye - hi)));
+    // The near rectangle's corners are the points of the clipped-away region farthest from the eye.
+    float t = std::tan(glm::radians(fovYDegrees) * 0.5f);
+    float nearReach = nearPlane * std::sqrt(1.0f + t * t * (1.0f + aspect * aspect));
+    // A little margin for the rounding of the transform.
+    c.cullBackFaces = distance > nearReach * 1.01f + 1e-6f;
+    return c;
+}
 
 Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples) {
     DrawPass p;
@@ -47,7 +71,9 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     vp.scissorCount = 1;
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.polygonMode = VK_POLYGON_MODE_FILL;
-    rs.cullMode = VK_CULL_MODE_NONE; // translucent objects: scanned meshes may be inconsistently wound
+    // Culling and winding are dynamic (recordDraw): only a closed, consistently wound mesh seen
+    // from outside may lose its back faces.
+    rs.cullMode = VK_CULL_MODE_NONE;
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
@@ -61,9 +87,10 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = 1;
     cb.pAttachments = &cba;
-    VkDynamicState dyn[2] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+    VkDynamicState dyn[4] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR, VK_DYNAMIC_STATE_CULL_MODE,
+                             VK_DYNAMIC_STATE_FRONT_FACE};
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
-    dy.dynamicStateCount = 2;
+    dy.dynamicStateCount = 4;
     dy.pDynamicStates = dyn;
     VkPipelineRenderingCreateInfo rendering{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
     rendering.colorAttachmentCount = 1;
@@ -126,7 +153,7 @@ void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& t) {
 
 void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p, const FrameResources& r,
                 const gpu::Buffer& drawParams, const DrawTargets& t, VkImageView colourView, VkExtent2D extent,
-                glm::vec3 background) {
+                glm::vec3 background, DrawCulling culling) {
     VkRenderingAttachmentInfo colour{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     colour.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     colour.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
@@ -159,6 +186,8 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
+    vkCmdSetCullMode(cmd, culling.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
+    vkCmdSetFrontFace(cmd, culling.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
     VkDescriptorBufferInfo infos[2] = {{drawParams.buffer, 0, VK_WHOLE_SIZE}, {r.vertexRadiance.buffer, 0, VK_WHOLE_SIZE}};
     VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
     writes[0].dstBinding = 0;

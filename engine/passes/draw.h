@@ -6,6 +6,7 @@
 #include <vulkan/vulkan.h>
 
 #include "core/error.h"
+#include "core/mesh.h"
 #include "gpu/context.h"
 #include "gpu/resources.h"
 #include "passes/frame_resources.h"
@@ -28,6 +29,22 @@ struct DrawPass {
     VkFormat depthFormat = VK_FORMAT_UNDEFINED;
 };
 
+// Back-face culling halves the triangles lavapipe rasterizes, but is only invisible for a closed,
+// consistently wound mesh (Mesh::outwardClosed) seen from outside with no part of it clipped by
+// the near plane (shouldCullBackFaces). `mirrored`: the model matrix flips handedness, so the
+// object's counter-clockwise triangles appear clockwise.
+struct DrawCulling {
+    bool cullBackFaces = false;
+    bool mirrored = false;
+};
+
+// Culling for a mesh with object-space `bounds` drawn with `model` by a perspective camera at
+// `eye` (world) with the given near plane, vertical field of view and aspect ratio. Culls only
+// when outwardClosed and every point of the mesh's world bounding box is farther from the eye
+// than any point of the near rectangle (so clipping cannot open a view into the inside).
+DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
+                          float fovYDegrees, float aspect);
+
 inline constexpr VkFormat kColourFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 inline constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
@@ -44,6 +61,6 @@ void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& targets);
 // and MSAA images. The images must already be in attachment layouts (the graph's barriers).
 void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& pass, const FrameResources& r,
                 const gpu::Buffer& drawParams, const DrawTargets& targets, VkImageView colourView, VkExtent2D extent,
-                glm::vec3 background);
+                glm::vec3 background, DrawCulling culling);
 
 } // namespace stepmap::passes

@@ -162,6 +162,8 @@ struct Renderer::Impl {
 
     GridSpec spec;
     const GridSpec& gridSpecOf() const { return spec; }
+    Bounds meshBounds;
+    passes::DrawCulling culling;
 
     void writeDrawParams() {
         shader::DrawParams d{};
@@ -175,6 +177,8 @@ struct Renderer::Impl {
         d.albedo = glm::vec4(scene.material.colour, scene.material.specular);
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
         std::memcpy(drawParams.mapped, &d, sizeof(d));
+        culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
+                                        scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
     }
 
     Status createBuffers() {
@@ -350,7 +354,7 @@ struct Renderer::Impl {
         }
         auto drawPass = graph.addPass("draw", [this](graph::PassContext& pc) {
             passes::recordDraw(ctx, commandBuffer(pc), draw, res, drawParams, targets, targets.colour.view,
-                               {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, scene.background);
+                               {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, scene.background, culling);
         });
         drawPass.read(id.view, Usage::ParameterRead)
             .read(id.lightParam, Usage::ParameterRead)
@@ -475,6 +479,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
         return makeError("the mesh has no extent: all vertices are at one point");
     m.spec = fitGrid(bounds, scene.resolution);
+    m.meshBounds = bounds;
     if (!gridFits(ctx, m.spec, int(m.res.channels), m.res.heterogeneous)) {
         int best = largestFittingResolution(ctx, bounds, int(m.res.channels), m.res.heterogeneous);
         GridFootprint f = gridFootprint(m.spec, int(m.res.channels), m.res.heterogeneous);

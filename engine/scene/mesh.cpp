@@ -142,21 +142,39 @@ Expected<Mesh> finalizeMesh(Mesh mesh) {
         }
     }
 
-    // Boundary edges: welded edges used by exactly one triangle.
+    // Boundary edges: welded edges used by exactly one triangle. Along the way, check whether the
+    // mesh is closed and consistently wound: then every directed edge a->b occurs exactly once and
+    // its reverse b->a exactly once too. Such a mesh wound counter-clockwise seen from outside
+    // (positive signed volume) can be drawn with back faces culled.
     {
-        std::unordered_map<uint64_t, uint32_t> edgeUse;
+        std::unordered_map<uint64_t, uint32_t> edgeUse;      // undirected
+        std::unordered_map<uint64_t, uint32_t> directedUse;  // a->b
         edgeUse.reserve(kept * 2);
-        for (size_t t = 0; t < kept; ++t)
+        directedUse.reserve(kept * 3);
+        double signedVolume6 = 0.0;
+        for (size_t t = 0; t < kept; ++t) {
             for (int k = 0; k < 3; ++k) {
                 uint64_t a = mesh.weldIndex[mesh.indices[3 * t + k]];
                 uint64_t c = mesh.weldIndex[mesh.indices[3 * t + (k + 1) % 3]];
+                ++directedUse[(a << 32) | c];
                 if (a > c) std::swap(a, c);
                 ++edgeUse[(a << 32) | c];
             }
+            glm::dvec3 p0 = mesh.positions[mesh.indices[3 * t]], p1 = mesh.positions[mesh.indices[3 * t + 1]],
+                       p2 = mesh.positions[mesh.indices[3 * t + 2]];
+            signedVolume6 += glm::dot(p0, glm::cross(p1, p2));
+        }
         uint32_t boundary = 0;
         for (const auto& [edge, uses] : edgeUse)
             if (uses == 1) ++boundary;
         mesh.boundaryEdges = boundary;
+        bool consistent = boundary == 0;
+        for (const auto& [edge, uses] : directedUse) {
+            if (!consistent) break;
+            auto reverse = directedUse.find((edge << 32) | (edge >> 32));
+            consistent = uses == 1 && reverse != directedUse.end() && reverse->second == 1;
+        }
+        mesh.outwardClosed = consistent && signedVolume6 > 0.0;
     }
     return mesh;
 }
