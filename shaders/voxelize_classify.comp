@@ -1,7 +1,9 @@
 #version 450
-// voxelize, step 2: one thread per voxel. Solid from the parity bits; surface = solid with fewer
-// than 6 solid face neighbours. Heterogeneous media also get their per-voxel step cost here.
+// voxelize, step 2: one thread per (x, y) column, 32 voxels of it at a time as bit masks. Solid
+// from the parity bits; surface = solid with fewer than 6 solid face neighbours (outside the grid
+// is not solid). Writes the per-voxel flags; heterogeneous media also get their step cost here.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
@@ -14,10 +16,16 @@ layout(std430, binding = 3) buffer Counters { GridCounters counters; };
 layout(std430, binding = 4) readonly buffer Density { float density[]; };
 layout(std430, binding = 5) writeonly buffer Cost { float cost[]; };
 
-bool solidAt(ivec3 p) {
-    if (any(lessThan(p, ivec3(0))) || any(greaterThanEqual(p, grid.dims.xyz))) return false;
-    uint word = columnBits[uint(p.x + grid.dims.x * p.y) * uint(grid.dims.w) + (uint(p.z) >> 5u)];
-    return ((word >> (uint(p.z) & 31u)) & 1u) != 0u;
+// Bit k of word w of column (x, y): voxel z = 32 w + k is solid. Bits at or above dims.z (the
+// parity pass sets them in the last word) and columns outside the grid read as 0.
+uint solidWord(int x, int y, uint w, uint validMask) {
+    if (x < 0 || y < 0 || x >= grid.dims.x || y >= grid.dims.y) return 0u;
+    return columnBits[uint(x + grid.dims.x * y) * uint(grid.dims.w) + w] & validMask;
+}
+
+uint validBits(uint w) {
+    int left = grid.dims.z - int(w) * 32;
+    return left >= 32 ? ~0u : (1u << uint(left)) - 1u;
 }
 
 float densityAt(vec3 p) {
@@ -38,19 +46,45 @@ float densityAt(vec3 p) {
 }
 
 void main() {
-    uint v = gl_GlobalInvocationID.x;
     ivec3 dims = grid.dims.xyz;
-    uint count = uint(dims.x * dims.y * dims.z);
-    if (v >= count) return;
-    ivec3 p = ivec3(int(v) % dims.x, (int(v) / dims.x) % dims.y, int(v) / (dims.x * dims.y));
-    bool solid = solidAt(p);
-    bool surface = solid && !(solidAt(p + ivec3(1, 0, 0)) && solidAt(p - ivec3(1, 0, 0)) && solidAt(p + ivec3(0, 1, 0)) &&
-                              solidAt(p - ivec3(0, 1, 0)) && solidAt(p + ivec3(0, 0, 1)) && solidAt(p - ivec3(0, 0, 1)));
-    flags[v] = (solid ? STEPMAP_FLAG_SOLID : 0u) | (surface ? STEPMAP_FLAG_SURFACE : 0u);
-    if (solid) atomicAdd(counters.voxels.x, 1u);
-    if (surface) atomicAdd(counters.voxels.y, 1u);
-    if (HETEROGENEOUS) {
-        float d = solid ? densityAt(voxelCentre(p, grid)) : 0.0;
-        for (int c = 0; c < grid.counts.z; ++c) cost[uint(c) * count + v] = grid.medium[1 + c] * d;
+    uint column = gl_GlobalInvocationID.x;
+    uint solidCount = 0u, surfaceCount = 0u;
+    if (column < uint(dims.x * dims.y)) {
+        int x = int(column) % dims.x, y = int(column) / dims.x;
+        uint words = uint(grid.dims.w);
+        uint count = uint(dims.x * dims.y * dims.z);
+        uint sliceSize = uint(dims.x * dims.y);
+        uint below = 0u; // the previous word's solid bits
+        uint solid = solidWord(x, y, 0u, validBits(0u));
+        for (uint w = 0u; w < words; ++w) {
+            uint above = w + 1u < words ? solidWord(x, y, w + 1u, validBits(w + 1u)) : 0u;
+            uint solidBelow = (solid << 1u) | (below >> 31u); // bit k: voxel k - 1 is solid
+            uint solidAbove = (solid >> 1u) | (above << 31u); // bit k: voxel k + 1 is solid
+            uint valid = validBits(w);
+            uint enclosed = solidBelow & solidAbove & solidWord(x - 1, y, w, valid) & solidWord(x + 1, y, w, valid) &
+                            solidWord(x, y - 1, w, valid) & solidWord(x, y + 1, w, valid);
+            uint surface = solid & ~enclosed;
+            solidCount += uint(bitCount(solid));
+            surfaceCount += uint(bitCount(surface));
+            int k1 = min(32, dims.z - int(w) * 32);
+            uint v = column + uint(w) * 32u * sliceSize;
+            for (int k = 0; k < k1; ++k, v += sliceSize) {
+                bool isSolid = ((solid >> uint(k)) & 1u) != 0u;
+                flags[v] = ((solid >> uint(k)) & 1u) * STEPMAP_FLAG_SOLID | ((surface >> uint(k)) & 1u) * STEPMAP_FLAG_SURFACE;
+                if (HETEROGENEOUS) {
+                    float d = isSolid ? densityAt(voxelCentre(ivec3(x, y, int(w) * 32 + k), grid)) : 0.0;
+                    for (int c = 0; c < grid.counts.z; ++c) cost[uint(c) * count + v] = grid.medium[1 + c] * d;
+                }
+            }
+            below = solid;
+            solid = above;
+        }
+    }
+    // One atomic per subgroup rather than one per voxel.
+    uint solidTotal = subgroupAdd(solidCount);
+    uint surfaceTotal = subgroupAdd(surfaceCount);
+    if (subgroupElect()) {
+        if (solidTotal != 0u) atomicAdd(counters.voxels.x, solidTotal);
+        if (surfaceTotal != 0u) atomicAdd(counters.voxels.y, surfaceTotal);
     }
 }

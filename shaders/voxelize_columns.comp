@@ -13,6 +13,25 @@ layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
 layout(std430, binding = 3) buffer ColumnBits { uint columnBits[]; };
 
+// Same float operations as voxelCentre, one axis.
+float centreOnAxis(int i, int axis) {
+    precise float c = grid.origin[axis] + (float(i) + 0.5) * grid.origin.w;
+    return c;
+}
+
+// The first column index whose centre is >= lo and the last whose centre is <= hi, on one axis.
+// The estimate from a division is within one of the answer; the exact comparisons settle it, so
+// the columns searched are exactly those whose centre lies in the triangle's bounding box.
+ivec2 columnRange(float lo, float hi, int axis, int count) {
+    int first = clamp(int(ceil((lo - grid.origin[axis]) * grid.steps.w - 0.5)), 0, count);
+    if (first < count && centreOnAxis(first, axis) < lo) ++first;
+    if (first > 0 && centreOnAxis(first - 1, axis) >= lo) --first;
+    int last = clamp(int(floor((hi - grid.origin[axis]) * grid.steps.w - 0.5)), -1, count - 1);
+    if (last >= 0 && centreOnAxis(last, axis) > hi) --last;
+    if (last < count - 1 && centreOnAxis(last + 1, axis) <= hi) ++last;
+    return ivec2(first, last);
+}
+
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= uint(grid.counts.x)) return;
@@ -20,22 +39,20 @@ void main() {
     vec3 b = positions[indices[3 * t + 1]].xyz;
     vec3 c = positions[indices[3 * t + 2]].xyz;
     ivec3 dims = grid.dims.xyz;
-    float h = grid.origin.w;
-    float invH = grid.steps.w;
     vec2 lo = min(a.xy, min(b.xy, c.xy));
     vec2 hi = max(a.xy, max(b.xy, c.xy));
-    // Conservative column range (one extra on each side); the exact test decides.
-    ivec2 i0 = max(ivec2(floor((lo - grid.origin.xy) * invH - 0.5)) - 1, ivec2(0));
-    ivec2 i1 = min(ivec2(ceil((hi - grid.origin.xy) * invH - 0.5)) + 1, dims.xy - 1);
+    // Most triangles of a fine mesh contain no column centre at all and stop here.
+    ivec2 rx = columnRange(lo.x, hi.x, 0, dims.x);
+    ivec2 ry = columnRange(lo.y, hi.y, 1, dims.y);
     uint words = uint(grid.dims.w);
-    for (int j = i0.y; j <= i1.y; ++j) {
-        for (int i = i0.x; i <= i1.x; ++i) {
+    for (int j = ry.x; j <= ry.y; ++j) {
+        for (int i = rx.x; i <= rx.y; ++i) {
             vec3 centre = voxelCentre(ivec3(i, j, 0), grid);
             float num, den;
             if (!columnCrossing(a, b, c, centre.xy, num, den)) continue;
             // First voxel whose centre lies strictly above the crossing.
             float zCross = num / den;
-            int k0 = clamp(int(ceil((zCross - grid.origin.z) * invH - 0.5)), 0, dims.z);
+            int k0 = clamp(int(ceil((zCross - grid.origin.z) * grid.steps.w - 0.5)), 0, dims.z);
             while (k0 > 0 && crossingBelow(num, den, voxelCentre(ivec3(i, j, k0 - 1), grid).z)) --k0;
             while (k0 < dims.z && !crossingBelow(num, den, voxelCentre(ivec3(i, j, k0), grid).z)) ++k0;
             if (k0 >= dims.z) continue;

@@ -41,7 +41,7 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
     gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.classify, {&r.gridParams, &r.columnBits, &r.flags, &r.voxelCounters, &r.density, &r.cost});
-    gpu::dispatchThreads(cmd, p.classify, {r.voxelCount(), 1, 1});
+    gpu::dispatchThreads(cmd, p.classify, {uint32_t(r.grid.dims.x) * uint32_t(r.grid.dims.y), 1, 1});
 }
 
 } // namespace stepmap::passes

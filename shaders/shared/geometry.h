@@ -30,10 +30,15 @@ SHADER_INLINE bool edgeCovers(float e, vec2 a, vec2 b) { return e > 0.0 || (e ==
 
 // Ray parity test for solid voxelization. Does the column through p (in xy), running along z,
 // cross triangle (a, b, c)? If so, returns true with the crossing height as a fraction:
-// zNumerator / zDenominator (zDenominator > 0). Degenerate projections never cross.
+// zNumerator / zDenominator (zDenominator > 0). Degenerate projections never cross. Only columns
+// through the triangle's closed xy bounding box can cross (checked first, by comparisons alone),
+// so a caller may search exactly the columns whose centres lie in that box.
 SHADER_INLINE bool columnCrossing(vec3 a, vec3 b, vec3 c, vec2 p, OUT(float) zNumerator, OUT(float) zDenominator) {
     zNumerator = 0.0;
     zDenominator = 0.0;
+    if (p.x < min(a.x, min(b.x, c.x)) || p.x > max(a.x, max(b.x, c.x)) || p.y < min(a.y, min(b.y, c.y)) ||
+        p.y > max(a.y, max(b.y, c.y)))
+        return false;
     float area = orient2d(vec2(a.x, a.y), vec2(b.x, b.y), vec2(c.x, c.y));
     if (area == 0.0) return false;
     if (area < 0.0) {
@@ -92,9 +97,16 @@ SHADER_INLINE bool triangleOverlapsBox(vec3 a, vec3 b, vec3 c, vec3 centre, vec3
     PRECISE vec3 v1 = b - centre;
     PRECISE vec3 v2 = c - centre;
     // The box's own axes.
-    if (min(v0.x, min(v1.x, v2.x)) > halfSize.x || max(v0.x, max(v1.x, v2.x)) < -halfSize.x) return false;
-    if (min(v0.y, min(v1.y, v2.y)) > halfSize.y || max(v0.y, max(v1.y, v2.y)) < -halfSize.y) return false;
-    if (min(v0.z, min(v1.z, v2.z)) > halfSize.z || max(v0.z, max(v1.z, v2.z)) < -halfSize.z) return false;
+    vec3 lo = min(v0, min(v1, v2));
+    vec3 hi = max(v0, max(v1, v2));
+    if (lo.x > halfSize.x || hi.x < -halfSize.x) return false;
+    if (lo.y > halfSize.y || hi.y < -halfSize.y) return false;
+    if (lo.z > halfSize.z || hi.z < -halfSize.z) return false;
+    // A triangle with every vertex strictly inside the box touches it; no other axis can separate
+    // them. This is the common case for a small triangle and a voxel grown to twice its edge.
+    if (lo.x > -halfSize.x && hi.x < halfSize.x && lo.y > -halfSize.y && hi.y < halfSize.y && lo.z > -halfSize.z &&
+        hi.z < halfSize.z)
+        return true;
     PRECISE vec3 e0 = v1 - v0;
     PRECISE vec3 e1 = v2 - v1;
     PRECISE vec3 e2 = v0 - v2;
