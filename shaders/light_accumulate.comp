@@ -1,8 +1,11 @@
 #version 450
 // light, step 1 (eq. 2 sums): one thread per triangle. Every surface voxel whose box grown to
 // twice its edge touches the triangle receives s(t) * max(0, -L.N(t)) and s(t), as 64-bit fixed
-// point (two uints with carry) so the sums do not depend on thread order.
+// point, so the sums do not depend on thread order. The candidate voxels come from the surface
+// bit masks, one word per (x, y) column of the triangle's reach, so only surface voxels are visited.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_ARB_gpu_shader_int64 : require
+#extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
 #include "geometry.h"
 
@@ -11,21 +14,17 @@ layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
-layout(std430, binding = 3) readonly buffer Flags { uint flags[]; };
-layout(std430, binding = 4) buffer Accum { uvec4 accum[]; }; // lambert lo, hi, area lo, hi
+layout(std430, binding = 3) readonly buffer SurfaceBits { uint surfaceBits[]; };
+layout(std430, binding = 4) buffer Accum { uint64_t accum[]; }; // per voxel: lambert, area
 
 // Fixed point: value / h^2 * STEPMAP_LIGHT_FIXED_SCALE, rounded to the nearest unit.
-void addFixed(uint slot, uint lane, float value, float scale) {
-    float f = floor(value * scale + 0.5);
-    float hiF = floor(f / 4294967296.0);
-    uint hi = uint(hiF);
-    uint lo = uint(f - hiF * 4294967296.0);
-    uint old = lane == 0u ? atomicAdd(accum[slot].x, lo) : atomicAdd(accum[slot].z, lo);
-    uint carry = (old + lo < old) ? 1u : 0u;
-    if (hi + carry != 0u) {
-        if (lane == 0u) atomicAdd(accum[slot].y, hi + carry);
-        else atomicAdd(accum[slot].w, hi + carry);
-    }
+uint64_t toFixed(float value, float scale) { return uint64_t(floor(value * scale + 0.5)); }
+
+// Bits first..last (clamped to word w's 32 voxels) of word w.
+uint rangeMask(uint w, int first, int last) {
+    int lo = max(first - int(w) * 32, 0);
+    int hi = min(last - int(w) * 32, 31);
+    return (~0u << uint(lo)) & (hi >= 31 ? ~0u : (1u << uint(hi + 1)) - 1u);
 }
 
 void main() {
@@ -42,6 +41,8 @@ void main() {
     float h = grid.origin.w;
     float invH = grid.steps.w;
     float scale = STEPMAP_LIGHT_FIXED_SCALE * invH * invH;
+    uint64_t lambertFixed = toFixed(lambertTerm, scale);
+    uint64_t areaFixed = toFixed(area, scale);
     vec3 lo = min(a, min(b, c));
     vec3 hi = max(a, max(b, c));
     // Voxels whose grown box (centre +- h) can touch the triangle's bounds: centre index i with
@@ -49,13 +50,21 @@ void main() {
     // of what the exact test below accepts.
     ivec3 v0 = max(ivec3(ceil((lo - grid.origin.xyz) * invH - 1.5 - 1e-3)), ivec3(0));
     ivec3 v1 = min(ivec3(floor((hi - grid.origin.xyz) * invH + 0.5 + 1e-3)), dims - 1);
-    for (int z = v0.z; z <= v1.z; ++z)
-        for (int y = v0.y; y <= v1.y; ++y)
-            for (int x = v0.x; x <= v1.x; ++x) {
-                uint v = voxelIndex(ivec3(x, y, z), dims);
-                if ((flags[v] & STEPMAP_FLAG_SURFACE) == 0u) continue;
-                if (!triangleOverlapsBox(a, b, c, voxelCentre(ivec3(x, y, z), grid), vec3(h))) continue;
-                if (lambertTerm > 0.0) addFixed(v, 0u, lambertTerm, scale);
-                addFixed(v, 1u, area, scale);
+    uint words = uint(grid.dims.w);
+    TriangleSlabs slabs = setupTriangleSlabs(a, b, c, vec3(h));
+    for (int y = v0.y; y <= v1.y; ++y)
+        for (int x = v0.x; x <= v1.x; ++x) {
+            uint column = uint(x + dims.x * y);
+            for (uint w = uint(v0.z) >> 5u; w <= uint(v1.z) >> 5u; ++w) {
+                uint bits = surfaceBits[column * words + w] & rangeMask(w, v0.z, v1.z);
+                while (bits != 0u) {
+                    int z = int(w) * 32 + findLSB(bits);
+                    bits &= bits - 1u;
+                    if (!slabsContain(slabs, voxelCentre(ivec3(x, y, z), grid))) continue;
+                    uint v = column + uint(dims.x * dims.y) * uint(z);
+                    if (lambertFixed != 0ul) atomicAdd(accum[2u * v], lambertFixed);
+                    atomicAdd(accum[2u * v + 1u], areaFixed);
+                }
             }
+        }
 }

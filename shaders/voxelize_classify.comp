@@ -1,7 +1,8 @@
 #version 450
 // voxelize, step 2: one thread per (x, y) column, 32 voxels of it at a time as bit masks. Solid
 // from the parity bits; surface = solid with fewer than 6 solid face neighbours (outside the grid
-// is not solid). Writes the per-voxel flags; heterogeneous media also get their step cost here.
+// is not solid). Writes the per-voxel flags and the surface bits as column masks like the parity
+// bits; heterogeneous media also get their step cost here.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
@@ -15,6 +16,7 @@ layout(std430, binding = 2) writeonly buffer Flags { uint flags[]; };
 layout(std430, binding = 3) buffer Counters { GridCounters counters; };
 layout(std430, binding = 4) readonly buffer Density { float density[]; };
 layout(std430, binding = 5) writeonly buffer Cost { float cost[]; };
+layout(std430, binding = 6) writeonly buffer SurfaceBits { uint surfaceBits[]; }; // same layout as columnBits
 
 // Bit k of word w of column (x, y): voxel z = 32 w + k is solid. Bits at or above dims.z (the
 // parity pass sets them in the last word) and columns outside the grid read as 0.
@@ -64,6 +66,7 @@ void main() {
             uint enclosed = solidBelow & solidAbove & solidWord(x - 1, y, w, valid) & solidWord(x + 1, y, w, valid) &
                             solidWord(x, y - 1, w, valid) & solidWord(x, y + 1, w, valid);
             uint surface = solid & ~enclosed;
+            surfaceBits[column * words + w] = surface;
             solidCount += uint(bitCount(solid));
             surfaceCount += uint(bitCount(surface));
             int k1 = min(32, dims.z - int(w) * 32);

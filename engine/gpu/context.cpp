@@ -128,9 +128,12 @@ std::string rejectReason(VkPhysicalDevice pd, const VkPhysicalDeviceProperties& 
     if (needSwapchain && !has(VK_KHR_SWAPCHAIN_EXTENSION_NAME)) return "lacks " VK_KHR_SWAPCHAIN_EXTENSION_NAME;
 
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     vkGetPhysicalDeviceFeatures2(pd, &features);
     if (!v13.synchronization2) return "lacks the synchronization2 feature";
+    if (!features.features.shaderInt64) return "lacks the shaderInt64 feature";
+    if (!v12.shaderBufferInt64Atomics) return "lacks the shaderBufferInt64Atomics feature (64-bit light sums)";
     if (!v13.dynamicRendering) return "lacks the dynamicRendering feature";
     if (!features.features.fragmentStoresAndAtomics) return "lacks fragmentStoresAndAtomics";
 
@@ -282,8 +285,11 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     v13.synchronization2 = VK_TRUE;
     v13.dynamicRendering = VK_TRUE;
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v13};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &v13};
+    v12.shaderBufferInt64Atomics = VK_TRUE;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     features.features.fragmentStoresAndAtomics = VK_TRUE;
+    features.features.shaderInt64 = VK_TRUE;
 
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     dci.queueCreateInfoCount = 1;

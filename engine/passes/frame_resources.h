@@ -27,9 +27,10 @@ struct FrameResources {
     // Voxel grid.
     gpu::Buffer columnBits;       // solid parity bits, dims.w words per (x, y) column
     gpu::Buffer flags;            // uint per voxel: STEPMAP_FLAG_SOLID | STEPMAP_FLAG_SURFACE
+    gpu::Buffer surfaceBits;      // surface voxels as bits, laid out like columnBits
     gpu::Buffer density;          // heterogeneous density samples (a dummy when homogeneous)
     gpu::Buffer cost;             // per voxel and channel step cost per unit (heterogeneous only)
-    gpu::Buffer accum;            // uvec4 per voxel: eq. (2) sums as 64-bit fixed point
+    gpu::Buffer accum;            // 2 uint64 per voxel: eq. (2) sums (lambert, area) as fixed point
     gpu::Buffer sourceDepth;      // a, eq. (1), per voxel
     gpu::Buffer stepMap;          // w, per voxel and channel
     gpu::Buffer radiance;         // exp(-w), per voxel and channel

@@ -23,7 +23,7 @@ void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& 
     vkCmdFillBuffer(cmd, r.accum.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.sourceCounters.buffer, 0, VK_WHOLE_SIZE, 0);
     transferToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.flags, &r.accum});
+    gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.surfaceBits, &r.accum});
     gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.sources, {&r.gridParams, &r.flags, &r.accum, &r.sourceDepth, &r.stepMap, &r.sourceCounters});

@@ -22,7 +22,7 @@ Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heteroge
     if (!columns) return columns.error();
     p.columns = *columns;
     auto classify = gpu::createComputePipeline(
-        ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+        ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!classify) return classify.error();
     p.classify = *classify;
     return p;
@@ -40,7 +40,7 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
     gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.columnBits});
     gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.classify, {&r.gridParams, &r.columnBits, &r.flags, &r.voxelCounters, &r.density, &r.cost});
+    gpu::bindCompute(ctx, cmd, p.classify, {&r.gridParams, &r.columnBits, &r.flags, &r.voxelCounters, &r.density, &r.cost, &r.surfaceBits});
     gpu::dispatchThreads(cmd, p.classify, {uint32_t(r.grid.dims.x) * uint32_t(r.grid.dims.y), 1, 1});
 }
 

@@ -1,8 +1,8 @@
 // voxelize: solid voxelization of the mesh on the GPU, every frame it changes (PAPER.md,
 // Pipeline 1). Ray parity along z (voxelize_columns.comp), then solid/surface classification and,
 // for heterogeneous media, the per-voxel step cost (voxelize_classify.comp).
-// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, flags, cost,
-// voxelCounters.
+// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, flags,
+// surfaceBits, cost, voxelCounters.
 #pragma once
 
 #include "core/error.h"

@@ -33,7 +33,7 @@ void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>&
         double area = std::sqrt(nx * nx + ny * ny + nz * nz) / 2.0;
 
         // Voxels whose grown box can touch the triangle's bounding box, plus one voxel of slack;
-        // triangleOverlapsBox alone decides.
+        // the triangle's slabs (geometry.h) alone decide.
         glm::vec3 lo = glm::min(a, glm::min(b, c)) - spec.origin;
         glm::vec3 hi = glm::max(a, glm::max(b, c)) - spec.origin;
         glm::ivec3 first(0), last(0);
@@ -41,12 +41,13 @@ void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>&
             first[axis] = clampedFloor(lo[axis] / h - 2.0f, 0, spec.dims[axis] - 1);
             last[axis] = clampedFloor(hi[axis] / h + 2.0f, 0, spec.dims[axis] - 1);
         }
+        const shader::TriangleSlabs slabs = shader::setupTriangleSlabs(a, b, c, halfSize);
         for (int z = first.z; z <= last.z; ++z)
             for (int y = first.y; y <= last.y; ++y)
                 for (int x = first.x; x <= last.x; ++x) {
                     size_t v = spec.index(x, y, z);
                     if (!grid.surface[v]) continue;
-                    if (!shader::triangleOverlapsBox(a, b, c, spec.center(x, y, z), halfSize)) continue;
+                    if (!shader::slabsContain(slabs, spec.center(x, y, z))) continue;
                     grid.lambertSum[v] += lambert;
                     grid.areaSum[v] += area;
                 }

@@ -37,7 +37,7 @@ GridFootprint gridFootprint(const GridSpec& g, int channels, bool heterogeneous)
     uint64_t words = uint64_t(g.dims.x) * g.dims.y * ((g.dims.z + 31) / 32);
     GridFootprint f;
     uint64_t perChannel = v * 4 * channels;
-    f.total = words * 4 + v * 4 /*flags*/ + v * 16 /*accum*/ + v * 4 /*a*/ + 2 * perChannel /*w, radiance*/ +
+    f.total = 2 * words * 4 /*solid and surface bits*/ + v * 4 /*flags*/ + v * 16 /*accum*/ + v * 4 /*a*/ + 2 * perChannel /*w, radiance*/ +
               (heterogeneous ? perChannel : 0);
     f.largestBuffer = std::max<uint64_t>(v * 16, perChannel);
     return f;
@@ -91,7 +91,7 @@ struct Renderer::Impl {
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
-        graph::ResourceId columnBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
+        graph::ResourceId columnBits, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
@@ -123,7 +123,7 @@ struct Renderer::Impl {
 
     std::vector<gpu::Buffer*> allBuffers() {
         return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
-                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.flags, &res.density, &res.cost, &res.accum,
+                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum,
                 &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.vertexRadiance, &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
@@ -205,6 +205,7 @@ struct Renderer::Impl {
             {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
             {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
+            {&res.surfaceBits, words * 4, SB, MemoryKind::DeviceLocal, "surfaceBits"},
             {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
             {&res.cost, res.heterogeneous ? perChannel : 16, SB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
@@ -288,6 +289,7 @@ struct Renderer::Impl {
             graph.markImported(r, Usage::TransferDst);
         id.columnBits = buffer("columnBits", res.columnBits);
         id.flags = buffer("voxelFlags", res.flags);
+        id.surfaceBits = buffer("surfaceBits", res.surfaceBits);
         id.cost = buffer("stepCost", res.cost);
         id.voxelCounters = buffer("voxelCounters", res.voxelCounters);
         id.accum = buffer("lightSums", res.accum);
@@ -313,6 +315,7 @@ struct Renderer::Impl {
                 .read(id.density, Usage::StorageRead)
                 .write(id.columnBits, Usage::StorageWrite)
                 .write(id.flags, Usage::StorageWrite)
+                .write(id.surfaceBits, Usage::StorageWrite)
                 .write(id.cost, Usage::StorageWrite)
                 .write(id.voxelCounters, Usage::StorageWrite);
             graph.addPass("light", [this](graph::PassContext& pc) { passes::recordLight(ctx, commandBuffer(pc), light, res); })
@@ -321,6 +324,7 @@ struct Renderer::Impl {
                 .read(id.weldedPositions, Usage::StorageRead)
                 .read(id.weldedIndices, Usage::StorageRead)
                 .read(id.flags, Usage::StorageRead)
+                .read(id.surfaceBits, Usage::StorageRead)
                 .write(id.accum, Usage::StorageWrite)
                 .write(id.sourceDepth, Usage::StorageWrite)
                 .write(id.stepMap, Usage::StorageWrite)

@@ -68,16 +68,6 @@ SHADER_INLINE bool crossingBelow(float zNumerator, float zDenominator, float z) 
 
 // --- Triangle / axis-aligned box overlap (Akenine-Moeller 2001, separating axis theorem). ---
 
-SHADER_INLINE bool axisSeparates(vec3 axis, vec3 v0, vec3 v1, vec3 v2, vec3 halfSize) {
-    PRECISE float p0 = (axis.x * v0.x + axis.y * v0.y) + axis.z * v0.z;
-    PRECISE float p1 = (axis.x * v1.x + axis.y * v1.y) + axis.z * v1.z;
-    PRECISE float p2 = (axis.x * v2.x + axis.y * v2.y) + axis.z * v2.z;
-    PRECISE float r = (halfSize.x * abs(axis.x) + halfSize.y * abs(axis.y)) + halfSize.z * abs(axis.z);
-    float lo = min(p0, min(p1, p2));
-    float hi = max(p0, max(p1, p2));
-    return lo > r || hi < -r;
-}
-
 SHADER_INLINE vec3 crossPrecise(vec3 u, vec3 v) {
     PRECISE vec3 r = vec3(u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x);
     return r;
@@ -91,40 +81,89 @@ SHADER_INLINE float facingPrecise(vec3 lightDir, vec3 n) {
     return r;
 }
 
+// The triangle grown by a box of half-size `halfSize`, as the 13 slabs of the separating axis
+// theorem: a box of that size centred at c touches the (closed) triangle exactly when
+// dot(axis, c) lies in every slab [lo, hi]. Set up once per triangle, so that each box costs only
+// 13 short dot products: the light pass tests every triangle against several voxels.
+// Axes: the box's own three (as bounds), the triangle's normal, and the nine cross products of the
+// box axes with the triangle's edges, ex x e = (0, -e.z, e.y), ey x e = (e.z, 0, -e.x),
+// ez x e = (-e.y, e.x, 0), written out so no multiplication by zero is done.
+struct TriangleSlabs {
+    vec3 lo, hi;                  // the triangle's bounds grown by halfSize
+    vec3 normal;
+    vec2 normalSlab;
+    vec3 e0, e1, e2;              // edges b - a, c - b, a - c
+    vec2 x0, x1, x2, y0, y1, y2, z0, z1, z2; // slabs of ex x e_k, ey x e_k, ez x e_k
+};
+
+// Slab [min p - r, max p + r] of three projections p and a radius r.
+SHADER_INLINE vec2 slabOf(float p0, float p1, float p2, float r) {
+    PRECISE float lo = min(p0, min(p1, p2)) - r;
+    PRECISE float hi = max(p0, max(p1, p2)) + r;
+    return vec2(lo, hi);
+}
+
+SHADER_INLINE bool inSlab(float d, vec2 slab) { return d >= slab.x && d <= slab.y; }
+
+// Projections onto the three edge-cross axes of one box axis, for an edge e and a point v.
+SHADER_INLINE float onX(vec3 e, vec3 v) { PRECISE float r = e.y * v.z - e.z * v.y; return r; }
+SHADER_INLINE float onY(vec3 e, vec3 v) { PRECISE float r = e.z * v.x - e.x * v.z; return r; }
+SHADER_INLINE float onZ(vec3 e, vec3 v) { PRECISE float r = e.x * v.y - e.y * v.x; return r; }
+
+SHADER_INLINE TriangleSlabs setupTriangleSlabs(vec3 a, vec3 b, vec3 c, vec3 h) {
+    TriangleSlabs s;
+    PRECISE vec3 lo = min(a, min(b, c)) - h;
+    PRECISE vec3 hi = max(a, max(b, c)) + h;
+    s.lo = lo;
+    s.hi = hi;
+    PRECISE vec3 e0 = b - a;
+    PRECISE vec3 e1 = c - b;
+    PRECISE vec3 e2 = a - c;
+    s.e0 = e0;
+    s.e1 = e1;
+    s.e2 = e2;
+    vec3 n = crossPrecise(e0, e1);
+    s.normal = n;
+    PRECISE float pa = (n.x * a.x + n.y * a.y) + n.z * a.z;
+    PRECISE float pb = (n.x * b.x + n.y * b.y) + n.z * b.z;
+    PRECISE float pc = (n.x * c.x + n.y * c.y) + n.z * c.z;
+    PRECISE float rn = (h.x * abs(n.x) + h.y * abs(n.y)) + h.z * abs(n.z);
+    s.normalSlab = slabOf(pa, pb, pc, rn);
+    PRECISE float r;
+    r = h.y * abs(e0.z) + h.z * abs(e0.y);
+    s.x0 = slabOf(onX(e0, a), onX(e0, b), onX(e0, c), r);
+    r = h.y * abs(e1.z) + h.z * abs(e1.y);
+    s.x1 = slabOf(onX(e1, a), onX(e1, b), onX(e1, c), r);
+    r = h.y * abs(e2.z) + h.z * abs(e2.y);
+    s.x2 = slabOf(onX(e2, a), onX(e2, b), onX(e2, c), r);
+    r = h.x * abs(e0.z) + h.z * abs(e0.x);
+    s.y0 = slabOf(onY(e0, a), onY(e0, b), onY(e0, c), r);
+    r = h.x * abs(e1.z) + h.z * abs(e1.x);
+    s.y1 = slabOf(onY(e1, a), onY(e1, b), onY(e1, c), r);
+    r = h.x * abs(e2.z) + h.z * abs(e2.x);
+    s.y2 = slabOf(onY(e2, a), onY(e2, b), onY(e2, c), r);
+    r = h.x * abs(e0.y) + h.y * abs(e0.x);
+    s.z0 = slabOf(onZ(e0, a), onZ(e0, b), onZ(e0, c), r);
+    r = h.x * abs(e1.y) + h.y * abs(e1.x);
+    s.z1 = slabOf(onZ(e1, a), onZ(e1, b), onZ(e1, c), r);
+    r = h.x * abs(e2.y) + h.y * abs(e2.x);
+    s.z2 = slabOf(onZ(e2, a), onZ(e2, b), onZ(e2, c), r);
+    return s;
+}
+
+// Does the box of the set-up half-size centred at `centre` touch the triangle?
+SHADER_INLINE bool slabsContain(TriangleSlabs s, vec3 p) {
+    if (p.x < s.lo.x || p.x > s.hi.x || p.y < s.lo.y || p.y > s.hi.y || p.z < s.lo.z || p.z > s.hi.z) return false;
+    PRECISE float dn = (s.normal.x * p.x + s.normal.y * p.y) + s.normal.z * p.z;
+    return inSlab(dn, s.normalSlab) && inSlab(onX(s.e0, p), s.x0) && inSlab(onX(s.e1, p), s.x1) &&
+           inSlab(onX(s.e2, p), s.x2) && inSlab(onY(s.e0, p), s.y0) && inSlab(onY(s.e1, p), s.y1) &&
+           inSlab(onY(s.e2, p), s.y2) && inSlab(onZ(s.e0, p), s.z0) && inSlab(onZ(s.e1, p), s.z1) &&
+           inSlab(onZ(s.e2, p), s.z2);
+}
+
 // Does triangle (a, b, c) touch the closed box centre +- halfSize?
 SHADER_INLINE bool triangleOverlapsBox(vec3 a, vec3 b, vec3 c, vec3 centre, vec3 halfSize) {
-    PRECISE vec3 v0 = a - centre;
-    PRECISE vec3 v1 = b - centre;
-    PRECISE vec3 v2 = c - centre;
-    // The box's own axes.
-    vec3 lo = min(v0, min(v1, v2));
-    vec3 hi = max(v0, max(v1, v2));
-    if (lo.x > halfSize.x || hi.x < -halfSize.x) return false;
-    if (lo.y > halfSize.y || hi.y < -halfSize.y) return false;
-    if (lo.z > halfSize.z || hi.z < -halfSize.z) return false;
-    // A triangle with every vertex strictly inside the box touches it; no other axis can separate
-    // them. This is the common case for a small triangle and a voxel grown to twice its edge.
-    if (lo.x > -halfSize.x && hi.x < halfSize.x && lo.y > -halfSize.y && hi.y < halfSize.y && lo.z > -halfSize.z &&
-        hi.z < halfSize.z)
-        return true;
-    PRECISE vec3 e0 = v1 - v0;
-    PRECISE vec3 e1 = v2 - v1;
-    PRECISE vec3 e2 = v0 - v2;
-    // The triangle's plane.
-    vec3 n = crossPrecise(e0, e1);
-    if (axisSeparates(n, v0, v1, v2, halfSize)) return false;
-    // The nine edge cross products.
-    vec3 ex = vec3(1.0, 0.0, 0.0), ey = vec3(0.0, 1.0, 0.0), ez = vec3(0.0, 0.0, 1.0);
-    if (axisSeparates(crossPrecise(ex, e0), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ex, e1), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ex, e2), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ey, e0), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ey, e1), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ey, e2), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ez, e0), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ez, e1), v0, v1, v2, halfSize)) return false;
-    if (axisSeparates(crossPrecise(ez, e2), v0, v1, v2, halfSize)) return false;
-    return true;
+    return slabsContain(setupTriangleSlabs(a, b, c, halfSize), centre);
 }
 
 SHADER_NS_END
