@@ -2,9 +2,9 @@
 
 namespace stepmap::passes {
 
-Expected<ShadePass> createShadePass(const gpu::Context& ctx) {
+Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* RGB = */ rgb}});
     if (!p) return p.error();
     return ShadePass{*p};
 }

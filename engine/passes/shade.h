@@ -13,7 +13,8 @@ struct ShadePass {
     gpu::ComputePipeline pipeline;
 };
 
-Expected<ShadePass> createShadePass(const gpu::Context& ctx);
+// `rgb`: three colour channels (else one, grey).
+Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb);
 void destroyShadePass(const gpu::Context& ctx, ShadePass& pass);
 void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& pass, const FrameResources& r);
 

@@ -512,7 +512,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto r = passes::createRadiancePass(ctx);
         if (!r) return r.error();
         m.radiance = *r;
-        auto sh = passes::createShadePass(ctx);
+        auto sh = passes::createShadePass(ctx, m.res.channels == 3);
         if (!sh) return sh.error();
         m.shade = *sh;
     }
