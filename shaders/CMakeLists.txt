@@ -5,8 +5,8 @@ set(STEPMAP_SHADERS
   voxelize_classify.comp
   light_accumulate.comp
   light_sources.comp
-  propagate.comp
-  propagate_control.comp
+  propagate_init.comp
+  propagate_bricks.comp
   radiance.comp
   shade.comp
   draw.vert
@@ -16,6 +16,19 @@ file(GLOB STEPMAP_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${gen})
+
+# propagate_bricks.comp includes straight-line GLSL written by gen_brick_relax.py (named values,
+# no arrays: see the script).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(brick_glsl ${gen}/glsl)
+set(brick_outputs ${brick_glsl}/brick_load.glsl ${brick_glsl}/brick_forward.glsl ${brick_glsl}/brick_backward.glsl
+                  ${brick_glsl}/brick_store.glsl)
+add_custom_command(
+  OUTPUT ${brick_outputs}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_brick_relax.py ${brick_glsl}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_brick_relax.py
+  COMMENT "gen_brick_relax.py"
+  VERBATIM)
 set(outputs)
 set(registry_includes "")
 set(registry_entries "")
@@ -24,9 +37,9 @@ foreach(src ${STEPMAP_SHADERS})
   set(out ${gen}/${id}.h)
   add_custom_command(
     OUTPUT ${out}
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -g0 -I${CMAKE_CURRENT_SOURCE_DIR}/shared
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -g0 -I${CMAKE_CURRENT_SOURCE_DIR}/shared -I${brick_glsl}
             --vn spirv_${id} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${STEPMAP_SHADER_HEADERS}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${STEPMAP_SHADER_HEADERS} ${brick_outputs}
     COMMENT "glslang ${src}"
     VERBATIM)
   list(APPEND outputs ${out})

@@ -34,6 +34,7 @@ struct FrameResources {
     gpu::Buffer stepMap;          // w, per voxel and channel
     gpu::Buffer radiance;         // exp(-w), per voxel and channel
     gpu::Buffer control;          // PropagateControl (host-visible)
+    gpu::Buffer propagateWork;    // propagation bricks: state, solid masks, two work lists (stepmap_shared.h)
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

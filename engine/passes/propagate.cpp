@@ -1,59 +1,63 @@
 #include "passes/propagate.h"
 
+#include <cstddef>
+
 namespace stepmap::passes {
 
 Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous) {
     PropagatePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto walk = gpu::createComputePipeline(ctx, {"propagate.comp", {UB, SB, SB, SB, SB}, sizeof(shader::ChannelPush),
-                                                 {STEPMAP_WG_ROWS_X, STEPMAP_WG_ROWS_Y, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
-    if (!walk) return walk.error();
-    p.walk = *walk;
-    auto control = gpu::createComputePipeline(ctx, {"propagate_control.comp", {SB}, 0, {1, 1, 1}, {}});
-    if (!control) return control.error();
-    p.control = *control;
+    auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, SB, SB, SB}, sizeof(shader::PropagatePush),
+                                                 {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!init) return init.error();
+    p.init = *init;
+    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB}, sizeof(shader::PropagatePush),
+                                                   {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+    if (!bricks) return bricks.error();
+    p.bricks = *bricks;
     return p;
 }
 
 void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& p) {
-    gpu::destroyComputePipeline(ctx, p.walk);
-    gpu::destroyComputePipeline(ctx, p.control);
+    gpu::destroyComputePipeline(ctx, p.init);
+    gpu::destroyComputePipeline(ctx, p.bricks);
 }
 
-shader::PropagateControl initialControl(const PropagatePass& p, const FrameResources& r) {
-    shader::PropagateControl c{};
-    glm::ivec3 d(r.grid.dims);
-    glm::uvec2 rows[3] = {{d.y, d.z}, {d.x, d.z}, {d.x, d.y}};
-    glm::uvec4* args[3] = {&c.argsX, &c.argsY, &c.argsZ};
-    for (int a = 0; a < 3; ++a) {
-        glm::uvec3 wg = p.walk.workgroupSize;
-        *args[a] = glm::uvec4((rows[a].x + wg.x - 1) / wg.x, (rows[a].y + wg.y - 1) / wg.y, 1, 0);
-    }
-    return c;
+uint32_t propagateBrickCount(glm::ivec3 dims) {
+    glm::uvec3 d(dims);
+    glm::uvec3 b = (d + uint32_t(STEPMAP_BRICK - 1)) / uint32_t(STEPMAP_BRICK);
+    return b.x * b.y * b.z;
+}
+
+uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
+    // state and two work lists per (channel, brick), a solid mask (two words) per brick
+    return uint64_t(brickCount) * (3u * channels + 2u);
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
-                     uint32_t rounds, bool restart) {
-    const VkDeviceSize blockSize = sizeof(shader::PropagateControl);
+                     uint32_t firstRound, uint32_t rounds, bool restart) {
+    const uint32_t bricks = propagateBrickCount(glm::ivec3(r.grid.dims));
     if (restart) {
-        shader::PropagateControl init = initialControl(p, r);
-        for (uint32_t c = 0; c < r.channels; ++c) vkCmdUpdateBuffer(cmd, r.control.buffer, c * blockSize, blockSize, &init);
+        shader::PropagateControl init{};
+        init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
+        vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
         transferToComputeBarrier(ctx, cmd);
+        shader::PropagatePush push{{0, r.voxelCount(), bricks, r.channels}};
+        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, &r.flags, &r.propagateWork, &r.control}, &push);
+        gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
     }
-    for (uint32_t c = 0; c < r.channels; ++c) {
-        for (uint32_t round = 0; round < rounds; ++round) {
-            for (uint32_t axis = 0; axis < 3; ++axis) {
-                shader::ChannelPush push{{c, r.voxelCount(), axis, 0}};
-                gpu::bindCompute(ctx, cmd, p.walk,
-                                 {&r.gridParams, &r.flags, &r.cost, &r.stepMap, {r.control, c * blockSize, blockSize}}, &push);
-                vkCmdDispatchIndirect(cmd, r.control.buffer, c * blockSize + axis * sizeof(glm::uvec4));
-                gpu::computeToComputeBarrier(ctx, cmd);
-            }
-            gpu::bindCompute(ctx, cmd, p.control, {{r.control, c * blockSize, blockSize}});
-            vkCmdDispatch(cmd, 1, 1, 1);
-            gpu::computeToComputeBarrier(ctx, cmd);
-        }
+    for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
+        shader::PropagatePush push{{round, r.voxelCount(), bricks, r.channels}};
+        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.cost, &r.stepMap, &r.propagateWork, &r.control}, &push);
+        VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
+        vkCmdDispatchIndirect(cmd, r.control.buffer, args);
+        gpu::computeToComputeBarrier(ctx, cmd);
     }
+}
+
+bool propagateConverged(const shader::PropagateControl& control, uint32_t nextRound) {
+    return (nextRound % 2 == 0 ? control.list0.w : control.list1.w) == 0;
 }
 
 } // namespace stepmap::passes

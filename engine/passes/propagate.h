@@ -1,10 +1,13 @@
-// propagate: the step map, eq. (3), on the GPU (propagate.comp, propagate_control.comp).
-// Each round walks every row of the grid along x, y and z, forwards and backwards; rounds repeat
-// until one changes nothing. The rounds are recorded ahead, with indirect dispatches that the
-// control shader zeroes on convergence, so finished rounds cost almost nothing and no host round
-// trip happens inside a frame. If the recorded rounds were not enough, the renderer records more
-// (continuing from the current values) until the control block reports convergence.
-// Reads: gridParams, flags, cost. Reads and writes: stepMap. Writes: control.
+// propagate: the step map, eq. (3), on the GPU (propagate_init.comp, propagate_bricks.comp).
+// The grid is cut into 4x4x4 bricks. propagate_init records each brick's solid voxels and puts
+// the bricks holding surface voxels (the light's sources) on a work list; each round then relaxes
+// every brick on the list to local convergence, in registers, and lists the neighbouring bricks
+// whose halo it lowered, until a round lists none: the exact multi-source shortest path.
+// The rounds are recorded ahead as indirect dispatches whose workgroup counts the rounds write
+// themselves, so finished rounds cost almost nothing and no host round trip happens inside a
+// frame. If the recorded rounds were not enough, the renderer records more (continuing from the
+// current lists) until the control block reports an empty list.
+// Reads: gridParams, flags, cost. Reads and writes: stepMap. Writes: propagateWork, control.
 #pragma once
 
 #include "core/error.h"
@@ -14,19 +17,25 @@
 namespace stepmap::passes {
 
 struct PropagatePass {
-    gpu::ComputePipeline walk; // the row walk; the axis is a push constant
-    gpu::ComputePipeline control;
+    gpu::ComputePipeline init;   // per-brick solid masks and the first work list
+    gpu::ComputePipeline bricks; // one round over a work list
 };
 
 Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous);
 void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 
-// Record `rounds` rounds for every channel. With `restart` the control blocks are reset first
-// (a new step map); without, the rounds continue channels that have not converged yet.
-void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& pass, const FrameResources& r,
-                     uint32_t rounds, bool restart);
+// Bricks per channel of a grid of `dims` voxels, and the uints the work buffer needs for them.
+uint32_t propagateBrickCount(glm::ivec3 dims);
+uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
 
-// The indirect arguments that start a channel's walks (all rows of each axis).
-shader::PropagateControl initialControl(const PropagatePass& pass, const FrameResources& r);
+// Record rounds firstRound .. firstRound + rounds - 1. With `restart` (firstRound must be 0) the
+// control block is reset and the first work list built first (a new step map); without, the
+// rounds continue from the lists the previous recording left.
+void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& pass, const FrameResources& r,
+                     uint32_t firstRound, uint32_t rounds, bool restart);
+
+// After the GPU finished the recorded rounds up to `nextRound`: true when propagation converged
+// (the list that round would read is empty).
+bool propagateConverged(const shader::PropagateControl& control, uint32_t nextRound);
 
 } // namespace stepmap::passes

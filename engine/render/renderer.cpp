@@ -91,7 +91,7 @@ struct Renderer::Impl {
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
-        graph::ResourceId columnBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
+        graph::ResourceId columnBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control, propagateWork,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
@@ -99,6 +99,7 @@ struct Renderer::Impl {
 
     uint32_t roundsPerSubmit = 8;
     bool restartPropagation = true;
+    uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
     uint32_t cpuUnshaded = 0;
@@ -124,7 +125,7 @@ struct Renderer::Impl {
     std::vector<gpu::Buffer*> allBuffers() {
         return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
                 &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.flags, &res.density, &res.cost, &res.accum,
-                &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.vertexRadiance, &res.voxelCounters,
+                &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.propagateWork, &res.vertexRadiance, &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
 
@@ -207,7 +208,8 @@ struct Renderer::Impl {
             {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
             {&res.stepMap, perChannel, SB, MemoryKind::DeviceLocal, "stepMap"},
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
-            {&res.control, sizeof(shader::PropagateControl) * 3, SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
+            {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
+            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
             {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
             {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
             {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
@@ -291,6 +293,7 @@ struct Renderer::Impl {
         id.stepMap = buffer("stepMap", res.stepMap);
         id.sourceCounters = buffer("sourceCounters", res.sourceCounters);
         id.control = buffer("propagateControl", res.control);
+        id.propagateWork = buffer("propagateWork", res.propagateWork);
         id.radiance = buffer("voxelRadiance", res.radiance);
         id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
         id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
@@ -311,7 +314,11 @@ struct Renderer::Impl {
                 .write(id.flags, Usage::StorageWrite)
                 .write(id.cost, Usage::StorageWrite)
                 .write(id.voxelCounters, Usage::StorageWrite);
-            graph.addPass("light", [this](graph::PassContext& pc) { passes::recordLight(ctx, commandBuffer(pc), light, res); })
+            graph.addPass("light",
+                          [this](graph::PassContext& pc) {
+                              passes::recordLight(ctx, commandBuffer(pc), light, res);
+                              restartPropagation = true; // light rewrote w with the sources
+                          })
                 .read(id.geometry, Usage::ParameterRead)
                 .read(id.lightParam, Usage::ParameterRead)
                 .read(id.weldedPositions, Usage::StorageRead)
@@ -324,14 +331,20 @@ struct Renderer::Impl {
             propagatePass = graph
                                 .addPass("propagate",
                                          [this](graph::PassContext& pc) {
-                                             passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, roundsPerSubmit,
-                                                                     restartPropagation);
+                                             // A continuation goes on from the work lists the last
+                                             // submit left, unless light started w again.
+                                             uint32_t first = restartPropagation ? 0 : propagationRoundsRecorded;
+                                             passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, first,
+                                                                     roundsPerSubmit, restartPropagation);
+                                             propagationRoundsRecorded = first + roundsPerSubmit;
+                                             restartPropagation = false;
                                          })
                                 .read(id.medium, Usage::ParameterRead)
                                 .read(id.cutoff, Usage::ParameterRead)
                                 .read(id.flags, Usage::StorageRead)
                                 .read(id.cost, Usage::StorageRead)
                                 .write(id.stepMap, Usage::StorageReadWrite)
+                                .write(id.propagateWork, Usage::StorageReadWrite)
                                 .write(id.control, Usage::StorageReadWrite);
             graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); })
                 .read(id.cutoff, Usage::ParameterRead)
@@ -563,37 +576,30 @@ Status Renderer::renderFrame() {
     for (;;) {
         Status s = m.submitOnce(stats);
         if (!s) return s;
-        m.restartPropagation = false;
         bool propagated = false;
         for (const std::string& ran : m.graph.lastReport().ran) propagated |= ran == "propagate";
         if (!propagated) break;
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
-        bool converged = true;
-        uint32_t rounds = 0;
-        for (uint32_t c = 0; c < m.res.channels; ++c) {
-            converged &= control[c].state.z != 0;
-            rounds += control[c].state.y;
-        }
-        totalRounds = rounds;
+        const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
+        totalRounds = control->state.x;
         if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
-            for (uint32_t c = 0; c < m.res.channels; ++c)
-                std::fprintf(stderr, "propagate channel %u: args %u %u %u | %u %u %u | %u %u %u state %u %u %u %u\n", c,
-                             control[c].argsX.x, control[c].argsX.y, control[c].argsX.z, control[c].argsY.x, control[c].argsY.y,
-                             control[c].argsY.z, control[c].argsZ.x, control[c].argsZ.y, control[c].argsZ.z, control[c].state.x,
-                             control[c].state.y, control[c].state.z, control[c].state.w);
+            std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
+                         m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
         if (converged) break;
-        // The hard cap: a round relaxes every edge at least once, so no shortest path needs more
-        // rounds than it has voxels. More means a bug; stop rather than hang.
+        // The hard cap: in round r every voxel whose shortest path has r steps is final (its
+        // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
+        // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
+        // stop rather than hang.
         const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
-        uint32_t cap = (vc->voxels.x + 2) * m.res.channels;
-        if (rounds > cap)
+        uint32_t cap = vc->voxels.x + 2;
+        if (m.propagationRoundsRecorded > cap)
             return makeError("propagation did not converge within " + std::to_string(cap) + " rounds (this is a bug)");
         m.roundsPerSubmit = std::min<uint32_t>(m.roundsPerSubmit * 2, 1024);
         Status f = m.graph.forceRun(m.propagatePass);
         if (!f) return f;
     }
     // Next frame: record a little more than this one needed, so it usually converges in one submit.
-    if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds / m.res.channels + 2);
+    if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds + 2);
 
     const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
     const auto* sc = static_cast<const shader::GridCounters*>(m.res.sourceCounters.mapped);

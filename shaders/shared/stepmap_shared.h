@@ -9,8 +9,8 @@ SHADER_NS_BEGIN
 
 // Workgroup sizes, used by the shaders' local_size and by dispatchThreads on the C++ side.
 #define STEPMAP_WG_LINEAR 64     // one thread per triangle, voxel or vertex
-#define STEPMAP_WG_ROWS_X 8      // propagate: one thread per row, 2D over the other two axes
-#define STEPMAP_WG_ROWS_Y 8
+#define STEPMAP_WG_BRICKS 8      // propagate: one thread per 4x4x4 brick (and channel); lavapipe runs 8 lanes at once
+#define STEPMAP_BRICK 4          // voxels per brick edge (propagate_bricks.comp is written for 4)
 
 // The light pass sums eq. (2)'s terms per voxel as 64-bit fixed point (two uints with carry), in
 // units of 2^-40 of a voxel face's area: fine enough that a single small or grazing triangle's
@@ -34,31 +34,39 @@ struct GridParams {
     ivec4 densityDims; // xyz = density samples per axis
 };
 
-// Propagation control block: indirect dispatch arguments for the three row walks, which the
-// control shader zeroes once a whole round changed nothing.
+// Propagation control block (host-visible). The step map is relaxed brick by brick: a round
+// visits the bricks on one work list (list[round % 2]) and appends to the other the bricks whose
+// inputs it changed. The last workgroup of a round empties the list it consumed, so once a round
+// appends nothing every later round dispatches no workgroups.
 struct PropagateControl {
-    uvec4 argsX;   // xyz = workgroups of the walk along x (w unused)
-    uvec4 argsY;
-    uvec4 argsZ;
-    uvec4 state;   // x = changed in this round, y = rounds run, z = converged (1), w = unused
+    uvec4 list0;   // xyz = indirect dispatch arguments (workgroups, 1, 1) of work list 0, w = bricks on it
+    uvec4 list1;   // the same for work list 1
+    uvec4 state;   // x = rounds run, y = workgroups finished in the current round, z = brick visits, w unused
 };
+
+// The propagation work buffer (uints), for bricks per channel B and channels C:
+//   [0, B*C)            state per (channel, brick): bit 0 = on a work list, bit 1 = has solid voxels
+//   [B*C, B*C + 2B)     solid voxel mask per brick (uvec2: bit x + 4y + 16z of the brick's voxels)
+//   then work list 0 and work list 1, B*C entries each (channel * B + brick)
+#define STEPMAP_BRICK_QUEUED 1u
+#define STEPMAP_BRICK_SOLID 2u
 
 // Statistics the passes count on the GPU.
 struct GridCounters {
     uvec4 voxels;  // x = solid voxels, y = surface voxels, z = surface voxels that are sources, w = unshaded vertices
 };
 
-struct ChannelPush {
-    uvec4 value;   // x = channel, y = voxel count, z = walk axis (propagate), w unused
+struct PropagatePush {
+    uvec4 value;   // x = round (its work list is x % 2), y = voxel count, z = bricks per channel, w = channels
 };
 
 SHADER_NS_END
 
 #ifdef __cplusplus
 static_assert(sizeof(stepmap::shader::GridParams) == 9 * 16);
-static_assert(sizeof(stepmap::shader::PropagateControl) == 64);
+static_assert(sizeof(stepmap::shader::PropagateControl) == 48);
 static_assert(sizeof(stepmap::shader::GridCounters) == 16);
-static_assert(sizeof(stepmap::shader::ChannelPush) == 16);
+static_assert(sizeof(stepmap::shader::PropagatePush) == 16);
 #endif
 
 #endif

@@ -1,0 +1,141 @@
+#version 450
+// propagate (eq. 3), one round: one thread per (channel, brick) on this round's work list. The
+// thread loads its 4x4x4 brick and the one-voxel halo around it into registers, relaxes the brick
+// to local convergence with Gauss-Seidel sweeps, forwards then backwards,
+//     w(v) = min(w(v), w(u) + cost(v) * R(u, v))  over the 26 neighbours u that spread (w < cutoff),
+// writes back what decreased, and puts on the next work list every neighbouring brick next to a
+// voxel whose spread value decreased. Rounds repeat until a round puts nothing on the list: then
+// no relaxation anywhere can lower any w, which makes w the exact multi-source shortest path that
+// Dijkstra computes (every value written is the length of a real path, and float rounding is
+// monotone). Values only decrease, so reading a halo another thread is lowering is harmless:
+// that thread re-queues this brick.
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(local_size_x = STEPMAP_WG_BRICKS) in;
+layout(constant_id = 0) const bool HETEROGENEOUS = false;
+
+layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
+layout(std430, binding = 1) readonly buffer Cost { float cost[]; };
+layout(std430, binding = 2) coherent buffer StepMap { float stepMap[]; };
+layout(std430, binding = 3) coherent buffer Work { uint work[]; };
+layout(std430, binding = 4) coherent buffer Control { PropagateControl control; };
+layout(push_constant) uniform Push { PropagatePush push; };
+
+#include "propagate_bricks.glsl"
+
+// A brick that is still changing after this many forward + backward sweep pairs goes back on the
+// list instead (bounded work per thread; local convergence usually takes one or two).
+const int kMaxSweepPairs = 4;
+
+#define INF uintBitsToFloat(0x7f800000u)
+
+float cutoff;
+uint base;          // this channel's first voxel in stepMap and cost
+float uniformCost;  // homogeneous: this channel's cost per unit
+
+float ownCost(uint index) { return HETEROGENEOUS ? cost[base + index] : uniformCost; }
+
+// What voxel `index` spreads: its w below the cutoff, else +inf (also outside the grid).
+float spreadAt(uint index, bool valid) {
+    float value = stepMap[base + index];
+    return valid && value < cutoff ? value : INF;
+}
+
+// Queue (channel, brick) `item` for the round that reads work list `list`, unless it is queued
+// already or has no solid voxel.
+void activate(uint list, uint item) {
+    uint old = atomicOr(work[item], STEPMAP_BRICK_QUEUED);
+    if ((old & (STEPMAP_BRICK_QUEUED | STEPMAP_BRICK_SOLID)) == STEPMAP_BRICK_SOLID) appendToList(list, item);
+}
+
+// The voxels of a brick next to its face at -1 / +1 along an axis, as uvec2 masks (bit x + 4y + 16z).
+uvec2 sideMask(int axis, int side) {
+    if (side == 0) return uvec2(0xffffffffu);
+    if (axis == 0) return side < 0 ? uvec2(0x11111111u) : uvec2(0x88888888u);
+    if (axis == 1) return side < 0 ? uvec2(0x000f000fu) : uvec2(0xf000f000u);
+    return side < 0 ? uvec2(0x0000ffffu, 0u) : uvec2(0u, 0xffff0000u);
+}
+
+void visit(uint item, uint nextList) {
+    uint channel = item / brickCount();
+    uint brick = item - channel * brickCount();
+    // Off the list before reading anything: a neighbour that lowers our halo from now on queues us again.
+    atomicAnd(work[item], ~STEPMAP_BRICK_QUEUED);
+    memoryBarrierBuffer();
+
+    ivec3 dims = grid.dims.xyz;
+    ivec3 bricks = brickDims(dims);
+    ivec3 b = ivec3(int(brick) % bricks.x, (int(brick) / bricks.x) % bricks.y, int(brick) / (bricks.x * bricks.y));
+    ivec3 origin = b * STEPMAP_BRICK;
+    uvec2 solidMask = uvec2(work[maskOffset() + 2u * brick], work[maskOffset() + 2u * brick + 1u]);
+    base = channel * push.value.y;
+    uniformCost = channel == 0u ? grid.medium.y : (channel == 1u ? grid.medium.z : grid.medium.w);
+
+#include "brick_load.glsl"
+
+    uvec2 lowered = uvec2(0u);   // own voxels whose w decreased (written back)
+    uvec2 spreading = uvec2(0u); // own voxels whose spread value decreased (their neighbours may follow)
+    bool settled = false;
+    for (int pair = 0; pair < kMaxSweepPairs && !settled; ++pair) {
+        bool sweepChanged = false;
+#include "brick_forward.glsl"
+        sweepChanged = false;
+#include "brick_backward.glsl"
+        // A sweep that relaxed every voxel against all its neighbours and changed nothing: local fixpoint.
+        settled = !sweepChanged;
+    }
+
+#include "brick_store.glsl"
+    memoryBarrierBuffer();
+
+    // The bricks to queue, as bits (dx + 1) + 3 (dy + 1) + 9 (dz + 1); bit 13 is this brick.
+    uint queue = settled ? 0u : 1u << 13;
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                ivec3 n = b + ivec3(dx, dy, dz);
+                bool inside = all(greaterThanEqual(n, ivec3(0))) && all(lessThan(n, bricks));
+                uvec2 side = sideMask(0, dx) & sideMask(1, dy) & sideMask(2, dz);
+                bool touched = (spreading & side) != uvec2(0u) && (dx != 0 || dy != 0 || dz != 0);
+                if (inside && touched) queue |= 1u << uint((dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
+            }
+    // One loop over the set bits: on lavapipe every memory access costs a pass over all lanes,
+    // whether or not a lane needs it, so the atomics run as often as the busiest lane needs.
+    while (queue != 0u) {
+        int k = findLSB(queue);
+        queue &= queue - 1u;
+        ivec3 n = b + ivec3(k % 3, (k / 3) % 3, k / 9) - 1;
+        activate(nextList, channel * brickCount() + uint(n.x + bricks.x * (n.y + bricks.y * n.z)));
+    }
+}
+
+void main() {
+    uint list = push.value.x & 1u;
+    uint count = list == 0u ? control.list0.w : control.list1.w;
+    cutoff = grid.medium.x;
+    uint item = gl_GlobalInvocationID.x;
+    if (item < count) visit(work[listOffset(list) + item], 1u - list);
+
+    // The last workgroup to finish closes the round: it empties the list this round consumed
+    // (every thread has read it) and sizes the dispatch of the one it filled.
+    memoryBarrierBuffer();
+    barrier();
+    if (gl_LocalInvocationIndex == 0u) {
+        uint first = gl_WorkGroupID.x * uint(STEPMAP_WG_BRICKS);
+        atomicAdd(control.state.z, min(count - min(count, first), uint(STEPMAP_WG_BRICKS)));
+        uint finished = atomicAdd(control.state.y, 1u) + 1u;
+        if (finished == gl_NumWorkGroups.x) {
+            memoryBarrierBuffer();
+            control.state.y = 0u;
+            control.state.x += 1u;
+            if (list == 0u) {
+                control.list0 = uvec4(0u, 1u, 1u, 0u);
+                control.list1.x = listWorkgroups(control.list1.w);
+            } else {
+                control.list1 = uvec4(0u, 1u, 1u, 0u);
+                control.list0.x = listWorkgroups(control.list0.w);
+            }
+        }
+    }
+}
