@@ -2,12 +2,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 namespace stepmap {
+
+struct MeshAnimation; // scene/animation.h
 
 struct Bounds {
     glm::vec3 min{0.0f};
@@ -34,6 +37,10 @@ struct Mesh {
     // What the loader found wrong but could live with; reported as warnings and in --stats.
     uint32_t degenerateTriangles = 0; // zero-area triangles removed from `indices`
     uint32_t boundaryEdges = 0;       // welded edges used by exactly one triangle (holes)
+
+    // glTF skins, morph targets and animations (scene/animation.h); null for a mesh that only
+    // procedural deformers can move. positions/normals above hold its default pose.
+    std::shared_ptr<const MeshAnimation> animation;
 
     size_t triangleCount() const { return indices.size() / 3; }
     size_t vertexCount() const { return positions.size(); }

@@ -102,6 +102,7 @@ struct Renderer::Impl {
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
     uint32_t cpuUnshaded = 0;
+    bool animated = false; // the scene deforms: the deform pass and its buffers exist
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
     ~Impl() {
@@ -694,5 +695,37 @@ void Renderer::setTransform(const Transform& transform) {
     (void)m.graph.touch(m.id.lightParam); // the light's direction in the object's frame changed
     (void)m.graph.touch(m.id.medium);     // the scale changes the step cost
 }
+
+// --- Deformation ---------------------------------------------------------------------------
+// PARTIAL (API first, so the viewer can build on it): the deform pass is not wired in yet, so
+// an animated renderer draws the rest pose. Tracked in the deform branch.
+
+void Renderer::setTime(double seconds) {
+    Impl& m = *impl_;
+    if (seconds == m.scene.time) return;
+    m.scene.time = seconds;
+}
+
+double Renderer::time() const { return impl_->scene.time; }
+
+Status Renderer::setDeform(const DeformSettings& settings) {
+    Impl& m = *impl_;
+    Status s = checkDeform(settings, m.scene.mesh);
+    if (!s) return s;
+    if (!animated() && settings.kind != DeformKind::None)
+        return makeError("this renderer was made for a static mesh and has no deform buffers; create a new one with the scene's deform set");
+    m.scene.deform = settings;
+    return {};
+}
+
+const DeformSettings& Renderer::deform() const { return impl_->scene.deform; }
+
+bool Renderer::animated() const { return impl_->animated; }
+
+double Renderer::period() const { return deformPeriod(impl_->scene.deform, impl_->scene.mesh); }
+
+Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const { return impl_->scene.mesh.weldedPositions; }
+
+Expected<std::vector<glm::vec3>> Renderer::readDeformedNormals() const { return impl_->scene.mesh.normals; }
 
 } // namespace stepmap

@@ -44,6 +44,8 @@ struct FrameStats {
     uint32_t unshadedVertices = 0;
     uint32_t propagationRounds = 0; // rounds of row walks until nothing changed (per channel, summed)
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
+    double time = 0.0;              // the deformation time this frame shows
+    bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
 };
 
 class Renderer {
@@ -73,6 +75,27 @@ class Renderer {
     void setLight(const DirectionalLight& light);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
+
+    // --- Deformation (engine/passes/deform.*) ---
+    // The time (seconds) the next frame shows; the deformation loops. Marks the deform pass (and
+    // everything downstream) to run again when the renderer is animated() and the time changed.
+    void setTime(double seconds);
+    double time() const;
+    // Switch the deformer live (kind, amplitude, speed, axis, animation index). A renderer made for
+    // a static scene has no deform buffers: switching it from None is an error that says so
+    // (create a new Renderer with the scene's deform set); so is an animation the mesh lacks.
+    // Switching to None on an animated renderer shows the rest pose.
+    Status setDeform(const DeformSettings& settings);
+    const DeformSettings& deform() const;
+    // Whether this renderer runs the deform pass (the scene's deform kind was not None).
+    bool animated() const;
+    // One loop of the current deformation in seconds (0 when static).
+    double period() const;
+    // The last frame's deformed positions, one per welded vertex, in the object's frame (what
+    // voxelize, light and shade saw), and the drawn normals, one per render vertex. For a static
+    // renderer, the mesh's own.
+    Expected<std::vector<glm::vec3>> readDeformedPositions() const;
+    Expected<std::vector<glm::vec3>> readDeformedNormals() const;
 
   private:
     struct Impl;

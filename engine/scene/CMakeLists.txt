@@ -2,6 +2,7 @@
 # fields, the scene file, and .npy output. CPU only; no Vulkan.
 add_library(stepmap_scene STATIC
   mesh.cpp
+  animation.cpp
   procedural.cpp
   gltf.cpp
   density.cpp

@@ -335,6 +335,63 @@ void readTransform(const json& t, Transform& transform) {
         transform.scale = above(number(*v, "transform.scale"), 0.0, "transform.scale");
 }
 
+// What the "deform" object asks for; an animation given by name is looked up once the mesh is loaded.
+struct DeformRequest {
+    DeformSettings settings;
+    std::string animationName; // non-empty: "animation" was a name
+    bool speedGiven = false;
+};
+
+DeformRequest readDeform(const json& d) {
+    const std::string path = "deform";
+    if (!d.is_object()) fail(path, std::string("expected an object, got ") + d.type_name());
+    const json* kindValue = find(d, "kind");
+    if (!kindValue)
+        fail(child(path, "kind"), "required key is missing (\"none\", \"twist\", \"bend\", \"breathe\" or \"animation\")");
+    DeformRequest r;
+    const std::string kind = stringValue(*kindValue, child(path, "kind"));
+    if (!parseDeformKind(kind, r.settings.kind))
+        fail(child(path, "kind"), "unknown deformer \"" + kind + "\" (expected none, twist, bend, breathe or animation)");
+    if (r.settings.kind == DeformKind::Animation)
+        checkKeys(d, path, {"kind", "animation", "speed"});
+    else
+        checkKeys(d, path, {"kind", "amplitude", "speed", "axis"});
+    if (const json* v = find(d, "amplitude")) {
+        double a = number(*v, child(path, "amplitude"));
+        if (std::fabs(a) > 100.0) fail(child(path, "amplitude"), "must be in [-100, 100], got " + show(a));
+        if (r.settings.kind == DeformKind::Breathe && !(a > -1.0 && a < 1.0))
+            fail(child(path, "amplitude"), "a breathing pulse must stay in (-1, 1) (a relative change of size), got " + show(a));
+        r.settings.amplitude = float(a);
+    } else if (r.settings.kind == DeformKind::Breathe) {
+        r.settings.amplitude = 0.05f;
+    }
+    if (const json* v = find(d, "speed")) {
+        double sp = number(*v, child(path, "speed"));
+        if (std::fabs(sp) > 1000.0) fail(child(path, "speed"), "must be in [-1000, 1000], got " + show(sp));
+        r.settings.speed = float(sp);
+        r.speedGiven = true;
+    }
+    if (r.settings.kind == DeformKind::Animation && !r.speedGiven) r.settings.speed = 1.0f;
+    if (const json* v = find(d, "axis")) {
+        std::string axis = stringValue(*v, child(path, "axis"));
+        if (axis == "x") r.settings.axis = 0;
+        else if (axis == "y") r.settings.axis = 1;
+        else if (axis == "z") r.settings.axis = 2;
+        else fail(child(path, "axis"), "expected \"x\", \"y\" or \"z\", got \"" + axis + "\"");
+    }
+    if (const json* v = find(d, "animation")) {
+        if (v->is_string()) {
+            r.animationName = v->get<std::string>();
+            if (r.animationName.empty()) fail(child(path, "animation"), "must not be empty");
+        } else {
+            int index = integer(*v, child(path, "animation"));
+            if (index < 0) fail(child(path, "animation"), "must be >= 0, got " + std::to_string(index));
+            r.settings.animation = index;
+        }
+    }
+    return r;
+}
+
 // nlohmann keeps the last of two equal keys; a scene with both is almost surely a mistake, so a
 // parser callback records the first duplicate with its path.
 struct DuplicateKeyFinder {
@@ -373,7 +430,7 @@ struct DuplicateKeyFinder {
 Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     checkKeys(root, "",
               {"mesh", "normalise", "transform", "material", "light", "camera", "resolution", "image",
-               "cutoff", "background"});
+               "cutoff", "background", "deform", "time"});
     const json* meshValue = find(root, "mesh");
     if (!meshValue)
         fail("mesh", "required key is missing (\"procedural:torus\" or a path to a .glb/.gltf file)");
@@ -413,6 +470,9 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
         scene.propagation.cutoffRadiance = float(c);
     }
     if (const json* v = find(root, "background")) scene.background = nonNegativeVec3(*v, "background");
+    DeformRequest deform;
+    if (const json* v = find(root, "deform")) deform = readDeform(*v);
+    if (const json* v = find(root, "time")) scene.time = number(*v, "time");
 
     // The mesh last: everything cheap to check has been checked.
     Expected<Mesh> mesh = loadMeshSource(source, baseDir);
@@ -424,6 +484,25 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     } else {
         scene.meshSource = resolveMeshPath(source, baseDir).string();
     }
+
+    if (!deform.animationName.empty()) {
+        const MeshAnimation* anim = scene.mesh.animation.get();
+        std::string known;
+        bool found = false;
+        for (size_t i = 0; anim && i < anim->animations.size(); ++i) {
+            known += (known.empty() ? "" : ", ") + ("\"" + anim->animations[i].name + "\"");
+            if (!found && anim->animations[i].name == deform.animationName) {
+                deform.settings.animation = int(i);
+                found = true;
+            }
+        }
+        if (!found)
+            fail("deform.animation", "the mesh has no animation named \"" + deform.animationName + "\" (it has: " +
+                                         (known.empty() ? std::string("none") : known) + ")");
+    }
+    if (Status ok = checkDeform(deform.settings, scene.mesh); !ok)
+        fail(deform.settings.kind == DeformKind::Animation ? "deform.animation" : "deform", ok.error().message);
+    scene.deform = deform.settings;
 
     const Bounds box = scene.mesh.bounds();
     switch (density.kind) {

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/material.h"
 #include "core/mesh.h"
+#include "scene/animation.h"
 
 namespace stepmap {
 
@@ -43,6 +44,8 @@ struct Scene {
     glm::ivec2 imageSize{256, 256};
     PropagationSettings propagation;
     glm::vec3 background{0.02f, 0.02f, 0.025f};
+    DeformSettings deform; // "deform" / "animation" keys: what moves the mesh (none: static)
+    double time = 0.0;     // "time": seconds into the deformation of the frame rendered first
 };
 
 // The built-in default scene: a tilted, back-lit translucent torus whose rim glows where the
