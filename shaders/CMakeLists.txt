@@ -1,6 +1,10 @@
 # Shaders are compiled at build time by glslang into SPIR-V, embedded in the binaries as arrays
 # (so tools run from anywhere), and looked up by name through engine/gpu/shaders.h.
 set(STEPMAP_SHADERS
+  deform.comp
+  deform_normals.comp
+  deform_draw.comp
+  deform_fit.comp
   voxelize_columns.comp
   voxelize_classify.comp
   light_accumulate.comp

@@ -5,6 +5,7 @@ add_library(stepmap_reference STATIC
   medium.cpp
   propagate.cpp
   shade.cpp
+  deform.cpp
 )
 target_link_libraries(stepmap_reference PUBLIC stepmap_core)
 target_link_libraries(stepmap_engine INTERFACE stepmap_reference)

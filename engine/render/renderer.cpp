@@ -12,6 +12,7 @@
 #include "gpu/graph_vulkan.h"
 #include "gpu/vk_check.h"
 #include "graph/framegraph.h"
+#include "passes/deform.h"
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
@@ -19,6 +20,7 @@
 #include "passes/radiance.h"
 #include "passes/shade.h"
 #include "passes/voxelize.h"
+#include "render/deform_frame.h"
 
 namespace stepmap {
 
@@ -102,7 +104,14 @@ struct Renderer::Impl {
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
     uint32_t cpuUnshaded = 0;
-    bool animated = false; // the scene deforms: the deform pass and its buffers exist
+    // Deformation: only for a deforming scene (a static mesh has no deform pass or buffers).
+    bool animated = false;
+    DeformFrame deformFrame;
+    passes::DeformPass deformPass;
+    passes::DeformResources deformRes;
+    graph::ResourceId deformInput;
+    bool deformDirty = true;
+    reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
     ~Impl() {
@@ -114,6 +123,8 @@ struct Renderer::Impl {
         passes::destroyShadePass(ctx, shade);
         passes::destroyDrawPass(ctx, draw);
         passes::destroyDrawTargets(ctx, targets);
+        if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
+        passes::destroyDeformResources(ctx, deformRes);
         for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
         gpu::destroyBuffer(ctx, drawParams);
         gpu::destroyBuffer(ctx, readback);
@@ -192,13 +203,15 @@ struct Renderer::Impl {
         };
         using gpu::MemoryKind;
         uint64_t perChannel = v * 4 * res.channels;
+        // The deform pass writes the grid origin and the draw buffers, and reads the weld ids.
+        const VkBufferUsageFlags deformed = animated ? SB : 0;
         Item items[] = {
-            {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "gridParams"},
+            {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
             {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
             {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
-            {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawPositions"},
-            {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawNormals"},
-            {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawWeldIds"},
+            {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
+            {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
+            {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
             {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
             {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
@@ -301,6 +314,7 @@ struct Renderer::Impl {
         id.readback = buffer("readback", readback);
         graph.markOutput(id.readback);
 
+        if (animated && !options.cpuReference) addDeformPass();
         if (!options.cpuReference) {
             graph.addPass("voxelize", [this](graph::PassContext& pc) { passes::recordVoxelize(ctx, commandBuffer(pc), voxelize, res); })
                 .read(id.geometry, Usage::ParameterRead)
@@ -390,6 +404,64 @@ struct Renderer::Impl {
         return {};
     }
 
+    // The deform pass, first in the frame. It also writes GridParams.origin, which every pass reads
+    // as a uniform: recordDeform ends with the barrier that makes it visible (see deform.cpp), as
+    // the graph treats GridParams as a host parameter.
+    void addDeformPass() {
+        deformInput = parameter("deform");
+        graph.addPass("deform", [this](graph::PassContext& pc) { passes::recordDeform(ctx, commandBuffer(pc), deformPass, deformRes, res); })
+            .read(deformInput, Usage::ParameterRead)
+            .read(id.geometry, Usage::ParameterRead)
+            .read(id.weldedIndices, Usage::StorageRead)
+            .read(id.drawWeldIds, Usage::StorageRead)
+            .write(id.weldedPositions, Usage::StorageWrite)
+            .write(id.drawPositions, Usage::StorageWrite)
+            .write(id.drawNormals, Usage::StorageWrite);
+    }
+
+    // Host work before a frame of a deforming scene: this frame's parameters and pose.
+    void prepareDeform() {
+        if (!animated || !deformDirty || options.cpuReference) return;
+        Pose pose;
+        shader::DeformParams params = deformParamsAt(deformFrame, scene.mesh, scene.time, &pose);
+        passes::writeDeformFrame(deformRes, params, deformFrame.animated ? &pose : nullptr);
+        (void)graph.touch(deformInput);
+        deformDirty = false;
+    }
+
+    // After a frame: the grid origin the GPU chose (for readGrid, the host copy of GridParams and
+    // the stats). False if the deformed mesh did not fit the grid's capacity.
+    bool collectDeform() {
+        if (!animated || options.cpuReference) return true;
+        shader::DeformBounds b = passes::readDeformBounds(deformRes);
+        if (b.status.x != 0) return false;
+        spec.origin = glm::vec3(b.origin);
+        res.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
+        return true;
+    }
+
+    // The CPU path's deformed frame: positions for the stages, the grid around them, and the draw
+    // buffers. False if the deformed mesh did not fit the grid's capacity.
+    Expected<bool> deformOnCpuPath() {
+        cpuDeformed = deformOnCpu(deformFrame, scene.mesh, scene.time, true);
+        bool fits = false;
+        Pose unused;
+        GridSpec g = reference::followGrid(reference::pointBounds(cpuDeformed.weldedPositions),
+                                           deformParamsAt(deformFrame, scene.mesh, scene.time, &unused), &fits);
+        if (!fits) return false;
+        spec = g;
+        writeGridParams();
+        const Mesh& mesh = scene.mesh;
+        std::vector<glm::vec3> drawn(mesh.positions.size());
+        for (size_t v = 0; v < drawn.size(); ++v) drawn[v] = cpuDeformed.weldedPositions[mesh.weldIndex[v]];
+        Status s = gpu::uploadBuffer(ctx, res.drawPositions, drawn.data(), drawn.size() * 12);
+        if (s) s = gpu::uploadBuffer(ctx, res.drawNormals, cpuDeformed.normals.data(), cpuDeformed.normals.size() * 12);
+        if (s) s = graph.touch(id.drawPositions);
+        if (s) s = graph.touch(id.drawNormals);
+        if (!s) return s.error();
+        return true;
+    }
+
     Status submitOnce(FrameStats& stats) {
         VK_CHECK(vkResetCommandBuffer(cmd, 0));
         VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -428,14 +500,15 @@ struct Renderer::Impl {
         const Mesh& mesh = scene.mesh;
         std::vector<uint32_t> weldedIdx(mesh.indices.size());
         for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
-        cpuGrid = reference::voxelize(mesh.weldedPositions, weldedIdx, spec);
+        const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
+        cpuGrid = reference::voxelize(positions, weldedIdx, spec);
         cpuGrid.channels = int(res.channels);
-        reference::light(mesh.weldedPositions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
+        reference::light(positions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
         uint32_t unshaded = 0;
-        std::vector<float> shaded = reference::shade(mesh.weldedPositions, cpuGrid, &unshaded);
+        std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
         stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         cpuUnshaded = unshaded;
         std::vector<glm::vec4> packed(mesh.weldedPositions.size());
@@ -475,7 +548,15 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     Bounds bounds = scene.mesh.bounds();
     if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
         return makeError("the mesh has no extent: all vertices are at one point");
-    m.spec = fitGrid(bounds, scene.resolution);
+    m.animated = scene.deform.kind != DeformKind::None;
+    if (m.animated) {
+        auto frame = makeDeformFrame(scene.mesh, scene.deform, scene.resolution, std::max(0, options.deformMarginVoxels));
+        if (!frame) return frame.error();
+        m.deformFrame = *frame;
+        m.spec = m.deformFrame.window; // the capacity; the origin follows the mesh every frame
+    } else {
+        m.spec = fitGrid(bounds, scene.resolution);
+    }
     if (!gridFits(ctx, m.spec, int(m.res.channels), m.res.heterogeneous)) {
         int best = largestFittingResolution(ctx, bounds, int(m.res.channels), m.res.heterogeneous);
         GridFootprint f = gridFootprint(m.spec, int(m.res.channels), m.res.heterogeneous);
@@ -507,6 +588,14 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto sh = passes::createShadePass(ctx);
         if (!sh) return sh.error();
         m.shade = *sh;
+    }
+    if (m.animated && !options.cpuReference) {
+        auto dp = passes::createDeformPass(ctx, m.deformFrame.animated);
+        if (!dp) return dp.error();
+        m.deformPass = *dp;
+        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated);
+        if (!dr) return dr.error();
+        m.deformRes = *dr;
     }
     auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples);
     if (!d) return d.error();
@@ -543,7 +632,14 @@ Status Renderer::renderFrame() {
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
 
+    stats.time = m.scene.time;
     if (m.options.cpuReference) {
+        if (m.cpuDirty && m.animated) {
+            Expected<bool> fits = m.deformOnCpuPath();
+            if (!fits) return fits.error();
+            if (!*fits) return growGrid();
+            stats.grid = m.spec;
+        }
         if (m.cpuDirty) {
             Status s = m.runCpuStages(stats);
             if (!s) return s;
@@ -556,9 +652,11 @@ Status Renderer::renderFrame() {
         for (float a : m.cpuGrid.a) stats.sourceVoxels += std::isfinite(a) ? 1u : 0u;
         stats.unshadedVertices = m.cpuUnshaded;
         stats_ = stats;
+        gridSpec_ = m.spec;
         return {};
     }
 
+    m.prepareDeform();
     m.restartPropagation = true;
     uint32_t totalRounds = 0;
     for (;;) {
@@ -595,6 +693,10 @@ Status Renderer::renderFrame() {
     }
     // Next frame: record a little more than this one needed, so it usually converges in one submit.
     if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds / m.res.channels + 2);
+
+    if (!m.collectDeform()) return growGrid();
+    stats.grid = m.spec;
+    gridSpec_ = m.spec;
 
     const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
     const auto* sc = static_cast<const shader::GridCounters*>(m.res.sourceCounters.mapped);
@@ -697,35 +799,90 @@ void Renderer::setTransform(const Transform& transform) {
 }
 
 // --- Deformation ---------------------------------------------------------------------------
-// PARTIAL (API first, so the viewer can build on it): the deform pass is not wired in yet, so
-// an animated renderer draws the rest pose. Tracked in the deform branch.
+
+Status Renderer::recreate(const RenderOptions& options) {
+    Impl& m = *impl_;
+    auto fresh = create(m.ctx, m.scene, options);
+    if (!fresh) return fresh.error();
+    impl_ = std::move((*fresh)->impl_);
+    gridSpec_ = impl_->spec;
+    imageSize_ = impl_->scene.imageSize;
+    return {};
+}
+
+Status Renderer::growGrid() {
+    RenderOptions o = impl_->options;
+    o.deformMarginVoxels = std::max(1, o.deformMarginVoxels) * 2 + 1;
+    if (o.deformMarginVoxels > 64)
+        return makeError("the deformed mesh keeps leaving its voxel grid even with a margin of 64 voxels (this is a bug)");
+    Status s = recreate(o);
+    if (!s) return s;
+    s = renderFrame();
+    stats_.gridGrew = true;
+    return s;
+}
 
 void Renderer::setTime(double seconds) {
     Impl& m = *impl_;
     if (seconds == m.scene.time) return;
     m.scene.time = seconds;
+    if (!m.animated) return;
+    m.deformDirty = true;
+    m.cpuDirty = true;
 }
 
 double Renderer::time() const { return impl_->scene.time; }
 
 Status Renderer::setDeform(const DeformSettings& settings) {
     Impl& m = *impl_;
+    if (settings == m.scene.deform) return {};
     Status s = checkDeform(settings, m.scene.mesh);
     if (!s) return s;
-    if (!animated() && settings.kind != DeformKind::None)
-        return makeError("this renderer was made for a static mesh and has no deform buffers; create a new one with the scene's deform set");
+    DeformSettings speedOnly = m.scene.deform;
+    speedOnly.speed = settings.speed;
+    if (m.animated && speedOnly == settings) {
+        // The same set of poses, played at another rate: the grid's capacity still holds.
+        m.scene.deform = settings;
+        m.deformFrame.settings = settings;
+        m.deformDirty = true;
+        m.cpuDirty = true;
+        return {};
+    }
+    // Another deformer, amplitude or axis: other poses, so another grid capacity (and, to or from
+    // None, deform buffers that appear or go away). Re-create everything for it.
+    DeformSettings previous = m.scene.deform;
     m.scene.deform = settings;
-    return {};
+    s = recreate(m.options);
+    if (!s) impl_->scene.deform = previous;
+    return s;
 }
 
 const DeformSettings& Renderer::deform() const { return impl_->scene.deform; }
 
 bool Renderer::animated() const { return impl_->animated; }
 
-double Renderer::period() const { return deformPeriod(impl_->scene.deform, impl_->scene.mesh); }
+double Renderer::period() const { return impl_->animated ? deformPeriod(impl_->scene.deform, impl_->scene.mesh) : 0.0; }
 
-Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const { return impl_->scene.mesh.weldedPositions; }
+Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const {
+    const Impl& m = *impl_;
+    if (!m.animated) return m.scene.mesh.weldedPositions;
+    if (m.options.cpuReference) return m.cpuDeformed.weldedPositions;
+    std::vector<glm::vec4> packed(m.res.weldedVertexCount);
+    Status s = gpu::downloadBuffer(m.ctx, m.res.weldedPositions, packed.data(), packed.size() * 16);
+    if (!s) return s.error();
+    std::vector<glm::vec3> out(packed.size());
+    for (size_t i = 0; i < out.size(); ++i) out[i] = glm::vec3(packed[i]);
+    return out;
+}
 
-Expected<std::vector<glm::vec3>> Renderer::readDeformedNormals() const { return impl_->scene.mesh.normals; }
+Expected<std::vector<glm::vec3>> Renderer::readDeformedNormals() const {
+    const Impl& m = *impl_;
+    if (!m.animated) return m.scene.mesh.normals;
+    if (m.options.cpuReference) return m.cpuDeformed.normals;
+    std::vector<glm::vec3> out(m.scene.mesh.positions.size());
+    Status s = gpu::downloadBuffer(m.ctx, m.res.drawNormals, out.data(), out.size() * 12);
+    if (!s) return s.error();
+    return out;
+}
 
 } // namespace stepmap

@@ -22,6 +22,9 @@ struct RenderOptions {
     // instead of the GPU passes; the draw pass stays on the GPU.
     bool cpuReference = false;
     int msaaSamples = 1; // 1, 2, 4 or 8
+    // Deforming scenes: voxels of margin around the largest bounds the deformation was seen to
+    // reach when the grid was sized (the renderer grows it by itself if a pose still leaves it).
+    int deformMarginVoxels = 1;
 };
 
 struct PassTiming {
@@ -98,6 +101,10 @@ class Renderer {
     Expected<std::vector<glm::vec3>> readDeformedNormals() const;
 
   private:
+    // Re-creates everything for the current scene state with `options` (grid capacity, deformer).
+    Status recreate(const RenderOptions& options);
+    // A pose left the grid's capacity: re-create with a larger margin and render the frame again.
+    Status growGrid();
     struct Impl;
     explicit Renderer(std::unique_ptr<Impl> impl);
     std::unique_ptr<Impl> impl_;

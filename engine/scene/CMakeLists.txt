@@ -5,6 +5,7 @@ add_library(stepmap_scene STATIC
   animation.cpp
   procedural.cpp
   gltf.cpp
+  gltf_animation.cpp
   density.cpp
   scene.cpp
   npy.cpp)
@@ -12,6 +13,7 @@ add_library(stepmap_scene STATIC
 # TINYGLTF_IMPLEMENTATION; the header is only included.
 target_link_libraries(stepmap_scene
   PUBLIC stepmap_core
+  PRIVATE stepmap_reference
   PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 
 target_link_libraries(stepmap_engine INTERFACE stepmap_scene)

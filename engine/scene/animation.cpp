@@ -105,9 +105,13 @@ float loopTime(double seconds, double duration) {
 
 Pose samplePose(const MeshAnimation& anim, int animation, double seconds) {
     std::vector<AnimationNode> nodes = anim.nodes;
-    if (animation >= 0 && size_t(animation) < anim.animations.size()) {
-        const Animation& a = anim.animations[size_t(animation)];
-        const float t = loopTime(seconds, a.duration);
+    double duration = 0.0;
+    for (size_t i = 0; i < anim.animations.size(); ++i)
+        if (animation == kAllAnimations || int(i) == animation) duration = std::max(duration, double(anim.animations[i].duration));
+    for (size_t i = 0; i < anim.animations.size(); ++i) {
+        if (animation != kAllAnimations && int(i) != animation) continue;
+        const Animation& a = anim.animations[i];
+        const float t = loopTime(seconds, duration);
         for (const AnimationChannel& ch : a.channels) {
             AnimationNode& node = nodes[size_t(ch.node)];
             const AnimationSampler& s = a.samplers[size_t(ch.sampler)];
@@ -163,9 +167,12 @@ ProceduralDeform proceduralDeform(const DeformSettings& settings, const Bounds& 
 double deformPeriod(const DeformSettings& settings, const Mesh& mesh) {
     if (settings.kind == DeformKind::None || settings.speed == 0.0f) return 0.0;
     if (settings.kind == DeformKind::Animation) {
-        if (!mesh.animation || settings.animation < 0 || size_t(settings.animation) >= mesh.animation->animations.size())
-            return 0.0;
-        return double(mesh.animation->animations[size_t(settings.animation)].duration) / std::fabs(double(settings.speed));
+        if (!mesh.animation) return 0.0;
+        double duration = 0.0;
+        for (size_t i = 0; i < mesh.animation->animations.size(); ++i)
+            if (settings.animation == kAllAnimations || int(i) == settings.animation)
+                duration = std::max(duration, double(mesh.animation->animations[i].duration));
+        return duration / std::fabs(double(settings.speed));
     }
     return 1.0 / std::fabs(double(settings.speed));
 }
@@ -178,6 +185,7 @@ Status checkDeform(const DeformSettings& settings, const Mesh& mesh) {
     if (!mesh.animation || mesh.animation->animations.empty())
         return makeError("the mesh has no glTF animation (only glTF files with animations can use \"animation\")");
     size_t count = mesh.animation->animations.size();
+    if (settings.animation == kAllAnimations) return {};
     if (settings.animation < 0 || size_t(settings.animation) >= count)
         return makeError("animation " + std::to_string(settings.animation) + " does not exist (the mesh has " +
                          std::to_string(count) + (count == 1 ? " animation)" : " animations)"));

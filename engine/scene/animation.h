@@ -32,9 +32,14 @@ struct DeformSettings {
     // Procedural: cycles per second. Animation: playback rate (1 = the file's own timing).
     float speed = 0.25f;
     int axis = 1;       // procedural: the axis the twist turns about / the bend follows (0 x, 1 y, 2 z)
-    int animation = 0;  // kind Animation: index into the mesh's glTF animations
+    // Kind Animation: index into the mesh's glTF animations, or kAllAnimations to play them all at
+    // once (files such as CesiumMan.glb store one animation per joint).
+    int animation = -1;
     bool operator==(const DeformSettings&) const = default;
 };
+
+inline constexpr int kAllAnimations = -1;
+inline constexpr int kRestPose = -2; // samplePose: the nodes' default transforms, no animation
 
 // One glTF animation sampler: keyframe times (seconds, increasing) and values, `components`
 // floats per key (3 translation/scale, 4 rotation quaternion x y z w, morph target count for
@@ -101,8 +106,8 @@ struct Pose {
     std::vector<float> morphWeights;
 };
 
-// The pose of `animation` (or of the nodes' default transforms when animation < 0) at `seconds`,
-// looping over the animation's duration.
+// The pose of `animation` (an index, kAllAnimations, or kRestPose for the nodes' default
+// transforms) at `seconds`, looping over the animation's duration (the longest one for all).
 Pose samplePose(const MeshAnimation& anim, int animation, double seconds);
 
 // Procedural deformer parameters for one frame, derived from DeformSettings, the time and the

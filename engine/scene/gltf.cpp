@@ -14,16 +14,16 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
+#include "scene/animation.h"
+#include "scene/gltf_internal.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap {
 
 namespace {
 
-// Thrown inside the loader, turned into an Error at loadGltf's boundary.
-struct GltfFailure {
-    std::string message;
-};
+using gltf::CheckedAccessor;
+using gltf::fail;
 
 const char* modeName(int mode) {
     switch (mode) {
@@ -46,46 +46,6 @@ const char* modeName(int mode) {
     }
 }
 
-size_t componentSize(int componentType) {
-    switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-        return 1;
-    case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-        return 2;
-    case TINYGLTF_COMPONENT_TYPE_INT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT:
-        return 4;
-    case TINYGLTF_COMPONENT_TYPE_DOUBLE:
-        return 8;
-    default:
-        return 0;
-    }
-}
-
-size_t componentCount(int type) {
-    switch (type) {
-    case TINYGLTF_TYPE_SCALAR:
-        return 1;
-    case TINYGLTF_TYPE_VEC2:
-        return 2;
-    case TINYGLTF_TYPE_VEC3:
-        return 3;
-    case TINYGLTF_TYPE_VEC4:
-        return 4;
-    case TINYGLTF_TYPE_MAT2:
-        return 4;
-    case TINYGLTF_TYPE_MAT3:
-        return 9;
-    case TINYGLTF_TYPE_MAT4:
-        return 16;
-    default:
-        return 0;
-    }
-}
-
 // Images are not used; accepting them unread keeps textured files (CesiumMan) loading fast.
 bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
                void*) {
@@ -101,14 +61,6 @@ std::string trimmed(std::string s) {
     return s.substr(start);
 }
 
-// An accessor whose every byte has been checked to lie inside its buffer.
-struct CheckedAccessor {
-    const unsigned char* data = nullptr;
-    size_t stride = 0;
-    size_t count = 0;
-    int componentType = 0;
-};
-
 class GltfReader {
   public:
     explicit GltfReader(const tinygltf::Model& model) : model_(model) {}
@@ -117,7 +69,7 @@ class GltfReader {
         if (model_.meshes.empty()) fail("no meshes");
         if (model_.scenes.empty()) {
             for (size_t m = 0; m < model_.meshes.size(); ++m)
-                addMesh(int(m), glm::dmat4(1.0));
+                addMesh(int(m), glm::dmat4(1.0), -1, -1);
         } else {
             int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
             if (size_t(sceneIndex) >= model_.scenes.size())
@@ -137,11 +89,6 @@ class GltfReader {
     }
 
   private:
-    [[noreturn]] static void fail(const std::string& problem) { throw GltfFailure{problem}; }
-    [[noreturn]] static void fail(const std::string& element, const std::string& problem) {
-        throw GltfFailure{element + ": " + problem};
-    }
-
     static glm::dmat4 localMatrix(const tinygltf::Node& node, const std::string& element) {
         if (!node.matrix.empty()) {
             if (node.matrix.size() != 16) fail(element, "matrix must have 16 numbers");
@@ -176,47 +123,14 @@ class GltfReader {
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= model_.meshes.size())
                 fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
-            addMesh(node.mesh, world);
+            addMesh(node.mesh, world, nodeIndex, node.skin);
         }
         for (int child : node.children)
             addNode(child, world, depth + 1);
     }
 
     CheckedAccessor checkAccessor(int index, const std::string& user) const {
-        if (index < 0 || size_t(index) >= model_.accessors.size())
-            fail(user, "accessor " + std::to_string(index) + " does not exist");
-        const std::string element = "accessor " + std::to_string(index);
-        const tinygltf::Accessor& acc = model_.accessors[size_t(index)];
-        if (acc.sparse.isSparse) fail(element, "sparse accessors are not supported");
-        if (acc.bufferView < 0 || size_t(acc.bufferView) >= model_.bufferViews.size())
-            fail(element, "bufferView " + std::to_string(acc.bufferView) + " does not exist");
-        const tinygltf::BufferView& view = model_.bufferViews[size_t(acc.bufferView)];
-        const std::string viewElement = "bufferView " + std::to_string(acc.bufferView);
-        if (view.buffer < 0 || size_t(view.buffer) >= model_.buffers.size())
-            fail(viewElement, "buffer " + std::to_string(view.buffer) + " does not exist");
-        const tinygltf::Buffer& buffer = model_.buffers[size_t(view.buffer)];
-        if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
-            fail(viewElement, "bytes " + std::to_string(view.byteOffset) + " + " +
-                                  std::to_string(view.byteLength) + " run past the end of buffer " +
-                                  std::to_string(view.buffer) + " (" + std::to_string(buffer.data.size()) +
-                                  " bytes)");
-        const size_t elementSize = componentSize(acc.componentType) * componentCount(acc.type);
-        if (elementSize == 0) fail(element, "unknown componentType or type");
-        if (acc.count == 0) fail(element, "count is 0");
-        const size_t stride = view.byteStride != 0 ? view.byteStride : elementSize;
-        if (stride < elementSize)
-            fail(element, "byteStride " + std::to_string(stride) + " is smaller than one element (" +
-                              std::to_string(elementSize) + " bytes)");
-        // Last byte read: byteOffset + (count - 1) * stride + elementSize, checked without overflow.
-        const size_t available = view.byteLength;
-        bool fits = acc.byteOffset <= available && elementSize <= available - acc.byteOffset &&
-                    (acc.count - 1) <= (available - acc.byteOffset - elementSize) / stride;
-        if (!fits)
-            fail(element, std::to_string(acc.count) + " elements of " + std::to_string(elementSize) +
-                              " bytes (stride " + std::to_string(stride) + ", offset " +
-                              std::to_string(acc.byteOffset) + ") run past the end of " + viewElement + " (" +
-                              std::to_string(view.byteLength) + " bytes)");
-        return {buffer.data.data() + view.byteOffset + acc.byteOffset, stride, acc.count, acc.componentType};
+        return gltf::checkAccessor(model_, index, user);
     }
 
     CheckedAccessor checkFloatVec3(int index, const std::string& user, const char* semantic) const {
@@ -227,11 +141,7 @@ class GltfReader {
         return a;
     }
 
-    static glm::vec3 readVec3(const CheckedAccessor& a, size_t i) {
-        float v[3];
-        std::memcpy(v, a.data + i * a.stride, sizeof v);
-        return {v[0], v[1], v[2]};
-    }
+    static glm::vec3 readVec3(const CheckedAccessor& a, size_t i) { return gltf::readVec3(a, i); }
 
     static uint32_t readIndex(const CheckedAccessor& a, size_t i) {
         const unsigned char* p = a.data + i * a.stride;
@@ -251,13 +161,18 @@ class GltfReader {
         }
     }
 
-    void addMesh(int meshIndex, const glm::dmat4& world) {
+    void addMesh(int meshIndex, const glm::dmat4& world, int nodeIndex, int skin) {
         const tinygltf::Mesh& gltfMesh = model_.meshes[size_t(meshIndex)];
         if (mesh_.name.empty()) mesh_.name = gltfMesh.name;
         for (size_t p = 0; p < gltfMesh.primitives.size(); ++p) {
             const std::string element =
                 "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(p);
+            const uint32_t before = uint32_t(mesh_.positions.size());
+            const size_t primitivesBefore = trianglePrimitives_;
             addPrimitive(gltfMesh.primitives[p], world, element);
+            if (trianglePrimitives_ != primitivesBefore)
+                primitives_.push_back({nodeIndex, meshIndex, skin, &gltfMesh.primitives[p], before,
+                                       uint32_t(mesh_.positions.size()) - before, element});
         }
     }
 
@@ -349,6 +264,10 @@ class GltfReader {
     Mesh mesh_;
     std::map<std::string, int> skipped_; // mode name -> primitives skipped
     size_t trianglePrimitives_ = 0;
+    std::vector<gltf::PrimitiveRecord> primitives_;
+
+  public:
+    const std::vector<gltf::PrimitiveRecord>& primitives() const { return primitives_; }
     bool allHaveNormals_ = true;
 };
 
@@ -401,14 +320,22 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
     }
 
     Mesh mesh;
+    GltfReader reader(model);
     try {
-        mesh = GltfReader(model).read();
-    } catch (const GltfFailure& failure) {
+        mesh = reader.read();
+    } catch (const gltf::Failure& failure) {
         return makeError(file + ": " + failure.message);
     }
     if (mesh.name.empty()) mesh.name = path.stem().string();
     Expected<Mesh> finalized = finalizeMesh(std::move(mesh));
     if (!finalized) return makeError(file + ": " + finalized.error().message);
+    if (gltf::hasDeformation(model, reader.primitives())) {
+        try {
+            finalized->animation = gltf::readAnimation(model, reader.primitives(), *finalized);
+        } catch (const gltf::Failure& failure) {
+            return makeError(file + ": " + failure.message);
+        }
+    }
     return finalized;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "scene/animation.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap {
@@ -173,6 +174,14 @@ void normaliseMesh(Mesh& mesh) {
     // Same arithmetic on the welded copy keeps it bit-identical to the render positions.
     for (glm::vec3& p : mesh.weldedPositions)
         p = (p - centre) * scale;
+    // A deforming mesh is normalised after its deformation: the same map, last.
+    if (mesh.animation) {
+        auto animation = std::make_shared<MeshAnimation>(*mesh.animation);
+        glm::mat4 normalise(scale);
+        normalise[3] = glm::vec4(-centre * scale, 1.0f);
+        animation->post = normalise * animation->post;
+        mesh.animation = std::move(animation);
+    }
 }
 
 } // namespace stepmap

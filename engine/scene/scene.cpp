@@ -380,7 +380,9 @@ DeformRequest readDeform(const json& d) {
         else fail(child(path, "axis"), "expected \"x\", \"y\" or \"z\", got \"" + axis + "\"");
     }
     if (const json* v = find(d, "animation")) {
-        if (v->is_string()) {
+        if (v->is_string() && v->get<std::string>() == "all") {
+            r.settings.animation = kAllAnimations;
+        } else if (v->is_string()) {
             r.animationName = v->get<std::string>();
             if (r.animationName.empty()) fail(child(path, "animation"), "must not be empty");
         } else {

@@ -1,4 +1,5 @@
 // stepmap-render: render a scene headless to PNG or EXR.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -28,6 +29,11 @@ options:
   --size WxH          image size in pixels (default 256x256, or the scene's)
   --cutoff X          stop propagating where exp(-w) < X (default 1/1024; 0 = off, exact everywhere)
   --msaa N            multisampling: 1, 2, 4 or 8 samples (default 1)
+  --time T            seconds into the deformation (default 0, or the scene's "time")
+  --deform KIND       deform the mesh: none, twist, bend, breathe, or animation (the glTF file's own
+                      skins and morph targets, all its animations at once); overrides the scene's
+  --amplitude A       deformer amplitude (twist/bend: radians end to end; breathe: relative size change)
+  --speed S           deformer cycles per second (animation: playback rate, 1 = the file's timing)
   --reference-cpu     run voxelize, light, propagate, radiance and shade on the CPU reference
                       path instead of the GPU (the draw still uses Vulkan)
   --dump-grid DIR     write the voxel grid as NumPy .npy files (solid, surface, a, w, cost) and
@@ -70,6 +76,7 @@ void printStats(const stepmap::Renderer& r) {
                 s.grid.dims.z, s.grid.voxelSize, s.solidVoxels, s.surfaceVoxels, s.sourceVoxels);
     std::printf("mesh %u triangles, %u welded vertices, %u degenerate triangles skipped, %u boundary edges\n", s.triangles,
                 s.weldedVertices, s.degenerateTriangles, s.boundaryEdges);
+    if (r.animated()) std::printf("deformation at t = %.4g s (one loop takes %.4g s)\n", s.time, r.period());
     std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
     double total = 0.0;
     for (const auto& p : s.passes) {
@@ -87,6 +94,11 @@ int main(int argc, char** argv) {
     int res = -1, msaa = 1, width = -1, height = -1;
     float cutoff = -1.0f;
     bool stats = false, cpu = false, validation = false;
+    double time = -1.0;
+    bool timeGiven = false;
+    std::string deformKind;
+    float amplitude = 0.0f, speed = 0.0f;
+    bool amplitudeGiven = false, speedGiven = false;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto value = [&](const char* name) -> const char* {
@@ -98,13 +110,32 @@ int main(int argc, char** argv) {
             std::fputs(kUsage, stdout);
             return 0;
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
-                   a == "--msaa" || a == "--cutoff") {
+                   a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
+                   a == "--speed") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
             else if (a == "--mesh") meshPath = v;
             else if (a == "--dump-grid") dumpDir = v;
             else if (a == "--device") device = v;
+            else if (a == "--deform") {
+                stepmap::DeformKind kind;
+                if (!stepmap::parseDeformKind(v, kind))
+                    return usageError("--deform: unknown deformer \"" + std::string(v) + "\" (none, twist, bend, breathe, animation)");
+                deformKind = v;
+            } else if (a == "--time") {
+                float t = 0.0f;
+                if (!parseFloat(v, t) || !std::isfinite(t)) return usageError("--time: \"" + std::string(v) + "\" is not a number");
+                time = t;
+                timeGiven = true;
+            } else if (a == "--amplitude") {
+                if (!parseFloat(v, amplitude) || !std::isfinite(amplitude))
+                    return usageError("--amplitude: \"" + std::string(v) + "\" is not a number");
+                amplitudeGiven = true;
+            } else if (a == "--speed") {
+                if (!parseFloat(v, speed) || !std::isfinite(speed)) return usageError("--speed: \"" + std::string(v) + "\" is not a number");
+                speedGiven = true;
+            }
             else if (a == "--res") {
                 if (!parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
                 if (res < 2) return fail("--res " + std::string(v) + ": the resolution must be at least 2");
@@ -153,6 +184,18 @@ int main(int argc, char** argv) {
     if (res > 0) scene.resolution = res;
     if (width > 0) scene.imageSize = {width, height};
     if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
+    if (!deformKind.empty()) {
+        stepmap::DeformSettings d;
+        stepmap::parseDeformKind(deformKind, d.kind);
+        if (d.kind == stepmap::DeformKind::Animation) d.speed = 1.0f;
+        if (d.kind == stepmap::DeformKind::Breathe) d.amplitude = 0.05f;
+        scene.deform = d;
+    }
+    if (amplitudeGiven) scene.deform.amplitude = amplitude;
+    if (speedGiven) scene.deform.speed = speed;
+    if (timeGiven) scene.time = time;
+    if (stepmap::Status ok = stepmap::checkDeform(scene.deform, scene.mesh); !ok)
+        return fail("--deform " + std::string(stepmap::deformKindName(scene.deform.kind)) + ": " + ok.error().message);
 
     stepmap::gpu::ContextOptions copt;
     copt.deviceSubstring = device;

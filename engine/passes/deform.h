@@ -1,0 +1,66 @@
+// deform: the current positions and normals of a deforming mesh, every frame it moves
+// (deform.comp, deform_normals.comp, deform_draw.comp, deform_fit.comp). Procedural deformers
+// (twist, bend, breathe) recompute area-weighted normals over the welded vertices; glTF meshes get
+// morph targets and linear blend skinning with normals through the skinning matrices. The pass
+// also reduces the deformed bounds and places the grid around them on the GPU (GridParams.origin),
+// so the frame needs no host round trip. Exists only for a deforming scene: a static mesh has
+// neither these buffers nor this pass.
+// Reads: deformParams, the rest data below, weldedIndices, drawWeldIds. Writes: weldedPositions,
+// drawPositions, drawNormals, gridParams (origin), deformBounds.
+#pragma once
+
+#include "core/error.h"
+#include "core/mesh.h"
+#include "deform_shared.h"
+#include "gpu/pipeline.h"
+#include "passes/frame_resources.h"
+#include "scene/animation.h"
+
+namespace stepmap::passes {
+
+// The deform pass's own buffers. Those only one mode uses are 16-byte placeholders in the other.
+struct DeformResources {
+    bool animated = false;        // glTF skin/morph (true) or a procedural deformer (false)
+    gpu::Buffer params;           // DeformParams (uniform, host-visible, written per frame)
+    gpu::Buffer restPositions;    // vec4 per welded vertex: rest (procedural) or bind (animated) positions
+    gpu::Buffer restNormals;      // vec4 per render vertex: bind normals (animated)
+    gpu::Buffer skins;            // {uvec4 joints, vec4 weights} per welded vertex (animated)
+    gpu::Buffer jointMatrices;    // mat4 per joint (animated, host-visible, written per frame)
+    gpu::Buffer morphWeights;     // float per morph target (animated, host-visible, written per frame)
+    gpu::Buffer positionDeltas;   // vec4 per target and welded vertex (animated)
+    gpu::Buffer normalDeltas;     // vec4 per target and render vertex (animated)
+    gpu::Buffer adjacencyStart;   // uint per welded vertex + 1: where its triangle list starts (procedural)
+    gpu::Buffer adjacencyTriangles; // triangle indices, grouped by welded vertex, in index order (procedural)
+    gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural)
+    gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
+    uint32_t renderVertexCount = 0;
+    uint32_t jointCount = 0;
+    uint32_t morphTargets = 0;
+};
+
+struct DeformPass {
+    bool animated = false;
+    gpu::ComputePipeline vertices;
+    gpu::ComputePipeline normals;
+    gpu::ComputePipeline draw;
+    gpu::ComputePipeline fit;
+};
+
+Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated);
+void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
+
+// Creates and fills the rest data for `mesh`: its MeshAnimation when `animated`, else its welded
+// rest positions and the welded-vertex -> triangles adjacency.
+Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated);
+void destroyDeformResources(const gpu::Context& ctx, DeformResources& resources);
+
+// Writes this frame's parameters (and, when animated, the pose) into the host-visible buffers.
+void writeDeformFrame(DeformResources& resources, const shader::DeformParams& params, const Pose* pose);
+
+// The result of the GPU's fit in the last finished frame.
+shader::DeformBounds readDeformBounds(const DeformResources& resources);
+
+void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass& pass, const DeformResources& d,
+                  const FrameResources& r);
+
+} // namespace stepmap::passes

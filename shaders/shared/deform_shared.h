@@ -1,0 +1,204 @@
+// The deform pass's layouts and its per-vertex arithmetic, shared by shaders/deform*.comp and the
+// CPU reference (engine/reference/deform.cpp). Every operation is an IEEE add, multiply or floor
+// (no division, no library transcendental), marked PRECISE, so the GPU and the CPU compute
+// bit-identical positions; the voxel grid then agrees exactly too.
+#ifndef STEPMAP_DEFORM_SHARED_H
+#define STEPMAP_DEFORM_SHARED_H
+
+#include "glsl_cpp.h"
+
+#ifdef __cplusplus
+namespace stepmap::shader {
+using glm::all;
+using glm::cross;
+using glm::dot;
+using glm::floatBitsToUint;
+using glm::greaterThan;
+using glm::lessThan;
+using glm::uintBitsToFloat;
+using std::floor;
+using glm::floor;
+} // namespace stepmap::shader
+#endif
+
+SHADER_NS_BEGIN
+
+#define STEPMAP_DEFORM_NONE 0
+#define STEPMAP_DEFORM_TWIST 1
+#define STEPMAP_DEFORM_BEND 2
+#define STEPMAP_DEFORM_BREATHE 3
+#define STEPMAP_DEFORM_ANIMATION 4
+
+// Ordered-uint encoding of floats for atomicMin/atomicMax bounds (monotonic in the float value).
+#define STEPMAP_BOUNDS_MIN_INIT 0xffffffffu
+#define STEPMAP_BOUNDS_MAX_INIT 0u
+
+// Per-frame parameters of the deform pass (uniform buffer "deformParams").
+struct DeformParams {
+    ivec4 counts;        // x = welded vertices, y = render vertices, z = morph targets, w = kind (STEPMAP_DEFORM_*)
+    ivec4 axes;          // x = main axis a, y = bend direction axis, z, w = the two axes across a
+    vec4 restMin;        // xyz = rest bounds min; w = strength = amplitude * sin(2 pi speed t)
+    vec4 restCentre;     // xyz = rest bounds centre; w = bend radius extent[a] / strength (0 if strength is 0)
+    vec4 restInvExtent;  // xyz = 1 / rest extent; w = bend curvature strength / extent[a]
+    vec4 window;         // xyz = half the grid's size (dims * h / 2); w = voxel size h
+    vec4 anchor;         // xyz = the lattice anchor (origin of the grid at rest); w = 1 / h
+    ivec4 windowDims;    // xyz = grid dims (the capacity); w unused
+};
+
+// What the bounds reduction leaves for the fit shader, and the fit's verdict for the host.
+struct DeformBounds {
+    uvec4 minBits;  // xyz = ordered-uint encoded min over the deformed welded vertices
+    uvec4 maxBits;  // xyz = encoded max
+    vec4 origin;    // xyz = the grid origin the fit chose (w = h); read by the host after the frame
+    uvec4 status;   // x = 1 if the deformed bounds did not fit the grid's capacity
+};
+
+// sin and cos of x (|x| up to about 1e4): Cody-Waite reduction by pi/2 into [-pi/4, pi/4], then
+// Taylor polynomials to x^11 / x^12 (error below 2e-9 there, under float rounding).
+SHADER_INLINE vec2 deformSinCos(float x) {
+    PRECISE float k = floor(x * 0.636619772f + 0.5f);
+    PRECISE float r = (x - k * 1.5703125f) - k * 4.83826794e-4f;
+    PRECISE float r2 = r * r;
+    PRECISE float s = r + r * r2 * (-0.166666667f + r2 * (0.00833333333f + r2 * (-1.98412698e-4f + r2 * (2.75573192e-6f + r2 * -2.50521084e-8f))));
+    PRECISE float c = 1.0f + r2 * (-0.5f + r2 * (0.0416666667f + r2 * (-0.00138888889f + r2 * (2.48015873e-5f + r2 * (-2.75573192e-7f + r2 * 2.08767570e-9f)))));
+    int q = int(k - 4.0f * floor(k * 0.25f)); // k mod 4, for negative k too
+    if (q == 1) return vec2(c, -s);
+    if (q == 2) return vec2(-s, -c);
+    if (q == 3) return vec2(-c, s);
+    return vec2(s, c);
+}
+
+// Position along the main axis, -0.5 at the rest bounds' low end, +0.5 at the high end.
+SHADER_INLINE float deformAxisPosition(vec3 p, DeformParams d) {
+    int a = d.axes.x;
+    PRECISE float h = (p[a] - d.restMin[a]) * d.restInvExtent[a] - 0.5f;
+    return h;
+}
+
+// Twist: rotation about the main axis (through the rest centre) by strength * h.
+SHADER_INLINE vec3 deformTwist(vec3 p, DeformParams d) {
+    int b = d.axes.z, c = d.axes.w;
+    PRECISE float theta = d.restMin.w * deformAxisPosition(p, d);
+    vec2 sc = deformSinCos(theta);
+    PRECISE float u = p[b] - d.restCentre[b];
+    PRECISE float v = p[c] - d.restCentre[c];
+    vec3 q = p;
+    PRECISE float qb = d.restCentre[b] + (u * sc.y - v * sc.x);
+    PRECISE float qc = d.restCentre[c] + (u * sc.x + v * sc.y);
+    q[b] = qb;
+    q[c] = qc;
+    return q;
+}
+
+// Bend: the main axis becomes a circular arc of total angle `strength` (the rest length kept),
+// curving towards +axes.y. theta = k v with v the distance along the axis from the centre; small
+// angles use the series of sin(theta)/k and (1 - cos(theta))/k, so the bend is smooth through 0.
+SHADER_INLINE vec3 deformBend(vec3 p, DeformParams d) {
+    int a = d.axes.x, b = d.axes.y;
+    PRECISE float v = p[a] - d.restCentre[a];
+    PRECISE float u = p[b] - d.restCentre[b];
+    PRECISE float k = d.restInvExtent.w;
+    PRECISE float theta = k * v;
+    vec2 sc = deformSinCos(theta);
+    PRECISE float t2 = theta * theta;
+    PRECISE float arcSin;    // R sin(theta)
+    PRECISE float arcCos;    // R (1 - cos(theta))
+    if (abs(theta) < 0.25f) {
+        arcSin = v * (1.0f + t2 * (-0.166666667f + t2 * (0.00833333333f + t2 * -1.98412698e-4f)));
+        arcCos = v * theta * (0.5f + t2 * (-0.0416666667f + t2 * (0.00138888889f + t2 * -2.48015873e-5f)));
+    } else {
+        arcSin = d.restCentre.w * sc.x;
+        arcCos = d.restCentre.w * (1.0f - sc.y);
+    }
+    vec3 q = p;
+    PRECISE float qb = d.restCentre[b] + (u * sc.y + arcCos);
+    PRECISE float qa = d.restCentre[a] + (arcSin - u * sc.x);
+    q[b] = qb;
+    q[a] = qa;
+    return q;
+}
+
+// Breathe: the cross-section swells by 1 + strength * (1 - 4 h^2): most in the middle, not at
+// the two ends of the main axis.
+SHADER_INLINE vec3 deformBreathe(vec3 p, DeformParams d) {
+    int b = d.axes.z, c = d.axes.w;
+    PRECISE float h = deformAxisPosition(p, d);
+    PRECISE float s = 1.0f + d.restMin.w * (1.0f - 4.0f * h * h);
+    vec3 q = p;
+    PRECISE float qb = d.restCentre[b] + (p[b] - d.restCentre[b]) * s;
+    PRECISE float qc = d.restCentre[c] + (p[c] - d.restCentre[c]) * s;
+    q[b] = qb;
+    q[c] = qc;
+    return q;
+}
+
+SHADER_INLINE vec3 deformProcedural(vec3 p, DeformParams d) {
+    int kind = d.counts.w;
+    if (kind == STEPMAP_DEFORM_TWIST) return deformTwist(p, d);
+    if (kind == STEPMAP_DEFORM_BEND) return deformBend(p, d);
+    if (kind == STEPMAP_DEFORM_BREATHE) return deformBreathe(p, d);
+    return p;
+}
+
+// Linear blend skinning: the weighted sum of four joint matrices.
+SHADER_INLINE mat4 blendJoints(mat4 j0, mat4 j1, mat4 j2, mat4 j3, vec4 w) {
+    PRECISE mat4 m = ((j0 * w.x + j1 * w.y) + j2 * w.z) + j3 * w.w;
+    return m;
+}
+
+SHADER_INLINE vec3 transformPoint(mat4 m, vec3 p) {
+    PRECISE vec3 r = ((vec3(m[0]) * p.x + vec3(m[1]) * p.y) + vec3(m[2]) * p.z) + vec3(m[3]);
+    return r;
+}
+
+// Normal through the linear part of m: the cofactor matrix (det(m) * inverse transpose), so
+// non-uniform scale is handled; the sign keeps mirrored joints facing out. Not normalised.
+SHADER_INLINE vec3 transformNormal(mat4 m, vec3 n) {
+    vec3 a = vec3(m[0]), b = vec3(m[1]), c = vec3(m[2]);
+    vec3 bc = cross(b, c);
+    vec3 r = bc * n.x + cross(c, a) * n.y + cross(a, b) * n.z;
+    return dot(a, bc) < 0.0f ? -r : r;
+}
+
+// A triangle's normal times twice its area (the area weight of the vertex normals).
+SHADER_INLINE vec3 faceNormal(vec3 a, vec3 b, vec3 c) {
+    PRECISE vec3 e1 = b - a;
+    PRECISE vec3 e2 = c - a;
+    PRECISE vec3 n = vec3(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
+    return n;
+}
+
+// Ordered-uint encoding and decoding of a float (for atomic min/max).
+SHADER_INLINE uint orderedBits(float f) {
+    uint u = floatBitsToUint(f);
+    return (u & 0x80000000u) != 0u ? ~u : (u | 0x80000000u);
+}
+SHADER_INLINE float orderedFloat(uint u) {
+    return uintBitsToFloat((u & 0x80000000u) != 0u ? (u & 0x7fffffffu) : ~u);
+}
+
+// The grid follows the object: the capacity-sized grid is centred on the deformed bounds, its
+// origin snapped to the lattice of the rest grid (so voxels do not slide over the object as it
+// moves, they only change index). Whether it fits: every voxel centre in the outermost layer lies
+// outside the bounds, as fitGrid's padding guarantees for a static mesh.
+SHADER_INLINE vec3 fitWindowOrigin(vec3 bmin, vec3 bmax, DeformParams d) {
+    PRECISE vec3 centre = (bmin + bmax) * 0.5f;
+    PRECISE vec3 k = floor((centre - vec3(d.window) - vec3(d.anchor)) * d.anchor.w + 0.5f);
+    PRECISE vec3 origin = vec3(d.anchor) + k * d.window.w;
+    return origin;
+}
+
+SHADER_INLINE bool windowHolds(vec3 bmin, vec3 bmax, vec3 origin, DeformParams d) {
+    PRECISE vec3 lo = origin + 0.5f * d.window.w;
+    PRECISE vec3 hi = origin + (vec3(d.windowDims) - 0.5f) * d.window.w;
+    return all(greaterThan(bmin, lo)) && all(lessThan(bmax, hi));
+}
+
+SHADER_NS_END
+
+#ifdef __cplusplus
+static_assert(sizeof(stepmap::shader::DeformParams) == 8 * 16);
+static_assert(sizeof(stepmap::shader::DeformBounds) == 4 * 16);
+#endif
+
+#endif
