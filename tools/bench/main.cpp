@@ -47,7 +47,10 @@ options:
   --warmup W        frames run and discarded before measuring each kind (default 3)
   --size WxH        image size in pixels (default 800x600)
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
-  --deform          time a deforming mesh (not available yet: there is no deform pass)
+  --deform          deform the mesh every frame: a glTF file's own animation (skins, morph
+                    targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
+                    full frames then advance the time by 1/60 s each, so the deform pass and
+                    everything after it run every frame (deform_ms is that pass's GPU time)
   --json FILE       also write the rows as a JSON list (written atomically)
   --csv FILE        also write the rows as CSV (written atomically)
   --device NAME     use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
@@ -99,6 +102,7 @@ struct Model {
 
 struct Row {
     std::string model, source, device;
+    std::string deform = "none"; // the deformer of the full frames
     int res = 0;
     glm::ivec3 dims{0};
     uint32_t triangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
@@ -199,7 +203,22 @@ struct Settings {
     int frames = 20, warmup = 3, dijkstraRuns = 3;
     glm::ivec2 size{800, 600};
     float cutoff = -1.0f; // < 0: the scene's default
+    bool deform = false;
 };
+
+// What --deform applies to a model: its own glTF animation, else a twist.
+DeformSettings benchDeform(const Mesh& mesh) {
+    DeformSettings d;
+    if (mesh.animation && !mesh.animation->animations.empty()) {
+        d.kind = DeformKind::Animation;
+        d.speed = 1.0f;
+    } else {
+        d.kind = DeformKind::Twist;
+        d.amplitude = 0.8f;
+        d.speed = 0.5f;
+    }
+    return d;
+}
 
 // One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
 // W + K static frames and W + K camera-only frames.
@@ -210,8 +229,10 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     scene.resolution = res;
     scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
+    if (set.deform) scene.deform = benchDeform(scene.mesh);
 
     Row row;
+    row.deform = deformKindName(scene.deform.kind);
     row.model = model.name;
     row.source = model.source;
     row.device = ctx.properties.deviceName;
@@ -263,8 +284,16 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
 
     // (a) Full frames. setTransform with the unchanged transform touches the geometry-dependent
     // parameters (view, light, medium), and voxelize reads `medium`, so every pass runs again.
+    // Deforming: the time moves on by 1/60 s instead, which re-runs deform and everything after it.
     std::vector<double> passMs[kPassCount];
-    auto full = runFrames([&] { r.setTransform(scene.transform); }, true, passMs);
+    auto full = runFrames(
+        [&] {
+            if (set.deform)
+                r.setTime(r.time() + 1.0 / 60.0);
+            else
+                r.setTransform(scene.transform);
+        },
+        true, passMs);
     if (!full) return full.error();
     std::vector<double>& frameMs = *full;
     const FrameStats& st = r.stats();
@@ -338,9 +367,10 @@ std::string cell(const std::optional<double>& v, int width, int precision) {
 }
 
 void printTables(const std::vector<Row>& rows, const Settings& set) {
-    std::printf("full frames (every pass forced each frame), %dx%d, median of %d after the first frame and "
+    std::printf("full frames (every pass forced each frame%s), %dx%d, median of %d after the first frame and "
                 "%d warm-up; GPU ms per pass\n",
-                set.size.x, set.size.y, set.frames, set.warmup);
+                set.deform ? "; the mesh deforms every frame: its glTF animation, else a twist" : "", set.size.x, set.size.y,
+                set.frames, set.warmup);
     std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
@@ -376,6 +406,7 @@ nlohmann::json toJson(const Row& r) {
         {"source", r.source},
         {"device", r.device},
         {"res", r.res},
+        {"deform", r.deform},
         {"dims", {r.dims.x, r.dims.y, r.dims.z}},
         {"triangles", r.triangles},
         {"solid", r.solid},
@@ -406,7 +437,7 @@ nlohmann::json toJson(const Row& r) {
 }
 
 std::string toCsv(const std::vector<Row>& rows) {
-    std::vector<std::string> keys = {"model", "res", "dims", "triangles", "solid", "surface", "setup_ms"};
+    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "solid", "surface", "setup_ms"};
     for (const char* p : kPasses)
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :
@@ -499,7 +530,7 @@ int main(int argc, char** argv) {
             return usageError(a[0] == '-' ? "unknown option " + a : "unexpected argument " + a);
         }
     }
-    if (deform) return fail("--deform: deformation is not available yet (the renderer has no deform pass)");
+    set.deform = deform;
     for (const auto& [option, path] : {std::pair{"--json", jsonPath}, std::pair{"--csv", csvPath}}) {
         if (path.empty()) continue;
         Status s = checkWritable(option, path);
