@@ -1,0 +1,266 @@
+// The deform pass against its CPU reference, and whole animated frames at the Renderer level
+// (headless animation). Tolerances:
+//   deformed positions     exact: the pass and the reference run the same IEEE adds and
+//                          multiplies (shaders/shared/deform_shared.h, PRECISE), no library math
+//   grid origin            exact (same bounds, same fit)
+//   normals                1e-5 in cos(angle): the GPU's normalize and the CPU's divide by sqrt
+//                          differ by a few ulp, and the procedural normals' sums run in one order
+//   voxel flags            exact; vertex radiance 1e-4 relative or 1e-6 absolute (as for every stage)
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "gpu_fixture.h"
+#include "render/deform_frame.h"
+#include "render/renderer.h"
+#include "scene/mesh_io.h"
+#include "test_assets.h"
+
+namespace stepmap {
+namespace {
+
+using test::GpuTest;
+
+DeformSettings deformer(DeformKind kind, float amplitude, float speed) {
+    DeformSettings d;
+    d.kind = kind;
+    d.amplitude = amplitude;
+    d.speed = speed;
+    return d;
+}
+
+Scene deformScene(Mesh mesh, int N, const DeformSettings& d, double t = 0.0) {
+    Material m;
+    m.sigmaS = glm::vec3(60.0f);
+    m.sigmaA = glm::vec3(3.0f);
+    Scene s = test::makeTestScene(std::move(mesh), N, m, glm::vec3(0.3f, -0.2f, 1.0f));
+    s.deform = d;
+    s.time = t;
+    return s;
+}
+
+Expected<Mesh> asset(const char* name) {
+    Expected<Mesh> m = loadGltf(test::assetPath(name));
+    if (m) normaliseMesh(*m);
+    return m;
+}
+
+bool ranPass(const Renderer& r, const std::string& name) {
+    for (const PassTiming& p : r.stats().passes)
+        if (p.name == name) return p.ran;
+    return false;
+}
+
+bool hasPass(const Renderer& r, const std::string& name) {
+    for (const PassTiming& p : r.stats().passes)
+        if (p.name == name) return true;
+    return false;
+}
+
+class DeformGpu : public GpuTest {
+  protected:
+    // Renders `scene` at each time and compares the deform pass with the CPU reference.
+    void compareWithReference(const Scene& scene, std::initializer_list<double> times) {
+        auto created = Renderer::create(ctx(), scene, RenderOptions{});
+        ASSERT_TRUE(created.ok()) << created.error().message;
+        Renderer& r = **created;
+        ASSERT_TRUE(r.animated());
+        Expected<DeformFrame> frame = makeDeformFrame(scene.mesh, scene.deform, scene.resolution, RenderOptions{}.deformMarginVoxels);
+        ASSERT_TRUE(frame.ok()) << frame.error().message;
+        EXPECT_EQ(r.grid().dims, frame->window.dims);
+        for (double t : times) {
+            SCOPED_TRACE("t = " + std::to_string(t));
+            r.setTime(t);
+            Status s = r.renderFrame();
+            ASSERT_TRUE(s.ok()) << s.error().message;
+            EXPECT_FALSE(r.stats().gridGrew);
+            reference::DeformedMesh cpu = deformOnCpu(*frame, scene.mesh, t);
+            auto positions = r.readDeformedPositions();
+            auto normals = r.readDeformedNormals();
+            ASSERT_TRUE(positions.ok() && normals.ok());
+            ASSERT_EQ(positions->size(), cpu.weldedPositions.size());
+            size_t positionMismatches = 0;
+            for (size_t i = 0; i < cpu.weldedPositions.size(); ++i) positionMismatches += (*positions)[i] != cpu.weldedPositions[i];
+            EXPECT_EQ(positionMismatches, 0u) << "of " << cpu.weldedPositions.size() << " welded vertices";
+            ASSERT_EQ(normals->size(), cpu.normals.size());
+            double worst = 0.0;
+            for (size_t v = 0; v < cpu.normals.size(); ++v) worst = std::max(worst, 1.0 - double(glm::dot((*normals)[v], cpu.normals[v])));
+            EXPECT_LT(worst, 1e-5);
+            Pose pose;
+            bool fits = false;
+            GridSpec g = reference::followGrid(reference::pointBounds(cpu.weldedPositions), deformParamsAt(*frame, scene.mesh, t, &pose), &fits);
+            EXPECT_TRUE(fits);
+            EXPECT_EQ(r.grid().origin, g.origin);
+            EXPECT_EQ(r.stats().grid.origin, g.origin);
+        }
+    }
+};
+
+TEST_F(DeformGpu, ProceduralDeformersMatchTheCpuReference) {
+    for (DeformKind kind : {DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe}) {
+        SCOPED_TRACE(deformKindName(kind));
+        float amplitude = kind == DeformKind::Breathe ? 0.15f : 1.3f;
+        compareWithReference(deformScene(makeTorus(), 24, deformer(kind, amplitude, 0.4f)), {0.0, 0.4, 1.1, 2.0});
+        compareWithReference(deformScene(makeBox(), 16, deformer(kind, amplitude, 0.4f)), {0.7});
+    }
+}
+
+TEST_F(DeformGpu, ProceduralDeformersOnTheBunnyMatchTheCpuReference) {
+    STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
+    Expected<Mesh> bunny = asset("bunny_lo.glb");
+    ASSERT_TRUE(bunny.ok()) << bunny.error().message;
+    compareWithReference(deformScene(*bunny, 32, deformer(DeformKind::Twist, 1.0f, 0.5f)), {0.3, 0.9});
+    compareWithReference(deformScene(*bunny, 32, deformer(DeformKind::Bend, 0.8f, 0.5f)), {0.6});
+}
+
+TEST_F(DeformGpu, SkinnedCesiumManMatchesTheCpuReference) {
+    STEPMAP_REQUIRE_ASSET("deforming/CesiumMan.glb");
+    Expected<Mesh> man = asset("deforming/CesiumMan.glb");
+    ASSERT_TRUE(man.ok()) << man.error().message;
+    compareWithReference(deformScene(*man, 32, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.0, 0.37, 1.25});
+}
+
+TEST_F(DeformGpu, MorphSphereMatchesTheCpuReference) {
+    STEPMAP_REQUIRE_ASSET("deforming/AnimatedMorphSphere.glb");
+    Expected<Mesh> sphere = asset("deforming/AnimatedMorphSphere.glb");
+    ASSERT_TRUE(sphere.ok()) << sphere.error().message;
+    compareWithReference(deformScene(*sphere, 24, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.5, 2.0, 4.5});
+}
+
+TEST_F(DeformGpu, AStaticMeshHasNoDeformPass) {
+    auto created = Renderer::create(ctx(), deformScene(makeTorus(), 16, DeformSettings{}), RenderOptions{});
+    ASSERT_TRUE(created.ok()) << created.error().message;
+    Renderer& r = **created;
+    EXPECT_FALSE(r.animated());
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_FALSE(hasPass(r, "deform"));
+    r.setTime(3.0); // nothing moves: the next frame re-runs nothing but the readback
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_FALSE(ranPass(r, "voxelize"));
+    EXPECT_EQ(r.period(), 0.0);
+}
+
+TEST_F(DeformGpu, TheDeformPassRunsOnlyWhenTheTimeChanges) {
+    auto created = Renderer::create(ctx(), deformScene(makeTorus(), 16, deformer(DeformKind::Twist, 1.0f, 0.5f)), RenderOptions{});
+    ASSERT_TRUE(created.ok()) << created.error().message;
+    Renderer& r = **created;
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_TRUE(ranPass(r, "deform"));
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_FALSE(ranPass(r, "deform"));
+    EXPECT_FALSE(ranPass(r, "voxelize"));
+    r.setTime(0.25);
+    ASSERT_TRUE(r.renderFrame().ok());
+    for (const char* pass : {"deform", "voxelize", "light", "propagate", "shade", "draw"}) EXPECT_TRUE(ranPass(r, pass)) << pass;
+    EXPECT_DOUBLE_EQ(r.stats().time, 0.25);
+    EXPECT_DOUBLE_EQ(r.period(), 2.0);
+}
+
+TEST_F(DeformGpu, SetDeformSwitchesLive) {
+    auto created = Renderer::create(ctx(), deformScene(makeTorus(), 16, DeformSettings{}), RenderOptions{});
+    ASSERT_TRUE(created.ok()) << created.error().message;
+    Renderer& r = **created;
+    ASSERT_TRUE(r.renderFrame().ok());
+    ASSERT_TRUE(r.setDeform(deformer(DeformKind::Bend, 1.0f, 0.5f)).ok());
+    EXPECT_TRUE(r.animated());
+    r.setTime(0.5);
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_TRUE(ranPass(r, "deform"));
+    glm::ivec3 dims = r.grid().dims;
+    ASSERT_TRUE(r.setDeform(deformer(DeformKind::Bend, 1.0f, 2.0f)).ok()); // speed only: same grid
+    EXPECT_EQ(r.grid().dims, dims);
+    ASSERT_TRUE(r.renderFrame().ok());
+    Status bad = r.setDeform(deformer(DeformKind::Animation, 0.0f, 1.0f));
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.error().message.find("no glTF animation"), std::string::npos) << bad.error().message;
+    EXPECT_EQ(r.deform().kind, DeformKind::Bend) << "a refused switch keeps the deformer";
+    ASSERT_TRUE(r.setDeform(DeformSettings{}).ok());
+    EXPECT_FALSE(r.animated());
+    ASSERT_TRUE(r.renderFrame().ok());
+    EXPECT_FALSE(hasPass(r, "deform"));
+}
+
+// Headless animation: frames at several times differ where the mesh moves, every vertex radiance
+// is finite, and a frame at time t equals the CPU reference path's frame at time t.
+void checkAnimation(gpu::Context& ctx, const Scene& scene, std::initializer_list<double> times, double referenceTime) {
+    auto created = Renderer::create(ctx, scene, RenderOptions{});
+    ASSERT_TRUE(created.ok()) << created.error().message;
+    Renderer& r = **created;
+    std::vector<float> previousImage;
+    std::vector<glm::vec3> previousPositions;
+    for (double t : times) {
+        SCOPED_TRACE("t = " + std::to_string(t));
+        r.setTime(t);
+        ASSERT_TRUE(r.renderFrame().ok());
+        auto radiance = r.readVertexRadiance();
+        ASSERT_TRUE(radiance.ok());
+        size_t finite = 0, lit = 0;
+        for (float v : *radiance) {
+            finite += std::isfinite(v);
+            lit += v > 0.0f;
+        }
+        EXPECT_EQ(finite, radiance->size());
+        EXPECT_GT(lit, radiance->size() / 20) << "some vertices receive light";
+        std::vector<float> image;
+        ASSERT_TRUE(r.readImage(image).ok());
+        auto positions = r.readDeformedPositions();
+        ASSERT_TRUE(positions.ok());
+        if (!previousImage.empty()) {
+            float moved = 0.0f;
+            for (size_t i = 0; i < positions->size(); ++i) moved = std::max(moved, glm::length((*positions)[i] - previousPositions[i]));
+            size_t changed = 0;
+            for (size_t i = 0; i < image.size(); i += 4)
+                changed += std::fabs(image[i] - previousImage[i]) + std::fabs(image[i + 1] - previousImage[i + 1]) > 1e-3f;
+            EXPECT_GT(moved, 0.01f) << "the mesh moved";
+            EXPECT_GT(changed, image.size() / 4 / 100) << "and so did the image (pixels changed)";
+        }
+        previousImage = image;
+        previousPositions = *positions;
+    }
+
+    RenderOptions cpu;
+    cpu.cpuReference = true;
+    auto reference = Renderer::create(ctx, scene, cpu);
+    ASSERT_TRUE(reference.ok()) << reference.error().message;
+    r.setTime(referenceTime);
+    (*reference)->setTime(referenceTime);
+    ASSERT_TRUE(r.renderFrame().ok());
+    ASSERT_TRUE((*reference)->renderFrame().ok());
+    EXPECT_EQ(r.grid().origin, (*reference)->grid().origin);
+    auto gpuGrid = r.readGrid();
+    auto cpuGrid = (*reference)->readGrid();
+    ASSERT_TRUE(gpuGrid.ok() && cpuGrid.ok());
+    EXPECT_EQ(gpuGrid->solid, cpuGrid->solid);
+    EXPECT_EQ(gpuGrid->surface, cpuGrid->surface);
+    auto gpuRadiance = r.readVertexRadiance();
+    auto cpuRadiance = (*reference)->readVertexRadiance();
+    ASSERT_TRUE(gpuRadiance.ok() && cpuRadiance.ok());
+    ASSERT_EQ(gpuRadiance->size(), cpuRadiance->size());
+    size_t bad = 0;
+    for (size_t i = 0; i < cpuRadiance->size(); ++i) {
+        double g = (*gpuRadiance)[i], c = (*cpuRadiance)[i];
+        bad += std::fabs(g - c) > std::max(1e-4 * std::fabs(c), 1e-6);
+    }
+    EXPECT_EQ(bad, 0u) << "vertex radiance differs from the CPU reference path at t = " << referenceTime;
+}
+
+TEST_F(DeformGpu, HeadlessAnimationOfATwistingTorus) {
+    checkAnimation(ctx(), deformScene(makeTorus(), 24, deformer(DeformKind::Twist, 1.2f, 0.25f)), {0.0, 0.5, 1.0, 1.5}, 0.8);
+}
+
+TEST_F(DeformGpu, HeadlessAnimationOfTheWalkingCesiumMan) {
+    STEPMAP_REQUIRE_ASSET("deforming/CesiumMan.glb");
+    Expected<Mesh> man = asset("deforming/CesiumMan.glb");
+    ASSERT_TRUE(man.ok()) << man.error().message;
+    checkAnimation(ctx(), deformScene(*man, 32, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.0, 0.3, 0.6, 0.9}, 0.45);
+}
+
+TEST_F(DeformGpu, HeadlessAnimationOfTheMorphSphere) {
+    STEPMAP_REQUIRE_ASSET("deforming/AnimatedMorphSphere.glb");
+    Expected<Mesh> sphere = asset("deforming/AnimatedMorphSphere.glb");
+    ASSERT_TRUE(sphere.ok()) << sphere.error().message;
+    checkAnimation(ctx(), deformScene(*sphere, 24, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.5, 1.5, 2.5}, 2.0);
+}
+
+} // namespace
+} // namespace stepmap
