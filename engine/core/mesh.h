@@ -2,12 +2,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 namespace stepmap {
+
+struct MeshAnimation; // scene/animation.h
 
 struct Bounds {
     glm::vec3 min{0.0f};
@@ -37,6 +40,10 @@ struct Mesh {
     // Closed, every welded edge shared by exactly two triangles wound in opposite directions, and
     // counter-clockwise seen from outside: seen from outside, only front faces are visible.
     bool outwardClosed = false;
+
+    // glTF skins, morph targets and animations (scene/animation.h); null for a mesh that only
+    // procedural deformers can move. positions/normals above hold its default pose.
+    std::shared_ptr<const MeshAnimation> animation;
 
     size_t triangleCount() const { return indices.size() / 3; }
     size_t vertexCount() const { return positions.size(); }
