@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "gpu/context.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
@@ -64,14 +65,6 @@ int fail(const std::string& message) {
 int usageError(const std::string& message) {
     std::fprintf(stderr, "stepmap-bench: %s (see --help)\n", message.c_str());
     return 2;
-}
-
-bool parseInt(const std::string& s, int& out) {
-    char* end = nullptr;
-    long v = std::strtol(s.c_str(), &end, 10);
-    if (s.empty() || *end || v < -1000000000L || v > 1000000000L) return false;
-    out = int(v);
-    return true;
 }
 
 std::vector<std::string> splitCommas(const std::string& s) {
@@ -465,29 +458,26 @@ int main(int argc, char** argv) {
                 resolutions.clear();
                 for (const std::string& n : splitCommas(v)) {
                     int res = 0;
-                    if (!parseInt(n, res))
+                    if (!cli::parseInt(n, res))
                         return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer");
                     if (res < 2) return fail("--res " + v + ": every N must be at least 2, got " + n);
                     resolutions.push_back(res);
                 }
             } else if (a == "--frames" || a == "--warmup") {
                 int n = 0;
-                if (!parseInt(v, n)) return usageError(a + ": \"" + v + "\" is not an integer");
+                if (!cli::parseInt(v, n)) return usageError(a + ": \"" + v + "\" is not an integer");
                 if (a == "--frames" && n < 1) return fail("--frames " + v + ": must be at least 1");
                 if (a == "--warmup" && n < 0) return fail("--warmup " + v + ": must be at least 0");
                 (a == "--frames" ? set.frames : set.warmup) = n;
             } else if (a == "--size") {
                 int w = 0, h = 0;
-                char extra = 0;
-                if (std::sscanf(v.c_str(), "%dx%d%c", &w, &h, &extra) != 2)
+                if (!cli::parseSize(v, w, h))
                     return usageError("--size: expected WxH, got \"" + v + "\"");
                 if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
                     return fail("--size " + v + ": width and height must be in 1..16384");
                 set.size = {w, h};
             } else if (a == "--cutoff") {
-                char* end = nullptr;
-                set.cutoff = std::strtof(v.c_str(), &end);
-                if (v.empty() || *end || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
+                if (!cli::parseFloat(v, set.cutoff) || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
             } else if (a == "--json")
                 jsonPath = v;

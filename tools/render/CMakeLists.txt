@@ -1,2 +1,2 @@
 add_executable(stepmap-render main.cpp)
-target_link_libraries(stepmap-render PRIVATE stepmap_engine)
+target_link_libraries(stepmap-render PRIVATE stepmap_engine stepmap_cli)

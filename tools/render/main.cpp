@@ -4,6 +4,7 @@
 #include <cstring>
 #include <string>
 
+#include "cli.h"
 #include "gpu/context.h"
 #include "render/grid_dump.h"
 #include "render/image_io.h"
@@ -50,20 +51,6 @@ int usageError(const std::string& message) {
     return 2;
 }
 
-bool parseInt(const char* s, int& out) {
-    char* end = nullptr;
-    long v = std::strtol(s, &end, 10);
-    if (!s[0] || *end || v < -1000000000L || v > 1000000000L) return false;
-    out = int(v);
-    return true;
-}
-
-bool parseFloat(const char* s, float& out) {
-    char* end = nullptr;
-    out = std::strtof(s, &end);
-    return s[0] && !*end;
-}
-
 void printStats(const stepmap::Renderer& r) {
     const stepmap::FrameStats& s = r.stats();
     std::printf("grid %dx%dx%d, voxel size %.6g, %u solid, %u surface, %u sources\n", s.grid.dims.x, s.grid.dims.y,
@@ -106,15 +93,15 @@ int main(int argc, char** argv) {
             else if (a == "--dump-grid") dumpDir = v;
             else if (a == "--device") device = v;
             else if (a == "--res") {
-                if (!parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
+                if (!stepmap::cli::parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
                 if (res < 2) return fail("--res " + std::string(v) + ": the resolution must be at least 2");
             } else if (a == "--msaa") {
-                if (!parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
+                if (!stepmap::cli::parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
             } else if (a == "--cutoff") {
-                if (!parseFloat(v, cutoff) || !(cutoff >= 0.0f && cutoff < 1.0f))
+                if (!stepmap::cli::parseFloat(v, cutoff) || !(cutoff >= 0.0f && cutoff < 1.0f))
                     return fail("--cutoff " + std::string(v) + ": must be a number in [0, 1)");
             } else if (a == "--size") {
-                if (std::sscanf(v, "%dx%d", &width, &height) != 2) return usageError("--size: expected WxH, got \"" + std::string(v) + "\"");
+                if (!stepmap::cli::parseSize(v, width, height)) return usageError("--size: expected WxH, got \"" + std::string(v) + "\"");
                 if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
                     return fail("--size " + std::string(v) + ": width and height must be in 1..16384");
             }
