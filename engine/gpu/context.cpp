@@ -110,7 +110,7 @@ struct Candidate {
 
 // Why `pd` cannot run stepmap, or "" if it can.
 std::string rejectReason(VkPhysicalDevice pd, const VkPhysicalDeviceProperties& props, bool needSwapchain,
-                         uint32_t& queueFamily) {
+                         VkSurfaceKHR surface, uint32_t& queueFamily) {
     if (VK_API_VERSION_MINOR(props.apiVersion) < 3 && VK_API_VERSION_MAJOR(props.apiVersion) == 1)
         return "supports Vulkan " + std::to_string(VK_API_VERSION_MAJOR(props.apiVersion)) + "." +
                std::to_string(VK_API_VERSION_MINOR(props.apiVersion)) +
@@ -138,13 +138,19 @@ std::string rejectReason(VkPhysicalDevice pd, const VkPhysicalDeviceProperties& 
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, nullptr);
     std::vector<VkQueueFamilyProperties> qs(qn);
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &qn, qs.data());
+    bool computeGraphics = false;
     for (uint32_t i = 0; i < qn; ++i) {
         VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-        if ((qs[i].queueFlags & want) == want) {
+        if ((qs[i].queueFlags & want) != want) continue;
+        computeGraphics = true;
+        VkBool32 present = VK_TRUE;
+        if (surface && vkGetPhysicalDeviceSurfaceSupportKHR(pd, i, surface, &present) != VK_SUCCESS) present = VK_FALSE;
+        if (present) {
             queueFamily = i;
             return "";
         }
     }
+    if (computeGraphics) return "cannot present to the window (no graphics+compute queue family supports its surface)";
     return "has no queue family with both graphics and compute";
 }
 
@@ -216,6 +222,15 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
                          " (is a Vulkan driver installed? On Debian: apt-get install mesa-vulkan-drivers)");
     }
     ctx->validation = wantValidation;
+    if (options.createSurface) {
+        needSwapchain = true;
+        r = options.createSurface(ctx->instance, &ctx->surface);
+        if (r != VK_SUCCESS) {
+            ctx->surface = VK_NULL_HANDLE;
+            destroyContext(ctx);
+            return makeError(std::string("could not create a Vulkan surface for the window: ") + resultName(r));
+        }
+    }
     if (wantValidation && ctx->debugUtils) {
         auto create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx->instance, "vkCreateDebugUtilsMessengerEXT");
         messengerInfo.pNext = nullptr;
@@ -238,7 +253,7 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(pd, &props);
         uint32_t family = 0;
-        std::string why = rejectReason(pd, props, needSwapchain, family);
+        std::string why = rejectReason(pd, props, needSwapchain, ctx->surface, family);
         if (why.empty() && !wanted.empty() && lower(props.deviceName).find(wanted) == std::string::npos)
             why = "name does not contain \"" + wanted + "\" (--device / STEPMAP_DEVICE)";
         report += std::string(report.empty() ? " " : "; ") + props.deviceName + " (" + typeName(props.deviceType) +
@@ -320,6 +335,7 @@ void destroyContext(Context* ctx) {
         if (ctx->commandPool) vkDestroyCommandPool(ctx->device, ctx->commandPool, nullptr);
         vkDestroyDevice(ctx->device, nullptr);
     }
+    if (ctx->surface) vkDestroySurfaceKHR(ctx->instance, ctx->surface, nullptr);
     if (ctx->messenger) {
         auto destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(ctx->instance, "vkDestroyDebugUtilsMessengerEXT");
         if (destroy) destroy(ctx->instance, ctx->messenger, nullptr);

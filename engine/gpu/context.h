@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -22,6 +23,11 @@ struct ContextOptions {
     bool validation = false;
     // Synchronization validation (slower); also on when $STEPMAP_SYNC_VALIDATION=1.
     bool syncValidation = false;
+    // Windowed programs: creates the window's surface once the instance exists (e.g. with
+    // glfwCreateWindowSurface). When set, only devices with VK_KHR_swapchain and a graphics+compute
+    // queue family that can present to that surface are usable, and the context owns the surface.
+    // The window system's instance extensions go in createContext's `instanceExtensions`.
+    std::function<VkResult(VkInstance, VkSurfaceKHR*)> createSurface;
 };
 
 struct Context {
@@ -32,6 +38,7 @@ struct Context {
     VkQueue queue = VK_NULL_HANDLE;
     uint32_t queueFamily = 0;
     VkCommandPool commandPool = VK_NULL_HANDLE;
+    VkSurfaceKHR surface = VK_NULL_HANDLE; // only with ContextOptions::createSurface; the queue can present to it
     VkPhysicalDeviceProperties properties{};
     VkPhysicalDeviceMemoryProperties memoryProperties{};
     uint64_t deviceMemoryBytes = 0; // size of the largest device-local heap
@@ -47,8 +54,9 @@ struct Context {
 
 // Create the instance and device. When no device is usable, the error lists every device found
 // and why each was rejected (API version, missing extension or feature, no compute queue).
-// Instance extensions the window system needs (e.g. from GLFW) can be added in `instanceExtensions`,
-// and then the chosen device must also support VK_KHR_swapchain.
+// Instance extensions the window system needs (e.g. from GLFW) can be added in `instanceExtensions`;
+// with `needSwapchain` (implied by ContextOptions::createSurface) the chosen device must also support
+// VK_KHR_swapchain, which is then enabled.
 Expected<Context*> createContext(const ContextOptions& options, const std::vector<const char*>& instanceExtensions = {},
                                  bool needSwapchain = false);
 void destroyContext(Context* context);

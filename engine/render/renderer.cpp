@@ -102,6 +102,7 @@ struct Renderer::Impl {
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
     uint32_t cpuUnshaded = 0;
+    bool radianceOnly = false; // debug view: the draw shows vertex radiance alone
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
     ~Impl() {
@@ -173,6 +174,10 @@ struct Renderer::Impl {
         d.lightDirection = glm::vec4(glm::normalize(scene.light.direction), 0.0f);
         d.lightColour = glm::vec4(scene.light.colour * scene.light.intensity, 1.0f);
         d.albedo = glm::vec4(scene.material.colour, scene.material.specular);
+        if (radianceOnly) {
+            d.lightColour = glm::vec4(1.0f);
+            d.albedo = glm::vec4(1.0f, 1.0f, 1.0f, 0.0f);
+        }
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
         std::memcpy(drawParams.mapped, &d, sizeof(d));
     }
@@ -682,6 +687,37 @@ void Renderer::setCamera(const Camera& camera) {
     m.scene.camera = camera;
     m.writeDrawParams();
     (void)m.graph.touch(m.id.view);
+}
+
+VkImage Renderer::colourImage() const { return impl_->targets.colour.image; }
+
+Status Renderer::setMaterial(const Material& material) {
+    Impl& m = *impl_;
+    const Material& old = m.scene.material;
+    if (material.isGrey() != old.isGrey())
+        return makeError("setMaterial: switching between grey and RGB coefficients needs a new Renderer");
+    if (material.density.dims != old.density.dims || material.density.values != old.density.values ||
+        material.density.boxMin != old.density.boxMin || material.density.boxMax != old.density.boxMax)
+        return makeError("setMaterial: a different density field needs a new Renderer");
+    bool medium = material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g;
+    bool lightInput = material.transmittance != old.transmittance;
+    bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess;
+    m.scene.material = material;
+    m.writeGridParams();
+    m.writeDrawParams();
+    if (medium || lightInput) m.cpuDirty = true;
+    if (medium) (void)m.graph.touch(m.id.medium);
+    if (lightInput) (void)m.graph.touch(m.id.lightParam);
+    if (look) (void)m.graph.touch(m.id.look);
+    return {};
+}
+
+void Renderer::setRadianceOnly(bool radianceOnly) {
+    Impl& m = *impl_;
+    if (m.radianceOnly == radianceOnly) return;
+    m.radianceOnly = radianceOnly;
+    m.writeDrawParams();
+    (void)m.graph.touch(m.id.look);
 }
 
 void Renderer::setTransform(const Transform& transform) {

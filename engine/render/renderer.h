@@ -64,6 +64,11 @@ class Renderer {
     // Per welded vertex radiance of the last frame, `channels` floats each (1 grey, 3 RGB).
     Expected<std::vector<float>> readVertexRadiance() const;
 
+    // The last frame's colour image (linear, passes::kColourFormat, imageSize()). Once renderFrame
+    // returns it is idle in VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL: the viewer blits it into its
+    // swapchain image with a transfer read on the same queue, leaving the layout as it is.
+    VkImage colourImage() const;
+
     const FrameStats& stats() const { return stats_; }
     const GridSpec& grid() const { return gridSpec_; }
     glm::ivec2 imageSize() const { return imageSize_; }
@@ -73,6 +78,14 @@ class Renderer {
     void setLight(const DirectionalLight& light);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
+    // A new material with the same channel count (grey or RGB) and the same density field: sigma_s
+    // and sigma_a rerun the step cost and everything after it, T the light pass and after it,
+    // colour, specular and shininess only the draw. A change between grey and RGB or of the density
+    // field changes buffer sizes: that is an error, and the caller creates a new Renderer instead.
+    Status setMaterial(const Material& material);
+    // Debug view: draw the per-vertex subsurface radiance alone (no material colour, light colour or
+    // specular reflection). Only the draw pass reruns.
+    void setRadianceOnly(bool radianceOnly);
 
   private:
     struct Impl;

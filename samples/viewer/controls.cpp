@@ -1,0 +1,169 @@
+#include "controls.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <glm/gtc/constants.hpp>
+
+#include "cli.h"
+
+namespace stepmap::viewer {
+
+namespace {
+
+constexpr float kDegreesPerPixel = 0.3f;
+
+glm::vec3 fromAngles(float azimuthDegrees, float elevationDegrees) {
+    float az = glm::radians(azimuthDegrees), el = glm::radians(elevationDegrees);
+    return {std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az)};
+}
+
+void anglesOf(glm::vec3 d, float& azimuthDegrees, float& elevationDegrees) {
+    d = glm::normalize(d);
+    elevationDegrees = glm::degrees(std::asin(std::clamp(d.y, -1.0f, 1.0f)));
+    azimuthDegrees = glm::degrees(std::atan2(d.x, d.z));
+}
+
+} // namespace
+
+OrbitCamera OrbitCamera::fromCamera(const Camera& camera) {
+    OrbitCamera o;
+    o.target = camera.target;
+    glm::vec3 offset = camera.position - camera.target;
+    o.distance = glm::length(offset);
+    anglesOf(offset, o.yawDegrees, o.pitchDegrees);
+    o.fovYDegrees = camera.fovYDegrees;
+    return o;
+}
+
+Camera OrbitCamera::camera() const {
+    Camera c;
+    c.target = target;
+    c.position = target + distance * fromAngles(yawDegrees, pitchDegrees);
+    c.fovYDegrees = fovYDegrees;
+    return c;
+}
+
+void OrbitCamera::orbit(float dx, float dy) {
+    yawDegrees = std::fmod(yawDegrees - dx * kDegreesPerPixel, 360.0f);
+    pitchDegrees = std::clamp(pitchDegrees + dy * kDegreesPerPixel, -89.0f, 89.0f);
+}
+
+void OrbitCamera::zoom(float steps) { distance = std::clamp(distance * std::pow(0.9f, steps), 0.3f, 20.0f); }
+
+LightControl LightControl::fromDirection(glm::vec3 travel) {
+    LightControl l;
+    anglesOf(-travel, l.azimuthDegrees, l.elevationDegrees);
+    return l;
+}
+
+glm::vec3 LightControl::direction() const { return -fromAngles(azimuthDegrees, elevationDegrees); }
+
+void LightControl::drag(float dx, float dy) {
+    azimuthDegrees = std::fmod(azimuthDegrees - dx * kDegreesPerPixel, 360.0f);
+    elevationDegrees = std::clamp(elevationDegrees + dy * kDegreesPerPixel, -89.0f, 89.0f);
+}
+
+const char* debugViewName(DebugView view) {
+    switch (view) {
+    case DebugView::None: return "none";
+    case DebugView::VoxelPoints: return "voxel grid (points)";
+    case DebugView::VoxelBoxes: return "voxel grid (boxes)";
+    case DebugView::StepMapSlice: return "step map slice";
+    case DebugView::SurfaceVoxels: return "surface voxels";
+    }
+    return "?";
+}
+
+void handleKey(ViewerState& s, int key) {
+    Settings& st = s.settings;
+    switch (key) {
+    case ' ': st.paused = !st.paused; break;
+    case '.': s.step = true; break;
+    case '[': st.resolution = std::max(2, st.resolution - 8); break;
+    case ']': st.resolution = st.resolution + 8; break;
+    case 'C': st.cpuReference = !st.cpuReference; break;
+    case 'L': s.light.azimuthDegrees = std::fmod(s.light.azimuthDegrees + 45.0f, 360.0f); break;
+    case '0': case '1': case '2': case '3': case '4': st.debugView = DebugView(key - '0'); break;
+    case '5': st.radianceOnly = !st.radianceOnly; break;
+    case 'R': s.camera = s.homeCamera; s.light = s.homeLight; break;
+    case 'V': st.vsync = !st.vsync; break;
+    case '\t': st.showPanel = !st.showPanel; break;
+    case 'P': s.screenshot = true; break;
+    case 27: case 'Q': s.quit = true; break;
+    default: break;
+    }
+}
+
+void handleDrag(ViewerState& s, float dx, float dy, bool moveLight) {
+    if (moveLight) s.light.drag(dx, dy);
+    else s.camera.orbit(dx, dy);
+}
+
+void handleScroll(ViewerState& s, float steps) { s.camera.zoom(steps); }
+
+Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
+    std::vector<ScriptAction> actions;
+    std::stringstream items(text);
+    std::string item;
+    while (std::getline(items, item, ';')) {
+        if (item.find_first_not_of(' ') == std::string::npos) continue;
+        auto bad = [&](const std::string& why) { return makeError("--script: \"" + item + "\": " + why); };
+        size_t colon = item.find(':');
+        if (colon == std::string::npos) return bad("expected FRAME:ACTION");
+        ScriptAction a;
+        std::string frame = item.substr(0, colon);
+        frame.erase(0, frame.find_first_not_of(' '));
+        if (!cli::parseInt(frame, a.frame) || a.frame < 0) return bad("the frame must be an integer >= 0");
+        std::stringstream words(item.substr(colon + 1));
+        std::string verb;
+        words >> verb;
+        std::vector<std::string> args;
+        for (std::string w; words >> w;) args.push_back(w);
+        auto numbers = [&](size_t n) {
+            if (args.size() != n) return false;
+            float v[2] = {0.0f, 0.0f};
+            for (size_t i = 0; i < n; ++i)
+                if (!cli::parseFloat(args[i], v[i]) || !std::isfinite(v[i])) return false;
+            a.x = v[0];
+            a.y = v[1];
+            return true;
+        };
+        if (verb == "drag" || verb == "lightdrag") {
+            a.kind = verb == "drag" ? ScriptAction::Kind::Drag : ScriptAction::Kind::LightDrag;
+            if (!numbers(2)) return bad(verb + " takes two numbers (pixels in x and y)");
+        } else if (verb == "scroll") {
+            a.kind = ScriptAction::Kind::Scroll;
+            if (!numbers(1)) return bad("scroll takes one number (wheel steps)");
+        } else if (verb == "key") {
+            a.kind = ScriptAction::Kind::Key;
+            if (args.size() != 1) return bad("key takes one key");
+            const std::string& k = args[0];
+            if (k == "space") a.key = ' ';
+            else if (k == "tab") a.key = '\t';
+            else if (k == "esc") a.key = 27;
+            else if (k == "period") a.key = '.';
+            else if (k.size() == 1) a.key = std::toupper(static_cast<unsigned char>(k[0]));
+            else return bad("unknown key \"" + k + "\" (one character, space, tab, esc or period)");
+        } else {
+            return bad("unknown action \"" + verb + "\" (drag, lightdrag, scroll, key)");
+        }
+        actions.push_back(a);
+    }
+    return actions;
+}
+
+void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state) {
+    for (const ScriptAction& a : actions) {
+        if (a.frame != frame) continue;
+        switch (a.kind) {
+        case ScriptAction::Kind::Drag: handleDrag(state, a.x, a.y, false); break;
+        case ScriptAction::Kind::LightDrag: handleDrag(state, a.x, a.y, true); break;
+        case ScriptAction::Kind::Scroll: handleScroll(state, a.x); break;
+        case ScriptAction::Kind::Key: handleKey(state, a.key); break;
+        }
+    }
+}
+
+} // namespace stepmap::viewer

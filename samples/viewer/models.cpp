@@ -1,0 +1,63 @@
+#include "models.h"
+
+#include <cstdlib>
+
+#include <unistd.h>
+
+#include "scene/mesh_io.h"
+#include "scene/scene.h"
+
+namespace stepmap::viewer {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path executableDir(const char* argv0) {
+    std::error_code ec;
+    fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    if (ec || self.empty()) self = fs::absolute(argv0, ec);
+    return self.parent_path();
+}
+
+} // namespace
+
+fs::path findAssets(const char* argv0) {
+    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) return fs::path(env);
+    std::error_code ec;
+    for (fs::path dir = executableDir(argv0); !dir.empty(); dir = dir.parent_path()) {
+        for (const fs::path& c : {dir / "shared" / "assets", dir / "assets"})
+            if (fs::is_directory(c, ec)) return c.lexically_normal();
+        if (dir == dir.root_path()) break;
+    }
+    return {};
+}
+
+std::vector<ModelEntry> listModels(const fs::path& assets, const std::string& meshPath) {
+    std::vector<ModelEntry> models;
+    for (const char* p : {"torus", "sphere", "box", "plate"}) models.push_back({p, std::string("procedural:") + p});
+    if (!assets.empty()) {
+        const std::pair<const char*, fs::path> files[] = {
+            {"bunny", "bunny.glb"},
+            {"dragon", "dragon.glb"},
+            {"buddha", "buddha.glb"},
+            {"cesium_man", fs::path("deforming") / "CesiumMan.glb"},
+            {"morph_sphere", fs::path("deforming") / "AnimatedMorphSphere.glb"},
+        };
+        std::error_code ec;
+        for (const auto& [name, file] : files)
+            if (fs::is_regular_file(assets / file, ec)) models.push_back({name, (assets / file).string()});
+    }
+    if (!meshPath.empty()) models.push_back({"mesh", meshPath});
+    return models;
+}
+
+Expected<Mesh> loadModel(const ModelEntry& entry) {
+    if (entry.source.rfind("procedural:", 0) == 0) return loadMeshSource(entry.source, {});
+    auto mesh = loadGltf(entry.source);
+    if (!mesh) return mesh.error();
+    normaliseMesh(*mesh);
+    return mesh;
+}
+
+} // namespace stepmap::viewer

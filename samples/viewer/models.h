@@ -1,0 +1,30 @@
+// The models the viewer offers: the procedural meshes, a glTF given with --mesh, and the Stanford
+// scans and deforming glTF samples when the shared assets folder is found.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/mesh.h"
+
+namespace stepmap::viewer {
+
+struct ModelEntry {
+    std::string name;   // shown in the panel and accepted by --model
+    std::string source; // "procedural:<name>" or a glTF path
+};
+
+// The assets folder: $STEPMAP_ASSETS when set (even if it does not exist), else the first of
+// shared/assets or assets in the executable's folder or any folder above it. Empty if none.
+std::filesystem::path findAssets(const char* argv0);
+
+// Procedural models first, then the assets' models that exist, then `meshPath` (as "mesh").
+std::vector<ModelEntry> listModels(const std::filesystem::path& assets, const std::string& meshPath);
+
+// Load a model's mesh. glTF meshes are centred and scaled to a longest side of 1, like the procedural
+// ones. Errors name the file.
+Expected<Mesh> loadModel(const ModelEntry& entry);
+
+} // namespace stepmap::viewer

@@ -1,0 +1,124 @@
+#include "options.h"
+
+#include <cstdio>
+#include <string>
+
+#include "cli.h"
+#include "viewer_log.h"
+
+namespace stepmap::viewer {
+
+namespace {
+
+const char* kUsage = R"(usage: stepmap-viewer [options]
+
+Shows a translucent object lit by the voxel step map (Ozawa et al.) in a window, with a panel to change
+the model, resolution, material, light, motion and debug views live. Starts on a slowly moving,
+back-lit translucent torus. With --headless it renders frames offscreen to PNG instead (no window).
+
+options:
+  --headless          no window: render --frames frames offscreen and write DIR/frame_0000.png ...
+  --out DIR           headless output folder (created if missing; default stepmap-viewer-frames)
+  --frames N          number of frames (headless: default 30; windowed: quit after N frames)
+  --dt S              headless: animation seconds per frame (default 1/30)
+  --screenshot FILE   windowed: write the window (with the panel) to FILE (.png) after a few frames
+                      (or at --frames) and quit; the P key writes it too, without quitting
+  --mesh FILE         add this glTF mesh (.glb/.gltf) to the models and start on it
+  --model NAME        start on NAME: sphere, torus, box, plate, bunny, dragon, buddha, cesium_man,
+                      morph_sphere (the last five need the assets folder), or mesh (--mesh)
+  --res N             voxels across the object's longest side (N >= 2, default 32)
+  --size WxH          window or image size in pixels (default 960x640)
+  --no-vsync          present without waiting for the display (mailbox or immediate)
+  --reference-cpu     start on the CPU reference path (key C toggles it)
+  --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
+                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K)
+  --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
+  --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
+  -h, --help          show this help
+
+The Stanford meshes and the deforming glTF samples are listed when the assets folder is found:
+$STEPMAP_ASSETS, else shared/assets or assets in a folder above the executable.
+
+controls:
+%s
+exit status: 0 on success, 1 on an error (one line on stderr saying what), 2 on bad usage.
+)";
+
+const char* kControls = R"(  left drag           orbit the camera
+  shift + left drag   move the light (also right drag)
+  mouse wheel         zoom
+  space               pause / resume the motion
+  . (period)          step one frame while paused
+  [ / ]               resolution N down / up by 8
+  C                   GPU / CPU reference path
+  L                   turn the light 45 degrees about the vertical axis
+  0 - 4               debug view: none, voxel points, voxel boxes, step map slice, surface voxels
+  5                   per-vertex radiance only (on / off)
+  R                   reset camera and light
+  V                   vsync on / off
+  tab                 hide / show the panel
+  P                   write a screenshot
+  esc, Q              quit
+)";
+
+int usageError(const std::string& message) {
+    std::fprintf(stderr, "stepmap-viewer: %s (see --help)\n", message.c_str());
+    return 2;
+}
+
+} // namespace
+
+const char* controlsText() { return kControls; }
+
+int parseOptions(int argc, char** argv, Options& o) {
+    bool framesGiven = false;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        if (a == "-h" || a == "--help") {
+            std::printf(kUsage, kControls);
+            return 0;
+        } else if (a == "--headless") o.headless = true;
+        else if (a == "--no-vsync") o.vsync = false;
+        else if (a == "--validation") o.validation = true;
+        else if (a == "--reference-cpu") o.cpuReference = true;
+        else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" || a == "--model" ||
+                 a == "--res" || a == "--size" || a == "--device" || a == "--script") {
+            if (i + 1 >= argc) return usageError(a + " needs a value");
+            std::string v = argv[++i];
+            if (a == "--out") o.outDir = v;
+            else if (a == "--screenshot") o.screenshot = v;
+            else if (a == "--mesh") o.mesh = v;
+            else if (a == "--model") o.model = v;
+            else if (a == "--device") o.device = v;
+            else if (a == "--script") o.script = v;
+            else if (a == "--frames") {
+                if (!cli::parseInt(v, o.frames)) return usageError("--frames: \"" + v + "\" is not an integer");
+                if (o.frames < 1) return fail("--frames " + v + ": must be at least 1");
+                framesGiven = true;
+            } else if (a == "--dt") {
+                float dt = 0.0f;
+                if (!cli::parseFloat(v, dt)) return usageError("--dt: \"" + v + "\" is not a number");
+                if (!(dt >= 0.0f && dt <= 60.0f)) return fail("--dt " + v + ": must be in [0, 60] seconds");
+                o.dt = dt;
+            } else if (a == "--res") {
+                if (!cli::parseInt(v, o.resolution)) return usageError("--res: \"" + v + "\" is not an integer");
+                if (o.resolution < 2) return fail("--res " + v + ": the resolution must be at least 2");
+            } else if (a == "--size") {
+                if (!cli::parseSize(v, o.size.x, o.size.y)) return usageError("--size: expected WxH, got \"" + v + "\"");
+                if (o.size.x < 16 || o.size.y < 16 || o.size.x > 16384 || o.size.y > 16384)
+                    return fail("--size " + v + ": width and height must be in 16..16384");
+            }
+        } else if (!a.empty() && a[0] == '-') return usageError("unknown option " + a);
+        else return usageError("unexpected argument " + a);
+    }
+    if (o.headless) {
+        if (!framesGiven) o.frames = 30;
+        if (o.outDir.empty()) o.outDir = "stepmap-viewer-frames";
+        if (!o.screenshot.empty()) return usageError("--screenshot is for the window; --headless writes every frame to --out");
+    } else if (!o.outDir.empty()) {
+        return usageError("--out is for --headless; in a window use --screenshot FILE");
+    }
+    return -1;
+}
+
+} // namespace stepmap::viewer

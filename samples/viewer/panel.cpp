@@ -1,0 +1,110 @@
+#include "panel.h"
+
+#include <algorithm>
+
+#include <imgui.h>
+
+#include "options.h"
+
+namespace stepmap::viewer {
+
+void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
+    Settings& s = state.settings;
+    if (!s.showPanel) {
+        ImGui::SetNextWindowPos(ImVec2(8, 8));
+        ImGui::SetNextWindowBgAlpha(0.4f);
+        ImGui::Begin("hint", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoInputs);
+        ImGui::Text("%.1f FPS  -  tab: panel", info.fps);
+        ImGui::End();
+        return;
+    }
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowBgAlpha(0.85f);
+    ImGui::Begin("stepmap");
+    ImGui::Text("%.1f FPS (%.1f ms)  %s", info.fps, info.frameMs, info.presentMode);
+    ImGui::TextDisabled("%s", info.device);
+    if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
+
+    if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
+        const auto& models = session.models();
+        if (ImGui::BeginCombo("model", models[size_t(s.model)].name.c_str())) {
+            for (int i = 0; i < int(models.size()); ++i)
+                if (ImGui::Selectable(models[size_t(i)].name.c_str(), i == s.model)) s.model = i;
+            ImGui::EndCombo();
+        }
+        // Each N is a new grid (a new Renderer): typed values apply on enter, the buttons at once.
+        int n = s.resolution;
+        if (ImGui::InputInt("resolution N", &n, 8, 32, ImGuiInputTextFlags_EnterReturnsTrue)) s.resolution = std::max(2, n);
+        const char* motion = motionName(s.motion.kind);
+        if (ImGui::BeginCombo("motion", motion)) {
+            for (MotionKind k : availableMotions())
+                if (ImGui::Selectable(motionName(k), k == s.motion.kind)) s.motion.kind = k;
+            ImGui::EndCombo();
+        }
+        ImGui::SliderFloat("speed", &s.motion.speed, 0.0f, 5.0f);
+        ImGui::Checkbox("paused (space)", &s.paused);
+        ImGui::SameLine();
+        if (ImGui::Button("step (.)")) state.step = true;
+        ImGui::Text("time %.2f s", session.time());
+    }
+    if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::Checkbox("RGB coefficients", &s.rgb);
+        if (s.rgb) {
+            ImGui::DragFloat3("sigma_s", &s.sigmaS.x, 1.0f, 0.0f, 2000.0f, "%.1f");
+            ImGui::DragFloat3("sigma_a", &s.sigmaA.x, 0.1f, 0.0f, 500.0f, "%.2f");
+        } else {
+            ImGui::DragFloat("sigma_s", &s.sigmaS.x, 1.0f, 0.0f, 2000.0f, "%.1f");
+            ImGui::DragFloat("sigma_a", &s.sigmaA.x, 0.1f, 0.0f, 500.0f, "%.2f");
+        }
+        s.sigmaS = glm::max(s.sigmaS, glm::vec3(0.0f));
+        s.sigmaA = glm::max(s.sigmaA, glm::vec3(0.0f));
+        ImGui::SliderFloat("transmittance T", &s.transmittance, 0.0f, 1.0f);
+        ImGui::ColorEdit3("colour", &s.colour.x);
+    }
+    if (ImGui::CollapsingHeader("Light and camera", ImGuiTreeNodeFlags_DefaultOpen)) {
+        ImGui::SliderFloat("light azimuth", &state.light.azimuthDegrees, -180.0f, 180.0f, "%.0f deg");
+        ImGui::SliderFloat("light elevation", &state.light.elevationDegrees, -89.0f, 89.0f, "%.0f deg");
+        ImGui::SliderFloat("distance", &state.camera.distance, 0.3f, 20.0f);
+        if (ImGui::Button("reset view (R)")) handleKey(state, 'R');
+    }
+    if (ImGui::CollapsingHeader("Method and debug views", ImGuiTreeNodeFlags_DefaultOpen)) {
+        int path = s.cpuReference ? 1 : 0;
+        ImGui::RadioButton("GPU", &path, 0);
+        ImGui::SameLine();
+        ImGui::RadioButton("CPU reference (C)", &path, 1);
+        s.cpuReference = path == 1;
+        int view = int(s.debugView);
+        const char* views[] = {debugViewName(DebugView::None), debugViewName(DebugView::VoxelPoints),
+                               debugViewName(DebugView::VoxelBoxes), debugViewName(DebugView::StepMapSlice),
+                               debugViewName(DebugView::SurfaceVoxels)};
+        ImGui::Combo("overlay (0-4)", &view, views, IM_ARRAYSIZE(views));
+        s.debugView = DebugView(view);
+        if (s.debugView == DebugView::StepMapSlice) {
+            const char* axes[] = {"x", "y", "z"};
+            ImGui::Combo("slice axis", &s.sliceAxis, axes, 3);
+            ImGui::SliderFloat("slice position", &s.slicePosition, 0.0f, 1.0f);
+        }
+        ImGui::Checkbox("per-vertex radiance only (5)", &s.radianceOnly);
+        ImGui::Checkbox("vsync (V)", &s.vsync);
+    }
+    if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (const Renderer* r = session.renderer()) {
+            const FrameStats& st = r->stats();
+            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z, st.solidVoxels,
+                        st.surfaceVoxels);
+            ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
+            double total = 0.0;
+            for (const PassTiming& p : st.passes) {
+                ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
+                total += p.gpuMs;
+            }
+            ImGui::Text("  %-10s %7.2f ms", "GPU total", total);
+            if (st.cpuReferenceMs > 0.0) ImGui::Text("  CPU stages %7.2f ms", st.cpuReferenceMs);
+        }
+    }
+    if (ImGui::CollapsingHeader("Controls")) ImGui::TextUnformatted(controlsText());
+    ImGui::End();
+}
+
+} // namespace stepmap::viewer

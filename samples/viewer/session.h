@@ -1,0 +1,63 @@
+// The scene being shown and its Renderer, kept in line with the ViewerState. The window and the
+// headless mode both drive a Session, so they render through the same code.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controls.h"
+#include "models.h"
+#include "render/renderer.h"
+
+namespace stepmap::viewer {
+
+class Session {
+  public:
+    Session(gpu::Context& ctx, std::vector<ModelEntry> models) : ctx_(ctx), models_(std::move(models)) {}
+
+    // Bring the renderer in line with `state` for an image of `imageSize`: a new Renderer when the
+    // model, N, grey/RGB, GPU/CPU path or image size changed; otherwise only the live changes
+    // (material, camera, light, radiance-only view). On an error the previous renderer stays.
+    Status sync(const ViewerState& state, glm::ivec2 imageSize);
+
+    // Advance the motion's clock by dt seconds times the motion speed (not while paused, except one frame for a step
+    // request), move the object, render one frame, and read the voxel grid back when a debug view
+    // shows it and the grid changed.
+    Status frame(ViewerState& state, double dt);
+
+    const std::vector<ModelEntry>& models() const { return models_; }
+    Renderer* renderer() { return renderer_.get(); }
+    const Scene& scene() const { return scene_; }
+    double time() const { return time_; }
+    // The grid of the last frame when a debug view is on, else null.
+    const reference::VoxelGrid* grid() const { return grid_ ? &*grid_ : nullptr; }
+    // The transform the object has this frame (for projecting voxels in the overlays).
+    const Transform& transform() const { return transform_; }
+
+  private:
+    Expected<Mesh> meshFor(int model);
+
+    gpu::Context& ctx_;
+    std::vector<ModelEntry> models_;
+    std::map<int, Mesh> meshes_; // loaded models, by index
+    std::unique_ptr<Renderer> renderer_;
+    Scene scene_;
+    Transform base_;      // the model's rest transform
+    Transform transform_; // where the motion has it now
+    std::optional<Settings> applied_;
+    glm::ivec2 imageSize_{0};
+    Camera camera_;
+    glm::vec3 lightDirection_{0.0f};
+    std::optional<MotionSettings> motionApplied_;
+    double time_ = 0.0;
+    std::optional<reference::VoxelGrid> grid_;
+    bool gridStale_ = true;
+};
+
+// The material the settings describe (grey uses the .x components).
+Material materialOf(const Settings& settings);
+
+} // namespace stepmap::viewer
