@@ -136,6 +136,10 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
         } else if (verb == "scroll") {
             a.kind = ScriptAction::Kind::Scroll;
             if (!numbers(1)) return bad("scroll takes one number (wheel steps)");
+        } else if (verb == "resize") {
+            a.kind = ScriptAction::Kind::Resize;
+            if (!numbers(2) || a.x < 16 || a.y < 16 || a.x > 16384 || a.y > 16384)
+                return bad("resize takes a width and a height in 16..16384");
         } else if (verb == "key") {
             a.kind = ScriptAction::Kind::Key;
             if (args.size() != 1) return bad("key takes one key");
@@ -147,7 +151,7 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
             else if (k.size() == 1) a.key = std::toupper(static_cast<unsigned char>(k[0]));
             else return bad("unknown key \"" + k + "\" (one character, space, tab, esc or period)");
         } else {
-            return bad("unknown action \"" + verb + "\" (drag, lightdrag, scroll, key)");
+            return bad("unknown action \"" + verb + "\" (drag, lightdrag, scroll, key, resize)");
         }
         actions.push_back(a);
     }
@@ -162,6 +166,7 @@ void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerStat
         case ScriptAction::Kind::LightDrag: handleDrag(state, a.x, a.y, true); break;
         case ScriptAction::Kind::Scroll: handleScroll(state, a.x); break;
         case ScriptAction::Kind::Key: handleKey(state, a.key); break;
+        case ScriptAction::Kind::Resize: state.resize = glm::ivec2(int(a.x), int(a.y)); break;
         }
     }
 }

@@ -68,6 +68,7 @@ struct ViewerState {
     bool quit = false;
     bool screenshot = false;
     bool step = false;
+    glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
 };
 
 // Keys are upper-case ASCII, ' ' (space), '\t' (tab), 27 (escape).
@@ -76,15 +77,16 @@ void handleDrag(ViewerState& state, float dxPixels, float dyPixels, bool moveLig
 void handleScroll(ViewerState& state, float steps);
 
 struct ScriptAction {
-    enum class Kind { Drag, LightDrag, Scroll, Key };
+    enum class Kind { Drag, LightDrag, Scroll, Key, Resize };
     int frame = 0;
     Kind kind = Kind::Key;
     float x = 0.0f, y = 0.0f;
     int key = 0;
 };
 
-// "FRAME:ACTION;..." with actions "drag DX DY", "lightdrag DX DY", "scroll STEPS" and "key K" (K one
-// character, or space, tab, esc, period). Errors name the part that is wrong.
+// "FRAME:ACTION;..." with actions "drag DX DY", "lightdrag DX DY", "scroll STEPS", "key K" (K one
+// character, or space, tab, esc, period) and "resize W H" (the window; ignored headless). Errors
+// name the part that is wrong.
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text);
 // Apply the actions scheduled for `frame`.
 void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state);

@@ -16,9 +16,6 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     std::error_code ec;
     fs::path out(o.outDir);
     if (fs::exists(out, ec) && !fs::is_directory(out, ec)) return fail("--out " + o.outDir + ": exists and is not a folder");
-    fs::create_directories(out, ec);
-    if (ec) return fail("--out " + o.outDir + ": cannot create the folder: " + ec.message());
-
     gpu::ContextOptions copt;
     copt.deviceSubstring = o.device;
     copt.validation = o.validation;
@@ -29,6 +26,9 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         Session session(**ctx, std::move(models));
         Status s = session.sync(state, o.size);
         if (!s) code = fail(s.error().message);
+        // The folder is made only once the scene renders, so a failed start leaves nothing behind.
+        if (code == 0 && (fs::create_directories(out, ec), ec))
+            code = fail("--out " + o.outDir + ": cannot create the folder: " + ec.message());
         double totalMs = 0.0;
         std::vector<float> rgba;
         for (int i = 0; code == 0 && i < o.frames; ++i) {

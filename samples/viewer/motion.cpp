@@ -4,25 +4,20 @@
 
 namespace stepmap::viewer {
 
-const char* motionName(MotionKind kind) {
-    switch (kind) {
-    case MotionKind::Still: return "still";
-    case MotionKind::Spin: return "spin";
-    }
-    return "?";
+std::vector<DeformKind> deformKindsFor(const Mesh& mesh) {
+    std::vector<DeformKind> kinds = {DeformKind::None, DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe};
+    if (mesh.animation && checkDeform({DeformKind::Animation}, mesh)) kinds.push_back(DeformKind::Animation);
+    return kinds;
 }
 
-std::vector<MotionKind> availableMotions() { return {MotionKind::Still, MotionKind::Spin}; }
+Transform spunTransform(const Transform& base, double spinDegrees) {
+    Transform t = base;
+    t.rotationDegrees.y += float(std::fmod(spinDegrees, 360.0));
+    return t;
+}
 
-Transform applyMotion(Renderer& renderer, const MotionSettings& motion, const Transform& base, double t) {
-    Transform tr = base;
-    if (motion.kind == MotionKind::Spin) {
-        // A turntable about the world's vertical axis (after the model's own tilt).
-        double degrees = std::fmod(20.0 * t, 360.0);
-        tr.rotationDegrees.y += float(degrees);
-    }
-    renderer.setTransform(tr);
-    return tr;
+bool deformNeedsNewRenderer(const DeformSettings& a, const DeformSettings& b) {
+    return (a.kind == DeformKind::None) != (b.kind == DeformKind::None);
 }
 
 } // namespace stepmap::viewer

@@ -1,6 +1,6 @@
-// How the object moves over time. This is the viewer's one adapter over the engine's motion API:
-// a rigid spin through Renderer::setTransform, and (once the renderer has its deform pass) the
-// procedural deformers and glTF animation.
+// How the object moves: the renderer's deformation (twist, bend, breathe, or the glTF file's own
+// animation; Renderer::setDeform / setTime) and, on top, an optional slow turntable spin of the
+// whole object (Renderer::setTransform). This is the viewer's one adapter over that engine API.
 #pragma once
 
 #include <vector>
@@ -10,21 +10,20 @@
 
 namespace stepmap::viewer {
 
-enum class MotionKind { Still, Spin };
-
 struct MotionSettings {
-    MotionKind kind = MotionKind::Spin;
-    float amplitude = 1.0f; // deformers: strength; spin: unused
-    float speed = 1.0f;     // how fast the motion's clock runs (spin: 1 = 20 degrees a second)
+    DeformSettings deform{DeformKind::Twist, 0.8f, 0.25f, 1, 0};
+    bool spin = true;
+    float spinDegreesPerSecond = 12.0f;
 };
 
-const char* motionName(MotionKind kind);
-// The motions this build of the renderer supports, in panel order.
-std::vector<MotionKind> availableMotions();
+// The deform kinds that apply to `mesh`: none and the procedural ones always, animation when the
+// mesh came from a glTF file with animations.
+std::vector<DeformKind> deformKindsFor(const Mesh& mesh);
 
-// Put the object where `motion` has it at motion time `t` (the integral of speed over seconds, so a
-// speed change does not make the object jump); `base` is the model's rest transform.
-// Returns the object-to-world transform it set.
-Transform applyMotion(Renderer& renderer, const MotionSettings& motion, const Transform& base, double t);
+// `base` turned about the world's vertical axis by `spinDegrees` (after the model's own tilt).
+Transform spunTransform(const Transform& base, double spinDegrees);
+
+// Whether going from `a` to `b` needs a new Renderer (a static renderer has no deform buffers).
+bool deformNeedsNewRenderer(const DeformSettings& a, const DeformSettings& b);
 
 } // namespace stepmap::viewer

@@ -31,7 +31,7 @@ options:
   --no-vsync          present without waiting for the display (mailbox or immediate)
   --reference-cpu     start on the CPU reference path (key C toggles it)
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
-                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K)
+                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H)
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help

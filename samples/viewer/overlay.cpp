@@ -131,7 +131,8 @@ void drawDebugOverlay(ImDrawList* list, const Session& session, const ViewerStat
     }
     case DebugView::None: break;
     }
-    ImVec2 at(float(view.origin.x) + 10.0f, float(view.origin.y + view.size.y) - 24.0f);
+    // Top right, clear of the panel on the left.
+    ImVec2 at(float(view.origin.x + view.size.x) - ImGui::CalcTextSize(legend).x - 12.0f, float(view.origin.y) + 10.0f);
     list->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + ImGui::CalcTextSize(legend).x + 4, at.y + 18), IM_COL32(0, 0, 0, 160));
     list->AddText(at, IM_COL32(255, 255, 255, 255), legend);
 }

@@ -18,10 +18,13 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::End();
         return;
     }
+    ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.85f);
+    ImGui::SetNextWindowSize(ImVec2(300, display.y - 16), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSizeConstraints(ImVec2(200, 100), ImVec2(display.x - 16, display.y - 16));
+    ImGui::SetNextWindowBgAlpha(0.8f);
     ImGui::Begin("stepmap");
+    ImGui::PushItemWidth(-110); // room for the labels
     ImGui::Text("%.1f FPS (%.1f ms)  %s", info.fps, info.frameMs, info.presentMode);
     ImGui::TextDisabled("%s", info.device);
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
@@ -36,13 +39,26 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         // Each N is a new grid (a new Renderer): typed values apply on enter, the buttons at once.
         int n = s.resolution;
         if (ImGui::InputInt("resolution N", &n, 8, 32, ImGuiInputTextFlags_EnterReturnsTrue)) s.resolution = std::max(2, n);
-        const char* motion = motionName(s.motion.kind);
-        if (ImGui::BeginCombo("motion", motion)) {
-            for (MotionKind k : availableMotions())
-                if (ImGui::Selectable(motionName(k), k == s.motion.kind)) s.motion.kind = k;
+        DeformSettings& d = s.motion.deform;
+        if (ImGui::BeginCombo("deformer", deformKindName(d.kind))) {
+            for (DeformKind k : session.deformKinds())
+                if (ImGui::Selectable(deformKindName(k), k == d.kind)) d.kind = k;
             ImGui::EndCombo();
         }
-        ImGui::SliderFloat("speed", &s.motion.speed, 0.0f, 5.0f);
+        if (d.kind == DeformKind::Twist || d.kind == DeformKind::Bend || d.kind == DeformKind::Breathe) {
+            float maxAmplitude = d.kind == DeformKind::Breathe ? 0.3f : 3.14159f;
+            ImGui::SliderFloat(d.kind == DeformKind::Breathe ? "amplitude (share)" : "amplitude (rad)", &d.amplitude, 0.0f,
+                               maxAmplitude);
+            const char* axes[] = {"x", "y", "z"};
+            ImGui::Combo("axis", &d.axis, axes, 3);
+        }
+        if (d.kind != DeformKind::None)
+            ImGui::SliderFloat(d.kind == DeformKind::Animation ? "playback rate" : "speed (cycles/s)", &d.speed, 0.0f, 2.0f);
+        if (const Renderer* r = session.renderer(); r && d.kind != DeformKind::None && !r->animated())
+            ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.3f, 1.0f), "no deform pass yet: rest pose");
+        ImGui::Checkbox("spin", &s.motion.spin);
+        ImGui::SameLine();
+        ImGui::SliderFloat("##spin", &s.motion.spinDegreesPerSecond, -90.0f, 90.0f, "%.0f deg/s");
         ImGui::Checkbox("paused (space)", &s.paused);
         ImGui::SameLine();
         if (ImGui::Button("step (.)")) state.step = true;
@@ -62,7 +78,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::SliderFloat("transmittance T", &s.transmittance, 0.0f, 1.0f);
         ImGui::ColorEdit3("colour", &s.colour.x);
     }
-    if (ImGui::CollapsingHeader("Light and camera", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (ImGui::CollapsingHeader("Light and camera")) {
         ImGui::SliderFloat("light azimuth", &state.light.azimuthDegrees, -180.0f, 180.0f, "%.0f deg");
         ImGui::SliderFloat("light elevation", &state.light.elevationDegrees, -89.0f, 89.0f, "%.0f deg");
         ImGui::SliderFloat("distance", &state.camera.distance, 0.3f, 20.0f);
@@ -104,6 +120,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         }
     }
     if (ImGui::CollapsingHeader("Controls")) ImGui::TextUnformatted(controlsText());
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 

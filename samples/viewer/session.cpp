@@ -1,5 +1,7 @@
 #include "session.h"
 
+#include <cmath>
+
 #include "scene/mesh_io.h"
 
 namespace stepmap::viewer {
@@ -7,7 +9,8 @@ namespace stepmap::viewer {
 namespace {
 
 bool needsNewRenderer(const Settings& a, const Settings& b) {
-    return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb || a.cpuReference != b.cpuReference;
+    return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb || a.cpuReference != b.cpuReference ||
+           deformNeedsNewRenderer(a.motion.deform, b.motion.deform);
 }
 
 bool showsGrid(DebugView v) { return v != DebugView::None; }
@@ -33,11 +36,20 @@ Expected<Mesh> Session::meshFor(int model) {
     return mesh;
 }
 
-Status Session::sync(const ViewerState& state, glm::ivec2 imageSize) {
-    const Settings& s = state.settings;
+Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
+    Settings& s = state.settings;
     if (!renderer_ || !applied_ || needsNewRenderer(*applied_, s) || imageSize != imageSize_) {
         auto mesh = meshFor(s.model);
         if (!mesh) return mesh.error();
+        std::vector<DeformKind> kinds = deformKindsFor(*mesh);
+        bool hasAnimation = kinds.back() == DeformKind::Animation;
+        if (!applied_ || applied_->model != s.model) {
+            // A glTF file's own animation is what it is for; other meshes keep the chosen deformer.
+            if (hasAnimation) s.motion.deform.kind = DeformKind::Animation;
+            else if (s.motion.deform.kind == DeformKind::Animation) s.motion.deform.kind = DeformKind::Twist;
+        }
+        if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
+            return makeError(models_[size_t(s.model)].name + " has no glTF animation");
         Scene scene = defaultScene();
         // The default tilt is for the torus (its ring faces the camera); other models start upright.
         if (models_[size_t(s.model)].source != "procedural:torus") scene.transform.rotationDegrees = glm::vec3(0.0f);
@@ -48,6 +60,10 @@ Status Session::sync(const ViewerState& state, glm::ivec2 imageSize) {
         scene.material = materialOf(s);
         scene.camera = state.camera.camera();
         scene.light.direction = state.light.direction();
+        scene.deform = s.motion.deform;
+        scene.time = time_;
+        Transform rest = scene.transform;
+        scene.transform = spunTransform(rest, spinDegrees_);
         RenderOptions options;
         options.cpuReference = s.cpuReference;
         auto renderer = Renderer::create(ctx_, scene, options);
@@ -55,15 +71,20 @@ Status Session::sync(const ViewerState& state, glm::ivec2 imageSize) {
         renderer_ = std::move(*renderer);
         renderer_->setRadianceOnly(s.radianceOnly);
         scene_ = std::move(scene);
-        base_ = scene_.transform;
-        transform_ = base_;
+        base_ = rest;
+        transform_ = scene_.transform;
+        deformKinds_ = std::move(kinds);
         applied_ = s;
         imageSize_ = imageSize;
         camera_ = scene_.camera;
         lightDirection_ = scene_.light.direction;
         gridStale_ = true;
-        motionApplied_.reset();
+        spinApplied_ = true;
         return {};
+    }
+    if (!(s.motion.deform == renderer_->deform()) && renderer_->animated()) {
+        Status st = renderer_->setDeform(s.motion.deform);
+        if (!st) return st;
     }
     Material m = materialOf(s);
     if (m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
@@ -94,14 +115,17 @@ Status Session::frame(ViewerState& state, double dt) {
     if (!renderer_) return makeError("no renderer (sync failed)");
     const Settings& s = state.settings;
     bool advance = !s.paused || state.step;
-    if (state.step && s.paused) dt = dt > 0.0 ? dt : 1.0 / 30.0;
+    if (state.step && s.paused) dt = 1.0 / 30.0;
     state.step = false;
-    if (advance) time_ += dt * double(s.motion.speed);
-    bool motionChanged = !motionApplied_ || motionApplied_->kind != s.motion.kind ||
-                         motionApplied_->amplitude != s.motion.amplitude || motionApplied_->speed != s.motion.speed;
-    if (advance || motionChanged) {
-        transform_ = applyMotion(*renderer_, s.motion, base_, time_);
-        motionApplied_ = s.motion;
+    if (advance) {
+        time_ += dt;
+        if (s.motion.spin) spinDegrees_ = std::fmod(spinDegrees_ + dt * double(s.motion.spinDegreesPerSecond), 360.0);
+    }
+    renderer_->setTime(time_);
+    if ((advance && s.motion.spin) || !spinApplied_) {
+        transform_ = spunTransform(base_, spinDegrees_);
+        renderer_->setTransform(transform_);
+        spinApplied_ = true;
     }
     Status st = renderer_->renderFrame();
     if (!st) return st;

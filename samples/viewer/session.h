@@ -19,14 +19,19 @@ class Session {
     Session(gpu::Context& ctx, std::vector<ModelEntry> models) : ctx_(ctx), models_(std::move(models)) {}
 
     // Bring the renderer in line with `state` for an image of `imageSize`: a new Renderer when the
-    // model, N, grey/RGB, GPU/CPU path or image size changed; otherwise only the live changes
-    // (material, camera, light, radiance-only view). On an error the previous renderer stays.
-    Status sync(const ViewerState& state, glm::ivec2 imageSize);
+    // model, N, grey/RGB, GPU/CPU path, image size or static/deforming changed; otherwise only the
+    // live changes (material, deformer, camera, light, radiance-only view). On a new model the
+    // deformer follows it: a glTF animation plays when the file has one. On an error the previous
+    // renderer stays.
+    Status sync(ViewerState& state, glm::ivec2 imageSize);
 
-    // Advance the motion's clock by dt seconds times the motion speed (not while paused, except one frame for a step
-    // request), move the object, render one frame, and read the voxel grid back when a debug view
-    // shows it and the grid changed.
+    // Advance the clock by dt seconds (not while paused, except one frame for a step request), move
+    // the object, render one frame, and read the voxel grid back when a debug view shows it and the
+    // grid changed.
     Status frame(ViewerState& state, double dt);
+
+    // The deform kinds the current model offers.
+    std::vector<DeformKind> deformKinds() const { return deformKinds_; }
 
     const std::vector<ModelEntry>& models() const { return models_; }
     Renderer* renderer() { return renderer_.get(); }
@@ -51,7 +56,9 @@ class Session {
     glm::ivec2 imageSize_{0};
     Camera camera_;
     glm::vec3 lightDirection_{0.0f};
-    std::optional<MotionSettings> motionApplied_;
+    std::vector<DeformKind> deformKinds_;
+    double spinDegrees_ = 0.0;
+    bool spinApplied_ = false;
     double time_ = 0.0;
     std::optional<reference::VoxelGrid> grid_;
     bool gridStale_ = true;

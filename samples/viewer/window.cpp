@@ -205,6 +205,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 lastResize = Clock::now();
             }
             applyScript(script, frame, state);
+            if (state.resize.x > 0) {
+                glfwSetWindowSize(window, state.resize.x, state.resize.y);
+                state.resize = glm::ivec2(0);
+            }
             // A new renderer image size only once the window has stopped changing size for a moment;
             // until then the old image is scaled into the window.
             glm::ivec2 imageSize = session.renderer() ? session.renderer()->imageSize() : glm::ivec2(fw, fh);

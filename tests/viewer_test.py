@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""End-to-end checks of stepmap-viewer, as a user (or CI) runs it.
+
+Usage: viewer_test.py <stepmap-viewer> headless|window
+
+headless: bad input gives one error line and a nonzero exit; --headless writes N PNG frames that
+          show the object and differ from each other only where the object is (it moves);
+          scripted input (orbit, light, radiance-only view, CPU reference path) changes the image
+          through the same handlers the window uses, and a run is deterministic.
+window:   under Xvfb (xvfb-run) on lavapipe the window opens, runs a few seconds, survives scripted
+          resizes and writes a screenshot that shows the object and the panel. Skipped (exit 77)
+          without xvfb-run.
+"""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from png_read import read_png  # noqa: E402
+
+failures = []
+passed = 0
+SIZE = "160x120"
+
+
+def run(viewer, args, env=None, timeout=300, wrap=None):
+    e = dict(os.environ)
+    if env:
+        e.update(env)
+    return subprocess.run((wrap or []) + [viewer] + args, capture_output=True, text=True, timeout=timeout, env=e)
+
+
+def check(name, ok, detail=""):
+    global passed
+    if ok:
+        passed += 1
+        print(f"ok   {name}")
+    else:
+        failures.append(name)
+        print(f"FAIL {name}: {detail}")
+
+
+def expect_error(viewer, name, args, substring, code=1, env=None):
+    r = run(viewer, args, env=env)
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    check(name, r.returncode == code and len(lines) == 1 and substring in lines[0],
+          f"exit {r.returncode}, stderr {r.stderr.strip()!r}, expected {substring!r}")
+
+
+def background_of(img):
+    """The most common colour: the background."""
+    flat = img[..., :3].reshape(-1, 3)
+    colours, counts = np.unique(flat, axis=0, return_counts=True)
+    return colours[np.argmax(counts)]
+
+
+def object_mask(img, tolerance=12):
+    bg = background_of(img).astype(int)
+    return np.abs(img[..., :3].astype(int) - bg).max(axis=2) > tolerance
+
+
+def frames(viewer, tmp, name, args):
+    out = os.path.join(tmp, name)
+    r = run(viewer, ["--headless", "--size", SIZE, "--out", out] + args)
+    if r.returncode != 0:
+        return r, []
+    files = sorted(f for f in os.listdir(out) if f.endswith(".png"))
+    return r, [read_png(os.path.join(out, f)) for f in files]
+
+
+def mean_abs(a, b):
+    return float(np.abs(a.astype(float) - b.astype(float)).mean())
+
+
+def headless(viewer):
+    tmp = tempfile.mkdtemp(prefix="stepmap-viewer-")
+    r = run(viewer, ["--help"])
+    check("--help lists options and controls", r.returncode == 0 and "--headless" in r.stdout and "orbit the camera" in r.stdout,
+          r.stdout[:200])
+
+    # Bad input: one line, nonzero exit, nothing written.
+    bad = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "bad")
+    expect_error(viewer, "resolution below 2", ["--headless", "--res", "1"], "at least 2")
+    expect_error(viewer, "missing glTF", ["--headless", "--mesh", os.path.join(tmp, "absent.glb")], "absent.glb")
+    expect_error(viewer, "broken glTF", ["--headless", "--mesh", os.path.join(bad, "truncated.glb")], "truncated.glb")
+    expect_error(viewer, "unknown model", ["--headless", "--model", "teapot"], "no such model")
+    expect_error(viewer, "zero frames", ["--headless", "--frames", "0"], "at least 1")
+    expect_error(viewer, "bad script", ["--headless", "--script", "2:jump 3"], "unknown action")
+    expect_error(viewer, "no matching Vulkan device", ["--headless", "--out", os.path.join(tmp, "d"), "--device", "no-such-gpu"],
+                 "no usable Vulkan device")
+    open(os.path.join(tmp, "a-file"), "w").close()
+    expect_error(viewer, "--out is a file", ["--headless", "--out", os.path.join(tmp, "a-file")], "not a folder")
+    expect_error(viewer, "bad size", ["--size", "10x"], "expected WxH", code=2)
+    expect_error(viewer, "unknown option", ["--frobnicate"], "unknown option", code=2)
+    nodisplay = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
+    expect_error(viewer, "no display", ["--frames", "1"], "cannot open a window", env=nodisplay)
+    check("no stray output from bad runs", not os.path.exists(os.path.join(tmp, "d")), os.listdir(tmp))
+
+    # The moving default scene: N frames, each showing the object, differing only where it is.
+    r, imgs = frames(viewer, tmp, "default", ["--frames", "4", "--dt", "0.5"])
+    check("headless writes 4 frames", r.returncode == 0 and len(imgs) == 4, r.stderr)
+    if len(imgs) == 4:
+        for i, img in enumerate(imgs):
+            m = object_mask(img)
+            colours = len(np.unique(img[..., :3].reshape(-1, 3), axis=0))
+            check(f"frame {i} shows the object", img.shape[:2] == (120, 160) and 0.05 < m.mean() < 0.9 and colours > 100,
+                  f"shape {img.shape}, object share {m.mean():.3f}, {colours} colours")
+        for i in range(3):
+            a, b = imgs[i], imgs[i + 1]
+            diff = np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 12
+            where = object_mask(a) | object_mask(b)
+            inside = (diff & where).sum() / max(1, diff.sum())
+            check(f"frames {i} and {i + 1} differ where the object moves", diff.mean() > 0.01 and inside > 0.99,
+                  f"{diff.mean():.4f} of pixels changed, {inside:.4f} of them on the object")
+        leftovers = [f for f in os.listdir(os.path.join(tmp, "default")) if not f.startswith("frame_")]
+        check("only frame files written (atomic writes leave no temporaries)", not leftovers, str(leftovers))
+
+    # Scripted input goes through the window's handlers; frame 0 equal (deterministic), frame 1 not.
+    base_args = ["--frames", "2", "--dt", "0.1"]
+    _, base = frames(viewer, tmp, "base", base_args)
+    for name, script, least in [("orbit drag", "1:drag 80 0", 1.0), ("light drag", "1:lightdrag 0 120", 0.5),
+                                ("key L turns the light", "1:key L", 0.5), ("zoom", "1:scroll 3", 1.0),
+                                ("radiance-only view", "1:key 5", 0.5), ("pause", "0:key space", 0.3)]:
+        r, imgs = frames(viewer, tmp, name.replace(" ", "_"), base_args + ["--script", script])
+        ok = r.returncode == 0 and len(imgs) == 2 and len(base) == 2
+        check(f"{name}: same first frame", ok and mean_abs(imgs[0], base[0]) == 0.0,
+              r.stderr if not ok else f"{mean_abs(imgs[0], base[0]):.3f}")
+        check(f"{name}: changes the image", ok and mean_abs(imgs[1], base[1]) > least,
+              r.stderr if not ok else f"mean abs difference {mean_abs(imgs[1], base[1]):.3f} <= {least}")
+    # The CPU reference path through the viewer gives the GPU's image (to 8-bit rounding).
+    r, cpu = frames(viewer, tmp, "cpu", base_args + ["--reference-cpu"])
+    ok = r.returncode == 0 and len(cpu) == 2 and len(base) == 2
+    check("CPU reference path matches the GPU", ok and all(mean_abs(c, g) < 0.5 for c, g in zip(cpu, base)),
+          r.stderr if not ok else [mean_abs(c, g) for c, g in zip(cpu, base)])
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def window(viewer):
+    xvfb = shutil.which("xvfb-run")
+    if not xvfb:
+        print("skip: xvfb-run is not installed (Debian: apt-get install xvfb xauth)")
+        return 77
+    tmp = tempfile.mkdtemp(prefix="stepmap-viewer-window-")
+    wrap = [xvfb, "-a", "-s", "-screen 0 1280x800x24"]
+    shot = os.path.join(tmp, "shot.png")
+    r = run(viewer, ["--size", "640x480", "--frames", "30", "--screenshot", shot], wrap=wrap, timeout=240)
+    check("window runs 30 frames and writes a screenshot", r.returncode == 0 and os.path.exists(shot), r.stderr)
+    if os.path.exists(shot):
+        img = read_png(shot)
+        colours = len(np.unique(img[..., :3].reshape(-1, 3), axis=0))
+        right = object_mask(img[:, 360:])  # right of the panel
+        check("screenshot is the window's size", img.shape[:2] == (480, 640), str(img.shape))
+        check("screenshot is not blank or one colour", colours > 200, f"{colours} colours")
+        check("screenshot shows the object beside the panel", right.mean() > 0.05, f"object share {right.mean():.3f}")
+        left = object_mask(img[:, :300])
+        check("screenshot shows the panel", left.mean() > 0.3, f"panel share {left.mean():.3f}")
+
+    # Resizes recreate the swapchain (and the renderer's image); hiding the panel shows more object.
+    shot2 = os.path.join(tmp, "shot2.png")
+    r = run(viewer, ["--size", "640x480", "--frames", "40", "--no-vsync", "--screenshot", shot2,
+                     "--script", "4:resize 500 400;10:key tab;18:resize 720 360"], wrap=wrap, timeout=240)
+    check("resized window with the panel hidden writes a screenshot", r.returncode == 0 and os.path.exists(shot2), r.stderr)
+    if os.path.exists(shot2) and os.path.exists(shot):
+        img2 = read_png(shot2)
+        check("screenshot has the resized size", img2.shape[:2] == (360, 720), str(img2.shape))
+        m = object_mask(img2)
+        check("without the panel the object is in the middle", m[:, 250:470].mean() > 0.1 and m[:, :60].mean() < 0.1,
+              f"middle {m[:, 250:470].mean():.3f}, left edge {m[:, :60].mean():.3f}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    return 0
+
+
+def main():
+    viewer, mode = sys.argv[1], sys.argv[2]
+    if mode == "window":
+        code = window(viewer)
+        if code == 77:
+            return 77
+    else:
+        headless(viewer)
+    print(f"{passed} passed, {len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
