@@ -9,3 +9,6 @@ if(TARGET stepmap-viewer)
   set_tests_properties(viewer_window PROPERTIES LABELS "gpu;viewer;xvfb" ENVIRONMENT "STEPMAP_VALIDATION=1" TIMEOUT 600
                        SKIP_RETURN_CODE 77)
 endif()
+
+# The Renderer's live changes the viewer relies on (setMaterial, the radiance-only view).
+stepmap_add_test(renderer_live_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/renderer_live_test.cpp LABELS gpu)

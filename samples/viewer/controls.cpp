@@ -50,7 +50,9 @@ void OrbitCamera::orbit(float dx, float dy) {
     pitchDegrees = std::clamp(pitchDegrees + dy * kDegreesPerPixel, -89.0f, 89.0f);
 }
 
-void OrbitCamera::zoom(float steps) { distance = std::clamp(distance * std::pow(0.9f, steps), 0.3f, 20.0f); }
+void OrbitCamera::zoom(float steps) {
+    distance = std::clamp(distance * std::pow(0.9f, steps), 0.3f, 20.0f);
+}
 
 LightControl LightControl::fromDirection(glm::vec3 travel) {
     LightControl l;
@@ -58,7 +60,9 @@ LightControl LightControl::fromDirection(glm::vec3 travel) {
     return l;
 }
 
-glm::vec3 LightControl::direction() const { return -fromAngles(azimuthDegrees, elevationDegrees); }
+glm::vec3 LightControl::direction() const {
+    return -fromAngles(azimuthDegrees, elevationDegrees);
+}
 
 void LightControl::drag(float dx, float dy) {
     azimuthDegrees = std::fmod(azimuthDegrees - dx * kDegreesPerPixel, 360.0f);
@@ -67,11 +71,16 @@ void LightControl::drag(float dx, float dy) {
 
 const char* debugViewName(DebugView view) {
     switch (view) {
-    case DebugView::None: return "none";
-    case DebugView::VoxelPoints: return "voxel grid (points)";
-    case DebugView::VoxelBoxes: return "voxel grid (boxes)";
-    case DebugView::StepMapSlice: return "step map slice";
-    case DebugView::SurfaceVoxels: return "surface voxels";
+    case DebugView::None:
+        return "none";
+    case DebugView::VoxelPoints:
+        return "voxel grid (points)";
+    case DebugView::VoxelBoxes:
+        return "voxel grid (boxes)";
+    case DebugView::StepMapSlice:
+        return "step map slice";
+    case DebugView::SurfaceVoxels:
+        return "surface voxels";
     }
     return "?";
 }
@@ -79,29 +88,66 @@ const char* debugViewName(DebugView view) {
 void handleKey(ViewerState& s, int key) {
     Settings& st = s.settings;
     switch (key) {
-    case ' ': st.paused = !st.paused; break;
-    case '.': s.step = true; break;
-    case '[': st.resolution = std::max(2, st.resolution - 8); break;
-    case ']': st.resolution = st.resolution + 8; break;
-    case 'C': st.cpuReference = !st.cpuReference; break;
-    case 'L': s.light.azimuthDegrees = std::fmod(s.light.azimuthDegrees + 45.0f, 360.0f); break;
-    case '0': case '1': case '2': case '3': case '4': st.debugView = DebugView(key - '0'); break;
-    case '5': st.radianceOnly = !st.radianceOnly; break;
-    case 'R': s.camera = s.homeCamera; s.light = s.homeLight; break;
-    case 'V': st.vsync = !st.vsync; break;
-    case '\t': st.showPanel = !st.showPanel; break;
-    case 'P': s.screenshot = true; break;
-    case 27: case 'Q': s.quit = true; break;
-    default: break;
+    case ' ':
+        st.paused = !st.paused;
+        break;
+    case '.':
+        s.step = true;
+        break;
+    case '[':
+        st.resolution = std::max(2, st.resolution - 8);
+        break;
+    case ']':
+        st.resolution = st.resolution + 8;
+        break;
+    case 'C':
+        st.cpuReference = !st.cpuReference;
+        break;
+    case 'L':
+        s.light.azimuthDegrees = std::fmod(s.light.azimuthDegrees + 45.0f, 360.0f);
+        break;
+    case '0':
+    case '1':
+    case '2':
+    case '3':
+    case '4':
+        st.debugView = DebugView(key - '0');
+        break;
+    case '5':
+        st.radianceOnly = !st.radianceOnly;
+        break;
+    case 'R':
+        s.camera = s.homeCamera;
+        s.light = s.homeLight;
+        break;
+    case 'V':
+        st.vsync = !st.vsync;
+        break;
+    case '\t':
+        st.showPanel = !st.showPanel;
+        break;
+    case 'P':
+        s.screenshot = true;
+        break;
+    case 27:
+    case 'Q':
+        s.quit = true;
+        break;
+    default:
+        break;
     }
 }
 
 void handleDrag(ViewerState& s, float dx, float dy, bool moveLight) {
-    if (moveLight) s.light.drag(dx, dy);
-    else s.camera.orbit(dx, dy);
+    if (moveLight)
+        s.light.drag(dx, dy);
+    else
+        s.camera.orbit(dx, dy);
 }
 
-void handleScroll(ViewerState& s, float steps) { s.camera.zoom(steps); }
+void handleScroll(ViewerState& s, float steps) {
+    s.camera.zoom(steps);
+}
 
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
     std::vector<ScriptAction> actions;
@@ -120,7 +166,8 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
         std::string verb;
         words >> verb;
         std::vector<std::string> args;
-        for (std::string w; words >> w;) args.push_back(w);
+        for (std::string w; words >> w;)
+            args.push_back(w);
         auto numbers = [&](size_t n) {
             if (args.size() != n) return false;
             float v[2] = {0.0f, 0.0f};
@@ -144,12 +191,18 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
             a.kind = ScriptAction::Kind::Key;
             if (args.size() != 1) return bad("key takes one key");
             const std::string& k = args[0];
-            if (k == "space") a.key = ' ';
-            else if (k == "tab") a.key = '\t';
-            else if (k == "esc") a.key = 27;
-            else if (k == "period") a.key = '.';
-            else if (k.size() == 1) a.key = std::toupper(static_cast<unsigned char>(k[0]));
-            else return bad("unknown key \"" + k + "\" (one character, space, tab, esc or period)");
+            if (k == "space")
+                a.key = ' ';
+            else if (k == "tab")
+                a.key = '\t';
+            else if (k == "esc")
+                a.key = 27;
+            else if (k == "period")
+                a.key = '.';
+            else if (k.size() == 1)
+                a.key = std::toupper(static_cast<unsigned char>(k[0]));
+            else
+                return bad("unknown key \"" + k + "\" (one character, space, tab, esc or period)");
         } else {
             return bad("unknown action \"" + verb + "\" (drag, lightdrag, scroll, key, resize)");
         }
@@ -162,11 +215,21 @@ void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerStat
     for (const ScriptAction& a : actions) {
         if (a.frame != frame) continue;
         switch (a.kind) {
-        case ScriptAction::Kind::Drag: handleDrag(state, a.x, a.y, false); break;
-        case ScriptAction::Kind::LightDrag: handleDrag(state, a.x, a.y, true); break;
-        case ScriptAction::Kind::Scroll: handleScroll(state, a.x); break;
-        case ScriptAction::Kind::Key: handleKey(state, a.key); break;
-        case ScriptAction::Kind::Resize: state.resize = glm::ivec2(int(a.x), int(a.y)); break;
+        case ScriptAction::Kind::Drag:
+            handleDrag(state, a.x, a.y, false);
+            break;
+        case ScriptAction::Kind::LightDrag:
+            handleDrag(state, a.x, a.y, true);
+            break;
+        case ScriptAction::Kind::Scroll:
+            handleScroll(state, a.x);
+            break;
+        case ScriptAction::Kind::Key:
+            handleKey(state, a.key);
+            break;
+        case ScriptAction::Kind::Resize:
+            state.resize = glm::ivec2(int(a.x), int(a.y));
+            break;
         }
     }
 }

@@ -15,7 +15,8 @@ ViewRect fitImage(glm::ivec2 image, glm::ivec2 window) {
     ViewRect r;
     if (image.x <= 0 || image.y <= 0) return r;
     double scale = std::min(double(window.x) / image.x, double(window.y) / image.y);
-    r.size = glm::ivec2(std::max(1, int(std::lround(image.x * scale))), std::max(1, int(std::lround(image.y * scale))));
+    r.size = glm::ivec2(std::max(1, int(std::lround(image.x * scale))),
+                        std::max(1, int(std::lround(image.y * scale))));
     r.origin = (window - r.size) / 2;
     return r;
 }
@@ -48,9 +49,9 @@ namespace {
 
 // The swapchain image's layout changes. The app owns these images, outside the renderer's frame
 // graph, so its few barriers are written here, in one place.
-void imageBarrier(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkImageLayout to,
-                  VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
-                  VkAccessFlags2 dstAccess) {
+void imageBarrier(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage image, VkImageLayout from,
+                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                  VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
     VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     b.srcStageMask = srcStage;
     b.srcAccessMask = srcAccess;
@@ -69,26 +70,30 @@ void imageBarrier(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage image, V
 
 } // namespace
 
-FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc, VkRenderPass renderPass,
-                             const Renderer& renderer, const ViewRect& view, glm::vec3 background, ImDrawData* panel,
-                             bool screenshot) {
+FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc,
+                             VkRenderPass renderPass, const Renderer& renderer, const ViewRect& view,
+                             glm::vec3 background, ImDrawData* panel, bool screenshot) {
     FrameResult result;
     uint32_t index = 0;
-    VkResult ar = vkAcquireNextImageKHR(ctx.device, sc.swapchain, UINT64_MAX, r.imageAcquired, VK_NULL_HANDLE, &index);
+    VkResult ar =
+        vkAcquireNextImageKHR(ctx.device, sc.swapchain, UINT64_MAX, r.imageAcquired, VK_NULL_HANDLE, &index);
     if (ar == VK_ERROR_OUT_OF_DATE_KHR) {
         result.swapchainStale = true;
         return result;
     }
-    if (ar == VK_SUBOPTIMAL_KHR) result.swapchainStale = true;
+    if (ar == VK_SUBOPTIMAL_KHR)
+        result.swapchainStale = true;
     else if (ar != VK_SUCCESS) {
-        result.status = makeError(std::string("acquiring a swapchain image failed with ") + gpu::resultName(ar));
+        result.status =
+            makeError(std::string("acquiring a swapchain image failed with ") + gpu::resultName(ar));
         return result;
     }
     VkImage target = sc.images[index];
     uint64_t shotBytes = uint64_t(sc.extent.width) * sc.extent.height * 4;
     if (screenshot && r.screenshot.size < shotBytes) {
         gpu::destroyBuffer(ctx, r.screenshot);
-        auto b = gpu::createBuffer(ctx, shotBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, gpu::MemoryKind::HostVisible, "screenshot");
+        auto b = gpu::createBuffer(ctx, shotBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+                                   gpu::MemoryKind::HostVisible, "screenshot");
         if (!b) {
             result.status = b.error();
             return result;
@@ -109,8 +114,8 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
     VkClearColorValue clear{{background.x, background.y, background.z, 1.0f}};
     VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &clear, 1, &range);
-    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T,
-                 VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 T, VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_WRITE_BIT);
     // The renderer left its colour image in TRANSFER_SRC_OPTIMAL after its own readback; the blit
     // converts linear half floats to the sRGB swapchain format and scales to the view rectangle.
     glm::ivec2 src = renderer.imageSize();
@@ -120,8 +125,8 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
     blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.dstOffsets[0] = {view.origin.x, view.origin.y, 0};
     blit.dstOffsets[1] = {view.origin.x + view.size.x, view.origin.y + view.size.y, 1};
-    vkCmdBlitImage(cmd, renderer.colourImage(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                   1, &blit, VK_FILTER_LINEAR);
+    vkCmdBlitImage(cmd, renderer.colourImage(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
 
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rp.renderPass = renderPass;
@@ -133,14 +138,15 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
 
     if (screenshot) {
         imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                     VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, T,
-                     VK_ACCESS_2_TRANSFER_READ_BIT);
+                     VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                     T, VK_ACCESS_2_TRANSFER_READ_BIT);
         VkBufferImageCopy region{};
         region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
         region.imageExtent = {sc.extent.width, sc.extent.height, 1};
-        vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r.screenshot.buffer, 1, &region);
-        imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, T, 0,
-                     VK_PIPELINE_STAGE_2_NONE, 0);
+        vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r.screenshot.buffer, 1,
+                               &region);
+        imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                     T, 0, VK_PIPELINE_STAGE_2_NONE, 0);
         VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
         mb.srcStageMask = T;
         mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
@@ -165,7 +171,8 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
     si.pSignalSemaphores = &sc.renderDone[index];
     VkResult sr = vkQueueSubmit(ctx.queue, 1, &si, r.fence);
     if (sr != VK_SUCCESS) {
-        result.status = makeError(std::string("submitting the window's frame failed with ") + gpu::resultName(sr));
+        result.status =
+            makeError(std::string("submitting the window's frame failed with ") + gpu::resultName(sr));
         return result;
     }
     VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
@@ -180,7 +187,8 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
         result.status = waited;
         return result;
     }
-    if (pr == VK_ERROR_OUT_OF_DATE_KHR || pr == VK_SUBOPTIMAL_KHR) result.swapchainStale = true;
+    if (pr == VK_ERROR_OUT_OF_DATE_KHR || pr == VK_SUBOPTIMAL_KHR)
+        result.swapchainStale = true;
     else if (pr != VK_SUCCESS) {
         result.status = makeError(std::string("presenting failed with ") + gpu::resultName(pr));
         return result;
@@ -195,7 +203,8 @@ Status writeScreenshot(const FrameRecorder& r, const Swapchain& sc, const std::s
     const auto* bytes = static_cast<const uint8_t*>(r.screenshot.mapped);
     bool bgr = sc.format.format == VK_FORMAT_B8G8R8A8_SRGB;
     float toLinear[256];
-    for (int i = 0; i < 256; ++i) toLinear[i] = srgbToLinear(float(i) / 255.0f);
+    for (int i = 0; i < 256; ++i)
+        toLinear[i] = srgbToLinear(float(i) / 255.0f);
     std::vector<float> rgba(pixels * 4);
     for (size_t i = 0; i < pixels; ++i) {
         const uint8_t* p = bytes + i * 4;

@@ -41,9 +41,9 @@ struct FrameResult {
 
 // Record, submit and present one frame, then wait for it. `screenshot` also copies the finished
 // image into recorder.screenshot.
-FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& recorder, Swapchain& sc, VkRenderPass renderPass,
-                             const Renderer& renderer, const ViewRect& view, glm::vec3 background, ImDrawData* panel,
-                             bool screenshot);
+FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& recorder, Swapchain& sc,
+                             VkRenderPass renderPass, const Renderer& renderer, const ViewRect& view,
+                             glm::vec3 background, ImDrawData* panel, bool screenshot);
 
 // Write the last frame copied by recordAndPresent(screenshot = true) to a PNG, atomically.
 Status writeScreenshot(const FrameRecorder& recorder, const Swapchain& sc, const std::string& path);

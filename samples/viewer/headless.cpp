@@ -12,10 +12,12 @@ namespace stepmap::viewer {
 
 namespace fs = std::filesystem;
 
-int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> models, const std::vector<ScriptAction>& script) {
+int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
+                const std::vector<ScriptAction>& script) {
     std::error_code ec;
     fs::path out(o.outDir);
-    if (fs::exists(out, ec) && !fs::is_directory(out, ec)) return fail("--out " + o.outDir + ": exists and is not a folder");
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+        return fail("--out " + o.outDir + ": exists and is not a folder");
     gpu::ContextOptions copt;
     copt.deviceSubstring = o.device;
     copt.validation = o.validation;
@@ -39,7 +41,8 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             }
             auto t0 = std::chrono::steady_clock::now();
             s = session.frame(state, i == 0 ? 0.0 : o.dt);
-            totalMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            totalMs +=
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
             if (s) s = session.renderer()->readImage(rgba);
             char name[32];
             std::snprintf(name, sizeof name, "frame_%04d.png", i);
@@ -47,12 +50,13 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             if (!s) code = fail("frame " + std::to_string(i) + ": " + s.error().message);
         }
         if (code == 0)
-            std::fprintf(stderr, "stepmap-viewer: wrote %d frames to %s (%dx%d, N=%d, %s), %.1f ms a frame\n", o.frames,
-                         o.outDir.c_str(), o.size.x, o.size.y, state.settings.resolution,
+            std::fprintf(stderr, "stepmap-viewer: wrote %d frames to %s (%dx%d, N=%d, %s), %.1f ms a frame\n",
+                         o.frames, o.outDir.c_str(), o.size.x, o.size.y, state.settings.resolution,
                          session.models()[size_t(state.settings.model)].name.c_str(), totalMs / o.frames);
     }
     if (code == 0 && gpu::validationMessageCount() > 0)
-        code = fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
+        code =
+            fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
     gpu::destroyContext(*ctx);
     return code;
 }

@@ -17,10 +17,12 @@ int main(int argc, char** argv) {
 
     std::vector<ModelEntry> models = listModels(findAssets(argv[0]), options.mesh);
     std::string startName = options.model.empty() ? (options.mesh.empty() ? "torus" : "mesh") : options.model;
-    auto found = std::find_if(models.begin(), models.end(), [&](const ModelEntry& m) { return m.name == startName; });
+    auto found =
+        std::find_if(models.begin(), models.end(), [&](const ModelEntry& m) { return m.name == startName; });
     if (found == models.end()) {
         std::string names;
-        for (const ModelEntry& m : models) names += (names.empty() ? "" : ", ") + m.name;
+        for (const ModelEntry& m : models)
+            names += (names.empty() ? "" : ", ") + m.name;
         std::string hint = startName == "mesh" ? " (give the file with --mesh)" : "";
         return fail("--model " + startName + ": no such model" + hint + "; available: " + names);
     }

@@ -35,7 +35,8 @@ fs::path findAssets(const char* argv0) {
 
 std::vector<ModelEntry> listModels(const fs::path& assets, const std::string& meshPath) {
     std::vector<ModelEntry> models;
-    for (const char* p : {"torus", "sphere", "box", "plate"}) models.push_back({p, std::string("procedural:") + p});
+    for (const char* p : {"torus", "sphere", "box", "plate"})
+        models.push_back({p, std::string("procedural:") + p});
     if (!assets.empty()) {
         const std::pair<const char*, fs::path> files[] = {
             {"bunny", "bunny.glb"},

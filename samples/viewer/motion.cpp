@@ -5,7 +5,8 @@
 namespace stepmap::viewer {
 
 std::vector<DeformKind> deformKindsFor(const Mesh& mesh) {
-    std::vector<DeformKind> kinds = {DeformKind::None, DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe};
+    std::vector<DeformKind> kinds = {DeformKind::None, DeformKind::Twist, DeformKind::Bend,
+                                     DeformKind::Breathe};
     if (mesh.animation && checkDeform({DeformKind::Animation}, mesh)) kinds.push_back(DeformKind::Animation);
     return kinds;
 }

@@ -68,7 +68,9 @@ int usageError(const std::string& message) {
 
 } // namespace
 
-const char* controlsText() { return kControls; }
+const char* controlsText() {
+    return kControls;
+}
 
 int parseOptions(int argc, char** argv, Options& o) {
     bool framesGiven = false;
@@ -77,22 +79,33 @@ int parseOptions(int argc, char** argv, Options& o) {
         if (a == "-h" || a == "--help") {
             std::printf(kUsage, kControls);
             return 0;
-        } else if (a == "--headless") o.headless = true;
-        else if (a == "--no-vsync") o.vsync = false;
-        else if (a == "--validation") o.validation = true;
-        else if (a == "--reference-cpu") o.cpuReference = true;
-        else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" || a == "--model" ||
-                 a == "--res" || a == "--size" || a == "--device" || a == "--script") {
+        } else if (a == "--headless")
+            o.headless = true;
+        else if (a == "--no-vsync")
+            o.vsync = false;
+        else if (a == "--validation")
+            o.validation = true;
+        else if (a == "--reference-cpu")
+            o.cpuReference = true;
+        else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
+                 a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
-            if (a == "--out") o.outDir = v;
-            else if (a == "--screenshot") o.screenshot = v;
-            else if (a == "--mesh") o.mesh = v;
-            else if (a == "--model") o.model = v;
-            else if (a == "--device") o.device = v;
-            else if (a == "--script") o.script = v;
+            if (a == "--out")
+                o.outDir = v;
+            else if (a == "--screenshot")
+                o.screenshot = v;
+            else if (a == "--mesh")
+                o.mesh = v;
+            else if (a == "--model")
+                o.model = v;
+            else if (a == "--device")
+                o.device = v;
+            else if (a == "--script")
+                o.script = v;
             else if (a == "--frames") {
-                if (!cli::parseInt(v, o.frames)) return usageError("--frames: \"" + v + "\" is not an integer");
+                if (!cli::parseInt(v, o.frames))
+                    return usageError("--frames: \"" + v + "\" is not an integer");
                 if (o.frames < 1) return fail("--frames " + v + ": must be at least 1");
                 framesGiven = true;
             } else if (a == "--dt") {
@@ -101,20 +114,25 @@ int parseOptions(int argc, char** argv, Options& o) {
                 if (!(dt >= 0.0f && dt <= 60.0f)) return fail("--dt " + v + ": must be in [0, 60] seconds");
                 o.dt = dt;
             } else if (a == "--res") {
-                if (!cli::parseInt(v, o.resolution)) return usageError("--res: \"" + v + "\" is not an integer");
+                if (!cli::parseInt(v, o.resolution))
+                    return usageError("--res: \"" + v + "\" is not an integer");
                 if (o.resolution < 2) return fail("--res " + v + ": the resolution must be at least 2");
             } else if (a == "--size") {
-                if (!cli::parseSize(v, o.size.x, o.size.y)) return usageError("--size: expected WxH, got \"" + v + "\"");
+                if (!cli::parseSize(v, o.size.x, o.size.y))
+                    return usageError("--size: expected WxH, got \"" + v + "\"");
                 if (o.size.x < 16 || o.size.y < 16 || o.size.x > 16384 || o.size.y > 16384)
                     return fail("--size " + v + ": width and height must be in 16..16384");
             }
-        } else if (!a.empty() && a[0] == '-') return usageError("unknown option " + a);
-        else return usageError("unexpected argument " + a);
+        } else if (!a.empty() && a[0] == '-')
+            return usageError("unknown option " + a);
+        else
+            return usageError("unexpected argument " + a);
     }
     if (o.headless) {
         if (!framesGiven) o.frames = 30;
         if (o.outDir.empty()) o.outDir = "stepmap-viewer-frames";
-        if (!o.screenshot.empty()) return usageError("--screenshot is for the window; --headless writes every frame to --out");
+        if (!o.screenshot.empty())
+            return usageError("--screenshot is for the window; --headless writes every frame to --out");
     } else if (!o.outDir.empty()) {
         return usageError("--out is for --headless; in a window use --screenshot FILE");
     }

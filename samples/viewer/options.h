@@ -9,16 +9,16 @@ namespace stepmap::viewer {
 
 struct Options {
     bool headless = false;
-    int frames = -1;              // quit after this many frames (windowed: -1 = run until closed)
-    double dt = 1.0 / 30.0;       // headless: animation seconds per frame
-    std::string outDir;           // headless: where frame_0000.png ... go
-    std::string screenshot;       // windowed: write the window here (after a few frames, then quit)
-    std::string mesh;             // a glTF file to add to the models and start on
-    std::string model;            // start on this model (see --help)
+    int frames = -1;        // quit after this many frames (windowed: -1 = run until closed)
+    double dt = 1.0 / 30.0; // headless: animation seconds per frame
+    std::string outDir;     // headless: where frame_0000.png ... go
+    std::string screenshot; // windowed: write the window here (after a few frames, then quit)
+    std::string mesh;       // a glTF file to add to the models and start on
+    std::string model;      // start on this model (see --help)
     std::string device;
-    std::string script;           // input actions to replay, "FRAME:ACTION;..." (controls.h)
+    std::string script; // input actions to replay, "FRAME:ACTION;..." (controls.h)
     int resolution = 32;
-    glm::ivec2 size{960, 640};    // window (or headless image) size
+    glm::ivec2 size{960, 640}; // window (or headless image) size
     bool vsync = true;
     bool validation = false;
     bool cpuReference = false;

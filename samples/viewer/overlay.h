@@ -12,6 +12,7 @@ namespace stepmap::viewer {
 
 // Draw state.settings.debugView (nothing for DebugView::None or without a grid) into `list`, for the
 // renderer's image shown at `view` in the window.
-void drawDebugOverlay(ImDrawList* list, const Session& session, const ViewerState& state, const ViewRect& view);
+void drawDebugOverlay(ImDrawList* list, const Session& session, const ViewerState& state,
+                      const ViewRect& view);
 
 } // namespace stepmap::viewer

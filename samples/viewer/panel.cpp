@@ -13,7 +13,9 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     if (!s.showPanel) {
         ImGui::SetNextWindowPos(ImVec2(8, 8));
         ImGui::SetNextWindowBgAlpha(0.4f);
-        ImGui::Begin("hint", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoInputs);
+        ImGui::Begin("hint", nullptr,
+                     ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize |
+                         ImGuiWindowFlags_NoInputs);
         ImGui::Text("%.1f FPS  -  tab: panel", info.fps);
         ImGui::End();
         return;
@@ -38,7 +40,8 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         }
         // Each N is a new grid (a new Renderer): typed values apply on enter, the buttons at once.
         int n = s.resolution;
-        if (ImGui::InputInt("resolution N", &n, 8, 32, ImGuiInputTextFlags_EnterReturnsTrue)) s.resolution = std::max(2, n);
+        if (ImGui::InputInt("resolution N", &n, 8, 32, ImGuiInputTextFlags_EnterReturnsTrue))
+            s.resolution = std::max(2, n);
         DeformSettings& d = s.motion.deform;
         if (ImGui::BeginCombo("deformer", deformKindName(d.kind))) {
             for (DeformKind k : session.deformKinds())
@@ -47,13 +50,14 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         }
         if (d.kind == DeformKind::Twist || d.kind == DeformKind::Bend || d.kind == DeformKind::Breathe) {
             float maxAmplitude = d.kind == DeformKind::Breathe ? 0.3f : 3.14159f;
-            ImGui::SliderFloat(d.kind == DeformKind::Breathe ? "amplitude (share)" : "amplitude (rad)", &d.amplitude, 0.0f,
-                               maxAmplitude);
+            ImGui::SliderFloat(d.kind == DeformKind::Breathe ? "amplitude (share)" : "amplitude (rad)",
+                               &d.amplitude, 0.0f, maxAmplitude);
             const char* axes[] = {"x", "y", "z"};
             ImGui::Combo("axis", &d.axis, axes, 3);
         }
         if (d.kind != DeformKind::None)
-            ImGui::SliderFloat(d.kind == DeformKind::Animation ? "playback rate" : "speed (cycles/s)", &d.speed, 0.0f, 2.0f);
+            ImGui::SliderFloat(d.kind == DeformKind::Animation ? "playback rate" : "speed (cycles/s)",
+                               &d.speed, 0.0f, 2.0f);
         if (const Renderer* r = session.renderer(); r && d.kind != DeformKind::None && !r->animated())
             ImGui::TextColored(ImVec4(1.0f, 0.8f, 0.3f, 1.0f), "no deform pass yet: rest pose");
         ImGui::Checkbox("spin", &s.motion.spin);
@@ -107,8 +111,8 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {
         if (const Renderer* r = session.renderer()) {
             const FrameStats& st = r->stats();
-            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z, st.solidVoxels,
-                        st.surfaceVoxels);
+            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z,
+                        st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
             double total = 0.0;
             for (const PassTiming& p : st.passes) {

@@ -9,11 +9,13 @@ namespace stepmap::viewer {
 namespace {
 
 bool needsNewRenderer(const Settings& a, const Settings& b) {
-    return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb || a.cpuReference != b.cpuReference ||
-           deformNeedsNewRenderer(a.motion.deform, b.motion.deform);
+    return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
+           a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform);
 }
 
-bool showsGrid(DebugView v) { return v != DebugView::None; }
+bool showsGrid(DebugView v) {
+    return v != DebugView::None;
+}
 
 } // namespace
 
@@ -28,7 +30,8 @@ Material materialOf(const Settings& s) {
 }
 
 Expected<Mesh> Session::meshFor(int model) {
-    if (model < 0 || model >= int(models_.size())) return makeError("no model number " + std::to_string(model));
+    if (model < 0 || model >= int(models_.size()))
+        return makeError("no model number " + std::to_string(model));
     if (auto it = meshes_.find(model); it != meshes_.end()) return it->second;
     auto mesh = loadModel(models_[size_t(model)]);
     if (!mesh) return mesh.error();
@@ -45,14 +48,17 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         bool hasAnimation = kinds.back() == DeformKind::Animation;
         if (!applied_ || applied_->model != s.model) {
             // A glTF file's own animation is what it is for; other meshes keep the chosen deformer.
-            if (hasAnimation) s.motion.deform.kind = DeformKind::Animation;
-            else if (s.motion.deform.kind == DeformKind::Animation) s.motion.deform.kind = DeformKind::Twist;
+            if (hasAnimation)
+                s.motion.deform.kind = DeformKind::Animation;
+            else if (s.motion.deform.kind == DeformKind::Animation)
+                s.motion.deform.kind = DeformKind::Twist;
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
             return makeError(models_[size_t(s.model)].name + " has no glTF animation");
         Scene scene = defaultScene();
         // The default tilt is for the torus (its ring faces the camera); other models start upright.
-        if (models_[size_t(s.model)].source != "procedural:torus") scene.transform.rotationDegrees = glm::vec3(0.0f);
+        if (models_[size_t(s.model)].source != "procedural:torus")
+            scene.transform.rotationDegrees = glm::vec3(0.0f);
         scene.meshSource = models_[size_t(s.model)].source;
         scene.mesh = std::move(*mesh);
         scene.resolution = s.resolution;
@@ -119,7 +125,8 @@ Status Session::frame(ViewerState& state, double dt) {
     state.step = false;
     if (advance) {
         time_ += dt;
-        if (s.motion.spin) spinDegrees_ = std::fmod(spinDegrees_ + dt * double(s.motion.spinDegreesPerSecond), 360.0);
+        if (s.motion.spin)
+            spinDegrees_ = std::fmod(spinDegrees_ + dt * double(s.motion.spinDegreesPerSecond), 360.0);
     }
     renderer_->setTime(time_);
     if ((advance && s.motion.spin) || !spinApplied_) {

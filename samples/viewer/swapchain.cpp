@@ -62,9 +62,12 @@ VkRenderPass createPanelRenderPass(const gpu::Context& ctx, VkFormat format) {
 namespace {
 
 void destroyImageObjects(const gpu::Context& ctx, Swapchain& sc) {
-    for (VkFramebuffer f : sc.framebuffers) vkDestroyFramebuffer(ctx.device, f, nullptr);
-    for (VkImageView v : sc.views) vkDestroyImageView(ctx.device, v, nullptr);
-    for (VkSemaphore s : sc.renderDone) vkDestroySemaphore(ctx.device, s, nullptr);
+    for (VkFramebuffer f : sc.framebuffers)
+        vkDestroyFramebuffer(ctx.device, f, nullptr);
+    for (VkImageView v : sc.views)
+        vkDestroyImageView(ctx.device, v, nullptr);
+    for (VkSemaphore s : sc.renderDone)
+        vkDestroySemaphore(ctx.device, s, nullptr);
     sc.framebuffers.clear();
     sc.views.clear();
     sc.renderDone.clear();
@@ -86,20 +89,26 @@ VkPresentModeKHR pickPresentMode(const gpu::Context& ctx, bool vsync) {
 
 const char* presentModeName(VkPresentModeKHR mode) {
     switch (mode) {
-    case VK_PRESENT_MODE_FIFO_KHR: return "FIFO (vsync)";
-    case VK_PRESENT_MODE_MAILBOX_KHR: return "mailbox";
-    case VK_PRESENT_MODE_IMMEDIATE_KHR: return "immediate";
-    case VK_PRESENT_MODE_FIFO_RELAXED_KHR: return "FIFO relaxed";
-    default: return "other";
+    case VK_PRESENT_MODE_FIFO_KHR:
+        return "FIFO (vsync)";
+    case VK_PRESENT_MODE_MAILBOX_KHR:
+        return "mailbox";
+    case VK_PRESENT_MODE_IMMEDIATE_KHR:
+        return "immediate";
+    case VK_PRESENT_MODE_FIFO_RELAXED_KHR:
+        return "FIFO relaxed";
+    default:
+        return "other";
     }
 }
 
-Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, bool vsync, VkSurfaceFormatKHR format,
-                       VkRenderPass renderPass) {
+Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, bool vsync,
+                       VkSurfaceFormatKHR format, VkRenderPass renderPass) {
     vkDeviceWaitIdle(ctx.device);
     VkSurfaceCapabilitiesKHR caps;
     VkResult r = vkGetPhysicalDeviceSurfaceCapabilitiesKHR(ctx.physicalDevice, ctx.surface, &caps);
-    if (r != VK_SUCCESS) return makeError(std::string("querying the window surface failed with ") + gpu::resultName(r));
+    if (r != VK_SUCCESS)
+        return makeError(std::string("querying the window surface failed with ") + gpu::resultName(r));
     if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_TRANSFER_DST_BIT))
         return makeError("the window's swapchain images cannot be a transfer destination on this device");
     VkExtent2D extent = caps.currentExtent;
@@ -108,8 +117,10 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
         extent.height = std::clamp(size.height, caps.minImageExtent.height, caps.maxImageExtent.height);
     }
     uint32_t images = std::max(caps.minImageCount, 2u);
-    if (caps.maxImageCount > 0) images = std::min(images + 1, caps.maxImageCount);
-    else images += 1;
+    if (caps.maxImageCount > 0)
+        images = std::min(images + 1, caps.maxImageCount);
+    else
+        images += 1;
 
     VkSwapchainKHR old = sc.swapchain;
     destroyImageObjects(ctx, sc);
@@ -130,11 +141,13 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
     info.imageUsage = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                       (sc.canReadBack ? VK_IMAGE_USAGE_TRANSFER_SRC_BIT : 0);
     info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    info.preTransform = (caps.supportedTransforms & VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR) ? VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR
-                                                                                           : caps.currentTransform;
-    info.compositeAlpha = (caps.supportedCompositeAlpha & VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR)
-                              ? VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR
-                              : VkCompositeAlphaFlagBitsKHR(caps.supportedCompositeAlpha & -caps.supportedCompositeAlpha);
+    info.preTransform = (caps.supportedTransforms & VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR)
+                            ? VK_SURFACE_TRANSFORM_IDENTITY_BIT_KHR
+                            : caps.currentTransform;
+    info.compositeAlpha =
+        (caps.supportedCompositeAlpha & VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR)
+            ? VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR
+            : VkCompositeAlphaFlagBitsKHR(caps.supportedCompositeAlpha & -caps.supportedCompositeAlpha);
     info.presentMode = sc.presentMode;
     info.clipped = VK_TRUE;
     info.oldSwapchain = old;
@@ -171,7 +184,8 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
         VkSemaphore sem;
         VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &sem));
         sc.renderDone.push_back(sem);
-        gpu::setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(sc.images[i]), "swapchain image " + std::to_string(i));
+        gpu::setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(sc.images[i]),
+                     "swapchain image " + std::to_string(i));
     }
     return {};
 }

@@ -34,8 +34,8 @@ VkRenderPass createPanelRenderPass(const gpu::Context& ctx, VkFormat format);
 
 // Create or recreate (passing the old one in `sc`) for a framebuffer of `size`. vsync picks FIFO;
 // without it MAILBOX, else IMMEDIATE, else FIFO. Waits for the device to be idle first.
-Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, bool vsync, VkSurfaceFormatKHR format,
-                       VkRenderPass renderPass);
+Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, bool vsync,
+                       VkSurfaceFormatKHR format, VkRenderPass renderPass);
 void destroySwapchain(const gpu::Context& ctx, Swapchain& sc);
 
 const char* presentModeName(VkPresentModeKHR mode);

@@ -12,6 +12,8 @@ inline int fail(const std::string& message) {
     return 1;
 }
 
-inline void warn(const std::string& message) { std::fprintf(stderr, "stepmap-viewer: warning: %s\n", message.c_str()); }
+inline void warn(const std::string& message) {
+    std::fprintf(stderr, "stepmap-viewer: warning: %s\n", message.c_str());
+}
 
 } // namespace stepmap::viewer

@@ -27,7 +27,9 @@ namespace {
 
 std::string gGlfwError;
 
-void glfwError(int, const char* description) { gGlfwError = description ? description : "unknown GLFW error"; }
+void glfwError(int, const char* description) {
+    gGlfwError = description ? description : "unknown GLFW error";
+}
 
 // Input state the GLFW callbacks share (through the window's user pointer).
 struct WindowInput {
@@ -62,13 +64,20 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
     auto* in = static_cast<WindowInput*>(glfwGetWindowUserPointer(window));
     if (action != GLFW_PRESS || ImGui::GetIO().WantCaptureKeyboard) return;
     int k = 0;
-    if (key == GLFW_KEY_ESCAPE) k = 27;
-    else if (key == GLFW_KEY_TAB) k = '\t';
-    else if (key == GLFW_KEY_SPACE) k = ' ';
-    else if (key == GLFW_KEY_PERIOD) k = '.';
-    else if (key == GLFW_KEY_LEFT_BRACKET) k = '[';
-    else if (key == GLFW_KEY_RIGHT_BRACKET) k = ']';
-    else if ((key >= GLFW_KEY_A && key <= GLFW_KEY_Z) || (key >= GLFW_KEY_0 && key <= GLFW_KEY_9)) k = key; // ASCII
+    if (key == GLFW_KEY_ESCAPE)
+        k = 27;
+    else if (key == GLFW_KEY_TAB)
+        k = '\t';
+    else if (key == GLFW_KEY_SPACE)
+        k = ' ';
+    else if (key == GLFW_KEY_PERIOD)
+        k = '.';
+    else if (key == GLFW_KEY_LEFT_BRACKET)
+        k = '[';
+    else if (key == GLFW_KEY_RIGHT_BRACKET)
+        k = ']';
+    else if ((key >= GLFW_KEY_A && key <= GLFW_KEY_Z) || (key >= GLFW_KEY_0 && key <= GLFW_KEY_9))
+        k = key; // ASCII
     if (k) handleKey(*in->state, k);
 }
 
@@ -87,14 +96,16 @@ std::string screenshotName(const Options& o, int& counter) {
 
 } // namespace
 
-int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models, const std::vector<ScriptAction>& script) {
+int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
+                const std::vector<ScriptAction>& script) {
     if (!o.screenshot.empty()) {
         Status s = checkImagePath(o.screenshot);
         if (!s) return fail("--screenshot: " + s.error().message);
     }
     glfwSetErrorCallback(glfwError);
     if (!glfwInit())
-        return fail("cannot open a window: " + gGlfwError + " (is $DISPLAY set? use --headless to render without one)");
+        return fail("cannot open a window: " + gGlfwError +
+                    " (is $DISPLAY set? use --headless to render without one)");
     if (!glfwVulkanSupported()) {
         glfwTerminate();
         return fail("cannot open a window: GLFW found no Vulkan loader with window-system support");
@@ -137,8 +148,8 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             renderPass = createPanelRenderPass(ctx, format->format);
             int fw = 0, fh = 0;
             glfwGetFramebufferSize(window, &fw, &fh);
-            Status s = createSwapchain(ctx, sc, {uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))}, state.settings.vsync,
-                                       *format, renderPass);
+            Status s = createSwapchain(ctx, sc, {uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))},
+                                       state.settings.vsync, *format, renderPass);
             if (s) s = createFrameRecorder(ctx, recorder);
             if (s) s = session.sync(state, {int(sc.extent.width), int(sc.extent.height)});
             if (!s) code = fail(s.error().message);
@@ -174,7 +185,8 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             ii.CheckVkResultFn = checkVk;
             ImGui_ImplVulkan_Init(&ii, renderPass);
             imguiUp = true;
-            Status s = gpu::submitAndWait(ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+            Status s = gpu::submitAndWait(
+                ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
             ImGui_ImplVulkan_DestroyFontUploadObjects();
             if (!s) code = fail(s.error().message);
         }
@@ -197,9 +209,14 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 glfwWaitEventsTimeout(0.1);
                 continue;
             }
-            if (recreate || sc.extent.width != uint32_t(fw) || sc.extent.height != uint32_t(fh) || sc.vsync != state.settings.vsync) {
-                Status s = createSwapchain(ctx, sc, {uint32_t(fw), uint32_t(fh)}, state.settings.vsync, *format, renderPass);
-                if (!s) { code = fail(s.error().message); break; }
+            if (recreate || sc.extent.width != uint32_t(fw) || sc.extent.height != uint32_t(fh) ||
+                sc.vsync != state.settings.vsync) {
+                Status s = createSwapchain(ctx, sc, {uint32_t(fw), uint32_t(fh)}, state.settings.vsync,
+                                           *format, renderPass);
+                if (!s) {
+                    code = fail(s.error().message);
+                    break;
+                }
                 ImGui_ImplVulkan_SetMinImageCount(sc.minImageCount);
                 recreate = false;
                 lastResize = Clock::now();
@@ -219,7 +236,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 lastError = s.error().message;
                 warn(lastError);
                 state.settings = good; // back to what worked
-                if (!(s = session.sync(state, imageSize))) { code = fail(s.error().message); break; }
+                if (!(s = session.sync(state, imageSize))) {
+                    code = fail(s.error().message);
+                    break;
+                }
             } else {
                 good = state.settings;
             }
@@ -228,14 +248,21 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             last = now;
             if (frame > 0) {
                 emaMs = emaMs == 0.0 ? dt * 1e3 : 0.9 * emaMs + 0.1 * dt * 1e3;
-                if (frame > 5) { sumMs += dt * 1e3; ++timed; }
+                if (frame > 5) {
+                    sumMs += dt * 1e3;
+                    ++timed;
+                }
             }
-            if (Status s = session.frame(state, frame == 0 ? 0.0 : dt); !s) { code = fail(s.error().message); break; }
+            if (Status s = session.frame(state, frame == 0 ? 0.0 : dt); !s) {
+                code = fail(s.error().message);
+                break;
+            }
 
             ImGui_ImplVulkan_NewFrame();
             ImGui_ImplGlfw_NewFrame();
             ImGui::NewFrame();
-            ViewRect view = fitImage(session.renderer()->imageSize(), {int(sc.extent.width), int(sc.extent.height)});
+            ViewRect view =
+                fitImage(session.renderer()->imageSize(), {int(sc.extent.width), int(sc.extent.height)});
             drawDebugOverlay(ImGui::GetBackgroundDrawList(), session, state, view);
             PanelInfo info;
             info.fps = emaMs > 0.0 ? 1000.0 / emaMs : 0.0;
@@ -253,13 +280,20 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             }
             FrameResult fr = recordAndPresent(ctx, recorder, sc, renderPass, *session.renderer(), view,
                                               session.scene().background, ImGui::GetDrawData(), shoot);
-            if (!fr.status) { code = fail(fr.status.error().message); break; }
+            if (!fr.status) {
+                code = fail(fr.status.error().message);
+                break;
+            }
             recreate = fr.swapchainStale;
             if (shoot && fr.presented) {
                 std::string name = screenshotName(o, shotCounter);
                 Status s = writeScreenshot(recorder, sc, name);
-                if (!s) { code = fail(s.error().message); break; }
-                std::fprintf(stderr, "stepmap-viewer: wrote %s (%ux%u)\n", name.c_str(), sc.extent.width, sc.extent.height);
+                if (!s) {
+                    code = fail(s.error().message);
+                    break;
+                }
+                std::fprintf(stderr, "stepmap-viewer: wrote %s (%ux%u)\n", name.c_str(), sc.extent.width,
+                             sc.extent.height);
                 state.screenshot = false;
                 if (frame == autoShotFrame) state.quit = true;
             } else if (shoot && frame == autoShotFrame) {
@@ -269,9 +303,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             if (o.frames > 0 && frame >= o.frames && autoShotFrame < frame) state.quit = true;
         }
         if (code == 0 && timed > 0)
-            std::fprintf(stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n", frame,
-                         1000.0 * timed / sumMs, frame, state.settings.resolution,
-                         session.models()[size_t(state.settings.model)].name.c_str(), ctx.properties.deviceName);
+            std::fprintf(
+                stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n", frame,
+                1000.0 * timed / sumMs, frame, state.settings.resolution,
+                session.models()[size_t(state.settings.model)].name.c_str(), ctx.properties.deviceName);
         vkDeviceWaitIdle(ctx.device);
         if (imguiUp) {
             ImGui_ImplVulkan_Shutdown();
@@ -284,7 +319,8 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         if (renderPass) vkDestroyRenderPass(ctx.device, renderPass, nullptr);
     }
     if (code == 0 && gpu::validationMessageCount() > 0)
-        code = fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
+        code =
+            fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
     gpu::destroyContext(&ctx);
     glfwDestroyWindow(window);
     glfwTerminate();

@@ -1,0 +1,130 @@
+// Live changes the viewer makes to a running Renderer: a material change through setMaterial must
+// give exactly the frame a Renderer created with that material gives, rerunning only the passes
+// that depend on what changed; the radiance-only view draws vertex radiance alone.
+#include <gtest/gtest.h>
+
+#include "gpu_fixture.h"
+#include "render/renderer.h"
+#include "scene/mesh_io.h"
+
+namespace stepmap {
+namespace {
+
+class RendererLive : public test::GpuTest {
+  protected:
+    Scene scene(const Material& m) { return test::makeTestScene(makeSphere(), 16, m, {-0.4f, -0.3f, 1.0f}); }
+
+    std::vector<float> frame(Renderer& r) {
+        EXPECT_TRUE(r.renderFrame().ok());
+        std::vector<float> rgba;
+        EXPECT_TRUE(r.readImage(rgba).ok());
+        return rgba;
+    }
+
+    static std::vector<std::string> ran(const Renderer& r) {
+        std::vector<std::string> names;
+        for (const PassTiming& p : r.stats().passes)
+            if (p.ran && p.name != "readback") names.push_back(p.name);
+        return names;
+    }
+};
+
+struct MaterialCase {
+    const char* name;
+    void (*change)(Material&);
+    std::vector<std::string> reruns; // the passes that must run after the change, in order
+};
+
+void PrintTo(const MaterialCase& c, std::ostream* os) {
+    *os << c.name;
+}
+
+class RendererLiveMaterial : public RendererLive, public ::testing::WithParamInterface<MaterialCase> {};
+
+TEST_P(RendererLiveMaterial, MatchesAFreshRendererAndRerunsOnlyWhatDepends) {
+    const MaterialCase& c = GetParam();
+    Material before = defaultScene().material;
+    Material after = before;
+    c.change(after);
+    for (bool cpu : {false, true}) {
+        SCOPED_TRACE(cpu ? "CPU reference path" : "GPU path");
+        RenderOptions options;
+        options.cpuReference = cpu;
+        auto live = Renderer::create(ctx(), scene(before), options);
+        auto fresh = Renderer::create(ctx(), scene(after), options);
+        ASSERT_TRUE(live && fresh);
+        std::vector<float> first = frame(**live);
+        ASSERT_TRUE((*live)->setMaterial(after).ok());
+        std::vector<float> changed = frame(**live);
+        std::vector<float> expected = frame(**fresh);
+        EXPECT_EQ(changed, expected) << c.name
+                                     << ": setMaterial differs from a renderer made with the material";
+        EXPECT_NE(changed, first) << c.name << ": the change did not show";
+        if (!cpu) {
+            EXPECT_EQ(ran(**live), c.reruns) << c.name;
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Changes, RendererLiveMaterial,
+    ::testing::Values(MaterialCase{"sigma_s",
+                                   [](Material& m) { m.sigmaS = glm::vec3(40.0f); },
+                                   {"voxelize", "light", "propagate", "radiance", "shade", "draw"}},
+                      MaterialCase{"sigma_a",
+                                   [](Material& m) { m.sigmaA = glm::vec3(30.0f); },
+                                   {"voxelize", "light", "propagate", "radiance", "shade", "draw"}},
+                      MaterialCase{"transmittance",
+                                   [](Material& m) { m.transmittance = 0.9f; },
+                                   {"light", "propagate", "radiance", "shade", "draw"}},
+                      MaterialCase{"colour",
+                                   [](Material& m) {
+                                       m.colour = {0.2f, 0.6f, 1.0f};
+                                   },
+                                   {"draw"}}),
+    [](const ::testing::TestParamInfo<MaterialCase>& param) { return std::string(param.param.name); });
+
+TEST_F(RendererLive, SetMaterialRefusesAChannelCountChange) {
+    auto r = Renderer::create(ctx(), scene(defaultScene().material), {});
+    ASSERT_TRUE(r);
+    Material rgb = defaultScene().material;
+    rgb.sigmaS = {100.0f, 140.0f, 200.0f};
+    Status s = (*r)->setMaterial(rgb);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("grey and RGB"), std::string::npos) << s.error().message;
+}
+
+TEST_F(RendererLive, RadianceOnlyDrawsVertexRadianceAlone) {
+    Material m = defaultScene().material;
+    m.colour = {1.0f, 0.3f, 0.1f}; // a strong tint that the radiance-only view must drop
+    auto r = Renderer::create(ctx(), scene(m), {});
+    ASSERT_TRUE(r);
+    std::vector<float> normal = frame(**r);
+    (*r)->setRadianceOnly(true);
+    std::vector<float> plain = frame(**r);
+    EXPECT_EQ(ran(**r), std::vector<std::string>{"draw"});
+    // Grey medium and no tint: every object pixel is grey (r = g = b), unlike the tinted frame.
+    size_t object = 0, grey = 0, lit = 0, tinted = 0;
+    glm::vec3 bg = defaultScene().background;
+    float brightest = 0.0f;
+    for (size_t i = 0; i < plain.size(); i += 4)
+        brightest = std::max(brightest, plain[i]);
+    for (size_t i = 0; i < plain.size(); i += 4) {
+        if (std::abs(plain[i] - bg.x) < 1e-3f && std::abs(plain[i + 1] - bg.y) < 1e-3f) continue;
+        ++object;
+        grey += std::abs(plain[i] - plain[i + 1]) < 1e-3f && std::abs(plain[i + 1] - plain[i + 2]) < 1e-3f;
+        if (plain[i] > 0.2f * brightest) { // where subsurface light shows, the tinted frame is red over green
+            ++lit;
+            tinted += normal[i] > 1.5f * normal[i + 1];
+        }
+    }
+    EXPECT_GT(object, 200u);
+    EXPECT_EQ(grey, object);
+    EXPECT_GT(lit, 20u); // the glowing rim of a 64x64 image: enough pixels for the share below
+    EXPECT_GT(tinted, lit * 8 / 10) << lit << " lit pixels"; // not where the (white) specular highlight is
+    (*r)->setRadianceOnly(false);
+    EXPECT_EQ(frame(**r), normal);
+}
+
+} // namespace
+} // namespace stepmap
