@@ -99,9 +99,8 @@ void drawDebugOverlay(ImDrawList* list, const Session& session, const ViewerStat
                               grid->surface[i] ? IM_COL32(255, 190, 60, 150) : IM_COL32(90, 160, 255, 110);
                           drawBox(list, pr, g.origin + glm::vec3(c) * g.voxelSize, g.voxelSize, col);
                       });
-        std::snprintf(legend, sizeof legend,
-                      "voxel boxes: %zu solid (1 in %zu shown); orange = surface, blue = interior", count,
-                      stride);
+        std::snprintf(legend, sizeof legend, "voxel boxes: %zu solid%s; orange = surface, blue = interior",
+                      count, stride > 1 ? " (a share shown)" : "");
         break;
     }
     case DebugView::StepMapSlice: {

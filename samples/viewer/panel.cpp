@@ -31,6 +31,21 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     ImGui::TextDisabled("%s", info.device);
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
 
+    if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {
+        if (const Renderer* r = session.renderer()) {
+            const FrameStats& st = r->stats();
+            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z,
+                        st.solidVoxels, st.surfaceVoxels);
+            ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
+            double total = 0.0;
+            for (const PassTiming& p : st.passes) {
+                ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
+                total += p.gpuMs;
+            }
+            ImGui::Text("  %-10s %7.2f ms", "GPU total", total);
+            if (st.cpuReferenceMs > 0.0) ImGui::Text("  CPU stages %7.2f ms", st.cpuReferenceMs);
+        }
+    }
     if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
         const auto& models = session.models();
         if (ImGui::BeginCombo("model", models[size_t(s.model)].name.c_str())) {
@@ -107,21 +122,6 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         }
         ImGui::Checkbox("per-vertex radiance only (5)", &s.radianceOnly);
         ImGui::Checkbox("vsync (V)", &s.vsync);
-    }
-    if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {
-        if (const Renderer* r = session.renderer()) {
-            const FrameStats& st = r->stats();
-            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z,
-                        st.solidVoxels, st.surfaceVoxels);
-            ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
-            double total = 0.0;
-            for (const PassTiming& p : st.passes) {
-                ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
-                total += p.gpuMs;
-            }
-            ImGui::Text("  %-10s %7.2f ms", "GPU total", total);
-            if (st.cpuReferenceMs > 0.0) ImGui::Text("  CPU stages %7.2f ms", st.cpuReferenceMs);
-        }
     }
     if (ImGui::CollapsingHeader("Controls")) ImGui::TextUnformatted(controlsText());
     ImGui::PopItemWidth();
