@@ -95,6 +95,7 @@ def headless(viewer):
     open(os.path.join(tmp, "a-file"), "w").close()
     expect_error(viewer, "--out is a file", ["--headless", "--out", os.path.join(tmp, "a-file")], "not a folder")
     expect_error(viewer, "bad size", ["--size", "10x"], "expected WxH", code=2)
+    expect_error(viewer, "bad screenshot extension", ["--screenshot", os.path.join(tmp, "shot.bmp")], "unsupported image format")
     expect_error(viewer, "unknown option", ["--frobnicate"], "unknown option", code=2)
     nodisplay = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
     expect_error(viewer, "no display", ["--frames", "1"], "cannot open a window", env=nodisplay)
@@ -159,10 +160,11 @@ def window(viewer):
         left = object_mask(img[:, :300])
         check("screenshot shows the panel", left.mean() > 0.3, f"panel share {left.mean():.3f}")
 
-    # Resizes recreate the swapchain (and the renderer's image); hiding the panel shows more object.
+    # Resizes and vsync toggles recreate the swapchain (and resizes the renderer's image); hiding the
+    # panel shows more object.
     shot2 = os.path.join(tmp, "shot2.png")
     r = run(viewer, ["--size", "640x480", "--frames", "40", "--no-vsync", "--screenshot", shot2,
-                     "--script", "4:resize 500 400;10:key tab;18:resize 720 360"], wrap=wrap, timeout=240)
+                     "--script", "4:resize 500 400;8:key V;10:key tab;14:key V;18:resize 720 360"], wrap=wrap, timeout=240)
     check("resized window with the panel hidden writes a screenshot", r.returncode == 0 and os.path.exists(shot2), r.stderr)
     if os.path.exists(shot2) and os.path.exists(shot):
         img2 = read_png(shot2)
