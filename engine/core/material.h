@@ -7,6 +7,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/calibration_fit.h"
+
 namespace stepmap {
 
 // A per-voxel density multiplier for heterogeneous media: a dense 3D array over a box in the
@@ -20,6 +22,15 @@ struct DensityField {
     bool empty() const { return values.empty(); }
 };
 
+// How physical parameters become the step map's cost, and exp(-w) becomes displayed radiance
+// (docs/accuracy.md, "Calibration"). Displayed subsurface radiance = radianceScale * exp(-w) *
+// colour * light colour * intensity, where w is the shortest-path sum of R * stepCostPerUnit.
+enum class Calibration {
+    Paper,       // the paper, literally: cost = (sigma_s + sigma_a) * p(theta), p = 1/(4 pi) (eq. 3); scale 1
+    PaperScaled, // the paper's cost, with a radiance scale fitted to path-traced references
+    Diffusion,   // diffusion theory: cost = sigma_tr = sqrt(3 sigma_a (sigma_a + (1 - g) sigma_s)); fitted scale
+};
+
 struct Material {
     glm::vec3 sigmaS{100.0f};     // scattering coefficient per world unit (grey: all three equal)
     glm::vec3 sigmaA{5.0f};       // absorption coefficient per world unit
@@ -29,6 +40,7 @@ struct Material {
     float specular = 0.25f;       // strength of the plain surface reflection term in the draw pass
     float shininess = 48.0f;
     DensityField density;         // heterogeneous medium; empty = homogeneous
+    Calibration calibration = Calibration::Paper;
 
     bool isGrey() const { return sigmaS.x == sigmaS.y && sigmaS.y == sigmaS.z && sigmaA.x == sigmaA.y && sigmaA.y == sigmaA.z; }
     bool isHeterogeneous() const { return !density.empty(); }
@@ -37,10 +49,38 @@ struct Material {
 // eq. (4) with g = 0: the Henyey-Greenstein phase function is the constant 1 / (4 pi).
 inline constexpr float kIsotropicPhase = 0.0795774715459476678f;
 
-// Step cost per world unit of entering a voxel whose density multiplier is `density`, eq. (3):
-// (sigma_s + sigma_a) * p(theta), channel `c`. The step length R multiplies this.
+// kPaperScaledRadianceScale and kDiffusionRadianceScale (core/calibration_fit.h): the radiance
+// scales of the fitted calibrations, fitted once on the training references and held fixed for
+// every other scene.
+
+// Step cost per world unit of entering a voxel whose density multiplier is `density`, channel `c`.
+// The step length R multiplies this. Paper, eq. (3): (sigma_s + sigma_a) * p(theta).
+// Diffusion: the effective transport coefficient sqrt(3 sigma_a sigma_t'), sigma_t' = sigma_a +
+// (1 - g) sigma_s; it scales linearly with density like sigma_t does.
 inline float stepCostPerUnit(const Material& m, int c, float density = 1.0f) {
+    if (m.calibration == Calibration::Diffusion) {
+        float sa = m.sigmaA[c];
+        float reducedT = sa + (1.0f - m.g) * m.sigmaS[c];
+        return std::sqrt(3.0f * sa * reducedT) * density;
+    }
     return (m.sigmaS[c] + m.sigmaA[c]) * kIsotropicPhase * density;
+}
+
+// What exp(-w) is multiplied by to become displayed radiance (per unit light intensity and colour).
+inline float radianceScale(const Material& m) {
+    switch (m.calibration) {
+    case Calibration::PaperScaled: return kPaperScaledRadianceScale;
+    case Calibration::Diffusion: return kDiffusionRadianceScale;
+    default: return 1.0f;
+    }
+}
+
+inline const char* calibrationName(Calibration c) {
+    switch (c) {
+    case Calibration::PaperScaled: return "paper_scaled";
+    case Calibration::Diffusion: return "diffusion";
+    default: return "paper";
+    }
 }
 
 struct DirectionalLight {

@@ -172,7 +172,7 @@ struct Renderer::Impl {
         d.eye = glm::vec4(scene.camera.position, 1.0f);
         d.lightDirection = glm::vec4(glm::normalize(scene.light.direction), 0.0f);
         d.lightColour = glm::vec4(scene.light.colour * scene.light.intensity, 1.0f);
-        d.albedo = glm::vec4(scene.material.colour, scene.material.specular);
+        d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
         std::memcpy(drawParams.mapped, &d, sizeof(d));
     }

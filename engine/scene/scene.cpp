@@ -258,7 +258,7 @@ DensityRequest readDensity(const json& d, const std::string& path) {
 void readMaterial(const json& m, Material& material, DensityRequest& density) {
     const std::string path = "material";
     checkKeys(m, path,
-              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density"});
+              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density", "calibration"});
     if (const json* v = find(m, "sigma_s")) material.sigmaS = nonNegativeRgb(*v, "material.sigma_s");
     if (const json* v = find(m, "sigma_a")) material.sigmaA = nonNegativeRgb(*v, "material.sigma_a");
     if (const json* v = find(m, "transmittance")) {
@@ -280,6 +280,13 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
     if (const json* v = find(m, "shininess"))
         material.shininess = above(number(*v, "material.shininess"), 0.0, "material.shininess");
     if (const json* v = find(m, "density")) density = readDensity(*v, "material.density");
+    if (const json* v = find(m, "calibration")) {
+        std::string c = stringValue(*v, "material.calibration");
+        if (c == "paper") material.calibration = Calibration::Paper;
+        else if (c == "paper_scaled") material.calibration = Calibration::PaperScaled;
+        else if (c == "diffusion") material.calibration = Calibration::Diffusion;
+        else fail("material.calibration", "unknown calibration \"" + c + "\" (expected paper, paper_scaled or diffusion)");
+    }
 }
 
 void readLight(const json& l, DirectionalLight& light) {

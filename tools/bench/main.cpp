@@ -42,6 +42,8 @@ options:
                     dragon_lo, buddha, buddha_lo (Stanford meshes from the assets folder:
                     $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets);
                     or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist
+  --scene FILE      time this scene file (mesh, material, light, camera and image size; --size
+                    overrides the size) instead of --models; may be given more than once
   --res LIST        comma list of resolutions N >= 2 (default 16,32,64)
   --frames K        frames measured per row and kind of frame; medians over them (default 20)
   --warmup W        frames run and discarded before measuring each kind (default 3)
@@ -95,6 +97,7 @@ struct Model {
     std::string name;   // as given on the command line
     std::string source; // "procedural:<name>" or the glTF path
     Mesh mesh;
+    std::shared_ptr<const Scene> scene; // --scene: the whole scene file, not just its mesh
 };
 
 struct Row {
@@ -198,17 +201,20 @@ Status checkWritable(const std::string& option, const fs::path& path) {
 struct Settings {
     int frames = 20, warmup = 3, dijkstraRuns = 3;
     glm::ivec2 size{800, 600};
+    bool sizeGiven = false; // --size overrides a --scene file's image size
     float cutoff = -1.0f; // < 0: the scene's default
 };
 
 // One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
 // W + K static frames and W + K camera-only frames.
 Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
-    Scene scene = defaultScene();
-    scene.mesh = model.mesh;
-    scene.meshSource = model.source;
+    Scene scene = model.scene ? *model.scene : defaultScene();
+    if (!model.scene) {
+        scene.mesh = model.mesh;
+        scene.meshSource = model.source;
+    }
     scene.resolution = res;
-    scene.imageSize = set.size;
+    if (!model.scene || set.sizeGiven) scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
 
     Row row;
@@ -442,7 +448,7 @@ std::string toCsv(const std::vector<Row>& rows) {
 
 int main(int argc, char** argv) {
     Settings set;
-    std::vector<std::string> modelNames;
+    std::vector<std::string> modelNames, sceneFiles;
     std::vector<int> resolutions = {16, 32, 64};
     std::string jsonPath, csvPath, device;
     bool deform = false;
@@ -454,10 +460,12 @@ int main(int argc, char** argv) {
         } else if (a == "--deform") {
             deform = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
-                   a == "--cutoff" || a == "--json" || a == "--csv" || a == "--device") {
+                   a == "--cutoff" || a == "--json" || a == "--csv" || a == "--device" || a == "--scene") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
-            if (a == "--models") {
+            if (a == "--scene") {
+                sceneFiles.push_back(v);
+            } else if (a == "--models") {
                 modelNames = splitCommas(v);
                 for (const std::string& m : modelNames)
                     if (m.empty()) return usageError("--models: empty name in \"" + v + "\"");
@@ -484,6 +492,7 @@ int main(int argc, char** argv) {
                 if (w <= 0 || h <= 0 || w > 16384 || h > 16384)
                     return fail("--size " + v + ": width and height must be in 1..16384");
                 set.size = {w, h};
+                set.sizeGiven = true;
             } else if (a == "--cutoff") {
                 char* end = nullptr;
                 set.cutoff = std::strtof(v.c_str(), &end);
@@ -508,7 +517,8 @@ int main(int argc, char** argv) {
 
     std::vector<std::string> looked;
     fs::path assets = findAssets(looked);
-    if (modelNames.empty()) {
+    if (!sceneFiles.empty() && !modelNames.empty()) return usageError("--scene and --models cannot be combined");
+    if (modelNames.empty() && sceneFiles.empty()) {
         modelNames = {"torus", "sphere"};
         if (!assets.empty() && fs::exists(assets / "bunny_lo.glb")) modelNames.push_back("bunny_lo");
     }
@@ -517,6 +527,15 @@ int main(int argc, char** argv) {
         auto m = loadModel(name, assets, looked);
         if (!m) return fail(m.error().message);
         models.push_back(std::move(*m));
+    }
+    for (const std::string& file : sceneFiles) {
+        auto loaded = loadSceneFile(file);
+        if (!loaded) return fail(loaded.error().message);
+        Model m;
+        m.name = fs::path(file).stem().string();
+        m.source = file;
+        m.scene = std::make_shared<const Scene>(std::move(*loaded));
+        models.push_back(std::move(m));
     }
 
     gpu::ContextOptions copt;

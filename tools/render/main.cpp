@@ -8,6 +8,7 @@
 #include "render/grid_dump.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
+#include "render/scene_dump.h"
 #include "scene/mesh_io.h"
 #include "scene/scene.h"
 
@@ -32,6 +33,11 @@ options:
                       path instead of the GPU (the draw still uses Vulkan)
   --dump-grid DIR     write the voxel grid as NumPy .npy files (solid, surface, a, w, cost) and
                       grid.json into DIR
+  --dump-scene DIR    write the resolved scene for an external renderer into DIR: mesh.ply (world
+                      space), scene.json (medium, light, camera) and density.npy when heterogeneous
+                      (tools/reference renders it with Mitsuba)
+  --calibration NAME  paper, paper_scaled or diffusion: how sigma_s, sigma_a become step cost and
+                      exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
   --stats             print per-pass GPU milliseconds and voxel counts
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
@@ -83,7 +89,7 @@ void printStats(const stepmap::Renderer& r) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, device;
+    std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
     int res = -1, msaa = 1, width = -1, height = -1;
     float cutoff = -1.0f;
     bool stats = false, cpu = false, validation = false;
@@ -98,12 +104,18 @@ int main(int argc, char** argv) {
             std::fputs(kUsage, stdout);
             return 0;
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
-                   a == "--msaa" || a == "--cutoff") {
+                   a == "--msaa" || a == "--cutoff" || a == "--dump-scene" || a == "--calibration") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
             else if (a == "--mesh") meshPath = v;
             else if (a == "--dump-grid") dumpDir = v;
+            else if (a == "--dump-scene") sceneDumpDir = v;
+            else if (a == "--calibration") {
+                calibration = v;
+                if (calibration != "paper" && calibration != "paper_scaled" && calibration != "diffusion")
+                    return usageError("--calibration: expected paper, paper_scaled or diffusion, got \"" + calibration + "\"");
+            }
             else if (a == "--device") device = v;
             else if (a == "--res") {
                 if (!parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
@@ -153,6 +165,14 @@ int main(int argc, char** argv) {
     if (res > 0) scene.resolution = res;
     if (width > 0) scene.imageSize = {width, height};
     if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
+    if (!calibration.empty())
+        scene.material.calibration = calibration == "diffusion"      ? stepmap::Calibration::Diffusion
+                                     : calibration == "paper_scaled" ? stepmap::Calibration::PaperScaled
+                                                                     : stepmap::Calibration::Paper;
+    if (!sceneDumpDir.empty()) {
+        stepmap::Status dumped = stepmap::dumpScene(sceneDumpDir, scene);
+        if (!dumped) return fail(dumped.error().message);
+    }
 
     stepmap::gpu::ContextOptions copt;
     copt.deviceSubstring = device;
