@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Fit the radiance scale of each fitted calibration (paper_scaled, diffusion) once, on a fixed
+training subset of the references, and write it where the engine and the tests read it:
+
+- engine/core/calibration_fit.h (kPaperScaledRadianceScale, kDiffusionRadianceScale);
+- tests/data/references/calibration.json (training scenes, resolutions, objective, the fitted
+  scales and the training error), which tests/accuracy_test.cpp checks against the header.
+
+The scale K multiplies the displayed radiance linearly (reference scenes have no specular term),
+so the K that minimises the relMSE summed over every training scene and N has a closed form:
+K = sum(s r / (r^2 + eps)) / sum(s^2 / (r^2 + eps)), for s rendered with K = 1.
+Rebuild after running it (the scale is compiled in), then rerun tools/accuracy.
+
+usage: fit_calibration.py [--training bunny_45,dragon_back] [--res 16,24,32,48,64,96,128]
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import accuracy  # noqa: E402
+import metrics  # noqa: E402
+
+TRAINING = ["bunny_45", "dragon_back"]
+FITTED = ["paper_scaled", "diffusion"]
+
+
+def compiled_scale(render_exe, scene_path, folder):
+    out = os.path.join(folder, "dump")
+    subprocess.run([render_exe, scene_path, "--dump-scene", out, "--res", "4", "--out", os.path.join(folder, "x.exr")],
+                   check=True, capture_output=True)
+    with open(os.path.join(out, "scene.json")) as f:
+        return float(json.load(f)["radiance_scale"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description="fit the calibrations' radiance scales on the training references")
+    ap.add_argument("--training", default=",".join(TRAINING))
+    ap.add_argument("--res", default=",".join(map(str, accuracy.DEFAULT_RES)))
+    ap.add_argument("--build", default=os.path.join(accuracy.ROOT, "build"))
+    a = ap.parse_args()
+    training = a.training.split(",")
+    resolutions = [int(x) for x in a.res.split(",")]
+    render_exe = os.path.join(a.build, "tools", "render", "stepmap-render")
+    os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
+    methods = {m["name"]: m for m in accuracy.load_methods(os.path.join(accuracy.ROOT, "tools", "accuracy", "methods.json"), FITTED)}
+    accuracy.reference_scenes(training)  # checks they exist
+    record = {"training": training, "resolutions": resolutions,
+              "objective": "relMSE (eps = (0.1 * mean reference)^2) summed over the training scenes and resolutions",
+              "calibrations": {}}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in FITTED:
+            num = den = 0.0
+            renders = []
+            k0 = None
+            for scene in training:
+                ref = metrics.read_exr(os.path.join(accuracy.REFS, "exr", scene + ".exr"))
+                mask = metrics.object_mask(ref)
+                r = ref[..., :3][mask].astype(np.float64)
+                eps = (metrics.REL_EPS * r.mean()) ** 2
+                path = accuracy.method_scene(scene, methods[name], tmp)
+                if k0 is None:
+                    k0 = compiled_scale(render_exe, path, tmp)
+                for n in resolutions:
+                    out = os.path.join(tmp, f"{scene}_{name}_{n}.exr")
+                    accuracy.run([render_exe, path, "--res", str(n), "--out", out])
+                    s = metrics.read_exr(out)[..., :3][mask].astype(np.float64) / k0
+                    num += float((s * r / (r * r + eps)).sum())
+                    den += float((s * s / (r * r + eps)).sum())
+                    renders.append((s, r, eps))
+            k = num / den
+            err = float(np.mean([((k * s - r) ** 2 / (r * r + eps)).mean() for s, r, eps in renders]))
+            record["calibrations"][name] = {"radiance_scale": float(f"{k:.6g}"), "training_rel_mse": err}
+            print(f"fit_calibration: {name}: radiance scale {k:.6g} (training relMSE {err:.4g})", file=sys.stderr)
+    ref_json = os.path.join(accuracy.REFS, "calibration.json")
+    with open(ref_json + ".tmp", "w") as f:
+        json.dump(record, f, indent=2)
+        f.write("\n")
+    os.replace(ref_json + ".tmp", ref_json)
+    c = record["calibrations"]
+    header = os.path.join(accuracy.ROOT, "engine", "core", "calibration_fit.h")
+    text = ("// Written by tools/accuracy/fit_calibration.py; do not edit by hand. The fit and its training\n"
+            "// scenes are recorded in tests/data/references/calibration.json (a test checks the two agree).\n"
+            "#pragma once\n\nnamespace stepmap {\n\n"
+            f"inline constexpr float kPaperScaledRadianceScale = {c['paper_scaled']['radiance_scale']:.6g}f;\n"
+            f"inline constexpr float kDiffusionRadianceScale = {c['diffusion']['radiance_scale']:.6g}f;\n\n"
+            "} // namespace stepmap\n")
+    with open(header + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(header + ".tmp", header)
+    print(f"fit_calibration: wrote {ref_json} and {header}; rebuild, then rerun tools/accuracy", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
