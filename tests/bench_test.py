@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""End-to-end checks of stepmap-bench (the timing harness), run by CTest as `bench_cli`:
+- a small run writes JSON and CSV with one row per (model, N) and every field the README names
+  (model, res, dims, fps, frame_ms, one <pass>_ms per pass, dijkstra_ms, ratio = propagate/dijkstra);
+  the step map equals the CPU Dijkstra on that grid (w_max_rel_diff); progress lines go to stderr;
+- --deform makes the deform pass run (its column is filled) while static frames run only the readback;
+- bad input (a missing or broken mesh, N below 2, bad size, an output folder that does not exist)
+  gives exit status 1 and one `error:` line, and writes no output file.
+Timings are never asserted: speed stays out of the test suite.
+usage: bench_test.py path/to/stepmap-bench
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PASSES = ["deform", "voxelize", "light", "propagate", "radiance", "shade", "draw"]
+failures = []
+child_env = dict(os.environ)
+if os.environ.get("STEPMAP_TEST_PRELOAD"):  # the sanitizer job: preload into the program only
+    child_env["LD_PRELOAD"] = os.environ["STEPMAP_TEST_PRELOAD"]
+
+
+def run(bench, args):
+    return subprocess.run([bench] + args, capture_output=True, text=True, timeout=600, env=child_env)
+
+
+def check(name, ok, detail=""):
+    print(("ok   " if ok else "FAIL ") + name + ("" if ok else f": {detail}"))
+    if not ok:
+        failures.append(name)
+
+
+def main():
+    bench = sys.argv[1]
+    tmp = tempfile.mkdtemp(prefix="stepmap-bench-test.")
+    js, cs = os.path.join(tmp, "rows.json"), os.path.join(tmp, "rows.csv")
+    r = run(bench, ["--models", "sphere,torus", "--res", "8,12", "--frames", "2", "--warmup", "1", "--size", "64x48",
+                    "--json", js, "--csv", cs])
+    check("a small run succeeds", r.returncode == 0, r.stderr)
+    check("progress lines on stderr", r.stderr.count("sphere N=") >= 2 and "torus N=12" in r.stderr, r.stderr)
+    rows = json.load(open(js)) if os.path.exists(js) else []
+    check("one JSON row per (model, N)", [(x["model"], x["res"]) for x in rows] ==
+          [("sphere", 8), ("sphere", 12), ("torus", 8), ("torus", 12)], str([(x.get("model"), x.get("res")) for x in rows]))
+    for row in rows:
+        name = f'{row["model"]} N={row["res"]}'
+        missing = [k for k in ["model", "res", "dims", "fps", "frame_ms", "dijkstra_ms", "ratio"] + [p + "_ms" for p in PASSES]
+                   if k not in row]
+        check(f"{name}: every field", not missing, f"missing {missing}")
+        if missing:
+            continue
+        check(f"{name}: dims are 3 positive integers", len(row["dims"]) == 3 and all(int(d) > 2 for d in row["dims"]), row["dims"])
+        check(f"{name}: ratio = propagate_ms / dijkstra_ms",
+              row["dijkstra_ms"] > 0 and abs(row["ratio"] - row["propagate_ms"] / row["dijkstra_ms"]) <= 1e-6 * row["ratio"],
+              f'{row["ratio"]} vs {row["propagate_ms"]} / {row["dijkstra_ms"]}')
+        check(f"{name}: fps = 1000 / frame_ms", abs(row["fps"] * row["frame_ms"] - 1000.0) < 1e-3, f'{row["fps"]} {row["frame_ms"]}')
+        check(f"{name}: no deform pass for a static mesh", row["deform_ms"] is None, row["deform_ms"])
+        check(f"{name}: the step map equals Dijkstra", row.get("w_max_rel_diff", 1) <= 1e-4, row.get("w_max_rel_diff"))
+        check(f"{name}: static frames run only the readback", row.get("steady_passes") == "readback", row.get("steady_passes"))
+    with open(cs) as f:
+        csv_rows = list(csv.DictReader(f))
+    check("CSV has the same rows", [(x["model"], int(x["res"])) for x in csv_rows] == [(x["model"], x["res"]) for x in rows])
+
+    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "2", "--warmup", "1", "--size", "64x48", "--deform", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    check("--deform runs the deform pass every full frame", len(rows) == 1 and (rows[0]["deform_ms"] or 0) > 0, r.stderr)
+
+    out = os.path.join(tmp, "bad.json")
+    bad = [
+        ("missing mesh", ["--models", os.path.join(tmp, "absent.glb")], "no such file"),
+        ("broken mesh", ["--models", os.path.join(ROOT, "tests", "data", "bad", "nan_position.gltf")], "is not finite"),
+        ("N below 2", ["--models", "sphere", "--res", "1"], "at least 2"),
+        ("zero image size", ["--models", "sphere", "--size", "0x5"], "width and height"),
+        ("missing output folder", ["--models", "sphere", "--res", "8", "--json", os.path.join(tmp, "no", "x.json")],
+         "does not exist"),
+    ]
+    for name, args, text in bad:
+        target = args[-1] if args[-2] == "--json" else out
+        r = run(bench, args + ["--frames", "1", "--warmup", "0"] + ([] if "--json" in args else ["--json", out]))
+        errors = [l for l in r.stderr.splitlines() if "error:" in l]
+        check(f"bad input: {name}", r.returncode == 1 and len(errors) == 1 and text in errors[0] and not os.path.exists(target),
+              f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
+    print(f"{len(failures)} failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
