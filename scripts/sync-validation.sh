@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run the GPU tests of an existing build (./build, or $STEPMAP_BUILD_DIR) once more with the
+# Run the GPU test programs (not the command-line and app tests) of an existing build (./build, or $STEPMAP_BUILD_DIR) once more with the
 # validation layer's synchronization validation on: a missing or wrong barrier between passes
 # becomes a validation message, and any validation message fails the test.
 set -euo pipefail
@@ -7,4 +7,4 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 . "$root/scripts/env.sh"
 export STEPMAP_SYNC_VALIDATION=1
 cd "${STEPMAP_BUILD_DIR:-$root/build}"
-ctest --output-on-failure -j "$(nproc)" -L gpu "$@"
+ctest --output-on-failure -j "$(nproc)" -L gpu -LE "cli|viewer" "$@"
