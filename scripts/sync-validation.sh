@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Run the GPU test programs (not the command-line and app tests) of an existing build (./build, or $STEPMAP_BUILD_DIR) once more with the
-# validation layer's synchronization validation on: a missing or wrong barrier between passes
-# becomes a validation message, and any validation message fails the test.
+# Run the GPU test programs of an existing build (./build, or $STEPMAP_BUILD_DIR) once more with
+# the validation layer's synchronization validation on: a missing or wrong barrier between passes
+# becomes a validation message, and any validation message fails the test. The command-line and
+# app tests (labels cli, viewer) are left out: they run the same passes and only add time.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 . "$root/scripts/env.sh"
