@@ -4,7 +4,6 @@
 // is not solid). Writes the per-voxel flags and the surface bits as column masks like the parity
 // bits; heterogeneous media also get their step cost here.
 #extension GL_GOOGLE_include_directive : require
-#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "common.glsl"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
@@ -51,7 +50,8 @@ void main() {
     ivec3 dims = grid.dims.xyz;
     uint column = gl_GlobalInvocationID.x;
     uint solidCount = 0u, surfaceCount = 0u;
-    if (column < uint(dims.x * dims.y)) {
+    if (column >= uint(dims.x * dims.y)) return;
+    {
         int x = int(column) % dims.x, y = int(column) / dims.x;
         uint words = uint(grid.dims.w);
         uint count = uint(dims.x * dims.y * dims.z);
@@ -83,11 +83,7 @@ void main() {
             solid = above;
         }
     }
-    // One atomic per subgroup rather than one per voxel.
-    uint solidTotal = subgroupAdd(solidCount);
-    uint surfaceTotal = subgroupAdd(surfaceCount);
-    if (subgroupElect()) {
-        if (solidTotal != 0u) atomicAdd(counters.voxels.x, solidTotal);
-        if (surfaceTotal != 0u) atomicAdd(counters.voxels.y, surfaceTotal);
-    }
+    // One atomic per column rather than one per voxel.
+    if (solidCount != 0u) atomicAdd(counters.voxels.x, solidCount);
+    if (surfaceCount != 0u) atomicAdd(counters.voxels.y, surfaceCount);
 }
