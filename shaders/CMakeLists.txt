@@ -3,6 +3,7 @@
 set(STEPMAP_SHADERS
   voxelize_columns.comp
   voxelize_classify.comp
+  voxelize_vote.comp
   light_accumulate.comp
   light_sources.comp
   propagate.comp

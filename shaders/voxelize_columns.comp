@@ -1,7 +1,9 @@
 #version 450
-// voxelize, step 1: ray parity along +z. One thread per triangle: for every column whose centre
-// the triangle's xy projection covers (top-left rule), flip the solid bits of every voxel above
-// the crossing. Afterwards a voxel's bit is 1 when an odd number of surfaces lie below its centre.
+// voxelize, step 1: ray parity. One thread per triangle: for every ray whose centre the
+// triangle's projection covers (top-left rule), flip the bits of every voxel beyond the crossing.
+// Afterwards a voxel's bit is 1 when an odd number of surfaces lie before its centre on its ray.
+// Rays run along z for every mesh; an open mesh also gets rays along x and y (push constant), in
+// coordinates with the ray axis last (VoxelizePush), for the vote in voxelize_vote.comp.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "geometry.h"
@@ -11,55 +13,60 @@ layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
-layout(std430, binding = 3) buffer ColumnBits { uint columnBits[]; };
+layout(std430, binding = 3) buffer RayBits { uint rayBits[]; };
+layout(push_constant) uniform Push { VoxelizePush push; };
 
-// Same float operations as voxelCentre, one axis.
-float centreOnAxis(int i, int axis) {
-    precise float c = grid.origin[axis] + (float(i) + 0.5) * grid.origin.w;
+vec3 alongAxis(vec3 p) { return push.axis.x == 0u ? p.yzx : push.axis.x == 1u ? p.zxy : p; }
+ivec3 alongAxis(ivec3 p) { return push.axis.x == 0u ? p.yzx : push.axis.x == 1u ? p.zxy : p; }
+
+// Centre of voxel i on an axis with grid origin o: the same float operations as voxelCentre.
+float centreAt(float o, int i) {
+    precise float c = o + (float(i) + 0.5) * grid.origin.w;
     return c;
 }
 
-// The first column index whose centre is >= lo and the last whose centre is <= hi, on one axis.
+// The first ray index whose centre is >= lo and the last whose centre is <= hi, on one axis.
 // The estimate from a division is within one of the answer; the exact comparisons settle it, so
-// the columns searched are exactly those whose centre lies in the triangle's bounding box.
-ivec2 columnRange(float lo, float hi, int axis, int count) {
-    int first = clamp(int(ceil((lo - grid.origin[axis]) * grid.steps.w - 0.5)), 0, count);
-    if (first < count && centreOnAxis(first, axis) < lo) ++first;
-    if (first > 0 && centreOnAxis(first - 1, axis) >= lo) --first;
-    int last = clamp(int(floor((hi - grid.origin[axis]) * grid.steps.w - 0.5)), -1, count - 1);
-    if (last >= 0 && centreOnAxis(last, axis) > hi) --last;
-    if (last < count - 1 && centreOnAxis(last + 1, axis) <= hi) ++last;
+// the rays searched are exactly those whose centre lies in the triangle's bounding box.
+ivec2 rayRange(float lo, float hi, float o, int count) {
+    int first = clamp(int(ceil((lo - o) * grid.steps.w - 0.5)), 0, count);
+    if (first < count && centreAt(o, first) < lo) ++first;
+    if (first > 0 && centreAt(o, first - 1) >= lo) --first;
+    int last = clamp(int(floor((hi - o) * grid.steps.w - 0.5)), -1, count - 1);
+    if (last >= 0 && centreAt(o, last) > hi) --last;
+    if (last < count - 1 && centreAt(o, last + 1) <= hi) ++last;
     return ivec2(first, last);
 }
 
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= uint(grid.counts.x)) return;
-    vec3 a = positions[indices[3 * t + 0]].xyz;
-    vec3 b = positions[indices[3 * t + 1]].xyz;
-    vec3 c = positions[indices[3 * t + 2]].xyz;
-    ivec3 dims = grid.dims.xyz;
+    vec3 a = alongAxis(positions[indices[3 * t + 0]].xyz);
+    vec3 b = alongAxis(positions[indices[3 * t + 1]].xyz);
+    vec3 c = alongAxis(positions[indices[3 * t + 2]].xyz);
+    ivec3 dims = alongAxis(grid.dims.xyz);
+    vec3 origin = alongAxis(grid.origin.xyz);
     vec2 lo = min(a.xy, min(b.xy, c.xy));
     vec2 hi = max(a.xy, max(b.xy, c.xy));
-    // Most triangles of a fine mesh contain no column centre at all and stop here.
-    ivec2 rx = columnRange(lo.x, hi.x, 0, dims.x);
-    ivec2 ry = columnRange(lo.y, hi.y, 1, dims.y);
-    uint words = uint(grid.dims.w);
-    for (int j = ry.x; j <= ry.y; ++j) {
-        for (int i = rx.x; i <= rx.y; ++i) {
-            vec3 centre = voxelCentre(ivec3(i, j, 0), grid);
+    // Most triangles of a fine mesh contain no ray centre at all and stop here.
+    ivec2 ru = rayRange(lo.x, hi.x, origin.x, dims.x);
+    ivec2 rv = rayRange(lo.y, hi.y, origin.y, dims.y);
+    uint words = push.axis.y;
+    for (int j = rv.x; j <= rv.y; ++j) {
+        for (int i = ru.x; i <= ru.y; ++i) {
+            vec2 centre = vec2(centreAt(origin.x, i), centreAt(origin.y, j));
             float num, den;
-            if (!columnCrossing(a, b, c, centre.xy, num, den)) continue;
-            // First voxel whose centre lies strictly above the crossing.
-            float zCross = num / den;
-            int k0 = clamp(int(ceil((zCross - grid.origin.z) * grid.steps.w - 0.5)), 0, dims.z);
-            while (k0 > 0 && crossingBelow(num, den, voxelCentre(ivec3(i, j, k0 - 1), grid).z)) --k0;
-            while (k0 < dims.z && !crossingBelow(num, den, voxelCentre(ivec3(i, j, k0), grid).z)) ++k0;
+            if (!columnCrossing(a, b, c, centre, num, den)) continue;
+            // First voxel whose centre lies strictly beyond the crossing.
+            float crossing = num / den;
+            int k0 = clamp(int(ceil((crossing - origin.z) * grid.steps.w - 0.5)), 0, dims.z);
+            while (k0 > 0 && crossingBelow(num, den, centreAt(origin.z, k0 - 1))) --k0;
+            while (k0 < dims.z && !crossingBelow(num, den, centreAt(origin.z, k0))) ++k0;
             if (k0 >= dims.z) continue;
             uint base = uint(i + dims.x * j) * words;
             uint w0 = uint(k0) >> 5u;
-            atomicXor(columnBits[base + w0], ~0u << (uint(k0) & 31u));
-            for (uint w = w0 + 1u; w < words; ++w) atomicXor(columnBits[base + w], ~0u);
+            atomicXor(rayBits[base + w0], ~0u << (uint(k0) & 31u));
+            for (uint w = w0 + 1u; w < words; ++w) atomicXor(rayBits[base + w], ~0u);
         }
     }
 }

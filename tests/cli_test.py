@@ -5,6 +5,7 @@
   stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
 - Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
+- An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -93,6 +94,16 @@ def main():
     for field in ["solid", "surface", "a", "w", "cost"]:
         shape = read_npy_shape(os.path.join(dump, field + ".npy"))
         check(f"{field}.npy has the grid's shape", shape == (dims[2], dims[1], dims[0]), f"{shape} vs {dims}")
+    # An open mesh renders, with a warning that counts its boundary edges (skipped without the assets).
+    assets = os.environ.get("STEPMAP_ASSETS", os.path.join(os.path.dirname(ROOT), "shared", "assets"))
+    bunny_open = os.path.join(assets, "bunny_open.glb")
+    if os.path.exists(bunny_open):
+        r = run(render, ["--mesh", bunny_open, "--res", "16", "--size", "64x64", "--out", out])
+        warnings = [l for l in r.stderr.splitlines() if "warning:" in l and "223 boundary edges" in l]
+        check("open mesh renders with a boundary-edge warning", r.returncode == 0 and len(warnings) == 1, r.stderr)
+    else:
+        print(f"skip open mesh warning (no {bunny_open})")
+
     leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
     check("no temporary files left", not leftovers, str(leftovers))
 

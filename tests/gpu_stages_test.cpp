@@ -36,7 +36,7 @@ using test::makeTestScene;
 
 // --- The cases -----------------------------------------------------------------------------
 
-enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen };
+enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen, HoledSphere };
 enum class Medium { Grey, Rgb };
 enum class Density { None, Core, Veins, Random, Serpentine };
 
@@ -120,6 +120,8 @@ Expected<Mesh> meshOf(Shape shape) {
         return makePlate();
     case Shape::Box:
         return makeBox();
+    case Shape::HoledSphere:
+        return makeHoledSphere();
     default:
         break;
     }
@@ -428,11 +430,16 @@ std::string caseName(const ::testing::TestParamInfo<StageCase>& test) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuStages, ::testing::ValuesIn(kCases), caseName);
 
-// The open (scanned) bunny: voxels lit by a single small, grazing triangle test the precision of the
-// light pass's fixed-point sums (at 2^-32 voxel faces per unit, voxel (25, 2, 19) at N = 32 missed
-// 1e-5 relative; the sums now use 2^-40 and round to nearest).
+// Open meshes, voxelized by the vote over rays along x, y and z. The open (scanned) bunny: voxels
+// lit by a single small, grazing triangle test the precision of the light pass's fixed-point sums
+// (at 2^-32 voxel faces per unit, voxel (25, 2, 19) at N = 32 missed 1e-5 relative; the sums now
+// use 2^-40 and round to nearest). The holed sphere has holes facing +x, -y and +z; at N = 48 its
+// rays span two words of bits.
 const StageCase kOpenMeshCases[] = {
     {"bunny_open_n32_grey_back", Shape::BunnyOpen, 32, Medium::Grey, Density::None, true, kBack},
+    {"bunny_open_n64_veins_oblique", Shape::BunnyOpen, 64, Medium::Grey, Density::Veins, true, kOblique},
+    {"holed_sphere_n32_grey_side", Shape::HoledSphere, 32, Medium::Grey, Density::None, true, kSide},
+    {"holed_sphere_n48_rgb_oblique_exact", Shape::HoledSphere, 48, Medium::Rgb, Density::None, false, kOblique},
 };
 
 INSTANTIATE_TEST_SUITE_P(OpenMesh, GpuStages, ::testing::ValuesIn(kOpenMeshCases), caseName);

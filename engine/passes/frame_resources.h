@@ -26,6 +26,7 @@ struct FrameResources {
     uint32_t drawIndexCount = 0;
     // Voxel grid.
     gpu::Buffer columnBits;       // solid parity bits, dims.w words per (x, y) column
+    gpu::Buffer raysX, raysY;     // open meshes: parity along x per (y, z), along y per (z, x)
     gpu::Buffer flags;            // uint per voxel: STEPMAP_FLAG_SOLID | STEPMAP_FLAG_SURFACE
     gpu::Buffer surfaceBits;      // surface voxels as bits, laid out like columnBits
     gpu::Buffer density;          // heterogeneous density samples (a dummy when homogeneous)
@@ -40,6 +41,7 @@ struct FrameResources {
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)
     gpu::Buffer shadeCounters;    // GridCounters: w = unshaded vertices (shade)
     bool heterogeneous = false;
+    bool robustVoxelization = false; // open mesh: vote of parity along x, y and z
     uint32_t channels = 1;
 
     uint32_t voxelCount() const { return uint32_t(grid.dims.x) * uint32_t(grid.dims.y) * uint32_t(grid.dims.z); }

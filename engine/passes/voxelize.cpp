@@ -18,30 +18,57 @@ void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
     VoxelizePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto columns = gpu::createComputePipeline(ctx, {"voxelize_columns.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    auto columns = gpu::createComputePipeline(
+        ctx, {"voxelize_columns.comp", {UB, SB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!columns) return columns.error();
     p.columns = *columns;
     auto classify = gpu::createComputePipeline(
         ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!classify) return classify.error();
     p.classify = *classify;
+    auto vote = gpu::createComputePipeline(ctx, {"voxelize_vote.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!vote) return vote.error();
+    p.vote = *vote;
     return p;
 }
 
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& p) {
     gpu::destroyComputePipeline(ctx, p.columns);
     gpu::destroyComputePipeline(ctx, p.classify);
+    gpu::destroyComputePipeline(ctx, p.vote);
 }
 
 void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& p, const FrameResources& r) {
+    const glm::ivec3 dims = glm::ivec3(r.grid.dims);
     vkCmdFillBuffer(cmd, r.columnBits.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.voxelCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    if (r.robustVoxelization) {
+        vkCmdFillBuffer(cmd, r.raysX.buffer, 0, VK_WHOLE_SIZE, 0);
+        vkCmdFillBuffer(cmd, r.raysY.buffer, 0, VK_WHOLE_SIZE, 0);
+    }
     transferToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.columnBits});
-    gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
+    // Rays along z always; along x and y too for an open mesh (rays: (u, v) count, bits per ray).
+    struct Rays {
+        const gpu::Buffer* bits;
+        uint32_t axis, count, length;
+    };
+    const Rays rays[3] = {{&r.columnBits, 2, uint32_t(dims.x * dims.y), uint32_t(dims.z)},
+                          {&r.raysX, 0, uint32_t(dims.y * dims.z), uint32_t(dims.x)},
+                          {&r.raysY, 1, uint32_t(dims.z * dims.x), uint32_t(dims.y)}};
+    for (int i = 0; i < (r.robustVoxelization ? 3 : 1); ++i) {
+        shader::VoxelizePush push{{rays[i].axis, (rays[i].length + 31) / 32, 0, 0}};
+        gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, rays[i].bits}, &push);
+        gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
+    }
     gpu::computeToComputeBarrier(ctx, cmd);
+    const uint32_t columns = uint32_t(dims.x) * uint32_t(dims.y);
+    if (r.robustVoxelization) {
+        gpu::bindCompute(ctx, cmd, p.vote, {&r.gridParams, &r.columnBits, &r.raysX, &r.raysY});
+        gpu::dispatchThreads(cmd, p.vote, {columns, 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+    }
     gpu::bindCompute(ctx, cmd, p.classify, {&r.gridParams, &r.columnBits, &r.flags, &r.voxelCounters, &r.density, &r.cost, &r.surfaceBits});
-    gpu::dispatchThreads(cmd, p.classify, {uint32_t(r.grid.dims.x) * uint32_t(r.grid.dims.y), 1, 1});
+    gpu::dispatchThreads(cmd, p.classify, {columns, 1, 1});
 }
 
 } // namespace stepmap::passes

@@ -1,8 +1,10 @@
 // voxelize: solid voxelization of the mesh on the GPU, every frame it changes (PAPER.md,
-// Pipeline 1). Ray parity along z (voxelize_columns.comp), then solid/surface classification and,
-// for heterogeneous media, the per-voxel step cost (voxelize_classify.comp).
-// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, flags,
-// surfaceBits, cost, voxelCounters.
+// Pipeline 1). Ray parity along z (voxelize_columns.comp); for an open mesh
+// (FrameResources::robustVoxelization) also along x and y and a 2-of-3 vote
+// (voxelize_vote.comp); then solid/surface classification and, for heterogeneous media, the
+// per-voxel step cost (voxelize_classify.comp).
+// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, raysX, raysY,
+// flags, surfaceBits, cost, voxelCounters.
 #pragma once
 
 #include "core/error.h"
@@ -14,6 +16,7 @@ namespace stepmap::passes {
 struct VoxelizePass {
     gpu::ComputePipeline columns;
     gpu::ComputePipeline classify;
+    gpu::ComputePipeline vote;
 };
 
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous);

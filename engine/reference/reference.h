@@ -36,8 +36,11 @@ struct VoxelGrid {
 // top-left rule for points on shared edges). `positions`/`indices` are in the grid's frame.
 // Surface: solid with at least one of the 6 face neighbours not solid (outside the grid counts as
 // not solid). Fills spec, solid and surface; resizes the other arrays to match.
+// `robust` (for open meshes, Mesh::boundaryEdges > 0): the same parity test also along x (rays
+// through (cy, cz), coordinates seen as (y, z, x)) and along y ((z, x, y)); a voxel is solid when
+// at least two of the three directions say so, so a ray through a hole cannot leak on its own.
 VoxelGrid voxelize(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
-                   const GridSpec& spec);
+                   const GridSpec& spec, bool robust = false);
 
 // Light initialisation, eq. (1)-(2), for a directional light travelling along `lightDir` (unit,
 // grid frame). A triangle t contributes to every *surface* voxel whose box grown to twice its

@@ -91,7 +91,7 @@ struct Renderer::Impl {
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
-        graph::ResourceId columnBits, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
+        graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
@@ -123,7 +123,7 @@ struct Renderer::Impl {
 
     std::vector<gpu::Buffer*> allBuffers() {
         return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
-                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum,
+                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY, &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum,
                 &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.vertexRadiance, &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
@@ -206,6 +206,10 @@ struct Renderer::Impl {
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
             {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
             {&res.surfaceBits, words * 4, SB, MemoryKind::DeviceLocal, "surfaceBits"},
+            {&res.raysX, res.robustVoxelization ? uint64_t(spec.dims.y) * spec.dims.z * ((spec.dims.x + 31) / 32) * 4 : 16, SB,
+             MemoryKind::DeviceLocal, "raysX"},
+            {&res.raysY, res.robustVoxelization ? uint64_t(spec.dims.z) * spec.dims.x * ((spec.dims.y + 31) / 32) * 4 : 16, SB,
+             MemoryKind::DeviceLocal, "raysY"},
             {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
             {&res.cost, res.heterogeneous ? perChannel : 16, SB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
@@ -290,6 +294,8 @@ struct Renderer::Impl {
         id.columnBits = buffer("columnBits", res.columnBits);
         id.flags = buffer("voxelFlags", res.flags);
         id.surfaceBits = buffer("surfaceBits", res.surfaceBits);
+        id.raysX = buffer("raysX", res.raysX);
+        id.raysY = buffer("raysY", res.raysY);
         id.cost = buffer("stepCost", res.cost);
         id.voxelCounters = buffer("voxelCounters", res.voxelCounters);
         id.accum = buffer("lightSums", res.accum);
@@ -314,6 +320,8 @@ struct Renderer::Impl {
                 .read(id.weldedIndices, Usage::StorageRead)
                 .read(id.density, Usage::StorageRead)
                 .write(id.columnBits, Usage::StorageWrite)
+                .write(id.raysX, Usage::StorageWrite)
+                .write(id.raysY, Usage::StorageWrite)
                 .write(id.flags, Usage::StorageWrite)
                 .write(id.surfaceBits, Usage::StorageWrite)
                 .write(id.cost, Usage::StorageWrite)
@@ -435,7 +443,7 @@ struct Renderer::Impl {
         const Mesh& mesh = scene.mesh;
         std::vector<uint32_t> weldedIdx(mesh.indices.size());
         for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
-        cpuGrid = reference::voxelize(mesh.weldedPositions, weldedIdx, spec);
+        cpuGrid = reference::voxelize(mesh.weldedPositions, weldedIdx, spec, res.robustVoxelization);
         cpuGrid.channels = int(res.channels);
         reference::light(mesh.weldedPositions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
@@ -476,6 +484,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.options = options;
     m.res.channels = scene.material.isGrey() ? 1 : 3;
     m.res.heterogeneous = scene.material.isHeterogeneous();
+    m.res.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
     m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
     m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
     m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());

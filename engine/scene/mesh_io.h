@@ -27,6 +27,10 @@ void normaliseMesh(Mesh& mesh);
 // its poles on y; the torus lies in the xy plane around the z axis (face-on to a camera on +z);
 // the box and the plate (thin along z) have every face subdivided into a grid, with flat normals.
 Mesh makeSphere(float radius = 0.5f, int segments = 48, int rings = 32);
+// The sphere above with three round holes cut in it, facing +x, -y and +z, each `holeDegrees`
+// in angular radius: an open mesh (boundaryEdges > 0) for testing voxelization of meshes that
+// are not watertight. Every vertex is kept, so its bounds are the closed sphere's.
+Mesh makeHoledSphere(float radius = 0.5f, float holeDegrees = 25.0f);
 Mesh makeTorus(float majorRadius = 0.35f, float minorRadius = 0.15f, int segments = 64, int sides = 32);
 Mesh makeBox(glm::vec3 halfExtent = glm::vec3(0.5f, 0.3f, 0.2f));
 Mesh makePlate(float width = 1.0f, float height = 0.7f, float thickness = 0.05f); // a thin box

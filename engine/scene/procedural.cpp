@@ -107,6 +107,25 @@ Mesh makeSphere(float radius, int segments, int rings) {
     return finalized(std::move(mesh));
 }
 
+Mesh makeHoledSphere(float radius, float holeDegrees) {
+    Mesh sphere = makeSphere(radius);
+    Mesh mesh;
+    mesh.name = "holed sphere";
+    mesh.positions = sphere.positions; // all kept, so the bounds are the closed sphere's
+    mesh.normals = sphere.normals;
+    const float cosHole = std::cos(holeDegrees * std::numbers::pi_v<float> / 180.0f);
+    const glm::vec3 holes[3] = {{1.0f, 0.0f, 0.0f}, {0.0f, -1.0f, 0.0f}, {0.0f, 0.0f, 1.0f}};
+    for (size_t t = 0; t < sphere.indices.size(); t += 3) {
+        glm::vec3 centroid = (sphere.positions[sphere.indices[t]] + sphere.positions[sphere.indices[t + 1]] +
+                              sphere.positions[sphere.indices[t + 2]]) / 3.0f;
+        glm::vec3 d = glm::normalize(centroid);
+        bool inHole = false;
+        for (const glm::vec3& h : holes) inHole |= glm::dot(d, h) > cosHole;
+        if (!inHole) mesh.indices.insert(mesh.indices.end(), sphere.indices.begin() + t, sphere.indices.begin() + t + 3);
+    }
+    return finalized(mesh);
+}
+
 Mesh makeTorus(float majorRadius, float minorRadius, int segments, int sides) {
     segments = std::max(segments, 3);
     sides = std::max(sides, 3);

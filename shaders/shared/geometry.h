@@ -66,6 +66,19 @@ SHADER_INLINE bool crossingBelow(float zNumerator, float zDenominator, float z) 
     return zNumerator < rhs;
 }
 
+// Solid voxels of an open mesh from parity tests along z, x and y (bit per voxel; also 32 voxels
+// at once as masks). `reliable*` has a voxel's bit set where that voxel's ray along the axis met an
+// even number of crossings over its whole length: a ray through a hole misses one and is odd, and
+// then its parity is inverted from the hole on. The vote is the majority of the three, except
+// where exactly one ray is reliable: then that ray alone decides (two odd rays may both be wrong).
+SHADER_INLINE uint voteSolid(uint alongZ, uint alongX, uint alongY, uint reliableZ, uint reliableX, uint reliableY) {
+    uint majority = (alongZ & alongX) | (alongZ & alongY) | (alongX & alongY);
+    uint onlyZ = reliableZ & ~reliableX & ~reliableY;
+    uint onlyX = reliableX & ~reliableZ & ~reliableY;
+    uint onlyY = reliableY & ~reliableZ & ~reliableX;
+    return (onlyZ & alongZ) | (onlyX & alongX) | (onlyY & alongY) | (~(onlyZ | onlyX | onlyY) & majority);
+}
+
 // --- Triangle / axis-aligned box overlap (Akenine-Moeller 2001, separating axis theorem). ---
 
 SHADER_INLINE vec3 crossPrecise(vec3 u, vec3 v) {

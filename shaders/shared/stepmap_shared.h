@@ -52,6 +52,13 @@ struct ChannelPush {
     uvec4 value;   // x = channel, y = voxel count, z = walk axis (propagate), w unused
 };
 
+// voxelize_columns: which way the parity rays run. The shader sees coordinates with that axis
+// last: along x (y, z, x), along y (z, x, y), along z (x, y, z); a ray's bits are stored as a
+// column of `words` uints per (u, v), u fastest. Open meshes vote over all three axes.
+struct VoxelizePush {
+    uvec4 axis;    // x = 0, 1, 2 for rays along x, y, z; y = words per ray; zw unused
+};
+
 SHADER_NS_END
 
 #ifdef __cplusplus
@@ -59,6 +66,7 @@ static_assert(sizeof(stepmap::shader::GridParams) == 9 * 16);
 static_assert(sizeof(stepmap::shader::PropagateControl) == 64);
 static_assert(sizeof(stepmap::shader::GridCounters) == 16);
 static_assert(sizeof(stepmap::shader::ChannelPush) == 16);
+static_assert(sizeof(stepmap::shader::VoxelizePush) == 16);
 #endif
 
 #endif

@@ -148,7 +148,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "stepmap-render: warning: %s: skipped %u zero-area triangles\n", scene.meshSource.c_str(),
                      scene.mesh.degenerateTriangles);
     if (scene.mesh.boundaryEdges > 0)
-        std::fprintf(stderr, "stepmap-render: warning: %s: the mesh is not closed (%u boundary edges); the solid may leak\n",
+        std::fprintf(stderr, "stepmap-render: warning: %s: the mesh is not closed (%u boundary edges); voxelizing it by a vote of "
+                     "ray parity along x, y and z\n",
                      scene.meshSource.c_str(), scene.mesh.boundaryEdges);
     if (res > 0) scene.resolution = res;
     if (width > 0) scene.imageSize = {width, height};
