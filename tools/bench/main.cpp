@@ -34,8 +34,9 @@ Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: set
 milliseconds (from the passes' timestamps), frame wall time and FPS, and the CPU Dijkstra reference
 on the same voxel grid. The main table shows "full" frames, where every pass is forced to run
 again each frame; the second shows the static steady state (the frame graph skips passes whose
-inputs did not change), frames where only the camera moves, and the ratio propagate (GPU) /
-Dijkstra (CPU). A progress line per row goes to stderr.
+inputs did not change), frames where only the camera moves and frames where only the light moves
+(the passes that ran are listed); the third the ratio propagate (GPU) / Dijkstra (CPU). A progress
+line per row goes to stderr.
 
 options:
   --models LIST     comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon,
@@ -105,8 +106,8 @@ struct Row {
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
     double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
-    double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0;
-    std::string steadyPasses, viewPasses; // what still ran in a static frame, in a camera-only frame
+    double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0, lightMs = 0, lightFps = 0;
+    std::string steadyPasses, viewPasses, lightPasses; // what still ran in a static, camera-only, light-only frame
     double dijkstraMs = 0;
     std::optional<double> ratio;
     double wMaxRelDiff = 0; // GPU step map vs Dijkstra's, below the cutoff depth
@@ -325,6 +326,21 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.viewPasses = ranPasses();
     row.viewMs = median(*view);
     row.viewFps = 1000.0 / row.viewMs;
+
+    // (d) Only the light moves (a static mesh): everything but voxelize reruns.
+    DirectionalLight moving = scene.light;
+    int step = 0;
+    auto lit = runFrames(
+        [&] {
+            float angle = 0.02f * float(++step);
+            moving.direction = glm::normalize(scene.light.direction + glm::vec3(std::sin(angle), 0.0f, 0.0f) * 0.2f);
+            r.setLight(moving);
+        },
+        false, nullptr);
+    if (!lit) return lit.error();
+    row.lightPasses = ranPasses();
+    row.lightMs = median(*lit);
+    row.lightFps = 1000.0 / row.lightMs;
     return row;
 }
 
@@ -354,17 +370,20 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
         std::printf(" %9.2f %8.2f %8.2f %7.1f\n", r.frameMs, r.frameMin, r.frameMax, r.fps);
     }
-    std::printf("\nstatic frames (nothing changes), camera-only frames, and the CPU reference "
+    std::printf("\nstatic frames (nothing changes), camera-only and light-only frames, and the CPU reference "
                 "(single-threaded Dijkstra,\n"
                 "median of %d, on the GPU's grid); gpu/cpu = propagate GPU ms / Dijkstra ms\n",
                 set.dijkstraRuns);
-    std::printf("%-10s %4s %9s %8s %-10s %9s %8s %-14s %7s %10s %12s %9s\n", "model", "N", "static ms", "fps",
-                "runs", "camera ms", "fps", "runs", "rounds", "propagate", "dijkstra ms", "gpu/cpu");
+    std::printf("%-10s %4s %9s %8s %-10s %9s %8s %-14s %8s %8s %-s\n", "model", "N", "static ms", "fps",
+                "runs", "camera ms", "fps", "runs", "light ms", "fps", "runs");
     for (const Row& r : rows)
-        std::printf("%-10.10s %4d %9.2f %8.1f %-10s %9.2f %8.1f %-14s %7u %s %12.3f %s\n", r.model.c_str(),
-                    r.res, r.steadyMs, r.steadyFps, r.steadyPasses.c_str(), r.viewMs, r.viewFps,
-                    r.viewPasses.c_str(), r.rounds, cell(r.passMs[3], 10, 3).c_str(), r.dijkstraMs,
-                    cell(r.ratio, 9, 3).c_str());
+        std::printf("%-10.10s %4d %9.2f %8.1f %-10s %9.2f %8.1f %-14s %8.2f %8.1f %s\n", r.model.c_str(), r.res,
+                    r.steadyMs, r.steadyFps, r.steadyPasses.c_str(), r.viewMs, r.viewFps, r.viewPasses.c_str(),
+                    r.lightMs, r.lightFps, r.lightPasses.c_str());
+    std::printf("\n%-10s %4s %7s %10s %12s %9s\n", "model", "N", "rounds", "propagate", "dijkstra ms", "gpu/cpu");
+    for (const Row& r : rows)
+        std::printf("%-10.10s %4d %7u %s %12.3f %s\n", r.model.c_str(), r.res, r.rounds, cell(r.passMs[3], 10, 3).c_str(),
+                    r.dijkstraMs, cell(r.ratio, 9, 3).c_str());
 }
 
 nlohmann::json toJson(const Row& r) {
@@ -393,6 +412,9 @@ nlohmann::json toJson(const Row& r) {
         {"view_frame_ms", r.viewMs},
         {"view_fps", r.viewFps},
         {"view_passes", r.viewPasses},
+        {"light_frame_ms", r.lightMs},
+        {"light_fps", r.lightFps},
+        {"light_passes", r.lightPasses},
         {"dijkstra_ms", r.dijkstraMs},
         {"ratio", opt(r.ratio)},
         {"propagation_rounds", r.rounds},
