@@ -20,7 +20,8 @@ using reference::voxelize;
 // Mesh positions by welded vertex and triangle indices into them, as the renderer voxelizes.
 std::vector<uint32_t> weldedIndices(const Mesh& m) {
     std::vector<uint32_t> out(m.indices.size());
-    for (size_t i = 0; i < out.size(); ++i) out[i] = m.weldIndex[m.indices[i]];
+    for (size_t i = 0; i < out.size(); ++i)
+        out[i] = m.weldIndex[m.indices[i]];
     return out;
 }
 
@@ -28,7 +29,9 @@ VoxelGrid voxelizeMesh(const Mesh& m, const GridSpec& spec, bool robust) {
     return voxelize(m.weldedPositions, weldedIndices(m), spec, robust);
 }
 
-size_t solidCount(const VoxelGrid& g) { return size_t(std::count(g.solid.begin(), g.solid.end(), uint8_t(1))); }
+size_t solidCount(const VoxelGrid& g) {
+    return size_t(std::count(g.solid.begin(), g.solid.end(), uint8_t(1)));
+}
 
 // The solid grown (grow = true) or shrunk by `steps` voxels through face neighbours; outside the
 // grid counts as empty.
@@ -81,7 +84,8 @@ Comparison compare(const VoxelGrid& open, const VoxelGrid& closed) {
     for (int z = 0; z < s.dims.z; ++z)
         for (int y = 0; y < s.dims.y; ++y)
             for (int x = 0; x < s.dims.x; ++x) {
-                bool padding = x == 0 || y == 0 || z == 0 || x == s.dims.x - 1 || y == s.dims.y - 1 || z == s.dims.z - 1;
+                bool padding =
+                    x == 0 || y == 0 || z == 0 || x == s.dims.x - 1 || y == s.dims.y - 1 || z == s.dims.z - 1;
                 if (padding && open.solid[s.index(x, y, z)]) ++c.paddingSolid;
             }
     return c;
@@ -111,7 +115,8 @@ TEST(ReferenceOpenMesh, HoledSphereNeedsTheVoteAndGetsItsInteriorBack) {
         EXPECT_GT(parity.paddingSolid, size_t(N)) << "N = " << N << ": the test mesh should make parity leak";
 
         Comparison robust = compare(voxelizeMesh(holed, spec, true), reference);
-        expectFilledWithoutLeaks(robust, solidCount(reference), ("holed sphere, N = " + std::to_string(N)).c_str());
+        expectFilledWithoutLeaks(robust, solidCount(reference),
+                                 ("holed sphere, N = " + std::to_string(N)).c_str());
     }
 }
 
@@ -129,7 +134,8 @@ TEST(ReferenceOpenMesh, ScannedBunnyWithOpenBaseMatchesTheWatertightBunny) {
         const GridSpec spec = fitGrid(closed->bounds(), N);
         VoxelGrid reference = voxelizeMesh(*closed, spec, false);
         Comparison robust = compare(voxelizeMesh(*open, spec, true), reference);
-        expectFilledWithoutLeaks(robust, solidCount(reference), ("open bunny, N = " + std::to_string(N)).c_str());
+        expectFilledWithoutLeaks(robust, solidCount(reference),
+                                 ("open bunny, N = " + std::to_string(N)).c_str());
     }
 }
 
