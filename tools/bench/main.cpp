@@ -176,6 +176,11 @@ Expected<Model> loadModel(const std::string& name, const fs::path& assets,
     if (!mesh) return makeError("model \"" + name + "\": " + mesh.error().message);
     m.mesh = std::move(*mesh);
     if (!procedural) normaliseMesh(m.mesh); // as stepmap-render --mesh: longest side 1, centred
+    if (m.mesh.boundaryEdges > 0)
+        std::fprintf(stderr,
+                     "stepmap-bench: warning: %s: the mesh is not closed (%u boundary edges); voxelizing it by a vote "
+                     "of ray parity along x, y and z\n",
+                     m.source.c_str(), m.mesh.boundaryEdges);
     return m;
 }
 
