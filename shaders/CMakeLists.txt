@@ -7,6 +7,7 @@ set(STEPMAP_SHADERS
   deform_fit.comp
   voxelize_columns.comp
   voxelize_classify.comp
+  voxelize_vote.comp
   light_accumulate.comp
   light_sources.comp
   propagate_init.comp

@@ -6,6 +6,7 @@
 - Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
 - A mesh with zero-area triangles renders, with one warning that counts them.
+- An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -109,6 +110,16 @@ def main():
     check("zero-area triangles are skipped with a counted warning",
           r.returncode == 0 and os.path.exists(cube) and len(warnings) == 1 and "skipped 2 zero-area triangles" in warnings[0]
           and "2 degenerate triangles skipped" in r.stdout, f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
+
+    # An open mesh renders, with a warning that counts its boundary edges (skipped without the assets).
+    assets = os.environ.get("STEPMAP_ASSETS", os.path.join(os.path.dirname(ROOT), "shared", "assets"))
+    bunny_open = os.path.join(assets, "bunny_open.glb")
+    if os.path.exists(bunny_open):
+        r = run(render, ["--mesh", bunny_open, "--res", "16", "--size", "64x64", "--out", out])
+        warnings = [l for l in r.stderr.splitlines() if "warning:" in l and "223 boundary edges" in l]
+        check("open mesh renders with a boundary-edge warning", r.returncode == 0 and len(warnings) == 1, r.stderr)
+    else:
+        print(f"skip open mesh warning (no {bunny_open})")
 
     leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
     check("no temporary files left", not leftovers, str(leftovers))

@@ -60,6 +60,13 @@ struct PropagatePush {
     uvec4 value;   // x = round (its work list is x % 2), y = voxel count, z = bricks per channel, w = channels
 };
 
+// voxelize_columns: which way the parity rays run. The shader sees coordinates with that axis
+// last: along x (y, z, x), along y (z, x, y), along z (x, y, z); a ray's bits are stored as a
+// column of `words` uints per (u, v), u fastest. Open meshes vote over all three axes.
+struct VoxelizePush {
+    uvec4 axis;    // x = 0, 1, 2 for rays along x, y, z; y = words per ray; zw unused
+};
+
 SHADER_NS_END
 
 #ifdef __cplusplus
@@ -67,6 +74,7 @@ static_assert(sizeof(stepmap::shader::GridParams) == 9 * 16);
 static_assert(sizeof(stepmap::shader::PropagateControl) == 48);
 static_assert(sizeof(stepmap::shader::GridCounters) == 16);
 static_assert(sizeof(stepmap::shader::PropagatePush) == 16);
+static_assert(sizeof(stepmap::shader::VoxelizePush) == 16);
 #endif
 
 #endif
