@@ -125,7 +125,10 @@ def headless(viewer):
     _, base = frames(viewer, tmp, "base", base_args)
     for name, script, least in [("orbit drag", "1:drag 80 0", 1.0), ("light drag", "1:lightdrag 0 120", 0.5),
                                 ("key L turns the light", "1:key L", 0.5), ("zoom", "1:scroll 3", 1.0),
-                                ("radiance-only view", "1:key 5", 0.5), ("pause", "0:key space", 0.3)]:
+                                ("radiance-only view", "1:key 5", 0.5), ("pause", "0:key space", 0.3),
+                                ("next deformer (live)", "1:key D", 0.3),
+                                ("deformer off (new static renderer)", "1:key D;1:key D;1:key D;1:key D", 0.3),
+                                ("next model", "1:key M", 1.0)]:
         r, imgs = frames(viewer, tmp, name.replace(" ", "_"), base_args + ["--script", script])
         ok = r.returncode == 0 and len(imgs) == 2 and len(base) == 2
         check(f"{name}: same first frame", ok and mean_abs(imgs[0], base[0]) == 0.0,

@@ -103,6 +103,13 @@ void handleKey(ViewerState& s, int key) {
     case 'C':
         st.cpuReference = !st.cpuReference;
         break;
+    case 'M':
+        st.model = (st.model + 1) % std::max(1, s.modelCount);
+        break;
+    case 'D': // the next deformer; Session::sync skips the glTF animation on a mesh without one
+        st.motion.deform.kind =
+            DeformKind((int(st.motion.deform.kind) + 1) % (int(DeformKind::Animation) + 1));
+        break;
     case 'L':
         s.light.azimuthDegrees = std::fmod(s.light.azimuthDegrees + 45.0f, 360.0f);
         break;

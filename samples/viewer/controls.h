@@ -60,6 +60,7 @@ struct Settings {
 
 struct ViewerState {
     Settings settings;
+    int modelCount = 1; // for the M key
     OrbitCamera camera;
     LightControl light;
     OrbitCamera homeCamera; // what R resets to

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
 
     ViewerState state;
     state.settings.model = int(found - models.begin());
+    state.modelCount = int(models.size());
     state.settings.resolution = options.resolution;
     state.settings.cpuReference = options.cpuReference;
     state.settings.vsync = options.vsync;

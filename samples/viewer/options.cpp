@@ -50,6 +50,8 @@ const char* kControls = R"(  left drag           orbit the camera
   space               pause / resume the motion
   . (period)          step one frame while paused
   [ / ]               resolution N down / up by 8
+  M                   next model
+  D                   next deformer (none, twist, bend, breathe, the glTF animation)
   C                   GPU / CPU reference path
   L                   turn the light 45 degrees about the vertical axis
   0 - 4               debug view: none, voxel points, voxel boxes, step map slice, surface voxels

@@ -34,8 +34,8 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {
         if (const Renderer* r = session.renderer()) {
             const FrameStats& st = r->stats();
-            ImGui::Text("grid %dx%dx%d, %u solid, %u surface", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z,
-                        st.solidVoxels, st.surfaceVoxels);
+            ImGui::Text("grid %dx%dx%d", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z);
+            ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
             double total = 0.0;
             for (const PassTiming& p : st.passes) {

@@ -1,5 +1,6 @@
 #include "session.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "scene/mesh_io.h"
@@ -41,6 +42,9 @@ Expected<Mesh> Session::meshFor(int model) {
 
 Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
     Settings& s = state.settings;
+    if (applied_ && applied_->model == s.model && s.motion.deform.kind == DeformKind::Animation &&
+        std::find(deformKinds_.begin(), deformKinds_.end(), DeformKind::Animation) == deformKinds_.end())
+        s.motion.deform.kind = DeformKind::None; // the D key cycles past the animation of a mesh without one
     if (!renderer_ || !applied_ || needsNewRenderer(*applied_, s) || imageSize != imageSize_) {
         auto mesh = meshFor(s.model);
         if (!mesh) return mesh.error();
@@ -54,7 +58,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
                 s.motion.deform.kind = DeformKind::Twist;
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
-            return makeError(models_[size_t(s.model)].name + " has no glTF animation");
+            s.motion.deform.kind = DeformKind::None;
         Scene scene = defaultScene();
         // The default tilt is for the torus (its ring faces the camera); other models start upright.
         if (models_[size_t(s.model)].source != "procedural:torus")
