@@ -2,7 +2,7 @@
 if(TARGET stepmap-viewer)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME viewer_headless COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/viewer_test.py
-           $<TARGET_FILE:stepmap-viewer> headless WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+           $<TARGET_FILE:stepmap-viewer> headless $<TARGET_FILE:stepmap-render> WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(viewer_headless PROPERTIES LABELS "gpu;cli;viewer" ENVIRONMENT "STEPMAP_VALIDATION=1" TIMEOUT 600)
   add_test(NAME viewer_window COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/viewer_test.py
            $<TARGET_FILE:stepmap-viewer> window WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

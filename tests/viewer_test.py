@@ -1,17 +1,20 @@
 #!/usr/bin/env python3
 """End-to-end checks of stepmap-viewer, as a user (or CI) runs it.
 
-Usage: viewer_test.py <stepmap-viewer> headless|window
+Usage: viewer_test.py <stepmap-viewer> headless <stepmap-render> | viewer_test.py <stepmap-viewer> window
 
 headless: bad input gives one error line and a nonzero exit; --headless writes N PNG frames that
           show the object and differ from each other only where the object is (it moves);
           scripted input (orbit, light, radiance-only view, CPU reference path) changes the image
-          through the same handlers the window uses, and a run is deterministic.
+          through the same handlers the window uses, and a run is deterministic; a scene file
+          renders as stepmap-render renders it, and every bad scene or glTF file of tests/data/bad
+          fails with its message.
 window:   under Xvfb (xvfb-run) on lavapipe the window opens, runs a few seconds, survives scripted
           resizes and writes a screenshot that shows the object and the panel. Skipped (exit 77)
           without xvfb-run.
 """
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -76,7 +79,17 @@ def mean_abs(a, b):
     return float(np.abs(a.astype(float) - b.astype(float)).mean())
 
 
-def headless(viewer):
+def bad_scene_cases(bad):
+    rows = []
+    with open(os.path.join(bad, "README.md")) as f:
+        for line in f:
+            m = re.match(r"\|\s*`([^`]+)`\s*\|\s*`([^`]+)`\s*\|", line)
+            if m:
+                rows.append((m.group(1), m.group(2)))
+    return rows
+
+
+def headless(viewer, render):
     tmp = tempfile.mkdtemp(prefix="stepmap-viewer-")
     r = run(viewer, ["--help"])
     check("--help lists options and controls", r.returncode == 0 and "--headless" in r.stdout and "orbit the camera" in r.stdout,
@@ -99,7 +112,24 @@ def headless(viewer):
     expect_error(viewer, "unknown option", ["--frobnicate"], "unknown option", code=2)
     nodisplay = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
     expect_error(viewer, "no display", ["--frames", "1"], "cannot open a window", env=nodisplay)
+    cases = bad_scene_cases(bad)
+    check("bad-input table is not empty", len(cases) >= 10, str(cases))
+    for fname, substring in cases:
+        path = os.path.join(bad, fname)
+        args = [path] if fname.endswith(".json") else ["--mesh", path]
+        expect_error(viewer, f"bad input {fname}", args + ["--headless", "--out", os.path.join(tmp, "d")], substring)
     check("no stray output from bad runs", not os.path.exists(os.path.join(tmp, "d")), os.listdir(tmp))
+
+    # A scene file starts the viewer where stepmap-render renders it (same renderer, same scene).
+    scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "scenes", "sphere_side.json")
+    ref = os.path.join(tmp, "render.png")
+    rr = run(render, [scene, "--out", ref])
+    r = run(viewer, [scene, "--headless", "--frames", "1", "--out", os.path.join(tmp, "scene")])
+    ok = rr.returncode == 0 and r.returncode == 0
+    if ok:
+        a, b = read_png(os.path.join(tmp, "scene", "frame_0000.png")), read_png(ref)
+    check("a scene file renders as stepmap-render renders it", ok and a.shape == b.shape and mean_abs(a, b) < 0.05,
+          (rr.stderr + r.stderr) if not ok else f"shapes {a.shape} {b.shape}, mean abs {mean_abs(a, b) if a.shape == b.shape else '-'}")
 
     # The moving default scene: N frames, each showing the object, differing only where it is.
     r, imgs = frames(viewer, tmp, "default", ["--frames", "4", "--dt", "0.5"])
@@ -186,7 +216,7 @@ def main():
         if code == 77:
             return 77
     else:
-        headless(viewer)
+        headless(viewer, sys.argv[3])
     print(f"{passed} passed, {len(failures)} failed")
     return 1 if failures else 0
 

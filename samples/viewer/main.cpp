@@ -1,6 +1,7 @@
 // stepmap-viewer: the sample app. It wires options, models and the controls to a Session, in a
 // window (window.cpp) or headless (headless.cpp).
 #include <algorithm>
+#include <memory>
 #include <string>
 
 #include "app.h"
@@ -16,7 +17,20 @@ int main(int argc, char** argv) {
     if (!script) return fail(script.error().message);
 
     std::vector<ModelEntry> models = listModels(findAssets(argv[0]), options.mesh);
-    std::string startName = options.model.empty() ? (options.mesh.empty() ? "torus" : "mesh") : options.model;
+    // Files given on the command line are checked before any window opens.
+    if (!options.mesh.empty()) {
+        auto mesh = loadModel(models.back());
+        if (!mesh) return fail(mesh.error().message);
+    }
+    std::shared_ptr<const Scene> sceneFile;
+    if (!options.scenePath.empty()) {
+        auto loaded = loadSceneFile(options.scenePath);
+        if (!loaded) return fail(loaded.error().message);
+        sceneFile = std::make_shared<const Scene>(std::move(*loaded));
+        models.push_back({"scene", sceneFile->meshSource, sceneFile});
+    }
+    std::string startName = options.model;
+    if (startName.empty()) startName = sceneFile ? "scene" : (options.mesh.empty() ? "torus" : "mesh");
     auto found =
         std::find_if(models.begin(), models.end(), [&](const ModelEntry& m) { return m.name == startName; });
     if (found == models.end()) {
@@ -26,21 +40,31 @@ int main(int argc, char** argv) {
         std::string hint = startName == "mesh" ? " (give the file with --mesh)" : "";
         return fail("--model " + startName + ": no such model" + hint + "; available: " + names);
     }
-    // A glTF given on the command line is checked before any window opens.
-    if (!options.mesh.empty()) {
-        auto mesh = loadModel(models.back());
-        if (!mesh) return fail(mesh.error().message);
-    }
 
     ViewerState state;
-    state.settings.model = int(found - models.begin());
+    Settings& st = state.settings;
+    st.model = int(found - models.begin());
     state.modelCount = int(models.size());
-    state.settings.resolution = options.resolution;
-    state.settings.cpuReference = options.cpuReference;
-    state.settings.vsync = options.vsync;
-    Scene defaults = defaultScene();
-    state.camera = state.homeCamera = OrbitCamera::fromCamera(defaults.camera);
-    state.light = state.homeLight = LightControl::fromDirection(defaults.light.direction);
+    st.resolution = options.resolution;
+    st.cpuReference = options.cpuReference;
+    st.vsync = options.vsync;
+    Scene start = defaultScene();
+    if (sceneFile && startName == "scene") {
+        // Start where the scene file is: its material, deformation, light, camera and N.
+        start = *sceneFile;
+        const Material& m = start.material;
+        st.rgb = !m.isGrey();
+        st.sigmaS = m.sigmaS;
+        st.sigmaA = m.sigmaA;
+        st.transmittance = m.transmittance;
+        st.colour = m.colour;
+        st.motion.deform = start.deform;
+        st.motion.spin = false; // the scene's transform is what it asks for
+        if (!options.resolutionGiven) st.resolution = start.resolution;
+        if (options.headless && !options.sizeGiven) options.size = start.imageSize;
+    }
+    state.camera = state.homeCamera = OrbitCamera::fromCamera(start.camera);
+    state.light = state.homeLight = LightControl::fromDirection(start.light.direction);
 
     if (options.headless) return runHeadless(options, state, std::move(models), *script);
     return runWindowed(options, state, std::move(models), *script);

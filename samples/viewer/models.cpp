@@ -54,6 +54,7 @@ std::vector<ModelEntry> listModels(const fs::path& assets, const std::string& me
 }
 
 Expected<Mesh> loadModel(const ModelEntry& entry) {
+    if (entry.scene) return entry.scene->mesh;
     if (entry.source.rfind("procedural:", 0) == 0) return loadMeshSource(entry.source, {});
     auto mesh = loadGltf(entry.source);
     if (!mesh) return mesh.error();

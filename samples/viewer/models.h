@@ -3,17 +3,22 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
 #include "core/mesh.h"
+#include "scene/scene.h"
 
 namespace stepmap::viewer {
 
 struct ModelEntry {
     std::string name;   // shown in the panel and accepted by --model
     std::string source; // "procedural:<name>" or a glTF path
+    // A scene file's model: its mesh (loaded), transform, material, light and camera. Else the
+    // model is shown in the default scene's setup.
+    std::shared_ptr<const Scene> scene;
 };
 
 // The assets folder: $STEPMAP_ASSETS when set (even if it does not exist), else the first of

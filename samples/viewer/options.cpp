@@ -10,11 +10,13 @@ namespace stepmap::viewer {
 
 namespace {
 
-const char* kUsage = R"(usage: stepmap-viewer [options]
+const char* kUsage = R"(usage: stepmap-viewer [scene.json] [options]
 
 Shows a translucent object lit by the voxel step map (Ozawa et al.) in a window, with a panel to change
-the model, resolution, material, light, motion and debug views live. Starts on a slowly moving,
-back-lit translucent torus. With --headless it renders frames offscreen to PNG instead (no window).
+the model, resolution, material, light, motion and debug views live. Starts on a back-lit translucent
+torus that twists and slowly turns, or on the scene file given (docs/scene-format.md: its mesh,
+material, light, camera, resolution and deformation). With --headless it renders frames offscreen to
+PNG instead (no window).
 
 options:
   --headless          no window: render --frames frames offscreen and write DIR/frame_0000.png ...
@@ -25,9 +27,10 @@ options:
                       (or at --frames) and quit; the P key writes it too, without quitting
   --mesh FILE         add this glTF mesh (.glb/.gltf) to the models and start on it
   --model NAME        start on NAME: sphere, torus, box, plate, bunny, dragon, buddha, cesium_man,
-                      morph_sphere (the last five need the assets folder), or mesh (--mesh)
-  --res N             voxels across the object's longest side (N >= 2, default 32)
-  --size WxH          window or image size in pixels (default 960x640)
+                      morph_sphere (the last five need the assets folder), mesh (--mesh) or
+                      scene (the scene file)
+  --res N             voxels across the object's longest side (N >= 2, default 32 or the scene's)
+  --size WxH          window or image size in pixels (default 960x640; headless: or the scene's)
   --no-vsync          present without waiting for the display (mailbox or immediate)
   --reference-cpu     start on the CPU reference path (key C toggles it)
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
@@ -119,16 +122,20 @@ int parseOptions(int argc, char** argv, Options& o) {
                 if (!cli::parseInt(v, o.resolution))
                     return usageError("--res: \"" + v + "\" is not an integer");
                 if (o.resolution < 2) return fail("--res " + v + ": the resolution must be at least 2");
+                o.resolutionGiven = true;
             } else if (a == "--size") {
                 if (!cli::parseSize(v, o.size.x, o.size.y))
                     return usageError("--size: expected WxH, got \"" + v + "\"");
                 if (o.size.x < 16 || o.size.y < 16 || o.size.x > 16384 || o.size.y > 16384)
                     return fail("--size " + v + ": width and height must be in 16..16384");
+                o.sizeGiven = true;
             }
         } else if (!a.empty() && a[0] == '-')
             return usageError("unknown option " + a);
+        else if (o.scenePath.empty())
+            o.scenePath = a;
         else
-            return usageError("unexpected argument " + a);
+            return usageError("more than one scene file given (" + o.scenePath + ", " + a + ")");
     }
     if (o.headless) {
         if (!framesGiven) o.frames = 30;

@@ -16,9 +16,12 @@ struct Options {
     std::string mesh;       // a glTF file to add to the models and start on
     std::string model;      // start on this model (see --help)
     std::string device;
-    std::string script; // input actions to replay, "FRAME:ACTION;..." (controls.h)
+    std::string script;    // input actions to replay, "FRAME:ACTION;..." (controls.h)
+    std::string scenePath; // a scene file (docs/scene-format.md) to add to the models and start on
     int resolution = 32;
+    bool resolutionGiven = false;
     glm::ivec2 size{960, 640}; // window (or headless image) size
+    bool sizeGiven = false;
     bool vsync = true;
     bool validation = false;
     bool cpuReference = false;

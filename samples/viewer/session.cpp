@@ -20,9 +20,8 @@ bool showsGrid(DebugView v) {
 
 } // namespace
 
-Material materialOf(const Settings& s) {
-    Scene defaults = defaultScene();
-    Material m = defaults.material;
+Material materialOf(const Settings& s, const Material& base) {
+    Material m = base;
     m.sigmaS = s.rgb ? s.sigmaS : glm::vec3(s.sigmaS.x);
     m.sigmaA = s.rgb ? s.sigmaA : glm::vec3(s.sigmaA.x);
     m.transmittance = s.transmittance;
@@ -50,7 +49,9 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         if (!mesh) return mesh.error();
         std::vector<DeformKind> kinds = deformKindsFor(*mesh);
         bool hasAnimation = kinds.back() == DeformKind::Animation;
-        if (!applied_ || applied_->model != s.model) {
+        const ModelEntry& entry = models_[size_t(s.model)];
+        // (A scene file's own deformation is already in the settings when it is the first model.)
+        if ((applied_ && applied_->model != s.model) || (!applied_ && !entry.scene)) {
             // A glTF file's own animation is what it is for; other meshes keep the chosen deformer.
             if (hasAnimation)
                 s.motion.deform.kind = DeformKind::Animation;
@@ -59,15 +60,15 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
             s.motion.deform.kind = DeformKind::None;
-        Scene scene = defaultScene();
+        Scene scene = entry.scene ? *entry.scene : defaultScene();
         // The default tilt is for the torus (its ring faces the camera); other models start upright.
-        if (models_[size_t(s.model)].source != "procedural:torus")
+        if (!entry.scene && entry.source != "procedural:torus")
             scene.transform.rotationDegrees = glm::vec3(0.0f);
-        scene.meshSource = models_[size_t(s.model)].source;
+        scene.meshSource = entry.source;
         scene.mesh = std::move(*mesh);
         scene.resolution = s.resolution;
         scene.imageSize = imageSize;
-        scene.material = materialOf(s);
+        scene.material = materialOf(s, scene.material);
         scene.camera = state.camera.camera();
         scene.light.direction = state.light.direction();
         scene.deform = s.motion.deform;
@@ -96,7 +97,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         Status st = renderer_->setDeform(s.motion.deform);
         if (!st) return st;
     }
-    Material m = materialOf(s);
+    Material m = materialOf(s, scene_.material);
     if (m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
         m.transmittance != scene_.material.transmittance || m.colour != scene_.material.colour) {
         Status st = renderer_->setMaterial(m);

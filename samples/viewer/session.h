@@ -64,7 +64,8 @@ class Session {
     bool gridStale_ = true;
 };
 
-// The material the settings describe (grey uses the .x components).
-Material materialOf(const Settings& settings);
+// `base` (the model's scene material) with the settings' sigma_s, sigma_a (grey uses the .x
+// components), T and colour.
+Material materialOf(const Settings& settings, const Material& base);
 
 } // namespace stepmap::viewer
