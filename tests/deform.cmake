@@ -3,3 +3,4 @@
 # whole animated frames on the GPU; temporal stability (flicker) of deforming and rotating meshes.
 stepmap_add_test(deform_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/deform_test.cpp LABELS cpu)
 stepmap_add_test(deform_gpu_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/deform_gpu_test.cpp LABELS gpu)
+stepmap_add_test(stability_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/stability_test.cpp LABELS gpu)
