@@ -342,3 +342,29 @@ TEST(DeformScene, MistakesNameTheKey) {
 
 } // namespace
 } // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+// The unbroken model of tests/data/make_bad_deform.py: vertex 0 follows joint 0 (the root),
+// vertex 1 is half on joint 1 (a child whose translation is animated from y 0 to 0.2 and back),
+// vertex 2 is on joint 0. Inverse bind matrices are identities.
+TEST(DeformGltf, SkinnedTriangleFollowsItsJoints) {
+    Expected<Mesh> mesh = loadGltf(test::sourceDir() / "tests" / "data" / "scenes" / "skinned_triangle.gltf");
+    ASSERT_TRUE(mesh.ok()) << mesh.error().message;
+    ASSERT_TRUE(mesh->animation);
+    const MeshAnimation& a = *mesh->animation;
+    ASSERT_EQ(a.jointNodes.size(), 2u);
+    ASSERT_EQ(a.animations.size(), 1u);
+    EXPECT_FLOAT_EQ(a.animations[0].duration, 1.0f);
+    // Rest pose: joint 1 sits at its default translation (0, 1, 0).
+    EXPECT_NEAR(mesh->positions[1].y, 0.5f, 1e-6f);
+    for (auto [t, y] : {std::pair{0.0, 0.0f}, std::pair{0.5, 0.1f}, std::pair{0.25, 0.05f}, std::pair{1.5, 0.1f}}) {
+        reference::DeformedMesh d = reference::deformAnimated(*mesh, a, samplePose(a, 0, t));
+        EXPECT_NEAR(d.weldedPositions[mesh->weldIndex[1]].y, y, 1e-6f) << "t = " << t;
+        EXPECT_EQ(d.weldedPositions[mesh->weldIndex[0]], glm::vec3(0.0f)) << "t = " << t;
+    }
+}
+
+} // namespace
+} // namespace stepmap

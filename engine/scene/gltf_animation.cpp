@@ -223,7 +223,7 @@ class AnimationReader {
                              TINYGLTF_TYPE_MAT4, false, 0);
             if (ibm.count < skin.joints.size())
                 fail(accessorName(skin.inverseBindMatrices),
-                     "inverseBindMatrices has " + std::to_string(ibm.count) + " matrices but " + element + " has " +
+                     "inverseBindMatrices has " + std::to_string(ibm.count) + (ibm.count == 1 ? " matrix" : " matrices") + " but " + element + " has " +
                          std::to_string(skin.joints.size()) + " joints");
         }
         for (size_t j = 0; j < skin.joints.size(); ++j) {
