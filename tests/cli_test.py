@@ -5,6 +5,7 @@
   stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
 - Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
+- --deform/--time render deformed frames (different at two times); their mistakes are one line.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -77,6 +78,19 @@ def main():
     expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
     expect_error(render, "missing scene file", [os.path.join(tmp, "absent.json")], "absent.json", out)
     expect_error(render, "no matching Vulkan device", ["--device", "no-such-gpu"], "no usable Vulkan device; found", out)
+    expect_error(render, "--deform animation on a mesh without one", ["--deform", "animation"], "has no glTF animation", out)
+    r = run(render, ["--deform", "wobble"])
+    check("unknown deformer exits 2", r.returncode == 2 and "unknown deformer" in r.stderr, r.stderr)
+    r = run(render, ["--time", "soon"])
+    check("--time needs a number", r.returncode == 2 and "--time" in r.stderr, r.stderr)
+    twisted = [os.path.join(tmp, f"twist{i}.png") for i in range(2)]
+    for i, t in enumerate(["0.25", "1.25"]):
+        r = run(render, ["--deform", "twist", "--amplitude", "1.5", "--time", t, "--res", "16", "--size", "64x64",
+                         "--stats", "--out", twisted[i]])
+        check(f"twisted frame at t = {t} renders", r.returncode == 0 and "deform" in r.stdout and
+              f"t = {t}" in r.stdout, r.stderr + r.stdout)
+    with open(twisted[0], "rb") as a, open(twisted[1], "rb") as b:
+        check("frames at two times differ", a.read() != b.read())
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 
