@@ -170,10 +170,26 @@ TEST_F(DeformGpu, SetDeformSwitchesLive) {
     ASSERT_TRUE(r.setDeform(deformer(DeformKind::Bend, 1.0f, 2.0f)).ok()); // speed only: same grid
     EXPECT_EQ(r.grid().dims, dims);
     ASSERT_TRUE(r.renderFrame().ok());
+    // A smaller amplitude fits the grid buffers already made: the grid changes in place, and the
+    // frame is the one a renderer made for the new deformer shows.
+    DeformSettings gentler = deformer(DeformKind::Bend, 0.5f, 2.0f);
+    ASSERT_TRUE(r.setDeform(gentler).ok());
+    r.setTime(0.3);
+    ASSERT_TRUE(r.renderFrame().ok());
+    Scene fresh = deformScene(makeTorus(), 16, gentler, 0.3);
+    auto other = Renderer::create(ctx(), fresh, RenderOptions{});
+    ASSERT_TRUE(other.ok()) << other.error().message;
+    ASSERT_TRUE((*other)->renderFrame().ok());
+    EXPECT_EQ(r.grid().dims, (*other)->grid().dims);
+    EXPECT_EQ(r.grid().voxelSize, (*other)->grid().voxelSize);
+    EXPECT_EQ(r.grid().origin, (*other)->grid().origin);
+    auto mine = r.readVertexRadiance(), theirs = (*other)->readVertexRadiance();
+    ASSERT_TRUE(mine.ok() && theirs.ok());
+    EXPECT_EQ(*mine, *theirs);
     Status bad = r.setDeform(deformer(DeformKind::Animation, 0.0f, 1.0f));
     ASSERT_FALSE(bad.ok());
     EXPECT_NE(bad.error().message.find("no glTF animation"), std::string::npos) << bad.error().message;
-    EXPECT_EQ(r.deform().kind, DeformKind::Bend) << "a refused switch keeps the deformer";
+    EXPECT_EQ(r.deform(), gentler) << "a refused switch keeps the deformer";
     ASSERT_TRUE(r.setDeform(DeformSettings{}).ok());
     EXPECT_FALSE(r.animated());
     ASSERT_TRUE(r.renderFrame().ok());

@@ -112,6 +112,7 @@ struct Renderer::Impl {
     graph::ResourceId deformInput;
     bool deformDirty = true;
     reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
+    uint64_t allocatedVoxels = 0, allocatedColumnWords = 0; // what the grid buffers were made for
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
     ~Impl() {
@@ -570,6 +571,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
 
     Status s = m.createBuffers();
     if (!s) return s.error();
+    m.allocatedVoxels = m.spec.voxelCount();
+    m.allocatedColumnWords = uint64_t(m.spec.dims.x) * m.spec.dims.y * ((m.spec.dims.z + 31) / 32);
     m.writeGridParams();
     m.writeDrawParams();
     if (!options.cpuReference) {
@@ -848,8 +851,28 @@ Status Renderer::setDeform(const DeformSettings& settings) {
         m.cpuDirty = true;
         return {};
     }
-    // Another deformer, amplitude or axis: other poses, so another grid capacity (and, to or from
-    // None, deform buffers that appear or go away). Re-create everything for it.
+    // Another procedural deformer, amplitude or axis: other poses, so another grid. When it fits
+    // the grid buffers already made, only the grid and the parameters change (a live slider).
+    const bool procedural = [](DeformKind k) { return k == DeformKind::Twist || k == DeformKind::Bend || k == DeformKind::Breathe; }(settings.kind);
+    if (m.animated && procedural && !m.deformFrame.animated) {
+        auto frame = makeDeformFrame(m.scene.mesh, settings, m.scene.resolution, std::max(0, m.options.deformMarginVoxels));
+        if (!frame) return frame.error();
+        const GridSpec& g = frame->window;
+        uint64_t words = uint64_t(g.dims.x) * g.dims.y * ((g.dims.z + 31) / 32);
+        if (g.voxelCount() <= m.allocatedVoxels && words <= m.allocatedColumnWords) {
+            m.scene.deform = settings;
+            m.deformFrame = *frame;
+            m.spec = g;
+            m.writeGridParams();
+            m.graph.invalidateAll();
+            m.deformDirty = true;
+            m.cpuDirty = true;
+            gridSpec_ = m.spec;
+            return {};
+        }
+    }
+    // Otherwise (a larger grid, or to or from None or a glTF animation: other buffers and
+    // pipelines) re-create everything for it.
     DeformSettings previous = m.scene.deform;
     m.scene.deform = settings;
     s = recreate(m.options);

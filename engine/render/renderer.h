@@ -84,10 +84,11 @@ class Renderer {
     // everything downstream) to run again when the renderer is animated() and the time changed.
     void setTime(double seconds);
     double time() const;
-    // Switch the deformer live (kind, amplitude, speed, axis, animation index). A renderer made for
-    // a static scene has no deform buffers: switching it from None is an error that says so
-    // (create a new Renderer with the scene's deform set); so is an animation the mesh lacks.
-    // Switching to None on an animated renderer shows the rest pose.
+    // Switch the deformer live (kind, amplitude, speed, axis, animation index). A speed change keeps
+    // everything; another procedural deformer refits the grid, in place when it fits the buffers
+    // already made; anything else (to or from None or a glTF animation, or a larger grid)
+    // re-creates the renderer's GPU objects for the new deformer (a static renderer has no deform
+    // buffers). An animation the mesh lacks is an error, and the renderer keeps its deformer.
     Status setDeform(const DeformSettings& settings);
     const DeformSettings& deform() const;
     // Whether this renderer runs the deform pass (the scene's deform kind was not None).
