@@ -49,14 +49,6 @@ void activate(uint list, uint item) {
     if ((old & (STEPMAP_BRICK_QUEUED | STEPMAP_BRICK_SOLID)) == STEPMAP_BRICK_SOLID) appendToList(list, item);
 }
 
-// The voxels of a brick next to its face at -1 / +1 along an axis, as uvec2 masks (bit x + 4y + 16z).
-uvec2 sideMask(int axis, int side) {
-    if (side == 0) return uvec2(0xffffffffu);
-    if (axis == 0) return side < 0 ? uvec2(0x11111111u) : uvec2(0x88888888u);
-    if (axis == 1) return side < 0 ? uvec2(0x000f000fu) : uvec2(0xf000f000u);
-    return side < 0 ? uvec2(0x0000ffffu, 0u) : uvec2(0u, 0xffff0000u);
-}
-
 void visit(uint item, uint nextList) {
     uint channel = item / brickCount();
     uint brick = item - channel * brickCount();
@@ -91,15 +83,16 @@ void visit(uint item, uint nextList) {
 
     // The bricks to queue, as bits (dx + 1) + 3 (dy + 1) + 9 (dz + 1); bit 13 is this brick.
     uint queue = settled ? 0u : 1u << 13;
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                ivec3 n = b + ivec3(dx, dy, dz);
-                bool inside = all(greaterThanEqual(n, ivec3(0))) && all(lessThan(n, bricks));
-                uvec2 side = sideMask(0, dx) & sideMask(1, dy) & sideMask(2, dz);
-                bool touched = (spreading & side) != uvec2(0u) && (dx != 0 || dy != 0 || dz != 0);
-                if (inside && touched) queue |= 1u << uint((dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
-            }
+    // For homogeneous media every step costs at least cost * h; a heterogeneous voxel may cost 0.
+    precise float lowerStep = HETEROGENEOUS ? 0.0 : uniformCost * grid.steps.x;
+#include "brick_activate.glsl"
+    // Not beyond the grid's bricks.
+    if (b.x == 0) queue &= ~0x01249249u;             // dx = -1: bits 0, 3, 6, ..., 24
+    if (b.x == bricks.x - 1) queue &= ~0x04924924u;  // dx = +1: bits 2, 5, ..., 26
+    if (b.y == 0) queue &= ~0x001c0e07u;             // dy = -1
+    if (b.y == bricks.y - 1) queue &= ~0x070381c0u;  // dy = +1
+    if (b.z == 0) queue &= ~0x000001ffu;             // dz = -1
+    if (b.z == bricks.z - 1) queue &= ~0x07fc0000u;  // dz = +1
     // One loop over the set bits: on lavapipe every memory access costs a pass over all lanes,
     // whether or not a lane needs it, so the atomics run as often as the busiest lane needs.
     while (queue != 0u) {
