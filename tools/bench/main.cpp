@@ -19,6 +19,7 @@
 #include "gpu/context.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
+#include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "scene/npy.h"
 #include "scene/scene.h"
@@ -47,6 +48,8 @@ options:
   --warmup W        frames run and discarded before measuring each kind (default 3)
   --size WxH        image size in pixels (default 800x600)
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
+  --density KIND    material density: none (homogeneous, the default), core or veins
+                    (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
   --deform          time a deforming mesh (not available yet: there is no deform pass)
   --json FILE       also write the rows as a JSON list (written atomically)
   --csv FILE        also write the rows as CSV (written atomically)
@@ -199,6 +202,7 @@ struct Settings {
     int frames = 20, warmup = 3, dijkstraRuns = 3;
     glm::ivec2 size{800, 600};
     float cutoff = -1.0f; // < 0: the scene's default
+    std::string density = "none";
 };
 
 // One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
@@ -210,9 +214,11 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     scene.resolution = res;
     scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
+    if (set.density == "core") scene.material.density = bakeCoreDensity(model.mesh.bounds(), 32, CoreDensity{});
+    if (set.density == "veins") scene.material.density = bakeVeinDensity(model.mesh.bounds(), 32, VeinDensity{});
 
     Row row;
-    row.model = model.name;
+    row.model = model.name + (set.density == "none" ? "" : "/" + set.density);
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
@@ -454,7 +460,7 @@ int main(int argc, char** argv) {
         } else if (a == "--deform") {
             deform = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
-                   a == "--cutoff" || a == "--json" || a == "--csv" || a == "--device") {
+                   a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--models") {
@@ -489,6 +495,10 @@ int main(int argc, char** argv) {
                 set.cutoff = std::strtof(v.c_str(), &end);
                 if (v.empty() || *end || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
+            } else if (a == "--density") {
+                if (v != "none" && v != "core" && v != "veins")
+                    return fail("--density " + v + ": must be none, core or veins");
+                set.density = v;
             } else if (a == "--json")
                 jsonPath = v;
             else if (a == "--csv")
