@@ -59,7 +59,7 @@ def load():
             word, b = bit(x, y, z)
             o, w, c = name("o", x, y, z), name("w", x, y, z), name("c", x, y, z)
             out.append(f"bool {o} = (solidMask.{word} & {b}) != 0u;")
-            out.append(f"float {w} = {o} ? stepMap[base + uint({index(x, y, z)})] : INF;")
+            out.append(f"float {w} = {o} ? ownW(uint({index(x, y, z)})) : INF;")
             out.append(f"float {c} = {o} ? ownCost(uint({index(x, y, z)})) : INF;")
             out.append(f"float {s} = {w} < cutoff ? {w} : INF;")
         else:

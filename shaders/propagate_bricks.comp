@@ -20,6 +20,10 @@ layout(std430, binding = 1) readonly buffer Cost { float cost[]; };
 layout(std430, binding = 2) coherent buffer StepMap { float stepMap[]; };
 layout(std430, binding = 3) coherent buffer Work { uint work[]; };
 layout(std430, binding = 4) coherent buffer Control { PropagateControl control; };
+// The same stepMap and cost, read as texels: on lavapipe a texel fetch is one vector gather, an
+// SSBO read a loop over the lanes. Writes go through the SSBO (only the changed voxels).
+layout(binding = 5, r32f) uniform coherent readonly imageBuffer stepMapTexels;
+layout(binding = 6, r32f) uniform readonly imageBuffer costTexels;
 layout(push_constant) uniform Push { PropagatePush push; };
 
 #include "propagate_bricks.glsl"
@@ -34,11 +38,12 @@ float cutoff;
 uint base;          // this channel's first voxel in stepMap and cost
 float uniformCost;  // homogeneous: this channel's cost per unit
 
-float ownCost(uint index) { return HETEROGENEOUS ? cost[base + index] : uniformCost; }
+float ownCost(uint index) { return HETEROGENEOUS ? imageLoad(costTexels, int(base + index)).x : uniformCost; }
+float ownW(uint index) { return imageLoad(stepMapTexels, int(base + index)).x; }
 
 // What voxel `index` spreads: its w below the cutoff, else +inf (also outside the grid).
 float spreadAt(uint index, bool valid) {
-    float value = stepMap[base + index];
+    float value = imageLoad(stepMapTexels, int(base + index)).x;
     return valid && value < cutoff ? value : INF;
 }
 

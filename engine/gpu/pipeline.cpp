@@ -83,15 +83,25 @@ void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline&
                  std::initializer_list<BufferBinding> buffers, const void* pushConstants) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
     std::vector<VkDescriptorBufferInfo> infos;
+    std::vector<VkBufferView> views;
     infos.reserve(buffers.size());
-    for (const BufferBinding& b : buffers) infos.push_back({b.buffer, b.offset, b.range});
+    views.reserve(buffers.size());
+    for (const BufferBinding& b : buffers) {
+        infos.push_back({b.buffer, b.offset, b.range});
+        views.push_back(b.view);
+    }
     std::vector<VkWriteDescriptorSet> writes(infos.size());
     for (size_t i = 0; i < writes.size(); ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstBinding = uint32_t(i);
         writes[i].descriptorCount = 1;
         writes[i].descriptorType = p.bindings.at(i);
-        writes[i].pBufferInfo = &infos[i];
+        const bool texels = writes[i].descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER ||
+                            writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        if (texels)
+            writes[i].pTexelBufferView = &views[i];
+        else
+            writes[i].pBufferInfo = &infos[i];
     }
     if (!writes.empty())
         ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, uint32_t(writes.size()), writes.data());

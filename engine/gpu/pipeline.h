@@ -40,13 +40,16 @@ void destroyComputePipeline(const Context& ctx, ComputePipeline& pipeline);
 VkShaderModule createShaderModule(const Context& ctx, const char* shader);
 
 // A buffer, or a range of one, for a descriptor binding.
+// A texel buffer binding takes a buffer view instead.
 struct BufferBinding {
     BufferBinding(const Buffer* b) : buffer(b->buffer) {}
     BufferBinding(const Buffer& b, VkDeviceSize rangeOffset, VkDeviceSize rangeSize)
         : buffer(b.buffer), offset(rangeOffset), range(rangeSize) {}
-    VkBuffer buffer;
+    BufferBinding(VkBufferView texels) : view(texels) {}
+    VkBuffer buffer = VK_NULL_HANDLE;
     VkDeviceSize offset = 0;
     VkDeviceSize range = VK_WHOLE_SIZE;
+    VkBufferView view = VK_NULL_HANDLE;
 };
 
 // Bind `pipeline`, push all its buffers (in binding order) and push constants. All bindings are

@@ -35,6 +35,8 @@ struct FrameResources {
     gpu::Buffer radiance;         // exp(-w), per voxel and channel
     gpu::Buffer control;          // PropagateControl (host-visible)
     gpu::Buffer propagateWork;    // propagation bricks: state, solid masks, two work lists (stepmap_shared.h)
+    VkBufferView stepMapTexels = VK_NULL_HANDLE; // stepMap as an r32f texel buffer (propagate reads through it)
+    VkBufferView costTexels = VK_NULL_HANDLE;    // cost as an r32f texel buffer
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

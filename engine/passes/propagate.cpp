@@ -1,6 +1,9 @@
 #include "passes/propagate.h"
 
 #include <cstddef>
+#include <string>
+
+#include "gpu/vk_check.h"
 
 namespace stepmap::passes {
 
@@ -11,7 +14,8 @@ Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool hetero
                                                  {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!init) return init.error();
     p.init = *init;
-    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB}, sizeof(shader::PropagatePush),
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
                                                    {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!bricks) return bricks.error();
     p.bricks = *bricks;
@@ -34,6 +38,31 @@ uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
     return uint64_t(brickCount) * (3u * channels + 2u);
 }
 
+Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
+    const uint64_t values = uint64_t(r.stepMap.size / 4);
+    if (values > ctx.properties.limits.maxTexelBufferElements)
+        return makeError("the step map's " + std::to_string(values) + " values exceed this device's texel buffer limit of " +
+                         std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
+    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name) {
+        VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+        ci.buffer = b.buffer;
+        ci.format = VK_FORMAT_R32_SFLOAT;
+        ci.offset = 0;
+        ci.range = VK_WHOLE_SIZE;
+        VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
+        gpu::setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(out), name);
+    };
+    view(r.stepMap, r.stepMapTexels, "stepMapTexels");
+    view(r.cost, r.costTexels, "stepCostTexels");
+    return {};
+}
+
+void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
+    if (r.stepMapTexels) vkDestroyBufferView(ctx.device, r.stepMapTexels, nullptr);
+    if (r.costTexels) vkDestroyBufferView(ctx.device, r.costTexels, nullptr);
+    r.stepMapTexels = r.costTexels = VK_NULL_HANDLE;
+}
+
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
                      uint32_t firstRound, uint32_t rounds, bool restart) {
     const uint32_t bricks = propagateBrickCount(glm::ivec3(r.grid.dims));
@@ -49,7 +78,8 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
         shader::PropagatePush push{{round, r.voxelCount(), bricks, r.channels}};
-        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.cost, &r.stepMap, &r.propagateWork, &r.control}, &push);
+        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.cost, &r.stepMap, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels},
+                         &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.control.buffer, args);
         gpu::computeToComputeBarrier(ctx, cmd);

@@ -114,6 +114,7 @@ struct Renderer::Impl {
         passes::destroyShadePass(ctx, shade);
         passes::destroyDrawPass(ctx, draw);
         passes::destroyDrawTargets(ctx, targets);
+        passes::destroyPropagateViews(ctx, res);
         for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
         gpu::destroyBuffer(ctx, drawParams);
         gpu::destroyBuffer(ctx, readback);
@@ -181,6 +182,7 @@ struct Renderer::Impl {
     Status createBuffers() {
         const Mesh& mesh = scene.mesh;
         const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap and cost as texels
         uint64_t v = spec.voxelCount();
         uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
         struct Item {
@@ -203,10 +205,10 @@ struct Renderer::Impl {
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
             {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
             {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
-            {&res.cost, res.heterogeneous ? perChannel : 16, SB, MemoryKind::DeviceLocal, "stepCost"},
+            {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
             {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
-            {&res.stepMap, perChannel, SB, MemoryKind::DeviceLocal, "stepMap"},
+            {&res.stepMap, perChannel, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
             {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
@@ -222,6 +224,7 @@ struct Renderer::Impl {
             if (!it.buffer->mapped && it.kind == MemoryKind::HostVisible)
                 return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
         }
+        if (Status views = passes::createPropagateViews(ctx, res); !views) return views;
         auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
         if (!dp) return dp.error();
         drawParams = *dp;
