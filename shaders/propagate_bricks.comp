@@ -22,7 +22,7 @@ layout(std430, binding = 3) coherent buffer Work { uint work[]; };
 layout(std430, binding = 4) coherent buffer Control { PropagateControl control; };
 // The same stepMap and cost, read as texels: on lavapipe a texel fetch is one vector gather, an
 // SSBO read a loop over the lanes. Writes go through the SSBO (only the changed voxels).
-layout(binding = 5, r32f) uniform coherent readonly imageBuffer stepMapTexels;
+layout(binding = 5, r32f) uniform coherent imageBuffer stepMapTexels;
 layout(binding = 6, r32f) uniform readonly imageBuffer costTexels;
 layout(push_constant) uniform Push { PropagatePush push; };
 
@@ -40,6 +40,7 @@ float uniformCost;  // homogeneous: this channel's cost per unit
 
 float ownCost(uint index) { return HETEROGENEOUS ? imageLoad(costTexels, int(base + index)).x : uniformCost; }
 float ownW(uint index) { return imageLoad(stepMapTexels, int(base + index)).x; }
+void storeW(uint index, float value) { imageStore(stepMapTexels, int(base + index), vec4(value)); }
 
 // What voxel `index` spreads: its w below the cutoff, else +inf (also outside the grid).
 float spreadAt(uint index, bool valid) {
