@@ -8,7 +8,7 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
-layout(std430, binding = 1) readonly buffer Flags { uint flags[]; };
+layout(binding = 1, r32ui) uniform readonly uimageBuffer flagTexels; // flags, read as texels (vector gathers on lavapipe)
 layout(std430, binding = 2) coherent buffer Work { uint work[]; };
 layout(std430, binding = 3) coherent buffer Control { PropagateControl control; };
 layout(push_constant) uniform Push { PropagatePush push; };
@@ -27,7 +27,7 @@ void initBrick(uint brick) {
             for (int x = 0; x < STEPMAP_BRICK; ++x) {
                 ivec3 p = origin + ivec3(x, y, z);
                 if (any(greaterThanEqual(p, dims))) continue;
-                uint f = flags[voxelIndex(p, dims)];
+                uint f = imageLoad(flagTexels, int(voxelIndex(p, dims))).x;
                 if ((f & STEPMAP_FLAG_SOLID) == 0u) continue;
                 int bit = x + STEPMAP_BRICK * (y + STEPMAP_BRICK * z);
                 if (bit < 32)

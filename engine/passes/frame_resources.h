@@ -37,6 +37,7 @@ struct FrameResources {
     gpu::Buffer propagateWork;    // propagation bricks: state, solid masks, two work lists (stepmap_shared.h)
     VkBufferView stepMapTexels = VK_NULL_HANDLE; // stepMap as an r32f texel buffer (propagate reads through it)
     VkBufferView costTexels = VK_NULL_HANDLE;    // cost as an r32f texel buffer
+    VkBufferView flagTexels = VK_NULL_HANDLE;    // flags as an r32ui texel buffer
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

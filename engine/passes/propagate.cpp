@@ -10,11 +10,11 @@ namespace stepmap::passes {
 Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous) {
     PropagatePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, SB, SB, SB}, sizeof(shader::PropagatePush),
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, TB, SB, SB}, sizeof(shader::PropagatePush),
                                                  {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!init) return init.error();
     p.init = *init;
-    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
     auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
                                                    {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!bricks) return bricks.error();
@@ -43,10 +43,10 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     if (values > ctx.properties.limits.maxTexelBufferElements)
         return makeError("the step map's " + std::to_string(values) + " values exceed this device's texel buffer limit of " +
                          std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
-    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name) {
+    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name, VkFormat format = VK_FORMAT_R32_SFLOAT) {
         VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
         ci.buffer = b.buffer;
-        ci.format = VK_FORMAT_R32_SFLOAT;
+        ci.format = format;
         ci.offset = 0;
         ci.range = VK_WHOLE_SIZE;
         VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
@@ -54,13 +54,15 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     };
     view(r.stepMap, r.stepMapTexels, "stepMapTexels");
     view(r.cost, r.costTexels, "stepCostTexels");
+    view(r.flags, r.flagTexels, "voxelFlagTexels", VK_FORMAT_R32_UINT);
     return {};
 }
 
 void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     if (r.stepMapTexels) vkDestroyBufferView(ctx.device, r.stepMapTexels, nullptr);
     if (r.costTexels) vkDestroyBufferView(ctx.device, r.costTexels, nullptr);
-    r.stepMapTexels = r.costTexels = VK_NULL_HANDLE;
+    if (r.flagTexels) vkDestroyBufferView(ctx.device, r.flagTexels, nullptr);
+    r.stepMapTexels = r.costTexels = r.flagTexels = VK_NULL_HANDLE;
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
@@ -72,7 +74,7 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
         vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
         transferToComputeBarrier(ctx, cmd);
         shader::PropagatePush push{{0, r.voxelCount(), bricks, r.channels}};
-        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, &r.flags, &r.propagateWork, &r.control}, &push);
+        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }

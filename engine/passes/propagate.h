@@ -28,9 +28,9 @@ void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 uint32_t propagateBrickCount(glm::ivec3 dims);
 uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
 
-// The r32f texel-buffer views of r.stepMap and r.cost that propagate reads through (on lavapipe a
-// texel fetch is a vector gather, an SSBO read a loop over the lanes). Create after those buffers
-// (with VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT), destroy before them. Fails if the grid has more
+// The texel-buffer views of r.stepMap, r.cost (r32f) and r.flags (r32ui) that propagate reads
+// through (on lavapipe a texel fetch is a vector gather, an SSBO read a loop over the lanes).
+// Create after those buffers (with VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT), destroy before them. Fails if the grid has more
 // values than the device's texel buffers can hold.
 Status createPropagateViews(const gpu::Context& ctx, FrameResources& r);
 void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r);

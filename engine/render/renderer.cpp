@@ -182,7 +182,7 @@ struct Renderer::Impl {
     Status createBuffers() {
         const Mesh& mesh = scene.mesh;
         const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap and cost as texels
+        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels
         uint64_t v = spec.voxelCount();
         uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
         struct Item {
@@ -203,7 +203,7 @@ struct Renderer::Impl {
             {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawWeldIds"},
             {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
-            {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
+            {&res.flags, v * 4, SB | TB, MemoryKind::DeviceLocal, "voxelFlags"},
             {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
             {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
