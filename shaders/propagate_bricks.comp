@@ -16,14 +16,12 @@ layout(local_size_x = STEPMAP_WG_BRICKS) in;
 layout(constant_id = 0) const bool HETEROGENEOUS = false;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
-layout(std430, binding = 1) readonly buffer Cost { float cost[]; };
-layout(std430, binding = 2) coherent buffer StepMap { float stepMap[]; };
-layout(std430, binding = 3) coherent buffer Work { uint work[]; };
-layout(std430, binding = 4) coherent buffer Control { PropagateControl control; };
-// The same stepMap and cost, read as texels: on lavapipe a texel fetch is one vector gather, an
-// SSBO read a loop over the lanes. Writes go through the SSBO (only the changed voxels).
-layout(binding = 5, r32f) uniform coherent imageBuffer stepMapTexels;
-layout(binding = 6, r32f) uniform readonly imageBuffer costTexels;
+layout(std430, binding = 1) coherent buffer Work { uint work[]; };
+layout(std430, binding = 2) coherent buffer Control { PropagateControl control; };
+// stepMap and cost as r32f texel buffers: on lavapipe a texel fetch is one vector gather, an SSBO
+// access a loop over the lanes.
+layout(binding = 3, r32f) uniform coherent imageBuffer stepMapTexels;
+layout(binding = 4, r32f) uniform readonly imageBuffer costTexels;
 layout(push_constant) uniform Push { PropagatePush push; };
 
 #include "propagate_bricks.glsl"

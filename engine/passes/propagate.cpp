@@ -15,7 +15,7 @@ Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool hetero
                                                  {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!init) return init.error();
     p.init = *init;
-    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
+    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
                                                    {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!bricks) return bricks.error();
     p.bricks = *bricks;
@@ -80,8 +80,7 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
         shader::PropagatePush push{{round, r.voxelCount(), bricks, r.channels}};
-        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.cost, &r.stepMap, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels},
-                         &push);
+        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels}, &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.control.buffer, args);
         gpu::computeToComputeBarrier(ctx, cmd);
