@@ -14,6 +14,9 @@
 
 layout(local_size_x = STEPMAP_WG_BRICKS) in;
 layout(constant_id = 0) const bool HETEROGENEOUS = false;
+// A brick still changing after this many forward + backward sweep pairs goes back on the list
+// instead (bounded work per visit; local convergence usually takes one or two).
+layout(constant_id = 1) const int MAX_SWEEP_PAIRS = 4;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) coherent buffer Work { uint work[]; };
@@ -26,9 +29,6 @@ layout(push_constant) uniform Push { PropagatePush push; };
 
 #include "propagate_bricks.glsl"
 
-// A brick that is still changing after this many forward + backward sweep pairs goes back on the
-// list instead (bounded work per thread; local convergence usually takes one or two).
-const int kMaxSweepPairs = 4;
 
 #define INF uintBitsToFloat(0x7f800000u)
 
@@ -73,7 +73,7 @@ void visit(uint item, uint nextList) {
     uvec2 lowered = uvec2(0u);   // own voxels whose w decreased (written back)
     uvec2 spreading = uvec2(0u); // own voxels whose spread value decreased (their neighbours may follow)
     bool settled = false;
-    for (int pair = 0; pair < kMaxSweepPairs && !settled; ++pair) {
+    for (int pair = 0; pair < MAX_SWEEP_PAIRS && !settled; ++pair) {
         bool sweepChanged = false;
 #include "brick_forward.glsl"
         sweepChanged = false;

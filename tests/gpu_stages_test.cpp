@@ -58,6 +58,7 @@ struct StageCase {
     bool cutoff; // false: cutoffRadiance = 0, the exact solution everywhere
     glm::vec3 light;
     Transform transform{}; // object to world; the stages run in the object's frame
+    int sweepPairs = 0;    // RenderOptions::propagationSweepPairs (0: the default)
 };
 
 // N = 64 only where it adds something (a thick body, a thin plate, a scan, RGB in a random
@@ -88,6 +89,13 @@ const StageCase kCases[] = {
     {"dragon_n32_grey_side_exact", Shape::Dragon, 32, Medium::Grey, Density::None, false, kSide},
     {"buddha_n32_rgb_front_exact", Shape::Buddha, 32, Medium::Rgb, Density::None, false, kFront},
     {"buddha_n32_random_back", Shape::Buddha, 32, Medium::Grey, Density::Random, true, kBack},
+    // Propagation with one sweep pair per brick visit: bricks that have not settled go back on the
+    // work list (the re-queue path), and the result must not change.
+    {"sphere_n32_veins_one_sweep_pair_exact", Shape::Sphere, 32, Medium::Grey, Density::Veins, false, kOblique, {}, 1},
+    {"box_n32_serpentine_one_sweep_pair_exact", Shape::Box, 32, Medium::Rgb, Density::Serpentine, false, kSide, {}, 1},
+    // N = 128 (bricks over a large grid, many rounds): one procedural RGB heterogeneous case and one scan.
+    {"torus_n128_rgb_core_oblique", Shape::Torus, 128, Medium::Rgb, Density::Core, true, kOblique},
+    {"bunny_n128_grey_side_exact", Shape::Bunny, 128, Medium::Grey, Density::None, false, kSide},
 };
 
 // GoogleTest prints a failing case's parameter with this, not as bytes.
@@ -371,7 +379,7 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     ASSERT_TRUE(mesh) << mesh.error().message;
     const Scene scene = sceneOf(c, std::move(mesh).value());
 
-    auto gpuRenderer = Renderer::create(ctx(), scene, RenderOptions{});
+    auto gpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs});
     ASSERT_TRUE(gpuRenderer) << gpuRenderer.error().message;
     auto cpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
     ASSERT_TRUE(cpuRenderer) << cpuRenderer.error().message;
@@ -414,9 +422,11 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     EXPECT_EQ(stats.unshadedVertices, unshaded);
 
     std::printf(
-        "  grid %dx%dx%d, %u solid, %u surface, %u sources, %u propagation round(s) in %u submit(s)\n",
+        "  grid %dx%dx%d, %u solid, %u surface, %u sources, %u propagation round(s), %u brick visits, %u submit(s)\n",
         spec.dims.x, spec.dims.y, spec.dims.z, stats.solidVoxels, stats.surfaceVoxels, stats.sourceVoxels,
-        stats.propagationRounds, stats.submits);
+        stats.propagationRounds, stats.propagationBrickVisits, stats.submits);
+    EXPECT_GT(stats.propagationRounds, 0u);
+    EXPECT_GT(stats.propagationBrickVisits, 0u);
     compareGrids(*gpuGrid, *cpuGrid, scene.propagation.cutoffDepth());
     compareVertexRadiance(*gpuVertices, *cpuVertices);
     ++runErrors().cases;

@@ -1,5 +1,6 @@
 #include "passes/propagate.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <string>
 
@@ -7,7 +8,7 @@
 
 namespace stepmap::passes {
 
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous) {
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs) {
     PropagatePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
@@ -16,7 +17,7 @@ Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool hetero
     if (!init) return init.error();
     p.init = *init;
     auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
-                                                   {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+                                                   {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous, /* MAX_SWEEP_PAIRS = */ std::max(sweepPairs, 1u)}});
     if (!bricks) return bricks.error();
     p.bricks = *bricks;
     return p;

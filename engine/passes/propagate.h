@@ -21,7 +21,8 @@ struct PropagatePass {
     gpu::ComputePipeline bricks; // one round over a work list
 };
 
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous);
+// `sweepPairs`: forward + backward sweeps per brick visit before the brick is re-queued (>= 1).
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs = 4);
 void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 
 // Bricks per channel of a grid of `dims` voxels, and the uints the work buffer needs for them.

@@ -513,7 +513,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto l = passes::createLightPass(ctx);
         if (!l) return l.error();
         m.light = *l;
-        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous);
+        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,
+                                             m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u);
         if (!p) return p.error();
         m.propagate = *p;
         auto r = passes::createRadiancePass(ctx);
@@ -585,6 +586,7 @@ Status Renderer::renderFrame() {
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
         const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
         totalRounds = control->state.x;
+        stats.propagationBrickVisits = control->state.z;
         if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
             std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
                          m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
@@ -612,6 +614,7 @@ Status Renderer::renderFrame() {
     stats.sourceVoxels = sc->voxels.z;
     stats.unshadedVertices = hc->voxels.w;
     stats.propagationRounds = totalRounds ? totalRounds : stats_.propagationRounds;
+    if (!totalRounds) stats.propagationBrickVisits = stats_.propagationBrickVisits;
     stats_ = stats;
     return {};
 }

@@ -22,6 +22,10 @@ struct RenderOptions {
     // instead of the GPU passes; the draw pass stays on the GPU.
     bool cpuReference = false;
     int msaaSamples = 1; // 1, 2, 4 or 8
+    // Propagation: forward + backward sweep pairs a brick may take per visit before it goes back on
+    // the work list instead (0: the default, 4). The result does not depend on it; the tests use 1
+    // to exercise the re-queueing.
+    int propagationSweepPairs = 0;
 };
 
 struct PassTiming {
@@ -42,7 +46,8 @@ struct FrameStats {
     uint32_t surfaceVoxels = 0;
     uint32_t sourceVoxels = 0;
     uint32_t unshadedVertices = 0;
-    uint32_t propagationRounds = 0; // rounds of row walks until nothing changed (per channel, summed)
+    uint32_t propagationRounds = 0;      // propagation rounds that had bricks to visit (all channels at once)
+    uint32_t propagationBrickVisits = 0; // (channel, brick) visits over those rounds
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
 };
 
