@@ -156,8 +156,9 @@ DensityField randomDensity(const Bounds& bounds, uint32_t seed) {
 
 // A serpentine: one sample per voxel centre of the grid the renderer will fit, walls of density
 // 1000 one voxel thick across x every second voxel, each with a gap at alternate ends of y. Lit
-// from -x, the cheap way to the far end winds through every gap, and each turn costs a round of
-// row walks, so propagation needs more rounds than the renderer's first submit records.
+// from -x, the cheap way to the far end winds through every gap, and the bricks along it are
+// visited again and again, so propagation needs more rounds than the renderer's first submit
+// records (the continuation path).
 DensityField serpentineDensity(const Bounds& bounds, int resolution) {
     const GridSpec grid = fitGrid(bounds, resolution);
     DensityField field;

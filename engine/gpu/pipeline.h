@@ -26,7 +26,7 @@ struct ComputePipeline {
 };
 
 struct ComputePipelineDesc {
-    const char* shader;                      // e.g. "propagate.comp"
+    const char* shader;                      // e.g. "propagate_bricks.comp"
     std::vector<VkDescriptorType> bindings;  // binding i has type bindings[i]
     uint32_t pushConstantSize = 0;
     glm::uvec3 workgroupSize{64, 1, 1};      // must match the shader's local_size (from shaders/shared)

@@ -5,6 +5,6 @@
 #include <span>
 
 namespace stepmap::gpu {
-// The SPIR-V words of shader `name` (e.g. "propagate.comp"); empty if there is no such shader.
+// The SPIR-V words of shader `name` (e.g. "propagate_bricks.comp"); empty if there is no such shader.
 std::span<const uint32_t> shaderCode(const char* name);
 } // namespace stepmap::gpu
