@@ -22,7 +22,8 @@ file(MAKE_DIRECTORY ${gen})
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(brick_glsl ${gen}/glsl)
 set(brick_outputs ${brick_glsl}/brick_load.glsl ${brick_glsl}/brick_forward.glsl ${brick_glsl}/brick_backward.glsl
-                  ${brick_glsl}/brick_store.glsl ${brick_glsl}/brick_activate.glsl)
+                  ${brick_glsl}/brick_store.glsl ${brick_glsl}/brick_activate.glsl
+                  ${brick_glsl}/brick_changes.glsl)
 add_custom_command(
   OUTPUT ${brick_outputs}
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_brick_relax.py ${brick_glsl}

@@ -82,6 +82,7 @@ void visit(uint item, uint nextList) {
         settled = !sweepChanged;
     }
 
+#include "brick_changes.glsl"
 #include "brick_store.glsl"
     memoryBarrierBuffer();
 
