@@ -14,19 +14,21 @@
 
 layout(local_size_x = STEPMAP_WG_BRICKS) in;
 layout(constant_id = 0) const bool HETEROGENEOUS = false;
+// A brick still changing after this many forward + backward sweep pairs goes back on the list
+// instead (bounded work per visit; local convergence usually takes one or two).
+layout(constant_id = 1) const int MAX_SWEEP_PAIRS = 4;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
-layout(std430, binding = 1) readonly buffer Cost { float cost[]; };
-layout(std430, binding = 2) coherent buffer StepMap { float stepMap[]; };
-layout(std430, binding = 3) coherent buffer Work { uint work[]; };
-layout(std430, binding = 4) coherent buffer Control { PropagateControl control; };
+layout(std430, binding = 1) coherent buffer Work { uint work[]; };
+layout(std430, binding = 2) coherent buffer Control { PropagateControl control; };
+// stepMap and cost as r32f texel buffers: on lavapipe a texel fetch is one vector gather, an SSBO
+// access a loop over the lanes.
+layout(binding = 3, r32f) uniform coherent imageBuffer stepMapTexels;
+layout(binding = 4, r32f) uniform readonly imageBuffer costTexels;
 layout(push_constant) uniform Push { PropagatePush push; };
 
 #include "propagate_bricks.glsl"
 
-// A brick that is still changing after this many forward + backward sweep pairs goes back on the
-// list instead (bounded work per thread; local convergence usually takes one or two).
-const int kMaxSweepPairs = 4;
 
 #define INF uintBitsToFloat(0x7f800000u)
 
@@ -34,11 +36,13 @@ float cutoff;
 uint base;          // this channel's first voxel in stepMap and cost
 float uniformCost;  // homogeneous: this channel's cost per unit
 
-float ownCost(uint index) { return HETEROGENEOUS ? cost[base + index] : uniformCost; }
+float ownCost(uint index) { return HETEROGENEOUS ? imageLoad(costTexels, int(base + index)).x : uniformCost; }
+float ownW(uint index) { return imageLoad(stepMapTexels, int(base + index)).x; }
+void storeW(uint index, float value) { imageStore(stepMapTexels, int(base + index), vec4(value)); }
 
 // What voxel `index` spreads: its w below the cutoff, else +inf (also outside the grid).
 float spreadAt(uint index, bool valid) {
-    float value = stepMap[base + index];
+    float value = imageLoad(stepMapTexels, int(base + index)).x;
     return valid && value < cutoff ? value : INF;
 }
 
@@ -47,14 +51,6 @@ float spreadAt(uint index, bool valid) {
 void activate(uint list, uint item) {
     uint old = atomicOr(work[item], STEPMAP_BRICK_QUEUED);
     if ((old & (STEPMAP_BRICK_QUEUED | STEPMAP_BRICK_SOLID)) == STEPMAP_BRICK_SOLID) appendToList(list, item);
-}
-
-// The voxels of a brick next to its face at -1 / +1 along an axis, as uvec2 masks (bit x + 4y + 16z).
-uvec2 sideMask(int axis, int side) {
-    if (side == 0) return uvec2(0xffffffffu);
-    if (axis == 0) return side < 0 ? uvec2(0x11111111u) : uvec2(0x88888888u);
-    if (axis == 1) return side < 0 ? uvec2(0x000f000fu) : uvec2(0xf000f000u);
-    return side < 0 ? uvec2(0x0000ffffu, 0u) : uvec2(0u, 0xffff0000u);
 }
 
 void visit(uint item, uint nextList) {
@@ -77,7 +73,7 @@ void visit(uint item, uint nextList) {
     uvec2 lowered = uvec2(0u);   // own voxels whose w decreased (written back)
     uvec2 spreading = uvec2(0u); // own voxels whose spread value decreased (their neighbours may follow)
     bool settled = false;
-    for (int pair = 0; pair < kMaxSweepPairs && !settled; ++pair) {
+    for (int pair = 0; pair < MAX_SWEEP_PAIRS && !settled; ++pair) {
         bool sweepChanged = false;
 #include "brick_forward.glsl"
         sweepChanged = false;
@@ -86,20 +82,22 @@ void visit(uint item, uint nextList) {
         settled = !sweepChanged;
     }
 
+#include "brick_changes.glsl"
 #include "brick_store.glsl"
     memoryBarrierBuffer();
 
     // The bricks to queue, as bits (dx + 1) + 3 (dy + 1) + 9 (dz + 1); bit 13 is this brick.
     uint queue = settled ? 0u : 1u << 13;
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                ivec3 n = b + ivec3(dx, dy, dz);
-                bool inside = all(greaterThanEqual(n, ivec3(0))) && all(lessThan(n, bricks));
-                uvec2 side = sideMask(0, dx) & sideMask(1, dy) & sideMask(2, dz);
-                bool touched = (spreading & side) != uvec2(0u) && (dx != 0 || dy != 0 || dz != 0);
-                if (inside && touched) queue |= 1u << uint((dx + 1) + 3 * (dy + 1) + 9 * (dz + 1));
-            }
+    // For homogeneous media every step costs at least cost * h; a heterogeneous voxel may cost 0.
+    precise float lowerStep = HETEROGENEOUS ? 0.0 : uniformCost * grid.steps.x;
+#include "brick_activate.glsl"
+    // Not beyond the grid's bricks.
+    if (b.x == 0) queue &= ~0x01249249u;             // dx = -1: bits 0, 3, 6, ..., 24
+    if (b.x == bricks.x - 1) queue &= ~0x04924924u;  // dx = +1: bits 2, 5, ..., 26
+    if (b.y == 0) queue &= ~0x001c0e07u;             // dy = -1
+    if (b.y == bricks.y - 1) queue &= ~0x070381c0u;  // dy = +1
+    if (b.z == 0) queue &= ~0x000001ffu;             // dz = -1
+    if (b.z == bricks.z - 1) queue &= ~0x07fc0000u;  // dz = +1
     // One loop over the set bits: on lavapipe every memory access costs a pass over all lanes,
     // whether or not a lane needs it, so the atomics run as often as the busiest lane needs.
     while (queue != 0u) {

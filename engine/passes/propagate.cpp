@@ -1,18 +1,23 @@
 #include "passes/propagate.h"
 
+#include <algorithm>
 #include <cstddef>
+#include <string>
+
+#include "gpu/vk_check.h"
 
 namespace stepmap::passes {
 
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous) {
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs) {
     PropagatePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, SB, SB, SB}, sizeof(shader::PropagatePush),
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, TB, SB, SB}, sizeof(shader::PropagatePush),
                                                  {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!init) return init.error();
     p.init = *init;
-    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, SB, SB}, sizeof(shader::PropagatePush),
-                                                   {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
+                                                   {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous, /* MAX_SWEEP_PAIRS = */ std::max(sweepPairs, 1u)}});
     if (!bricks) return bricks.error();
     p.bricks = *bricks;
     return p;
@@ -34,6 +39,33 @@ uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
     return uint64_t(brickCount) * (3u * channels + 2u);
 }
 
+Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
+    const uint64_t values = uint64_t(r.stepMap.size / 4);
+    if (values > ctx.properties.limits.maxTexelBufferElements)
+        return makeError("the step map's " + std::to_string(values) + " values exceed this device's texel buffer limit of " +
+                         std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
+    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name, VkFormat format = VK_FORMAT_R32_SFLOAT) {
+        VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+        ci.buffer = b.buffer;
+        ci.format = format;
+        ci.offset = 0;
+        ci.range = VK_WHOLE_SIZE;
+        VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
+        gpu::setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(out), name);
+    };
+    view(r.stepMap, r.stepMapTexels, "stepMapTexels");
+    view(r.cost, r.costTexels, "stepCostTexels");
+    view(r.flags, r.flagTexels, "voxelFlagTexels", VK_FORMAT_R32_UINT);
+    return {};
+}
+
+void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
+    if (r.stepMapTexels) vkDestroyBufferView(ctx.device, r.stepMapTexels, nullptr);
+    if (r.costTexels) vkDestroyBufferView(ctx.device, r.costTexels, nullptr);
+    if (r.flagTexels) vkDestroyBufferView(ctx.device, r.flagTexels, nullptr);
+    r.stepMapTexels = r.costTexels = r.flagTexels = VK_NULL_HANDLE;
+}
+
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
                      uint32_t firstRound, uint32_t rounds, bool restart) {
     const uint32_t bricks = propagateBrickCount(glm::ivec3(r.grid.dims));
@@ -43,13 +75,13 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
         vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
         transferToComputeBarrier(ctx, cmd);
         shader::PropagatePush push{{0, r.voxelCount(), bricks, r.channels}};
-        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, &r.flags, &r.propagateWork, &r.control}, &push);
+        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
         shader::PropagatePush push{{round, r.voxelCount(), bricks, r.channels}};
-        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.cost, &r.stepMap, &r.propagateWork, &r.control}, &push);
+        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels}, &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.control.buffer, args);
         gpu::computeToComputeBarrier(ctx, cmd);

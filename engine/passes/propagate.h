@@ -21,12 +21,20 @@ struct PropagatePass {
     gpu::ComputePipeline bricks; // one round over a work list
 };
 
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous);
+// `sweepPairs`: forward + backward sweeps per brick visit before the brick is re-queued (>= 1).
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs = 4);
 void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 
 // Bricks per channel of a grid of `dims` voxels, and the uints the work buffer needs for them.
 uint32_t propagateBrickCount(glm::ivec3 dims);
 uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
+
+// The texel-buffer views of r.stepMap, r.cost (r32f) and r.flags (r32ui) that propagate reads
+// through (on lavapipe a texel fetch is a vector gather, an SSBO read a loop over the lanes).
+// Create after those buffers (with VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT), destroy before them. Fails if the grid has more
+// values than the device's texel buffers can hold.
+Status createPropagateViews(const gpu::Context& ctx, FrameResources& r);
+void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r);
 
 // Record rounds firstRound .. firstRound + rounds - 1. With `restart` (firstRound must be 0) the
 // control block is reset and the first work list built first (a new step map); without, the

@@ -129,6 +129,7 @@ struct Renderer::Impl {
         passes::destroyDrawTargets(ctx, targets);
         if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
         passes::destroyDeformResources(ctx, deformRes);
+        passes::destroyPropagateViews(ctx, res);
         for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
         gpu::destroyBuffer(ctx, drawParams);
         gpu::destroyBuffer(ctx, readback);
@@ -205,6 +206,7 @@ struct Renderer::Impl {
     Status createBuffers() {
         const Mesh& mesh = scene.mesh;
         const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels
         uint64_t v = spec.voxelCount();
         uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
         struct Item {
@@ -227,17 +229,17 @@ struct Renderer::Impl {
             {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
             {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
-            {&res.flags, v * 4, SB, MemoryKind::DeviceLocal, "voxelFlags"},
+            {&res.flags, v * 4, SB | TB, MemoryKind::DeviceLocal, "voxelFlags"},
             {&res.surfaceBits, words * 4, SB, MemoryKind::DeviceLocal, "surfaceBits"},
             {&res.raysX, res.robustVoxelization ? uint64_t(spec.dims.y) * spec.dims.z * ((spec.dims.x + 31) / 32) * 4 : 16, SB,
              MemoryKind::DeviceLocal, "raysX"},
             {&res.raysY, res.robustVoxelization ? uint64_t(spec.dims.z) * spec.dims.x * ((spec.dims.y + 31) / 32) * 4 : 16, SB,
              MemoryKind::DeviceLocal, "raysY"},
             {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
-            {&res.cost, res.heterogeneous ? perChannel : 16, SB, MemoryKind::DeviceLocal, "stepCost"},
+            {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
             {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
-            {&res.stepMap, perChannel, SB, MemoryKind::DeviceLocal, "stepMap"},
+            {&res.stepMap, perChannel, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
             {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
@@ -253,6 +255,7 @@ struct Renderer::Impl {
             if (!it.buffer->mapped && it.kind == MemoryKind::HostVisible)
                 return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
         }
+        if (Status views = passes::createPropagateViews(ctx, res); !views) return views;
         auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
         if (!dp) return dp.error();
         drawParams = *dp;
@@ -624,7 +627,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto l = passes::createLightPass(ctx);
         if (!l) return l.error();
         m.light = *l;
-        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous);
+        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,
+                                             m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u);
         if (!p) return p.error();
         m.propagate = *p;
         auto r = passes::createRadiancePass(ctx);
@@ -713,6 +717,7 @@ Status Renderer::renderFrame() {
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
         const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
         totalRounds = control->state.x;
+        stats.propagationBrickVisits = control->state.z;
         if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
             std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
                          m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
@@ -744,6 +749,7 @@ Status Renderer::renderFrame() {
     stats.sourceVoxels = sc->voxels.z;
     stats.unshadedVertices = hc->voxels.w;
     stats.propagationRounds = totalRounds ? totalRounds : stats_.propagationRounds;
+    if (!totalRounds) stats.propagationBrickVisits = stats_.propagationBrickVisits;
     stats_ = stats;
     return {};
 }

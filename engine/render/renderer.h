@@ -25,6 +25,10 @@ struct RenderOptions {
     // Deforming scenes: voxels of margin around the largest bounds the deformation was seen to
     // reach when the grid was sized (the renderer grows it by itself if a pose still leaves it).
     int deformMarginVoxels = 1;
+    // Propagation: forward + backward sweep pairs a brick may take per visit before it goes back on
+    // the work list instead (0: the default, 4). The result does not depend on it; the tests use 1
+    // to exercise the re-queueing.
+    int propagationSweepPairs = 0;
 };
 
 struct PassTiming {
@@ -45,7 +49,8 @@ struct FrameStats {
     uint32_t surfaceVoxels = 0;
     uint32_t sourceVoxels = 0;
     uint32_t unshadedVertices = 0;
-    uint32_t propagationRounds = 0; // rounds of row walks until nothing changed (per channel, summed)
+    uint32_t propagationRounds = 0;      // propagation rounds that had bricks to visit (all channels at once)
+    uint32_t propagationBrickVisits = 0; // (channel, brick) visits over those rounds
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created

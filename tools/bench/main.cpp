@@ -20,6 +20,7 @@
 #include "gpu/context.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
+#include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "scene/npy.h"
 #include "scene/scene.h"
@@ -51,6 +52,8 @@ options:
   --warmup W        frames run and discarded before measuring each kind (default 3)
   --size WxH        image size in pixels (default 800x600)
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
+  --density KIND    material density: none (homogeneous, the default), core or veins
+                    (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
   --deform          deform the mesh every frame: a glTF file's own animation (skins, morph
                     targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
                     full frames then advance the time by 1/60 s each, so the deform pass and
@@ -207,6 +210,7 @@ struct Settings {
     bool sizeGiven = false; // --size overrides a --scene file's image size
     float cutoff = -1.0f; // < 0: the scene's default
     bool deform = false;
+    std::string density = "none";
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -235,10 +239,12 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     if (!model.scene || set.sizeGiven) scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
     if (set.deform) scene.deform = benchDeform(scene.mesh);
+    if (set.density == "core") scene.material.density = bakeCoreDensity(model.mesh.bounds(), 32, CoreDensity{});
+    if (set.density == "veins") scene.material.density = bakeVeinDensity(model.mesh.bounds(), 32, VeinDensity{});
 
     Row row;
     row.deform = deformKindName(scene.deform.kind);
-    row.model = model.name;
+    row.model = model.name + (set.density == "none" ? "" : "/" + set.density);
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
@@ -511,7 +517,8 @@ int main(int argc, char** argv) {
         } else if (a == "--deform") {
             deform = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
-                   a == "--cutoff" || a == "--json" || a == "--csv" || a == "--device" || a == "--scene") {
+                   a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
+                   a == "--scene") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -546,6 +553,10 @@ int main(int argc, char** argv) {
             } else if (a == "--cutoff") {
                 if (!cli::parseFloat(v, set.cutoff) || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
+            } else if (a == "--density") {
+                if (v != "none" && v != "core" && v != "veins")
+                    return fail("--density " + v + ": must be none, core or veins");
+                set.density = v;
             } else if (a == "--json")
                 jsonPath = v;
             else if (a == "--csv")
