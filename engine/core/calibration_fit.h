@@ -4,7 +4,7 @@
 
 namespace stepmap {
 
-inline constexpr float kPaperScaledRadianceScale = 1.0f;
-inline constexpr float kDiffusionRadianceScale = 1.0f;
+inline constexpr float kPaperScaledRadianceScale = 0.0662434f;
+inline constexpr float kDiffusionRadianceScale = 0.169366f;
 
 } // namespace stepmap

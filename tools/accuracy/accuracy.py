@@ -122,6 +122,8 @@ def main():
     ap.add_argument("--json", default=os.path.join(ROOT, "docs", "accuracy", "results.json"))
     ap.add_argument("--csv", default=os.path.join(ROOT, "docs", "accuracy", "results.csv"))
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--update", action="store_true",
+                    help="keep the rows of other scenes and methods already in --json, replace those run now")
     ap.add_argument("--no-bench", action="store_true", help="skip the timing (frame_ms left empty)")
     ap.add_argument("--bench-frames", type=int, default=5)
     ap.add_argument("--bench-warmup", type=int, default=1)
@@ -177,10 +179,21 @@ def main():
                     print(f"{name:18s} {method['name']:10s} N={n:4d} relMSE={m['rel_mse']:.4f} FLIP={m['mean_flip']:.4f} "
                           f"ratio={m['ratio']:.3f} frame={row['frame_ms'] if row['frame_ms'] is not None else '-'} ms",
                           file=sys.stderr)
-    doc = {"methods": [{"name": m["name"], "label": m.get("label", m["name"])} for m in methods],
+    all_methods = [{"name": m["name"], "label": m.get("label", m["name"])} for m in methods]
+    if a.update and os.path.exists(a.json):
+        old = load_json(a.json, "previous results")
+        done = {(r["scene"], r["method"]) for r in rows}
+        rows = [r for r in old["rows"] if (r["scene"], r["method"]) not in done] + rows
+        for m in old["methods"]:
+            if m["name"] not in {x["name"] for x in all_methods}:
+                all_methods.append(m)
+        order = [m["name"] for m in load_methods(a.methods_file, None)]
+        all_methods.sort(key=lambda m: order.index(m["name"]) if m["name"] in order else len(order))
+        rows.sort(key=lambda r: (r["scene"], [m["name"] for m in all_methods].index(r["method"]), r["res"]))
+    doc = {"methods": all_methods,
            "resolutions": resolutions, "device": "see frame_ms: stepmap-bench median full frame",
            "metric_notes": "over the reference's object mask; relMSE eps = (0.1 * mean reference)^2; PSNR peak = "
-                           "reference max over the mask; FLIP = HDR-FLIP mean over the mask",
+                           "reference max over the mask; FLIP = LDR-FLIP of both images at the reference's display exposure (99th percentile -> 0.9, sRGB), mean over the mask",
            "rows": rows}
     for path in (a.json, a.csv):
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

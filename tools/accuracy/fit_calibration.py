@@ -7,11 +7,14 @@ training subset of the references, and write it where the engine and the tests r
   scales and the training error), which tests/accuracy_test.cpp checks against the header.
 
 The scale K multiplies the displayed radiance linearly (reference scenes have no specular term),
-so the K that minimises the relMSE summed over every training scene and N has a closed form:
-K = sum(s r / (r^2 + eps)) / sum(s^2 / (r^2 + eps)), for s rendered with K = 1.
+so every training scene is rendered once per N (with the compiled scale, then divided by it) and
+K is searched for directly: the K that minimises the mean FLIP (the chart's headline metric)
+over every training scene and N, by golden-section search over log10 K. (The relMSE-optimal K
+has a closed form, sum(s r / (r^2 + eps)) / sum(s^2 / (r^2 + eps)); it is recorded too, but it
+lets the darkest pixels decide and leaves the images far too dark.)
 Rebuild after running it (the scale is compiled in), then rerun tools/accuracy.
 
-usage: fit_calibration.py [--training bunny_45,dragon_back] [--res 16,24,32,48,64,96,128]
+usage: fit_calibration.py [--training bunny_45,dragon_back] [--res 16,32,64,128]
 """
 import argparse
 import json
@@ -41,7 +44,7 @@ def compiled_scale(render_exe, scene_path, folder):
 def main():
     ap = argparse.ArgumentParser(description="fit the calibrations' radiance scales on the training references")
     ap.add_argument("--training", default=",".join(TRAINING))
-    ap.add_argument("--res", default=",".join(map(str, accuracy.DEFAULT_RES)))
+    ap.add_argument("--res", default="16,32,64,128")
     ap.add_argument("--build", default=os.path.join(accuracy.ROOT, "build"))
     a = ap.parse_args()
     training = a.training.split(",")
@@ -51,7 +54,7 @@ def main():
     methods = {m["name"]: m for m in accuracy.load_methods(os.path.join(accuracy.ROOT, "tools", "accuracy", "methods.json"), FITTED)}
     accuracy.reference_scenes(training)  # checks they exist
     record = {"training": training, "resolutions": resolutions,
-              "objective": "relMSE (eps = (0.1 * mean reference)^2) summed over the training scenes and resolutions",
+              "objective": "mean FLIP over the training scenes and resolutions (golden-section search over log10 K)",
               "calibrations": {}}
     with tempfile.TemporaryDirectory() as tmp:
         for name in FITTED:
@@ -72,11 +75,33 @@ def main():
                     s = metrics.read_exr(out)[..., :3][mask].astype(np.float64) / k0
                     num += float((s * r / (r * r + eps)).sum())
                     den += float((s * s / (r * r + eps)).sum())
-                    renders.append((s, r, eps))
-            k = num / den
-            err = float(np.mean([((k * s - r) ** 2 / (r * r + eps)).mean() for s, r, eps in renders]))
-            record["calibrations"][name] = {"radiance_scale": float(f"{k:.6g}"), "training_rel_mse": err}
-            print(f"fit_calibration: {name}: radiance scale {k:.6g} (training relMSE {err:.4g})", file=sys.stderr)
+                    full = metrics.read_exr(out)[..., :3] / k0
+                    renders.append((s, r, eps, ref, full))
+            k_relmse = num / den
+
+            def mean_flip(k):
+                return float(np.mean([metrics.flip_map(ref, k * full)[metrics.object_mask(ref)].mean()
+                                      for _, _, _, ref, full in renders]))
+
+            lo, hi = -3.0, 0.5  # log10 K
+            g = (np.sqrt(5.0) - 1.0) / 2.0
+            x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+            f1, f2 = mean_flip(10 ** x1), mean_flip(10 ** x2)
+            while hi - lo > 0.02:
+                if f1 < f2:
+                    hi, x2, f2 = x2, x1, f1
+                    x1 = hi - g * (hi - lo)
+                    f1 = mean_flip(10 ** x1)
+                else:
+                    lo, x1, f1 = x1, x2, f2
+                    x2 = lo + g * (hi - lo)
+                    f2 = mean_flip(10 ** x2)
+            k = float(f"{10 ** ((lo + hi) / 2):.6g}")
+            rel = float(np.mean([((k * s - r) ** 2 / (r * r + eps)).mean() for s, r, eps, _, _ in renders]))
+            record["calibrations"][name] = {"radiance_scale": k, "training_mean_flip": mean_flip(k),
+                                            "training_rel_mse": rel, "rel_mse_optimal_scale": float(f"{k_relmse:.6g}")}
+            print(f"fit_calibration: {name}: radiance scale {k:.6g} (training mean FLIP {record['calibrations'][name]['training_mean_flip']:.4f}, "
+                  f"relMSE {rel:.4g}; the relMSE-optimal scale would be {k_relmse:.4g})", file=sys.stderr)
     ref_json = os.path.join(accuracy.REFS, "calibration.json")
     with open(ref_json + ".tmp", "w") as f:
         json.dump(record, f, indent=2)

@@ -27,12 +27,28 @@ def object_mask(reference_rgba):
     return reference_rgba[..., 3] > 0.5
 
 
-def flip_map(reference_rgb, test_rgb):
-    """HDR-FLIP error map (h, w) of two linear images; exposures chosen by FLIP from the reference."""
+def display_exposure(reference_rgba):
+    """The exposure both images are shown at: the reference's 99th-percentile luminance on the
+    object maps to 0.9. (The same for the strips, so what FLIP scores is what the strips show.)"""
+    mask = object_mask(reference_rgba)
+    lum = reference_rgba[..., :3].mean(axis=-1)[mask]
+    return 0.9 / max(float(np.percentile(lum, 99)), 1e-12) if lum.size else 1.0
+
+
+def tonemap(rgb, exposure):
+    """Linear RGB -> displayed sRGB in [0, 1]: exposure, clamp, sRGB transfer function."""
+    x = np.clip(rgb * exposure, 0.0, 1.0)
+    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055).astype(np.float32)
+
+
+def flip_map(reference_rgba, test_rgb):
+    """LDR-FLIP error map (h, w) of the two images as displayed (display_exposure, tonemap).
+    (HDR-FLIP would pick about 20 exposures for these mostly dark images: 20x the cost.)"""
     import flip_evaluator as flip
-    ref = np.ascontiguousarray(np.maximum(reference_rgb, 0.0).astype(np.float32))
-    test = np.ascontiguousarray(np.maximum(test_rgb, 0.0).astype(np.float32))
-    error, _, _ = flip.evaluate(ref, test, "HDR", inputsRGB=False, applyMagma=False, computeMeanError=False)
+    e = display_exposure(reference_rgba)
+    ref = np.ascontiguousarray(tonemap(reference_rgba[..., :3], e))
+    test = np.ascontiguousarray(tonemap(test_rgb[..., :3], e))
+    error, _, _ = flip.evaluate(ref, test, "LDR", inputsRGB=True, applyMagma=False, computeMeanError=False)
     error = np.asarray(error, dtype=np.float32)
     return error[..., 0] if error.ndim == 3 else error
 
@@ -60,6 +76,6 @@ def compare(reference_rgba, test_rgb, with_flip=True):
         "ratio": mean_test / mean_ref if mean_ref > 0 else float("nan"),
     }
     if with_flip:
-        fm = flip_map(reference_rgba[..., :3], test_rgb[..., :3])
+        fm = flip_map(reference_rgba, test_rgb)
         out["mean_flip"] = float(fm[mask].mean())
     return out

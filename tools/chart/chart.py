@@ -7,7 +7,8 @@
 - accuracy_scenes.png / .svg: the same, mean FLIP only, one small panel per scene.
 - strips/NAME.png: like the paper's Figures 6-7: the reference, then stepmap at several N, then
   the FLIP error map, one row per method. All images of a strip share one exposure (the
-  reference's 99th percentile maps to 0.9), so an image brighter than the reference looks it.
+  reference's 99th percentile maps to 0.9), so an image brighter than the reference looks it;
+  FLIP scores the images exactly as shown.
 
 usage: chart.py [--results docs/accuracy/results.json] [--renders out/accuracy] [--out docs/images/accuracy]
 """
@@ -116,16 +117,11 @@ def scene_grid(doc, path_base):
     plt.close(fig)
 
 
-def tonemap(rgb, exposure):
-    x = np.clip(rgb * exposure, 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(x, 1 / 2.4) - 0.055)
-
-
 def strip(scene, doc, renders, references, out_path):
     ref = metrics.read_exr(os.path.join(references, "exr", scene + ".exr"))
     mask = metrics.object_mask(ref)
-    lum = ref[..., :3].mean(axis=-1)[mask]
-    exposure = 0.9 / max(float(np.percentile(lum, 99)), 1e-8)
+    exposure = metrics.display_exposure(ref)
+    tonemap = metrics.tonemap
     methods = [m for m in doc["methods"]
                if os.path.exists(os.path.join(renders, scene, f"{m['name']}_N{STRIP_RES[0]}.exr"))]
     if not methods:
@@ -148,7 +144,7 @@ def strip(scene, doc, renders, references, out_path):
                 ax.set_title(f"N={n}" + (f"  FLIP {r['mean_flip']:.3f}" if r else ""), fontsize=6)
         p = os.path.join(renders, scene, f"{m['name']}_N{flip_res}.exr")
         if os.path.exists(p):
-            fm = metrics.flip_map(ref[..., :3], metrics.read_exr(p)[..., :3])
+            fm = metrics.flip_map(ref, metrics.read_exr(p)[..., :3])
             axes[i][-1].imshow(np.where(mask, fm, 0.0), cmap="magma", vmin=0, vmax=1)
             axes[i][-1].set_title(f"FLIP map N={flip_res}" if i == 0 else "", fontsize=6)
         for ax in axes[i]:
