@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -152,5 +153,8 @@ inline std::vector<StabilityCase> stabilityCases() {
 inline std::string caseKey(const StabilityCase& c) {
     return c.group + "/" + c.scene + "/" + c.calibration + "/N" + std::to_string(c.resolution);
 }
+
+// So that GoogleTest and CTest name a case by its key, not by its bytes.
+inline void PrintTo(const StabilityCase& c, std::ostream* os) { *os << caseKey(c); }
 
 } // namespace stepmap::test
