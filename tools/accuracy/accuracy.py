@@ -150,6 +150,7 @@ def main():
         if m.get("timing_from") and m["timing_from"] not in names:
             fail(f"method {m['name']}: timing_from \"{m['timing_from']}\" is not among the methods run")
     rows = []
+    devices = set()
     with tempfile.TemporaryDirectory() as tmp:
         for name in scenes:
             ref = metrics.read_exr(os.path.join(REFS, "exr", name + ".exr"))
@@ -164,6 +165,7 @@ def main():
                 else:
                     timing = bench(bench_exe, scene_path, resolutions, method, a.bench_frames, a.bench_warmup)
                 timings[method["name"]] = timing
+                devices.update(t["device"] for t in timing.values() if "device" in t)
                 folder = os.path.join(a.renders, name)
                 os.makedirs(folder, exist_ok=True)
                 for n in resolutions:
@@ -191,7 +193,7 @@ def main():
         all_methods.sort(key=lambda m: order.index(m["name"]) if m["name"] in order else len(order))
         rows.sort(key=lambda r: (r["scene"], [m["name"] for m in all_methods].index(r["method"]), r["res"]))
     doc = {"methods": all_methods,
-           "resolutions": resolutions, "device": "see frame_ms: stepmap-bench median full frame",
+           "resolutions": resolutions, "device": devices.pop() if len(devices) == 1 else sorted(devices),
            "metric_notes": "over the reference's object mask; relMSE eps = (0.1 * mean reference)^2; PSNR peak = "
                            "reference max over the mask; FLIP = LDR-FLIP of both images at the reference's display exposure (99th percentile -> 0.9, sRGB), mean over the mask",
            "rows": rows}
