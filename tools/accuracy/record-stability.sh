@@ -1,5 +1,5 @@
 #!/bin/sh
-# Re-record the errors that tests/stability_test.cpp guards, from the committed references:
+# Re-record the errors that tests/reference_stability_test.cpp guards, from the committed references:
 # renders each case with the step map (lavapipe is fine) and writes
 # tests/data/references/stability_recorded.json. Run after a deliberate change of the method,
 # and say in the commit why the numbers moved.
