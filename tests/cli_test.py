@@ -3,7 +3,8 @@
 
 - Every bad input in tests/data/bad/ (listed in its README with the message it must produce) makes
   stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
-- Bad options (resolution below 2, unsupported output extension, missing output folder) do too.
+- Bad options (resolution below 2, unsupported output extension, missing output folder, a grid too
+  big for the device, which names the largest N that fits) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
 - A mesh with zero-area triangles renders, with one warning that counts them.
 - An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
@@ -85,6 +86,13 @@ def main():
     expect_error(render, "resolution below 2", ["--res", "1"], "at least 2", out)
     expect_error(render, "unsupported extension", [], "unsupported image format", os.path.join(tmp, "out.bmp"))
     expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
+    # The torus at N = 1024 needs a 5 GiB light-sum buffer, above any device's storage buffer range.
+    r = run(render, ["--res", "1024", "--out", out])
+    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    check("grid too big for the device names the largest N that fits",
+          r.returncode == 1 and len(errors) == 1 and "does not fit this device" in errors[0]
+          and re.search(r"the largest resolution that fits is [1-9][0-9]*$", errors[0]) and not os.path.exists(out),
+          f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
     expect_error(render, "missing scene file", [os.path.join(tmp, "absent.json")], "absent.json", out)
     expect_error(render, "no matching Vulkan device", ["--device", "no-such-gpu"], "no usable Vulkan device; found", out)
     expect_error(render, "--deform animation on a mesh without one", ["--deform", "animation"], "has no glTF animation", out)
