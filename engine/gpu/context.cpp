@@ -352,8 +352,11 @@ void destroyContext(Context* ctx) {
 
 Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds, const char* what) {
     VkResult r = vkWaitForFences(context.device, 1, &fence, VK_TRUE, uint64_t(timeoutSeconds * 1e9));
-    if (r == VK_TIMEOUT)
-        return makeError(std::string(what) + ": the GPU did not finish within " + std::to_string(int(timeoutSeconds)) + " s");
+    if (r == VK_TIMEOUT) {
+        char seconds[32];
+        std::snprintf(seconds, sizeof seconds, "%g", timeoutSeconds);
+        return makeError(std::string(what) + ": the GPU did not finish within " + seconds + " s");
+    }
     if (r == VK_ERROR_DEVICE_LOST) return makeError(std::string(what) + ": the Vulkan device was lost");
     if (r != VK_SUCCESS) return makeError(std::string(what) + ": waiting for the GPU failed with " + resultName(r));
     return {};
