@@ -1,6 +1,7 @@
 #version 450
 // light, step 1 (eq. 2 sums): one thread per triangle. Every surface voxel whose box grown to
-// twice its edge touches the triangle receives s(t) * max(0, -L.N(t)) and s(t), as 64-bit fixed
+// twice its edge touches the triangle receives s(t) * max(0, -L.N(t)) (summed over the lights,
+// light_shared.h) and s(t), as 64-bit fixed
 // point, so the sums do not depend on thread order. The candidate voxels come from the surface
 // bit masks, one word per (x, y) column of the triangle's reach, so only surface voxels are visited.
 #extension GL_GOOGLE_include_directive : require
@@ -8,6 +9,7 @@
 #extension GL_EXT_shader_atomic_int64 : require
 #include "common.glsl"
 #include "geometry.h"
+#include "light_shared.h"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
@@ -16,6 +18,7 @@ layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
 layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
 layout(std430, binding = 3) readonly buffer SurfaceBits { uint surfaceBits[]; };
 layout(std430, binding = 4) buffer Accum { uint64_t accum[]; }; // per voxel: lambert, area
+layout(std140, binding = 5) uniform LightBlock { LightList lightList; };
 
 // Fixed point: value / h^2 * STEPMAP_LIGHT_FIXED_SCALE, rounded to the nearest unit.
 uint64_t toFixed(float value, float scale) { return uint64_t(floor(value * scale + 0.5)); }
@@ -34,7 +37,10 @@ void main() {
     vec3 b = positions[indices[3 * t + 1]].xyz;
     vec3 c = positions[indices[3 * t + 2]].xyz;
     vec3 n = crossPrecise(b - a, c - a);
-    float lambertTerm = max(0.0, facingPrecise(grid.light.xyz, n)) * 0.5; // s(t) * max(0, -L.N(t))
+    // s(t) * max(0, -L.N(t)), summed over the lights with their shares and falloffs (eq. 2 per light)
+    float weightedFacing = 0.0;
+    for (int l = 0; l < lightList.count.x; ++l) weightedFacing += litFacing(lightList.lights[l], a, b, c, n);
+    float lambertTerm = weightedFacing * 0.5;
     float area = length(n) * 0.5;                                 // s(t)
     if (!(area > 0.0)) return;
     ivec3 dims = grid.dims.xyz;

@@ -83,11 +83,31 @@ inline const char* calibrationName(Calibration c) {
     }
 }
 
-struct DirectionalLight {
-    glm::vec3 direction{0.0f, 0.0f, -1.0f}; // the way the light travels (from the light), unit length
+enum class LightType { Directional, Point, Spot };
+
+// One light (docs/scene-format.md, "light" and "lights"). A directional light's intensity is the
+// irradiance it gives; a point or spot light's is its radiant intensity, so the irradiance at
+// distance d is intensity / d^2 (world units). A spot light is a point light whose output falls to
+// 0 outside a cone about `direction`: full up to spotAngleDegrees - spotSoftDegrees from the axis,
+// a smoothstep to 0 at spotAngleDegrees.
+struct Light {
+    LightType type = LightType::Directional;
+    glm::vec3 direction{0.0f, 0.0f, -1.0f}; // directional: the way the light travels; spot: its axis. Unit length
+    glm::vec3 position{0.0f, 0.0f, 3.0f};   // point and spot: where the light is (world)
     glm::vec3 colour{1.0f};
     float intensity = 1.0f;
+    float spotAngleDegrees = 30.0f; // spot: half-angle of the cone, (0, 90]
+    float spotSoftDegrees = 5.0f;   // spot: width of the soft edge inside the cone, [0, spotAngleDegrees]
 };
+using DirectionalLight = Light; // the name from before point and spot lights existed
+
+inline const char* lightTypeName(LightType t) {
+    switch (t) {
+    case LightType::Point: return "point";
+    case LightType::Spot: return "spot";
+    default: return "directional";
+    }
+}
 
 // Optical-depth cutoff: propagation stops where exp(-w) < cutoffRadiance. Default 1/1024.
 // A cutoff of 0 means "off": every reachable voxel gets its exact value.

@@ -13,6 +13,7 @@ struct FrameResources {
     // Host-written parameters.
     gpu::Buffer gridParams;       // GridParams (uniform)
     shader::GridParams grid{};    // host copy of gridParams
+    gpu::Buffer lightList;        // LightList (uniform, light_shared.h): the lights in the object's frame
     // Mesh, welded for voxelization and shading.
     gpu::Buffer weldedPositions;  // vec4 per welded vertex
     gpu::Buffer weldedIndices;    // 3 uints per triangle, into weldedPositions

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "geometry.h"
+#include "light_shared.h"
 #include "reference/index_math.h"
 #include "reference/reference.h"
 
@@ -11,7 +12,20 @@ namespace stepmap::reference {
 using detail::clampedFloor;
 using detail::kInfinity;
 
+shader::LightList singleDirectionalLight(glm::vec3 lightDir) {
+    shader::LightList list{};
+    list.count = glm::ivec4(1, 0, 0, 0);
+    list.lights[0].place = glm::vec4(lightDir, float(STEPMAP_LIGHT_DIRECTIONAL));
+    list.lights[0].weights = glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
+    return list;
+}
+
 void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices, glm::vec3 lightDir,
+           float transmittance, VoxelGrid& grid) {
+    light(positions, indices, singleDirectionalLight(lightDir), transmittance, grid);
+}
+
+void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices, const shader::LightList& lights,
            float transmittance, VoxelGrid& grid) {
     const GridSpec& spec = grid.spec;
     const size_t count = spec.voxelCount();
@@ -23,13 +37,15 @@ void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>&
     const glm::vec3 halfSize(h); // the voxel's box grown to twice its edge
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         glm::vec3 a = positions[indices[t]], b = positions[indices[t + 1]], c = positions[indices[t + 2]];
-        // n and -L.n are computed in float exactly as the shaders do (a float dot product cancels
-        // where L is nearly perpendicular to n, so it must round the same on both sides); the two
-        // per-triangle terms are then summed in double, the exact value the GPU's sums approximate.
+        // n and the lights' weighted -L.n are computed in float exactly as the shaders do (a float
+        // dot product cancels where L is nearly perpendicular to n, so it must round the same on
+        // both sides); the per-triangle terms are then summed in double, the exact value the GPU's
+        // sums approximate.
         glm::vec3 n = shader::crossPrecise(b - a, c - a);
         double nx = n.x, ny = n.y, nz = n.z;
-        double facing = double(shader::facingPrecise(lightDir, n));
-        double lambert = std::max(0.0, facing) / 2.0;
+        float weighted = 0.0f;
+        for (int l = 0; l < lights.count.x; ++l) weighted += shader::litFacing(lights.lights[l], a, b, c, n);
+        double lambert = double(weighted) / 2.0;
         double area = std::sqrt(nx * nx + ny * ny + nz * nz) / 2.0;
 
         // Voxels whose grown box can touch the triangle's bounding box, plus one voxel of slack;

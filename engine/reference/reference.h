@@ -11,6 +11,7 @@
 #include "core/grid.h"
 #include "core/material.h"
 #include "core/mesh.h"
+#include "light_shared.h"
 
 namespace stepmap::reference {
 
@@ -48,6 +49,17 @@ VoxelGrid voxelize(const std::vector<glm::vec3>& positions, const std::vector<ui
 // e * T > 0, else +inf.
 void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
            glm::vec3 lightDir, float transmittance, VoxelGrid& grid);
+
+// The same for any list of lights (light_shared.h; engine/render/light_list.h makes one from a
+// scene's lights): a triangle's Lambert term is the sum over the lights of litFacing (share x
+// inverse-square falloff x spot cone x max(0, -L.n), L from the light to the triangle's centroid
+// for point and spot lights), summed in float in list order as the shader does. The lights' e add
+// before the step map, eq. (2) summed over lights.
+void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+           const shader::LightList& lights, float transmittance, VoxelGrid& grid);
+
+// The list holding one directional light of share 1 along `lightDir` (grid frame).
+shader::LightList singleDirectionalLight(glm::vec3 lightDir);
 
 // Step cost per world unit of entering each voxel, eq. (3) with p = 1 / (4 pi) (g = 0):
 // (sigma_s + sigma_a) * p * density(voxel centre), per channel; 0 for voxels that are not solid.

@@ -16,6 +16,7 @@
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
+#include "render/light_list.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
 #include "passes/shade.h"
@@ -137,7 +138,7 @@ struct Renderer::Impl {
     }
 
     std::vector<gpu::Buffer*> allBuffers() {
-        return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
+        return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
                 &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum,
                 &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.propagateWork, &res.vertexRadiance,
                 &res.voxelCounters,
@@ -152,10 +153,12 @@ struct Renderer::Impl {
         return m;
     }
 
-    glm::vec3 objectLightDirection() const {
-        glm::mat3 linear(scene.transform.matrix());
-        glm::vec3 d = glm::inverse(linear) * scene.light.direction;
-        return glm::normalize(d);
+    // The scene's lights for this frame (checked in create: at least one, at most STEPMAP_MAX_LIGHTS).
+    LightFrame lightFrame() const {
+        glm::mat4 model = scene.transform.matrix();
+        glm::vec3 centre = glm::vec3(model * glm::vec4((meshBounds.min + meshBounds.max) * 0.5f, 1.0f));
+        auto frame = makeLightFrame(scene.lights(), model, centre);
+        return frame ? *frame : LightFrame{};
     }
 
     void writeGridParams() {
@@ -165,7 +168,7 @@ struct Renderer::Impl {
         p.origin = glm::vec4(g.origin, g.voxelSize);
         glm::vec3 steps = reference::stepLengths(g.voxelSize);
         p.steps = glm::vec4(steps, 1.0f / g.voxelSize);
-        p.light = glm::vec4(objectLightDirection(), scene.material.transmittance);
+        p.light = glm::vec4(glm::vec3(lightFrame().list.lights[0].place), scene.material.transmittance); // xyz: the first light
         Material m = objectMaterial();
         p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
         p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
@@ -174,6 +177,8 @@ struct Renderer::Impl {
         p.densityMax = glm::vec4(d.boxMax, 0.0f);
         p.densityDims = glm::ivec4(d.dims, 0);
         std::memcpy(res.gridParams.mapped, &p, sizeof(p));
+        shader::LightList lights = lightFrame().list;
+        std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
     }
 
     GridSpec spec;
@@ -188,11 +193,22 @@ struct Renderer::Impl {
         d.normalMatrix = glm::inverseTranspose(d.model);
         d.viewProjection = scene.camera.projection(aspect) * scene.camera.view();
         d.eye = glm::vec4(scene.camera.position, 1.0f);
-        d.lightDirection = glm::vec4(glm::normalize(scene.light.direction), 0.0f);
-        d.lightColour = glm::vec4(scene.light.colour * scene.light.intensity, 1.0f);
+        const std::vector<Light> lights = scene.lights();
+        d.lightCount = glm::ivec4(int(std::min<size_t>(lights.size(), STEPMAP_MAX_LIGHTS)), 0, 0, 0);
+        for (int l = 0; l < d.lightCount.x; ++l) {
+            const Light& sceneLight = lights[size_t(l)];
+            const bool directional = sceneLight.type == LightType::Directional;
+            d.lightPlace[l] = directional ? glm::vec4(glm::normalize(sceneLight.direction), float(STEPMAP_LIGHT_DIRECTIONAL))
+                                          : glm::vec4(sceneLight.position, float(sceneLight.type == LightType::Spot ? STEPMAP_LIGHT_SPOT : STEPMAP_LIGHT_POINT));
+            float inner = glm::radians(std::max(sceneLight.spotAngleDegrees - sceneLight.spotSoftDegrees, 0.0f));
+            d.lightAxis[l] = glm::vec4(glm::normalize(sceneLight.direction), std::cos(glm::radians(sceneLight.spotAngleDegrees)));
+            d.lightRadiance[l] = glm::vec4(sceneLight.colour * sceneLight.intensity, std::cos(inner));
+        }
+        d.lightColour = glm::vec4(lightFrame().colour, 1.0f);
         d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
         if (radianceOnly) {
             d.lightColour = glm::vec4(1.0f);
+            d.lightCount = glm::ivec4(0);
             d.albedo = glm::vec4(glm::vec3(radianceScale(scene.material)), 0.0f);
         }
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
@@ -219,6 +235,7 @@ struct Renderer::Impl {
         const VkBufferUsageFlags deformed = animated ? SB : 0;
         Item items[] = {
             {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
+            {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
             {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
             {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
             {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
@@ -531,7 +548,7 @@ struct Renderer::Impl {
         const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
         cpuGrid = reference::voxelize(positions, weldedIdx, spec);
         cpuGrid.channels = int(res.channels);
-        reference::light(positions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
+        reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
@@ -564,6 +581,9 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (scene.imageSize.x <= 0 || scene.imageSize.y <= 0) return makeError("image size must be positive");
     if (options.msaaSamples != 1 && options.msaaSamples != 2 && options.msaaSamples != 4 && options.msaaSamples != 8)
         return makeError("MSAA samples must be 1, 2, 4 or 8");
+    if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
+        return makeError("the scene has " + std::to_string(scene.lights().size()) + " lights; at most " +
+                         std::to_string(STEPMAP_MAX_LIGHTS) + " are supported");
     auto impl = std::make_unique<Impl>(ctx);
     Impl& m = *impl;
     m.scene = scene;
@@ -797,13 +817,28 @@ Expected<std::vector<float>> Renderer::readVertexRadiance() const {
     return out;
 }
 
-void Renderer::setLight(const DirectionalLight& light) {
+void Renderer::setLight(const Light& light) {
     Impl& m = *impl_;
     m.scene.light = light;
     m.writeGridParams();
     m.writeDrawParams();
     m.cpuDirty = true;
     (void)m.graph.touch(m.id.lightParam);
+}
+
+Status Renderer::setLights(const std::vector<Light>& lights) {
+    Impl& m = *impl_;
+    if (lights.empty()) return makeError("setLights: at least one light is needed");
+    if (lights.size() > STEPMAP_MAX_LIGHTS)
+        return makeError("setLights: " + std::to_string(lights.size()) + " lights; at most " + std::to_string(STEPMAP_MAX_LIGHTS) +
+                         " are supported");
+    m.scene.light = lights[0];
+    m.scene.moreLights.assign(lights.begin() + 1, lights.end());
+    m.writeGridParams();
+    m.writeDrawParams();
+    m.cpuDirty = true;
+    (void)m.graph.touch(m.id.lightParam);
+    return {};
 }
 
 void Renderer::setCamera(const Camera& camera) {

@@ -80,7 +80,10 @@ class Renderer {
     int channels() const;
 
     // Live changes; each marks only the passes that depend on it to run again.
-    void setLight(const DirectionalLight& light);
+    // The first light (the others stay); setLights replaces them all (1 to STEPMAP_MAX_LIGHTS,
+    // else an error). Both rerun the light pass and everything after it.
+    void setLight(const Light& light);
+    Status setLights(const std::vector<Light>& lights);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
     // A new material with the same channel count (grey or RGB) and the same density field: sigma_s

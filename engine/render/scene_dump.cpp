@@ -72,6 +72,16 @@ Status dumpScene(const std::filesystem::path& folder, const Scene& scene) {
       << "  \"radiance_scale\": " << num(radianceScale(m)) << ",\n"
       << "  \"light\": {\"direction\": " << vec(scene.light.direction) << ", \"colour\": " << vec(scene.light.colour)
       << ", \"intensity\": " << num(scene.light.intensity) << "},\n"
+      << "  \"lights\": [";
+    // Every light (the first is "light" above), as the scene file writes them.
+    const std::vector<Light> lights = scene.lights();
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const Light& l = lights[i];
+        j << (i ? ", " : "") << "{\"type\": \"" << lightTypeName(l.type) << "\", \"direction\": " << vec(l.direction)
+          << ", \"position\": " << vec(l.position) << ", \"colour\": " << vec(l.colour) << ", \"intensity\": " << num(l.intensity)
+          << ", \"angle_degrees\": " << num(l.spotAngleDegrees) << ", \"soft_degrees\": " << num(l.spotSoftDegrees) << "}";
+    }
+    j << "],\n"
       << "  \"camera\": {\"position\": " << vec(scene.camera.position) << ", \"target\": " << vec(scene.camera.target)
       << ", \"up\": " << vec(scene.camera.up) << ", \"fov_y_degrees\": " << num(scene.camera.fovYDegrees) << "},\n"
       << "  \"image\": {\"width\": " << scene.imageSize.x << ", \"height\": " << scene.imageSize.y << "},\n"

@@ -34,6 +34,12 @@ glm::mat4 Transform::matrix() const {
     return glm::scale(m, glm::vec3(scale));
 }
 
+std::vector<Light> Scene::lights() const {
+    std::vector<Light> all{light};
+    all.insert(all.end(), moreLights.begin(), moreLights.end());
+    return all;
+}
+
 Scene sceneFileDefaults() {
     Scene scene;
     scene.meshSource = "procedural:torus";
@@ -289,23 +295,70 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
     }
 }
 
-void readLight(const json& l, DirectionalLight& light) {
-    checkKeys(l, "light", {"type", "direction", "colour", "intensity"});
+// One light object at `path` ("light" or "lights[i]"), starting from `light`'s values.
+void readLight(const json& l, const std::string& path, Light& light) {
+    checkKeys(l, path, {"type", "direction", "position", "colour", "intensity", "angle_degrees", "soft_degrees"});
     if (const json* v = find(l, "type")) {
-        std::string type = stringValue(*v, "light.type");
-        if (type != "directional")
-            fail("light.type", "only \"directional\" is supported, got \"" + type + "\"");
+        std::string type = stringValue(*v, child(path, "type"));
+        if (type == "directional") light.type = LightType::Directional;
+        else if (type == "point") light.type = LightType::Point;
+        else if (type == "spot") light.type = LightType::Spot;
+        else fail(child(path, "type"), "unknown light type \"" + type + "\" (expected directional, point or spot)");
     }
+    const bool directional = light.type == LightType::Directional;
     if (const json* v = find(l, "direction")) {
-        glm::vec3 d = vec3(*v, "light.direction");
+        glm::vec3 d = vec3(*v, child(path, "direction"));
         float len = glm::length(d);
         if (!(len > 0.0f) || !std::isfinite(len))
-            fail("light.direction", "must be nonzero (the way the light travels)");
+            fail(child(path, "direction"), directional ? "must be nonzero (the way the light travels)" : "must be nonzero (the way the spot points)");
         light.direction = d / len;
     }
-    if (const json* v = find(l, "colour")) light.colour = nonNegativeVec3(*v, "light.colour");
+    if (const json* v = find(l, "position")) {
+        if (directional) fail(child(path, "position"), "a directional light has no position (use \"type\": \"point\" or \"spot\")");
+        light.position = vec3(*v, child(path, "position"));
+    } else if (!directional) {
+        fail(child(path, "position"), std::string("required for a ") + lightTypeName(light.type) + " light");
+    }
+    if (light.type == LightType::Point && find(l, "direction"))
+        fail(child(path, "direction"), "a point light shines every way (use \"type\": \"spot\" for a cone)");
+    if (light.type != LightType::Spot)
+        for (const char* key : {"angle_degrees", "soft_degrees"})
+            if (find(l, key)) fail(child(path, key), "only a spot light has a cone");
+    if (light.type == LightType::Spot) {
+        if (!find(l, "direction")) fail(child(path, "direction"), "required for a spot light (the way it points)");
+        if (const json* v = find(l, "angle_degrees")) {
+            double a = number(*v, child(path, "angle_degrees"));
+            if (!(a > 0.0 && a <= 90.0)) fail(child(path, "angle_degrees"), "must be in (0, 90], got " + show(a));
+            light.spotAngleDegrees = float(a);
+        }
+        if (const json* v = find(l, "soft_degrees")) {
+            double soft = number(*v, child(path, "soft_degrees"));
+            if (!(soft >= 0.0 && soft <= light.spotAngleDegrees))
+                fail(child(path, "soft_degrees"), "must be in [0, angle_degrees = " + show(light.spotAngleDegrees) + "], got " + show(soft));
+            light.spotSoftDegrees = float(soft);
+        } else {
+            light.spotSoftDegrees = std::min(light.spotSoftDegrees, light.spotAngleDegrees);
+        }
+    }
+    if (const json* v = find(l, "colour")) light.colour = nonNegativeVec3(*v, child(path, "colour"));
     if (const json* v = find(l, "intensity"))
-        light.intensity = atLeast(number(*v, "light.intensity"), 0.0, "light.intensity");
+        light.intensity = atLeast(number(*v, child(path, "intensity")), 0.0, child(path, "intensity"));
+}
+
+// "lights": a list of 1 to STEPMAP_MAX_LIGHTS light objects, each starting from the defaults.
+void readLights(const json& list, Scene& scene) {
+    if (!list.is_array()) fail("lights", std::string("expected a list of lights, got ") + list.type_name());
+    if (list.empty()) fail("lights", "must hold at least one light");
+    if (list.size() > kMaxSceneLights)
+        fail("lights", "at most " + std::to_string(kMaxSceneLights) + " lights, got " + std::to_string(list.size()));
+    std::vector<Light> lights;
+    for (size_t i = 0; i < list.size(); ++i) {
+        Light light = sceneFileDefaults().light;
+        readLight(list[i], element("lights", i), light);
+        lights.push_back(light);
+    }
+    scene.light = lights[0];
+    scene.moreLights.assign(lights.begin() + 1, lights.end());
 }
 
 void readCamera(const json& c, Camera& camera) {
@@ -438,7 +491,7 @@ struct DuplicateKeyFinder {
 
 Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     checkKeys(root, "",
-              {"mesh", "normalise", "transform", "material", "light", "camera", "resolution", "image",
+              {"mesh", "normalise", "transform", "material", "light", "lights", "camera", "resolution", "image",
                "cutoff", "background", "deform", "time"});
     const json* meshValue = find(root, "mesh");
     if (!meshValue)
@@ -454,7 +507,10 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     DensityRequest density;
     if (const json* v = find(root, "transform")) readTransform(*v, scene.transform);
     if (const json* v = find(root, "material")) readMaterial(*v, scene.material, density);
-    if (const json* v = find(root, "light")) readLight(*v, scene.light);
+    if (find(root, "light") && find(root, "lights"))
+        fail("lights", "give either \"light\" (one light) or \"lights\" (a list), not both");
+    if (const json* v = find(root, "light")) readLight(*v, "light", scene.light);
+    if (const json* v = find(root, "lights")) readLights(*v, scene);
     if (const json* v = find(root, "camera")) readCamera(*v, scene.camera);
     if (const json* v = find(root, "resolution")) {
         int n = integer(*v, "resolution");

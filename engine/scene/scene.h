@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -33,12 +34,17 @@ struct Transform {
     glm::mat4 matrix() const;
 };
 
+// The most lights a scene may have (shaders/shared/light_shared.h: STEPMAP_MAX_LIGHTS).
+inline constexpr size_t kMaxSceneLights = 8;
+
 struct Scene {
     std::string meshSource = "procedural:torus"; // "procedural:<name>" or a glTF path
     Mesh mesh;                                   // loaded, validated, welded
     Transform transform;
     Material material;
-    DirectionalLight light; // direction in world space
+    Light light;                   // the first light (world space); the app moves this one
+    std::vector<Light> moreLights; // the second and later lights of a "lights" list
+    std::vector<Light> lights() const; // light, then moreLights: every light of the scene
     Camera camera;
     int resolution = 32; // N: voxels across the object's longest side
     glm::ivec2 imageSize{256, 256};

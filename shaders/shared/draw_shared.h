@@ -3,6 +3,7 @@
 #define STEPMAP_DRAW_SHARED_H
 
 #include "glsl_cpp.h"
+#include "light_shared.h"
 
 SHADER_NS_BEGIN
 
@@ -11,16 +12,21 @@ struct DrawParams {
     mat4 normalMatrix;     // inverse transpose of model (upper 3x3 used)
     mat4 viewProjection;
     vec4 eye;              // camera position, world
-    vec4 lightDirection;   // xyz = the way the light travels, world, unit
-    vec4 lightColour;      // rgb = colour * intensity
+    ivec4 lightCount;      // x = lights for the specular reflection (0 to STEPMAP_MAX_LIGHTS)
+    vec4 lightColour;      // rgb = what the subsurface radiance is lit by: sum of irradiance x colour (render/light_list.h)
     vec4 albedo;           // rgb = material colour, w = specular strength
     vec4 material;         // x unused, y unused, z unused, w = shininess
+    // Per light, world space: xyz = the way a directional light travels (unit) or a point/spot
+    // light's position, w = STEPMAP_LIGHT_* type.
+    vec4 lightPlace[STEPMAP_MAX_LIGHTS];
+    vec4 lightAxis[STEPMAP_MAX_LIGHTS];     // spot: xyz = axis (unit), w = cos(cone half-angle)
+    vec4 lightRadiance[STEPMAP_MAX_LIGHTS]; // rgb = colour x intensity, w = spot: cos(half-angle - soft edge)
 };
 
 SHADER_NS_END
 
 #ifdef __cplusplus
-static_assert(sizeof(stepmap::shader::DrawParams) == 3 * 64 + 5 * 16);
+static_assert(sizeof(stepmap::shader::DrawParams) == 3 * 64 + 5 * 16 + 3 * 16 * STEPMAP_MAX_LIGHTS);
 #endif
 
 #endif

@@ -1,0 +1,269 @@
+// Point, spot and several lights (core/material.h Light, render/light_list.h, light_shared.h):
+// the CPU reference's light stage against independent expectations, and the GPU passes against
+// the CPU reference path for a point light, a spot light and two lights at once.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "gpu_fixture.h"
+#include "grid_compare.h"
+#include "reference/reference.h"
+#include "render/light_list.h"
+#include "render/renderer.h"
+#include "scene/mesh_io.h"
+
+namespace stepmap {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// A sphere's grid after voxelize, ready for the light stage.
+struct LitSphere {
+    Mesh mesh = makeSphere();
+    std::vector<uint32_t> indices;
+    reference::VoxelGrid grid;
+    explicit LitSphere(int resolution) {
+        for (uint32_t i : mesh.indices) indices.push_back(mesh.weldIndex[i]);
+        grid = reference::voxelize(mesh.weldedPositions, indices, fitGrid(mesh.bounds(), resolution));
+    }
+    reference::VoxelGrid lit(const std::vector<Light>& lights, glm::mat4 model = glm::mat4(1.0f)) const {
+        reference::VoxelGrid g = grid;
+        glm::vec3 centre = glm::vec3(model * glm::vec4((mesh.bounds().min + mesh.bounds().max) * 0.5f, 1.0f));
+        auto frame = makeLightFrame(lights, model, centre);
+        EXPECT_TRUE(frame) << frame.error().message;
+        reference::light(mesh.weldedPositions, indices, frame->list, 0.5f, g);
+        return g;
+    }
+};
+
+Light directional(glm::vec3 d, float intensity = 1.0f) {
+    Light l;
+    l.direction = glm::normalize(d);
+    l.intensity = intensity;
+    return l;
+}
+Light point(glm::vec3 p, float intensity = 1.0f) {
+    Light l;
+    l.type = LightType::Point;
+    l.position = p;
+    l.intensity = intensity;
+    return l;
+}
+Light spot(glm::vec3 p, glm::vec3 axis, float angle, float soft, float intensity = 1.0f) {
+    Light l = point(p, intensity);
+    l.type = LightType::Spot;
+    l.direction = glm::normalize(axis);
+    l.spotAngleDegrees = angle;
+    l.spotSoftDegrees = soft;
+    return l;
+}
+
+size_t sources(const reference::VoxelGrid& g) {
+    return size_t(std::count_if(g.a.begin(), g.a.end(), [](float a) { return std::isfinite(a); }));
+}
+
+TEST(Lights, OneDirectionalLightInTheListIsThePapersLight) {
+    LitSphere s(16);
+    const glm::vec3 d = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    reference::VoxelGrid paper = s.grid;
+    reference::light(s.mesh.weldedPositions, s.indices, d, 0.5f, paper);
+    reference::VoxelGrid listed = s.lit({directional(d, 3.0f)});
+    EXPECT_GT(sources(paper), 0u);
+    EXPECT_EQ(listed.a, paper.a); // bit for bit: share 1, the same direction
+    EXPECT_EQ(listed.lambertSum, paper.lambertSum);
+}
+
+TEST(Lights, InitialRadianceOfSeveralLightsAddsWithTheirShares) {
+    // eq. (2) summed over lights: e = sum_i share_i e_i, share_i = E_i / sum E.
+    LitSphere s(16);
+    const Light a = directional({0.0f, 0.0f, 1.0f}, 1.0f);
+    const Light b = directional({1.0f, 0.0f, 0.0f}, 3.0f);
+    reference::VoxelGrid ga = s.lit({a}), gb = s.lit({b}), both = s.lit({a, b});
+    size_t checked = 0;
+    for (size_t v = 0; v < both.a.size(); ++v) {
+        if (!s.grid.surface[v]) continue;
+        double expected = 0.25 * ga.lambertSum[v] + 0.75 * gb.lambertSum[v];
+        EXPECT_NEAR(both.lambertSum[v], expected, 1e-6 * (1.0 + expected)) << "voxel " << v;
+        EXPECT_EQ(both.areaSum[v], ga.areaSum[v]);
+        if (expected > 0.0) ++checked;
+    }
+    EXPECT_GT(checked, 50u);
+    // Lit from two sides, more of the surface is a source than from either alone.
+    EXPECT_GT(sources(both), std::max(sources(ga), sources(gb)));
+}
+
+TEST(Lights, TwoEqualLightsAreOneLight) {
+    LitSphere s(16);
+    const Light l = point({0.3f, 0.2f, -2.0f}, 2.0f);
+    reference::VoxelGrid one = s.lit({l}), two = s.lit({l, l});
+    for (size_t v = 0; v < one.a.size(); ++v) {
+        if (std::isinf(one.a[v])) {
+            EXPECT_EQ(two.a[v], kInf);
+        } else {
+            EXPECT_NEAR(two.a[v], one.a[v], 1e-5f);
+        }
+    }
+}
+
+TEST(Lights, AFarPointLightIsADirectionalLight) {
+    LitSphere s(16);
+    const glm::vec3 d = glm::normalize(glm::vec3(0.2f, 0.1f, 1.0f));
+    reference::VoxelGrid far = s.lit({point(-d * 5000.0f)}), dir = s.lit({directional(d)});
+    size_t compared = 0;
+    for (size_t v = 0; v < dir.a.size(); ++v) {
+        if (std::isinf(dir.a[v]) || std::isinf(far.a[v])) continue;
+        // Compared as e T = exp(-a): at grazing light a = -ln(e T) magnifies tiny differences.
+        // Across the sphere the falloff varies by 2 x 0.5 / 5000 relative and the direction by
+        // 0.5 / 5000 radians, which moves a Lambert term (at most 1) by at most 1e-4.
+        double eFar = std::exp(-double(far.a[v])), eDir = std::exp(-double(dir.a[v]));
+        EXPECT_NEAR(eFar, eDir, 1e-3 * eDir + 1e-4) << "voxel " << v;
+        ++compared;
+    }
+    EXPECT_GT(compared, 50u);
+}
+
+TEST(Lights, APointLightFallsOffWithTheInverseSquare) {
+    // The light's irradiance at the centre scales the draw; within the object the falloff is
+    // (d_centre / d)^2: the side near a close light gets a larger e than a distant light's.
+    EXPECT_FLOAT_EQ(lightIrradianceAt(point({0.0f, 0.0f, -2.0f}, 4.0f), glm::vec3(0.0f)), 1.0f);
+    EXPECT_FLOAT_EQ(lightIrradianceAt(point({0.0f, 0.0f, -4.0f}, 4.0f), glm::vec3(0.0f)), 0.25f);
+    EXPECT_FLOAT_EQ(lightIrradianceAt(directional({0, 0, 1}, 4.0f), glm::vec3(0.0f)), 4.0f);
+    LitSphere s(16);
+    reference::VoxelGrid close = s.lit({point({0.0f, 0.0f, -0.8f})}), far = s.lit({point({0.0f, 0.0f, -50.0f})});
+    // The voxel nearest the light: its e (share 1) is larger than 1 for the close light.
+    size_t nearest = 0;
+    float best = kInf;
+    for (size_t v = 0; v < close.a.size(); ++v)
+        if (std::isfinite(close.a[v]) && close.a[v] < best) best = close.a[v], nearest = v;
+    ASSERT_TRUE(std::isfinite(best));
+    EXPECT_LT(close.a[nearest], far.a[nearest] - 0.3f); // a = -ln(e T): brighter is smaller
+    // A close light lights less of the sphere than a far one (the tangent cone is narrower).
+    EXPECT_LT(sources(close), sources(far));
+}
+
+TEST(Lights, ASpotLightLightsOnlyInsideItsCone) {
+    LitSphere s(24);
+    const glm::vec3 from{0.0f, 0.0f, -3.0f};
+    reference::VoxelGrid wide = s.lit({spot(from, {0, 0, 1}, 60.0f, 0.0f)});
+    reference::VoxelGrid narrow = s.lit({spot(from, {0, 0, 1}, 4.0f, 0.0f)});
+    reference::VoxelGrid away = s.lit({spot(from, {0, 0, -1}, 60.0f, 5.0f)});
+    reference::VoxelGrid all = s.lit({point(from)});
+    EXPECT_EQ(sources(wide), sources(all)); // 60 degrees holds the whole sphere (radius 0.5 at 3)
+    EXPECT_GT(sources(narrow), 0u);
+    EXPECT_LT(sources(narrow), sources(all) / 4);
+    EXPECT_EQ(sources(away), 0u);
+    // Every lit voxel of the narrow cone lies near its axis (cone radius ~0.2 at the sphere plus a voxel's reach).
+    for (int z = 0; z < s.grid.spec.dims.z; ++z)
+        for (int y = 0; y < s.grid.spec.dims.y; ++y)
+            for (int x = 0; x < s.grid.spec.dims.x; ++x) {
+                size_t v = s.grid.spec.index(x, y, z);
+                if (!std::isfinite(narrow.a[v])) continue;
+                glm::vec3 c = s.grid.spec.center(x, y, z);
+                EXPECT_LT(std::hypot(c.x, c.y), 0.2f + 2.0f * s.grid.spec.voxelSize) << x << " " << y << " " << z;
+            }
+    // The soft edge: a wider soft edge with the same angle lights the same voxels no more brightly.
+    reference::VoxelGrid soft = s.lit({spot(from, {0, 0, 1}, 10.0f, 10.0f)});
+    reference::VoxelGrid hard = s.lit({spot(from, {0, 0, 1}, 10.0f, 0.0f)});
+    for (size_t v = 0; v < soft.a.size(); ++v) EXPECT_GE(soft.a[v], hard.a[v] - 1e-6f);
+}
+
+TEST(Lights, TooManyLightsIsAnError) {
+    std::vector<Light> lights(STEPMAP_MAX_LIGHTS + 1, directional({0, 0, 1}));
+    auto frame = makeLightFrame(lights, glm::mat4(1.0f), glm::vec3(0.0f));
+    ASSERT_FALSE(frame);
+    EXPECT_NE(frame.error().message.find("at most 8"), std::string::npos) << frame.error().message;
+    EXPECT_FALSE(makeLightFrame({}, glm::mat4(1.0f), glm::vec3(0.0f)));
+}
+
+// --- GPU vs CPU ----------------------------------------------------------------------------
+
+struct LightCase {
+    const char* name;
+    int resolution;
+    std::vector<Light> lights;
+    Transform transform{};
+    bool rgb = false;
+};
+void PrintTo(const LightCase& c, std::ostream* out) { *out << c.name; }
+
+const Transform kTurned{{0.1f, 0.0f, 0.0f}, {30.0f, 45.0f, 10.0f}, 0.5f};
+
+const LightCase kLightCases[] = {
+    {"point_behind_n32", 32, {point({0.2f, 0.1f, -1.6f}, 3.0f)}},
+    {"point_close_turned_n32", 32, {point({0.9f, 0.3f, -0.2f}, 1.0f)}, kTurned},
+    {"spot_side_n32", 32, {spot({-2.0f, 0.3f, 0.0f}, {1.0f, -0.1f, 0.0f}, 12.0f, 4.0f, 5.0f)}},
+    {"two_lights_n32_rgb", 32, {directional({0.0f, 0.0f, 1.0f}, 1.0f), point({1.5f, 0.0f, 0.5f}, 4.0f)}, {}, true},
+    {"three_lights_turned_n16", 16,
+     {directional({0.3f, -0.2f, 1.0f}), spot({0.0f, 2.0f, 0.0f}, {0, -1, 0}, 25.0f, 10.0f, 2.0f), point({-1, -1, -1}, 2.0f)},
+     kTurned},
+};
+
+class GpuLights : public test::GpuParamTest<LightCase> {};
+
+TEST_P(GpuLights, MatchTheCpuReference) {
+    const LightCase& c = GetParam();
+    Material material = defaultScene().material;
+    if (c.rgb) {
+        material.sigmaS = {150.0f, 80.0f, 40.0f};
+        material.sigmaA = {5.0f, 10.0f, 20.0f};
+    }
+    Scene scene = test::makeTestScene(makeTorus(), c.resolution, material, {0, 0, 1});
+    scene.transform = c.transform;
+    scene.light = c.lights[0];
+    scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
+
+    auto gpu = Renderer::create(ctx(), scene, RenderOptions{});
+    ASSERT_TRUE(gpu) << gpu.error().message;
+    auto cpu = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
+    ASSERT_TRUE(cpu) << cpu.error().message;
+    ASSERT_TRUE((*gpu)->renderFrame());
+    ASSERT_TRUE((*cpu)->renderFrame());
+    auto gg = (*gpu)->readGrid();
+    auto cg = (*cpu)->readGrid();
+    ASSERT_TRUE(gg && cg);
+    EXPECT_GT((*gpu)->stats().sourceVoxels, 0u);
+    EXPECT_EQ((*gpu)->stats().sourceVoxels, (*cpu)->stats().sourceVoxels);
+    test::expectGridsMatch(*gg, *cg, scene.propagation.cutoffDepth());
+    auto gv = (*gpu)->readVertexRadiance();
+    auto cv = (*cpu)->readVertexRadiance();
+    ASSERT_TRUE(gv && cv);
+    test::expectVertexRadianceMatch(*gv, *cv);
+    // The image is lit (the draw's colour from the lights' irradiance, plus their highlights).
+    std::vector<float> rgba;
+    ASSERT_TRUE((*gpu)->readImage(rgba));
+    double sum = 0.0;
+    for (size_t i = 0; i < rgba.size(); i += 4) sum += rgba[i] + rgba[i + 1] + rgba[i + 2];
+    EXPECT_GT(sum, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, GpuLights, ::testing::ValuesIn(kLightCases),
+                         [](const ::testing::TestParamInfo<LightCase>& i) { return std::string(i.param.name); });
+
+class GpuLightsLive : public test::GpuTest {};
+
+TEST_F(GpuLightsLive, SetLightsEqualsAFreshRenderer) {
+    Scene scene = test::makeTestScene(makeSphere(), 24, defaultScene().material, {0, 0, 1});
+    auto live = Renderer::create(ctx(), scene, RenderOptions{});
+    ASSERT_TRUE(live) << live.error().message;
+    ASSERT_TRUE((*live)->renderFrame());
+    const std::vector<Light> moved = {point({1.0f, 1.0f, -1.0f}, 2.0f), spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f)};
+    ASSERT_TRUE((*live)->setLights(moved));
+    ASSERT_TRUE((*live)->renderFrame());
+    scene.light = moved[0];
+    scene.moreLights = {moved[1]};
+    auto fresh = Renderer::create(ctx(), scene, RenderOptions{});
+    ASSERT_TRUE(fresh) << fresh.error().message;
+    ASSERT_TRUE((*fresh)->renderFrame());
+    std::vector<float> a, b;
+    ASSERT_TRUE((*live)->readImage(a));
+    ASSERT_TRUE((*fresh)->readImage(b));
+    EXPECT_EQ(a, b);
+    std::vector<Light> tooMany(STEPMAP_MAX_LIGHTS + 1, moved[0]);
+    EXPECT_FALSE((*live)->setLights(tooMany));
+    EXPECT_FALSE((*live)->setLights({}));
+}
+
+} // namespace
+} // namespace stepmap
