@@ -11,6 +11,7 @@ set(STEPMAP_SHADERS
   light_sources.comp
   propagate_init.comp
   propagate_bricks.comp
+  propagate_softmin.comp
   radiance.comp
   shade.comp
   draw.vert

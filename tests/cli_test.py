@@ -85,6 +85,11 @@ def main():
     expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
     expect_error(render, "missing scene file", [os.path.join(tmp, "absent.json")], "absent.json", out)
     expect_error(render, "no matching Vulkan device", ["--device", "no-such-gpu"], "no usable Vulkan device; found", out)
+    r = run(render, ["--softmin", "-1"])
+    check("--softmin out of range exits 2", r.returncode == 2 and "--softmin: expected a temperature in [0, 10]" in r.stderr, r.stderr)
+    soft = os.path.join(tmp, "soft.png")
+    r = run(render, ["--softmin", "0.1", "--res", "12", "--stats", "--out", soft])
+    check("--softmin runs the soft-min pass", r.returncode == 0 and os.path.exists(soft) and "softmin" in r.stdout, r.stderr)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

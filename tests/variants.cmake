@@ -1,3 +1,4 @@
 # Beyond the paper (issue 6): point, spot and several lights; soft-min and per-light step maps.
 stepmap_add_test(lights_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/lights_test.cpp LABELS gpu)
 stepmap_add_test(variants_scene_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/variants_scene_test.cpp LABELS cpu)
+stepmap_add_test(softmin_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/softmin_test.cpp LABELS gpu)

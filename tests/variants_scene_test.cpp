@@ -1,4 +1,5 @@
-// Scene-file keys of the method variants (issue 6): "lights" (point, spot, several), and their
+// Scene-file keys of the method variants (issue 6): "lights" (point, spot, several) and
+// "propagation" (soft-min), and their
 // errors, which name the file and the key path. CPU only.
 #include <string>
 #include <utility>
@@ -79,6 +80,43 @@ TEST(SceneLights, ErrorsNameTheKeyPath) {
         Expected<Scene> r = parseScene(text, "bad.json", ".");
         ASSERT_FALSE(r);
         EXPECT_EQ(r.error().message.rfind("bad.json: ", 0), 0u) << r.error().message;
+        EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
+    }
+}
+
+TEST(ScenePropagation, MethodAndTemperature) {
+    Expected<Scene> d = parseScene(R"({"mesh": "procedural:torus"})", "d.json", ".");
+    ASSERT_TRUE(d);
+    EXPECT_EQ(d->propagation.method, PropagationMethod::Exact);
+    EXPECT_FALSE(d->propagation.softmin());
+    Expected<Scene> s = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0.25}})", "s.json", ".");
+    ASSERT_TRUE(s) << s.error().message;
+    EXPECT_EQ(s->propagation.method, PropagationMethod::Softmin);
+    EXPECT_EQ(s->propagation.temperature, 0.25f);
+    EXPECT_TRUE(s->propagation.softmin());
+    Expected<Scene> z = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0}})", "z.json", ".");
+    ASSERT_TRUE(z);
+    EXPECT_FALSE(z->propagation.softmin()); // tau = 0: the exact method
+    Expected<Scene> e = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "exact"}, "cutoff": 0.01})", "e.json", ".");
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->propagation.cutoffRadiance, 0.01f); // the cutoff key still applies
+}
+
+TEST(ScenePropagation, ErrorsNameTheKeyPath) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {R"("propagation": 1)", "propagation: expected an object, got number"},
+        {R"("propagation": {"method": "fast"})", "propagation.method: unknown method \"fast\" (expected exact or softmin)"},
+        {R"("propagation": {"method": "softmin"})", "propagation.temperature: required for method \"softmin\""},
+        {R"("propagation": {"temperature": 1})", "propagation.temperature: only for method \"softmin\""},
+        {R"("propagation": {"method": "softmin", "temperature": 11})", "propagation.temperature: must be in [0, 10], got 11"},
+        {R"("propagation": {"method": "softmin", "temperature": "hot"})", "propagation.temperature: expected a number, got string"},
+        {R"("propagation": {"method": "softmin", "temperature": 1, "tau": 1})", "propagation.tau: unknown key"},
+    };
+    for (const auto& [keys, part] : cases) {
+        const std::string text = R"({"mesh": "procedural:torus", )" + keys + "}";
+        SCOPED_TRACE(text);
+        Expected<Scene> r = parseScene(text, "bad.json", ".");
+        ASSERT_FALSE(r);
         EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
     }
 }

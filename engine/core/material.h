@@ -111,8 +111,16 @@ inline const char* lightTypeName(LightType t) {
 
 // Optical-depth cutoff: propagation stops where exp(-w) < cutoffRadiance. Default 1/1024.
 // A cutoff of 0 means "off": every reachable voxel gets its exact value.
+// How the step map is computed: the paper's exact shortest path, or the soft-min variant
+// (reference.h: softminPropagate) run after it with temperature > 0.
+enum class PropagationMethod { Exact, Softmin };
+inline constexpr double kMaxSoftminTemperature = 10.0; // tau beyond this makes every path count alike
+
 struct PropagationSettings {
     float cutoffRadiance = 1.0f / 1024.0f;
+    PropagationMethod method = PropagationMethod::Exact;
+    float temperature = 0.0f; // softmin: tau (optical depth); 0 is the exact method
+    bool softmin() const { return method == PropagationMethod::Softmin && temperature > 0.0f; }
     float cutoffDepth() const {
         return cutoffRadiance > 0.0f ? -std::log(cutoffRadiance) : std::numeric_limits<float>::infinity();
     }

@@ -37,6 +37,9 @@ struct FrameResources {
     gpu::Buffer radiance;         // exp(-w), per voxel and channel
     gpu::Buffer control;          // PropagateControl (host-visible)
     gpu::Buffer propagateWork;    // propagation bricks: state, solid masks, two work lists (stepmap_shared.h)
+    gpu::Buffer softStepMap;      // soft-min propagation only: s per voxel and channel (else a dummy)
+    gpu::Buffer softminControl;   // soft-min propagation only: SoftminControl (host-visible)
+    bool softmin = false;         // the radiance pass reads softStepMap instead of stepMap
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

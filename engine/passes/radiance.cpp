@@ -12,7 +12,7 @@ Expected<RadiancePass> createRadiancePass(const gpu::Context& ctx) {
 void destroyRadiancePass(const gpu::Context& ctx, RadiancePass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
 
 void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
-    gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, &r.stepMap, &r.radiance});
+    gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, r.softmin ? &r.softStepMap : &r.stepMap, &r.radiance});
     gpu::dispatchThreads(cmd, p.pipeline, {r.voxelCount() * r.channels, 1, 1});
 }
 

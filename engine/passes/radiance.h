@@ -1,5 +1,5 @@
 // radiance: eq. (5), I(v) = exp(-w(v)) per voxel and channel (radiance.comp).
-// Reads: gridParams, stepMap. Writes: radiance.
+// Reads: gridParams, stepMap (softStepMap with soft-min propagation). Writes: radiance.
 #pragma once
 
 #include "core/error.h"

@@ -4,6 +4,7 @@ add_library(stepmap_reference STATIC
   light.cpp
   medium.cpp
   propagate.cpp
+  softmin.cpp
   shade.cpp
   deform.cpp
 )

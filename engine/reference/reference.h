@@ -29,6 +29,7 @@ struct VoxelGrid {
     std::vector<float> cost;       // eq. (3) cost per world unit of entering the voxel; 0 if not solid
     std::vector<float> w;          // the step map (optical depth); +inf where unreached
     std::vector<float> radiance;   // eq. (5): exp(-w) where w < cutoff depth, else 0
+    std::vector<float> exactW;     // soft-min propagation only: the exact step map w* it started from (else empty)
 };
 
 // Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
@@ -78,6 +79,18 @@ float sampleDensity(const DensityField& field, glm::vec3 p);
 // w(v) = fl(w(u) + fl(cost(v) * R)). Voxels whose w reaches the cutoff depth are not expanded, so
 // every voxel with w < cutoff is exact and every other holds a value >= cutoff, or +inf.
 void propagate(const PropagationSettings& settings, VoxelGrid& grid);
+
+// Soft-min propagation (issue 6, README "Where the paper had to be interpreted"): replaces the
+// exact step map grid.w (from propagate) by its smooth minimum at temperature `temperature` (tau,
+// world-independent optical depth units), per channel. Every voxel v with w*(v) below the cutoff
+// depth gets s(v) = -tau ln(exp(-a(v)/tau) + sum_{u in F(v)} exp(-(s(u) + fl(cost(v) R)) / tau)),
+// F(v) = the 26-neighbours with w*(u) < w*(v) - fl(cost(v) h) / 2 (a DAG, so s is unique), the source term only where
+// a(v) is finite, each term accumulated with softminAdd (softmin_shared.h) over the neighbours in
+// z, y, x order; s(v) is held at most w*(v). Voxels at or past the cutoff keep w*. Solved in
+// increasing order of w*. Keeps w* in grid.exactW. tau = 0 leaves grid.w untouched: the paper's
+// method exactly. Note F(v) depends on comparisons of w*: a w* that differs in its last bits (the
+// GPU's, within reference.h's 1e-4) can change F(v), so the GPU test runs this on the GPU's w*.
+void softminPropagate(float temperature, const PropagationSettings& settings, VoxelGrid& grid);
 
 // The three step lengths of the 26-neighbourhood, in world units, as floats (face, edge, corner).
 glm::vec3 stepLengths(float voxelSize);

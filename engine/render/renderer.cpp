@@ -16,6 +16,7 @@
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
+#include "passes/softmin.h"
 #include "render/light_list.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
@@ -79,6 +80,7 @@ struct Renderer::Impl {
     passes::VoxelizePass voxelize;
     passes::LightPass light;
     passes::PropagatePass propagate;
+    passes::SoftminPass softmin;
     passes::RadiancePass radiance;
     passes::ShadePass shade;
     passes::DrawPass draw;
@@ -95,10 +97,15 @@ struct Renderer::Impl {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
         graph::ResourceId columnBits, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap, sourceCounters, control,
+            softStepMap, softminControl,
             propagateWork,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
+    graph::PassId softminPass;
+    uint32_t softminSweepsPerSubmit = 16;
+    bool restartSoftmin = true;
+    uint32_t softminSweepsRecorded = 0;
     std::vector<graph::PassId> passOrder;
 
     uint32_t roundsPerSubmit = 8;
@@ -123,6 +130,7 @@ struct Renderer::Impl {
         passes::destroyVoxelizePass(ctx, voxelize);
         passes::destroyLightPass(ctx, light);
         passes::destroyPropagatePass(ctx, propagate);
+        if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
         passes::destroyRadiancePass(ctx, radiance);
         passes::destroyShadePass(ctx, shade);
         passes::destroyDrawPass(ctx, draw);
@@ -140,7 +148,7 @@ struct Renderer::Impl {
     std::vector<gpu::Buffer*> allBuffers() {
         return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
                 &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum,
-                &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.propagateWork, &res.vertexRadiance,
+                &res.sourceDepth, &res.stepMap, &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl, &res.vertexRadiance,
                 &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
@@ -253,6 +261,8 @@ struct Renderer::Impl {
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
             {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
+            {&res.softStepMap, res.softmin ? perChannel : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "softStepMap"},
+            {&res.softminControl, sizeof(shader::SoftminControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "softminControl"},
             {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
             {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
             {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
@@ -339,6 +349,8 @@ struct Renderer::Impl {
         id.control = buffer("propagateControl", res.control);
         id.propagateWork = buffer("propagateWork", res.propagateWork);
         id.radiance = buffer("voxelRadiance", res.radiance);
+        id.softStepMap = buffer("softStepMap", res.softStepMap);
+        id.softminControl = buffer("softminControl", res.softminControl);
         id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
         id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
         id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -385,6 +397,7 @@ struct Renderer::Impl {
                                                                      roundsPerSubmit, restartPropagation);
                                              propagationRoundsRecorded = first + roundsPerSubmit;
                                              restartPropagation = false;
+                                             restartSoftmin = true; // soft-min starts again from the new w*
                                          })
                                 .read(id.medium, Usage::ParameterRead)
                                 .read(id.cutoff, Usage::ParameterRead)
@@ -393,9 +406,27 @@ struct Renderer::Impl {
                                 .write(id.stepMap, Usage::StorageReadWrite)
                                 .write(id.propagateWork, Usage::StorageReadWrite)
                                 .write(id.control, Usage::StorageReadWrite);
+            if (res.softmin) {
+                softminPass = graph
+                                  .addPass("softmin",
+                                           [this](graph::PassContext& pc) {
+                                               passes::recordSoftmin(ctx, commandBuffer(pc), softmin, res,
+                                                                     scene.propagation.temperature, softminSweepsPerSubmit,
+                                                                     restartSoftmin);
+                                               softminSweepsRecorded = (restartSoftmin ? 0 : softminSweepsRecorded) + softminSweepsPerSubmit;
+                                               restartSoftmin = false;
+                                           })
+                                  .read(id.medium, Usage::ParameterRead)
+                                  .read(id.cutoff, Usage::ParameterRead)
+                                  .read(id.cost, Usage::StorageRead)
+                                  .read(id.sourceDepth, Usage::StorageRead)
+                                  .read(id.stepMap, Usage::StorageRead)
+                                  .write(id.softStepMap, Usage::StorageReadWrite)
+                                  .write(id.softminControl, Usage::StorageReadWrite);
+            }
             graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); })
                 .read(id.cutoff, Usage::ParameterRead)
-                .read(id.stepMap, Usage::StorageRead)
+                .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
                 .write(id.radiance, Usage::StorageWrite);
             graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
                 .read(id.geometry, Usage::ParameterRead)
@@ -540,6 +571,31 @@ struct Renderer::Impl {
         return {};
     }
 
+    // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
+    // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
+    Expected<bool> continueSoftmin() {
+        if (!res.softmin) return false;
+        bool ran = false;
+        for (const std::string& name : graph.lastReport().ran) ran |= name == "softmin";
+        if (!ran) return false;
+        const auto* control = static_cast<const shader::SoftminControl*>(res.softminControl.mapped);
+        if (passes::softminConverged(*control)) {
+            // Next frame: a little more than this one needed, so it usually converges in one submit.
+            softminSweepsPerSubmit = std::max<uint32_t>(4, control->state.x + 2);
+            return false;
+        }
+        // s only decreases and every sweep that changes something finalises at least one more
+        // level of the DAG, so no solution needs more sweeps than voxels (plus one that finds
+        // nothing to do). More means a bug: stop rather than hang.
+        const uint64_t cap = uint64_t(spec.voxelCount()) * res.channels + 2;
+        if (softminSweepsRecorded > cap)
+            return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
+        softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
+        Status f = graph.forceRun(softminPass);
+        if (!f) return f.error();
+        return true;
+    }
+
     Status runCpuStages(FrameStats& stats) {
         auto t0 = std::chrono::steady_clock::now();
         const Mesh& mesh = scene.mesh;
@@ -551,6 +607,7 @@ struct Renderer::Impl {
         reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
+        if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
         uint32_t unshaded = 0;
         std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
@@ -590,6 +647,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.options = options;
     m.res.channels = scene.material.isGrey() ? 1 : 3;
     m.res.heterogeneous = scene.material.isHeterogeneous();
+    m.res.softmin = scene.propagation.softmin();
     m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
     m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
     m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
@@ -635,6 +693,11 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto p = passes::createPropagatePass(ctx, m.res.heterogeneous);
         if (!p) return p.error();
         m.propagate = *p;
+        if (m.res.softmin) {
+            auto sm = passes::createSoftminPass(ctx, m.res.heterogeneous);
+            if (!sm) return sm.error();
+            m.softmin = *sm;
+        }
         auto r = passes::createRadiancePass(ctx);
         if (!r) return r.error();
         m.radiance = *r;
@@ -717,14 +780,24 @@ Status Renderer::renderFrame() {
         if (!s) return s;
         bool propagated = false;
         for (const std::string& ran : m.graph.lastReport().ran) propagated |= ran == "propagate";
-        if (!propagated) break;
+        if (!propagated) {
+            Expected<bool> more = m.continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            break;
+        }
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
         const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
         totalRounds = control->state.x;
         if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
             std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
                          m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
-        if (converged) break;
+        if (converged) {
+            Expected<bool> more = m.continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            break;
+        }
         // The hard cap: in round r every voxel whose shortest path has r steps is final (its
         // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
         // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
@@ -781,7 +854,11 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (m.res.softmin) {
+        g.exactW.resize(v * c);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
+    }
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
     g.solid.resize(v);
     g.surface.resize(v);

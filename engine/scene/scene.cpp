@@ -345,6 +345,28 @@ void readLight(const json& l, const std::string& path, Light& light) {
         light.intensity = atLeast(number(*v, child(path, "intensity")), 0.0, child(path, "intensity"));
 }
 
+// "propagation": which step map (docs/scene-format.md).
+void readPropagation(const json& p, PropagationSettings& settings) {
+    checkKeys(p, "propagation", {"method", "temperature"});
+    if (const json* v = find(p, "method")) {
+        std::string method = stringValue(*v, "propagation.method");
+        if (method == "exact") settings.method = PropagationMethod::Exact;
+        else if (method == "softmin") settings.method = PropagationMethod::Softmin;
+        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact or softmin)");
+    }
+    const json* t = find(p, "temperature");
+    if (settings.method == PropagationMethod::Softmin && !t)
+        fail("propagation.temperature", "required for method \"softmin\" (0 is the exact method)");
+    if (t) {
+        if (settings.method != PropagationMethod::Softmin)
+            fail("propagation.temperature", "only for method \"softmin\"");
+        double tau = number(*t, "propagation.temperature");
+        if (!(tau >= 0.0 && tau <= kMaxSoftminTemperature))
+            fail("propagation.temperature", "must be in [0, " + show(kMaxSoftminTemperature) + "], got " + show(tau));
+        settings.temperature = float(tau);
+    }
+}
+
 // "lights": a list of 1 to STEPMAP_MAX_LIGHTS light objects, each starting from the defaults.
 void readLights(const json& list, Scene& scene) {
     if (!list.is_array()) fail("lights", std::string("expected a list of lights, got ") + list.type_name());
@@ -491,7 +513,7 @@ struct DuplicateKeyFinder {
 
 Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     checkKeys(root, "",
-              {"mesh", "normalise", "transform", "material", "light", "lights", "camera", "resolution", "image",
+              {"mesh", "normalise", "transform", "material", "light", "lights", "propagation", "camera", "resolution", "image",
                "cutoff", "background", "deform", "time"});
     const json* meshValue = find(root, "mesh");
     if (!meshValue)
@@ -534,6 +556,7 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
         if (c < 0.0 || c >= 1.0) fail("cutoff", "must be in [0, 1) (0 turns the cutoff off), got " + show(c));
         scene.propagation.cutoffRadiance = float(c);
     }
+    if (const json* v = find(root, "propagation")) readPropagation(*v, scene.propagation);
     if (const json* v = find(root, "background")) scene.background = nonNegativeVec3(*v, "background");
     DeformRequest deform;
     if (const json* v = find(root, "deform")) deform = readDeform(*v);

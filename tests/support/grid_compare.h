@@ -41,7 +41,10 @@ inline bool closeEnough(double gpu, double cpu, double rel, double abs) {
     return d <= rel * std::fabs(cpu) || d <= abs;
 }
 
-inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::VoxelGrid& cpu, float cutoffDepth) {
+// wAbsolute: an absolute floor for w as well (soft-min: s = m - tau ln(sum) cancels to near 0
+// next to sources, where 1e-4 relative is below float rounding of terms of size 1).
+inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::VoxelGrid& cpu, float cutoffDepth,
+                             double wAbsolute = 0.0) {
     ASSERT_EQ(gpu.spec.dims, cpu.spec.dims);
     ASSERT_EQ(gpu.channels, cpu.channels);
     ASSERT_EQ(gpu.w.size(), cpu.w.size());
@@ -54,7 +57,7 @@ inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::V
     }
     for (size_t i = 0; i < cpu.w.size(); ++i) {
         if (cpu.w[i] < cutoffDepth) {
-            if (!closeEnough(gpu.w[i], cpu.w[i], 1e-4, 0.0)) w.add(i, gpu.w[i], cpu.w[i]);
+            if (!closeEnough(gpu.w[i], cpu.w[i], 1e-4, wAbsolute)) w.add(i, gpu.w[i], cpu.w[i]);
         } else if (!(gpu.w[i] >= cutoffDepth)) {
             w.add(i, gpu.w[i], cpu.w[i]);
         }

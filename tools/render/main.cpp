@@ -45,6 +45,8 @@ options:
                       (tools/reference renders it with Mitsuba)
   --calibration NAME  paper, paper_scaled or diffusion: how sigma_s, sigma_a become step cost and
                       exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
+  --softmin T         soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact
+                      step map): near-shortest paths add up; overrides the scene's "propagation"
   --stats             print per-pass GPU milliseconds and voxel counts
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
@@ -83,6 +85,7 @@ void printStats(const stepmap::Renderer& r) {
 } // namespace
 
 int main(int argc, char** argv) {
+    float softmin = -1.0f; // --softmin: < 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
     int res = -1, msaa = 1, width = -1, height = -1;
     float cutoff = -1.0f;
@@ -104,7 +107,7 @@ int main(int argc, char** argv) {
             return 0;
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
-                   a == "--speed" || a == "--dump-scene" || a == "--calibration") {
+                   a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -115,6 +118,12 @@ int main(int argc, char** argv) {
                 calibration = v;
                 if (calibration != "paper" && calibration != "paper_scaled" && calibration != "diffusion")
                     return usageError("--calibration: expected paper, paper_scaled or diffusion, got \"" + calibration + "\"");
+            }
+            else if (a == "--softmin") {
+                float t = 0.0f;
+                if (!stepmap::cli::parseFloat(v, t) || !(t >= 0.0f && t <= float(stepmap::kMaxSoftminTemperature)))
+                    return usageError("--softmin: expected a temperature in [0, 10], got \"" + std::string(v) + "\"");
+                softmin = t;
             }
             else if (a == "--device") device = v;
             else if (a == "--deform") {
@@ -199,6 +208,10 @@ int main(int argc, char** argv) {
         scene.material.calibration = calibration == "diffusion"      ? stepmap::Calibration::Diffusion
                                      : calibration == "paper_scaled" ? stepmap::Calibration::PaperScaled
                                                                      : stepmap::Calibration::Paper;
+    if (softmin >= 0.0f) {
+        scene.propagation.method = stepmap::PropagationMethod::Softmin;
+        scene.propagation.temperature = softmin;
+    }
     if (!sceneDumpDir.empty()) {
         stepmap::Status dumped = stepmap::dumpScene(sceneDumpDir, scene);
         if (!dumped) return fail(dumped.error().message);
