@@ -25,7 +25,8 @@ struct LitSphere {
     std::vector<uint32_t> indices;
     reference::VoxelGrid grid;
     explicit LitSphere(int resolution) {
-        for (uint32_t i : mesh.indices) indices.push_back(mesh.weldIndex[i]);
+        for (uint32_t i : mesh.indices)
+            indices.push_back(mesh.weldIndex[i]);
         grid = reference::voxelize(mesh.weldedPositions, indices, fitGrid(mesh.bounds(), resolution));
     }
     reference::VoxelGrid lit(const std::vector<Light>& lights, glm::mat4 model = glm::mat4(1.0f)) const {
@@ -131,7 +132,8 @@ TEST(Lights, APointLightFallsOffWithTheInverseSquare) {
     EXPECT_FLOAT_EQ(lightIrradianceAt(point({0.0f, 0.0f, -4.0f}, 4.0f), glm::vec3(0.0f)), 0.25f);
     EXPECT_FLOAT_EQ(lightIrradianceAt(directional({0, 0, 1}, 4.0f), glm::vec3(0.0f)), 4.0f);
     LitSphere s(16);
-    reference::VoxelGrid close = s.lit({point({0.0f, 0.0f, -0.8f})}), far = s.lit({point({0.0f, 0.0f, -50.0f})});
+    reference::VoxelGrid close = s.lit({point({0.0f, 0.0f, -0.8f})}),
+                         far = s.lit({point({0.0f, 0.0f, -50.0f})});
     // The voxel nearest the light: its e (share 1) is larger than 1 for the close light.
     size_t nearest = 0;
     float best = kInf;
@@ -154,19 +156,22 @@ TEST(Lights, ASpotLightLightsOnlyInsideItsCone) {
     EXPECT_GT(sources(narrow), 0u);
     EXPECT_LT(sources(narrow), sources(all) / 4);
     EXPECT_EQ(sources(away), 0u);
-    // Every lit voxel of the narrow cone lies near its axis (cone radius ~0.2 at the sphere plus a voxel's reach).
+    // Every lit voxel of the narrow cone lies near its axis (cone radius ~0.2 at the sphere plus a voxel's
+    // reach).
     for (int z = 0; z < s.grid.spec.dims.z; ++z)
         for (int y = 0; y < s.grid.spec.dims.y; ++y)
             for (int x = 0; x < s.grid.spec.dims.x; ++x) {
                 size_t v = s.grid.spec.index(x, y, z);
                 if (!std::isfinite(narrow.a[v])) continue;
                 glm::vec3 c = s.grid.spec.center(x, y, z);
-                EXPECT_LT(std::hypot(c.x, c.y), 0.2f + 2.0f * s.grid.spec.voxelSize) << x << " " << y << " " << z;
+                EXPECT_LT(std::hypot(c.x, c.y), 0.2f + 2.0f * s.grid.spec.voxelSize)
+                    << x << " " << y << " " << z;
             }
     // The soft edge: a wider soft edge with the same angle lights the same voxels no more brightly.
     reference::VoxelGrid soft = s.lit({spot(from, {0, 0, 1}, 10.0f, 10.0f)});
     reference::VoxelGrid hard = s.lit({spot(from, {0, 0, 1}, 10.0f, 0.0f)});
-    for (size_t v = 0; v < soft.a.size(); ++v) EXPECT_GE(soft.a[v], hard.a[v] - 1e-6f);
+    for (size_t v = 0; v < soft.a.size(); ++v)
+        EXPECT_GE(soft.a[v], hard.a[v] - 1e-6f);
 }
 
 TEST(Lights, TooManyLightsIsAnError) {
@@ -186,7 +191,9 @@ struct LightCase {
     Transform transform{};
     bool rgb = false;
 };
-void PrintTo(const LightCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const LightCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 const Transform kTurned{{0.1f, 0.0f, 0.0f}, {30.0f, 45.0f, 10.0f}, 0.5f};
 
@@ -194,9 +201,15 @@ const LightCase kLightCases[] = {
     {"point_behind_n32", 32, {point({0.2f, 0.1f, -1.6f}, 3.0f)}},
     {"point_close_turned_n32", 32, {point({0.9f, 0.3f, -0.2f}, 1.0f)}, kTurned},
     {"spot_side_n32", 32, {spot({-2.0f, 0.3f, 0.0f}, {1.0f, -0.1f, 0.0f}, 12.0f, 4.0f, 5.0f)}},
-    {"two_lights_n32_rgb", 32, {directional({0.0f, 0.0f, 1.0f}, 1.0f), point({1.5f, 0.0f, 0.5f}, 4.0f)}, {}, true},
-    {"three_lights_turned_n16", 16,
-     {directional({0.3f, -0.2f, 1.0f}), spot({0.0f, 2.0f, 0.0f}, {0, -1, 0}, 25.0f, 10.0f, 2.0f), point({-1, -1, -1}, 2.0f)},
+    {"two_lights_n32_rgb",
+     32,
+     {directional({0.0f, 0.0f, 1.0f}, 1.0f), point({1.5f, 0.0f, 0.5f}, 4.0f)},
+     {},
+     true},
+    {"three_lights_turned_n16",
+     16,
+     {directional({0.3f, -0.2f, 1.0f}), spot({0.0f, 2.0f, 0.0f}, {0, -1, 0}, 25.0f, 10.0f, 2.0f),
+      point({-1, -1, -1}, 2.0f)},
      kTurned},
 };
 
@@ -234,12 +247,15 @@ TEST_P(GpuLights, MatchTheCpuReference) {
     std::vector<float> rgba;
     ASSERT_TRUE((*gpu)->readImage(rgba));
     double sum = 0.0;
-    for (size_t i = 0; i < rgba.size(); i += 4) sum += rgba[i] + rgba[i + 1] + rgba[i + 2];
+    for (size_t i = 0; i < rgba.size(); i += 4)
+        sum += rgba[i] + rgba[i + 1] + rgba[i + 2];
     EXPECT_GT(sum, 1.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuLights, ::testing::ValuesIn(kLightCases),
-                         [](const ::testing::TestParamInfo<LightCase>& i) { return std::string(i.param.name); });
+                         [](const ::testing::TestParamInfo<LightCase>& i) {
+                             return std::string(i.param.name);
+                         });
 
 class GpuLightsLive : public test::GpuTest {};
 
@@ -248,7 +264,8 @@ TEST_F(GpuLightsLive, SetLightsEqualsAFreshRenderer) {
     auto live = Renderer::create(ctx(), scene, RenderOptions{});
     ASSERT_TRUE(live) << live.error().message;
     ASSERT_TRUE((*live)->renderFrame());
-    const std::vector<Light> moved = {point({1.0f, 1.0f, -1.0f}, 2.0f), spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f)};
+    const std::vector<Light> moved = {point({1.0f, 1.0f, -1.0f}, 2.0f),
+                                      spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f)};
     ASSERT_TRUE((*live)->setLights(moved));
     ASSERT_TRUE((*live)->renderFrame());
     scene.light = moved[0];

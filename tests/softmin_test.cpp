@@ -18,11 +18,14 @@ namespace stepmap {
 namespace {
 
 // The exact step map of `mesh` at resolution N, directional light along `light`.
-reference::VoxelGrid exactGrid(const Mesh& mesh, int resolution, glm::vec3 light, const PropagationSettings& settings,
+reference::VoxelGrid exactGrid(const Mesh& mesh, int resolution, glm::vec3 light,
+                               const PropagationSettings& settings,
                                const Material& material = defaultScene().material) {
     std::vector<uint32_t> indices;
-    for (uint32_t i : mesh.indices) indices.push_back(mesh.weldIndex[i]);
-    reference::VoxelGrid g = reference::voxelize(mesh.weldedPositions, indices, fitGrid(mesh.bounds(), resolution));
+    for (uint32_t i : mesh.indices)
+        indices.push_back(mesh.weldIndex[i]);
+    reference::VoxelGrid g =
+        reference::voxelize(mesh.weldedPositions, indices, fitGrid(mesh.bounds(), resolution));
     reference::light(mesh.weldedPositions, indices, glm::normalize(light), material.transmittance, g);
     reference::cost(material, glm::mat4(1.0f), g);
     reference::propagate(settings, g);
@@ -64,7 +67,8 @@ TEST(Softmin, EqualsTheSumOverEveryForwardPath) {
                     int moved = (dx != 0) + (dy != 0) + (dz != 0);
                     if (!moved || !spec.contains(x + dx, y + dy, z + dz)) continue;
                     size_t u = spec.index(x + dx, y + dy, z + dz);
-                    if (!(g.w[u] < g.w[v] - 0.5f * (g.cost[v] * lengths.x))) continue; // forward: half a face step below
+                    if (!(g.w[u] < g.w[v] - 0.5f * (g.cost[v] * lengths.x)))
+                        continue; // forward: half a face step below
                     double step = double(g.cost[v] * lengths[moved - 1]);
                     total += paths(u) * std::exp(-step / tau);
                 }
@@ -121,7 +125,9 @@ struct SoftminCase {
     bool cutoff;
     glm::vec3 light;
 };
-void PrintTo(const SoftminCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const SoftminCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 const SoftminCase kSoftminCases[] = {
     {"sphere_n24_t01_back", 24, 0.1f, false, false, true, {0, 0, 1}},
@@ -139,7 +145,9 @@ TEST_P(GpuSoftmin, MatchesTheCpuReference) {
         material.sigmaS = {150.0f, 80.0f, 40.0f};
         material.sigmaA = {5.0f, 10.0f, 20.0f};
     }
-    Mesh mesh = std::string(c.name).rfind("sphere", 0) == 0 ? makeSphere() : std::string(c.name).rfind("box", 0) == 0 ? makeBox() : makeTorus();
+    Mesh mesh = std::string(c.name).rfind("sphere", 0) == 0 ? makeSphere()
+                : std::string(c.name).rfind("box", 0) == 0  ? makeBox()
+                                                            : makeTorus();
     if (c.core) material.density = bakeCoreDensity(mesh.bounds(), 17, CoreDensity{});
     PropagationSettings propagation;
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;
@@ -154,7 +162,8 @@ TEST_P(GpuSoftmin, MatchesTheCpuReference) {
     ASSERT_TRUE((*gpu)->renderFrame());
     ASSERT_TRUE((*cpu)->renderFrame());
     bool ran = false;
-    for (const PassTiming& p : (*gpu)->stats().passes) ran |= p.name == "softmin" && p.ran;
+    for (const PassTiming& p : (*gpu)->stats().passes)
+        ran |= p.name == "softmin" && p.ran;
     EXPECT_TRUE(ran);
     std::printf("  %u submit(s)\n", (*gpu)->stats().submits);
     auto gg = (*gpu)->readGrid();
@@ -208,7 +217,9 @@ TEST_P(GpuSoftmin, MatchesTheCpuReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuSoftmin, ::testing::ValuesIn(kSoftminCases),
-                         [](const ::testing::TestParamInfo<SoftminCase>& i) { return std::string(i.param.name); });
+                         [](const ::testing::TestParamInfo<SoftminCase>& i) {
+                             return std::string(i.param.name);
+                         });
 
 class GpuSoftminZero : public test::GpuTest {};
 
@@ -221,7 +232,8 @@ TEST_F(GpuSoftminZero, TemperatureZeroRunsThePapersPassesAndImage) {
     ASSERT_TRUE(exact && zero);
     ASSERT_TRUE((*exact)->renderFrame());
     ASSERT_TRUE((*zero)->renderFrame());
-    for (const PassTiming& p : (*zero)->stats().passes) EXPECT_NE(p.name, "softmin");
+    for (const PassTiming& p : (*zero)->stats().passes)
+        EXPECT_NE(p.name, "softmin");
     std::vector<float> a, b;
     ASSERT_TRUE((*exact)->readImage(a));
     ASSERT_TRUE((*zero)->readImage(b));

@@ -36,13 +36,15 @@ TEST(SceneLights, AListOfPointSpotAndDirectionalLights) {
     EXPECT_EQ(lights[1].spotSoftDegrees, 3.0f);
     EXPECT_EQ(lights[2].type, LightType::Directional);
     EXPECT_EQ(lights[2].direction, glm::vec3(0, 0, 1));
-    EXPECT_EQ(lights[2].intensity, 1.0f); // each list entry starts from the defaults
+    EXPECT_EQ(lights[2].intensity, 1.0f);       // each list entry starts from the defaults
     EXPECT_EQ(lights[3].spotSoftDegrees, 2.0f); // the default soft edge, held within the cone
-    EXPECT_EQ(r->light.type, LightType::Point);  // the first light is Scene::light
+    EXPECT_EQ(r->light.type, LightType::Point); // the first light is Scene::light
 }
 
 TEST(SceneLights, TheSingleLightKeyStillWorks) {
-    Expected<Scene> r = parseScene(R"({"mesh": "procedural:sphere", "light": {"type": "point", "position": [1, 2, 3]}})", "one.json", ".");
+    Expected<Scene> r =
+        parseScene(R"({"mesh": "procedural:sphere", "light": {"type": "point", "position": [1, 2, 3]}})",
+                   "one.json", ".");
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ(r->lights().size(), 1u);
     EXPECT_EQ(r->light.type, LightType::Point);
@@ -60,19 +62,27 @@ TEST(SceneLights, ErrorsNameTheKeyPath) {
         {R"("lights": [{}, {}, {}, {}, {}, {}, {}, {}, {}])", "lights: at most 8 lights, got 9"},
         {R"("lights": [3])", "lights[0]: expected an object, got number"},
         {R"("lights": [{}, {"kind": "point"}])", "lights[1].kind: unknown key"},
-        {R"("lights": [{"type": "area"}])", "lights[0].type: unknown light type \"area\" (expected directional, point or spot)"},
+        {R"("lights": [{"type": "area"}])",
+         "lights[0].type: unknown light type \"area\" (expected directional, point or spot)"},
         {R"("lights": [{"type": "point"}])", "lights[0].position: required for a point light"},
-        {R"("lights": [{"type": "point", "position": [0, 0, 1], "direction": [0, 0, 1]}])", "lights[0].direction: a point light shines every way"},
-        {R"("lights": [{"type": "point", "position": [0, 0, 1], "angle_degrees": 10}])", "lights[0].angle_degrees: only a spot light has a cone"},
+        {R"("lights": [{"type": "point", "position": [0, 0, 1], "direction": [0, 0, 1]}])",
+         "lights[0].direction: a point light shines every way"},
+        {R"("lights": [{"type": "point", "position": [0, 0, 1], "angle_degrees": 10}])",
+         "lights[0].angle_degrees: only a spot light has a cone"},
         {R"("lights": [{"position": [0, 0, 1]}])", "lights[0].position: a directional light has no position"},
-        {R"("lights": [{"type": "spot", "position": [0, 0, 1]}])", "lights[0].direction: required for a spot light"},
-        {R"("lights": [{"type": "spot", "position": [0, 0, 1], "direction": [0, 0, 0]}])", "lights[0].direction: must be nonzero (the way the spot points)"},
-        {R"("lights": [{"type": "spot", "position": [0, 0, 1], "direction": [0, 0, 1], "angle_degrees": 0}])", "lights[0].angle_degrees: must be in (0, 90], got 0"},
+        {R"("lights": [{"type": "spot", "position": [0, 0, 1]}])",
+         "lights[0].direction: required for a spot light"},
+        {R"("lights": [{"type": "spot", "position": [0, 0, 1], "direction": [0, 0, 0]}])",
+         "lights[0].direction: must be nonzero (the way the spot points)"},
+        {R"("lights": [{"type": "spot", "position": [0, 0, 1], "direction": [0, 0, 1], "angle_degrees": 0}])",
+         "lights[0].angle_degrees: must be in (0, 90], got 0"},
         {R"("lights": [{"type": "spot", "position": [0, 0, 1], "direction": [0, 0, 1], "angle_degrees": 10, "soft_degrees": 11}])",
          "lights[0].soft_degrees: must be in [0, angle_degrees = 10], got 11"},
-        {R"("lights": [{"type": "point", "position": [0, "x", 1]}])", "lights[0].position[1]: expected a number, got string"},
+        {R"("lights": [{"type": "point", "position": [0, "x", 1]}])",
+         "lights[0].position[1]: expected a number, got string"},
         {R"("lights": [{"intensity": -1}])", "lights[0].intensity: must be >= 0, got -1"},
-        {R"("light": {}, "lights": [{}])", "lights: give either \"light\" (one light) or \"lights\" (a list), not both"},
+        {R"("light": {}, "lights": [{}])",
+         "lights: give either \"light\" (one light) or \"lights\" (a list), not both"},
     };
     for (const auto& [keys, part] : cases) {
         const std::string text = R"({"mesh": "procedural:torus", )" + keys + "}";
@@ -89,15 +99,20 @@ TEST(ScenePropagation, MethodAndTemperature) {
     ASSERT_TRUE(d);
     EXPECT_EQ(d->propagation.method, PropagationMethod::Exact);
     EXPECT_FALSE(d->propagation.softmin());
-    Expected<Scene> s = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0.25}})", "s.json", ".");
+    Expected<Scene> s = parseScene(
+        R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0.25}})",
+        "s.json", ".");
     ASSERT_TRUE(s) << s.error().message;
     EXPECT_EQ(s->propagation.method, PropagationMethod::Softmin);
     EXPECT_EQ(s->propagation.temperature, 0.25f);
     EXPECT_TRUE(s->propagation.softmin());
-    Expected<Scene> z = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0}})", "z.json", ".");
+    Expected<Scene> z =
+        parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "softmin", "temperature": 0}})",
+                   "z.json", ".");
     ASSERT_TRUE(z);
     EXPECT_FALSE(z->propagation.softmin()); // tau = 0: the exact method
-    Expected<Scene> e = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "exact"}, "cutoff": 0.01})", "e.json", ".");
+    Expected<Scene> e = parseScene(
+        R"({"mesh": "procedural:torus", "propagation": {"method": "exact"}, "cutoff": 0.01})", "e.json", ".");
     ASSERT_TRUE(e);
     EXPECT_EQ(e->propagation.cutoffRadiance, 0.01f); // the cutoff key still applies
 }
@@ -105,12 +120,17 @@ TEST(ScenePropagation, MethodAndTemperature) {
 TEST(ScenePropagation, ErrorsNameTheKeyPath) {
     const std::vector<std::pair<std::string, std::string>> cases = {
         {R"("propagation": 1)", "propagation: expected an object, got number"},
-        {R"("propagation": {"method": "fast"})", "propagation.method: unknown method \"fast\" (expected exact or softmin)"},
-        {R"("propagation": {"method": "softmin"})", "propagation.temperature: required for method \"softmin\""},
+        {R"("propagation": {"method": "fast"})",
+         "propagation.method: unknown method \"fast\" (expected exact or softmin)"},
+        {R"("propagation": {"method": "softmin"})",
+         "propagation.temperature: required for method \"softmin\""},
         {R"("propagation": {"temperature": 1})", "propagation.temperature: only for method \"softmin\""},
-        {R"("propagation": {"method": "softmin", "temperature": 11})", "propagation.temperature: must be in [0, 10], got 11"},
-        {R"("propagation": {"method": "softmin", "temperature": "hot"})", "propagation.temperature: expected a number, got string"},
-        {R"("propagation": {"method": "softmin", "temperature": 1, "tau": 1})", "propagation.tau: unknown key"},
+        {R"("propagation": {"method": "softmin", "temperature": 11})",
+         "propagation.temperature: must be in [0, 10], got 11"},
+        {R"("propagation": {"method": "softmin", "temperature": "hot"})",
+         "propagation.temperature: expected a number, got string"},
+        {R"("propagation": {"method": "softmin", "temperature": 1, "tau": 1})",
+         "propagation.tau: unknown key"},
     };
     for (const auto& [keys, part] : cases) {
         const std::string text = R"({"mesh": "procedural:torus", )" + keys + "}";

@@ -4,16 +4,21 @@ namespace stepmap::passes {
 
 Expected<SoftminPass> createSoftminPass(const gpu::Context& ctx, bool heterogeneous) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto p = gpu::createComputePipeline(ctx, {"propagate_softmin.comp", {UB, SB, SB, SB, SB, SB}, sizeof(shader::SoftminPush),
-                                              {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
+    auto p = gpu::createComputePipeline(ctx, {"propagate_softmin.comp",
+                                              {UB, SB, SB, SB, SB, SB},
+                                              sizeof(shader::SoftminPush),
+                                              {STEPMAP_WG_LINEAR, 1, 1},
+                                              {/* HETEROGENEOUS = */ heterogeneous}});
     if (!p) return p.error();
     return SoftminPass{*p};
 }
 
-void destroySoftminPass(const gpu::Context& ctx, SoftminPass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
+void destroySoftminPass(const gpu::Context& ctx, SoftminPass& p) {
+    gpu::destroyComputePipeline(ctx, p.pipeline);
+}
 
-void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPass& p, const FrameResources& r, float tau,
-                   uint32_t sweeps, bool restart) {
+void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPass& p,
+                   const FrameResources& r, float tau, uint32_t sweeps, bool restart) {
     const uint32_t threads = r.voxelCount() * r.channels;
     const uint32_t groups = (threads + STEPMAP_WG_LINEAR - 1) / STEPMAP_WG_LINEAR;
     if (restart) {
@@ -25,20 +30,27 @@ void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPa
         vkCmdCopyBuffer(cmd, r.stepMap.buffer, r.softStepMap.buffer, 1, &copy);
         transferToComputeBarrier(ctx, cmd);
     }
-    const shader::SoftminPush sweep{{1.0f / tau, tau, 0.0f, 0.0f}, {STEPMAP_SOFTMIN_SWEEP, r.voxelCount(), r.channels, 0}};
-    const shader::SoftminPush control{{1.0f / tau, tau, 0.0f, 0.0f}, {STEPMAP_SOFTMIN_CONTROL, r.voxelCount(), r.channels, 0}};
+    const shader::SoftminPush sweep{{1.0f / tau, tau, 0.0f, 0.0f},
+                                    {STEPMAP_SOFTMIN_SWEEP, r.voxelCount(), r.channels, 0}};
+    const shader::SoftminPush control{{1.0f / tau, tau, 0.0f, 0.0f},
+                                      {STEPMAP_SOFTMIN_CONTROL, r.voxelCount(), r.channels, 0}};
     for (uint32_t i = 0; i < sweeps; ++i) {
-        gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, &r.cost, &r.sourceDepth, &r.stepMap, &r.softStepMap, &r.softminControl},
-                         &sweep);
+        gpu::bindCompute(
+            ctx, cmd, p.pipeline,
+            {&r.gridParams, &r.cost, &r.sourceDepth, &r.stepMap, &r.softStepMap, &r.softminControl}, &sweep);
         vkCmdDispatchIndirect(cmd, r.softminControl.buffer, 0);
         gpu::computeToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, &r.cost, &r.sourceDepth, &r.stepMap, &r.softStepMap, &r.softminControl},
-                         &control);
+        gpu::bindCompute(
+            ctx, cmd, p.pipeline,
+            {&r.gridParams, &r.cost, &r.sourceDepth, &r.stepMap, &r.softStepMap, &r.softminControl},
+            &control);
         vkCmdDispatch(cmd, 1, 1, 1);
         gpu::computeToComputeBarrier(ctx, cmd);
     }
 }
 
-bool softminConverged(const shader::SoftminControl& control) { return control.dispatch.x == 0; }
+bool softminConverged(const shader::SoftminControl& control) {
+    return control.dispatch.x == 0;
+}
 
 } // namespace stepmap::passes

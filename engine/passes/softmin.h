@@ -21,8 +21,8 @@ Expected<SoftminPass> createSoftminPass(const gpu::Context& ctx, bool heterogene
 void destroySoftminPass(const gpu::Context& ctx, SoftminPass& pass);
 
 // Record `sweeps` sweeps at temperature tau (> 0); with `restart`, start from the exact step map.
-void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPass& pass, const FrameResources& r, float tau,
-                   uint32_t sweeps, bool restart);
+void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPass& pass,
+                   const FrameResources& r, float tau, uint32_t sweeps, bool restart);
 
 // After the GPU ran the recorded sweeps: true when the last one that ran changed nothing.
 bool softminConverged(const shader::SoftminControl& control);

@@ -26,7 +26,8 @@ void softminPropagate(float temperature, const PropagationSettings& settings, Vo
         std::stable_sort(order.begin(), order.end(), [&](size_t p, size_t q) { return hard[p] < hard[q]; });
         for (size_t v : order) {
             if (!(hard[v] < cutoffDepth)) break; // the rest is at or past the cutoff (or +inf): kept
-            const float forwardBelow = hard[v] - 0.5f * (stepCost[v] * lengths.x); // as the shader: half a face step
+            const float forwardBelow =
+                hard[v] - 0.5f * (stepCost[v] * lengths.x); // as the shader: half a face step
             float m = detail::kInfinity, sum = 0.0f;
             if (grid.a[v] < detail::kInfinity) shader::softminAdd(m, sum, grid.a[v], invTau);
             int x = int(v % size_t(spec.dims.x));
@@ -38,7 +39,7 @@ void softminPropagate(float temperature, const PropagationSettings& settings, Vo
                         int axesMoved = (dx != 0) + (dy != 0) + (dz != 0);
                         if (axesMoved == 0 || !spec.contains(x + dx, y + dy, z + dz)) continue;
                         size_t u = spec.index(x + dx, y + dy, z + dz);
-                        if (!(hard[u] < forwardBelow)) continue; // not a forward neighbour
+                        if (!(hard[u] < forwardBelow)) continue;           // not a forward neighbour
                         float step = stepCost[v] * lengths[axesMoved - 1]; // as eq. (3) rounds it
                         shader::softminAdd(m, sum, s[u] + step, invTau);
                     }

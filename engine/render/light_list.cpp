@@ -12,7 +12,8 @@ float lightIrradianceAt(const Light& light, glm::vec3 worldCentre) {
     return light.intensity / d2;
 }
 
-Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm::mat4& objectToWorld, glm::vec3 worldCentre) {
+Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm::mat4& objectToWorld,
+                                    glm::vec3 worldCentre) {
     if (lights.empty()) return makeError("the scene has no light");
     if (lights.size() > STEPMAP_MAX_LIGHTS)
         return makeError("the scene has " + std::to_string(lights.size()) + " lights; at most " +
@@ -20,7 +21,8 @@ Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm:
     LightFrame frame;
     frame.list.count = glm::ivec4(int(lights.size()), 0, 0, 0);
     double total = 0.0;
-    for (const Light& l : lights) total += lightIrradianceAt(l, worldCentre);
+    for (const Light& l : lights)
+        total += lightIrradianceAt(l, worldCentre);
     const glm::mat4 objectFromWorld = glm::inverse(objectToWorld);
     const glm::mat3 linear = glm::inverse(glm::mat3(objectToWorld));
     const glm::vec3 objectCentre = glm::vec3(objectFromWorld * glm::vec4(worldCentre, 1.0f));

@@ -17,8 +17,8 @@ namespace stepmap {
 inline constexpr float kMaxLightFalloff = 64.0f;
 
 struct LightFrame {
-    shader::LightList list{};  // object frame, shares summing to 1
-    glm::vec3 colour{0.0f};    // sum of each light's irradiance at the object's centre x its colour
+    shader::LightList list{}; // object frame, shares summing to 1
+    glm::vec3 colour{0.0f};   // sum of each light's irradiance at the object's centre x its colour
 };
 
 // Each light's irradiance at the object's centre `worldCentre` is E_i = intensity (directional) or
@@ -26,9 +26,10 @@ struct LightFrame {
 // light pass weights light i by share_i = E_i / sum E (1 / count when every E_i is 0), so a single
 // directional light is exactly the paper's eq. (2); the draw multiplies exp(-w) by
 // sum_i E_i colour_i. Lights of different colours thus share one step map with their mixed colour
-// (propagation "per_light" keeps them apart). `objectToWorld` is the object's transform (the grid's frame is the object's).
-// At most STEPMAP_MAX_LIGHTS lights; none is an error.
-Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm::mat4& objectToWorld, glm::vec3 worldCentre);
+// (propagation "per_light" keeps them apart). `objectToWorld` is the object's transform (the grid's frame is
+// the object's). At most STEPMAP_MAX_LIGHTS lights; none is an error.
+Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm::mat4& objectToWorld,
+                                    glm::vec3 worldCentre);
 
 // Irradiance of one light at `worldCentre` (E_i above).
 float lightIrradianceAt(const Light& light, glm::vec3 worldCentre);

@@ -48,10 +48,12 @@ SHADER_INLINE float spotCone(float cosAngle, float cosOuter, float cosInner) {
 // s(t) * max(0, -L.N(t)) for one light.
 SHADER_INLINE float litFacing(LightParams light, vec3 a, vec3 b, vec3 c, vec3 n) {
     int type = int(light.place.w);
-    if (type == STEPMAP_LIGHT_DIRECTIONAL) return light.weights.x * max(0.0f, facingPrecise(vec3(light.place), n));
+    if (type == STEPMAP_LIGHT_DIRECTIONAL)
+        return light.weights.x * max(0.0f, facingPrecise(vec3(light.place), n));
     PRECISE vec3 middle = (a + b + c) * (1.0f / 3.0f);
     PRECISE vec3 toTriangle = middle - vec3(light.place);
-    PRECISE float d2 = (toTriangle.x * toTriangle.x + toTriangle.y * toTriangle.y) + toTriangle.z * toTriangle.z;
+    PRECISE float d2 =
+        (toTriangle.x * toTriangle.x + toTriangle.y * toTriangle.y) + toTriangle.z * toTriangle.z;
     if (!(d2 > 0.0)) return 0.0;
     PRECISE float d = sqrt(d2);
     PRECISE vec3 dir = toTriangle / d;

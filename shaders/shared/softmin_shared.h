@@ -18,7 +18,7 @@
 namespace stepmap::shader {
 using std::exp;
 using std::log;
-}
+} // namespace stepmap::shader
 #endif
 
 SHADER_NS_BEGIN
@@ -26,13 +26,14 @@ SHADER_NS_BEGIN
 // The sweeps are recorded ahead as indirect dispatches; the control step after each empties the
 // dispatch once a sweep lowered nothing, so the remaining sweeps cost nothing.
 struct SoftminControl {
-    uvec4 dispatch; // xyz = indirect dispatch arguments of the next sweep, w = 1 if the last sweep lowered a value
+    uvec4 dispatch; // xyz = indirect dispatch arguments of the next sweep, w = 1 if the last sweep lowered a
+                    // value
     uvec4 state;    // x = sweeps run, y = workgroups of a sweep, zw unused
 };
 
 struct SoftminPush {
-    vec4 params;  // x = 1 / tau, y = tau
-    uvec4 value;  // x = mode (0 = sweep, 1 = control), y = voxel count, z = channels
+    vec4 params; // x = 1 / tau, y = tau
+    uvec4 value; // x = mode (0 = sweep, 1 = control), y = voxel count, z = channels
 };
 
 #define STEPMAP_SOFTMIN_SWEEP 0u

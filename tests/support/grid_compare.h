@@ -26,7 +26,9 @@ class Mismatches {
             first_ += s.str();
         }
     }
-    void expectNone() const { EXPECT_EQ(count_, 0u) << field_ << ": " << count_ << " value(s) out of tolerance:\n" << first_; }
+    void expectNone() const {
+        EXPECT_EQ(count_, 0u) << field_ << ": " << count_ << " value(s) out of tolerance:\n" << first_;
+    }
 
   private:
     const char* field_;
@@ -43,8 +45,8 @@ inline bool closeEnough(double gpu, double cpu, double rel, double abs) {
 
 // wAbsolute: an absolute floor for w as well (soft-min: s = m - tau ln(sum) cancels to near 0
 // next to sources, where 1e-4 relative is below float rounding of terms of size 1).
-inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::VoxelGrid& cpu, float cutoffDepth,
-                             double wAbsolute = 0.0) {
+inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::VoxelGrid& cpu,
+                             float cutoffDepth, double wAbsolute = 0.0) {
     ASSERT_EQ(gpu.spec.dims, cpu.spec.dims);
     ASSERT_EQ(gpu.channels, cpu.channels);
     ASSERT_EQ(gpu.w.size(), cpu.w.size());
@@ -61,9 +63,11 @@ inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::V
         } else if (!(gpu.w[i] >= cutoffDepth)) {
             w.add(i, gpu.w[i], cpu.w[i]);
         }
-        if (!closeEnough(gpu.radiance[i], cpu.radiance[i], 1e-4, 1e-6)) radiance.add(i, gpu.radiance[i], cpu.radiance[i]);
+        if (!closeEnough(gpu.radiance[i], cpu.radiance[i], 1e-4, 1e-6))
+            radiance.add(i, gpu.radiance[i], cpu.radiance[i]);
     }
-    for (const Mismatches* m : {&solid, &surface, &a, &w, &radiance}) m->expectNone();
+    for (const Mismatches* m : {&solid, &surface, &a, &w, &radiance})
+        m->expectNone();
 }
 
 inline void expectVertexRadianceMatch(const std::vector<float>& gpu, const std::vector<float>& cpu) {
