@@ -10,7 +10,9 @@ samples the step map uses. So the reference sees exactly the stepmap scene, with
 - an index-matched (`null`) boundary; the paper's transmittance T (the share of light that enters)
   is modelled as irradiance multiplied by T on entry. Light leaves the medium unimpeded;
 - the directional light: Mitsuba's `direction` is the way the light travels, as in stepmap;
-  `irradiance` = light colour x intensity x T, perpendicular to the beam;
+  `irradiance` = light colour x intensity x T, perpendicular to the beam; point and spot lights
+  (and several lights) become Mitsuba `point` / `spot` emitters of radiant intensity colour x
+  intensity x T;
 - the same perspective camera (vertical field of view, same aspect), black background.
 
 Writes a linear RGBA EXR (half float) and a JSON sidecar with spp, time and a noise estimate
@@ -83,9 +85,7 @@ def mitsuba_scene(mi, s, folder, spp, seed):
                   "scale": scale, "phase": {"type": "isotropic"}}
     cam = s["camera"]
     w, h = s["image"]["width"], s["image"]["height"]
-    light = s["light"]
-    irradiance = (np.array(light["colour"]) * light["intensity"] * s["transmittance"]).tolist()
-    return {
+    scene = {
         "type": "scene",
         "integrator": {"type": "volpath", "max_depth": -1, "rr_depth": 64},
         "sensor": {"type": "perspective", "fov": cam["fov_y_degrees"], "fov_axis": "y",
@@ -94,11 +94,38 @@ def mitsuba_scene(mi, s, folder, spp, seed):
                    "film": {"type": "hdrfilm", "width": w, "height": h, "pixel_format": "rgba",
                             "rfilter": {"type": "box"}},
                    "sampler": {"type": "independent", "sample_count": spp, "seed": seed}},
-        "light": {"type": "directional", "direction": light["direction"],
-                  "irradiance": {"type": "rgb", "value": irradiance}},
         "object": {"type": "ply", "filename": os.path.join(folder, s["mesh"]), "face_normals": True,
                    "bsdf": {"type": "null"}, "interior": medium},
     }
+    for i, emitter in enumerate(emitters(s, T)):
+        scene[f"light{i}" if i else "light"] = emitter
+    return scene
+
+
+def emitters(s, T):
+    """One Mitsuba emitter per stepmap light ("lights" of --dump-scene; older dumps: "light")."""
+    out = []
+    for light in s.get("lights", [dict(s["light"], type="directional")]):
+        value = (np.array(light["colour"]) * light["intensity"] * s["transmittance"]).tolist()
+        kind = light.get("type", "directional")
+        if kind == "directional":
+            out.append({"type": "directional", "direction": light["direction"], "irradiance": {"type": "rgb", "value": value}})
+            continue
+        # Point and spot: `intensity` is the radiant intensity, as in stepmap (irradiance I / d^2).
+        emitter = {"type": "point" if kind == "point" else "spot", "intensity": {"type": "rgb", "value": value}}
+        if kind == "point":
+            emitter["position"] = light["position"]
+        else:
+            # Mitsuba's spot falls off smoothly from beam_width to cutoff_angle; stepmap's cone is a
+            # smoothstep over the same angles (near, not identical, in between).
+            p = np.array(light["position"], dtype=float)
+            d = np.array(light["direction"], dtype=float)
+            up = [0.0, 1.0, 0.0] if abs(d[1]) < 0.9 * np.linalg.norm(d) else [1.0, 0.0, 0.0]
+            emitter["to_world"] = T().look_at(origin=p.tolist(), target=(p + d).tolist(), up=up)
+            emitter["cutoff_angle"] = light["angle_degrees"]
+            emitter["beam_width"] = max(light["angle_degrees"] - light["soft_degrees"], 1e-3)
+        out.append(emitter)
+    return out
 
 
 def save_exr(mi, path, rgba):
