@@ -108,6 +108,11 @@ def main():
               f"t = {t}" in r.stdout, r.stderr + r.stdout)
     with open(twisted[0], "rb") as a, open(twisted[1], "rb") as b:
         check("frames at two times differ", a.read() != b.read())
+    r = run(render, ["--softmin", "-1"])
+    check("--softmin out of range exits 2", r.returncode == 2 and "--softmin: expected a temperature in [0, 10]" in r.stderr, r.stderr)
+    soft = os.path.join(tmp, "soft.png")
+    r = run(render, ["--softmin", "0.1", "--res", "12", "--stats", "--out", soft])
+    check("--softmin runs the soft-min pass", r.returncode == 0 and os.path.exists(soft) and "softmin" in r.stdout, r.stderr)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -13,6 +13,7 @@ struct FrameResources {
     // Host-written parameters.
     gpu::Buffer gridParams;       // GridParams (uniform)
     shader::GridParams grid{};    // host copy of gridParams
+    gpu::Buffer lightList;        // LightList (uniform, light_shared.h): the lights in the object's frame
     // Mesh, welded for voxelization and shading.
     gpu::Buffer weldedPositions;  // vec4 per welded vertex
     gpu::Buffer weldedIndices;    // 3 uints per triangle, into weldedPositions
@@ -40,6 +41,9 @@ struct FrameResources {
     VkBufferView stepMapTexels = VK_NULL_HANDLE; // stepMap as an r32f texel buffer (propagate reads through it)
     VkBufferView costTexels = VK_NULL_HANDLE;    // cost as an r32f texel buffer
     VkBufferView flagTexels = VK_NULL_HANDLE;    // flags as an r32ui texel buffer
+    gpu::Buffer softStepMap;      // soft-min propagation only: s per voxel and channel (else a dummy)
+    gpu::Buffer softminControl;   // soft-min propagation only: SoftminControl (host-visible)
+    bool softmin = false;         // the radiance pass reads softStepMap instead of stepMap
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

@@ -11,6 +11,7 @@
 #include "core/grid.h"
 #include "core/material.h"
 #include "core/mesh.h"
+#include "light_shared.h"
 
 namespace stepmap::reference {
 
@@ -28,6 +29,7 @@ struct VoxelGrid {
     std::vector<float> cost;       // eq. (3) cost per world unit of entering the voxel; 0 if not solid
     std::vector<float> w;          // the step map (optical depth); +inf where unreached
     std::vector<float> radiance;   // eq. (5): exp(-w) where w < cutoff depth, else 0
+    std::vector<float> exactW;     // soft-min propagation only: the exact step map w* it started from (else empty)
 };
 
 // Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
@@ -52,6 +54,17 @@ VoxelGrid voxelize(const std::vector<glm::vec3>& positions, const std::vector<ui
 void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
            glm::vec3 lightDir, float transmittance, VoxelGrid& grid);
 
+// The same for any list of lights (light_shared.h; engine/render/light_list.h makes one from a
+// scene's lights): a triangle's Lambert term is the sum over the lights of litFacing (share x
+// inverse-square falloff x spot cone x max(0, -L.n), L from the light to the triangle's centroid
+// for point and spot lights), summed in float in list order as the shader does. The lights' e add
+// before the step map, eq. (2) summed over lights.
+void light(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+           const shader::LightList& lights, float transmittance, VoxelGrid& grid);
+
+// The list holding one directional light of share 1 along `lightDir` (grid frame).
+shader::LightList singleDirectionalLight(glm::vec3 lightDir);
+
 // Step cost per world unit of entering each voxel, eq. (3) with p = 1 / (4 pi) (g = 0):
 // (sigma_s + sigma_a) * p * density(voxel centre), per channel; 0 for voxels that are not solid.
 // `objectFromGrid` maps grid-frame voxel centres into the frame the density field is defined in
@@ -69,6 +82,18 @@ float sampleDensity(const DensityField& field, glm::vec3 p);
 // w(v) = fl(w(u) + fl(cost(v) * R)). Voxels whose w reaches the cutoff depth are not expanded, so
 // every voxel with w < cutoff is exact and every other holds a value >= cutoff, or +inf.
 void propagate(const PropagationSettings& settings, VoxelGrid& grid);
+
+// Soft-min propagation (issue 6, README "Where the paper had to be interpreted"): replaces the
+// exact step map grid.w (from propagate) by its smooth minimum at temperature `temperature` (tau,
+// world-independent optical depth units), per channel. Every voxel v with w*(v) below the cutoff
+// depth gets s(v) = -tau ln(exp(-a(v)/tau) + sum_{u in F(v)} exp(-(s(u) + fl(cost(v) R)) / tau)),
+// F(v) = the 26-neighbours with w*(u) < w*(v) - fl(cost(v) h) / 2 (a DAG, so s is unique), the source term only where
+// a(v) is finite, each term accumulated with softminAdd (softmin_shared.h) over the neighbours in
+// z, y, x order; s(v) is held at most w*(v). Voxels at or past the cutoff keep w*. Solved in
+// increasing order of w*. Keeps w* in grid.exactW. tau = 0 leaves grid.w untouched: the paper's
+// method exactly. Note F(v) depends on comparisons of w*: a w* that differs in its last bits (the
+// GPU's, within reference.h's 1e-4) can change F(v), so the GPU test runs this on the GPU's w*.
+void softminPropagate(float temperature, const PropagationSettings& settings, VoxelGrid& grid);
 
 // The three step lengths of the 26-neighbourhood, in world units, as floats (face, edge, corner).
 glm::vec3 stepLengths(float voxelSize);

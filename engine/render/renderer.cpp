@@ -16,6 +16,8 @@
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
+#include "passes/softmin.h"
+#include "render/light_list.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
 #include "passes/shade.h"
@@ -78,6 +80,7 @@ struct Renderer::Impl {
     passes::VoxelizePass voxelize;
     passes::LightPass light;
     passes::PropagatePass propagate;
+    passes::SoftminPass softmin;
     passes::RadiancePass radiance;
     passes::ShadePass shade;
     passes::DrawPass draw;
@@ -94,10 +97,14 @@ struct Renderer::Impl {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
         graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
-            sourceCounters, control, propagateWork,
+            sourceCounters, control, propagateWork, softStepMap, softminControl,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
+    graph::PassId softminPass;
+    uint32_t softminSweepsPerSubmit = 16;
+    bool restartSoftmin = true;
+    uint32_t softminSweepsRecorded = 0;
     std::vector<graph::PassId> passOrder;
 
     uint32_t roundsPerSubmit = 8;
@@ -123,6 +130,7 @@ struct Renderer::Impl {
         passes::destroyVoxelizePass(ctx, voxelize);
         passes::destroyLightPass(ctx, light);
         passes::destroyPropagatePass(ctx, propagate);
+        if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
         passes::destroyRadiancePass(ctx, radiance);
         passes::destroyShadePass(ctx, shade);
         passes::destroyDrawPass(ctx, draw);
@@ -139,10 +147,11 @@ struct Renderer::Impl {
     }
 
     std::vector<gpu::Buffer*> allBuffers() {
-        return {&res.gridParams, &res.weldedPositions, &res.weldedIndices, &res.drawPositions, &res.drawNormals,
-                &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY, &res.surfaceBits, &res.flags,
-                &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap, &res.radiance, &res.control,
-                &res.propagateWork, &res.vertexRadiance, &res.voxelCounters,
+        return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
+                &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
+                &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
+                &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
+                &res.vertexRadiance, &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
 
@@ -154,10 +163,12 @@ struct Renderer::Impl {
         return m;
     }
 
-    glm::vec3 objectLightDirection() const {
-        glm::mat3 linear(scene.transform.matrix());
-        glm::vec3 d = glm::inverse(linear) * scene.light.direction;
-        return glm::normalize(d);
+    // The scene's lights for this frame (checked in create: at least one, at most STEPMAP_MAX_LIGHTS).
+    LightFrame lightFrame() const {
+        glm::mat4 model = scene.transform.matrix();
+        glm::vec3 centre = glm::vec3(model * glm::vec4((meshBounds.min + meshBounds.max) * 0.5f, 1.0f));
+        auto frame = makeLightFrame(scene.lights(), model, centre);
+        return frame ? *frame : LightFrame{};
     }
 
     void writeGridParams() {
@@ -167,7 +178,7 @@ struct Renderer::Impl {
         p.origin = glm::vec4(g.origin, g.voxelSize);
         glm::vec3 steps = reference::stepLengths(g.voxelSize);
         p.steps = glm::vec4(steps, 1.0f / g.voxelSize);
-        p.light = glm::vec4(objectLightDirection(), scene.material.transmittance);
+        p.light = glm::vec4(glm::vec3(lightFrame().list.lights[0].place), scene.material.transmittance); // xyz: the first light
         Material m = objectMaterial();
         p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
         p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
@@ -176,6 +187,8 @@ struct Renderer::Impl {
         p.densityMax = glm::vec4(d.boxMax, 0.0f);
         p.densityDims = glm::ivec4(d.dims, 0);
         std::memcpy(res.gridParams.mapped, &p, sizeof(p));
+        shader::LightList lights = lightFrame().list;
+        std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
     }
 
     GridSpec spec;
@@ -190,11 +203,22 @@ struct Renderer::Impl {
         d.normalMatrix = glm::inverseTranspose(d.model);
         d.viewProjection = scene.camera.projection(aspect) * scene.camera.view();
         d.eye = glm::vec4(scene.camera.position, 1.0f);
-        d.lightDirection = glm::vec4(glm::normalize(scene.light.direction), 0.0f);
-        d.lightColour = glm::vec4(scene.light.colour * scene.light.intensity, 1.0f);
+        const std::vector<Light> lights = scene.lights();
+        d.lightCount = glm::ivec4(int(std::min<size_t>(lights.size(), STEPMAP_MAX_LIGHTS)), 0, 0, 0);
+        for (int l = 0; l < d.lightCount.x; ++l) {
+            const Light& sceneLight = lights[size_t(l)];
+            const bool directional = sceneLight.type == LightType::Directional;
+            d.lightPlace[l] = directional ? glm::vec4(glm::normalize(sceneLight.direction), float(STEPMAP_LIGHT_DIRECTIONAL))
+                                          : glm::vec4(sceneLight.position, float(sceneLight.type == LightType::Spot ? STEPMAP_LIGHT_SPOT : STEPMAP_LIGHT_POINT));
+            float inner = glm::radians(std::max(sceneLight.spotAngleDegrees - sceneLight.spotSoftDegrees, 0.0f));
+            d.lightAxis[l] = glm::vec4(glm::normalize(sceneLight.direction), std::cos(glm::radians(sceneLight.spotAngleDegrees)));
+            d.lightRadiance[l] = glm::vec4(sceneLight.colour * sceneLight.intensity, std::cos(inner));
+        }
+        d.lightColour = glm::vec4(lightFrame().colour, 1.0f);
         d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
         if (radianceOnly) {
             d.lightColour = glm::vec4(1.0f);
+            d.lightCount = glm::ivec4(0);
             d.albedo = glm::vec4(glm::vec3(radianceScale(scene.material)), 0.0f);
         }
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
@@ -222,6 +246,7 @@ struct Renderer::Impl {
         const VkBufferUsageFlags deformed = animated ? SB : 0;
         Item items[] = {
             {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
+            {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
             {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
             {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
             {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
@@ -243,6 +268,8 @@ struct Renderer::Impl {
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
             {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
+            {&res.softStepMap, res.softmin ? perChannel : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "softStepMap"},
+            {&res.softminControl, sizeof(shader::SoftminControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "softminControl"},
             {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
             {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
             {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
@@ -332,6 +359,8 @@ struct Renderer::Impl {
         id.control = buffer("propagateControl", res.control);
         id.propagateWork = buffer("propagateWork", res.propagateWork);
         id.radiance = buffer("voxelRadiance", res.radiance);
+        id.softStepMap = buffer("softStepMap", res.softStepMap);
+        id.softminControl = buffer("softminControl", res.softminControl);
         id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
         id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
         id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -380,6 +409,7 @@ struct Renderer::Impl {
                                                                      roundsPerSubmit, restartPropagation);
                                              propagationRoundsRecorded = first + roundsPerSubmit;
                                              restartPropagation = false;
+                                             restartSoftmin = true; // soft-min starts again from the new w*
                                          })
                                 .read(id.medium, Usage::ParameterRead)
                                 .read(id.cutoff, Usage::ParameterRead)
@@ -388,9 +418,27 @@ struct Renderer::Impl {
                                 .write(id.stepMap, Usage::StorageReadWrite)
                                 .write(id.propagateWork, Usage::StorageReadWrite)
                                 .write(id.control, Usage::StorageReadWrite);
+            if (res.softmin) {
+                softminPass = graph
+                                  .addPass("softmin",
+                                           [this](graph::PassContext& pc) {
+                                               passes::recordSoftmin(ctx, commandBuffer(pc), softmin, res,
+                                                                     scene.propagation.temperature, softminSweepsPerSubmit,
+                                                                     restartSoftmin);
+                                               softminSweepsRecorded = (restartSoftmin ? 0 : softminSweepsRecorded) + softminSweepsPerSubmit;
+                                               restartSoftmin = false;
+                                           })
+                                  .read(id.medium, Usage::ParameterRead)
+                                  .read(id.cutoff, Usage::ParameterRead)
+                                  .read(id.cost, Usage::StorageRead)
+                                  .read(id.sourceDepth, Usage::StorageRead)
+                                  .read(id.stepMap, Usage::StorageRead)
+                                  .write(id.softStepMap, Usage::StorageReadWrite)
+                                  .write(id.softminControl, Usage::StorageReadWrite);
+            }
             graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); })
                 .read(id.cutoff, Usage::ParameterRead)
-                .read(id.stepMap, Usage::StorageRead)
+                .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
                 .write(id.radiance, Usage::StorageWrite);
             graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
                 .read(id.geometry, Usage::ParameterRead)
@@ -535,6 +583,31 @@ struct Renderer::Impl {
         return {};
     }
 
+    // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
+    // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
+    Expected<bool> continueSoftmin() {
+        if (!res.softmin) return false;
+        bool ran = false;
+        for (const std::string& name : graph.lastReport().ran) ran |= name == "softmin";
+        if (!ran) return false;
+        const auto* control = static_cast<const shader::SoftminControl*>(res.softminControl.mapped);
+        if (passes::softminConverged(*control)) {
+            // Next frame: a little more than this one needed, so it usually converges in one submit.
+            softminSweepsPerSubmit = std::max<uint32_t>(4, control->state.x + 2);
+            return false;
+        }
+        // s only decreases and every sweep that changes something finalises at least one more
+        // level of the DAG, so no solution needs more sweeps than voxels (plus one that finds
+        // nothing to do). More means a bug: stop rather than hang.
+        const uint64_t cap = uint64_t(spec.voxelCount()) * res.channels + 2;
+        if (softminSweepsRecorded > cap)
+            return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
+        softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
+        Status f = graph.forceRun(softminPass);
+        if (!f) return f.error();
+        return true;
+    }
+
     Status runCpuStages(FrameStats& stats) {
         auto t0 = std::chrono::steady_clock::now();
         const Mesh& mesh = scene.mesh;
@@ -543,9 +616,10 @@ struct Renderer::Impl {
         const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
         cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
         cpuGrid.channels = int(res.channels);
-        reference::light(positions, weldedIdx, objectLightDirection(), scene.material.transmittance, cpuGrid);
+        reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
+        if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
         uint32_t unshaded = 0;
         std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
@@ -576,6 +650,9 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (scene.imageSize.x <= 0 || scene.imageSize.y <= 0) return makeError("image size must be positive");
     if (options.msaaSamples != 1 && options.msaaSamples != 2 && options.msaaSamples != 4 && options.msaaSamples != 8)
         return makeError("MSAA samples must be 1, 2, 4 or 8");
+    if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
+        return makeError("the scene has " + std::to_string(scene.lights().size()) + " lights; at most " +
+                         std::to_string(STEPMAP_MAX_LIGHTS) + " are supported");
     auto impl = std::make_unique<Impl>(ctx);
     Impl& m = *impl;
     m.scene = scene;
@@ -583,6 +660,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.res.channels = scene.material.isGrey() ? 1 : 3;
     m.res.heterogeneous = scene.material.isHeterogeneous();
     m.res.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
+    m.res.softmin = scene.propagation.softmin();
     m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
     m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
     m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
@@ -631,6 +709,11 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
                                              m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u);
         if (!p) return p.error();
         m.propagate = *p;
+        if (m.res.softmin) {
+            auto sm = passes::createSoftminPass(ctx, m.res.heterogeneous);
+            if (!sm) return sm.error();
+            m.softmin = *sm;
+        }
         auto r = passes::createRadiancePass(ctx);
         if (!r) return r.error();
         m.radiance = *r;
@@ -713,7 +796,12 @@ Status Renderer::renderFrame() {
         if (!s) return s;
         bool propagated = false;
         for (const std::string& ran : m.graph.lastReport().ran) propagated |= ran == "propagate";
-        if (!propagated) break;
+        if (!propagated) {
+            Expected<bool> more = m.continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            break;
+        }
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
         const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
         totalRounds = control->state.x;
@@ -721,7 +809,12 @@ Status Renderer::renderFrame() {
         if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
             std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
                          m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
-        if (converged) break;
+        if (converged) {
+            Expected<bool> more = m.continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            break;
+        }
         // The hard cap: in round r every voxel whose shortest path has r steps is final (its
         // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
         // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
@@ -779,7 +872,11 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (m.res.softmin) {
+        g.exactW.resize(v * c);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
+    }
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
     g.solid.resize(v);
     g.surface.resize(v);
@@ -815,13 +912,28 @@ Expected<std::vector<float>> Renderer::readVertexRadiance() const {
     return out;
 }
 
-void Renderer::setLight(const DirectionalLight& light) {
+void Renderer::setLight(const Light& light) {
     Impl& m = *impl_;
     m.scene.light = light;
     m.writeGridParams();
     m.writeDrawParams();
     m.cpuDirty = true;
     (void)m.graph.touch(m.id.lightParam);
+}
+
+Status Renderer::setLights(const std::vector<Light>& lights) {
+    Impl& m = *impl_;
+    if (lights.empty()) return makeError("setLights: at least one light is needed");
+    if (lights.size() > STEPMAP_MAX_LIGHTS)
+        return makeError("setLights: " + std::to_string(lights.size()) + " lights; at most " + std::to_string(STEPMAP_MAX_LIGHTS) +
+                         " are supported");
+    m.scene.light = lights[0];
+    m.scene.moreLights.assign(lights.begin() + 1, lights.end());
+    m.writeGridParams();
+    m.writeDrawParams();
+    m.cpuDirty = true;
+    (void)m.graph.touch(m.id.lightParam);
+    return {};
 }
 
 void Renderer::setCamera(const Camera& camera) {
