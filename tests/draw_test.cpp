@@ -43,6 +43,14 @@ TEST(DrawCulling, BoundsFollowTheModelMatrix) {
         passes::chooseCulling(true, model, kUnitBox, {0.0f, 0.0f, 5.0f}, 0.01f, 40.0f, 1.0f).cullBackFaces);
 }
 
+TEST(DrawCulling, DistanceIsMeasuredToTheTurnedBoxNotItsWorldAxisBox) {
+    // Turned 45 degrees about z, the unit box's world-axis box reaches 0.707 along x and y; the eye
+    // at (0.6, 0.6, 0) is inside that but 0.35 outside the turned box itself.
+    glm::mat4 model = glm::rotate(kIdentity, glm::radians(45.0f), glm::vec3(0.0f, 0.0f, 1.0f));
+    EXPECT_TRUE(passes::chooseCulling(true, model, kUnitBox, {0.6f, 0.6f, 0.0f}, 0.01f, 40.0f, 1.0f).cullBackFaces);
+    EXPECT_FALSE(passes::chooseCulling(true, model, kUnitBox, {0.3f, 0.3f, 0.0f}, 0.01f, 40.0f, 1.0f).cullBackFaces);
+}
+
 TEST(DrawCulling, MirroringModelFlipsTheFrontFace) {
     glm::mat4 mirror = glm::scale(kIdentity, {-1.0f, 1.0f, 1.0f});
     passes::DrawCulling c =

@@ -3,6 +3,7 @@
 #include "gpu/pipeline.h"
 #include "gpu/vk_check.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stepmap::passes {
@@ -12,15 +13,14 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
     DrawCulling c;
     c.mirrored = glm::determinant(glm::mat3(model)) < 0.0f;
     if (!outwardClosed) return c;
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
-    for (int corner = 0; corner < 8; ++corner) {
-        glm::vec3 p((corner & 1) ? bounds.max.x : bounds.min.x, (corner & 2) ? bounds.max.y : bounds.min.y,
-                    (corner & 4) ? bounds.max.z : bounds.min.z);
-        glm::vec3 w = glm::vec3(model * glm::vec4(p, 1.0f));
-        lo = glm::min(lo, w);
-        hi = glm::max(hi, w);
-    }
-    float distance = glm::length(glm::max(glm::vec3(0.0f), glm::max(lo - eye, eye - hi)));
+    // The eye's distance to the bounds, measured in the object's frame (a box turned by the model
+    // matrix is not inflated into its world-axis box) and brought back to world units by the
+    // smallest scale of the model (its linear part is rotation times scale: orthogonal columns).
+    const glm::mat3 linear(model);
+    const float minScale = std::min({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const glm::vec3 eyeObject = glm::vec3(glm::inverse(model) * glm::vec4(eye, 1.0f));
+    const glm::vec3 outside = glm::max(glm::vec3(0.0f), glm::max(bounds.min - eyeObject, eyeObject - bounds.max));
+    float distance = minScale * glm::length(outside);
     // The near rectangle's corners are the points of the clipped-away region farthest from the eye.
     float t = std::tan(glm::radians(fovYDegrees) * 0.5f);
     float nearReach = nearPlane * std::sqrt(1.0f + t * t * (1.0f + aspect * aspect));

@@ -57,6 +57,7 @@ Expected<DeformFrame> makeDeformFrame(const Mesh& mesh, const DeformSettings& se
         }
     }
     glm::vec3 extent(0.0f);
+    f.reach = Bounds{glm::vec3(INFINITY), glm::vec3(-INFINITY)};
     f.window.voxelSize = 1.0f; // deformParamsAt needs a valid window; the real one follows
     f.window.dims = glm::ivec3(1);
     for (double t : times) {
@@ -66,6 +67,8 @@ Expected<DeformFrame> makeDeformFrame(const Mesh& mesh, const DeformSettings& se
             if (!std::isfinite(b.min[a]) || !std::isfinite(b.max[a]))
                 return makeError("the deformation moves a vertex to a position that is not finite (time " + std::to_string(t) + " s)");
         extent = glm::max(extent, b.extent());
+        f.reach.min = glm::min(f.reach.min, b.min);
+        f.reach.max = glm::max(f.reach.max, b.max);
     }
     const float longest = std::fmax(extent.x, std::fmax(extent.y, extent.z));
     if (!(longest > 0.0f)) return makeError("the deformed mesh has no extent");
@@ -73,6 +76,9 @@ Expected<DeformFrame> makeDeformFrame(const Mesh& mesh, const DeformSettings& se
     g.voxelSize = longest / float(N);
     for (int a = 0; a < 3; ++a) g.dims[a] = std::max(1, int(std::ceil(extent[a] / g.voxelSize - 1e-4f))) + 2 + 2 * marginVoxels;
     g.origin = f.rest.center() - glm::vec3(g.dims) * (0.5f * g.voxelSize);
+    // Poses between the samples may reach a little further: grow by the grid's margin and padding.
+    f.reach.min -= glm::vec3(float(1 + marginVoxels) * g.voxelSize);
+    f.reach.max += glm::vec3(float(1 + marginVoxels) * g.voxelSize);
     return f;
 }
 

@@ -18,6 +18,9 @@ struct DeformFrame {
     // The grid's capacity: the voxel size and dims that hold the mesh in every pose of the
     // deformation; its origin is the lattice anchor (the grid around the rest pose).
     GridSpec window;
+    // Where the mesh goes: the union of the sampled poses' bounds, grown by the grid's padding and
+    // margin (the draw's back-face culling asks whether the camera is outside all of it).
+    Bounds reach;
 };
 
 // Fits the capacity grid for `settings` on `mesh` at resolution N: the deformation is sampled at

@@ -675,9 +675,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         m.deformFrame = *frame;
         m.spec = m.deformFrame.window; // the capacity; the origin follows the mesh every frame
         // Back-face culling asks whether the camera is outside the mesh: for a moving mesh, outside
-        // the rest bounds grown by the capacity's extent on every side.
-        glm::vec3 extent = glm::vec3(m.spec.dims) * m.spec.voxelSize;
-        m.meshBounds = Bounds{bounds.min - extent, bounds.max + extent};
+        // every place the deformation takes it.
+        m.meshBounds = m.deformFrame.reach;
     } else {
         m.spec = fitGrid(bounds, scene.resolution);
     }
@@ -1046,8 +1045,10 @@ Status Renderer::setDeform(const DeformSettings& settings) {
         if (g.voxelCount() <= m.allocatedVoxels && words <= m.allocatedColumnWords) {
             m.scene.deform = settings;
             m.deformFrame = *frame;
+            m.meshBounds = m.deformFrame.reach;
             m.spec = g;
             m.writeGridParams();
+            m.writeDrawParams();
             m.graph.invalidateAll();
             m.deformDirty = true;
             m.cpuDirty = true;
