@@ -15,22 +15,21 @@ if(STEPMAP_SANITIZE)
   # libstdc++ (std::regex, std::function); they are not in our code.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
-  # The Vulkan loader dlclose()s Mesa's lavapipe driver and the validation layer before
-  # LeakSanitizer runs at exit, which leaves their allocations as "<unknown module>". Preloading
-  # them into the test programs keeps them mapped, so every leak report names its module and
-  # scripts/lsan.supp can suppress exactly lavapipe's own (see the reasons there). The ASan
-  # runtime must come first in the list. Script tests (Python) get the list as
+  # The Vulkan loader dlclose()s Mesa's lavapipe driver before LeakSanitizer runs at exit, which
+  # leaves its allocations as "<unknown module>". Preloading it into the test programs keeps it
+  # mapped, so every leak report names its module and scripts/lsan.supp can suppress exactly
+  # lavapipe's own (see the reasons there). Only the driver: it exports nothing but its vk_icd*
+  # entry points, whereas the validation layer exports vkGetInstanceProcAddr & co., which a preload
+  # would interpose over the loader's (and synchronization validation then reports nothing). The
+  # ASan runtime must come first in the list. Script tests (Python) get the list as
   # $STEPMAP_TEST_PRELOAD and pass it on to the programs they start, not to the interpreter.
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE _asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
   find_library(STEPMAP_LAVAPIPE_LIB vulkan_lvp)
-  find_library(STEPMAP_VALIDATION_LAYER_LIB VkLayer_khronos_validation)
   set(_preload "${_asan_runtime}")
-  foreach(_lib ${STEPMAP_LAVAPIPE_LIB} ${STEPMAP_VALIDATION_LAYER_LIB})
-    if(_lib)
-      string(APPEND _preload ":${_lib}")
-    endif()
-  endforeach()
+  if(STEPMAP_LAVAPIPE_LIB)
+    string(APPEND _preload ":${STEPMAP_LAVAPIPE_LIB}")
+  endif()
   set(STEPMAP_TEST_PRELOAD "${_preload}")
 endif()
 
