@@ -9,11 +9,6 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(constant_id = 0) const bool ANIMATED = false;
 
-struct Skin {
-    uvec4 joints;
-    vec4 weights;
-};
-
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
 layout(std430, binding = 1) readonly buffer Welded { vec4 weldedPositions[]; };
 layout(std430, binding = 2) readonly buffer WeldIds { uint weldIds[]; };

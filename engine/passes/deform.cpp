@@ -5,15 +5,6 @@
 
 namespace stepmap::passes {
 
-namespace {
-
-struct GpuSkin {
-    glm::uvec4 joints;
-    glm::vec4 weights;
-};
-static_assert(sizeof(GpuSkin) == 32);
-
-} // namespace
 
 Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated) {
     DeformPass p;
@@ -95,7 +86,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
         {&d.params, sizeof(shader::DeformParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "deformParams"},
         {&d.restPositions, welded * 16, SB, MemoryKind::DeviceLocal, "deformRestPositions"},
         {&d.restNormals, animated ? render * 16 : 16, SB, MemoryKind::DeviceLocal, "deformRestNormals"},
-        {&d.skins, animated ? welded * sizeof(GpuSkin) : 16, SB, MemoryKind::DeviceLocal, "deformSkins"},
+        {&d.skins, animated ? welded * sizeof(shader::Skin) : 16, SB, MemoryKind::DeviceLocal, "deformSkins"},
         {&d.jointMatrices, animated ? std::max<uint64_t>(d.jointCount, 1) * 64 : 64, SB, MemoryKind::HostVisible, "deformJointMatrices"},
         {&d.morphWeights, std::max<uint64_t>(d.morphTargets, 1) * 4, SB, MemoryKind::HostVisible, "deformMorphWeights"},
         {&d.positionDeltas, std::max<uint64_t>(d.morphTargets * welded * 16, 16), SB, MemoryKind::DeviceLocal, "deformPositionDeltas"},
@@ -124,12 +115,12 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     if (animated) {
         std::vector<glm::vec4> rest = padded(anim->bindPositions, 1.0f);
         std::vector<glm::vec4> normals = padded(anim->bindNormals, 0.0f);
-        std::vector<GpuSkin> skins(welded);
+        std::vector<shader::Skin> skins(welded);
         for (size_t i = 0; i < welded; ++i) skins[i] = {anim->joints[i], anim->weights[i]};
         std::vector<glm::vec4> pd = padded(anim->positionDeltas, 0.0f), nd = padded(anim->normalDeltas, 0.0f);
         upload(d.restPositions, rest.data(), rest.size() * 16);
         upload(d.restNormals, normals.data(), normals.size() * 16);
-        upload(d.skins, skins.data(), skins.size() * sizeof(GpuSkin));
+        upload(d.skins, skins.data(), skins.size() * sizeof(shader::Skin));
         upload(d.positionDeltas, pd.data(), pd.size() * 16);
         upload(d.normalDeltas, nd.data(), nd.size() * 16);
     } else {

@@ -45,6 +45,12 @@ struct DeformParams {
     ivec4 windowDims;    // xyz = grid dims (the capacity); w unused
 };
 
+// One welded vertex's skin (storage buffer "skins"): four joints and their weights.
+struct Skin {
+    uvec4 joints;
+    vec4 weights;
+};
+
 // What the bounds reduction leaves for the fit shader, and the fit's verdict for the host.
 struct DeformBounds {
     uvec4 minBits;  // xyz = ordered-uint encoded min over the deformed welded vertices
@@ -199,6 +205,7 @@ SHADER_NS_END
 #ifdef __cplusplus
 static_assert(sizeof(stepmap::shader::DeformParams) == 8 * 16);
 static_assert(sizeof(stepmap::shader::DeformBounds) == 4 * 16);
+static_assert(sizeof(stepmap::shader::Skin) == 2 * 16);
 #endif
 
 #endif
