@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install everything stepmap needs on Debian 12 (bookworm): compilers, Vulkan (loader, headers,
 # Mesa's lavapipe CPU driver, validation layers), glslang, GLFW, GLM, tinygltf, OpenImageIO,
-# nlohmann-json, GoogleTest, Dear ImGui, Xvfb. Safe to run again; skips what is installed.
+# nlohmann-json, GoogleTest, Dear ImGui, Xvfb; libllvm19 for Mitsuba's fast CPU backend (the
+# path-traced references). Safe to run again; skips what is installed.
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
@@ -11,6 +12,7 @@ packages=(
   xvfb xauth
   clang libclang-rt-14-dev
   python3 python3-venv
+  libllvm19
 )
 missing=()
 for p in "${packages[@]}"; do
