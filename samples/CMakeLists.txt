@@ -12,6 +12,7 @@ add_executable(stepmap-viewer
   viewer/options.cpp
   viewer/models.cpp
   viewer/controls.cpp
+  viewer/commands.cpp
   viewer/motion.cpp
   viewer/session.cpp
   viewer/headless.cpp

@@ -4,6 +4,10 @@
   (model, res, dims, fps, frame_ms, one <pass>_ms per pass, dijkstra_ms, ratio = propagate/dijkstra);
   the step map equals the CPU Dijkstra on that grid (w_max_rel_diff); progress lines go to stderr;
 - --deform makes the deform pass run (its column is filled) while static frames run only the readback;
+- the second table's kinds of frame skip what did not change: a static frame runs only the
+  readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
+- --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
+  --budget-ms with a fixed N, or a budget nothing fits, is an error;
 - bad input (a missing or broken mesh, N below 2, bad size, an output folder that does not exist)
   gives exit status 1 and one `error:` line, and writes no output file.
 Timings are never asserted: speed stays out of the test suite.
@@ -12,6 +16,7 @@ usage: bench_test.py path/to/stepmap-bench
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -60,6 +65,11 @@ def main():
         check(f"{name}: no deform pass for a static mesh", row["deform_ms"] is None, row["deform_ms"])
         check(f"{name}: the step map equals Dijkstra", row.get("w_max_rel_diff", 1) <= 1e-4, row.get("w_max_rel_diff"))
         check(f"{name}: static frames run only the readback", row.get("steady_passes") == "readback", row.get("steady_passes"))
+        view, light = row.get("view_passes", "").split("+"), row.get("light_passes", "").split("+")
+        check(f"{name}: camera-only frames run no voxelize or propagate", "draw" in view and "voxelize" not in view
+              and "propagate" not in view, row.get("view_passes"))
+        check(f"{name}: light-only frames propagate again but do not voxelize", "propagate" in light and "voxelize" not in light,
+              row.get("light_passes"))
     with open(cs) as f:
         csv_rows = list(csv.DictReader(f))
     check("CSV has the same rows", [(x["model"], int(x["res"])) for x in csv_rows] == [(x["model"], x["res"]) for x in rows])
@@ -67,6 +77,23 @@ def main():
     r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "2", "--warmup", "1", "--size", "64x48", "--deform", "--json", js])
     rows = json.load(open(js)) if r.returncode == 0 else []
     check("--deform runs the deform pass every full frame", len(rows) == 1 and (rows[0]["deform_ms"] or 0) > 0, r.stderr)
+
+    # --res auto: the table's N for the row's scene kind and method, with the reason in the JSON.
+    r = run(bench, ["--models", "sphere", "--res", "auto,8", "--frames", "1", "--warmup", "0", "--size", "64x48", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    m = re.search(r"for a (\w+)-lit, (\w+), (\w+) scene \(method (\w+)", rows[0].get("res_choice") or "") if rows else None
+    table = json.load(open(os.path.join(ROOT, "docs", "accuracy", "auto_res.json")))
+    row = next((x for x in table["rows"] if m and x["method"] == m.group(4) and x["kind"] == "/".join(m.groups()[:3])), None)
+    check("--res auto: the table's N, and why", len(rows) == 2 and row is not None and rows[0]["res"] == row["chosen_res"]
+          and rows[1]["res"] == 8 and rows[1]["res_choice"] is None and "accuracy: N=" in r.stderr, r.stderr)
+    r = run(bench, ["--models", "sphere", "--res", "16", "--budget-ms", "10"])
+    check("--budget-ms with a fixed N exits 2", r.returncode == 2 and "--budget-ms chooses N itself" in r.stderr, r.stderr)
+    r = run(bench, ["--models", "sphere", "--budget-ms", "0.001", "--size", "64x48"])
+    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    check("--budget-ms nothing fits: one error", r.returncode == 1 and len(errors) == 1 and "no resolution fits" in errors[0],
+          r.stderr)
+    r = run(bench, ["--models", "sphere", "--budget-ms", "fast"])
+    check("--budget-ms not a number: one error", r.returncode == 1 and "--budget-ms: expected a frame time" in r.stderr, r.stderr)
 
     out = os.path.join(tmp, "bad.json")
     bad = [

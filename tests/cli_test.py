@@ -9,6 +9,9 @@
 - A mesh with zero-area triangles renders, with one warning that counts them.
 - An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 - --deform/--time render deformed frames (different at two times); their mistakes are one line.
+- --res auto picks the N that docs/accuracy/auto_res.json gives for the scene's kind and method, and
+  says why; --budget-ms picks the largest N whose printed frame time fits (consistent with the
+  times it prints; no speed is asserted); both together take the smaller; bad values are one line.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -71,6 +74,73 @@ def read_npy_shape(path):
         (hlen,) = struct.unpack("<H", f.read(2))
         header = f.read(hlen).decode()
     return tuple(int(x) for x in re.search(r"'shape': \(([^)]*)\)", header).group(1).split(",") if x.strip())
+
+
+def table_row(method, kind):
+    with open(os.path.join(ROOT, "docs", "accuracy", "auto_res.json")) as f:
+        table = json.load(f)
+    return next((r for r in table["rows"] if r["method"] == method and r["kind"] == kind), None)
+
+
+def wrote_n(stderr):
+    m = re.search(r"wrote .* N=(\d+)\)", stderr)
+    return int(m.group(1)) if m else None
+
+
+def res_auto(render, tmp):
+    out = os.path.join(tmp, "auto.png")
+    scenes = os.path.join(ROOT, "tests", "data", "scenes")
+    # Bad values: one line each, nothing written.
+    expect_error(render, "--res neither N nor auto", ["--res", "fine"], 'expected an integer N >= 2 or "auto"', out)
+    for bad in ["0", "-5", "soon", "inf"]:
+        expect_error(render, f"--budget-ms {bad} refused", ["--budget-ms", bad], "--budget-ms: expected a frame time", out)
+    r = run(render, ["--res", "32", "--budget-ms", "10", "--out", out])
+    check("--budget-ms with a fixed N exits 2", r.returncode == 2 and "cannot be combined with --res 32" in r.stderr
+          and not os.path.exists(out), r.stderr)
+    r = run(render, ["--budget-ms", "0.001", "--size", "64x64", "--out", out])
+    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    check("a budget nothing fits is one error naming the smallest N's time",
+          r.returncode == 1 and len(errors) == 1 and re.search(r"no resolution fits: the smallest, N=16, took [0-9.]+ ms", errors[0])
+          and not os.path.exists(out), r.stderr)
+
+    # --res auto: the table's N for the scene's kind and method, with the reason.
+    for name, scene, extra, method in [("default scene", None, [], "paper"),
+                                       ("side-lit sphere, diffusion", "sphere_side.json", ["--calibration", "diffusion"], "diffusion"),
+                                       ("thin plate, diffusion", "plate_back.json", ["--calibration", "diffusion"], "diffusion"),
+                                       ("dense-core sphere, paper_scaled", "sphere_core.json", ["--calibration", "paper_scaled"],
+                                        "paper_scaled")]:
+        args = ([os.path.join(scenes, scene)] if scene else []) + extra
+        k = run(render, args + ["--scene-kind"])
+        kind = k.stdout.split()[0] if k.returncode == 0 and k.stdout.split() else None
+        row = table_row(method, kind)
+        r = run(render, args + ["--res", "auto", "--size", "64x64", "--out", out])
+        n = wrote_n(r.stderr)
+        check(f"--res auto ({name}): the table's N for {kind}", r.returncode == 0 and row is not None and n == row["chosen_res"]
+              and f"accuracy: N={n} for a " in r.stderr and "within 5 % of the best" in r.stderr
+              and f"method {method}" in r.stderr, f"kind {kind}, row {row}, stderr {r.stderr!r}")
+    check("--scene-kind tells thin from bulky", "thin" in run(render, [os.path.join(scenes, "plate_back.json"), "--scene-kind"]).stdout)
+    check("--scene-kind tells heterogeneous", "heterogeneous" in run(render, [os.path.join(scenes, "sphere_core.json"),
+                                                                              "--scene-kind"]).stdout)
+
+    # --budget-ms: the largest N whose printed time fits; the printed times are what it decided on.
+    for budget in ["40", "120"]:
+        r = run(render, ["--budget-ms", budget, "--size", "64x64", "--out", out])
+        times = [(int(n), float(ms)) for n, ms in re.findall(r"timing N=(\d+): ([0-9.]+) ms a full frame", r.stderr)]
+        fits = [n for n, ms in times if ms <= float(budget)]
+        n = wrote_n(r.stderr)
+        if r.returncode == 1 and "no resolution fits" in r.stderr:  # a loaded machine: N=16 itself was over
+            check(f"--budget-ms {budget}: over budget at N=16 is the one error", len(times) == 1 and not fits, r.stderr)
+            continue
+        check(f"--budget-ms {budget}: the largest N whose measured time fits", r.returncode == 0 and times and fits
+              and n == max(fits) and (times[-1][1] > float(budget) or times[-1][0] == 128) and "budget bound only" in r.stderr,
+              r.stderr)
+    # Both: the smaller bound, and the budget only times N up to the accuracy bound.
+    r = run(render, ["--res", "auto", "--budget-ms", "100000", "--size", "64x64", "--out", out])
+    times = [int(n) for n, _ in re.findall(r"timing N=(\d+): ([0-9.]+) ms a full frame", r.stderr)]
+    acc = re.search(r"accuracy: N=(\d+)", r.stderr)
+    check("--res auto --budget-ms: both bounds, the smaller wins", r.returncode == 0 and acc and times
+          and max(times) == int(acc.group(1)) and wrote_n(r.stderr) == int(acc.group(1)) and "both bounds agree" in r.stderr,
+          r.stderr)
 
 
 def main():
@@ -147,6 +217,8 @@ def main():
         check("open mesh renders with a boundary-edge warning", r.returncode == 0 and len(warnings) == 1, r.stderr)
     else:
         print(f"skip open mesh warning (no {bunny_open})")
+
+    res_auto(render, tmp)
 
     leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
     check("no temporary files left", not leftovers, str(leftovers))

@@ -165,6 +165,80 @@ def headless(viewer, render):
               r.stderr if not ok else f"{mean_abs(imgs[0], base[0]):.3f}")
         check(f"{name}: changes the image", ok and mean_abs(imgs[1], base[1]) > least,
               r.stderr if not ok else f"mean abs difference {mean_abs(imgs[1], base[1]):.3f} <= {least}")
+    # The controls beyond the paper: lights, propagation variants, calibration, density, colour, N.
+    for name, script, least in [("add a point light", "1:light add point", 0.3),
+                                ("add a spot light", "1:light add spot;1:light cone 25 5", 0.3),
+                                ("light intensity", "1:light intensity 1", 0.5),
+                                ("light colour", "1:light colour 1 0.3 0.1", 0.5),
+                                ("light from the side", "1:light angles 90 0", 0.5),
+                                ("light direction", "1:light direction -1 0 0", 0.5),
+                                ("point light position", "1:light type point;1:light position 0 0 -2", 0.5),
+                                ("spot light cone", "1:light type spot;1:light cone 8 2", 0.3),
+                                ("second light, then its colour", "1:light add directional;1:light angles 0 0;1:light colour 0 0 1", 0.3),
+                                ("moving light (orbit)", "0:light orbit on;0:orbit-speed 400", 0.3),
+                                ("moving light (key O)", "0:key O;0:orbit-speed 400", 0.3),
+                                ("soft-min propagation", "1:propagation softmin 0.05", 0.1),
+                                ("soft-min (key T)", "1:key T", 0.1),
+                                ("calibration diffusion", "1:calibration diffusion", 0.5),
+                                ("calibration (key K)", "1:key K", 0.3),
+                                ("density veins", "1:density veins contrast 8 frequency 6", 0.1),
+                                ("density core", "1:density core inner_density 10 inner_radius 0.3", 0.1),
+                                ("density (key H)", "1:key H", 0.1),
+                                ("RGB coefficients", "1:rgb on;1:sigma_a 1 8 30", 0.3),
+                                ("grey coefficients", "1:sigma_s 40;1:sigma_a 2", 0.3),
+                                ("transmittance", "1:transmittance 0.95", 0.3),
+                                ("material colour", "1:colour 0.2 0.6 1", 0.5),
+                                ("resolution N", "1:res 12", 0.1),
+                                ("resolution auto (key A)", "1:key A", 0.1)]:
+        r, imgs = frames(viewer, tmp, name.replace(" ", "_").replace("(", "").replace(")", ""),
+                         base_args + ["--script", script])
+        ok = r.returncode == 0 and len(imgs) == 2 and len(base) == 2
+        check(f"{name}: same first frame", ok and (script.startswith("0:") or mean_abs(imgs[0], base[0]) == 0.0),
+              r.stderr if not ok else f"{mean_abs(imgs[0], base[0]):.3f}")
+        check(f"{name}: changes the image", ok and mean_abs(imgs[1], base[1]) > least,
+              r.stderr if not ok else f"mean abs difference {mean_abs(imgs[1], base[1]):.3f} <= {least}")
+    # A light added and removed again leaves the image as it was; reset (R) takes the lights home.
+    for name, script in [("light added and removed", "0:light add spot;1:light remove"),
+                         ("reset takes the lights home", "0:light add point;0:light angles 30 10;1:key R"),
+                         ("soft-min and back to exact", "0:propagation softmin 0.1;1:propagation exact")]:
+        r, imgs = frames(viewer, tmp, name.replace(" ", "_"), base_args + ["--script", script])
+        ok = r.returncode == 0 and len(imgs) == 2 and len(base) == 2
+        check(f"{name}: frame 0 differs, frame 1 is the base image", ok and mean_abs(imgs[0], base[0]) > 0.05
+              and mean_abs(imgs[1], base[1]) == 0.0, r.stderr if not ok else f"{mean_abs(imgs[0], base[0]):.3f} "
+              f"{mean_abs(imgs[1], base[1]):.3f}")
+    # --res auto at the start: the accuracy table's N for the scene's kind, with the reason.
+    r, imgs = frames(viewer, tmp, "res_auto", ["--frames", "1", "--res", "auto"])
+    chosen = re.search(r"chose N=(\d+)", r.stderr)
+    check("--res auto: chooses N, says why, renders at it", r.returncode == 0 and len(imgs) == 1 and chosen
+          and "accuracy: N=" in r.stderr and "within 5 % of the best" in r.stderr
+          and f"N={chosen.group(1)}, " in r.stderr.splitlines()[-1], r.stderr)
+    r, imgs = frames(viewer, tmp, "budget", ["--frames", "1", "--res", "auto", "--budget-ms", "100000"])
+    check("--res auto --budget-ms: both bounds", r.returncode == 0 and len(imgs) == 1 and "timing N=" in r.stderr
+          and "both bounds agree" in r.stderr, r.stderr)
+    # Bad values are refused: when the script is read (one line, exit 1), or when the state refuses.
+    for name, script, text in [("negative intensity", "2:light intensity -1", "must be a number >= 0"),
+                               ("unknown light type", "2:light add lamp", "directional, point or spot"),
+                               ("cone too wide", "2:light cone 100 5", "must be a number >= 0 and <= 90"),
+                               ("soft edge wider than the cone", "2:light cone 10 20", "soft edge"),
+                               ("zero temperature", "2:propagation softmin 0", "must be a number > 0"),
+                               ("unknown calibration", "2:calibration best", "paper, paper_scaled or diffusion"),
+                               ("density key of another kind", "2:density veins inner_radius 2", "unknown key"),
+                               ("density samples", "2:density core samples 1", "must be an integer >= 2"),
+                               ("transmittance above 1", "2:transmittance 2", "must be a number >= 0 and <= 1"),
+                               ("removing the last light", "1:light remove", "the last light cannot be removed"),
+                               ("selecting a light that is not there", "0:light select 3", "there is 1 light"),
+                               ("a ninth light", ";".join(["0:light add point"] * 8), "the most a scene may have")]:
+        expect_error(viewer, f"refused: {name}", ["--headless", "--frames", "3", "--out", os.path.join(tmp, "bad"),
+                                                  "--script", script], text)
+    expect_error(viewer, "--budget-ms not a number", ["--headless", "--budget-ms", "soon"], "--budget-ms: expected a frame time")
+    expect_error(viewer, "--budget-ms with a fixed N", ["--headless", "--res", "32", "--budget-ms", "5"],
+                 "cannot be combined with --res 32", code=2)
+    expect_error(viewer, "--res neither N nor auto", ["--headless", "--res", "fine"], 'expected an integer N >= 2 or "auto"')
+    r = run(viewer, ["--headless", "--frames", "1", "--budget-ms", "0.001", "--out", os.path.join(tmp, "over-budget")])
+    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    check("a budget nothing fits: one error, nothing written", r.returncode == 1 and len(errors) == 1
+          and "no resolution fits" in errors[0] and not os.path.exists(os.path.join(tmp, "over-budget")), r.stderr)
+
     # The CPU reference path through the viewer gives the GPU's image (to 8-bit rounding).
     r, cpu = frames(viewer, tmp, "cpu", base_args + ["--reference-cpu"])
     ok = r.returncode == 0 and len(cpu) == 2 and len(base) == 2
@@ -205,6 +279,17 @@ def window(viewer):
         m = object_mask(img2)
         check("without the panel the object is in the middle", m[:, 250:470].mean() > 0.1 and m[:, :60].mean() < 0.1,
               f"middle {m[:, 250:470].mean():.3f}, left edge {m[:, :60].mean():.3f}")
+    # The panel with every new control showing: several lights (a spot), a density, soft-min, N chosen.
+    shot3 = os.path.join(tmp, "shot3.png")
+    r = run(viewer, ["--size", "900x700", "--frames", "30", "--screenshot", shot3, "--script",
+                     "2:light add spot;3:light orbit on;4:density veins;6:propagation softmin 0.05;8:key A;10:light add point"],
+            wrap=wrap, timeout=240)
+    check("window with lights, density, soft-min and --res auto writes a screenshot", r.returncode == 0
+          and os.path.exists(shot3) and "chose N=" in r.stderr, r.stderr)
+    if os.environ.get("STEPMAP_VIEWER_SHOTS"):  # keep the screenshots to look at
+        for f in ["shot.png", "shot2.png", "shot3.png"]:
+            if os.path.exists(os.path.join(tmp, f)):
+                shutil.copy(os.path.join(tmp, f), os.path.join(os.environ["STEPMAP_VIEWER_SHOTS"], f))
     shutil.rmtree(tmp, ignore_errors=True)
     return 0
 

@@ -952,7 +952,8 @@ Status Renderer::setMaterial(const Material& material) {
     if (material.density.dims != old.density.dims || material.density.values != old.density.values ||
         material.density.boxMin != old.density.boxMin || material.density.boxMax != old.density.boxMax)
         return makeError("setMaterial: a different density field needs a new Renderer");
-    bool medium = material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g;
+    bool medium = material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g ||
+                  material.calibration != old.calibration; // the calibration sets the step cost and the radiance scale
     bool lightInput = material.transmittance != old.transmittance;
     bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess;
     m.scene.material = material;

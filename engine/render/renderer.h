@@ -92,7 +92,7 @@ class Renderer {
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
     // A new material with the same channel count (grey or RGB) and the same density field: sigma_s
-    // and sigma_a rerun the step cost and everything after it, T the light pass and after it,
+    // and sigma_a (and the calibration) rerun the step cost and everything after it, T the light pass and after it,
     // colour, specular and shininess only the draw. A change between grey and RGB or of the density
     // field changes buffer sizes: that is an error, and the caller creates a new Renderer instead.
     Status setMaterial(const Material& material);

@@ -69,6 +69,102 @@ void LightControl::drag(float dx, float dy) {
     elevationDegrees = std::clamp(elevationDegrees + dy * kDegreesPerPixel, -89.0f, 89.0f);
 }
 
+LightEdit LightEdit::fromLight(const Light& light, glm::vec3 centre) {
+    LightEdit e;
+    e.type = light.type;
+    e.colour = light.colour;
+    e.intensity = light.intensity;
+    e.spotAngleDegrees = light.spotAngleDegrees;
+    e.spotSoftDegrees = light.spotSoftDegrees;
+    if (light.type == LightType::Directional) {
+        e.angles = LightControl::fromDirection(light.direction);
+    } else {
+        glm::vec3 offset = light.position - centre;
+        e.distance = std::max(glm::length(offset), 0.05f);
+        e.angles = LightControl::fromDirection(-offset);
+    }
+    return e;
+}
+
+Light LightEdit::light(glm::vec3 centre) const {
+    Light l;
+    l.type = type;
+    l.colour = colour;
+    l.intensity = intensity;
+    l.spotAngleDegrees = spotAngleDegrees;
+    l.spotSoftDegrees = std::min(spotSoftDegrees, spotAngleDegrees);
+    l.direction = angles.direction();
+    l.position = centre - distance * l.direction; // where the light comes from, a spot aimed at the centre
+    return l;
+}
+
+void LightEdit::setType(LightType t) {
+    bool wasPoint = type != LightType::Directional, isPoint = t != LightType::Directional;
+    if (wasPoint && !isPoint) intensity /= distance * distance;
+    if (!wasPoint && isPoint) intensity *= distance * distance;
+    type = t;
+}
+
+bool parseLightType(const std::string& name, LightType& type) {
+    for (LightType t : {LightType::Directional, LightType::Point, LightType::Spot})
+        if (name == lightTypeName(t)) {
+            type = t;
+            return true;
+        }
+    return false;
+}
+
+const char* densityKindName(DensityKind kind) {
+    switch (kind) {
+    case DensityKind::Core: return "core";
+    case DensityKind::Veins: return "veins";
+    case DensityKind::SceneFile: return "the scene file's";
+    default: return "uniform";
+    }
+}
+
+bool DensityEdit::operator==(const DensityEdit& o) const {
+    if (kind != o.kind || samples != o.samples) return false;
+    if (kind == DensityKind::Core)
+        return core.innerRadius == o.core.innerRadius && core.innerDensity == o.core.innerDensity &&
+               core.outerDensity == o.core.outerDensity;
+    if (kind == DensityKind::Veins)
+        return veins.frequency == o.veins.frequency && veins.contrast == o.veins.contrast && veins.seed == o.veins.seed;
+    return true;
+}
+
+DensityField bakeDensity(const DensityEdit& e, const Bounds& box, const DensityField& sceneField) {
+    switch (e.kind) {
+    case DensityKind::Core: return bakeCoreDensity(box, e.samples, e.core);
+    case DensityKind::Veins: return bakeVeinDensity(box, e.samples, e.veins);
+    case DensityKind::SceneFile: return sceneField;
+    default: return {};
+    }
+}
+
+const std::vector<PropagationChoice>& propagationChoices() {
+    // The "several step maps" variant goes here when it lands (issue 6).
+    static const std::vector<PropagationChoice> choices = {
+        {PropagationMethod::Exact, "exact (paper)"},
+        {PropagationMethod::Softmin, "soft-min"},
+    };
+    return choices;
+}
+
+bool parseCalibration(const std::string& name, Calibration& c) {
+    for (Calibration k : {Calibration::Paper, Calibration::PaperScaled, Calibration::Diffusion})
+        if (name == calibrationName(k)) {
+            c = k;
+            return true;
+        }
+    return false;
+}
+
+LightEdit& selectedLight(Settings& s) {
+    s.selectedLight = std::clamp(s.selectedLight, 0, int(s.lights.size()) - 1);
+    return s.lights[size_t(s.selectedLight)];
+}
+
 const char* debugViewName(DebugView view) {
     switch (view) {
     case DebugView::None:
@@ -110,8 +206,35 @@ void handleKey(ViewerState& s, int key) {
         st.motion.deform.kind =
             DeformKind((int(st.motion.deform.kind) + 1) % (int(DeformKind::Animation) + 1));
         break;
-    case 'L':
-        s.light.azimuthDegrees = std::fmod(s.light.azimuthDegrees + 45.0f, 360.0f);
+    case 'L': {
+        LightControl& a = selectedLight(st).angles;
+        a.azimuthDegrees = std::fmod(a.azimuthDegrees + 45.0f, 360.0f);
+        break;
+    }
+    case 'A':
+        s.chooseResolution = true;
+        break;
+    case 'O':
+        selectedLight(st).orbit = !selectedLight(st).orbit;
+        break;
+    case 'K':
+        st.calibration = Calibration((int(st.calibration) + 1) % 3);
+        break;
+    case 'T': {
+        const auto& choices = propagationChoices();
+        size_t i = 0;
+        while (i < choices.size() && choices[i].method != st.propagation)
+            ++i;
+        st.propagation = choices[(i + 1) % choices.size()].method;
+        break;
+    }
+    case 'H':
+        st.density.kind = st.density.kind == DensityKind::Uniform ? DensityKind::Core
+                          : st.density.kind == DensityKind::Core  ? DensityKind::Veins
+                                                                  : DensityKind::Uniform;
+        break;
+    case 'G':
+        st.rgb = !st.rgb;
         break;
     case '0':
     case '1':
@@ -125,7 +248,8 @@ void handleKey(ViewerState& s, int key) {
         break;
     case 'R':
         s.camera = s.homeCamera;
-        s.light = s.homeLight;
+        if (!s.homeLights.empty()) st.lights = s.homeLights;
+        st.selectedLight = std::clamp(st.selectedLight, 0, int(st.lights.size()) - 1);
         break;
     case 'V':
         st.vsync = !st.vsync;
@@ -147,7 +271,7 @@ void handleKey(ViewerState& s, int key) {
 
 void handleDrag(ViewerState& s, float dx, float dy, bool moveLight) {
     if (moveLight)
-        s.light.drag(dx, dy);
+        selectedLight(s.settings).angles.drag(dx, dy);
     else
         s.camera.orbit(dx, dy);
 }
@@ -211,14 +335,19 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
             else
                 return bad("unknown key \"" + k + "\" (one character, space, tab, esc or period)");
         } else {
-            return bad("unknown action \"" + verb + "\" (drag, lightdrag, scroll, key, resize)");
+            auto command = parseCommand(item.substr(colon + 1));
+            if (!command) return bad(command.error().message);
+            a.kind = ScriptAction::Kind::Command;
+            a.command = std::move(*command);
+            a.text = item.substr(colon + 1);
+            a.text.erase(0, a.text.find_first_not_of(' '));
         }
         actions.push_back(a);
     }
     return actions;
 }
 
-void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state) {
+Status applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state) {
     for (const ScriptAction& a : actions) {
         if (a.frame != frame) continue;
         switch (a.kind) {
@@ -237,8 +366,13 @@ void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerStat
         case ScriptAction::Kind::Resize:
             state.resize = glm::ivec2(int(a.x), int(a.y));
             break;
+        case ScriptAction::Kind::Command:
+            if (Status s = applyCommand(state, a.command); !s)
+                return makeError("--script: frame " + std::to_string(frame) + ": \"" + a.text + "\": " + s.error().message);
+            break;
         }
     }
+    return {};
 }
 
 } // namespace stepmap::viewer

@@ -10,6 +10,8 @@
 
 #include "core/error.h"
 #include "motion.h"
+#include "render/auto_res.h"
+#include "scene/density.h"
 #include "scene/scene.h"
 
 namespace stepmap::viewer {
@@ -36,6 +38,48 @@ struct LightControl {
     void drag(float dxPixels, float dyPixels);
 };
 
+// One light as the viewer edits it. Its place is given as the way towards it from the object's
+// centre (angles, what a drag moves) and, for a point or spot light, its distance; a spot light is
+// aimed at the centre. orbit: the moving light, turning about the vertical axis while the motion runs.
+struct LightEdit {
+    LightType type = LightType::Directional;
+    LightControl angles;
+    float distance = 2.5f; // point and spot, world units from the object's centre
+    glm::vec3 colour{1.0f};
+    float intensity = 1.0f;
+    float spotAngleDegrees = 30.0f;
+    float spotSoftDegrees = 5.0f;
+    bool orbit = false;
+    static LightEdit fromLight(const Light& light, glm::vec3 centre);
+    Light light(glm::vec3 centre) const;
+    // Changes the type keeping the irradiance at the centre (a point light's intensity is per d^2).
+    void setType(LightType type);
+    bool operator==(const LightEdit&) const = default;
+};
+bool parseLightType(const std::string& name, LightType& type);
+
+// The medium's density field as the viewer edits it; SceneFile keeps the scene file's own field.
+enum class DensityKind { Uniform, Core, Veins, SceneFile };
+const char* densityKindName(DensityKind kind);
+struct DensityEdit {
+    DensityKind kind = DensityKind::Uniform;
+    CoreDensity core;
+    VeinDensity veins;
+    int samples = 32;
+    bool operator==(const DensityEdit& o) const;
+};
+// The field for a mesh with box `box`; SceneFile and Uniform give `sceneField` and an empty field.
+DensityField bakeDensity(const DensityEdit& edit, const Bounds& box, const DensityField& sceneField);
+
+// The propagation variants the viewer offers, in the order the panel and the T key show them (a new
+// variant is one more entry here).
+struct PropagationChoice {
+    PropagationMethod method;
+    const char* label;
+};
+const std::vector<PropagationChoice>& propagationChoices();
+bool parseCalibration(const std::string& name, Calibration& calibration);
+
 enum class DebugView { None, VoxelPoints, VoxelBoxes, StepMapSlice, SurfaceVoxels };
 const char* debugViewName(DebugView view);
 
@@ -47,6 +91,13 @@ struct Settings {
     glm::vec3 sigmaA{4.0f};
     float transmittance = 0.5f;
     glm::vec3 colour{1.0f, 0.9f, 0.75f};
+    Calibration calibration = Calibration::Paper;
+    DensityEdit density;
+    PropagationMethod propagation = PropagationMethod::Exact;
+    float temperature = 0.05f; // soft-min tau
+    std::vector<LightEdit> lights = {LightEdit{}};
+    int selectedLight = 0; // what a light drag, L and the panel's light controls change
+    float orbitDegreesPerSecond = 45.0f;
     MotionSettings motion;
     bool paused = false;
     bool cpuReference = false;
@@ -62,9 +113,12 @@ struct ViewerState {
     Settings settings;
     int modelCount = 1; // for the M key
     OrbitCamera camera;
-    LightControl light;
     OrbitCamera homeCamera; // what R resets to
-    LightControl homeLight;
+    std::vector<LightEdit> homeLights;
+    // --res auto / --budget-ms: what the A key (and the start) asks for, and why the last choice chose.
+    ResolutionRequest autoRequest;
+    bool chooseResolution = false; // one-shot: choose N before the next frame
+    std::string resolutionReason;
     // One-shot requests, cleared by whoever serves them.
     bool quit = false;
     bool screenshot = false;
@@ -76,20 +130,43 @@ struct ViewerState {
 void handleKey(ViewerState& state, int key);
 void handleDrag(ViewerState& state, float dxPixels, float dyPixels, bool moveLight);
 void handleScroll(ViewerState& state, float steps);
+LightEdit& selectedLight(Settings& settings);
+
+// A setting changed by name, as a script's "light intensity 2" or "calibration diffusion": the
+// verb, a word and numbers, checked when the script is read (bad values are refused there).
+struct Command {
+    std::string verb, word;     // "light", "intensity"
+    std::vector<float> numbers; // its values
+};
+// Reads "VERB ARGS..." (controls.h lists them); an error says what is wrong with it.
+Expected<Command> parseCommand(const std::string& text);
+// Applies a command read by parseCommand. Refuses what depends on the state: removing the last
+// light, selecting one that does not exist, an eighth-plus-one light.
+Status applyCommand(ViewerState& state, const Command& command);
 
 struct ScriptAction {
-    enum class Kind { Drag, LightDrag, Scroll, Key, Resize };
+    enum class Kind { Drag, LightDrag, Scroll, Key, Resize, Command };
     int frame = 0;
     Kind kind = Kind::Key;
     float x = 0.0f, y = 0.0f;
     int key = 0;
+    Command command;
+    std::string text; // the command as written, for messages
 };
 
 // "FRAME:ACTION;..." with actions "drag DX DY", "lightdrag DX DY", "scroll STEPS", "key K" (K one
-// character, or space, tab, esc, period) and "resize W H" (the window; ignored headless). Errors
-// name the part that is wrong.
+// character, or space, tab, esc, period), "resize W H" (the window; ignored headless), and the
+// commands of parseCommand:
+//   light add directional|point|spot, light remove, light select I (1-based), light type T,
+//   light intensity X, light colour R G B, light angles AZIMUTH ELEVATION (degrees, the way towards
+//   the light), light direction X Y Z (the way it travels), light position X Y Z (from the object's
+//   centre), light distance D, light cone ANGLE SOFT, light orbit on|off, orbit-speed DEG_PER_S,
+//   propagation exact | propagation softmin TAU, calibration paper|paper_scaled|diffusion,
+//   density uniform|core|veins [KEY VALUE]... (the scene format's keys), rgb on|off,
+//   sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto.
+// Errors name the part that is wrong.
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text);
-// Apply the actions scheduled for `frame`.
-void applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state);
+// Apply the actions scheduled for `frame`. A command the state refuses is an error naming it.
+Status applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerState& state);
 
 } // namespace stepmap::viewer

@@ -34,7 +34,10 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         double totalMs = 0.0;
         std::vector<float> rgba;
         for (int i = 0; code == 0 && i < o.frames; ++i) {
-            applyScript(script, i, state);
+            if (Status applied = applyScript(script, i, state); !applied) {
+                code = fail(applied.error().message);
+                break;
+            }
             if (!(s = session.sync(state, o.size))) {
                 code = fail("frame " + std::to_string(i) + ": " + s.error().message);
                 break;

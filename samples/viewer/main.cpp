@@ -63,8 +63,20 @@ int main(int argc, char** argv) {
         if (!options.resolutionGiven) st.resolution = start.resolution;
         if (options.headless && !options.sizeGiven) options.size = start.imageSize;
     }
+    if (sceneFile && startName == "scene") {
+        st.calibration = start.material.calibration;
+        if (start.material.isHeterogeneous()) st.density.kind = DensityKind::SceneFile;
+        st.propagation = start.propagation.softmin() ? PropagationMethod::Softmin : PropagationMethod::Exact;
+        if (start.propagation.softmin()) st.temperature = start.propagation.temperature;
+    }
     state.camera = state.homeCamera = OrbitCamera::fromCamera(start.camera);
-    state.light = state.homeLight = LightControl::fromDirection(start.light.direction);
+    glm::vec3 centre = glm::vec3(start.transform.matrix() * glm::vec4(start.mesh.bounds().center(), 1.0f));
+    st.lights.clear();
+    for (const Light& l : start.lights())
+        st.lights.push_back(LightEdit::fromLight(l, centre));
+    state.homeLights = st.lights;
+    state.autoRequest = options.resolutionRequest;
+    state.chooseResolution = options.resolutionRequest.chooses();
 
     if (options.headless) return runHeadless(options, state, std::move(models), *script);
     return runWindowed(options, state, std::move(models), *script);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cli.h"
+#include "res_option.h"
 #include "viewer_log.h"
 
 namespace stepmap::viewer {
@@ -30,11 +31,24 @@ options:
                       morph_sphere (the last five need the assets folder), mesh (--mesh) or
                       scene (the scene file)
   --res N             voxels across the object's longest side (N >= 2, default 32 or the scene's)
+  --res auto          choose N from the accuracy table for this kind of scene (light from the back,
+                      side or front; thin or bulky; homogeneous or heterogeneous): the smallest N
+                      within 5 %% of the best N's mean FLIP; the panel shows the choice and why
+                      (key A chooses again for the scene as it is then)
+  --budget-ms MS      choose the largest N whose full frame takes at most MS ms, timed at the start
+                      on this device; with --res auto the smaller of the two
   --size WxH          window or image size in pixels (default 960x640; headless: or the scene's)
   --no-vsync          present without waiting for the display (mailbox or immediate)
   --reference-cpu     start on the CPU reference path (key C toggles it)
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
-                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H)
+                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
+                      settings by name: light add point|spot|directional, light remove,
+                      light select I, light type T, light intensity X, light colour R G B,
+                      light angles AZ EL, light direction X Y Z, light position X Y Z,
+                      light distance D, light cone ANGLE SOFT, light orbit on|off,
+                      orbit-speed DEG, propagation exact | softmin TAU, calibration NAME,
+                      density uniform|core|veins [KEY VALUE]..., rgb on|off, sigma_s X [Y Z],
+                      sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto)
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help
@@ -56,7 +70,13 @@ const char* kControls = R"(  left drag           orbit the camera
   M                   next model
   D                   next deformer (none, twist, bend, breathe, the glTF animation)
   C                   GPU / CPU reference path
-  L                   turn the light 45 degrees about the vertical axis
+  L                   turn the selected light 45 degrees about the vertical axis
+  O                   the selected light orbits (moving light) / stops
+  A                   choose N again (--res auto / --budget-ms, else the accuracy table)
+  G                   grey / RGB coefficients
+  H                   density: uniform, core, veins
+  K                   calibration: paper, paper_scaled, diffusion
+  T                   propagation: exact (the paper), soft-min
   0 - 4               debug view: none, voxel points, voxel boxes, step map slice, surface voxels
   5                   per-vertex radiance only (on / off)
   R                   reset camera and light
@@ -93,7 +113,8 @@ int parseOptions(int argc, char** argv, Options& o) {
         else if (a == "--reference-cpu")
             o.cpuReference = true;
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
-                 a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script") {
+                 a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
+                 a == "--budget-ms") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -119,10 +140,11 @@ int parseOptions(int argc, char** argv, Options& o) {
                 if (!(dt >= 0.0f && dt <= 60.0f)) return fail("--dt " + v + ": must be in [0, 60] seconds");
                 o.dt = dt;
             } else if (a == "--res") {
-                if (!cli::parseInt(v, o.resolution))
-                    return usageError("--res: \"" + v + "\" is not an integer");
-                if (o.resolution < 2) return fail("--res " + v + ": the resolution must be at least 2");
-                o.resolutionGiven = true;
+                if (Status ok = cli::parseResolutionValue(v, o.resolutionRequest); !ok) return fail(ok.error().message);
+                if (o.resolutionRequest.fixed > 0) o.resolution = o.resolutionRequest.fixed;
+                o.resolutionGiven = o.resolutionRequest.fixed > 0;
+            } else if (a == "--budget-ms") {
+                if (Status ok = cli::parseBudgetValue(v, o.resolutionRequest); !ok) return fail(ok.error().message);
             } else if (a == "--size") {
                 if (!cli::parseSize(v, o.size.x, o.size.y))
                     return usageError("--size: expected WxH, got \"" + v + "\"");
@@ -137,6 +159,7 @@ int parseOptions(int argc, char** argv, Options& o) {
         else
             return usageError("more than one scene file given (" + o.scenePath + ", " + a + ")");
     }
+    if (Status ok = cli::checkResolutionRequest(o.resolutionRequest); !ok) return usageError(ok.error().message);
     if (o.headless) {
         if (!framesGiven) o.frames = 30;
         if (o.outDir.empty()) o.outDir = "stepmap-viewer-frames";

@@ -5,6 +5,8 @@
 
 #include <glm/glm.hpp>
 
+#include "render/auto_res.h"
+
 namespace stepmap::viewer {
 
 struct Options {
@@ -20,6 +22,7 @@ struct Options {
     std::string scenePath; // a scene file (docs/scene-format.md) to add to the models and start on
     int resolution = 32;
     bool resolutionGiven = false;
+    ResolutionRequest resolutionRequest; // --res auto, --budget-ms
     glm::ivec2 size{960, 640}; // window (or headless image) size
     bool sizeGiven = false;
     bool vsync = true;

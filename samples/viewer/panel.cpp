@@ -1,6 +1,7 @@
 #include "panel.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include <imgui.h>
 
@@ -57,6 +58,14 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         int n = s.resolution;
         if (ImGui::InputInt("resolution N", &n, 8, 32, ImGuiInputTextFlags_EnterReturnsTrue))
             s.resolution = std::max(2, n);
+        if (ImGui::Button("choose N (A)")) state.chooseResolution = true;
+        ImGui::SameLine();
+        ImGui::TextDisabled(state.autoRequest.budgetMs >= 0.0 ? "budget %.0f ms" : "accuracy table", state.autoRequest.budgetMs);
+        if (!state.resolutionReason.empty()) {
+            ImGui::PushTextWrapPos(0.0f);
+            ImGui::TextUnformatted(state.resolutionReason.c_str());
+            ImGui::PopTextWrapPos();
+        }
         DeformSettings& d = s.motion.deform;
         if (ImGui::BeginCombo("deformer", deformKindName(d.kind))) {
             for (DeformKind k : session.deformKinds())
@@ -96,12 +105,82 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         s.sigmaA = glm::max(s.sigmaA, glm::vec3(0.0f));
         ImGui::SliderFloat("transmittance T", &s.transmittance, 0.0f, 1.0f);
         ImGui::ColorEdit3("colour", &s.colour.x);
+        int calibration = int(s.calibration);
+        const char* calibrations[] = {calibrationName(Calibration::Paper), calibrationName(Calibration::PaperScaled),
+                                      calibrationName(Calibration::Diffusion)};
+        if (ImGui::Combo("calibration (K)", &calibration, calibrations, 3)) s.calibration = Calibration(calibration);
+        DensityEdit& d = s.density;
+        if (ImGui::BeginCombo("density (H)", densityKindName(d.kind))) {
+            for (DensityKind k : {DensityKind::Uniform, DensityKind::Core, DensityKind::Veins, DensityKind::SceneFile}) {
+                if (k == DensityKind::SceneFile && !session.sceneHasDensity(s.model)) continue;
+                if (ImGui::Selectable(densityKindName(k), k == d.kind)) d.kind = k;
+            }
+            ImGui::EndCombo();
+        }
+        // A density field is a new renderer: the sliders apply when released.
+        DensityEdit edit = d;
+        bool released = false;
+        if (d.kind == DensityKind::Core) {
+            ImGui::SliderFloat("inner radius", &edit.core.innerRadius, 0.02f, 1.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("inner density", &edit.core.innerDensity, 0.0f, 20.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("outer density", &edit.core.outerDensity, 0.0f, 20.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+        } else if (d.kind == DensityKind::Veins) {
+            ImGui::SliderFloat("frequency", &edit.veins.frequency, 0.5f, 16.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("contrast", &edit.veins.contrast, 0.0f, 20.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            int seed = int(edit.veins.seed);
+            if (ImGui::InputInt("seed", &seed)) edit.veins.seed = uint32_t(std::max(0, seed));
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+        }
+        if (d.kind == DensityKind::Core || d.kind == DensityKind::Veins) {
+            ImGui::SliderInt("samples", &edit.samples, 2, 128);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+        }
+        if (released) d = edit;
     }
-    if (ImGui::CollapsingHeader("Light and camera")) {
-        ImGui::SliderFloat("light azimuth", &state.light.azimuthDegrees, -180.0f, 180.0f, "%.0f deg");
-        ImGui::SliderFloat("light elevation", &state.light.elevationDegrees, -89.0f, 89.0f, "%.0f deg");
+    if (ImGui::CollapsingHeader("Lights", ImGuiTreeNodeFlags_DefaultOpen)) {
+        for (int i = 0; i < int(s.lights.size()); ++i) {
+            char label[64];
+            std::snprintf(label, sizeof label, "light %d: %s%s", i + 1, lightTypeName(s.lights[size_t(i)].type),
+                          s.lights[size_t(i)].orbit ? " (orbits)" : "");
+            if (ImGui::Selectable(label, i == s.selectedLight)) s.selectedLight = i;
+        }
+        bool full = s.lights.size() >= kMaxSceneLights;
+        for (LightType t : {LightType::Directional, LightType::Point, LightType::Spot}) {
+            char label[32];
+            std::snprintf(label, sizeof label, "+ %s", lightTypeName(t));
+            if (ImGui::Button(label) && !full) {
+                Command c{"light", "add", {float(int(t))}};
+                (void)applyCommand(state, c);
+            }
+            ImGui::SameLine();
+        }
+        if (ImGui::Button("remove") && s.lights.size() > 1) (void)applyCommand(state, Command{"light", "remove", {}});
+        LightEdit& l = selectedLight(s);
+        int type = int(l.type);
+        const char* types[] = {"directional", "point", "spot"};
+        if (ImGui::Combo("type", &type, types, 3)) l.setType(LightType(type));
+        ImGui::SliderFloat("azimuth", &l.angles.azimuthDegrees, -180.0f, 180.0f, "%.0f deg");
+        ImGui::SliderFloat("elevation", &l.angles.elevationDegrees, -89.0f, 89.0f, "%.0f deg");
+        if (l.type != LightType::Directional) ImGui::SliderFloat("light distance", &l.distance, 0.3f, 10.0f);
+        ImGui::ColorEdit3("light colour", &l.colour.x);
+        ImGui::DragFloat("intensity", &l.intensity, 0.02f, 0.0f, 1000.0f, "%.2f");
+        l.intensity = std::max(l.intensity, 0.0f);
+        if (l.type == LightType::Spot) {
+            ImGui::SliderFloat("cone half-angle", &l.spotAngleDegrees, 1.0f, 90.0f, "%.0f deg");
+            ImGui::SliderFloat("soft edge", &l.spotSoftDegrees, 0.0f, l.spotAngleDegrees, "%.0f deg");
+        }
+        ImGui::Checkbox("orbits (O)", &l.orbit);
+        ImGui::SameLine();
+        ImGui::SliderFloat("##orbit", &s.orbitDegreesPerSecond, -180.0f, 180.0f, "%.0f deg/s");
+    }
+    if (ImGui::CollapsingHeader("Camera")) {
         ImGui::SliderFloat("distance", &state.camera.distance, 0.3f, 20.0f);
-        if (ImGui::Button("reset view (R)")) handleKey(state, 'R');
+        if (ImGui::Button("reset view and lights (R)")) handleKey(state, 'R');
     }
     if (ImGui::CollapsingHeader("Method and debug views", ImGuiTreeNodeFlags_DefaultOpen)) {
         int path = s.cpuReference ? 1 : 0;
@@ -109,6 +188,21 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::SameLine();
         ImGui::RadioButton("CPU reference (C)", &path, 1);
         s.cpuReference = path == 1;
+        const auto& choices = propagationChoices();
+        int current = 0;
+        for (int i = 0; i < int(choices.size()); ++i)
+            if (choices[size_t(i)].method == s.propagation) current = i;
+        if (ImGui::BeginCombo("propagation (T)", choices[size_t(current)].label)) {
+            for (int i = 0; i < int(choices.size()); ++i)
+                if (ImGui::Selectable(choices[size_t(i)].label, i == current)) s.propagation = choices[size_t(i)].method;
+            ImGui::EndCombo();
+        }
+        if (s.propagation == PropagationMethod::Softmin) {
+            // Each temperature is a new soft-min pass setup: applied when the slider is released.
+            float t = s.temperature;
+            ImGui::SliderFloat("temperature", &t, 0.005f, 1.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
+            if (ImGui::IsItemDeactivatedAfterEdit()) s.temperature = t;
+        }
         int view = int(s.debugView);
         const char* views[] = {debugViewName(DebugView::None), debugViewName(DebugView::VoxelPoints),
                                debugViewName(DebugView::VoxelBoxes), debugViewName(DebugView::StepMapSlice),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "scene/mesh_io.h"
 
@@ -10,8 +11,18 @@ namespace stepmap::viewer {
 namespace {
 
 bool needsNewRenderer(const Settings& a, const Settings& b) {
+    bool softA = a.propagation == PropagationMethod::Softmin, softB = b.propagation == PropagationMethod::Softmin;
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
-           a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform);
+           a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
+           a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) || !(a.density == b.density);
+}
+
+void printLines(const std::string& text) {
+    for (size_t start = 0; start < text.size();) {
+        size_t end = std::min(text.find('\n', start), text.size());
+        std::fprintf(stderr, "stepmap-viewer: %s\n", text.substr(start, end - start).c_str());
+        start = end + 1;
+    }
 }
 
 bool showsGrid(DebugView v) {
@@ -26,6 +37,7 @@ Material materialOf(const Settings& s, const Material& base) {
     m.sigmaA = s.rgb ? s.sigmaA : glm::vec3(s.sigmaA.x);
     m.transmittance = s.transmittance;
     m.colour = s.colour;
+    m.calibration = s.calibration;
     return m;
 }
 
@@ -39,8 +51,81 @@ Expected<Mesh> Session::meshFor(int model) {
     return mesh;
 }
 
+Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize) {
+    const Settings& s = state.settings;
+    auto mesh = meshFor(s.model);
+    if (!mesh) return mesh.error();
+    const ModelEntry& entry = models_[size_t(s.model)];
+    Scene scene = entry.scene ? *entry.scene : defaultScene();
+    // The default tilt is for the torus (its ring faces the camera); other models start upright.
+    if (!entry.scene && entry.source != "procedural:torus") scene.transform.rotationDegrees = glm::vec3(0.0f);
+    scene.meshSource = entry.source;
+    scene.mesh = std::move(*mesh);
+    centre_ = glm::vec3(scene.transform.matrix() * glm::vec4(scene.mesh.bounds().center(), 1.0f));
+    scene.resolution = s.resolution;
+    scene.imageSize = imageSize;
+    const DensityField sceneField = scene.material.density;
+    scene.material = materialOf(s, scene.material);
+    scene.material.density = bakeDensity(s.density, scene.mesh.bounds(), sceneField);
+    scene.camera = state.camera.camera();
+    std::vector<Light> lights = lightsOf(s);
+    scene.light = lights.front();
+    scene.moreLights.assign(lights.begin() + 1, lights.end());
+    scene.propagation.method = s.propagation;
+    scene.propagation.temperature = s.propagation == PropagationMethod::Softmin ? s.temperature : 0.0f;
+    scene.deform = s.motion.deform;
+    scene.time = time_;
+    return scene;
+}
+
+std::vector<Light> Session::lightsOf(const Settings& s) const {
+    std::vector<Light> lights;
+    for (const LightEdit& l : s.lights)
+        lights.push_back(l.light(centre_));
+    if (lights.empty()) lights.push_back(Light{});
+    return lights;
+}
+
+Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
+    state.chooseResolution = false;
+    ResolutionRequest request = state.autoRequest;
+    if (!request.chooses()) request.automatic = true; // the A key alone: the accuracy table
+    auto scene = sceneFor(state, imageSize);
+    if (!scene) return scene.error();
+    RenderOptions options;
+    options.cpuReference = state.settings.cpuReference;
+    auto choice = stepmap::chooseResolution(ctx_, *scene, options, request, [](const std::string& line) { printLines(line); });
+    if (!choice) {
+        state.resolutionReason = choice.error().message;
+        return choice.error();
+    }
+    printLines(choice->reason);
+    state.resolutionReason = choice->reason;
+    state.settings.resolution = choice->resolution;
+    return {};
+}
+
+Status Session::syncLights(const Settings& s) {
+    std::vector<Light> lights = lightsOf(s);
+    bool same = lights.size() == lights_.size();
+    for (size_t i = 0; same && i < lights.size(); ++i) {
+        const Light &a = lights[i], &b = lights_[i];
+        same = a.type == b.type && a.direction == b.direction && a.position == b.position && a.colour == b.colour &&
+               a.intensity == b.intensity && a.spotAngleDegrees == b.spotAngleDegrees && a.spotSoftDegrees == b.spotSoftDegrees;
+    }
+    if (same) return {};
+    if (Status st = renderer_->setLights(lights); !st) return st;
+    lights_ = std::move(lights);
+    scene_.light = lights_.front();
+    scene_.moreLights.assign(lights_.begin() + 1, lights_.end());
+    return {};
+}
+
 Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
     Settings& s = state.settings;
+    if (state.chooseResolution) {
+        if (Status st = chooseResolution(state, imageSize); !st) return st;
+    }
     if (applied_ && applied_->model == s.model && s.motion.deform.kind == DeformKind::Animation &&
         std::find(deformKinds_.begin(), deformKinds_.end(), DeformKind::Animation) == deformKinds_.end())
         s.motion.deform.kind = DeformKind::None; // the D key cycles past the animation of a mesh without one
@@ -60,19 +145,9 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
             s.motion.deform.kind = DeformKind::None;
-        Scene scene = entry.scene ? *entry.scene : defaultScene();
-        // The default tilt is for the torus (its ring faces the camera); other models start upright.
-        if (!entry.scene && entry.source != "procedural:torus")
-            scene.transform.rotationDegrees = glm::vec3(0.0f);
-        scene.meshSource = entry.source;
-        scene.mesh = std::move(*mesh);
-        scene.resolution = s.resolution;
-        scene.imageSize = imageSize;
-        scene.material = materialOf(s, scene.material);
-        scene.camera = state.camera.camera();
-        scene.light.direction = state.light.direction();
-        scene.deform = s.motion.deform;
-        scene.time = time_;
+        auto built = sceneFor(state, imageSize);
+        if (!built) return built.error();
+        Scene scene = std::move(*built);
         Transform rest = scene.transform;
         scene.transform = spunTransform(rest, spinDegrees_);
         RenderOptions options;
@@ -88,7 +163,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         applied_ = s;
         imageSize_ = imageSize;
         camera_ = scene_.camera;
-        lightDirection_ = scene_.light.direction;
+        lights_ = scene_.lights();
         gridStale_ = true;
         spinApplied_ = true;
         return {};
@@ -99,7 +174,8 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
     }
     Material m = materialOf(s, scene_.material);
     if (m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
-        m.transmittance != scene_.material.transmittance || m.colour != scene_.material.colour) {
+        m.transmittance != scene_.material.transmittance || m.colour != scene_.material.colour ||
+        m.calibration != scene_.material.calibration) {
         Status st = renderer_->setMaterial(m);
         if (!st) return st;
         scene_.material = m;
@@ -109,14 +185,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         renderer_->setCamera(c);
         camera_ = c;
     }
-    glm::vec3 d = state.light.direction();
-    if (d != lightDirection_) {
-        DirectionalLight light = scene_.light;
-        light.direction = d;
-        renderer_->setLight(light);
-        scene_.light = light;
-        lightDirection_ = d;
-    }
+    if (Status st = syncLights(s); !st) return st;
     renderer_->setRadianceOnly(s.radianceOnly);
     applied_ = s;
     return {};
@@ -130,9 +199,13 @@ Status Session::frame(ViewerState& state, double dt) {
     state.step = false;
     if (advance) {
         time_ += dt;
+        for (LightEdit& l : state.settings.lights) // the moving light
+            if (l.orbit)
+                l.angles.azimuthDegrees = float(std::fmod(l.angles.azimuthDegrees + dt * state.settings.orbitDegreesPerSecond, 360.0));
         if (s.motion.spin)
             spinDegrees_ = std::fmod(spinDegrees_ + dt * double(s.motion.spinDegreesPerSecond), 360.0);
     }
+    if (Status st = syncLights(state.settings); !st) return st;
     renderer_->setTime(time_);
     if ((advance && s.motion.spin) || !spinApplied_) {
         transform_ = spunTransform(base_, spinDegrees_);

@@ -34,6 +34,11 @@ class Session {
     std::vector<DeformKind> deformKinds() const { return deformKinds_; }
 
     const std::vector<ModelEntry>& models() const { return models_; }
+    // Whether model `model` is a scene file with a density field of its own.
+    bool sceneHasDensity(int model) const {
+        return model >= 0 && model < int(models_.size()) && models_[size_t(model)].scene &&
+               models_[size_t(model)].scene->material.isHeterogeneous();
+    }
     Renderer* renderer() { return renderer_.get(); }
     const Scene& scene() const { return scene_; }
     double time() const { return time_; }
@@ -44,6 +49,14 @@ class Session {
 
   private:
     Expected<Mesh> meshFor(int model);
+    // The scene for the state (the model's scene or the default, with every setting applied).
+    Expected<Scene> sceneFor(ViewerState& state, glm::ivec2 imageSize);
+    // --res auto / --budget-ms for the current state: sets the resolution and the reason.
+    Status chooseResolution(ViewerState& state, glm::ivec2 imageSize);
+    // The lights of the settings in the world, about the object's centre.
+    std::vector<Light> lightsOf(const Settings& settings) const;
+    // Hands the renderer the settings' lights when they changed.
+    Status syncLights(const Settings& settings);
 
     gpu::Context& ctx_;
     std::vector<ModelEntry> models_;
@@ -55,7 +68,8 @@ class Session {
     std::optional<Settings> applied_;
     glm::ivec2 imageSize_{0};
     Camera camera_;
-    glm::vec3 lightDirection_{0.0f};
+    std::vector<Light> lights_;
+    glm::vec3 centre_{0.0f}; // the object's centre at rest (world), what the lights are placed about
     std::vector<DeformKind> deformKinds_;
     double spinDegrees_ = 0.0;
     bool spinApplied_ = false;
@@ -65,7 +79,7 @@ class Session {
 };
 
 // `base` (the model's scene material) with the settings' sigma_s, sigma_a (grey uses the .x
-// components), T and colour.
+// components), T, colour and calibration; the density field stays base's.
 Material materialOf(const Settings& settings, const Material& base);
 
 } // namespace stepmap::viewer

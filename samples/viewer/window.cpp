@@ -221,7 +221,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 recreate = false;
                 lastResize = Clock::now();
             }
-            applyScript(script, frame, state);
+            if (Status applied = applyScript(script, frame, state); !applied) {
+                code = fail(applied.error().message);
+                break;
+            }
             if (state.resize.x > 0) {
                 glfwSetWindowSize(window, state.resize.x, state.resize.y);
                 state.resize = glm::ivec2(0);

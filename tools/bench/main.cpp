@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "render/auto_res.h"
+#include "res_option.h"
 #include "gpu/context.h"
 #include "reference/reference.h"
 #include "render/renderer.h"
@@ -47,7 +49,12 @@ options:
                     or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist
   --scene FILE      time this scene file (mesh, material, light, camera and image size; --size
                     overrides the size) instead of --models; may be given more than once
-  --res LIST        comma list of resolutions N >= 2 (default 16,32,64)
+  --res LIST        comma list of resolutions N >= 2 (default 16,32,64); "auto" in the list is N
+                    chosen per model from the accuracy table, as stepmap-render --res auto does
+                    (the choice and its reason go to stderr and into the JSON's res_choice)
+  --budget-ms MS    "auto" entries (or, without --res, the one row per model) take the largest N
+                    whose full frame fits MS milliseconds, timed first on this device (with "auto"
+                    in --res: the smaller of that and the accuracy table's N)
   --frames K        frames measured per row and kind of frame; medians over them (default 20)
   --warmup W        frames run and discarded before measuring each kind (default 3)
   --size WxH        image size in pixels (default 800x600)
@@ -111,6 +118,7 @@ struct Row {
     double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
     double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0, lightMs = 0, lightFps = 0;
     std::string steadyPasses, viewPasses, lightPasses; // what still ran in a static, camera-only, light-only frame
+    std::string resChoice; // --res auto / --budget-ms: why this N
     double dijkstraMs = 0;
     std::optional<double> ratio;
     double wMaxRelDiff = 0; // GPU step map vs Dijkstra's, below the cutoff depth
@@ -227,9 +235,8 @@ DeformSettings benchDeform(const Mesh& mesh) {
     return d;
 }
 
-// One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
-// W + K static frames and W + K camera-only frames.
-Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
+// The scene a row times: the model's scene file, or the default scene with the model's mesh.
+Scene benchScene(const Model& model, int res, const Settings& set) {
     Scene scene = model.scene ? *model.scene : defaultScene();
     if (!model.scene) {
         scene.mesh = model.mesh;
@@ -239,8 +246,15 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     if (!model.scene || set.sizeGiven) scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
     if (set.deform) scene.deform = benchDeform(scene.mesh);
-    if (set.density == "core") scene.material.density = bakeCoreDensity(model.mesh.bounds(), 32, CoreDensity{});
-    if (set.density == "veins") scene.material.density = bakeVeinDensity(model.mesh.bounds(), 32, VeinDensity{});
+    if (set.density == "core") scene.material.density = bakeCoreDensity(scene.mesh.bounds(), 32, CoreDensity{});
+    if (set.density == "veins") scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 32, VeinDensity{});
+    return scene;
+}
+
+// One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
+// W + K static frames and W + K camera-only frames.
+Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
+    Scene scene = benchScene(model, res, set);
 
     Row row;
     row.deform = deformKindName(scene.deform.kind);
@@ -456,6 +470,7 @@ nlohmann::json toJson(const Row& r) {
         {"light_frame_ms", r.lightMs},
         {"light_fps", r.lightFps},
         {"light_passes", r.lightPasses},
+        {"res_choice", r.resChoice.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.resChoice)},
         {"dijkstra_ms", r.dijkstraMs},
         {"ratio", opt(r.ratio)},
         {"propagation_rounds", r.rounds},
@@ -506,7 +521,9 @@ std::string toCsv(const std::vector<Row>& rows) {
 int main(int argc, char** argv) {
     Settings set;
     std::vector<std::string> modelNames, sceneFiles;
-    std::vector<int> resolutions = {16, 32, 64};
+    std::vector<int> resolutions = {16, 32, 64}; // 0: "auto"
+    ResolutionRequest autoRequest;                // what an "auto" entry asks for
+    bool resGiven = false;
     std::string jsonPath, csvPath, device;
     bool deform = false;
     for (int i = 1; i < argc; ++i) {
@@ -518,7 +535,7 @@ int main(int argc, char** argv) {
             deform = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
-                   a == "--scene") {
+                   a == "--scene" || a == "--budget-ms") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -529,13 +546,21 @@ int main(int argc, char** argv) {
                     if (m.empty()) return usageError("--models: empty name in \"" + v + "\"");
             } else if (a == "--res") {
                 resolutions.clear();
+                resGiven = true;
                 for (const std::string& n : splitCommas(v)) {
                     int res = 0;
+                    if (n == "auto") {
+                        autoRequest.automatic = true;
+                        resolutions.push_back(0);
+                        continue;
+                    }
                     if (!cli::parseInt(n, res))
-                        return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer");
+                        return usageError("--res: \"" + n + "\" in \"" + v + "\" is not an integer or \"auto\"");
                     if (res < 2) return fail("--res " + v + ": every N must be at least 2, got " + n);
                     resolutions.push_back(res);
                 }
+            } else if (a == "--budget-ms") {
+                if (Status ok = cli::parseBudgetValue(v, autoRequest); !ok) return fail(ok.error().message);
             } else if (a == "--frames" || a == "--warmup") {
                 int n = 0;
                 if (!cli::parseInt(v, n)) return usageError(a + ": \"" + v + "\" is not an integer");
@@ -568,6 +593,12 @@ int main(int argc, char** argv) {
         }
     }
     set.deform = deform;
+    if (autoRequest.budgetMs >= 0.0) {
+        if (!resGiven)
+            resolutions = {0};
+        else if (!autoRequest.automatic)
+            return usageError("--budget-ms chooses N itself: give it without --res, or with \"auto\" in --res");
+    }
     for (const auto& [option, path] : {std::pair{"--json", jsonPath}, std::pair{"--csv", csvPath}}) {
         if (path.empty()) continue;
         Status s = checkWritable(option, path);
@@ -613,6 +644,25 @@ int main(int argc, char** argv) {
     auto started = std::chrono::steady_clock::now();
     for (const Model& model : models) {
         for (int res : resolutions) {
+            std::string why;
+            if (res == 0) { // "auto": choose N for this model's scene, as stepmap-render --res auto does
+                auto choice = chooseResolution(**ctx, benchScene(model, 32, set), RenderOptions{}, autoRequest,
+                                               [&](const std::string& line) {
+                                                   std::fprintf(stderr, "stepmap-bench: %s: %s\n", model.name.c_str(),
+                                                                line.c_str());
+                                               });
+                if (!choice) {
+                    code = fail(model.name + ": " + choice.error().message);
+                    break;
+                }
+                res = choice->resolution;
+                why = choice->reason;
+                for (size_t start = 0; start < why.size();) {
+                    size_t end = std::min(why.find('\n', start), why.size());
+                    std::fprintf(stderr, "stepmap-bench: %s: %s\n", model.name.c_str(), why.substr(start, end - start).c_str());
+                    start = end + 1;
+                }
+            }
             std::fprintf(stderr, "stepmap-bench: [%zu/%zu] %s N=%d (%.0f s so far)\n", ++done, total,
                          model.name.c_str(), res, msSince(started) / 1000.0);
             auto row = measure(**ctx, model, res, set);
@@ -620,6 +670,7 @@ int main(int argc, char** argv) {
                 code = fail(row.error().message);
                 break;
             }
+            row->resChoice = why;
             rows.push_back(std::move(*row));
         }
         if (code) break;

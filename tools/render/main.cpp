@@ -6,7 +6,9 @@
 #include <string>
 
 #include "cli.h"
+#include "res_option.h"
 #include "gpu/context.h"
+#include "render/auto_res.h"
 #include "render/grid_dump.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
@@ -28,6 +30,15 @@ options:
                       default scene's setup (camera, light, material); replaces the scene's mesh
   --res N             voxels across the object's longest side (N >= 2; the grid adds 1 voxel of
                       padding on each side)
+  --res auto          choose N from the accuracy table (docs/accuracy/auto_res.md): the smallest N
+                      whose mean FLIP against path-traced references of this kind of scene (light
+                      from the back / side / front, thin or bulky, homogeneous or heterogeneous)
+                      is within 5 % of the best N's; prints the kind and the figures
+  --budget-ms MS      choose the largest N whose full frame (every pass run) takes at most MS
+                      milliseconds, timed here on this device (a few frames per candidate N); with
+                      --res auto the smaller of the two bounds; prints the measured times
+  --scene-kind        print the kind of scene --res auto sees (e.g. back/bulky/homogeneous) and
+                      the light's angle from the view, and exit
   --size WxH          image size in pixels (default 256x256, or the scene's)
   --cutoff X          stop propagating where exp(-w) < X (default 1/1024; 0 = off, exact everywhere)
   --msaa N            multisampling: 1, 2, 4 or 8 samples (default 1)
@@ -87,7 +98,9 @@ void printStats(const stepmap::Renderer& r) {
 int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
-    int res = -1, msaa = 1, width = -1, height = -1;
+    int msaa = 1, width = -1, height = -1;
+    stepmap::ResolutionRequest resRequest;
+    bool printKind = false;
     float cutoff = -1.0f;
     bool stats = false, cpu = false, validation = false;
     double time = -1.0;
@@ -107,7 +120,7 @@ int main(int argc, char** argv) {
             return 0;
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
-                   a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin") {
+                   a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -145,8 +158,9 @@ int main(int argc, char** argv) {
                 speedGiven = true;
             }
             else if (a == "--res") {
-                if (!stepmap::cli::parseInt(v, res)) return usageError("--res: \"" + std::string(v) + "\" is not an integer");
-                if (res < 2) return fail("--res " + std::string(v) + ": the resolution must be at least 2");
+                if (stepmap::Status ok = stepmap::cli::parseResolutionValue(v, resRequest); !ok) return fail(ok.error().message);
+            } else if (a == "--budget-ms") {
+                if (stepmap::Status ok = stepmap::cli::parseBudgetValue(v, resRequest); !ok) return fail(ok.error().message);
             } else if (a == "--msaa") {
                 if (!stepmap::cli::parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
             } else if (a == "--cutoff") {
@@ -158,6 +172,7 @@ int main(int argc, char** argv) {
                     return fail("--size " + std::string(v) + ": width and height must be in 1..16384");
             }
         } else if (a == "--stats") stats = true;
+        else if (a == "--scene-kind") printKind = true;
         else if (a == "--reference-cpu") cpu = true;
         else if (a == "--validation") validation = true;
         else if (!a.empty() && a[0] == '-') return usageError("unknown option " + a);
@@ -165,6 +180,7 @@ int main(int argc, char** argv) {
         else return usageError("more than one scene file given (" + scenePath + ", " + a + ")");
     }
 
+    if (stepmap::Status ok = stepmap::cli::checkResolutionRequest(resRequest); !ok) return usageError(ok.error().message);
     stepmap::Status outOk = stepmap::checkImagePath(outPath);
     if (!outOk) return fail(outOk.error().message);
 
@@ -190,7 +206,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "stepmap-render: warning: %s: the mesh is not closed (%u boundary edges); voxelizing it by a vote of "
                      "ray parity along x, y and z\n",
                      scene.meshSource.c_str(), scene.mesh.boundaryEdges);
-    if (res > 0) scene.resolution = res;
+    if (resRequest.fixed > 0) scene.resolution = resRequest.fixed;
     if (width > 0) scene.imageSize = {width, height};
     if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
     if (!deformKind.empty()) {
@@ -213,6 +229,11 @@ int main(int argc, char** argv) {
         scene.propagation.method = stepmap::PropagationMethod::Softmin;
         scene.propagation.temperature = softmin;
     }
+    if (printKind) {
+        std::printf("%s (light %.1f degrees from the view)\n", stepmap::sceneKindKey(stepmap::classifyScene(scene)).c_str(),
+                    stepmap::lightViewAngleDegrees(scene));
+        return 0;
+    }
     if (!sceneDumpDir.empty()) {
         stepmap::Status dumped = stepmap::dumpScene(sceneDumpDir, scene);
         if (!dumped) return fail(dumped.error().message);
@@ -224,10 +245,26 @@ int main(int argc, char** argv) {
     auto ctx = stepmap::gpu::createContext(copt);
     if (!ctx) return fail(ctx.error().message);
     int code = 0;
-    {
-        stepmap::RenderOptions ropt;
-        ropt.cpuReference = cpu;
-        ropt.msaaSamples = msaa;
+    stepmap::RenderOptions ropt;
+    ropt.cpuReference = cpu;
+    ropt.msaaSamples = msaa;
+    if (resRequest.chooses()) {
+        auto choice = stepmap::chooseResolution(**ctx, scene, ropt, resRequest, [](const std::string& line) {
+            std::fprintf(stderr, "stepmap-render: %s\n", line.c_str());
+        });
+        if (!choice) code = fail(choice.error().message);
+        else {
+            std::string reason = choice->reason;
+            for (size_t start = 0; start < reason.size();) {
+                size_t end = reason.find('\n', start);
+                if (end == std::string::npos) end = reason.size();
+                std::fprintf(stderr, "stepmap-render: %s\n", reason.substr(start, end - start).c_str());
+                start = end + 1;
+            }
+            scene.resolution = choice->resolution;
+        }
+    }
+    if (code == 0) {
         auto renderer = stepmap::Renderer::create(**ctx, scene, ropt);
         if (!renderer) {
             code = fail(renderer.error().message);

@@ -1,0 +1,293 @@
+// Settings changed by name (controls.h: parseCommand / applyCommand): what a --script runs for the
+// controls that have no single key, checked when the script is read.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "cli.h"
+#include "controls.h"
+
+namespace stepmap::viewer {
+
+namespace {
+
+struct Range {
+    float lo, hi;
+    bool openLo = false; // lo itself is not allowed
+};
+
+std::string rangeText(const Range& r) {
+    std::ostringstream o;
+    o << (r.openLo ? "> " : ">= ") << r.lo << " and <= " << r.hi;
+    return o.str();
+}
+
+bool inRange(float v, const Range& r) {
+    return std::isfinite(v) && (r.openLo ? v > r.lo : v >= r.lo) && v <= r.hi;
+}
+
+} // namespace
+
+Expected<Command> parseCommand(const std::string& text) {
+    std::stringstream words(text);
+    Command c;
+    words >> c.verb;
+    std::vector<std::string> args;
+    for (std::string w; words >> w;)
+        args.push_back(w);
+    auto bad = [&](const std::string& why) { return makeError(c.verb + ": " + why); };
+    // `count` numbers from args[first], each in `range`.
+    auto numbers = [&](size_t first, size_t count, Range range, const std::string& what) -> Status {
+        if (args.size() != first + count)
+            return makeError(c.verb + (c.word.empty() ? "" : " " + c.word) + " takes " +
+                             std::to_string(count) + " " + what);
+        for (size_t i = first; i < args.size(); ++i) {
+            float v = 0.0f;
+            if (!cli::parseFloat(args[i], v) || !inRange(v, range))
+                return makeError(c.verb + (c.word.empty() ? "" : " " + c.word) + ": \"" + args[i] +
+                                 "\": must be a number " + rangeText(range));
+            c.numbers.push_back(v);
+        }
+        return {};
+    };
+    auto onOff = [&](size_t at) -> Status {
+        if (args.size() != at + 1 || (args[at] != "on" && args[at] != "off"))
+            return makeError(c.verb + (c.word.empty() ? "" : " " + c.word) + " takes on or off");
+        c.numbers.push_back(args[at] == "on" ? 1.0f : 0.0f);
+        return {};
+    };
+    Status st;
+    if (c.verb == "light") {
+        if (args.empty())
+            return bad("what of the light? (add, remove, select, type, intensity, colour, ...)");
+        c.word = args[0];
+        LightType t;
+        if (c.word == "add" || c.word == "type") {
+            if (args.size() != 2 || !parseLightType(args[1], t))
+                return bad(c.word + " takes a light type: directional, point or spot");
+            c.numbers.push_back(float(int(t)));
+        } else if (c.word == "remove") {
+            if (args.size() != 1) return bad("remove takes nothing (it removes the selected light)");
+        } else if (c.word == "select") {
+            st = numbers(1, 1, {1.0f, float(kMaxSceneLights)}, "light number (1-based)");
+        } else if (c.word == "intensity") {
+            st = numbers(1, 1, {0.0f, 1e4f}, "number");
+        } else if (c.word == "colour") {
+            st = numbers(1, 3, {0.0f, 1e3f}, "numbers (red, green, blue)");
+        } else if (c.word == "angles") {
+            if (args.size() == 3) {
+                float az = 0.0f, el = 0.0f;
+                if (!cli::parseFloat(args[1], az) || !inRange(az, {-360.0f, 360.0f}))
+                    return bad("angles: azimuth \"" + args[1] + "\": must be in [-360, 360] degrees");
+                if (!cli::parseFloat(args[2], el) || !inRange(el, {-89.0f, 89.0f}))
+                    return bad("angles: elevation \"" + args[2] + "\": must be in [-89, 89] degrees");
+                c.numbers = {az, el};
+            } else {
+                return bad("angles takes two numbers (azimuth and elevation, degrees)");
+            }
+        } else if (c.word == "direction" || c.word == "position") {
+            st = numbers(1, 3, {-1e3f, 1e3f}, "numbers (x, y, z)");
+            if (st && std::fabs(c.numbers[0]) + std::fabs(c.numbers[1]) + std::fabs(c.numbers[2]) < 1e-6f)
+                return bad(c.word + ": must not be zero");
+        } else if (c.word == "distance") {
+            st = numbers(1, 1, {0.05f, 100.0f}, "number (world units from the object's centre)");
+        } else if (c.word == "cone") {
+            st = numbers(1, 2, {0.0f, 90.0f}, "numbers (half-angle and soft edge, degrees)");
+            if (st && !(c.numbers[0] > 0.0f)) return bad("cone: the half-angle must be > 0");
+            if (st && c.numbers[1] > c.numbers[0])
+                return bad("cone: the soft edge must not exceed the half-angle");
+        } else if (c.word == "orbit") {
+            st = onOff(1);
+        } else {
+            return bad("unknown \"" + c.word +
+                       "\" (add, remove, select, type, intensity, colour, angles, direction, position, "
+                       "distance, cone, orbit)");
+        }
+    } else if (c.verb == "orbit-speed") {
+        st = numbers(0, 1, {-720.0f, 720.0f}, "number (degrees per second)");
+    } else if (c.verb == "propagation") {
+        if (args.size() == 1 && args[0] == "exact") {
+            c.word = "exact";
+        } else if (!args.empty() && args[0] == "softmin") {
+            c.word = "softmin";
+            st = numbers(1, 1, {0.0f, float(kMaxSoftminTemperature), true}, "number (the temperature tau)");
+        } else {
+            return bad("takes exact, or softmin and a temperature");
+        }
+    } else if (c.verb == "calibration") {
+        Calibration k;
+        if (args.size() != 1 || !parseCalibration(args[0], k))
+            return bad("takes paper, paper_scaled or diffusion");
+        c.word = args[0];
+    } else if (c.verb == "density") {
+        if (args.empty() || (args[0] != "uniform" && args[0] != "core" && args[0] != "veins"))
+            return bad("takes uniform, core or veins, then KEY VALUE pairs");
+        c.word = args[0];
+        if (args.size() % 2 != 1) return bad(c.word + ": expected KEY VALUE pairs after the kind");
+        // Keys and ranges as in the scene format (docs/scene-format.md, material.density).
+        struct Key {
+            const char* name;
+            const char* kind;
+            Range range;
+            bool integer;
+        };
+        static const Key keys[] = {{"inner_radius", "core", {0.0f, 1e3f, true}, false},
+                                   {"inner_density", "core", {0.0f, 1e4f}, false},
+                                   {"outer_density", "core", {0.0f, 1e4f}, false},
+                                   {"frequency", "veins", {0.0f, 1e3f, true}, false},
+                                   {"contrast", "veins", {0.0f, 1e4f}, false},
+                                   {"seed", "veins", {0.0f, 1e9f}, true},
+                                   {"samples", "", {2.0f, 256.0f}, true}};
+        // numbers: pairs of (key index, value)
+        for (size_t i = 1; i + 1 < args.size(); i += 2) {
+            const Key* key = nullptr;
+            for (const Key& k : keys)
+                if (args[i] == k.name && (!*k.kind || c.word == k.kind)) key = &k;
+            if (!key || c.word == "uniform") return bad(c.word + ": unknown key \"" + args[i] + "\"");
+            float v = 0.0f;
+            if (!cli::parseFloat(args[i + 1], v) || !inRange(v, key->range) ||
+                (key->integer && v != std::floor(v)))
+                return bad(c.word + " " + args[i] + ": \"" + args[i + 1] + "\": must be " +
+                           (key->integer ? "an integer " : "a number ") + rangeText(key->range));
+            c.numbers.push_back(float(key - keys));
+            c.numbers.push_back(v);
+        }
+    } else if (c.verb == "rgb") {
+        st = onOff(0);
+    } else if (c.verb == "sigma_s" || c.verb == "sigma_a") {
+        if (args.size() != 1 && args.size() != 3)
+            return bad("takes one number (grey) or three (red, green, blue)");
+        st = numbers(0, args.size(), {0.0f, 1e5f}, "numbers");
+    } else if (c.verb == "transmittance") {
+        st = numbers(0, 1, {0.0f, 1.0f}, "number");
+    } else if (c.verb == "colour") {
+        st = numbers(0, 3, {0.0f, 1e3f}, "numbers (red, green, blue)");
+    } else if (c.verb == "res") {
+        if (args.size() == 1 && args[0] == "auto") {
+            c.word = "auto";
+        } else {
+            int n = 0;
+            if (args.size() != 1 || !cli::parseInt(args[0], n) || n < 2 || n > 1024)
+                return bad("takes auto or an integer N in 2..1024");
+            c.numbers.push_back(float(n));
+        }
+    } else {
+        return makeError("unknown action \"" + c.verb +
+                         "\" (drag, lightdrag, scroll, key, resize, light, orbit-speed, propagation, "
+                         "calibration, density, "
+                         "rgb, sigma_s, sigma_a, transmittance, colour, res)");
+    }
+    if (!st) return st.error();
+    return c;
+}
+
+Status applyCommand(ViewerState& state, const Command& c) {
+    Settings& s = state.settings;
+    const std::vector<float>& n = c.numbers;
+    if (c.verb == "light") {
+        LightEdit& l = selectedLight(s);
+        if (c.word == "add") {
+            if (s.lights.size() >= kMaxSceneLights)
+                return makeError("light add: there are " + std::to_string(s.lights.size()) +
+                                 " lights already, the most a scene may have");
+            LightEdit e;
+            e.setType(LightType(int(n[0])));
+            e.angles.azimuthDegrees =
+                std::fmod(l.angles.azimuthDegrees + 90.0f, 360.0f); // beside the selected one
+            e.angles.elevationDegrees = 20.0f;
+            s.lights.push_back(e);
+            s.selectedLight = int(s.lights.size()) - 1;
+        } else if (c.word == "remove") {
+            if (s.lights.size() <= 1) return makeError("light remove: the last light cannot be removed");
+            s.lights.erase(s.lights.begin() + s.selectedLight);
+            s.selectedLight = std::min(s.selectedLight, int(s.lights.size()) - 1);
+        } else if (c.word == "select") {
+            int i = int(n[0]) - 1;
+            if (i >= int(s.lights.size()))
+                return makeError("light select " + std::to_string(i + 1) + ": there " +
+                                 (s.lights.size() == 1
+                                      ? std::string("is 1 light")
+                                      : "are " + std::to_string(s.lights.size()) + " lights"));
+            s.selectedLight = i;
+        } else if (c.word == "type") {
+            l.setType(LightType(int(n[0])));
+        } else if (c.word == "intensity") {
+            l.intensity = n[0];
+        } else if (c.word == "colour") {
+            l.colour = {n[0], n[1], n[2]};
+        } else if (c.word == "angles") {
+            l.angles.azimuthDegrees = n[0];
+            l.angles.elevationDegrees = n[1];
+        } else if (c.word == "direction") {
+            l.angles = LightControl::fromDirection({n[0], n[1], n[2]});
+            l.angles.elevationDegrees = std::clamp(l.angles.elevationDegrees, -89.0f, 89.0f);
+        } else if (c.word == "position") {
+            glm::vec3 p{n[0], n[1], n[2]};
+            l.angles = LightControl::fromDirection(-p);
+            l.angles.elevationDegrees = std::clamp(l.angles.elevationDegrees, -89.0f, 89.0f);
+            l.distance = std::clamp(glm::length(p), 0.05f, 100.0f);
+        } else if (c.word == "distance") {
+            l.distance = n[0];
+        } else if (c.word == "cone") {
+            l.spotAngleDegrees = n[0];
+            l.spotSoftDegrees = n[1];
+        } else if (c.word == "orbit") {
+            l.orbit = n[0] != 0.0f;
+        }
+    } else if (c.verb == "orbit-speed") {
+        s.orbitDegreesPerSecond = n[0];
+    } else if (c.verb == "propagation") {
+        s.propagation = c.word == "softmin" ? PropagationMethod::Softmin : PropagationMethod::Exact;
+        if (c.word == "softmin") s.temperature = n[0];
+    } else if (c.verb == "calibration") {
+        parseCalibration(c.word, s.calibration);
+    } else if (c.verb == "density") {
+        DensityEdit& d = s.density;
+        d.kind = c.word == "core"    ? DensityKind::Core
+                 : c.word == "veins" ? DensityKind::Veins
+                                     : DensityKind::Uniform;
+        for (size_t i = 0; i + 1 < n.size(); i += 2) {
+            float v = n[i + 1];
+            switch (int(n[i])) {
+            case 0:
+                d.core.innerRadius = v;
+                break;
+            case 1:
+                d.core.innerDensity = v;
+                break;
+            case 2:
+                d.core.outerDensity = v;
+                break;
+            case 3:
+                d.veins.frequency = v;
+                break;
+            case 4:
+                d.veins.contrast = v;
+                break;
+            case 5:
+                d.veins.seed = uint32_t(v);
+                break;
+            default:
+                d.samples = int(v);
+                break;
+            }
+        }
+    } else if (c.verb == "rgb") {
+        s.rgb = n[0] != 0.0f;
+    } else if (c.verb == "sigma_s" || c.verb == "sigma_a") {
+        glm::vec3 v = n.size() == 3 ? glm::vec3(n[0], n[1], n[2]) : glm::vec3(n[0]);
+        (c.verb == "sigma_s" ? s.sigmaS : s.sigmaA) = v;
+    } else if (c.verb == "transmittance") {
+        s.transmittance = n[0];
+    } else if (c.verb == "colour") {
+        s.colour = {n[0], n[1], n[2]};
+    } else if (c.verb == "res") {
+        if (c.word == "auto")
+            state.chooseResolution = true;
+        else
+            s.resolution = int(n[0]);
+    }
+    return {};
+}
+
+} // namespace stepmap::viewer
