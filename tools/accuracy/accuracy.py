@@ -7,7 +7,7 @@ the reference (tools/accuracy/metrics.py: relMSE, RMSE, PSNR, mean FLIP over the
 and times the same scene, method and N with stepmap-bench (median full-frame ms). Writes the
 table as JSON and CSV, and keeps the renders (EXR) for tools/chart.
 
-usage: accuracy.py [--scenes a,b] [--methods m1,m2] [--res 16,24,32,48,64,96,128] [--no-bench]
+usage: accuracy.py [--scenes a,b] [--methods m1,m2] [--res 16,24,32,48,64,96,128] [--no-bench | --timing-only]
 """
 import argparse
 import copy
@@ -125,6 +125,9 @@ def main():
     ap.add_argument("--update", action="store_true",
                     help="keep the rows of other scenes and methods already in --json, replace those run now")
     ap.add_argument("--no-bench", action="store_true", help="skip the timing (frame_ms left empty)")
+    ap.add_argument("--timing-only", action="store_true",
+                    help="render nothing: time the scenes and methods again and replace frame_ms / propagate_ms "
+                         "in the rows already in --json (after a speed change that leaves the images alone)")
     ap.add_argument("--bench-frames", type=int, default=5)
     ap.add_argument("--bench-warmup", type=int, default=1)
     a = ap.parse_args()
@@ -145,6 +148,10 @@ def main():
         if os.path.exists(os.path.join(REFS, "calibration.json")) else {"training": []}
     training = set(calibration.get("training", []))
 
+    if a.timing_only and a.no_bench:
+        fail("--timing-only and --no-bench together would do nothing")
+    if a.timing_only and not os.path.exists(a.json):
+        fail(f"--timing-only: {a.json} does not exist yet (run without --timing-only first)")
     names = {m["name"] for m in methods}
     for m in methods:
         if m.get("timing_from") and m["timing_from"] not in names:
@@ -166,6 +173,13 @@ def main():
                     timing = bench(bench_exe, scene_path, resolutions, method, a.bench_frames, a.bench_warmup)
                 timings[method["name"]] = timing
                 devices.update(t["device"] for t in timing.values() if "device" in t)
+                if a.timing_only:
+                    for n in resolutions:
+                        t = timing.get(n, {})
+                        rows.append({"scene": name, "method": method["name"], "res": n,
+                                     "frame_ms": t.get("frame_ms"), "propagate_ms": t.get("propagate_ms")})
+                        print(f"{name:18s} {method['name']:10s} N={n:4d} frame={t.get('frame_ms')} ms", file=sys.stderr)
+                    continue
                 folder = os.path.join(a.renders, name)
                 os.makedirs(folder, exist_ok=True)
                 for n in resolutions:
@@ -181,6 +195,20 @@ def main():
                     print(f"{name:18s} {method['name']:10s} N={n:4d} relMSE={m['rel_mse']:.4f} FLIP={m['mean_flip']:.4f} "
                           f"ratio={m['ratio']:.3f} frame={row['frame_ms'] if row['frame_ms'] is not None else '-'} ms",
                           file=sys.stderr)
+    if a.timing_only:
+        doc = load_json(a.json, "previous results")
+        timed = {(r["scene"], r["method"], r["res"]): r for r in rows}
+        for r in doc["rows"]:
+            t = timed.pop((r["scene"], r["method"], r["res"]), None)
+            if t is not None:
+                r["frame_ms"], r["propagate_ms"] = t["frame_ms"], t["propagate_ms"]
+        if timed:
+            print(f"accuracy: {len(timed)} timed (scene, method, N) have no row in {a.json} (run them without "
+                  "--timing-only first); ignored", file=sys.stderr)
+        if devices:
+            doc["device"] = devices.pop() if len(devices) == 1 else sorted(devices)
+        write_results(doc, a.json, a.csv)
+        return
     all_methods = [{"name": m["name"], "label": m.get("label", m["name"])} for m in methods]
     if a.update and os.path.exists(a.json):
         old = load_json(a.json, "previous results")
@@ -197,21 +225,26 @@ def main():
            "metric_notes": "over the reference's object mask; relMSE eps = (0.1 * mean reference)^2; PSNR peak = "
                            "reference max over the mask; FLIP = LDR-FLIP of both images at the reference's display exposure (99th percentile -> 0.9, sRGB), mean over the mask",
            "rows": rows}
-    for path in (a.json, a.csv):
+    write_results(doc, a.json, a.csv)
+
+
+def write_results(doc, json_path, csv_path):
+    rows = doc["rows"]
+    for path in (json_path, csv_path):
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(a.json + ".tmp", "w") as f:
+    with open(json_path + ".tmp", "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")
-    os.replace(a.json + ".tmp", a.json)
+    os.replace(json_path + ".tmp", json_path)
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow(r)
-    with open(a.csv + ".tmp", "w") as f:
+    with open(csv_path + ".tmp", "w") as f:
         f.write(buf.getvalue())
-    os.replace(a.csv + ".tmp", a.csv)
-    print(f"accuracy: {len(rows)} rows -> {a.json}, {a.csv}", file=sys.stderr)
+    os.replace(csv_path + ".tmp", csv_path)
+    print(f"accuracy: {len(rows)} rows -> {json_path}, {csv_path}", file=sys.stderr)
 
 
 if __name__ == "__main__":
