@@ -62,6 +62,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::SameLine();
         ImGui::TextDisabled(state.autoRequest.budgetMs >= 0.0 ? "budget %.0f ms" : "accuracy table", state.autoRequest.budgetMs);
         if (!state.resolutionReason.empty()) {
+            ImGui::TextDisabled("the last choice, for the scene as it was then:");
             ImGui::PushTextWrapPos(0.0f);
             ImGui::TextUnformatted(state.resolutionReason.c_str());
             ImGui::PopTextWrapPos();
