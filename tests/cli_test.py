@@ -139,7 +139,7 @@ def res_auto(render, tmp):
     times = [int(n) for n, _ in re.findall(r"timing N=(\d+): ([0-9.]+) ms a full frame", r.stderr)]
     acc = re.search(r"accuracy: N=(\d+)", r.stderr)
     check("--res auto --budget-ms: both bounds, the smaller wins", r.returncode == 0 and acc and times
-          and max(times) == int(acc.group(1)) and wrote_n(r.stderr) == int(acc.group(1)) and "both bounds agree" in r.stderr,
+          and max(times) == int(acc.group(1)) and wrote_n(r.stderr) == int(acc.group(1)) and "the accuracy bound, and it fits the budget" in r.stderr,
           r.stderr)
 
 

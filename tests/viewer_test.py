@@ -214,7 +214,7 @@ def headless(viewer, render):
           and f"N={chosen.group(1)}, " in r.stderr.splitlines()[-1], r.stderr)
     r, imgs = frames(viewer, tmp, "budget", ["--frames", "1", "--res", "auto", "--budget-ms", "100000"])
     check("--res auto --budget-ms: both bounds", r.returncode == 0 and len(imgs) == 1 and "timing N=" in r.stderr
-          and "both bounds agree" in r.stderr, r.stderr)
+          and "the accuracy bound, and it fits the budget" in r.stderr, r.stderr)
     # Bad values are refused: when the script is read (one line, exit 1), or when the state refuses.
     for name, script, text in [("negative intensity", "2:light intensity -1", "must be a number >= 0"),
                                ("unknown light type", "2:light add lamp", "directional, point or spot"),

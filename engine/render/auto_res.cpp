@@ -318,7 +318,7 @@ ResolutionChoice combineChoices(std::optional<AccuracyChoice> accuracy, std::opt
         c.reason =
             c.accuracy->reason + "\n" + c.budget->reason + "\nchose N=" + std::to_string(c.resolution) +
             ": " +
-            (a == b  ? "both bounds agree"
+            (a == b  ? "the accuracy bound, and it fits the budget"
              : a < b ? "the accuracy bound is the smaller (a larger N would cost time and gain no accuracy)"
                      : "the budget bound is the smaller (N=" + std::to_string(a) +
                            " would be more accurate but too slow)");
