@@ -175,7 +175,8 @@ TEST(AutoResCombine, TheSmallerBoundWinsAndSaysSo) {
     EXPECT_EQ(c.resolution, 48);
     EXPECT_NE(c.reason.find("the accuracy bound is the smaller"), std::string::npos) << c.reason;
     b.resolution = 48;
-    EXPECT_NE(combineChoices(a, b).reason.find("the accuracy bound, and it fits the budget"), std::string::npos);
+    EXPECT_NE(combineChoices(a, b).reason.find("the accuracy bound, and it fits the budget"),
+              std::string::npos);
     EXPECT_EQ(combineChoices(a, std::nullopt).resolution, 48);
     EXPECT_NE(combineChoices(a, std::nullopt).reason.find("accuracy bound only"), std::string::npos);
     EXPECT_EQ(combineChoices(std::nullopt, b).resolution, 48);
