@@ -252,12 +252,68 @@ TEST_P(GpuLights, MatchTheCpuReference) {
     EXPECT_GT(sum, 1.0);
 }
 
+// The draw's fragment shader compiled for the scene's lights (their number and types unrolled as
+// specialisation constants) draws what the general loop over the lights draws.
+void expectSpecialisedDrawMatchesGeneral(gpu::Context& ctx, const Scene& scene, bool radianceOnly = false) {
+    auto general = Renderer::create(ctx, scene, RenderOptions{.cpuReference = true, .generalDrawShader = true});
+    ASSERT_TRUE(general) << general.error().message;
+    auto specialised = Renderer::create(ctx, scene, RenderOptions{.cpuReference = true});
+    ASSERT_TRUE(specialised) << specialised.error().message;
+    (*general)->setRadianceOnly(radianceOnly);
+    (*specialised)->setRadianceOnly(radianceOnly);
+    ASSERT_TRUE((*general)->renderFrame());
+    ASSERT_TRUE((*specialised)->renderFrame());
+    std::vector<float> a, b;
+    ASSERT_TRUE((*general)->readImage(a));
+    ASSERT_TRUE((*specialised)->readImage(b));
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0.0;
+    size_t differing = 0, drawn = 0;
+    for (size_t i = 0; i < a.size(); i += 4) // pixels other than the background (the corner's colour)
+        drawn += a[i] != a[0] || a[i + 1] != a[1] || a[i + 2] != a[2];
+    for (size_t i = 0; i < a.size(); ++i) {
+        // One half-float step (the colour target's precision) of either value.
+        const double step = std::max(std::fabs(a[i]), std::fabs(b[i])) / 1024.0 + 1e-7;
+        worst = std::max(worst, std::fabs(double(a[i]) - b[i]) / step);
+        differing += a[i] != b[i];
+    }
+    EXPECT_GT(drawn, a.size() / 4 / 50); // the object covers more than 2 % of the image
+    EXPECT_LE(worst, 1.0) << differing << " of " << a.size() << " values differ, by up to " << worst
+                          << " half-float steps";
+}
+
+TEST_P(GpuLights, SpecialisedDrawShaderMatchesTheGeneralOne) {
+    const LightCase& c = GetParam();
+    Scene scene = test::makeTestScene(makeTorus(), 16, defaultScene().material, {0, 0, 1});
+    scene.transform = c.transform;
+    scene.light = c.lights[0];
+    scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
+    scene.imageSize = {96, 96};
+    expectSpecialisedDrawMatchesGeneral(ctx(), scene);
+}
+
 INSTANTIATE_TEST_SUITE_P(Cases, GpuLights, ::testing::ValuesIn(kLightCases),
                          [](const ::testing::TestParamInfo<LightCase>& i) {
                              return std::string(i.param.name);
                          });
 
 class GpuLightsLive : public test::GpuTest {};
+
+TEST_F(GpuLightsLive, SpecialisedDrawShaderMatchesTheGeneralOneForEightLightsAndRadianceOnly) {
+    Scene scene = test::makeTestScene(makeSphere(), 16, defaultScene().material, {0, 0, 1});
+    scene.imageSize = {96, 96};
+    scene.light = directional({0.3f, -0.2f, 1.0f});
+    scene.moreLights = {point({1.0f, 1.0f, 1.5f}, 2.0f),
+                        spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f, 3.0f),
+                        directional({-0.5f, 0.4f, -1.0f}, 0.5f),
+                        spot({2, 0, 2}, {-1, 0, -1}, 30.0f, 10.0f, 4.0f),
+                        point({-1.5f, 0.5f, 2.0f}, 1.5f),
+                        directional({0.0f, -1.0f, -0.2f}, 0.7f),
+                        point({0.0f, -1.5f, 1.5f}, 2.5f)};
+    ASSERT_EQ(scene.lights().size(), size_t(STEPMAP_MAX_LIGHTS));
+    expectSpecialisedDrawMatchesGeneral(ctx(), scene);
+    expectSpecialisedDrawMatchesGeneral(ctx(), scene, /*radianceOnly=*/true);
+}
 
 TEST_F(GpuLightsLive, SetLightsEqualsAFreshRenderer) {
     Scene scene = test::makeTestScene(makeSphere(), 24, defaultScene().material, {0, 0, 1});

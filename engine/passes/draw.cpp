@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace stepmap::passes {
 
@@ -29,29 +30,24 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
     return c;
 }
 
-Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples) {
-    DrawPass p;
-    p.colourFormat = colourFormat;
-    p.depthFormat = kDepthFormat;
-    VkDescriptorSetLayoutBinding bindings[2] = {
-        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
-    };
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    sli.bindingCount = 2;
-    sli.pBindings = bindings;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = &p.setLayout;
-    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+DrawLights drawLightsOf(const shader::DrawParams& params) {
+    DrawLights lights;
+    lights.count = std::clamp(params.lightCount.x, 0, STEPMAP_MAX_LIGHTS);
+    for (int l = 0; l < lights.count; ++l) lights.types |= (uint32_t(params.lightPlace[l].w) & 3u) << (2 * l);
+    return lights;
+}
 
+namespace {
+
+Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass& p, DrawLights lights) {
     VkShaderModule vs = gpu::createShaderModule(ctx, "draw.vert");
     VkShaderModule fs = gpu::createShaderModule(ctx, "draw.frag");
+    const int32_t constants[2] = {lights.count, int32_t(lights.types)};
+    const VkSpecializationMapEntry entries[2] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4}, {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4}};
+    const VkSpecializationInfo specialization{2, entries, sizeof(constants), constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main", nullptr},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", nullptr},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", &specialization},
     };
     VkVertexInputBindingDescription vb[3] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
                                              {1, 12, VK_VERTEX_INPUT_RATE_VERTEX},
@@ -77,7 +73,7 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     rs.lineWidth = 1.0f;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
-    ms.rasterizationSamples = samples;
+    ms.rasterizationSamples = p.samples;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     ds.depthTestEnable = VK_TRUE;
     ds.depthWriteEnable = VK_TRUE;
@@ -109,16 +105,63 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     gci.pColorBlendState = &cb;
     gci.pDynamicState = &dy;
     gci.layout = p.layout;
-    VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &gci, nullptr, &p.pipeline);
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &gci, nullptr, &pipeline);
     vkDestroyShaderModule(ctx.device, vs, nullptr);
     vkDestroyShaderModule(ctx.device, fs, nullptr);
     if (r != VK_SUCCESS) return makeError(std::string("cannot create the draw pipeline: ") + gpu::resultName(r));
-    gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(p.pipeline), "draw.vert+draw.frag");
+    std::string name = "draw.vert+draw.frag";
+    if (lights.count >= 0) name += " (" + std::to_string(lights.count) + " lights, types " + std::to_string(lights.types) + ")";
+    gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);
+    return pipeline;
+}
+
+} // namespace
+
+Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples,
+                                  DrawLights lights) {
+    DrawPass p;
+    p.colourFormat = colourFormat;
+    p.depthFormat = kDepthFormat;
+    p.samples = samples;
+    VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+    };
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    sli.bindingCount = 2;
+    sli.pBindings = bindings;
+    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = &p.setLayout;
+    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+
+    Status s = useDrawLights(ctx, p, lights);
+    if (!s) {
+        destroyDrawPass(ctx, p);
+        return s.error();
+    }
     return p;
 }
 
+Status useDrawLights(const gpu::Context& ctx, DrawPass& p, DrawLights lights) {
+    for (const DrawPipelineVariant& v : p.variants) {
+        if (v.lights == lights) {
+            p.pipeline = v.pipeline;
+            return {};
+        }
+    }
+    auto pipeline = createDrawPipeline(ctx, p, lights);
+    if (!pipeline) return pipeline.error();
+    p.variants.push_back({lights, *pipeline});
+    p.pipeline = *pipeline;
+    return {};
+}
+
 void destroyDrawPass(const gpu::Context& ctx, DrawPass& p) {
-    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    for (const DrawPipelineVariant& v : p.variants) vkDestroyPipeline(ctx.device, v.pipeline, nullptr);
     if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
     if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
     p = DrawPass{};

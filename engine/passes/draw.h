@@ -3,6 +3,8 @@
 // Reads: drawParams, vertexRadiance, draw mesh buffers. Writes: the colour (and depth) target.
 #pragma once
 
+#include <vector>
+
 #include <vulkan/vulkan.h>
 
 #include "core/error.h"
@@ -21,12 +23,32 @@ struct DrawTargets {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
 };
 
-struct DrawPass {
+// The lights draw.frag is compiled for (its specialisation constants, draw_shared.h): their
+// number and their types, 2 bits each. lavapipe runs every branch of a fragment shader, masked, so
+// the general shader's loop over a uniform number of lights of any type made the draw about three
+// times slower than one unrolled for the scene's lights. `count` -1 is the general shader.
+struct DrawLights {
+    int32_t count = -1;
+    uint32_t types = 0;
+    bool operator==(const DrawLights&) const = default;
+};
+
+// The specialisation for the lights of `params` (lightCount, and each light's type in lightPlace[].w).
+DrawLights drawLightsOf(const shader::DrawParams& params);
+
+struct DrawPipelineVariant {
+    DrawLights lights;
     VkPipeline pipeline = VK_NULL_HANDLE;
+};
+
+struct DrawPass {
+    VkPipeline pipeline = VK_NULL_HANDLE; // the variant useDrawLights chose last
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
     VkFormat colourFormat = VK_FORMAT_UNDEFINED;
     VkFormat depthFormat = VK_FORMAT_UNDEFINED;
+    VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
+    std::vector<DrawPipelineVariant> variants; // every specialisation made so far (a few at most)
 };
 
 // Back-face culling halves the triangles lavapipe rasterizes, but is only invisible for a closed,
@@ -48,7 +70,13 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
 inline constexpr VkFormat kColourFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 inline constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 
-Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples);
+// The pass, with its pipeline specialised for `lights`.
+Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat, VkSampleCountFlagBits samples,
+                                  DrawLights lights);
+// Make `pass.pipeline` the one specialised for `lights`, creating it the first time (lavapipe
+// compiles it: tens of milliseconds). Call it outside command recording, with none of the pass's
+// command buffers pending; the pipelines made before stay for a later switch back.
+Status useDrawLights(const gpu::Context& ctx, DrawPass& pass, DrawLights lights);
 void destroyDrawPass(const gpu::Context& ctx, DrawPass& pass);
 
 // Colour (+ MSAA colour) and depth targets of `extent`. `extraUsage` is added to the colour

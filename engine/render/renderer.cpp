@@ -195,6 +195,7 @@ struct Renderer::Impl {
     const GridSpec& gridSpecOf() const { return spec; }
     Bounds meshBounds;
     passes::DrawCulling culling;
+    passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
 
     void writeDrawParams() {
         shader::DrawParams d{};
@@ -223,6 +224,7 @@ struct Renderer::Impl {
         }
         d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
         std::memcpy(drawParams.mapped, &d, sizeof(d));
+        drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
         culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                         scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
     }
@@ -728,7 +730,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         if (!dr) return dr.error();
         m.deformRes = *dr;
     }
-    auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples);
+    auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples, m.drawLights);
     if (!d) return d.error();
     m.draw = *d;
     auto t = passes::createDrawTargets(ctx, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, passes::kColourFormat,
@@ -762,6 +764,8 @@ Status Renderer::renderFrame() {
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
+    // The lights may have changed number or types since the last frame (setLights, setRadianceOnly).
+    if (Status s = passes::useDrawLights(m.ctx, m.draw, m.drawLights); !s) return s;
 
     stats.time = m.scene.time;
     if (m.options.cpuReference) {

@@ -29,6 +29,9 @@ struct RenderOptions {
     // the work list instead (0: the default, 4). The result does not depend on it; the tests use 1
     // to exercise the re-queueing.
     int propagationSweepPairs = 0;
+    // Draw with the fragment shader's general loop over any lights instead of one compiled for the
+    // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
+    bool generalDrawShader = false;
 };
 
 struct PassTiming {

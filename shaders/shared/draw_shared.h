@@ -7,6 +7,12 @@
 
 SHADER_NS_BEGIN
 
+// Specialisation constants of draw.frag: the lights it is compiled for (passes/draw.h DrawLights).
+// LIGHT_COUNT -1 is the general shader, which loops over DrawParams.lightCount lights of any type.
+#define STEPMAP_DRAW_SPEC_LIGHT_COUNT 0
+// 2 bits per light, light l in bits 2l and 2l + 1: its STEPMAP_LIGHT_* type.
+#define STEPMAP_DRAW_SPEC_LIGHT_TYPES 1
+
 struct DrawParams {
     mat4 model;
     mat4 normalMatrix;     // inverse transpose of model (upper 3x3 used)
