@@ -33,8 +33,10 @@ namespace {
 const char* kUsage = R"(usage: stepmap-bench [options]
 
 Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: setup, per-pass GPU
-milliseconds (from the passes' timestamps), frame wall time and FPS, and the CPU Dijkstra reference
-on the same voxel grid. The main table shows "full" frames, where every pass is forced to run
+milliseconds (from the passes' timestamps), frame wall time and FPS, the part of the frame outside
+every pass ("outside": host work, submission, waits, gaps between passes; median over the frames of
+frame minus the sum of its passes, readback included), and the CPU Dijkstra reference on the same
+voxel grid. The main table shows "full" frames, where every pass is forced to run
 again each frame; the second shows the static steady state (the frame graph skips passes whose
 inputs did not change), frames where only the camera moves and frames where only the light moves
 (the passes that ran are listed); the third the ratio propagate (GPU) / Dijkstra (CPU). A progress
@@ -109,6 +111,9 @@ struct Row {
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
     double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
+    // Median over the full frames of the frame's wall time minus the GPU time of all its passes
+    // (the readback too): host work, submission, waits and the gaps between passes.
+    std::optional<double> outsideMs;
     double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0, lightMs = 0, lightFps = 0;
     std::string steadyPasses, viewPasses, lightPasses; // what still ran in a static, camera-only, light-only frame
     double dijkstraMs = 0;
@@ -256,8 +261,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
 
     // Runs W + K frames, `change` before each; returns the K measured wall times (and, through
     // `perPass`, each pass's GPU ms). `requireAll`: every pass must have run (the forced frames).
-    auto runFrames = [&](auto change, bool requireAll,
-                         std::vector<double>* perPass) -> Expected<std::vector<double>> {
+    auto runFrames = [&](auto change, bool requireAll, std::vector<double>* perPass,
+                         std::vector<double>* outside = nullptr) -> Expected<std::vector<double>> {
         std::vector<double> wall;
         for (int i = 0; i < set.warmup + set.frames; ++i) {
             change();
@@ -273,6 +278,11 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
                             " did not run in a forced full frame: the measurement would be wrong");
             if (i < set.warmup) continue;
             wall.push_back(ms);
+            if (outside) {
+                double inPasses = 0.0;
+                for (const PassTiming& p : r.stats().passes) inPasses += p.gpuMs;
+                outside->push_back(ms - inPasses);
+            }
             if (perPass)
                 for (int c = 0; c < kPassCount; ++c)
                     for (const PassTiming& p : r.stats().passes)
@@ -297,6 +307,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     // parameters (view, light, medium), and voxelize reads `medium`, so every pass runs again.
     // Deforming: the time moves on by 1/60 s instead, which re-runs deform and everything after it.
     std::vector<double> passMs[kPassCount];
+    std::vector<double> outsideMs;
     auto full = runFrames(
         [&] {
             if (set.deform)
@@ -304,7 +315,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
             else
                 r.setTransform(scene.transform);
         },
-        true, passMs);
+        true, passMs, &outsideMs);
     if (!full) return full.error();
     std::vector<double>& frameMs = *full;
     const FrameStats& st = r.stats();
@@ -319,6 +330,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.frameMin = *std::min_element(frameMs.begin(), frameMs.end());
     row.frameMax = *std::max_element(frameMs.begin(), frameMs.end());
     row.fps = 1000.0 / row.frameMs;
+    if (ctx.hasTimestamps) row.outsideMs = median(outsideMs);
     for (int c = 0; c < kPassCount; ++c)
         if (!passMs[c].empty() && ctx.hasTimestamps) row.passMs[c] = median(passMs[c]);
 
@@ -400,7 +412,7 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
     std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
-    std::printf(" %9s %8s %8s %7s\n", "frame", "min", "max", "fps");
+    std::printf(" %9s %8s %8s %7s %8s\n", "frame", "min", "max", "fps", "outside");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
@@ -408,7 +420,7 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                     r.solid, r.surface, r.setupMs);
         for (int c = 0; c < kPassCount; ++c)
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
-        std::printf(" %9.2f %8.2f %8.2f %7.1f\n", r.frameMs, r.frameMin, r.frameMax, r.fps);
+        std::printf(" %9.2f %8.2f %8.2f %7.1f %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps, cell(r.outsideMs, 8, 2).c_str());
     }
     std::printf("\nstatic frames (nothing changes), camera-only and light-only frames, and the CPU reference "
                 "(single-threaded Dijkstra,\n"
@@ -447,6 +459,7 @@ nlohmann::json toJson(const Row& r) {
         {"frame_ms", r.frameMs},
         {"frame_ms_min", r.frameMin},
         {"frame_ms_max", r.frameMax},
+        {"outside_passes_ms", opt(r.outsideMs)},
         {"steady_frame_ms", r.steadyMs},
         {"steady_fps", r.steadyFps},
         {"steady_passes", r.steadyPasses},
@@ -473,7 +486,7 @@ std::string toCsv(const std::vector<Row>& rows) {
     for (const char* p : kPasses)
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :
-         {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "steady_frame_ms", "steady_fps", "view_frame_ms",
+         {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "outside_passes_ms", "steady_frame_ms", "steady_fps", "view_frame_ms",
           "view_fps", "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
         keys.push_back(k);
     std::string out;
