@@ -48,7 +48,7 @@ struct DrawPass {
     VkFormat colourFormat = VK_FORMAT_UNDEFINED;
     VkFormat depthFormat = VK_FORMAT_UNDEFINED;
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
-    std::vector<DrawPipelineVariant> variants; // every specialisation made so far (a few at most)
+    std::vector<DrawPipelineVariant> variants; // one per light setup met so far, kept until destroyDrawPass
 };
 
 // Back-face culling halves the triangles lavapipe rasterizes, but is only invisible for a closed,
