@@ -1,7 +1,8 @@
 #version 450
-// deform, step 1: one thread per welded vertex. Writes the deformed position (procedural
-// deformer, or morph targets then linear blend skinning) and folds it into the frame's bounds:
-// a min/max reduction in shared memory, then one atomic per workgroup and axis.
+// deform, step 1: STEPMAP_DEFORM_VERTICES_PER_THREAD welded vertices per thread. Writes the
+// deformed positions (procedural deformer, or morph targets then linear blend skinning) and folds
+// them into the frame's bounds: a min/max reduction in shared memory, then one atomic per
+// workgroup and axis.
 #extension GL_GOOGLE_include_directive : require
 #include "stepmap_shared.h"
 #include "deform_shared.h"
@@ -21,32 +22,40 @@ layout(std430, binding = 7) buffer BoundsBlock { DeformBounds bounds; };
 shared vec3 lowest[STEPMAP_WG_LINEAR];
 shared vec3 highest[STEPMAP_WG_LINEAR];
 
+vec3 deformVertex(uint i, uint count) {
+    vec3 p = restPositions[i].xyz;
+    if (ANIMATED) {
+        uint targets = uint(params.counts.z);
+        for (uint k = 0u; k < targets; ++k) {
+            precise vec3 moved = p + positionDeltas[k * count + i].xyz * morphWeights[k];
+            p = moved;
+        }
+        Skin s = skins[i];
+        mat4 m = blendJoints(jointMatrices[s.joints.x], jointMatrices[s.joints.y], jointMatrices[s.joints.z],
+                             jointMatrices[s.joints.w], s.weights);
+        return transformPoint(m, p);
+    }
+    return deformProcedural(p, params);
+}
+
 void main() {
-    uint i = gl_GlobalInvocationID.x;
     uint lane = gl_LocalInvocationID.x;
     uint count = uint(params.counts.x);
-    vec3 p = vec3(0.0);
-    bool inRange = i < count;
-    if (inRange) {
-        p = restPositions[i].xyz;
-        if (ANIMATED) {
-            uint targets = uint(params.counts.z);
-            for (uint k = 0u; k < targets; ++k) {
-                precise vec3 moved = p + positionDeltas[k * count + i].xyz * morphWeights[k];
-                p = moved;
-            }
-            Skin s = skins[i];
-            mat4 m = blendJoints(jointMatrices[s.joints.x], jointMatrices[s.joints.y], jointMatrices[s.joints.z],
-                                 jointMatrices[s.joints.w], s.weights);
-            p = transformPoint(m, p);
-        } else {
-            p = deformProcedural(p, params);
-        }
-        weldedPositions[i] = vec4(p, 1.0);
-    }
+    // STEPMAP_DEFORM_VERTICES_PER_THREAD vertices per thread, a workgroup's width apart, so that a
+    // workgroup's one reduction (and its barriers) covers that many more vertices.
+    uint first = gl_WorkGroupID.x * uint(STEPMAP_WG_LINEAR * STEPMAP_DEFORM_VERTICES_PER_THREAD) + lane;
     const float big = 3.0e38;
-    lowest[lane] = inRange ? p : vec3(big);
-    highest[lane] = inRange ? p : vec3(-big);
+    vec3 lo = vec3(big), hi = vec3(-big);
+    for (uint k = 0u; k < uint(STEPMAP_DEFORM_VERTICES_PER_THREAD); ++k) {
+        uint i = first + k * uint(STEPMAP_WG_LINEAR);
+        if (i >= count) break;
+        vec3 p = deformVertex(i, count);
+        weldedPositions[i] = vec4(p, 1.0);
+        lo = min(lo, p);
+        hi = max(hi, p);
+    }
+    lowest[lane] = lo;
+    highest[lane] = hi;
     barrier();
     for (uint stride = STEPMAP_WG_LINEAR / 2u; stride > 0u; stride >>= 1u) {
         if (lane < stride) {
@@ -55,13 +64,13 @@ void main() {
         }
         barrier();
     }
-    if (lane == 0u && gl_WorkGroupID.x * STEPMAP_WG_LINEAR < count) {
-        vec3 lo = lowest[0], hi = highest[0];
-        atomicMin(bounds.minBits.x, orderedBits(lo.x));
-        atomicMin(bounds.minBits.y, orderedBits(lo.y));
-        atomicMin(bounds.minBits.z, orderedBits(lo.z));
-        atomicMax(bounds.maxBits.x, orderedBits(hi.x));
-        atomicMax(bounds.maxBits.y, orderedBits(hi.y));
-        atomicMax(bounds.maxBits.z, orderedBits(hi.z));
+    if (lane == 0u && first < count) {
+        vec3 l = lowest[0], h = highest[0];
+        atomicMin(bounds.minBits.x, orderedBits(l.x));
+        atomicMin(bounds.minBits.y, orderedBits(l.y));
+        atomicMin(bounds.minBits.z, orderedBits(l.z));
+        atomicMax(bounds.maxBits.x, orderedBits(h.x));
+        atomicMax(bounds.maxBits.y, orderedBits(h.y));
+        atomicMax(bounds.maxBits.z, orderedBits(h.z));
     }
 }

@@ -1,9 +1,10 @@
 #version 450
 // light, step 1 (eq. 2 sums): one thread per triangle. Every surface voxel whose box grown to
 // twice its edge touches the triangle receives s(t) * max(0, -L.N(t)) (summed over the lights,
-// light_shared.h) and s(t), as 64-bit fixed
-// point, so the sums do not depend on thread order. The candidate voxels come from the surface
-// bit masks, one word per (x, y) column of the triangle's reach, so only surface voxels are visited.
+// light_shared.h) and s(t), as 64-bit fixed point, so the sums do not depend on thread order. The
+// candidate voxels come from the surface bit masks (one word per (x, y) column), so only surface
+// voxels are tested: for a triangle whose reach fits 4x4x4 voxels (nearly all of a fine mesh) as
+// one 64-bit candidate mask, else column by column.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_ARB_gpu_shader_int64 : require
 #extension GL_EXT_shader_atomic_int64 : require
@@ -58,6 +59,54 @@ void main() {
     ivec3 v1 = min(ivec3(floor((hi - grid.origin.xyz) * invH + 0.5 + 1e-3)), dims - 1);
     uint words = uint(grid.dims.w);
     TriangleSlabs slabs = setupTriangleSlabs(a, b, c, vec3(h));
+    ivec3 span = v1 - v0 + 1;
+    if (any(lessThan(span, ivec3(1)))) return;
+    if (all(lessThanEqual(span, ivec3(4)))) {
+        // The usual case (a triangle smaller than about two voxels): the candidates fit a 4x4x4
+        // box, kept as two 32-bit masks (bit dz + 4 dx + 16 dy, dy 0-1 in lo, 2-3 in hi) of its
+        // surface voxels. Flat loops over set bits (slab tests, then the atomics of the hits) keep
+        // the SIMD lanes of a CPU driver together better than nested loops over columns and words.
+        uint lo = 0u, hi = 0u;
+        uint zWord = uint(v0.z) >> 5u, zShift = uint(v0.z) & 31u;
+        uint zMask = (1u << uint(span.z)) - 1u;
+        bool twoWords = zShift + uint(span.z) > 32u;
+        for (int dy = 0; dy < 4; ++dy)
+            for (int dx = 0; dx < 4; ++dx) {
+                if (dx >= span.x || dy >= span.y) continue;
+                uint at = uint(v0.x + dx + dims.x * (v0.y + dy)) * words + zWord;
+                uint bits = surfaceBits[at] >> zShift;
+                if (twoWords) bits |= surfaceBits[at + 1u] << (32u - zShift);
+                bits &= zMask;
+                uint shift = uint(4 * dx + 16 * (dy & 1));
+                if (dy < 2) lo |= bits << shift;
+                else hi |= bits << shift;
+            }
+        uint hitLo = 0u, hitHi = 0u;
+        while ((lo | hi) != 0u) {
+            bool inLo = lo != 0u;
+            uint word = inLo ? lo : hi;
+            int bit = findLSB(word);
+            if (inLo) lo &= lo - 1u;
+            else hi &= hi - 1u;
+            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
+            if (!slabsContain(slabs, voxelCentre(p, grid))) continue;
+            if (inLo) hitLo |= 1u << uint(bit);
+            else hitHi |= 1u << uint(bit);
+        }
+        while ((hitLo | hitHi) != 0u) {
+            bool inLo = hitLo != 0u;
+            uint word = inLo ? hitLo : hitHi;
+            int bit = findLSB(word);
+            if (inLo) hitLo &= hitLo - 1u;
+            else hitHi &= hitHi - 1u;
+            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
+            uint v = uint(p.x + dims.x * (p.y + dims.y * p.z));
+            if (lambertFixed != 0ul) atomicAdd(accum[2u * v], lambertFixed);
+            atomicAdd(accum[2u * v + 1u], areaFixed);
+        }
+        return;
+    }
+    // A larger triangle: every column of its reach, every word of the column's surface bits.
     for (int y = v0.y; y <= v1.y; ++y)
         for (int x = v0.x; x <= v1.x; ++x) {
             uint column = uint(x + dims.x * y);

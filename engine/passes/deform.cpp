@@ -16,7 +16,10 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated) {
     if (!vertices) return vertices.error();
     p.vertices = *vertices;
     if (!animated) {
-        auto normals = gpu::createComputePipeline(ctx, {"deform_normals.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        auto faces = gpu::createComputePipeline(ctx, {"deform_faces.comp", {SB, SB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        if (!faces) return faces.error();
+        p.faces = *faces;
+        auto normals = gpu::createComputePipeline(ctx, {"deform_normals.comp", {UB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!normals) return normals.error();
         p.normals = *normals;
     }
@@ -32,6 +35,7 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated) {
 
 void destroyDeformPass(const gpu::Context& ctx, DeformPass& p) {
     gpu::destroyComputePipeline(ctx, p.vertices);
+    if (p.faces.pipeline) gpu::destroyComputePipeline(ctx, p.faces);
     if (p.normals.pipeline) gpu::destroyComputePipeline(ctx, p.normals);
     gpu::destroyComputePipeline(ctx, p.draw);
     gpu::destroyComputePipeline(ctx, p.fit);
@@ -42,7 +46,7 @@ namespace {
 std::vector<gpu::Buffer*> allBuffers(DeformResources& d) {
     return {&d.params,         &d.restPositions, &d.restNormals,    &d.skins,          &d.jointMatrices,
             &d.morphWeights,   &d.positionDeltas, &d.normalDeltas,  &d.adjacencyStart, &d.adjacencyTriangles,
-            &d.weldedNormals,  &d.bounds};
+            &d.faceNormals,    &d.weldedNormals,  &d.bounds};
 }
 
 std::vector<glm::vec4> padded(const std::vector<glm::vec3>& v, float w) {
@@ -93,6 +97,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
         {&d.normalDeltas, std::max<uint64_t>(d.morphTargets * render * 16, 16), SB, MemoryKind::DeviceLocal, "deformNormalDeltas"},
         {&d.adjacencyStart, animated ? 16 : start.size() * 4, SB, MemoryKind::DeviceLocal, "deformAdjacencyStart"},
         {&d.adjacencyTriangles, animated ? 16 : std::max<uint64_t>(triangles.size() * 4, 16), SB, MemoryKind::DeviceLocal, "deformAdjacencyTriangles"},
+        {&d.faceNormals, animated ? 16 : std::max<uint64_t>(mesh.indices.size() / 3 * 16, 16), SB, MemoryKind::DeviceLocal, "deformFaceNormals"},
         {&d.weldedNormals, animated ? 16 : welded * 16, SB, MemoryKind::DeviceLocal, "deformWeldedNormals"},
         {&d.bounds, sizeof(shader::DeformBounds), SB, MemoryKind::HostVisible, "deformBounds"},
     };
@@ -163,13 +168,17 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
     gpu::bindCompute(ctx, cmd, p.vertices,
                      {&d.params, &d.restPositions, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
                       &r.weldedPositions, &d.bounds});
-    gpu::dispatchThreads(cmd, p.vertices, {r.weldedVertexCount, 1, 1});
+    const uint32_t perThread = STEPMAP_DEFORM_VERTICES_PER_THREAD;
+    gpu::dispatchThreads(cmd, p.vertices, {(r.weldedVertexCount + perThread - 1) / perThread, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.fit, {&d.params, &d.bounds, &r.gridParams});
     vkCmdDispatch(cmd, 1, 1, 1);
     if (!p.animated) {
-        gpu::bindCompute(ctx, cmd, p.normals,
-                         {&d.params, &r.weldedPositions, &r.weldedIndices, &d.adjacencyStart, &d.adjacencyTriangles, &d.weldedNormals});
+        const glm::uvec4 triangles(r.triangleCount, 0, 0, 0);
+        gpu::bindCompute(ctx, cmd, p.faces, {&r.weldedPositions, &r.weldedIndices, &d.faceNormals}, &triangles);
+        gpu::dispatchThreads(cmd, p.faces, {r.triangleCount, 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+        gpu::bindCompute(ctx, cmd, p.normals, {&d.params, &d.faceNormals, &d.adjacencyStart, &d.adjacencyTriangles, &d.weldedNormals});
         gpu::dispatchThreads(cmd, p.normals, {r.weldedVertexCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }

@@ -1,6 +1,7 @@
 // deform: the current positions and normals of a deforming mesh, every frame it moves
 // (deform.comp, deform_normals.comp, deform_draw.comp, deform_fit.comp). Procedural deformers
-// (twist, bend, breathe) recompute area-weighted normals over the welded vertices; glTF meshes get
+// (twist, bend, breathe) recompute area-weighted normals over the welded vertices (face normals
+// once per triangle in deform_faces.comp, summed per vertex); glTF meshes get
 // morph targets and linear blend skinning with normals through the skinning matrices. The pass
 // also reduces the deformed bounds and places the grid around them on the GPU (GridParams.origin),
 // so the frame needs no host round trip. Exists only for a deforming scene: a static mesh has
@@ -31,6 +32,7 @@ struct DeformResources {
     gpu::Buffer normalDeltas;     // vec4 per target and render vertex (animated)
     gpu::Buffer adjacencyStart;   // uint per welded vertex + 1: where its triangle list starts (procedural)
     gpu::Buffer adjacencyTriangles; // triangle indices, grouped by welded vertex, in index order (procedural)
+    gpu::Buffer faceNormals;      // vec4 per triangle: faceNormal, area-weighted (procedural)
     gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural)
     gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
     uint32_t renderVertexCount = 0;
@@ -41,6 +43,7 @@ struct DeformResources {
 struct DeformPass {
     bool animated = false;
     gpu::ComputePipeline vertices;
+    gpu::ComputePipeline faces;
     gpu::ComputePipeline normals;
     gpu::ComputePipeline draw;
     gpu::ComputePipeline fit;

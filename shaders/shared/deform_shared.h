@@ -29,6 +29,9 @@ SHADER_NS_BEGIN
 #define STEPMAP_DEFORM_BREATHE 3
 #define STEPMAP_DEFORM_ANIMATION 4
 
+// Welded vertices per thread of deform.comp (its dispatch has count / this many threads).
+#define STEPMAP_DEFORM_VERTICES_PER_THREAD 4
+
 // Ordered-uint encoding of floats for atomicMin/atomicMax bounds (monotonic in the float value).
 #define STEPMAP_BOUNDS_MIN_INIT 0xffffffffu
 #define STEPMAP_BOUNDS_MAX_INIT 0u
@@ -74,10 +77,18 @@ SHADER_INLINE vec2 deformSinCos(float x) {
     return vec2(s, c);
 }
 
+// Component i (0, 1 or 2) of v, and v with component i replaced, by selection: a vector indexed
+// with a run-time index is much slower than named components on a CPU Vulkan driver (lavapipe).
+SHADER_INLINE float componentOf(vec3 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
+SHADER_INLINE float componentOf(vec4 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
+SHADER_INLINE vec3 withComponent(vec3 v, int i, float x) {
+    return vec3(i == 0 ? x : v.x, i == 1 ? x : v.y, i == 2 ? x : v.z);
+}
+
 // Position along the main axis, -0.5 at the rest bounds' low end, +0.5 at the high end.
 SHADER_INLINE float deformAxisPosition(vec3 p, DeformParams d) {
     int a = d.axes.x;
-    PRECISE float h = (p[a] - d.restMin[a]) * d.restInvExtent[a] - 0.5f;
+    PRECISE float h = (componentOf(p, a) - componentOf(d.restMin, a)) * componentOf(d.restInvExtent, a) - 0.5f;
     return h;
 }
 
@@ -86,13 +97,13 @@ SHADER_INLINE vec3 deformTwist(vec3 p, DeformParams d) {
     int b = d.axes.z, c = d.axes.w;
     PRECISE float theta = d.restMin.w * deformAxisPosition(p, d);
     vec2 sc = deformSinCos(theta);
-    PRECISE float u = p[b] - d.restCentre[b];
-    PRECISE float v = p[c] - d.restCentre[c];
+    PRECISE float u = componentOf(p, b) - componentOf(d.restCentre, b);
+    PRECISE float v = componentOf(p, c) - componentOf(d.restCentre, c);
     vec3 q = p;
-    PRECISE float qb = d.restCentre[b] + (u * sc.y - v * sc.x);
-    PRECISE float qc = d.restCentre[c] + (u * sc.x + v * sc.y);
-    q[b] = qb;
-    q[c] = qc;
+    PRECISE float qb = componentOf(d.restCentre, b) + (u * sc.y - v * sc.x);
+    PRECISE float qc = componentOf(d.restCentre, c) + (u * sc.x + v * sc.y);
+    q = withComponent(q, b, qb);
+    q = withComponent(q, c, qc);
     return q;
 }
 
@@ -101,8 +112,8 @@ SHADER_INLINE vec3 deformTwist(vec3 p, DeformParams d) {
 // angles use the series of sin(theta)/k and (1 - cos(theta))/k, so the bend is smooth through 0.
 SHADER_INLINE vec3 deformBend(vec3 p, DeformParams d) {
     int a = d.axes.x, b = d.axes.y;
-    PRECISE float v = p[a] - d.restCentre[a];
-    PRECISE float u = p[b] - d.restCentre[b];
+    PRECISE float v = componentOf(p, a) - componentOf(d.restCentre, a);
+    PRECISE float u = componentOf(p, b) - componentOf(d.restCentre, b);
     PRECISE float k = d.restInvExtent.w;
     PRECISE float theta = k * v;
     vec2 sc = deformSinCos(theta);
@@ -117,10 +128,10 @@ SHADER_INLINE vec3 deformBend(vec3 p, DeformParams d) {
         arcCos = d.restCentre.w * (1.0f - sc.y);
     }
     vec3 q = p;
-    PRECISE float qb = d.restCentre[b] + (u * sc.y + arcCos);
-    PRECISE float qa = d.restCentre[a] + (arcSin - u * sc.x);
-    q[b] = qb;
-    q[a] = qa;
+    PRECISE float qb = componentOf(d.restCentre, b) + (u * sc.y + arcCos);
+    PRECISE float qa = componentOf(d.restCentre, a) + (arcSin - u * sc.x);
+    q = withComponent(q, b, qb);
+    q = withComponent(q, a, qa);
     return q;
 }
 
@@ -131,10 +142,10 @@ SHADER_INLINE vec3 deformBreathe(vec3 p, DeformParams d) {
     PRECISE float h = deformAxisPosition(p, d);
     PRECISE float s = 1.0f + d.restMin.w * (1.0f - 4.0f * h * h);
     vec3 q = p;
-    PRECISE float qb = d.restCentre[b] + (p[b] - d.restCentre[b]) * s;
-    PRECISE float qc = d.restCentre[c] + (p[c] - d.restCentre[c]) * s;
-    q[b] = qb;
-    q[c] = qc;
+    PRECISE float qb = componentOf(d.restCentre, b) + (componentOf(p, b) - componentOf(d.restCentre, b)) * s;
+    PRECISE float qc = componentOf(d.restCentre, c) + (componentOf(p, c) - componentOf(d.restCentre, c)) * s;
+    q = withComponent(q, b, qb);
+    q = withComponent(q, c, qc);
     return q;
 }
 

@@ -5,6 +5,18 @@
 
 #include "glsl_cpp.h"
 
+#ifdef __cplusplus
+namespace stepmap::shader {
+using glm::all;
+using glm::any;
+using glm::bvec2;
+using glm::bvec3;
+using glm::bvec4;
+using glm::greaterThan;
+using glm::lessThan;
+} // namespace stepmap::shader
+#endif
+
 SHADER_NS_BEGIN
 
 // Twice the signed area of (a, b, p); > 0 when p is left of a->b.
@@ -116,7 +128,7 @@ SHADER_INLINE vec2 slabOf(float p0, float p1, float p2, float r) {
     return vec2(lo, hi);
 }
 
-SHADER_INLINE bool inSlab(float d, vec2 slab) { return d >= slab.x && d <= slab.y; }
+SHADER_INLINE bool inSlab(float d, vec2 slab) { return all(bvec2(d >= slab.x, d <= slab.y)); }
 
 // Projections onto the three edge-cross axes of one box axis, for an edge e and a point v.
 SHADER_INLINE float onX(vec3 e, vec3 v) { PRECISE float r = e.y * v.z - e.z * v.y; return r; }
@@ -166,12 +178,13 @@ SHADER_INLINE TriangleSlabs setupTriangleSlabs(vec3 a, vec3 b, vec3 c, vec3 h) {
 
 // Does the box of the set-up half-size centred at `centre` touch the triangle?
 SHADER_INLINE bool slabsContain(TriangleSlabs s, vec3 p) {
-    if (p.x < s.lo.x || p.x > s.hi.x || p.y < s.lo.y || p.y > s.hi.y || p.z < s.lo.z || p.z > s.hi.z) return false;
+    // Every test is evaluated and combined without branches: one SIMD pass on a CPU driver
+    // instead of a chain of short-circuit jumps (the same predicate as a chain of &&).
     PRECISE float dn = (s.normal.x * p.x + s.normal.y * p.y) + s.normal.z * p.z;
-    return inSlab(dn, s.normalSlab) && inSlab(onX(s.e0, p), s.x0) && inSlab(onX(s.e1, p), s.x1) &&
-           inSlab(onX(s.e2, p), s.x2) && inSlab(onY(s.e0, p), s.y0) && inSlab(onY(s.e1, p), s.y1) &&
-           inSlab(onY(s.e2, p), s.y2) && inSlab(onZ(s.e0, p), s.z0) && inSlab(onZ(s.e1, p), s.z1) &&
-           inSlab(onZ(s.e2, p), s.z2);
+    bvec4 a = bvec4(!any(lessThan(p, s.lo)), !any(greaterThan(p, s.hi)), inSlab(dn, s.normalSlab), inSlab(onX(s.e0, p), s.x0));
+    bvec4 b = bvec4(inSlab(onX(s.e1, p), s.x1), inSlab(onX(s.e2, p), s.x2), inSlab(onY(s.e0, p), s.y0), inSlab(onY(s.e1, p), s.y1));
+    bvec4 c = bvec4(inSlab(onY(s.e2, p), s.y2), inSlab(onZ(s.e0, p), s.z0), inSlab(onZ(s.e1, p), s.z1), inSlab(onZ(s.e2, p), s.z2));
+    return all(bvec3(all(a), all(b), all(c)));
 }
 
 // Does triangle (a, b, c) touch the closed box centre +- halfSize?
