@@ -1,6 +1,7 @@
 #version 450
 // light, step 2 (eq. 1-2): one thread per voxel. e = lambert sum / area sum; a = -ln(e T), +inf
-// where e T = 0 (not a source). Starts the step map: w = a in every channel.
+// where e T = 0 (not a source). Starts the step map: w = a in every channel. The sources are
+// counted in shared memory first: one atomic on the global counter per workgroup.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -13,24 +14,31 @@ layout(std430, binding = 3) writeonly buffer SourceDepth { float a[]; };
 layout(std430, binding = 4) writeonly buffer StepMap { float w[]; };
 layout(std430, binding = 5) buffer Counters { GridCounters counters; };
 
+shared uint groupSources;
+
 float fixedToFloat(uint lo, uint hi) { return float(hi) * 4294967296.0 + float(lo); }
 
 void main() {
+    if (gl_LocalInvocationIndex == 0u) groupSources = 0u;
+    barrier();
     uint v = gl_GlobalInvocationID.x;
     ivec3 dims = grid.dims.xyz;
     uint count = uint(dims.x * dims.y * dims.z);
-    if (v >= count) return;
-    float depth = uintBitsToFloat(0x7f800000u); // +inf
-    if ((flags[v] & STEPMAP_FLAG_SURFACE) != 0u) {
-        uvec4 s = accum[v];
-        float area = fixedToFloat(s.z, s.w);
-        float lambert = fixedToFloat(s.x, s.y);
-        float eT = area > 0.0 ? (lambert / area) * grid.light.w : 0.0;
-        if (eT > 0.0) {
-            depth = -log(eT);
-            atomicAdd(counters.voxels.z, 1u);
+    if (v < count) {
+        float depth = uintBitsToFloat(0x7f800000u); // +inf
+        if ((flags[v] & STEPMAP_FLAG_SURFACE) != 0u) {
+            uvec4 s = accum[v];
+            float area = fixedToFloat(s.z, s.w);
+            float lambert = fixedToFloat(s.x, s.y);
+            float eT = area > 0.0 ? (lambert / area) * grid.light.w : 0.0;
+            if (eT > 0.0) {
+                depth = -log(eT);
+                atomicAdd(groupSources, 1u);
+            }
         }
+        a[v] = depth;
+        for (int c = 0; c < grid.counts.z; ++c) w[uint(c) * count + v] = depth;
     }
-    a[v] = depth;
-    for (int c = 0; c < grid.counts.z; ++c) w[uint(c) * count + v] = depth;
+    barrier();
+    if (gl_LocalInvocationIndex == 0u && groupSources != 0u) atomicAdd(counters.voxels.z, groupSources);
 }
