@@ -10,7 +10,6 @@ set(STEPMAP_SHADERS
   voxelize_classify.comp
   voxelize_vote.comp
   light_accumulate.comp
-  light_accumulate_merge.comp
   light_sources.comp
   propagate_init.comp
   propagate_bricks.comp

@@ -59,7 +59,6 @@ struct StageCase {
     glm::vec3 light;
     Transform transform{}; // object to world; the stages run in the object's frame
     int sweepPairs = 0;    // RenderOptions::propagationSweepPairs (0: the default)
-    bool plainLight = false; // RenderOptions::plainLightShader
 };
 
 // N = 64 only where it adds something (a thick body, a thin plate, a scan, RGB in a random
@@ -383,7 +382,7 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     ASSERT_TRUE(mesh) << mesh.error().message;
     const Scene scene = sceneOf(c, std::move(mesh).value());
 
-    auto gpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .plainLightShader = c.plainLight});
+    auto gpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs});
     ASSERT_TRUE(gpuRenderer) << gpuRenderer.error().message;
     auto cpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
     ASSERT_TRUE(cpuRenderer) << cpuRenderer.error().message;
@@ -452,9 +451,6 @@ const StageCase kOpenMeshCases[] = {
     {"bunny_open_n64_veins_oblique", Shape::BunnyOpen, 64, Medium::Grey, Density::Veins, true, kOblique},
     {"holed_sphere_n32_grey_side", Shape::HoledSphere, 32, Medium::Grey, Density::None, true, kSide},
     {"holed_sphere_n48_rgb_oblique_exact", Shape::HoledSphere, 48, Medium::Rgb, Density::None, false, kOblique},
-    // The light pass without the subgroup sums (RenderOptions::plainLightShader) where a device
-    // has them: the default cases above use them on lavapipe.
-    {"bunny_open_n64_veins_oblique_plain_light", Shape::BunnyOpen, 64, Medium::Grey, Density::None, true, kOblique, {}, 0, true},
 };
 
 INSTANTIATE_TEST_SUITE_P(OpenMesh, GpuStages, ::testing::ValuesIn(kOpenMeshCases), caseName);

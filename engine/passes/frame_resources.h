@@ -17,7 +17,6 @@ struct FrameResources {
     // Mesh, welded for voxelization and shading.
     gpu::Buffer weldedPositions;  // vec4 per welded vertex
     gpu::Buffer weldedIndices;    // 3 uints per triangle, into weldedPositions
-    gpu::Buffer lightIndices;     // weldedIndices, triangles in Morton order (passes/light.h lightTriangleOrder)
     uint32_t triangleCount = 0;
     uint32_t weldedVertexCount = 0;
     // Mesh, as drawn.

@@ -95,7 +95,7 @@ struct Renderer::Impl {
     std::vector<gpu::GraphResource> graphResources;
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
-        graph::ResourceId weldedPositions, weldedIndices, lightIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
+        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
         graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
             sourceCounters, control, propagateWork, softStepMap, softminControl,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
@@ -147,7 +147,7 @@ struct Renderer::Impl {
     }
 
     std::vector<gpu::Buffer*> allBuffers() {
-        return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.lightIndices, &res.drawPositions,
+        return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
                 &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
                 &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
                 &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
@@ -251,7 +251,6 @@ struct Renderer::Impl {
             {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
             {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
             {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
-            {&res.lightIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "lightIndices"},
             {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
             {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
             {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
@@ -301,8 +300,6 @@ struct Renderer::Impl {
         Status s;
         if (!(s = gpu::uploadBuffer(ctx, res.weldedPositions, welded.data(), welded.size() * 16))) return s;
         if (!(s = gpu::uploadBuffer(ctx, res.weldedIndices, weldedIdx.data(), weldedIdx.size() * 4))) return s;
-        const std::vector<uint32_t> lightIdx = passes::lightTriangleOrder(mesh.weldedPositions, weldedIdx);
-        if (!(s = gpu::uploadBuffer(ctx, res.lightIndices, lightIdx.data(), lightIdx.size() * 4))) return s;
         if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
         if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
         if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
@@ -343,13 +340,12 @@ struct Renderer::Impl {
         id.look = parameter("look");
         id.weldedPositions = buffer("weldedPositions", res.weldedPositions);
         id.weldedIndices = buffer("weldedIndices", res.weldedIndices);
-        id.lightIndices = buffer("lightIndices", res.lightIndices);
         id.density = buffer("density", res.density);
         id.drawPositions = buffer("drawPositions", res.drawPositions);
         id.drawNormals = buffer("drawNormals", res.drawNormals);
         id.drawWeldIds = buffer("drawWeldIds", res.drawWeldIds);
         id.drawIndices = buffer("drawIndices", res.drawIndices);
-        for (auto r : {id.weldedPositions, id.weldedIndices, id.lightIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
+        for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
             graph.markImported(r, Usage::TransferDst);
         id.columnBits = buffer("columnBits", res.columnBits);
         id.flags = buffer("voxelFlags", res.flags);
@@ -398,7 +394,7 @@ struct Renderer::Impl {
                 .read(id.geometry, Usage::ParameterRead)
                 .read(id.lightParam, Usage::ParameterRead)
                 .read(id.weldedPositions, Usage::StorageRead)
-                .read(id.lightIndices, Usage::StorageRead)
+                .read(id.weldedIndices, Usage::StorageRead)
                 .read(id.flags, Usage::StorageRead)
                 .read(id.surfaceBits, Usage::StorageRead)
                 .write(id.accum, Usage::StorageWrite)
@@ -707,7 +703,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto v = passes::createVoxelizePass(ctx, m.res.heterogeneous);
         if (!v) return v.error();
         m.voxelize = *v;
-        auto l = passes::createLightPass(ctx, !options.plainLightShader);
+        auto l = passes::createLightPass(ctx);
         if (!l) return l.error();
         m.light = *l;
         auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,

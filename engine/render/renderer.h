@@ -32,9 +32,6 @@ struct RenderOptions {
     // Draw with the fragment shader's general loop over any lights instead of one compiled for the
     // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
     bool generalDrawShader = false;
-    // Light pass: one pair of atomics per triangle-voxel hit even where the device could first
-    // sum a subgroup's hits per voxel (passes/light.h). Same result; the tests compare the two.
-    bool plainLightShader = false;
 };
 
 struct PassTiming {
