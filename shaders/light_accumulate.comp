@@ -15,9 +15,12 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
-layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
-layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
-layout(std430, binding = 3) readonly buffer SurfaceBits { uint surfaceBits[]; };
+// The welded mesh and the surface bits as texel buffers: lavapipe gathers a texel load for all
+// lanes at once.
+layout(binding = 1, rgba32f) uniform readonly imageBuffer positions;
+layout(binding = 2, r32ui) uniform readonly uimageBuffer indices;
+layout(binding = 3, r32ui) uniform readonly uimageBuffer surfaceBitTexels;
+uint surfaceBits(uint i) { return imageLoad(surfaceBitTexels, int(i)).x; }
 layout(std430, binding = 4) buffer Accum { uint64_t accum[]; }; // per voxel: lambert, area
 layout(std140, binding = 5) uniform LightBlock { LightList lightList; };
 
@@ -34,9 +37,10 @@ uint rangeMask(uint w, int first, int last) {
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= uint(grid.counts.x)) return;
-    vec3 a = positions[indices[3 * t + 0]].xyz;
-    vec3 b = positions[indices[3 * t + 1]].xyz;
-    vec3 c = positions[indices[3 * t + 2]].xyz;
+    int first = int(3u * t);
+    vec3 a = imageLoad(positions, int(imageLoad(indices, first).x)).xyz;
+    vec3 b = imageLoad(positions, int(imageLoad(indices, first + 1).x)).xyz;
+    vec3 c = imageLoad(positions, int(imageLoad(indices, first + 2).x)).xyz;
     vec3 n = crossPrecise(b - a, c - a);
     // s(t) * max(0, -L.N(t)), summed over the lights with their shares and falloffs (eq. 2 per light)
     float weightedFacing = 0.0;
@@ -74,8 +78,8 @@ void main() {
             for (int dx = 0; dx < 4; ++dx) {
                 if (dx >= span.x || dy >= span.y) continue;
                 uint at = uint(v0.x + dx + dims.x * (v0.y + dy)) * words + zWord;
-                uint bits = surfaceBits[at] >> zShift;
-                if (twoWords) bits |= surfaceBits[at + 1u] << (32u - zShift);
+                uint bits = surfaceBits(at) >> zShift;
+                if (twoWords) bits |= surfaceBits(at + 1u) << (32u - zShift);
                 bits &= zMask;
                 uint shift = uint(4 * dx + 16 * (dy & 1));
                 if (dy < 2) lo |= bits << shift;
@@ -111,7 +115,7 @@ void main() {
         for (int x = v0.x; x <= v1.x; ++x) {
             uint column = uint(x + dims.x * y);
             for (uint w = uint(v0.z) >> 5u; w <= uint(v1.z) >> 5u; ++w) {
-                uint bits = surfaceBits[column * words + w] & rangeMask(w, v0.z, v1.z);
+                uint bits = surfaceBits(column * words + w) & rangeMask(w, v0.z, v1.z);
                 while (bits != 0u) {
                     int z = int(w) * 32 + findLSB(bits);
                     bits &= bits - 1u;

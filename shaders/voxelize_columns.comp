@@ -11,8 +11,9 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
-layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
-layout(std430, binding = 2) readonly buffer Indices { uint indices[]; };
+// The welded mesh as texel buffers: lavapipe gathers a texel load for all lanes at once.
+layout(binding = 1, rgba32f) uniform readonly imageBuffer positions;
+layout(binding = 2, r32ui) uniform readonly uimageBuffer indices;
 layout(std430, binding = 3) buffer RayBits { uint rayBits[]; };
 layout(push_constant) uniform Push { VoxelizePush push; };
 
@@ -41,9 +42,10 @@ ivec2 rayRange(float lo, float hi, float o, int count) {
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= uint(grid.counts.x)) return;
-    vec3 a = alongAxis(positions[indices[3 * t + 0]].xyz);
-    vec3 b = alongAxis(positions[indices[3 * t + 1]].xyz);
-    vec3 c = alongAxis(positions[indices[3 * t + 2]].xyz);
+    int first = int(3u * t);
+    vec3 a = alongAxis(imageLoad(positions, int(imageLoad(indices, first).x)).xyz);
+    vec3 b = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 1).x)).xyz);
+    vec3 c = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 2).x)).xyz);
     ivec3 dims = alongAxis(grid.dims.xyz);
     vec3 origin = alongAxis(grid.origin.xyz);
     vec2 lo = min(a.xy, min(b.xy, c.xy));

@@ -1,5 +1,10 @@
 #include "passes/voxelize.h"
 
+#include <algorithm>
+#include <string>
+
+#include "gpu/vk_check.h"
+
 namespace stepmap::passes {
 
 void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
@@ -15,11 +20,38 @@ void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
     ctx.cmdPipelineBarrier2(cmd, &dep);
 }
 
+Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
+    const uint64_t indices = r.weldedIndices.size / 4, positions = r.weldedPositions.size / 16, words = r.surfaceBits.size / 4;
+    if (std::max({indices, positions, words}) > ctx.properties.limits.maxTexelBufferElements)
+        return makeError("the mesh's " + std::to_string(indices) + " indices or " + std::to_string(words) + " surface bit words exceed this device's texel buffer limit of " +
+                         std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh or resolution)");
+    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name, VkFormat format) {
+        VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+        ci.buffer = b.buffer;
+        ci.format = format;
+        ci.offset = 0;
+        ci.range = VK_WHOLE_SIZE;
+        VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
+        gpu::setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(out), name);
+    };
+    view(r.weldedPositions, r.positionTexels, "weldedPositionTexels", VK_FORMAT_R32G32B32A32_SFLOAT);
+    view(r.weldedIndices, r.indexTexels, "weldedIndexTexels", VK_FORMAT_R32_UINT);
+    view(r.surfaceBits, r.surfaceBitTexels, "surfaceBitTexels", VK_FORMAT_R32_UINT);
+    return {};
+}
+
+void destroyMeshViews(const gpu::Context& ctx, FrameResources& r) {
+    if (r.positionTexels) vkDestroyBufferView(ctx.device, r.positionTexels, nullptr);
+    if (r.indexTexels) vkDestroyBufferView(ctx.device, r.indexTexels, nullptr);
+    if (r.surfaceBitTexels) vkDestroyBufferView(ctx.device, r.surfaceBitTexels, nullptr);
+    r.positionTexels = r.indexTexels = r.surfaceBitTexels = VK_NULL_HANDLE;
+}
+
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
     VoxelizePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     auto columns = gpu::createComputePipeline(
-        ctx, {"voxelize_columns.comp", {UB, SB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        ctx, {"voxelize_columns.comp", {UB, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!columns) return columns.error();
     p.columns = *columns;
     auto classify = gpu::createComputePipeline(
@@ -57,7 +89,7 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
                           {&r.raysY, 1, uint32_t(dims.z * dims.x), uint32_t(dims.y)}};
     for (int i = 0; i < (r.robustVoxelization ? 3 : 1); ++i) {
         shader::VoxelizePush push{{rays[i].axis, (rays[i].length + 31) / 32, 0, 0}};
-        gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, &r.weldedPositions, &r.weldedIndices, rays[i].bits}, &push);
+        gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, r.positionTexels, r.indexTexels, rays[i].bits}, &push);
         gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
     }
     gpu::computeToComputeBarrier(ctx, cmd);

@@ -19,6 +19,12 @@ struct VoxelizePass {
     gpu::ComputePipeline vote;
 };
 
+// FrameResources::positionTexels, indexTexels and surfaceBitTexels (the welded mesh and the
+// surface bits as storage texel buffers, for voxelize and light: lavapipe reads a texel load as one
+// vector gather instead of a loop over the lanes).
+Status createMeshViews(const gpu::Context& ctx, FrameResources& r);
+void destroyMeshViews(const gpu::Context& ctx, FrameResources& r);
+
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous);
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& pass);
 void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& pass, const FrameResources& r);

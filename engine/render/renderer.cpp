@@ -138,6 +138,7 @@ struct Renderer::Impl {
         if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
         passes::destroyDeformResources(ctx, deformRes);
         passes::destroyPropagateViews(ctx, res);
+        passes::destroyMeshViews(ctx, res);
         for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
         gpu::destroyBuffer(ctx, drawParams);
         gpu::destroyBuffer(ctx, readback);
@@ -232,7 +233,7 @@ struct Renderer::Impl {
     Status createBuffers() {
         const Mesh& mesh = scene.mesh;
         const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels
+        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels, voxelize and light the welded mesh, light surfaceBits
         uint64_t v = spec.voxelCount();
         uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
         struct Item {
@@ -249,15 +250,15 @@ struct Renderer::Impl {
         Item items[] = {
             {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
             {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
-            {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "weldedPositions"},
-            {&res.weldedIndices, mesh.indices.size() * 4, SB, MemoryKind::DeviceLocal, "weldedIndices"},
+            {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB | TB, MemoryKind::DeviceLocal, "weldedPositions"},
+            {&res.weldedIndices, mesh.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
             {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
             {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
             {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
             {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
             {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
             {&res.flags, v * 4, SB | TB, MemoryKind::DeviceLocal, "voxelFlags"},
-            {&res.surfaceBits, words * 4, SB, MemoryKind::DeviceLocal, "surfaceBits"},
+            {&res.surfaceBits, words * 4, SB | TB, MemoryKind::DeviceLocal, "surfaceBits"},
             {&res.raysX, res.robustVoxelization ? uint64_t(spec.dims.y) * spec.dims.z * ((spec.dims.x + 31) / 32) * 4 : 16, SB,
              MemoryKind::DeviceLocal, "raysX"},
             {&res.raysY, res.robustVoxelization ? uint64_t(spec.dims.z) * spec.dims.x * ((spec.dims.y + 31) / 32) * 4 : 16, SB,
@@ -285,6 +286,7 @@ struct Renderer::Impl {
                 return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
         }
         if (Status views = passes::createPropagateViews(ctx, res); !views) return views;
+        if (Status views = passes::createMeshViews(ctx, res); !views) return views;
         auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
         if (!dp) return dp.error();
         drawParams = *dp;
