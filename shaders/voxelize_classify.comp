@@ -75,7 +75,7 @@ void main() {
                 bool isSolid = ((solid >> uint(k)) & 1u) != 0u;
                 flags[v] = ((solid >> uint(k)) & 1u) * STEPMAP_FLAG_SOLID | ((surface >> uint(k)) & 1u) * STEPMAP_FLAG_SURFACE;
                 if (HETEROGENEOUS) {
-                    float d = isSolid ? densityAt(voxelCentre(ivec3(x, y, int(w) * 32 + k), grid)) : 0.0;
+                    float d = isSolid ? densityAt(densityRestPosition(voxelCentre(ivec3(x, y, int(w) * 32 + k), grid), grid.densityWarp)) : 0.0;
                     for (int c = 0; c < grid.counts.z; ++c) cost[uint(c) * count + v] = grid.medium[1 + c] * d;
                 }
             }

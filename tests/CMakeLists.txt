@@ -11,7 +11,7 @@ foreach(area ${stepmap_test_areas})
   include(${area})
 endforeach()
 
-# libFuzzer targets for the scene and glTF readers (clang only): see tests/fuzz/run.sh.
+# libFuzzer targets for the scene, glTF and .npy readers (clang only): see tests/fuzz/run.sh.
 option(STEPMAP_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 if(STEPMAP_FUZZ)
   add_subdirectory(fuzz)

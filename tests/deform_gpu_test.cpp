@@ -13,6 +13,7 @@
 #include "gpu_fixture.h"
 #include "render/deform_frame.h"
 #include "render/renderer.h"
+#include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "test_assets.h"
 
@@ -276,6 +277,69 @@ TEST_F(DeformGpu, HeadlessAnimationOfTheMorphSphere) {
     Expected<Mesh> sphere = asset("deforming/AnimatedMorphSphere.glb");
     ASSERT_TRUE(sphere.ok()) << sphere.error().message;
     checkAnimation(ctx(), deformScene(*sphere, 24, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.5, 1.5, 2.5}, 2.0);
+}
+
+} // namespace
+} // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+// A heterogeneous medium on a deforming mesh: the GPU's step costs (the density looked up back in
+// the rest pose, density_shared.h) equal the CPU reference path's exactly (the warp is IEEE adds,
+// multiplies, divides and a square root, PRECISE, with its own atan2), and the whole frame matches.
+// Then the costs really follow the mesh: they differ from looking the field up where the voxel is
+// (not asked of a skin, whose warp is only its mean motion).
+void checkDensityFollows(gpu::Context& ctx, Scene scene, double t, bool expectMoved = true) {
+    scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 24, VeinDensity{5.0f, 3.0f, 2});
+    scene.time = t;
+    RenderOptions cpu;
+    cpu.cpuReference = true;
+    auto gpuRenderer = Renderer::create(ctx, scene, RenderOptions{});
+    auto cpuRenderer = Renderer::create(ctx, scene, cpu);
+    ASSERT_TRUE(gpuRenderer.ok() && cpuRenderer.ok());
+    ASSERT_TRUE((*gpuRenderer)->renderFrame().ok());
+    ASSERT_TRUE((*cpuRenderer)->renderFrame().ok());
+    auto g = (*gpuRenderer)->readGrid();
+    auto c = (*cpuRenderer)->readGrid();
+    ASSERT_TRUE(g.ok() && c.ok());
+    ASSERT_EQ(g->solid, c->solid);
+    ASSERT_EQ(g->cost.size(), c->cost.size());
+    size_t bad = 0, solid = 0, moved = 0;
+    reference::VoxelGrid unwarped = *c;
+    reference::cost(scene.material, glm::mat4(1.0f), unwarped);
+    for (size_t v = 0; v < c->cost.size(); ++v) {
+        bad += g->cost[v] != c->cost[v];
+        if (!c->solid[v % c->solid.size()]) continue;
+        ++solid;
+        moved += std::fabs(c->cost[v] - unwarped.cost[v]) > 1e-3f * c->cost[v];
+    }
+    EXPECT_EQ(bad, 0u) << "of " << c->cost.size() << " step costs differ between the GPU and the CPU reference";
+    if (expectMoved) {
+        EXPECT_GT(moved, solid / 10) << "the field follows the mesh: the costs are not those where the voxels are now";
+    }
+    auto gr = (*gpuRenderer)->readVertexRadiance();
+    auto cr = (*cpuRenderer)->readVertexRadiance();
+    ASSERT_TRUE(gr.ok() && cr.ok());
+    size_t radianceBad = 0;
+    for (size_t i = 0; i < cr->size(); ++i)
+        radianceBad += std::fabs((*gr)[i] - (*cr)[i]) > std::max(1e-4 * std::fabs((*cr)[i]), 1e-6);
+    EXPECT_EQ(radianceBad, 0u);
+}
+
+TEST_F(DeformGpu, TheDensityFieldFollowsProceduralDeformers) {
+    for (DeformKind kind : {DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe}) {
+        SCOPED_TRACE(deformKindName(kind));
+        float amplitude = kind == DeformKind::Breathe ? 0.3f : 1.3f;
+        checkDensityFollows(ctx(), deformScene(makeTorus(), 24, deformer(kind, amplitude, 0.25f)), 0.9);
+    }
+}
+
+TEST_F(DeformGpu, TheDensityFieldFollowsTheWalkingCesiumMan) {
+    STEPMAP_REQUIRE_ASSET("deforming/CesiumMan.glb");
+    Expected<Mesh> man = asset("deforming/CesiumMan.glb");
+    ASSERT_TRUE(man.ok()) << man.error().message;
+    checkDensityFollows(ctx(), deformScene(*man, 32, deformer(DeformKind::Animation, 0.0f, 1.0f)), 0.45, false);
 }
 
 } // namespace

@@ -38,7 +38,7 @@ using test::makeTestScene;
 
 enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen, HoledSphere };
 enum class Medium { Grey, Rgb };
-enum class Density { None, Core, Veins, Random, Serpentine };
+enum class Density { None, Core, Veins, Random, Serpentine, Shell, Npy };
 
 // Light directions (the way the light travels); the camera looks from +z.
 const glm::vec3 kBack{0.0f, 0.0f, 1.0f};     // from behind the object towards the camera
@@ -93,6 +93,10 @@ const StageCase kCases[] = {
     // work list (the re-queue path), and the result must not change.
     {"sphere_n32_veins_one_sweep_pair_exact", Shape::Sphere, 32, Medium::Grey, Density::Veins, false, kOblique, {}, 1},
     {"box_n32_serpentine_one_sweep_pair_exact", Shape::Box, 32, Medium::Rgb, Density::Serpentine, false, kSide, {}, 1},
+    // A skin over flesh (distance to the surface) and the committed .npy volume of the references.
+    {"bunny_n32_shell_back", Shape::Bunny, 32, Medium::Grey, Density::Shell, true, kBack},
+    {"sphere_n32_npy_rgb_oblique_exact", Shape::Sphere, 32, Medium::Rgb, Density::Npy, false, kOblique},
+    {"dragon_n32_npy_side", Shape::Dragon, 32, Medium::Grey, Density::Npy, true, kSide},
     // N = 128 (bricks over a large grid, many rounds): one procedural RGB heterogeneous case and one scan.
     {"torus_n128_rgb_core_oblique", Shape::Torus, 128, Medium::Rgb, Density::Core, true, kOblique},
     {"bunny_n128_grey_side_exact", Shape::Bunny, 128, Medium::Grey, Density::None, false, kSide},
@@ -200,6 +204,15 @@ Scene sceneOf(const StageCase& c, Mesh mesh) {
     case Density::Serpentine:
         material.density = serpentineDensity(bounds, c.resolution);
         break;
+    case Density::Shell:
+        material.density = bakeShellDensity(mesh, 48, ShellDensity{0.06f, 4.0f, 0.5f, 0.02f});
+        break;
+    case Density::Npy: {
+        Expected<NpyVolume> v = readNpyVolume(test::sourceDir() / "tests/data/references/fields/strata_32.npy");
+        EXPECT_TRUE(v.ok()) << v.error().message;
+        if (v) material.density = densityFromVolume(bounds, std::move(v).value(), 1.0f);
+        break;
+    }
     }
     PropagationSettings propagation;
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;

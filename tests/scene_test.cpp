@@ -730,6 +730,10 @@ TEST(BadFiles, EachGivesTheMessageItsReadmeNames) {
             Expected<Scene> r = loadSceneFile(path);
             ASSERT_FALSE(r.ok());
             message = r.error().message;
+        } else if (path.extension() == ".npy") {
+            Expected<NpyVolume> r = readNpyVolume(path);
+            ASSERT_FALSE(r.ok());
+            message = r.error().message;
         } else {
             Expected<Mesh> r = loadGltf(path);
             ASSERT_FALSE(r.ok());
@@ -1004,8 +1008,20 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "material": {"shininess": 0}})", "material.shininess: must be > 0"},
         {R"({"mesh": "procedural:torus", "material": {"colour": [1, 1, -1]}})",
          "material.colour[2]: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "marble"}}})",
+         "material.density.kind: unknown density kind \"marble\" (expected uniform, core, veins, shell or npy)"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "npy"}}})",
-         "material.density.kind: unknown density kind \"npy\""},
+         "material.density.file: required key is missing"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "npy", "file": "a.npy", "scale": -1}}})",
+         "material.density.scale: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "npy", "file": "absent.npy"}}})",
+         "material.density.file: absent.npy: no such file"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "shell", "thickness": 0}}})",
+         "material.density.thickness: must be > 0"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "shell", "transition": -0.1}}})",
+         "material.density.transition: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "shell", "file": "a.npy"}}})",
+         "material.density.file: unknown key"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "core", "frequency": 2}}})",
          "material.density.frequency: unknown key"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "veins", "samples": 1}}})",

@@ -52,7 +52,9 @@ float sampleDensity(const DensityField& field, glm::vec3 p) {
     return lerp(c0, c1, f.z);
 }
 
-void cost(const Material& material, const glm::mat4& objectFromGrid, VoxelGrid& grid) {
+namespace {
+
+template <class ToField> void costWith(const Material& material, VoxelGrid& grid, ToField&& toField) {
     const GridSpec& spec = grid.spec;
     const size_t count = spec.voxelCount();
     // A grey material needs one channel; any colour in sigma needs three.
@@ -67,14 +69,21 @@ void cost(const Material& material, const glm::mat4& objectFromGrid, VoxelGrid& 
                 size_t v = spec.index(x, y, z);
                 if (!grid.solid[v]) continue;
                 float density = 1.0f;
-                if (material.isHeterogeneous()) {
-                    glm::vec4 p = objectFromGrid * glm::vec4(spec.center(x, y, z), 1.0f);
-                    density = sampleDensity(material.density, glm::vec3(p));
-                }
+                if (material.isHeterogeneous()) density = sampleDensity(material.density, toField(spec.center(x, y, z)));
                 // eq. (3) without R: (sigma_s + sigma_a) * p(theta) * density.
                 for (int c = 0; c < grid.channels; ++c)
                     grid.cost[size_t(c) * count + v] = stepCostPerUnit(material, c, density);
             }
+}
+
+} // namespace
+
+void cost(const Material& material, const glm::mat4& objectFromGrid, VoxelGrid& grid) {
+    costWith(material, grid, [&](glm::vec3 p) { return glm::vec3(objectFromGrid * glm::vec4(p, 1.0f)); });
+}
+
+void cost(const Material& material, const shader::DensityWarp& warp, VoxelGrid& grid) {
+    costWith(material, grid, [&](glm::vec3 p) { return shader::densityRestPosition(p, warp); });
 }
 
 } // namespace stepmap::reference

@@ -11,6 +11,7 @@
 #include "core/grid.h"
 #include "core/material.h"
 #include "core/mesh.h"
+#include "density_shared.h"
 #include "light_shared.h"
 
 namespace stepmap::reference {
@@ -71,6 +72,9 @@ shader::LightList singleDirectionalLight(glm::vec3 lightDir);
 // (identity for a static mesh). Density is sampled trilinearly (sampleDensity).
 // Sets channels from the material (1 when isGrey(), else 3) and resizes cost, w and radiance to match.
 void cost(const Material& material, const glm::mat4& objectFromGrid, VoxelGrid& grid);
+// The same with the density looked up at densityRestPosition(voxel centre, warp)
+// (density_shared.h): the renderer's path, where the field follows a deforming mesh.
+void cost(const Material& material, const shader::DensityWarp& warp, VoxelGrid& grid);
 
 // Trilinear sample of a density field at point p (its frame), clamped to the box edges.
 float sampleDensity(const DensityField& field, glm::vec3 p);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,6 +24,7 @@
 #include "passes/shade.h"
 #include "passes/voxelize.h"
 #include "render/deform_frame.h"
+#include "render/density_warp.h"
 
 namespace stepmap {
 
@@ -54,7 +56,6 @@ bool gridFits(const gpu::Context& ctx, const GridSpec& g, int channels, bool het
     return f.largestBuffer <= maxRange && f.total <= budget && g.voxelCount() < (uint64_t(1) << 31);
 }
 
-glm::mat4 identity() { return glm::mat4(1.0f); }
 
 } // namespace
 
@@ -186,6 +187,7 @@ struct Renderer::Impl {
         p.densityMin = glm::vec4(d.boxMin, 0.0f);
         p.densityMax = glm::vec4(d.boxMax, 0.0f);
         p.densityDims = glm::ivec4(d.dims, 0);
+        p.densityWarp = densityWarp();
         std::memcpy(res.gridParams.mapped, &p, sizeof(p));
         shader::LightList lights = lightFrame().list;
         std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
@@ -226,6 +228,8 @@ struct Renderer::Impl {
         culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                         scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
     }
+
+    uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     Status createBuffers() {
         const Mesh& mesh = scene.mesh;
@@ -275,7 +279,9 @@ struct Renderer::Impl {
             {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
             {&res.shadeCounters, 16, SB, MemoryKind::HostVisible, "shadeCounters"},
         };
+        bufferBytes = 0;
         for (const Item& it : items) {
+            bufferBytes += it.size;
             auto b = gpu::createBuffer(ctx, it.size, it.usage, it.kind, it.name);
             if (!b) return b.error();
             *it.buffer = *b;
@@ -507,12 +513,24 @@ struct Renderer::Impl {
             .write(id.drawNormals, Usage::StorageWrite);
     }
 
+    // Where the voxels of this frame look up the density field: back in the rest pose for a
+    // deforming mesh (density_warp.h), as they are for a static one.
+    shader::DensityWarp densityWarp() const {
+        if (!animated || !res.heterogeneous) return shader::DensityWarp{};
+        return densityWarpAt(deformFrame, scene.mesh, scene.time);
+    }
+
     // Host work before a frame of a deforming scene: this frame's parameters and pose.
     void prepareDeform() {
         if (!animated || !deformDirty || options.cpuReference) return;
         Pose pose;
         shader::DeformParams params = deformParamsAt(deformFrame, scene.mesh, scene.time, &pose);
         passes::writeDeformFrame(deformRes, params, deformFrame.animated ? &pose : nullptr);
+        if (res.heterogeneous) { // only the warp: the deform pass writes the grid's origin on the GPU
+            res.grid.densityWarp = densityWarp();
+            std::memcpy(static_cast<char*>(res.gridParams.mapped) + offsetof(shader::GridParams, densityWarp),
+                        &res.grid.densityWarp, sizeof(shader::DensityWarp));
+        }
         (void)graph.touch(deformInput);
         deformDirty = false;
     }
@@ -617,7 +635,7 @@ struct Renderer::Impl {
         cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
         cpuGrid.channels = int(res.channels);
         reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
-        reference::cost(objectMaterial(), identity(), cpuGrid);
+        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
         if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
@@ -761,6 +779,9 @@ Status Renderer::renderFrame() {
     stats.weldedVertices = m.res.weldedVertexCount;
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;
+    stats.bufferBytes = m.bufferBytes;
+    stats.densityBytes = m.res.heterogeneous ? m.scene.material.density.values.size() * 4 : 0;
+    stats.stepCostBytes = m.res.heterogeneous ? m.spec.voxelCount() * 4 * m.res.channels : 0;
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
 
     stats.time = m.scene.time;

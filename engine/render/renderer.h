@@ -54,6 +54,12 @@ struct FrameStats {
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
+    // GPU memory: every buffer of the grid and the mesh (not the deform pass's own, nor images),
+    // and within it the density field's samples and the per-voxel step costs, both 0 for a
+    // homogeneous medium (16-byte placeholders stand in for them, counted in bufferBytes).
+    uint64_t bufferBytes = 0;
+    uint64_t densityBytes = 0;
+    uint64_t stepCostBytes = 0;
 };
 
 class Renderer {

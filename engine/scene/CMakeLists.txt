@@ -1,5 +1,5 @@
 # Scene: meshes (glTF loading, checking, welding, procedural shapes), materials and their density
-# fields, the scene file, and .npy output. CPU only; no Vulkan.
+# fields, the scene file, and .npy input and output. CPU only; no Vulkan.
 add_library(stepmap_scene STATIC
   mesh.cpp
   animation.cpp
@@ -8,7 +8,9 @@ add_library(stepmap_scene STATIC
   gltf_animation.cpp
   density.cpp
   scene.cpp
-  npy.cpp)
+  npy.cpp
+  npy_read.cpp
+  surface_distance.cpp)
 # Debian's libtinygltf.so already holds the tinygltf implementation, so no .cpp here defines
 # TINYGLTF_IMPLEMENTATION; the header is only included.
 target_link_libraries(stepmap_scene

@@ -1,8 +1,12 @@
-// Procedural density fields: a dense core, and marble veins from fractal value noise.
+// Density fields: a dense core, marble veins from fractal value noise, a shell by depth below the
+// surface, and .npy volumes.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "reference/reference.h"
 #include "scene/density.h"
+#include "scene/surface_distance.h"
 
 namespace stepmap {
 
@@ -87,6 +91,64 @@ DensityField bakeVeinDensity(const Bounds& box, int samples, const VeinDensity& 
         const float vein = std::pow(1.0f - std::fabs(std::sin(pi * veins.frequency * s)), 6.0f);
         return 1.0f + veins.contrast * vein;
     });
+}
+
+float shellDensityAtDepth(const ShellDensity& shell, float depth) {
+    float t;
+    if (shell.transition > 0.0f) {
+        const float lo = shell.thickness - 0.5f * shell.transition;
+        const float x = std::clamp((depth - lo) / shell.transition, 0.0f, 1.0f);
+        t = x * x * (3.0f - 2.0f * x);
+    } else {
+        t = depth < shell.thickness ? 0.0f : 1.0f;
+    }
+    return shell.outerDensity + (shell.innerDensity - shell.outerDensity) * t;
+}
+
+DensityField bakeShellDensity(const Mesh& mesh, int samples, const ShellDensity& shell) {
+    const Bounds bounds = mesh.bounds();
+    const glm::vec3 e = bounds.extent();
+    const float h = std::fmax(e.x, std::fmax(e.y, e.z)) / float(samples - 1);
+    DensityField field;
+    for (int a = 0; a < 3; ++a) // the 1e-4 keeps an extent of exactly k steps from rounding up
+        field.dims[a] = std::max(2, int(std::ceil(e[a] / h - 1e-4f)) + 1);
+    const glm::vec3 half = glm::vec3(field.dims - 1) * (0.5f * h);
+    field.boxMin = bounds.center() - half;
+    field.boxMax = bounds.center() + half;
+
+    // The samples are the voxel centres of this grid: inside = solid.
+    GridSpec spec;
+    spec.dims = field.dims;
+    spec.voxelSize = h;
+    spec.origin = field.boxMin - 0.5f * h;
+    std::vector<uint32_t> welded(mesh.indices.size());
+    for (size_t i = 0; i < welded.size(); ++i) welded[i] = mesh.weldIndex[mesh.indices[i]];
+    const reference::VoxelGrid solid = reference::voxelize(mesh.weldedPositions, welded, spec, mesh.boundaryEdges > 0);
+    const SurfaceDistance surface(mesh.weldedPositions, welded);
+    // Deeper than this, the density is innerDensity whatever the exact depth.
+    const float limit = shell.thickness + 0.5f * shell.transition;
+
+    field.values.resize(spec.voxelCount());
+    for (int z = 0; z < spec.dims.z; ++z)
+        for (int y = 0; y < spec.dims.y; ++y)
+            for (int x = 0; x < spec.dims.x; ++x) {
+                const size_t v = spec.index(x, y, z);
+                float density = shell.outerDensity;
+                if (solid.solid[v]) density = shellDensityAtDepth(shell, surface.distance(spec.center(x, y, z), limit));
+                field.values[v] = std::fmax(0.0f, density);
+            }
+    return field;
+}
+
+DensityField densityFromVolume(const Bounds& box, NpyVolume volume, float scale) {
+    DensityField field;
+    field.dims = volume.dims;
+    field.boxMin = box.min;
+    field.boxMax = box.max;
+    field.values = std::move(volume.values);
+    if (scale != 1.0f)
+        for (float& v : field.values) v *= scale;
+    return field;
 }
 
 } // namespace stepmap

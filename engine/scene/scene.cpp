@@ -206,15 +206,18 @@ glm::vec3 nonNegativeVec3(const json& v, const std::string& path) {
 
 // What the "density" object asks for; baked once the mesh (and so its bounds) is known.
 struct DensityRequest {
-    enum class Kind { Uniform, Core, Veins } kind = Kind::Uniform;
+    enum class Kind { Uniform, Core, Veins, Shell, Npy } kind = Kind::Uniform;
     int samples = 32;
     CoreDensity core;
     VeinDensity veins;
+    ShellDensity shell;
+    std::string file; // npy: as written in the scene file
+    float scale = 1.0f; // npy
 };
 
-int densitySamples(const json& d, const std::string& path) {
+int densitySamples(const json& d, const std::string& path, int fallback = 32) {
     const json* v = find(d, "samples");
-    if (!v) return 32;
+    if (!v) return fallback;
     int n = integer(*v, child(path, "samples"));
     if (n < 2 || n > 256) fail(child(path, "samples"), "must be in [2, 256], got " + std::to_string(n));
     return n;
@@ -223,7 +226,7 @@ int densitySamples(const json& d, const std::string& path) {
 DensityRequest readDensity(const json& d, const std::string& path) {
     if (!d.is_object()) fail(path, std::string("expected an object, got ") + d.type_name());
     const json* kindValue = find(d, "kind");
-    if (!kindValue) fail(child(path, "kind"), "required key is missing (\"uniform\", \"core\" or \"veins\")");
+    if (!kindValue) fail(child(path, "kind"), "required key is missing (\"uniform\", \"core\", \"veins\", \"shell\" or \"npy\")");
     const std::string kind = stringValue(*kindValue, child(path, "kind"));
     DensityRequest r;
     if (kind == "uniform") {
@@ -255,8 +258,30 @@ DensityRequest readDensity(const json& d, const std::string& path) {
             r.veins.seed = uint32_t(seed);
         }
         r.samples = densitySamples(d, path);
+    } else if (kind == "shell") {
+        checkKeys(d, path, {"kind", "thickness", "outer_density", "inner_density", "transition", "samples"});
+        r.kind = DensityRequest::Kind::Shell;
+        if (const json* v = find(d, "thickness"))
+            r.shell.thickness = above(number(*v, child(path, "thickness")), 0.0, child(path, "thickness"));
+        if (const json* v = find(d, "outer_density"))
+            r.shell.outerDensity = atLeast(number(*v, child(path, "outer_density")), 0.0, child(path, "outer_density"));
+        if (const json* v = find(d, "inner_density"))
+            r.shell.innerDensity = atLeast(number(*v, child(path, "inner_density")), 0.0, child(path, "inner_density"));
+        if (const json* v = find(d, "transition"))
+            r.shell.transition = atLeast(number(*v, child(path, "transition")), 0.0, child(path, "transition"));
+        r.samples = densitySamples(d, path, 64);
+    } else if (kind == "npy") {
+        checkKeys(d, path, {"kind", "file", "scale"});
+        r.kind = DensityRequest::Kind::Npy;
+        const json* file = find(d, "file");
+        if (!file) fail(child(path, "file"), "required key is missing (a .npy file, relative to the scene file)");
+        r.file = stringValue(*file, child(path, "file"));
+        if (r.file.empty()) fail(child(path, "file"), "must not be empty");
+        if (const json* v = find(d, "scale"))
+            r.scale = float(atLeast(number(*v, child(path, "scale")), 0.0, child(path, "scale")));
     } else {
-        fail(child(path, "kind"), "unknown density kind \"" + kind + "\" (expected uniform, core or veins)");
+        fail(child(path, "kind"),
+             "unknown density kind \"" + kind + "\" (expected uniform, core, veins, shell or npy)");
     }
     return r;
 }
@@ -603,6 +628,15 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     case DensityRequest::Kind::Veins:
         scene.material.density = bakeVeinDensity(box, density.samples, density.veins);
         break;
+    case DensityRequest::Kind::Shell:
+        scene.material.density = bakeShellDensity(scene.mesh, density.samples, density.shell);
+        break;
+    case DensityRequest::Kind::Npy: {
+        Expected<NpyVolume> volume = readNpyVolume(resolveMeshPath(density.file, baseDir));
+        if (!volume) fail("material.density.file", volume.error().message);
+        scene.material.density = densityFromVolume(box, std::move(volume).value(), density.scale);
+        break;
+    }
     }
     return scene;
 }

@@ -3,6 +3,7 @@
 #ifndef STEPMAP_SHARED_H
 #define STEPMAP_SHARED_H
 
+#include "density_shared.h"
 #include "glsl_cpp.h"
 
 SHADER_NS_BEGIN
@@ -32,6 +33,7 @@ struct GridParams {
     vec4 densityMin;  // heterogeneous: xyz = density box min (object frame), w unused
     vec4 densityMax;  // xyz = density box max
     ivec4 densityDims; // xyz = density samples per axis
+    DensityWarp densityWarp; // heterogeneous: from a deformed voxel back to the rest pose (density_shared.h)
 };
 
 // Propagation control block (host-visible). The step map is relaxed brick by brick: a round
@@ -70,7 +72,7 @@ struct VoxelizePush {
 SHADER_NS_END
 
 #ifdef __cplusplus
-static_assert(sizeof(stepmap::shader::GridParams) == 9 * 16);
+static_assert(sizeof(stepmap::shader::GridParams) == 17 * 16);
 static_assert(sizeof(stepmap::shader::PropagateControl) == 48);
 static_assert(sizeof(stepmap::shader::GridCounters) == 16);
 static_assert(sizeof(stepmap::shader::PropagatePush) == 16);

@@ -14,12 +14,12 @@ if [ ! -f "$build/build.ninja" ]; then
   CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DSTEPMAP_FUZZ=ON \
     -DSTEPMAP_BUILD_VIEWER=OFF -DSTEPMAP_BUILD_TESTS=ON || exit 2
 fi
-cmake --build "$build" --target fuzz_scene fuzz_gltf || exit 2
+cmake --build "$build" --target fuzz_scene fuzz_gltf fuzz_npy || exit 2
 echo "build done after $(( $(date +%s) - start )) s"
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/stepmap-fuzz.XXXXXX")
 status=0
-for target in fuzz_scene fuzz_gltf; do
+for target in fuzz_scene fuzz_gltf fuzz_npy; do
   name=${target#fuzz_}
   exe="$root/$build/tests/fuzz/$target"
   regress="$root/tests/fuzz/regressions/$target"

@@ -47,7 +47,7 @@ options:
                       exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
   --softmin T         soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact
                       step map): near-shortest paths add up; overrides the scene's "propagation"
-  --stats             print per-pass GPU milliseconds and voxel counts
+  --stats             print per-pass GPU milliseconds, voxel counts and GPU buffer memory
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help
@@ -73,6 +73,12 @@ void printStats(const stepmap::Renderer& r) {
                 s.weldedVertices, s.degenerateTriangles, s.boundaryEdges);
     if (r.animated()) std::printf("deformation at t = %.4g s (one loop takes %.4g s)\n", s.time, r.period());
     std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
+    auto kib = [](uint64_t bytes) { return double(bytes) / 1024.0; };
+    if (s.densityBytes == 0)
+        std::printf("memory %.1f KiB in buffers; homogeneous medium: no density field, no per-voxel step cost\n", kib(s.bufferBytes));
+    else
+        std::printf("memory %.1f KiB in buffers, of which density field %.1f KiB, per-voxel step cost %.1f KiB\n", kib(s.bufferBytes),
+                    kib(s.densityBytes), kib(s.stepCostBytes));
     double total = 0.0;
     for (const auto& p : s.passes) {
         std::printf("  %-10s %8.3f ms%s\n", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
