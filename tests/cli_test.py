@@ -2,13 +2,15 @@
 """End-to-end checks of the command-line tools, as a user runs them.
 
 - Every bad input in tests/data/bad/ (listed in its README with the message it must produce) makes
-  stepmap-render exit with status 1, print that message in one `error:` line, and write no image.
+  stepmap-render exit with status 1, print that message in one `error:` line, and write no image
+  (a bad .npy density volume through a scene file that names it).
 - Bad options (resolution below 2, unsupported output extension, missing output folder, a grid too
   big for the device, which names the largest N that fits) do too.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
 - A mesh with zero-area triangles renders, with one warning that counts them.
 - An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 - --deform/--time render deformed frames (different at two times); their mistakes are one line.
+- Scenes with a .npy density volume and a shell render; --stats shows the density field's memory.
 Usage: cli_test.py <path to stepmap-render>
 """
 import json
@@ -81,7 +83,13 @@ def main():
     check("bad-input table is not empty", len(cases) >= 10, f"{len(cases)} rows")
     for fname, substring in cases:
         path = os.path.join(BAD, fname)
-        args = [path] if fname.endswith(".json") else ["--mesh", path]
+        if fname.endswith(".npy"):  # a density volume: through a scene that names it
+            scene = os.path.join(tmp, "uses_" + fname + ".json")
+            with open(scene, "w") as f:
+                json.dump({"mesh": "procedural:sphere", "material": {"density": {"kind": "npy", "file": path}}}, f)
+            args = [scene]
+        else:
+            args = [path] if fname.endswith(".json") else ["--mesh", path]
         expect_error(render, f"bad input {fname}", args, substring, out)
     expect_error(render, "resolution below 2", ["--res", "1"], "at least 2", out)
     expect_error(render, "unsupported extension", [], "unsupported image format", os.path.join(tmp, "out.bmp"))
@@ -113,6 +121,20 @@ def main():
     soft = os.path.join(tmp, "soft.png")
     r = run(render, ["--softmin", "0.1", "--res", "12", "--stats", "--out", soft])
     check("--softmin runs the soft-min pass", r.returncode == 0 and os.path.exists(soft) and "softmin" in r.stdout, r.stderr)
+    # Density volumes and shells: a scene that names the committed .npy field renders, and --stats
+    # shows the density field's memory; a homogeneous medium keeps none.
+    field = os.path.join(ROOT, "tests", "data", "references", "fields", "strata_32.npy")
+    for kind, density, memory in [("npy", {"kind": "npy", "file": field, "scale": 0.5}, "density field 128.0 KiB"),
+                                  ("shell", {"kind": "shell", "thickness": 0.08, "samples": 24}, "density field 54.0 KiB"),
+                                  ("uniform", {"kind": "uniform"}, "homogeneous medium: no density field")]:
+        scene = os.path.join(tmp, f"sphere_{kind}.json")
+        with open(scene, "w") as f:
+            json.dump({"mesh": "procedural:sphere", "resolution": 16, "image": {"width": 64, "height": 64},
+                       "material": {"density": density}}, f)
+        image = os.path.join(tmp, f"sphere_{kind}.png")
+        r = run(render, [scene, "--stats", "--out", image])
+        check(f"density kind {kind} renders and --stats shows its memory",
+              r.returncode == 0 and os.path.exists(image) and memory in r.stdout, r.stderr + r.stdout)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -5,6 +5,7 @@
 
 #include "gpu_fixture.h"
 #include "render/renderer.h"
+#include "scene/density.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap {
@@ -124,6 +125,59 @@ TEST_F(RendererLive, RadianceOnlyDrawsVertexRadianceAlone) {
     EXPECT_GT(tinted, lit * 8 / 10) << lit << " lit pixels"; // not where the (white) specular highlight is
     (*r)->setRadianceOnly(false);
     EXPECT_EQ(frame(**r), normal);
+}
+
+} // namespace
+} // namespace stepmap
+
+namespace stepmap {
+namespace {
+
+// The density field changes live when it keeps its sample count: the frame is the one a renderer
+// made with the new field gives, on both paths, and the step cost reruns with all after it.
+TEST_F(RendererLive, SetMaterialTakesANewDensityFieldOfTheSameSize) {
+    const Bounds box = makeSphere().bounds();
+    Material before = defaultScene().material;
+    before.density = bakeVeinDensity(box, 16, VeinDensity{});
+    Material after = before;
+    after.density = bakeShellDensity(makeSphere(), 16, ShellDensity{0.1f, 3.0f, 0.3f, 0.05f});
+    ASSERT_EQ(after.density.values.size(), before.density.values.size());
+    for (bool cpu : {false, true}) {
+        SCOPED_TRACE(cpu ? "CPU reference path" : "GPU path");
+        RenderOptions options;
+        options.cpuReference = cpu;
+        auto live = Renderer::create(ctx(), scene(before), options);
+        auto fresh = Renderer::create(ctx(), scene(after), options);
+        ASSERT_TRUE(live && fresh);
+        std::vector<float> first = frame(**live);
+        Status s = (*live)->setMaterial(after);
+        ASSERT_TRUE(s.ok()) << s.error().message;
+        std::vector<float> changed = frame(**live);
+        EXPECT_EQ(changed, frame(**fresh)) << "setMaterial differs from a renderer made with the new field";
+        EXPECT_NE(changed, first) << "the new field did not show";
+        if (!cpu) {
+            EXPECT_EQ(ran(**live), (std::vector<std::string>{"voxelize", "light", "propagate", "radiance", "shade", "draw"}));
+        }
+    }
+}
+
+TEST_F(RendererLive, SetMaterialRefusesADensityFieldOfAnotherSize) {
+    Material veins = defaultScene().material;
+    veins.density = bakeVeinDensity(makeSphere().bounds(), 16, VeinDensity{});
+    auto r = Renderer::create(ctx(), scene(veins), {});
+    ASSERT_TRUE(r);
+    Material bigger = veins;
+    bigger.density = bakeVeinDensity(makeSphere().bounds(), 17, VeinDensity{});
+    Status s = (*r)->setMaterial(bigger);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("a density field of 4913 samples (the renderer holds 4096) needs a new Renderer"),
+              std::string::npos)
+        << s.error().message;
+    Material homogeneous = veins;
+    homogeneous.density = {};
+    s = (*r)->setMaterial(homogeneous);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("between a homogeneous and a heterogeneous medium"), std::string::npos) << s.error().message;
 }
 
 } // namespace

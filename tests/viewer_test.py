@@ -13,6 +13,7 @@ window:   under Xvfb (xvfb-run) on lavapipe the window opens, runs a few seconds
           resizes and writes a screenshot that shows the object and the panel. Skipped (exit 77)
           without xvfb-run.
 """
+import json
 import os
 import re
 import shutil
@@ -116,9 +117,16 @@ def headless(viewer, render):
     check("bad-input table is not empty", len(cases) >= 10, str(cases))
     for fname, substring in cases:
         path = os.path.join(bad, fname)
-        args = [path] if fname.endswith(".json") else ["--mesh", path]
+        if fname.endswith(".npy"):  # a density volume: through a scene that names it
+            scene = os.path.join(tmp, "uses_" + fname + ".json")
+            with open(scene, "w") as f:
+                json.dump({"mesh": "procedural:sphere", "material": {"density": {"kind": "npy", "file": path}}}, f)
+            args = [scene]
+        else:
+            args = [path] if fname.endswith(".json") else ["--mesh", path]
         expect_error(viewer, f"bad input {fname}", args + ["--headless", "--out", os.path.join(tmp, "d")], substring)
-    check("no stray output from bad runs", not os.path.exists(os.path.join(tmp, "d")), os.listdir(tmp))
+    check("no stray output from bad runs", not os.path.exists(os.path.join(tmp, "d")),
+          [n for n in os.listdir(tmp) if not n.startswith("uses_")])
 
     # A scene file starts the viewer where stepmap-render renders it (same renderer, same scene).
     scene = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "scenes", "sphere_side.json")

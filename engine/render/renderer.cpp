@@ -970,10 +970,19 @@ Status Renderer::setMaterial(const Material& material) {
     const Material& old = m.scene.material;
     if (material.isGrey() != old.isGrey())
         return makeError("setMaterial: switching between grey and RGB coefficients needs a new Renderer");
-    if (material.density.dims != old.density.dims || material.density.values != old.density.values ||
-        material.density.boxMin != old.density.boxMin || material.density.boxMax != old.density.boxMax)
-        return makeError("setMaterial: a different density field needs a new Renderer");
-    bool medium = material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g;
+    const bool newField = material.density.dims != old.density.dims || material.density.values != old.density.values ||
+                          material.density.boxMin != old.density.boxMin || material.density.boxMax != old.density.boxMax;
+    if (newField) {
+        if (material.isHeterogeneous() != old.isHeterogeneous())
+            return makeError("setMaterial: switching between a homogeneous and a heterogeneous medium needs a new Renderer");
+        if (material.density.values.size() != old.density.values.size())
+            return makeError("setMaterial: a density field of " + std::to_string(material.density.values.size()) +
+                             " samples (the renderer holds " + std::to_string(old.density.values.size()) + ") needs a new Renderer");
+        Status up = gpu::uploadBuffer(m.ctx, m.res.density, material.density.values.data(), material.density.values.size() * 4);
+        if (!up) return up;
+        (void)m.graph.touch(m.id.density);
+    }
+    bool medium = newField || material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g;
     bool lightInput = material.transmittance != old.transmittance;
     bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess;
     m.scene.material = material;

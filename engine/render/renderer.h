@@ -97,10 +97,13 @@ class Renderer {
     Status setLights(const std::vector<Light>& lights);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
-    // A new material with the same channel count (grey or RGB) and the same density field: sigma_s
-    // and sigma_a rerun the step cost and everything after it, T the light pass and after it,
-    // colour, specular and shininess only the draw. A change between grey and RGB or of the density
-    // field changes buffer sizes: that is an error, and the caller creates a new Renderer instead.
+    // A new material with the same channel count (grey or RGB): sigma_s, sigma_a and a new density
+    // field rerun the step cost and everything after it, T the light pass and after it, colour,
+    // specular and shininess only the draw. The density field may change (kind, parameters, box)
+    // as long as it keeps its number of samples (scene/density.h: the same `samples` for a
+    // procedural kind, the same array shape for a volume). A change between grey and RGB, between
+    // homogeneous and heterogeneous or of the field's sample count changes buffer sizes or
+    // pipelines: that is an error, and the caller creates a new Renderer instead.
     Status setMaterial(const Material& material);
     // Debug view: draw the per-vertex subsurface radiance alone (no material colour, light colour or
     // specular reflection). Only the draw pass reruns.
