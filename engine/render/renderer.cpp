@@ -982,7 +982,8 @@ Status Renderer::setMaterial(const Material& material) {
         if (!up) return up;
         (void)m.graph.touch(m.id.density);
     }
-    bool medium = newField || material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g;
+    bool medium = newField || material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g ||
+                  material.calibration != old.calibration; // the calibration sets the step cost and the radiance scale
     bool lightInput = material.transmittance != old.transmittance;
     bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess;
     m.scene.material = material;
