@@ -13,6 +13,7 @@ set(STEPMAP_SHADERS
   propagate_init.comp
   propagate_bricks.comp
   propagate_softmin.comp
+  propagate_multi_sources.comp
   radiance.comp
   shade.comp
   draw.vert

@@ -1,5 +1,6 @@
 #version 450
-// propagate (eq. 3), one round: one thread per (channel, brick) on this round's work list. The
+// propagate (eq. 3), one round: one thread per (channel, brick) on this round's work list (a
+// "channel" is one step map plane: a colour channel, or with several step maps a map's channel). The
 // thread loads its 4x4x4 brick and the one-voxel halo around it into registers, relaxes the brick
 // to local convergence with Gauss-Seidel sweeps, forwards then backwards,
 //     w(v) = min(w(v), w(u) + cost(v) * R(u, v))  over the 26 neighbours u that spread (w < cutoff),
@@ -33,10 +34,11 @@ layout(push_constant) uniform Push { PropagatePush push; };
 #define INF uintBitsToFloat(0x7f800000u)
 
 float cutoff;
-uint base;          // this channel's first voxel in stepMap and cost
+uint base;          // this step map's first voxel in stepMap
+uint costBase;      // its colour channel's first voxel in cost
 float uniformCost;  // homogeneous: this channel's cost per unit
 
-float ownCost(uint index) { return HETEROGENEOUS ? imageLoad(costTexels, int(base + index)).x : uniformCost; }
+float ownCost(uint index) { return HETEROGENEOUS ? imageLoad(costTexels, int(costBase + index)).x : uniformCost; }
 float ownW(uint index) { return imageLoad(stepMapTexels, int(base + index)).x; }
 void storeW(uint index, float value) { imageStore(stepMapTexels, int(base + index), vec4(value)); }
 
@@ -65,8 +67,12 @@ void visit(uint item, uint nextList) {
     ivec3 b = ivec3(int(brick) % bricks.x, (int(brick) / bricks.x) % bricks.y, int(brick) / (bricks.x * bricks.y));
     ivec3 origin = b * STEPMAP_BRICK;
     uvec2 solidMask = uvec2(work[maskOffset() + 2u * brick], work[maskOffset() + 2u * brick + 1u]);
+    // Several step maps (multi_shared.h) are maps x colour channels planes, map-major; the cost
+    // depends only on the colour channel.
+    uint colour = channel % uint(grid.counts.z);
     base = channel * push.value.y;
-    uniformCost = channel == 0u ? grid.medium.y : (channel == 1u ? grid.medium.z : grid.medium.w);
+    costBase = colour * push.value.y;
+    uniformCost = colour == 0u ? grid.medium.y : (colour == 1u ? grid.medium.z : grid.medium.w);
 
 #include "brick_load.glsl"
 

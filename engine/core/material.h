@@ -111,16 +111,21 @@ inline const char* lightTypeName(LightType t) {
 
 // Optical-depth cutoff: propagation stops where exp(-w) < cutoffRadiance. Default 1/1024.
 // A cutoff of 0 means "off": every reachable voxel gets its exact value.
-// How the step map is computed: the paper's exact shortest path, or the soft-min variant
-// (reference.h: softminPropagate) run after it with temperature > 0.
-enum class PropagationMethod { Exact, Softmin };
+// How the step map is computed: the paper's exact shortest path, the soft-min variant
+// (reference.h: softminPropagate) run after it with temperature > 0, or several exact step maps
+// summed in radiance (reference/multi.h, multi_shared.h): one per light, or `clusters` clusters
+// of a single light's sources.
+enum class PropagationMethod { Exact, Softmin, Multi };
 inline constexpr double kMaxSoftminTemperature = 10.0; // tau beyond this makes every path count alike
+inline constexpr int kMaxSourceClusters = 8;           // STEPMAP_MAX_STEP_MAPS (multi_shared.h)
 
 struct PropagationSettings {
     float cutoffRadiance = 1.0f / 1024.0f;
     PropagationMethod method = PropagationMethod::Exact;
     float temperature = 0.0f; // softmin: tau (optical depth); 0 is the exact method
+    int clusters = 4;         // multi with one light: source clusters, 1 to kMaxSourceClusters (1 is the paper's map)
     bool softmin() const { return method == PropagationMethod::Softmin && temperature > 0.0f; }
+    bool multi() const { return method == PropagationMethod::Multi; }
     float cutoffDepth() const {
         return cutoffRadiance > 0.0f ? -std::log(cutoffRadiance) : std::numeric_limits<float>::infinity();
     }

@@ -44,6 +44,13 @@ struct FrameResources {
     gpu::Buffer softStepMap;      // soft-min propagation only: s per voxel and channel (else a dummy)
     gpu::Buffer softminControl;   // soft-min propagation only: SoftminControl (host-visible)
     bool softmin = false;         // the radiance pass reads softStepMap instead of stepMap
+    // Several step maps (passes/multi.h): stepMap holds stepMaps * channels planes, map-major.
+    uint32_t stepMaps = 1;
+    bool perLightMaps = false;    // one map per light (else clusters of one light's sources)
+    gpu::Buffer mapSources;       // several maps: a per map and voxel (else a dummy)
+    gpu::Buffer mapAccum;         // per-light maps: one light's eq. (2) sums, as accum (else a dummy)
+    gpu::Buffer mapLights;        // per-light maps: one LightList per light, multiLightStride apart (host-visible)
+    gpu::Buffer multiShares;      // MultiShares: the clusters' share sums (host-visible; always made, radiance binds it)
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)
@@ -52,6 +59,7 @@ struct FrameResources {
     bool robustVoxelization = false; // open mesh: vote of parity along x, y and z
     uint32_t channels = 1;
 
+    uint32_t stepMapPlanes() const { return channels * stepMaps; }
     uint32_t voxelCount() const { return uint32_t(grid.dims.x) * uint32_t(grid.dims.y) * uint32_t(grid.dims.z); }
 };
 

@@ -74,13 +74,13 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
         init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
         vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
         transferToComputeBarrier(ctx, cmd);
-        shader::PropagatePush push{{0, r.voxelCount(), bricks, r.channels}};
+        shader::PropagatePush push{{0, r.voxelCount(), bricks, r.stepMapPlanes()}};
         gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
-        shader::PropagatePush push{{round, r.voxelCount(), bricks, r.channels}};
+        shader::PropagatePush push{{round, r.voxelCount(), bricks, r.stepMapPlanes()}};
         gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels}, &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.control.buffer, args);

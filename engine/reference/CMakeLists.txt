@@ -5,6 +5,7 @@ add_library(stepmap_reference STATIC
   medium.cpp
   propagate.cpp
   softmin.cpp
+  multi.cpp
   shade.cpp
   deform.cpp
 )

@@ -20,16 +20,20 @@ void propagate(const PropagationSettings& settings, VoxelGrid& grid) {
     const size_t count = spec.voxelCount();
     const float cutoffDepth = settings.cutoffDepth();
     const glm::vec3 lengths = stepLengths(spec.voxelSize);
-    grid.w.assign(size_t(grid.channels) * count, kInfinity);
+    const bool several = !grid.mapSources.empty();
+    const int maps = several ? grid.maps : 1;
+    grid.w.assign(size_t(maps) * size_t(grid.channels) * count, kInfinity);
 
     using Entry = std::pair<float, size_t>; // (w, voxel index); ties pop the lower index first
-    for (int c = 0; c < grid.channels; ++c) {
-        float* w = grid.w.data() + size_t(c) * count;
+    for (int plane = 0; plane < maps * grid.channels; ++plane) {
+        const int c = plane % grid.channels;
+        const float* a = several ? grid.mapSources.data() + size_t(plane / grid.channels) * count : grid.a.data();
+        float* w = grid.w.data() + size_t(plane) * count;
         const float* stepCost = grid.cost.data() + size_t(c) * count;
         std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> frontier;
         for (size_t v = 0; v < count; ++v) {
-            if (grid.a[v] < kInfinity) {
-                w[v] = grid.a[v];
+            if (a[v] < kInfinity) {
+                w[v] = a[v];
                 frontier.push({w[v], v});
             }
         }
@@ -62,9 +66,23 @@ void propagate(const PropagationSettings& settings, VoxelGrid& grid) {
 
 void radiance(const PropagationSettings& settings, VoxelGrid& grid) {
     const float cutoffDepth = settings.cutoffDepth();
-    grid.radiance.resize(grid.w.size());
-    for (size_t i = 0; i < grid.w.size(); ++i)
-        grid.radiance[i] = grid.w[i] < cutoffDepth ? std::exp(-grid.w[i]) : 0.0f; // eq. (5)
+    if (grid.mapSources.empty()) {
+        grid.radiance.resize(grid.w.size());
+        for (size_t i = 0; i < grid.w.size(); ++i)
+            grid.radiance[i] = grid.w[i] < cutoffDepth ? std::exp(-grid.w[i]) : 0.0f; // eq. (5)
+        return;
+    }
+    // Several step maps (multi_shared.h): sum_k weight_k exp(-w_k), as radiance.comp adds them.
+    const size_t planeSize = size_t(grid.channels) * grid.spec.voxelCount();
+    grid.radiance.assign(planeSize, 0.0f);
+    for (int k = 0; k < grid.maps; ++k) {
+        const float* w = grid.w.data() + size_t(k) * planeSize;
+        const float weight = grid.mapWeights[size_t(k)];
+        for (size_t i = 0; i < planeSize; ++i) {
+            float term = w[i] < cutoffDepth ? std::exp(-w[i]) : 0.0f;
+            grid.radiance[i] += weight * term;
+        }
+    }
 }
 
 } // namespace stepmap::reference

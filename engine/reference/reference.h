@@ -30,6 +30,12 @@ struct VoxelGrid {
     std::vector<float> w;          // the step map (optical depth); +inf where unreached
     std::vector<float> radiance;   // eq. (5): exp(-w) where w < cutoff depth, else 0
     std::vector<float> exactW;     // soft-min propagation only: the exact step map w* it started from (else empty)
+    // Several step maps (reference/multi.h) only: `maps` step maps, w then holds maps * channels
+    // blocks (map k, channel c at (k * channels + c) * voxelCount()), each started from its own
+    // sources mapSources (block k); radiance keeps `channels` blocks, the weighted sum over the maps.
+    int maps = 1;
+    std::vector<float> mapSources; // a per map and voxel (empty: one map, from a)
+    std::vector<float> mapWeights; // weight_k of each map's exp(-w_k) in the radiance
 };
 
 // Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
@@ -81,6 +87,8 @@ float sampleDensity(const DensityField& field, glm::vec3 p);
 // float values voxelSize, voxelSize * 1.41421356f, voxelSize * 1.73205081f (stepLengths()).
 // w(v) = fl(w(u) + fl(cost(v) * R)). Voxels whose w reaches the cutoff depth are not expanded, so
 // every voxel with w < cutoff is exact and every other holds a value >= cutoff, or +inf.
+// Several step maps (mapSources set): maps * channels step maps, map k's from mapSources block k,
+// channel c's with cost block c.
 void propagate(const PropagationSettings& settings, VoxelGrid& grid);
 
 // Soft-min propagation (issue 6, README "Where the paper had to be interpreted"): replaces the
@@ -98,7 +106,8 @@ void softminPropagate(float temperature, const PropagationSettings& settings, Vo
 // The three step lengths of the 26-neighbourhood, in world units, as floats (face, edge, corner).
 glm::vec3 stepLengths(float voxelSize);
 
-// eq. (5): radiance = exp(-w) where w < cutoff depth, else 0.
+// eq. (5): radiance = exp(-w) where w < cutoff depth, else 0. With several step maps (maps > 1 or
+// mapSources set), per channel the sum over the maps k of mapWeights[k] * that, in float, in order.
 void radiance(const PropagationSettings& settings, VoxelGrid& grid);
 
 // Per-vertex shading, eq. (6) in its normalised reading (PAPER.md): for a vertex x (grid frame),

@@ -16,6 +16,7 @@
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
+#include "passes/multi.h"
 #include "passes/softmin.h"
 #include "render/light_list.h"
 #include "passes/propagate.h"
@@ -23,6 +24,7 @@
 #include "passes/shade.h"
 #include "passes/voxelize.h"
 #include "render/deform_frame.h"
+#include "reference/multi.h"
 
 namespace stepmap {
 
@@ -81,6 +83,7 @@ struct Renderer::Impl {
     passes::LightPass light;
     passes::PropagatePass propagate;
     passes::SoftminPass softmin;
+    passes::MultiPass multi; // several step maps only
     passes::RadiancePass radiance;
     passes::ShadePass shade;
     passes::DrawPass draw;
@@ -97,7 +100,7 @@ struct Renderer::Impl {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
         graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
-            sourceCounters, control, propagateWork, softStepMap, softminControl,
+            sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
     graph::PassId propagatePass;
@@ -131,6 +134,7 @@ struct Renderer::Impl {
         passes::destroyLightPass(ctx, light);
         passes::destroyPropagatePass(ctx, propagate);
         if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
+        passes::destroyMultiPass(ctx, multi);
         passes::destroyRadiancePass(ctx, radiance);
         passes::destroyShadePass(ctx, shade);
         passes::destroyDrawPass(ctx, draw);
@@ -151,6 +155,7 @@ struct Renderer::Impl {
                 &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
                 &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
                 &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
+                &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
                 &res.vertexRadiance, &res.voxelCounters,
                 &res.sourceCounters, &res.shadeCounters};
     }
@@ -189,6 +194,7 @@ struct Renderer::Impl {
         std::memcpy(res.gridParams.mapped, &p, sizeof(p));
         shader::LightList lights = lightFrame().list;
         std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
+        if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
     }
 
     GridSpec spec;
@@ -242,6 +248,7 @@ struct Renderer::Impl {
         };
         using gpu::MemoryKind;
         uint64_t perChannel = v * 4 * res.channels;
+        const bool multiMaps = scene.propagation.multi();
         // The deform pass writes the grid origin and the draw buffers, and reads the weld ids.
         const VkBufferUsageFlags deformed = animated ? SB : 0;
         Item items[] = {
@@ -264,12 +271,17 @@ struct Renderer::Impl {
             {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
             {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
             {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
-            {&res.stepMap, perChannel, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
+            {&res.stepMap, perChannel * res.stepMaps, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
-            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.channels) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
+            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.stepMapPlanes()) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
             {&res.softStepMap, res.softmin ? perChannel : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "softStepMap"},
             {&res.softminControl, sizeof(shader::SoftminControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "softminControl"},
+            {&res.mapSources, multiMaps ? v * 4 * res.stepMaps : 16, SB, MemoryKind::DeviceLocal, "mapSources"},
+            {&res.mapAccum, res.perLightMaps ? v * 16 : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "mapLightSums"},
+            {&res.mapLights, res.perLightMaps ? passes::multiLightStride(ctx) * res.stepMaps : 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+             MemoryKind::HostVisible, "mapLights"},
+            {&res.multiShares, sizeof(shader::MultiShares), SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible, "multiShares"},
             {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
             {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
             {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
@@ -361,6 +373,9 @@ struct Renderer::Impl {
         id.radiance = buffer("voxelRadiance", res.radiance);
         id.softStepMap = buffer("softStepMap", res.softStepMap);
         id.softminControl = buffer("softminControl", res.softminControl);
+        id.mapSources = buffer("mapSources", res.mapSources);
+        id.mapAccum = buffer("mapLightSums", res.mapAccum);
+        id.multiShares = buffer("multiShares", res.multiShares);
         id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
         id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
         id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -399,6 +414,27 @@ struct Renderer::Impl {
                 .write(id.sourceDepth, Usage::StorageWrite)
                 .write(id.stepMap, Usage::StorageWrite)
                 .write(id.sourceCounters, Usage::StorageWrite);
+            if (scene.propagation.multi()) {
+                graph.addPass("multisources",
+                              [this](graph::PassContext& pc) {
+                                  glm::vec3 tangent, bitangent;
+                                  const glm::vec3 centre = spec.origin + glm::vec3(spec.dims) * (spec.voxelSize * 0.5f);
+                                  reference::clusterFrame(lightFrame().list, centre, tangent, bitangent);
+                                  passes::recordMultiSources(ctx, commandBuffer(pc), multi, res, tangent, bitangent);
+                                  restartPropagation = true; // the maps' sources were written again
+                              })
+                    .read(id.geometry, Usage::ParameterRead)
+                    .read(id.lightParam, Usage::ParameterRead)
+                    .read(id.weldedPositions, Usage::StorageRead)
+                    .read(id.weldedIndices, Usage::StorageRead)
+                    .read(id.flags, Usage::StorageRead)
+                    .read(id.surfaceBits, Usage::StorageRead)
+                    .read(id.sourceDepth, Usage::StorageRead)
+                    .write(id.stepMap, Usage::StorageWrite) // every plane, so propagate follows it
+                    .write(id.mapAccum, Usage::StorageReadWrite)
+                    .write(id.mapSources, Usage::StorageWrite)
+                    .write(id.multiShares, Usage::StorageReadWrite);
+            }
             propagatePass = graph
                                 .addPass("propagate",
                                          [this](graph::PassContext& pc) {
@@ -436,10 +472,12 @@ struct Renderer::Impl {
                                   .write(id.softStepMap, Usage::StorageReadWrite)
                                   .write(id.softminControl, Usage::StorageReadWrite);
             }
-            graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); })
-                .read(id.cutoff, Usage::ParameterRead)
+            auto radiancePass =
+                graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); });
+            radiancePass.read(id.cutoff, Usage::ParameterRead)
                 .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
                 .write(id.radiance, Usage::StorageWrite);
+            if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
             graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
                 .read(id.geometry, Usage::ParameterRead)
                 .read(id.weldedPositions, Usage::StorageRead)
@@ -618,6 +656,8 @@ struct Renderer::Impl {
         cpuGrid.channels = int(res.channels);
         reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), identity(), cpuGrid);
+        if (scene.propagation.multi())
+            reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
         if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
         reference::radiance(scene.propagation, cpuGrid);
@@ -661,6 +701,9 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.res.heterogeneous = scene.material.isHeterogeneous();
     m.res.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
     m.res.softmin = scene.propagation.softmin();
+    const reference::StepMapPlan plan = reference::planStepMaps(scene.propagation, int(scene.lights().size()));
+    m.res.stepMaps = uint32_t(plan.maps);
+    m.res.perLightMaps = plan.perLight;
     m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
     m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
     m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
@@ -680,9 +723,10 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     } else {
         m.spec = fitGrid(bounds, scene.resolution);
     }
-    if (!gridFits(ctx, m.spec, int(m.res.channels), m.res.heterogeneous)) {
-        int best = largestFittingResolution(ctx, bounds, int(m.res.channels), m.res.heterogeneous);
-        GridFootprint f = gridFootprint(m.spec, int(m.res.channels), m.res.heterogeneous);
+    // Several step maps multiply the per-channel buffers' size (counted as more channels: an upper bound).
+    if (!gridFits(ctx, m.spec, int(m.res.stepMapPlanes()), m.res.heterogeneous)) {
+        int best = largestFittingResolution(ctx, bounds, int(m.res.stepMapPlanes()), m.res.heterogeneous);
+        GridFootprint f = gridFootprint(m.spec, int(m.res.stepMapPlanes()), m.res.heterogeneous);
         return makeError("resolution " + std::to_string(scene.resolution) + " needs a " + std::to_string(m.spec.dims.x) + "x" +
                          std::to_string(m.spec.dims.y) + "x" + std::to_string(m.spec.dims.z) + " grid (" +
                          std::to_string(f.total >> 20) + " MiB) which does not fit this device (" +
@@ -713,7 +757,12 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
             if (!sm) return sm.error();
             m.softmin = *sm;
         }
-        auto r = passes::createRadiancePass(ctx);
+        if (scene.propagation.multi()) {
+            auto mp = passes::createMultiPass(ctx, m.res.perLightMaps);
+            if (!mp) return mp.error();
+            m.multi = *mp;
+        }
+        auto r = passes::createRadiancePass(ctx, m.res.stepMaps, scene.propagation.multi() && !m.res.perLightMaps);
         if (!r) return r.error();
         m.radiance = *r;
         auto sh = passes::createShadePass(ctx, m.res.channels == 3);
@@ -871,7 +920,14 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), v * 4 * c))) return s.error();
+    if (m.scene.propagation.multi()) {
+        g.maps = int(m.res.stepMaps);
+        g.w.resize(v * c * m.res.stepMaps);
+        g.mapSources.resize(v * m.res.stepMaps);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.mapSources, g.mapSources.data(), g.mapSources.size() * 4))) return s.error();
+        g.mapWeights = passes::multiWeights(m.res);
+    }
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), g.w.size() * 4))) return s.error();
     if (m.res.softmin) {
         g.exactW.resize(v * c);
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
@@ -926,6 +982,9 @@ Status Renderer::setLights(const std::vector<Light>& lights) {
     if (lights.size() > STEPMAP_MAX_LIGHTS)
         return makeError("setLights: " + std::to_string(lights.size()) + " lights; at most " + std::to_string(STEPMAP_MAX_LIGHTS) +
                          " are supported");
+    const reference::StepMapPlan plan = reference::planStepMaps(m.scene.propagation, int(lights.size()));
+    if (uint32_t(plan.maps) != m.res.stepMaps || plan.perLight != m.res.perLightMaps)
+        return makeError("setLights: with several step maps (one per light) a change of the light count needs a new Renderer");
     m.scene.light = lights[0];
     m.scene.moreLights.assign(lights.begin() + 1, lights.end());
     m.writeGridParams();

@@ -347,12 +347,20 @@ void readLight(const json& l, const std::string& path, Light& light) {
 
 // "propagation": which step map (docs/scene-format.md).
 void readPropagation(const json& p, PropagationSettings& settings) {
-    checkKeys(p, "propagation", {"method", "temperature"});
+    checkKeys(p, "propagation", {"method", "temperature", "clusters"});
     if (const json* v = find(p, "method")) {
         std::string method = stringValue(*v, "propagation.method");
         if (method == "exact") settings.method = PropagationMethod::Exact;
         else if (method == "softmin") settings.method = PropagationMethod::Softmin;
-        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact or softmin)");
+        else if (method == "multi") settings.method = PropagationMethod::Multi;
+        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact, softmin or multi)");
+    }
+    if (const json* c = find(p, "clusters")) {
+        if (settings.method != PropagationMethod::Multi) fail("propagation.clusters", "only for method \"multi\"");
+        int k = integer(*c, "propagation.clusters");
+        if (k < 1 || k > kMaxSourceClusters)
+            fail("propagation.clusters", "must be in [1, " + std::to_string(kMaxSourceClusters) + "], got " + std::to_string(k));
+        settings.clusters = k;
     }
     const json* t = find(p, "temperature");
     if (settings.method == PropagationMethod::Softmin && !t)

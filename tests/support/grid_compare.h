@@ -63,6 +63,10 @@ inline void expectGridsMatch(const reference::VoxelGrid& gpu, const reference::V
         } else if (!(gpu.w[i] >= cutoffDepth)) {
             w.add(i, gpu.w[i], cpu.w[i]);
         }
+    }
+    // Several step maps: w holds every map, radiance their sum (fewer values).
+    EXPECT_EQ(gpu.radiance.size(), cpu.radiance.size());
+    for (size_t i = 0; i < cpu.radiance.size() && i < gpu.radiance.size(); ++i) {
         if (!closeEnough(gpu.radiance[i], cpu.radiance[i], 1e-4, 1e-6))
             radiance.add(i, gpu.radiance[i], cpu.radiance[i]);
     }

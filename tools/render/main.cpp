@@ -47,6 +47,10 @@ options:
                       exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
   --softmin T         soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact
                       step map): near-shortest paths add up; overrides the scene's "propagation"
+  --multi K           several step maps summed in radiance: one per light when the scene has
+                      several lights, else K clusters (1 to 8; 1 = the paper's step map) of the
+                      light's entry points, each weighted by its share of the entering light;
+                      overrides the scene's "propagation"
   --stats             print per-pass GPU milliseconds and voxel counts
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
@@ -86,6 +90,7 @@ void printStats(const stepmap::Renderer& r) {
 
 int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
+    int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
     int res = -1, msaa = 1, width = -1, height = -1;
     float cutoff = -1.0f;
@@ -107,7 +112,8 @@ int main(int argc, char** argv) {
             return 0;
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
-                   a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin") {
+                   a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" ||
+                   a == "--multi") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -124,6 +130,12 @@ int main(int argc, char** argv) {
                 if (!stepmap::cli::parseFloat(v, t) || !(t >= 0.0f && t <= float(stepmap::kMaxSoftminTemperature)))
                     return usageError("--softmin: expected a temperature in [0, 10], got \"" + std::string(v) + "\"");
                 softmin = t;
+            }
+            else if (a == "--multi") {
+                int k = 0;
+                if (!stepmap::cli::parseInt(v, k) || k < 1 || k > stepmap::kMaxSourceClusters)
+                    return usageError("--multi: expected a cluster count from 1 to 8, got \"" + std::string(v) + "\"");
+                multi = k;
             }
             else if (a == "--device") device = v;
             else if (a == "--deform") {
@@ -212,6 +224,10 @@ int main(int argc, char** argv) {
     if (softmin >= 0.0f) {
         scene.propagation.method = stepmap::PropagationMethod::Softmin;
         scene.propagation.temperature = softmin;
+    }
+    if (multi > 0) {
+        scene.propagation.method = stepmap::PropagationMethod::Multi;
+        scene.propagation.clusters = multi;
     }
     if (!sceneDumpDir.empty()) {
         stepmap::Status dumped = stepmap::dumpScene(sceneDumpDir, scene);

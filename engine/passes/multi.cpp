@@ -1,0 +1,111 @@
+#include "passes/multi.h"
+
+#include <cstring>
+
+namespace stepmap::passes {
+namespace {
+
+// The previous light's sources dispatch read mapAccum; the next fill overwrites it.
+void computeToTransferBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &mb;
+    ctx.cmdPipelineBarrier2(cmd, &dep);
+}
+
+float fixedToFloat(uint32_t lo, uint32_t hi) { return float(hi) * 4294967296.0f + float(lo); }
+
+} // namespace
+
+Expected<MultiPass> createMultiPass(const gpu::Context& ctx, bool perLight) {
+    MultiPass p;
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    if (perLight) {
+        auto accumulate =
+            gpu::createComputePipeline(ctx, {"light_accumulate.comp", {UB, SB, SB, SB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        if (!accumulate) return accumulate.error();
+        p.accumulate = *accumulate;
+    }
+    auto sources = gpu::createComputePipeline(
+        ctx, {"propagate_multi_sources.comp", {UB, SB, SB, SB, SB, SB, SB}, sizeof(shader::MultiPush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!sources) return sources.error();
+    p.sources = *sources;
+    return p;
+}
+
+void destroyMultiPass(const gpu::Context& ctx, MultiPass& p) {
+    if (p.accumulate.pipeline) gpu::destroyComputePipeline(ctx, p.accumulate);
+    if (p.sources.pipeline) gpu::destroyComputePipeline(ctx, p.sources);
+}
+
+VkDeviceSize multiLightStride(const gpu::Context& ctx) {
+    VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minUniformBufferOffsetAlignment, 16);
+    return (sizeof(shader::LightList) + align - 1) / align * align;
+}
+
+void writeMultiLights(const gpu::Context& ctx, FrameResources& r, const shader::LightList& lights) {
+    if (!r.mapLights.mapped) return;
+    const VkDeviceSize stride = multiLightStride(ctx);
+    for (int k = 0; k < lights.count.x && k < int(r.stepMaps); ++k) {
+        shader::LightList one{};
+        one.count = glm::ivec4(1, 0, 0, 0);
+        one.lights[0] = lights.lights[k];
+        std::memcpy(static_cast<char*>(r.mapLights.mapped) + VkDeviceSize(k) * stride, &one, sizeof one);
+    }
+}
+
+void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& p, const FrameResources& r,
+                        glm::vec3 tangent, glm::vec3 bitangent) {
+    const uint32_t planes = r.stepMaps;
+    shader::MultiPush push{};
+    push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, r.channels);
+    push.tangent = glm::vec4(tangent, 0.0f);
+    push.bitangent = glm::vec4(bitangent, 0.0f);
+    if (!r.perLightMaps) {
+        vkCmdFillBuffer(cmd, r.multiShares.buffer, 0, VK_WHOLE_SIZE, 0);
+        transferToComputeBarrier(ctx, cmd);
+        gpu::bindCompute(ctx, cmd, p.sources,
+                         {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources}, &push);
+        gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
+        return;
+    }
+    const VkDeviceSize stride = multiLightStride(ctx);
+    for (uint32_t k = 0; k < planes; ++k) {
+        if (k > 0) computeToTransferBarrier(ctx, cmd);
+        vkCmdFillBuffer(cmd, r.mapAccum.buffer, 0, VK_WHOLE_SIZE, 0);
+        transferToComputeBarrier(ctx, cmd);
+        gpu::bindCompute(ctx, cmd, p.accumulate,
+                         {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.surfaceBits, &r.mapAccum,
+                          gpu::BufferBinding(r.mapLights, VkDeviceSize(k) * stride, sizeof(shader::LightList))});
+        gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+        push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, r.channels);
+        gpu::bindCompute(ctx, cmd, p.sources,
+                         {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources}, &push);
+        gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
+    }
+}
+
+std::vector<float> multiWeights(const FrameResources& r) {
+    std::vector<float> weights(r.stepMaps, 1.0f);
+    if (r.perLightMaps || !r.multiShares.mapped) return weights;
+    const auto* shares = static_cast<const shader::MultiShares*>(r.multiShares.mapped);
+    std::vector<uint64_t> sums(r.stepMaps);
+    uint64_t total = 0;
+    for (uint32_t k = 0; k < r.stepMaps; ++k) {
+        glm::uvec4 pair = shares->sums[k / 2];
+        sums[k] = k % 2 == 0 ? (uint64_t(pair.y) << 32 | pair.x) : (uint64_t(pair.w) << 32 | pair.z);
+        total += sums[k];
+    }
+    const float all = fixedToFloat(uint32_t(total), uint32_t(total >> 32));
+    for (uint32_t k = 0; k < r.stepMaps; ++k)
+        if (all > 0.0f) weights[k] = fixedToFloat(uint32_t(sums[k]), uint32_t(sums[k] >> 32)) / all;
+    return weights;
+}
+
+} // namespace stepmap::passes
