@@ -113,6 +113,11 @@ def main():
     soft = os.path.join(tmp, "soft.png")
     r = run(render, ["--softmin", "0.1", "--res", "12", "--stats", "--out", soft])
     check("--softmin runs the soft-min pass", r.returncode == 0 and os.path.exists(soft) and "softmin" in r.stdout, r.stderr)
+    r = run(render, ["--multi", "9"])
+    check("--multi out of range exits 2", r.returncode == 2 and "--multi: expected a cluster count from 1 to 8" in r.stderr, r.stderr)
+    several = os.path.join(tmp, "multi.png")
+    r = run(render, ["--multi", "3", "--res", "12", "--stats", "--out", several])
+    check("--multi runs the several-maps pass", r.returncode == 0 and os.path.exists(several) and "multisources" in r.stdout, r.stderr)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -115,13 +115,26 @@ TEST(ScenePropagation, MethodAndTemperature) {
         R"({"mesh": "procedural:torus", "propagation": {"method": "exact"}, "cutoff": 0.01})", "e.json", ".");
     ASSERT_TRUE(e);
     EXPECT_EQ(e->propagation.cutoffRadiance, 0.01f); // the cutoff key still applies
+    Expected<Scene> m =
+        parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "multi", "clusters": 6}})", "m.json", ".");
+    ASSERT_TRUE(m) << m.error().message;
+    EXPECT_TRUE(m->propagation.multi());
+    EXPECT_EQ(m->propagation.clusters, 6);
+    Expected<Scene> md = parseScene(R"({"mesh": "procedural:torus", "propagation": {"method": "multi"}})", "md.json", ".");
+    ASSERT_TRUE(md);
+    EXPECT_EQ(md->propagation.clusters, 4); // the default
 }
 
 TEST(ScenePropagation, ErrorsNameTheKeyPath) {
     const std::vector<std::pair<std::string, std::string>> cases = {
         {R"("propagation": 1)", "propagation: expected an object, got number"},
         {R"("propagation": {"method": "fast"})",
-         "propagation.method: unknown method \"fast\" (expected exact or softmin)"},
+         "propagation.method: unknown method \"fast\" (expected exact, softmin or multi)"},
+        {R"("propagation": {"clusters": 2})", "propagation.clusters: only for method \"multi\""},
+        {R"("propagation": {"method": "multi", "clusters": 9})", "propagation.clusters: must be in [1, 8], got 9"},
+        {R"("propagation": {"method": "multi", "clusters": 0})", "propagation.clusters: must be in [1, 8], got 0"},
+        {R"("propagation": {"method": "multi", "clusters": 2.5})", "propagation.clusters"},
+        {R"("propagation": {"method": "multi", "temperature": 1})", "propagation.temperature: only for method \"softmin\""},
         {R"("propagation": {"method": "softmin"})",
          "propagation.temperature: required for method \"softmin\""},
         {R"("propagation": {"temperature": 1})", "propagation.temperature: only for method \"softmin\""},

@@ -54,6 +54,8 @@ options:
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
   --density KIND    material density: none (homogeneous, the default), core or veins
                     (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
+  --multi K         several step maps (propagation "multi"): one per light when the scene has
+                    several lights, else K source clusters (1 to 8); rows are named model/multiK
   --deform          deform the mesh every frame: a glTF file's own animation (skins, morph
                     targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
                     full frames then advance the time by 1/60 s each, so the deform pass and
@@ -211,6 +213,7 @@ struct Settings {
     float cutoff = -1.0f; // < 0: the scene's default
     bool deform = false;
     std::string density = "none";
+    int multi = 0; // --multi: 0 when not given
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -238,13 +241,18 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     scene.resolution = res;
     if (!model.scene || set.sizeGiven) scene.imageSize = set.size;
     if (set.cutoff >= 0.0f) scene.propagation.cutoffRadiance = set.cutoff;
+    if (set.multi > 0) {
+        scene.propagation.method = PropagationMethod::Multi;
+        scene.propagation.clusters = set.multi;
+    }
     if (set.deform) scene.deform = benchDeform(scene.mesh);
     if (set.density == "core") scene.material.density = bakeCoreDensity(model.mesh.bounds(), 32, CoreDensity{});
     if (set.density == "veins") scene.material.density = bakeVeinDensity(model.mesh.bounds(), 32, VeinDensity{});
 
     Row row;
     row.deform = deformKindName(scene.deform.kind);
-    row.model = model.name + (set.density == "none" ? "" : "/" + set.density);
+    row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
+                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "");
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
@@ -518,7 +526,7 @@ int main(int argc, char** argv) {
             deform = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
-                   a == "--scene") {
+                   a == "--scene" || a == "--multi") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -553,6 +561,9 @@ int main(int argc, char** argv) {
             } else if (a == "--cutoff") {
                 if (!cli::parseFloat(v, set.cutoff) || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
+            } else if (a == "--multi") {
+                if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
+                    return fail("--multi " + v + ": must be a cluster count from 1 to 8");
             } else if (a == "--density") {
                 if (v != "none" && v != "core" && v != "veins")
                     return fail("--density " + v + ": must be none, core or veins");
