@@ -12,6 +12,7 @@ set(STEPMAP_SHADERS
   light_sources.comp
   propagate_init.comp
   propagate_bricks.comp
+  propagate_bricks_rgb.comp
   propagate_softmin.comp
   propagate_multi_sources.comp
   radiance.comp
@@ -30,7 +31,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(brick_glsl ${gen}/glsl)
 set(brick_outputs ${brick_glsl}/brick_load.glsl ${brick_glsl}/brick_forward.glsl ${brick_glsl}/brick_backward.glsl
                   ${brick_glsl}/brick_store.glsl ${brick_glsl}/brick_activate.glsl
-                  ${brick_glsl}/brick_changes.glsl)
+                  ${brick_glsl}/brick_changes.glsl
+                  ${brick_glsl}/brick_rgb_load.glsl ${brick_glsl}/brick_rgb_forward.glsl ${brick_glsl}/brick_rgb_backward.glsl
+                  ${brick_glsl}/brick_rgb_store.glsl ${brick_glsl}/brick_rgb_activate.glsl ${brick_glsl}/brick_rgb_changes.glsl)
 add_custom_command(
   OUTPUT ${brick_outputs}
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_brick_relax.py ${brick_glsl}

@@ -8,15 +8,17 @@
 
 namespace stepmap::passes {
 
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs) {
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs,
+                                            bool rgbTogether) {
     PropagatePass p;
+    p.rgbTogether = rgbTogether;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
     auto init = gpu::createComputePipeline(ctx, {"propagate_init.comp", {UB, TB, SB, SB}, sizeof(shader::PropagatePush),
                                                  {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!init) return init.error();
     p.init = *init;
-    auto bricks = gpu::createComputePipeline(ctx, {"propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
+    auto bricks = gpu::createComputePipeline(ctx, {rgbTogether ? "propagate_bricks_rgb.comp" : "propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
                                                    {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous, /* MAX_SWEEP_PAIRS = */ std::max(sweepPairs, 1u)}});
     if (!bricks) return bricks.error();
     p.bricks = *bricks;
@@ -37,6 +39,10 @@ uint32_t propagateBrickCount(glm::ivec3 dims) {
 uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
     // state and two work lists per (channel, brick), a solid mask (two words) per brick
     return uint64_t(brickCount) * (3u * channels + 2u);
+}
+
+uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether) {
+    return rgbTogether && r.channels == 3 ? r.stepMaps : r.stepMapPlanes();
 }
 
 Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
@@ -69,18 +75,19 @@ void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
                      uint32_t firstRound, uint32_t rounds, bool restart) {
     const uint32_t bricks = propagateBrickCount(glm::ivec3(r.grid.dims));
+    const uint32_t channels = propagateWorkChannels(r, p.rgbTogether);
     if (restart) {
         shader::PropagateControl init{};
         init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
         vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
         transferToComputeBarrier(ctx, cmd);
-        shader::PropagatePush push{{0, r.voxelCount(), bricks, r.stepMapPlanes()}};
+        shader::PropagatePush push{{0, r.voxelCount(), bricks, channels}};
         gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
-        shader::PropagatePush push{{round, r.voxelCount(), bricks, r.stepMapPlanes()}};
+        shader::PropagatePush push{{round, r.voxelCount(), bricks, channels}};
         gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels}, &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.control.buffer, args);

@@ -19,15 +19,21 @@ namespace stepmap::passes {
 struct PropagatePass {
     gpu::ComputePipeline init;   // per-brick solid masks and the first work list
     gpu::ComputePipeline bricks; // one round over a work list
+    bool rgbTogether = false;    // propagate_bricks_rgb.comp: one work item per (map, brick) relaxes all three colours
 };
 
 // `sweepPairs`: forward + backward sweeps per brick visit before the brick is re-queued (>= 1).
-Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs = 4);
+// `rgbTogether` (RGB materials only): relax the three colour channels of a step map together, as a
+// vec3 per voxel (propagate_bricks_rgb.comp), instead of one work item per channel plane.
+Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool heterogeneous, uint32_t sweepPairs = 4,
+                                            bool rgbTogether = false);
 void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 
 // Bricks per channel of a grid of `dims` voxels, and the uints the work buffer needs for them.
 uint32_t propagateBrickCount(glm::ivec3 dims);
 uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
+// The "channels" the work lists hold per brick: every step-map plane, or with rgbTogether one per map.
+uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether);
 
 // The texel-buffer views of r.stepMap, r.cost (r32f) and r.flags (r32ui) that propagate reads
 // through (on lavapipe a texel fetch is a vector gather, an SSBO read a loop over the lanes).

@@ -274,7 +274,8 @@ struct Renderer::Impl {
             {&res.stepMap, perChannel * res.stepMaps, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
             {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
             {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
-            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims), res.stepMapPlanes()) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
+            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims),
+                                                                      passes::propagateWorkChannels(res, options.propagateRgbTogether)) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
             {&res.softStepMap, res.softmin ? perChannel : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "softStepMap"},
             {&res.softminControl, sizeof(shader::SoftminControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "softminControl"},
             {&res.mapSources, multiMaps ? v * 4 * res.stepMaps : 16, SB, MemoryKind::DeviceLocal, "mapSources"},
@@ -749,7 +750,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         if (!l) return l.error();
         m.light = *l;
         auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,
-                                             m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u);
+                                             m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u,
+                                             m.options.propagateRgbTogether && m.res.channels == 3);
         if (!p) return p.error();
         m.propagate = *p;
         if (m.res.softmin) {

@@ -29,6 +29,11 @@ struct RenderOptions {
     // the work list instead (0: the default, 4). The result does not depend on it; the tests use 1
     // to exercise the re-queueing.
     int propagationSweepPairs = 0;
+    // RGB materials: propagate the three colour channels as one vec3 step map per brick visit
+    // (propagate_bricks_rgb.comp) instead of one work item per channel plane. Same result either
+    // way; off by default: on lavapipe it was not faster (README, docs/benchmarks.md) and its
+    // pipeline takes about twice as long to compile.
+    bool propagateRgbTogether = false;
 };
 
 struct PassTiming {

@@ -56,6 +56,9 @@ options:
                     (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
   --multi K         several step maps (propagation "multi"): one per light when the scene has
                     several lights, else K source clusters (1 to 8); rows are named model/multiK
+  --rgb-together    RGB materials: propagate the three colour channels of a voxel together as a
+                    vec3, one work item per brick, instead of one work item per channel (the
+                    default); rows are named model/vec3
   --deform          deform the mesh every frame: a glTF file's own animation (skins, morph
                     targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
                     full frames then advance the time by 1/60 s each, so the deform pass and
@@ -214,6 +217,7 @@ struct Settings {
     bool deform = false;
     std::string density = "none";
     int multi = 0; // --multi: 0 when not given
+    bool rgbTogether = false;
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -252,12 +256,14 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     Row row;
     row.deform = deformKindName(scene.deform.kind);
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
-                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "");
+                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "");
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
     auto t0 = std::chrono::steady_clock::now();
-    auto created = Renderer::create(ctx, scene, RenderOptions{});
+    RenderOptions options;
+    options.propagateRgbTogether = set.rgbTogether;
+    auto created = Renderer::create(ctx, scene, options);
     if (!created) return makeError(model.name + " N=" + std::to_string(res) + ": " + created.error().message);
     row.setupMs = msSince(t0);
     Renderer& r = **created;
@@ -524,6 +530,8 @@ int main(int argc, char** argv) {
             return 0;
         } else if (a == "--deform") {
             deform = true;
+        } else if (a == "--rgb-together") {
+            set.rgbTogether = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--multi") {
