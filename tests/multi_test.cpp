@@ -28,16 +28,18 @@ struct CpuGrid {
 
 // Voxelize, light and cost `mesh` at resolution N for `lights` (object = grid frame), then the
 // sources of `settings` (several maps when settings.multi()), propagate and radiance.
-CpuGrid cpuGrid(const Mesh& mesh, int resolution, const shader::LightList& lights, const PropagationSettings& settings,
-                const Material& material = defaultScene().material) {
+CpuGrid cpuGrid(const Mesh& mesh, int resolution, const shader::LightList& lights,
+                const PropagationSettings& settings, const Material& material = defaultScene().material) {
     CpuGrid c;
     c.positions = mesh.weldedPositions;
-    for (uint32_t i : mesh.indices) c.indices.push_back(mesh.weldIndex[i]);
+    for (uint32_t i : mesh.indices)
+        c.indices.push_back(mesh.weldIndex[i]);
     c.grid = reference::voxelize(c.positions, c.indices, fitGrid(mesh.bounds(), resolution));
     c.grid.channels = material.isGrey() ? 1 : 3;
     reference::light(c.positions, c.indices, lights, material.transmittance, c.grid);
     reference::cost(material, glm::mat4(1.0f), c.grid);
-    if (settings.multi()) reference::multiSources(c.positions, c.indices, lights, material.transmittance, settings, c.grid);
+    if (settings.multi())
+        reference::multiSources(c.positions, c.indices, lights, material.transmittance, settings, c.grid);
     reference::propagate(settings, c.grid);
     reference::radiance(settings, c.grid);
     return c;
@@ -51,7 +53,8 @@ PropagationSettings multi(int clusters) {
 }
 
 TEST(Multi, OneClusterIsThePapersStepMapExactly) {
-    const shader::LightList light = reference::singleDirectionalLight(glm::normalize(glm::vec3(1, 0.2f, 0.1f)));
+    const shader::LightList light =
+        reference::singleDirectionalLight(glm::normalize(glm::vec3(1, 0.2f, 0.1f)));
     CpuGrid paper = cpuGrid(makeTorus(), 24, light, {});
     CpuGrid one = cpuGrid(makeTorus(), 24, light, multi(1));
     ASSERT_EQ(one.grid.maps, 1);
@@ -61,7 +64,8 @@ TEST(Multi, OneClusterIsThePapersStepMapExactly) {
 }
 
 TEST(Multi, ClustersPartitionTheSourcesAndNeverBrightenThePaper) {
-    const shader::LightList light = reference::singleDirectionalLight(glm::normalize(glm::vec3(0.2f, -0.1f, 1.0f)));
+    const shader::LightList light =
+        reference::singleDirectionalLight(glm::normalize(glm::vec3(0.2f, -0.1f, 1.0f)));
     CpuGrid paper = cpuGrid(makeSphere(), 24, light, {});
     for (int k : {2, 4, 8}) {
         CpuGrid c = cpuGrid(makeSphere(), 24, light, multi(k));
@@ -91,7 +95,8 @@ TEST(Multi, ClustersPartitionTheSourcesAndNeverBrightenThePaper) {
         // exp(-w); and it is darker somewhere.
         size_t darker = 0;
         for (size_t i = 0; i < paper.grid.radiance.size(); ++i) {
-            for (int m = 0; m < k; ++m) EXPECT_GE(c.grid.w[size_t(m) * count + i], paper.grid.w[i]);
+            for (int m = 0; m < k; ++m)
+                EXPECT_GE(c.grid.w[size_t(m) * count + i], paper.grid.w[i]);
             EXPECT_LE(c.grid.radiance[i], paper.grid.radiance[i] * (1.0f + 1e-5f));
             darker += c.grid.radiance[i] < 0.9f * paper.grid.radiance[i];
         }
@@ -122,11 +127,13 @@ TEST(Multi, OneMapPerLightIsEachLightsOwnStepMap) {
                                      both.grid.w.begin() + std::ptrdiff_t((k + 1) * count)),
                   alone.grid.w)
             << "light " << k;
-        for (size_t v = 0; v < count; ++v) sum[v] += alone.grid.radiance[v];
+        for (size_t v = 0; v < count; ++v)
+            sum[v] += alone.grid.radiance[v];
     }
     EXPECT_EQ(both.grid.radiance, sum);
     // Light adds: never darker than the one map of the lights' summed sources (up to rounding).
-    for (size_t v = 0; v < count; ++v) EXPECT_GE(both.grid.radiance[v], single.grid.radiance[v] * (1.0f - 1e-5f));
+    for (size_t v = 0; v < count; ++v)
+        EXPECT_GE(both.grid.radiance[v], single.grid.radiance[v] * (1.0f - 1e-5f));
 }
 
 TEST(Multi, SceneKeysAreChecked) {
@@ -150,7 +157,9 @@ struct MultiCase {
     bool cutoff;
     glm::vec3 light;
 };
-void PrintTo(const MultiCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const MultiCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 const MultiCase kMultiCases[] = {
     {"sphere_n24_k4_back", 24, 4, 1, false, false, true, {0, 0, 1}},
@@ -169,7 +178,9 @@ Scene multiScene(const MultiCase& c) {
         material.sigmaA = {5.0f, 10.0f, 20.0f};
     }
     const std::string name = c.name;
-    Mesh mesh = name.rfind("sphere", 0) == 0 ? makeSphere() : name.rfind("box", 0) == 0 ? makeBox() : makeTorus();
+    Mesh mesh = name.rfind("sphere", 0) == 0 ? makeSphere()
+                : name.rfind("box", 0) == 0  ? makeBox()
+                                             : makeTorus();
     if (c.core) material.density = bakeCoreDensity(mesh.bounds(), 17, CoreDensity{});
     PropagationSettings propagation = multi(c.clusters);
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;
@@ -197,7 +208,8 @@ TEST_P(GpuMulti, MatchesTheCpuReference) {
     ASSERT_TRUE((*gpu)->renderFrame());
     ASSERT_TRUE((*cpu)->renderFrame());
     bool ran = false;
-    for (const PassTiming& p : (*gpu)->stats().passes) ran |= p.name == "multisources" && p.ran;
+    for (const PassTiming& p : (*gpu)->stats().passes)
+        ran |= p.name == "multisources" && p.ran;
     EXPECT_TRUE(ran);
     auto gg = (*gpu)->readGrid();
     auto cg = (*cpu)->readGrid();
@@ -209,10 +221,12 @@ TEST_P(GpuMulti, MatchesTheCpuReference) {
     ASSERT_EQ(gg->mapSources.size(), cg->mapSources.size());
     test::Mismatches sources("map sources");
     for (size_t i = 0; i < cg->mapSources.size(); ++i)
-        if (!test::closeEnough(gg->mapSources[i], cg->mapSources[i], 0.0, 1e-5)) sources.add(i, gg->mapSources[i], cg->mapSources[i]);
+        if (!test::closeEnough(gg->mapSources[i], cg->mapSources[i], 0.0, 1e-5))
+            sources.add(i, gg->mapSources[i], cg->mapSources[i]);
     sources.expectNone();
     ASSERT_EQ(gg->mapWeights.size(), cg->mapWeights.size());
-    for (size_t k = 0; k < cg->mapWeights.size(); ++k) EXPECT_NEAR(gg->mapWeights[k], cg->mapWeights[k], 1e-5f) << "map " << k;
+    for (size_t k = 0; k < cg->mapWeights.size(); ++k)
+        EXPECT_NEAR(gg->mapWeights[k], cg->mapWeights[k], 1e-5f) << "map " << k;
     // Every map's w (maps x channels planes) and the summed radiance.
     test::expectGridsMatch(*gg, *cg, scene.propagation.cutoffDepth());
     auto gv = (*gpu)->readVertexRadiance();
@@ -227,7 +241,9 @@ TEST_P(GpuMulti, MatchesTheCpuReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuMulti, ::testing::ValuesIn(kMultiCases),
-                         [](const ::testing::TestParamInfo<MultiCase>& i) { return std::string(i.param.name); });
+                         [](const ::testing::TestParamInfo<MultiCase>& i) {
+                             return std::string(i.param.name);
+                         });
 
 class GpuMultiOne : public test::GpuTest {};
 

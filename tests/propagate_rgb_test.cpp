@@ -24,7 +24,9 @@ struct RgbCase {
     int clusters; // 0: the paper's single map; else several step maps
     glm::vec3 light;
 };
-void PrintTo(const RgbCase& c, std::ostream* out) { *out << c.name; }
+void PrintTo(const RgbCase& c, std::ostream* out) {
+    *out << c.name;
+}
 
 const RgbCase kRgbCases[] = {
     {"torus_n32_side", 32, false, true, 0, 0, {1, 0, 0}},
@@ -41,7 +43,9 @@ TEST_P(GpuRgbTogether, MatchesDijkstraAndThePlanarPath) {
     material.sigmaS = {150.0f, 80.0f, 40.0f}; // skin-like: red scatters furthest
     material.sigmaA = {5.0f, 10.0f, 20.0f};
     const std::string name = c.name;
-    Mesh mesh = name.rfind("sphere", 0) == 0 ? makeSphere() : name.rfind("box", 0) == 0 ? makeBox() : makeTorus();
+    Mesh mesh = name.rfind("sphere", 0) == 0 ? makeSphere()
+                : name.rfind("box", 0) == 0  ? makeBox()
+                                             : makeTorus();
     if (c.veins) material.density = bakeVeinDensity(mesh.bounds(), 24, VeinDensity{});
     PropagationSettings propagation;
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;
@@ -50,16 +54,18 @@ TEST_P(GpuRgbTogether, MatchesDijkstraAndThePlanarPath) {
         propagation.clusters = c.clusters;
     }
     Scene scene = test::makeTestScene(std::move(mesh), c.resolution, material, c.light, propagation);
-    auto together = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .propagateRgbTogether = true});
-    auto planar = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .propagateRgbTogether = false});
+    auto together = Renderer::create(
+        ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .propagateRgbTogether = true});
+    auto planar = Renderer::create(
+        ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .propagateRgbTogether = false});
     ASSERT_TRUE(together) << together.error().message;
     ASSERT_TRUE(planar) << planar.error().message;
     ASSERT_EQ((*together)->channels(), 3);
     ASSERT_TRUE((*together)->renderFrame());
     ASSERT_TRUE((*planar)->renderFrame());
-    std::printf("  rounds: together %u, planar %u; visits together %u, planar %u\n", (*together)->stats().propagationRounds,
-                (*planar)->stats().propagationRounds, (*together)->stats().propagationBrickVisits,
-                (*planar)->stats().propagationBrickVisits);
+    std::printf("  rounds: together %u, planar %u; visits together %u, planar %u\n",
+                (*together)->stats().propagationRounds, (*planar)->stats().propagationRounds,
+                (*together)->stats().propagationBrickVisits, (*planar)->stats().propagationBrickVisits);
     auto gt = (*together)->readGrid();
     auto gp = (*planar)->readGrid();
     ASSERT_TRUE(gt && gp);
@@ -77,7 +83,9 @@ TEST_P(GpuRgbTogether, MatchesDijkstraAndThePlanarPath) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuRgbTogether, ::testing::ValuesIn(kRgbCases),
-                         [](const ::testing::TestParamInfo<RgbCase>& i) { return std::string(i.param.name); });
+                         [](const ::testing::TestParamInfo<RgbCase>& i) {
+                             return std::string(i.param.name);
+                         });
 
 } // namespace
 } // namespace stepmap

@@ -18,7 +18,9 @@ void computeToTransferBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
     ctx.cmdPipelineBarrier2(cmd, &dep);
 }
 
-float fixedToFloat(uint32_t lo, uint32_t hi) { return float(hi) * 4294967296.0f + float(lo); }
+float fixedToFloat(uint32_t lo, uint32_t hi) {
+    return float(hi) * 4294967296.0f + float(lo);
+}
 
 } // namespace
 
@@ -26,13 +28,16 @@ Expected<MultiPass> createMultiPass(const gpu::Context& ctx, bool perLight) {
     MultiPass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     if (perLight) {
-        auto accumulate =
-            gpu::createComputePipeline(ctx, {"light_accumulate.comp", {UB, SB, SB, SB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        auto accumulate = gpu::createComputePipeline(
+            ctx, {"light_accumulate.comp", {UB, SB, SB, SB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!accumulate) return accumulate.error();
         p.accumulate = *accumulate;
     }
-    auto sources = gpu::createComputePipeline(
-        ctx, {"propagate_multi_sources.comp", {UB, SB, SB, SB, SB, SB, SB}, sizeof(shader::MultiPush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    auto sources = gpu::createComputePipeline(ctx, {"propagate_multi_sources.comp",
+                                                    {UB, SB, SB, SB, SB, SB, SB},
+                                                    sizeof(shader::MultiPush),
+                                                    {STEPMAP_WG_LINEAR, 1, 1},
+                                                    {}});
     if (!sources) return sources.error();
     p.sources = *sources;
     return p;
@@ -59,8 +64,8 @@ void writeMultiLights(const gpu::Context& ctx, FrameResources& r, const shader::
     }
 }
 
-void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& p, const FrameResources& r,
-                        glm::vec3 tangent, glm::vec3 bitangent) {
+void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& p,
+                        const FrameResources& r, glm::vec3 tangent, glm::vec3 bitangent) {
     const uint32_t planes = r.stepMaps;
     shader::MultiPush push{};
     push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, r.channels);
@@ -69,8 +74,10 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
     if (!r.perLightMaps) {
         vkCmdFillBuffer(cmd, r.multiShares.buffer, 0, VK_WHOLE_SIZE, 0);
         transferToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.sources,
-                         {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources}, &push);
+        gpu::bindCompute(
+            ctx, cmd, p.sources,
+            {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources},
+            &push);
         gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
         return;
     }
@@ -79,14 +86,17 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
         if (k > 0) computeToTransferBarrier(ctx, cmd);
         vkCmdFillBuffer(cmd, r.mapAccum.buffer, 0, VK_WHOLE_SIZE, 0);
         transferToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.accumulate,
-                         {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.surfaceBits, &r.mapAccum,
-                          gpu::BufferBinding(r.mapLights, VkDeviceSize(k) * stride, sizeof(shader::LightList))});
+        gpu::bindCompute(
+            ctx, cmd, p.accumulate,
+            {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.surfaceBits, &r.mapAccum,
+             gpu::BufferBinding(r.mapLights, VkDeviceSize(k) * stride, sizeof(shader::LightList))});
         gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
         push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, r.channels);
-        gpu::bindCompute(ctx, cmd, p.sources,
-                         {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources}, &push);
+        gpu::bindCompute(
+            ctx, cmd, p.sources,
+            {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources},
+            &push);
         gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
     }
 }

@@ -30,8 +30,8 @@ VkDeviceSize multiLightStride(const gpu::Context& ctx);
 void writeMultiLights(const gpu::Context& ctx, FrameResources& r, const shader::LightList& lights);
 
 // `clusterFrame`: tangent and bitangent of the cluster sectors (reference::clusterFrame).
-void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& pass, const FrameResources& r,
-                        glm::vec3 tangent, glm::vec3 bitangent);
+void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& pass,
+                        const FrameResources& r, glm::vec3 tangent, glm::vec3 bitangent);
 
 // The maps' weights from the share sums the last frame left (host-visible), as radiance.comp
 // computes them: 1 each for per-light maps.

@@ -14,9 +14,11 @@ StepMapPlan planStepMaps(const PropagationSettings& settings, int lightCount) {
     return {std::max(settings.clusters, 1), false};
 }
 
-void clusterFrame(const shader::LightList& lights, glm::vec3 gridCentre, glm::vec3& tangent, glm::vec3& bitangent) {
+void clusterFrame(const shader::LightList& lights, glm::vec3 gridCentre, glm::vec3& tangent,
+                  glm::vec3& bitangent) {
     const shader::LightParams& l = lights.lights[0];
-    glm::vec3 axis = int(l.place.w) == STEPMAP_LIGHT_DIRECTIONAL ? glm::vec3(l.place) : gridCentre - glm::vec3(l.place);
+    glm::vec3 axis =
+        int(l.place.w) == STEPMAP_LIGHT_DIRECTIONAL ? glm::vec3(l.place) : gridCentre - glm::vec3(l.place);
     float length = glm::length(axis);
     axis = length > 0.0f ? axis / length : glm::vec3(0.0f, 0.0f, 1.0f);
     glm::vec3 helper = std::fabs(axis.x) < 0.9f ? glm::vec3(1.0f, 0.0f, 0.0f) : glm::vec3(0.0f, 1.0f, 0.0f);
@@ -43,7 +45,8 @@ void multiSources(const std::vector<glm::vec3>& positions, const std::vector<uin
             one.count = glm::ivec4(1, 0, 0, 0);
             one.lights[0] = lights.lights[k];
             light(positions, indices, one, transmittance, scratch);
-            std::copy(scratch.a.begin(), scratch.a.end(), grid.mapSources.begin() + std::ptrdiff_t(size_t(k) * count));
+            std::copy(scratch.a.begin(), scratch.a.end(),
+                      grid.mapSources.begin() + std::ptrdiff_t(size_t(k) * count));
         }
         return;
     }
@@ -62,7 +65,8 @@ void multiSources(const std::vector<glm::vec3>& positions, const std::vector<uin
                 sums[size_t(k)] += uint64_t(std::floor(scaled + 0.5f));
             }
     uint64_t total = 0;
-    for (uint64_t s : sums) total += s;
+    for (uint64_t s : sums)
+        total += s;
     auto toFloat = [](uint64_t s) { return float(uint32_t(s >> 32)) * 4294967296.0f + float(uint32_t(s)); };
     for (int k = 0; k < plan.maps; ++k)
         grid.mapWeights[size_t(k)] = total > 0 ? toFloat(sums[size_t(k)]) / toFloat(total) : 1.0f;

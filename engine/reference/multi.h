@@ -23,7 +23,8 @@ StepMapPlan planStepMaps(const PropagationSettings& settings, int lightCount);
 
 // The cluster frame of light 0 of `lights` (grid frame): tangent and bitangent across its axis,
 // the way it travels (directional), or from it to `gridCentre` (point, spot; +z if they coincide).
-void clusterFrame(const shader::LightList& lights, glm::vec3 gridCentre, glm::vec3& tangent, glm::vec3& bitangent);
+void clusterFrame(const shader::LightList& lights, glm::vec3 gridCentre, glm::vec3& tangent,
+                  glm::vec3& bitangent);
 
 // After light() on `grid` with the same lights: fills grid.maps, grid.mapSources and
 // grid.mapWeights for the plan. Per light: map k's sources are light()'s a for light k alone (its

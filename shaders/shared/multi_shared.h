@@ -34,8 +34,9 @@ struct MultiShares {
 };
 
 struct MultiPush {
-    uvec4 mode;    // x = STEPMAP_MULTI_CLUSTERS or STEPMAP_MULTI_LIGHT, y = the light's map, z = maps, w = colour channels
-    vec4 tangent;  // clusters: xyz = unit vector across the light's axis (grid frame), w unused
+    uvec4 mode;     // x = STEPMAP_MULTI_CLUSTERS or STEPMAP_MULTI_LIGHT, y = the light's map, z = maps, w =
+                    // colour channels
+    vec4 tangent;   // clusters: xyz = unit vector across the light's axis (grid frame), w unused
     vec4 bitangent; // xyz = axis x tangent
 };
 
