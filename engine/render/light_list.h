@@ -26,7 +26,7 @@ struct LightFrame {
 // light pass weights light i by share_i = E_i / sum E (1 / count when every E_i is 0), so a single
 // directional light is exactly the paper's eq. (2); the draw multiplies exp(-w) by
 // sum_i E_i colour_i. Lights of different colours thus share one step map with their mixed colour
-// (propagation "per_light" keeps them apart). `objectToWorld` is the object's transform (the grid's frame is
+// (propagation "multi" keeps them apart: one step map per light). `objectToWorld` is the object's transform (the grid's frame is
 // the object's). At most STEPMAP_MAX_LIGHTS lights; none is an error.
 Expected<LightFrame> makeLightFrame(const std::vector<Light>& lights, const glm::mat4& objectToWorld,
                                     glm::vec3 worldCentre);
