@@ -34,6 +34,9 @@ struct RenderOptions {
     // way; off by default: on lavapipe it was not faster (README, docs/benchmarks.md) and its
     // pipeline takes about twice as long to compile.
     bool propagateRgbTogether = false;
+    // Draw with the fragment shader's general loop over any lights instead of one compiled for the
+    // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
+    bool generalDrawShader = false;
 };
 
 struct PassTiming {
