@@ -205,6 +205,11 @@ def main():
         r = run(render, [scene, "--stats", "--out", image])
         check(f"density kind {kind} renders and --stats shows its memory",
               r.returncode == 0 and os.path.exists(image) and memory in r.stdout, r.stderr + r.stdout)
+    r = run(render, ["--multi", "9"])
+    check("--multi out of range exits 2", r.returncode == 2 and "--multi: expected a cluster count from 1 to 8" in r.stderr, r.stderr)
+    several = os.path.join(tmp, "multi.png")
+    r = run(render, ["--multi", "3", "--res", "12", "--stats", "--out", several])
+    check("--multi runs the several-maps pass", r.returncode == 0 and os.path.exists(several) and "multisources" in r.stdout, r.stderr)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

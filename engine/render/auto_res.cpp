@@ -157,8 +157,10 @@ Expected<AccuracyTable> parseAccuracyTable(const std::string& text, const std::s
         std::string prop = m.value("propagation", std::string("exact"));
         if (prop == "softmin")
             am.propagation = PropagationMethod::Softmin;
+        else if (prop == "multi")
+            am.propagation = PropagationMethod::Multi;
         else if (prop != "exact")
-            return bad(at + ".propagation", "must be exact or softmin");
+            return bad(at + ".propagation", "must be exact, softmin or multi");
         if (m.contains("temperature")) {
             if (!m["temperature"].is_number()) return bad(at + ".temperature", "must be a number");
             am.temperature = m["temperature"].get<float>();
@@ -224,21 +226,22 @@ Expected<AccuracyChoice> chooseByAccuracy(const AccuracyTable& table, const Scen
     for (const AccuracyMethod& m : table.methods) {
         bool mSoft = m.propagation == PropagationMethod::Softmin && m.temperature > 0.0f;
         if (m.calibration != calibration || mSoft != soft) continue;
+        if ((m.propagation == PropagationMethod::Multi) != propagation.multi()) continue; // several step maps: their own figures
         if (soft && std::fabs(m.temperature - propagation.temperature) > 1e-6f) continue;
         method = &m;
         break;
     }
-    if (!method && soft) {
+    if (!method && (soft || propagation.multi())) {
         for (const AccuracyMethod& m : table.methods)
-            if (m.calibration == calibration &&
+            if (m.calibration == calibration && m.propagation != PropagationMethod::Multi &&
                 !(m.propagation == PropagationMethod::Softmin && m.temperature > 0.0f)) {
                 method = &m;
                 break;
             }
         if (method)
-            c.methodNote = "no accuracy figures for soft-min at temperature " +
-                           fixed(propagation.temperature, 3) + "; using the exact step map's (" +
-                           method->name + ")";
+            c.methodNote = (soft ? "no accuracy figures for soft-min at temperature " + fixed(propagation.temperature, 3)
+                                 : std::string("no accuracy figures for several step maps")) +
+                           "; using the exact step map's (" + method->name + ")";
     }
     if (!method)
         return makeError(std::string("--res auto: the accuracy table has no method with calibration ") +
