@@ -29,6 +29,11 @@ struct RenderOptions {
     // the work list instead (0: the default, 4). The result does not depend on it; the tests use 1
     // to exercise the re-queueing.
     int propagationSweepPairs = 0;
+    // RGB materials: propagate the three colour channels as one vec3 step map per brick visit
+    // (propagate_bricks_rgb.comp) instead of one work item per channel plane. Same result either
+    // way; off by default: on lavapipe it was not faster (README, docs/benchmarks.md) and its
+    // pipeline takes about twice as long to compile.
+    bool propagateRgbTogether = false;
     // Draw with the fragment shader's general loop over any lights instead of one compiled for the
     // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
     bool generalDrawShader = false;
@@ -57,6 +62,12 @@ struct FrameStats {
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
+    // GPU memory: every buffer of the grid and the mesh (not the deform pass's own, nor images),
+    // and within it the density field's samples and the per-voxel step costs, both 0 for a
+    // homogeneous medium (16-byte placeholders stand in for them, counted in bufferBytes).
+    uint64_t bufferBytes = 0;
+    uint64_t densityBytes = 0;
+    uint64_t stepCostBytes = 0;
 };
 
 class Renderer {
@@ -94,10 +105,13 @@ class Renderer {
     Status setLights(const std::vector<Light>& lights);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
-    // A new material with the same channel count (grey or RGB) and the same density field: sigma_s
-    // and sigma_a (and the calibration) rerun the step cost and everything after it, T the light pass and after it,
-    // colour, specular and shininess only the draw. A change between grey and RGB or of the density
-    // field changes buffer sizes: that is an error, and the caller creates a new Renderer instead.
+    // A new material with the same channel count (grey or RGB): sigma_s, sigma_a, the calibration
+    // and a new density field rerun the step cost and everything after it, T the light pass and
+    // after it, colour, specular and shininess only the draw. The density field may change (kind,
+    // parameters, box) as long as it keeps its number of samples (scene/density.h: the same
+    // `samples` for a procedural kind, the same array shape for a volume). A change between grey
+    // and RGB, between homogeneous and heterogeneous or of the field's sample count changes buffer
+    // sizes or pipelines: that is an error, and the caller creates a new Renderer instead.
     Status setMaterial(const Material& material);
     // Debug view: draw the per-vertex subsurface radiance alone (no material colour, light colour or
     // specular reflection). Only the draw pass reruns.
