@@ -1,7 +1,8 @@
 // light: eq. (1)-(2) for the lights of lightList (light_shared.h). Accumulates, per surface voxel, the area-weighted
 // Lambert term of the triangles touching it (light_accumulate.comp), then turns it into the
 // source depth a = -ln(e T) and starts the step map at w = a (light_sources.comp).
-// Reads: gridParams, lightList, weldedPositions, weldedIndices, surfaceBits, flags. Writes: accum, sourceDepth, stepMap,
+// Reads: gridParams, lightList, weldedPositions, weldedIndices, surfaceBits (these three through their
+// texel views, passes/voxelize.h createMeshViews), flags. Writes: accum, sourceDepth, stepMap,
 // sourceCounters.
 #pragma once
 

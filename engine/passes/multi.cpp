@@ -27,9 +27,10 @@ float fixedToFloat(uint32_t lo, uint32_t hi) {
 Expected<MultiPass> createMultiPass(const gpu::Context& ctx, bool perLight) {
     MultiPass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // light_accumulate.comp reads the mesh as texels (passes/light.h)
     if (perLight) {
         auto accumulate = gpu::createComputePipeline(
-            ctx, {"light_accumulate.comp", {UB, SB, SB, SB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+            ctx, {"light_accumulate.comp", {UB, TB, TB, TB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!accumulate) return accumulate.error();
         p.accumulate = *accumulate;
     }
@@ -88,7 +89,7 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
         transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(
             ctx, cmd, p.accumulate,
-            {&r.gridParams, &r.weldedPositions, &r.weldedIndices, &r.surfaceBits, &r.mapAccum,
+            {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.mapAccum,
              gpu::BufferBinding(r.mapLights, VkDeviceSize(k) * stride, sizeof(shader::LightList))});
         gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);

@@ -3,7 +3,7 @@
 // (FrameResources::robustVoxelization) also along x and y and a 2-of-3 vote
 // (voxelize_vote.comp); then solid/surface classification and, for heterogeneous media, the
 // per-voxel step cost (voxelize_classify.comp).
-// Reads: gridParams, weldedPositions, weldedIndices, density. Writes: columnBits, raysX, raysY,
+// Reads: gridParams, weldedPositions, weldedIndices (through their texel views), density. Writes: columnBits, raysX, raysY,
 // flags, surfaceBits, cost, voxelCounters.
 #pragma once
 
