@@ -111,8 +111,14 @@ Expected<Command> parseCommand(const std::string& text) {
         } else if (!args.empty() && args[0] == "softmin") {
             c.word = "softmin";
             st = numbers(1, 1, {0.0f, float(kMaxSoftminTemperature), true}, "number (the temperature tau)");
+        } else if (!args.empty() && args[0] == "multi") {
+            c.word = "multi";
+            st = numbers(1, 1, {1.0f, float(kMaxSourceClusters)}, "number (the cluster count)");
+            if (st && c.numbers[0] != std::floor(c.numbers[0]))
+                return bad("multi \"" + args[1] + "\": the cluster count must be an integer from 1 to " +
+                           std::to_string(kMaxSourceClusters));
         } else {
-            return bad("takes exact, or softmin and a temperature");
+            return bad("takes exact, softmin and a temperature, or multi and a cluster count");
         }
     } else if (c.verb == "calibration") {
         Calibration k;
@@ -237,8 +243,11 @@ Status applyCommand(ViewerState& state, const Command& c) {
     } else if (c.verb == "orbit-speed") {
         s.orbitDegreesPerSecond = n[0];
     } else if (c.verb == "propagation") {
-        s.propagation = c.word == "softmin" ? PropagationMethod::Softmin : PropagationMethod::Exact;
+        s.propagation = c.word == "softmin" ? PropagationMethod::Softmin
+                        : c.word == "multi" ? PropagationMethod::Multi
+                                            : PropagationMethod::Exact;
         if (c.word == "softmin") s.temperature = n[0];
+        if (c.word == "multi") s.clusters = int(n[0]);
     } else if (c.verb == "calibration") {
         parseCalibration(c.word, s.calibration);
     } else if (c.verb == "density") {

@@ -143,10 +143,10 @@ DensityField bakeDensity(const DensityEdit& e, const Bounds& box, const DensityF
 }
 
 const std::vector<PropagationChoice>& propagationChoices() {
-    // The "several step maps" variant goes here when it lands (issue 6).
     static const std::vector<PropagationChoice> choices = {
         {PropagationMethod::Exact, "exact (paper)"},
         {PropagationMethod::Softmin, "soft-min"},
+        {PropagationMethod::Multi, "several step maps"},
     };
     return choices;
 }

@@ -95,6 +95,7 @@ struct Settings {
     DensityEdit density;
     PropagationMethod propagation = PropagationMethod::Exact;
     float temperature = 0.05f; // soft-min tau
+    int clusters = 4;          // several step maps: source clusters of one light (1 to kMaxSourceClusters)
     std::vector<LightEdit> lights = {LightEdit{}};
     int selectedLight = 0; // what a light drag, L and the panel's light controls change
     float orbitDegreesPerSecond = 45.0f;

@@ -46,7 +46,7 @@ options:
                       light select I, light type T, light intensity X, light colour R G B,
                       light angles AZ EL, light direction X Y Z, light position X Y Z,
                       light distance D, light cone ANGLE SOFT, light orbit on|off,
-                      orbit-speed DEG, propagation exact | softmin TAU, calibration NAME,
+                      orbit-speed DEG, propagation exact | softmin TAU | multi K, calibration NAME,
                       density uniform|core|veins [KEY VALUE]..., rgb on|off, sigma_s X [Y Z],
                       sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto)
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
@@ -76,7 +76,7 @@ const char* kControls = R"(  left drag           orbit the camera
   G                   grey / RGB coefficients
   H                   density: uniform, core, veins
   K                   calibration: paper, paper_scaled, diffusion
-  T                   propagation: exact (the paper), soft-min
+  T                   propagation: exact (the paper), soft-min, several step maps
   0 - 4               debug view: none, voxel points, voxel boxes, step map slice, surface voxels
   5                   per-vertex radiance only (on / off)
   R                   reset camera and light

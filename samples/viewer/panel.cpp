@@ -198,6 +198,12 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
                 if (ImGui::Selectable(choices[size_t(i)].label, i == current)) s.propagation = choices[size_t(i)].method;
             ImGui::EndCombo();
         }
+        if (s.propagation == PropagationMethod::Multi) {
+            // Each cluster count is a new set of step maps: applied when the slider is released.
+            int k = s.clusters;
+            ImGui::SliderInt("clusters", &k, 1, kMaxSourceClusters);
+            if (ImGui::IsItemDeactivatedAfterEdit()) s.clusters = k;
+        }
         if (s.propagation == PropagationMethod::Softmin) {
             // Each temperature is a new soft-min pass setup: applied when the slider is released.
             float t = s.temperature;

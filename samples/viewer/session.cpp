@@ -12,9 +12,13 @@ namespace {
 
 bool needsNewRenderer(const Settings& a, const Settings& b) {
     bool softA = a.propagation == PropagationMethod::Softmin, softB = b.propagation == PropagationMethod::Softmin;
+    // Several step maps keep one map per light (or per cluster of one light's sources): a new
+    // cluster count or number of lights is a new set of maps.
+    bool multi = a.propagation == PropagationMethod::Multi && b.propagation == PropagationMethod::Multi;
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
            a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
-           a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) || !(a.density == b.density);
+           a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) ||
+           (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size())) || !(a.density == b.density);
 }
 
 void printLines(const std::string& text) {
@@ -73,6 +77,7 @@ Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize) {
     scene.moreLights.assign(lights.begin() + 1, lights.end());
     scene.propagation.method = s.propagation;
     scene.propagation.temperature = s.propagation == PropagationMethod::Softmin ? s.temperature : 0.0f;
+    scene.propagation.clusters = s.clusters;
     scene.deform = s.motion.deform;
     scene.time = time_;
     return scene;
