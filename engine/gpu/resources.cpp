@@ -62,6 +62,18 @@ void destroyBuffer(const Context& ctx, Buffer& b) {
     b = Buffer{};
 }
 
+VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const char* name) {
+    VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    ci.buffer = buffer.buffer;
+    ci.format = format;
+    ci.offset = 0;
+    ci.range = VK_WHOLE_SIZE;
+    VkBufferView view = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &view));
+    setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(view), name);
+    return view;
+}
+
 Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDeviceSize size, VkDeviceSize offset) {
     if (size == 0) return {};
     if (buffer.mapped) {

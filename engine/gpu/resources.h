@@ -24,6 +24,9 @@ enum class MemoryKind { DeviceLocal, HostVisible };
 Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind,
                               const std::string& name);
 void destroyBuffer(const Context& ctx, Buffer& buffer);
+// A texel-buffer view of the whole of `buffer` (made with a texel-buffer usage bit) as `format`,
+// named `name` for debuggers and validation messages. Destroy with vkDestroyBufferView.
+VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const char* name);
 
 // Copy host data into a buffer: directly when mapped, else through a staging buffer.
 Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDeviceSize size, VkDeviceSize offset = 0);

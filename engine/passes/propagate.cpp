@@ -50,18 +50,9 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     if (values > ctx.properties.limits.maxTexelBufferElements)
         return makeError("the step map's " + std::to_string(values) + " values exceed this device's texel buffer limit of " +
                          std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
-    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name, VkFormat format = VK_FORMAT_R32_SFLOAT) {
-        VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-        ci.buffer = b.buffer;
-        ci.format = format;
-        ci.offset = 0;
-        ci.range = VK_WHOLE_SIZE;
-        VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
-        gpu::setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(out), name);
-    };
-    view(r.stepMap, r.stepMapTexels, "stepMapTexels");
-    view(r.cost, r.costTexels, "stepCostTexels");
-    view(r.flags, r.flagTexels, "voxelFlagTexels", VK_FORMAT_R32_UINT);
+    r.stepMapTexels = gpu::createTexelView(ctx, r.stepMap, VK_FORMAT_R32_SFLOAT, "stepMapTexels");
+    r.costTexels = gpu::createTexelView(ctx, r.cost, VK_FORMAT_R32_SFLOAT, "stepCostTexels");
+    r.flagTexels = gpu::createTexelView(ctx, r.flags, VK_FORMAT_R32_UINT, "voxelFlagTexels");
     return {};
 }
 

@@ -25,18 +25,9 @@ Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
     if (std::max({indices, positions, words}) > ctx.properties.limits.maxTexelBufferElements)
         return makeError("the mesh's " + std::to_string(indices) + " indices or " + std::to_string(words) + " surface bit words exceed this device's texel buffer limit of " +
                          std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh or resolution)");
-    auto view = [&](const gpu::Buffer& b, VkBufferView& out, const char* name, VkFormat format) {
-        VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-        ci.buffer = b.buffer;
-        ci.format = format;
-        ci.offset = 0;
-        ci.range = VK_WHOLE_SIZE;
-        VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &out));
-        gpu::setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(out), name);
-    };
-    view(r.weldedPositions, r.positionTexels, "weldedPositionTexels", VK_FORMAT_R32G32B32A32_SFLOAT);
-    view(r.weldedIndices, r.indexTexels, "weldedIndexTexels", VK_FORMAT_R32_UINT);
-    view(r.surfaceBits, r.surfaceBitTexels, "surfaceBitTexels", VK_FORMAT_R32_UINT);
+    r.positionTexels = gpu::createTexelView(ctx, r.weldedPositions, VK_FORMAT_R32G32B32A32_SFLOAT, "weldedPositionTexels");
+    r.indexTexels = gpu::createTexelView(ctx, r.weldedIndices, VK_FORMAT_R32_UINT, "weldedIndexTexels");
+    r.surfaceBitTexels = gpu::createTexelView(ctx, r.surfaceBits, VK_FORMAT_R32_UINT, "surfaceBitTexels");
     return {};
 }
 
