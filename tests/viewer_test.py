@@ -250,12 +250,126 @@ def headless(viewer, render):
     check("a budget nothing fits: one error, nothing written", r.returncode == 1 and len(errors) == 1
           and "no resolution fits" in errors[0] and not os.path.exists(os.path.join(tmp, "over-budget")), r.stderr)
 
+    density_kinds(viewer, tmp, base_args, base)
+
     # The CPU reference path through the viewer gives the GPU's image (to 8-bit rounding).
     r, cpu = frames(viewer, tmp, "cpu", base_args + ["--reference-cpu"])
     ok = r.returncode == 0 and len(cpu) == 2 and len(base) == 2
     check("CPU reference path matches the GPU", ok and all(mean_abs(c, g) < 0.5 for c, g in zip(cpu, base)),
           r.stderr if not ok else [mean_abs(c, g) for c, g in zip(cpu, base)])
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def density_kinds(viewer, tmp, base_args, base):
+    """The shell and .npy density kinds: scripted (density shell ..., density npy FILE [scale S]) and by
+    key H; a new field with the renderer's sample count goes in live and gives the image a new
+    renderer gives; a missing or malformed .npy stops the run with one line naming the file."""
+    # An 8x8x8 float32 volume (numpy's a[z, y, x]) with a dense core in a thin medium.
+    z, y, x = np.meshgrid(*[np.linspace(-1.0, 1.0, 8)] * 3, indexing="ij")
+    npy = os.path.join(tmp, "core8.npy")
+    np.save(npy, (0.3 + 12.0 * np.exp(-(x * x + y * y + z * z) / 0.3)).astype(np.float32))
+    broken = os.path.join(tmp, "broken.npy")
+    with open(npy, "rb") as f:
+        data = f.read()
+    with open(broken, "wb") as f:
+        f.write(data[: len(data) // 2])  # a valid header, half the values
+    not_npy = os.path.join(tmp, "not_a_volume.npy")
+    with open(not_npy, "w") as f:
+        f.write("these are not numpy bytes\n")
+
+    def run_frames(name, script, extra=None):
+        r, imgs = frames(viewer, tmp, "density_" + name, base_args + (extra or []) + ["--script", script])
+        return r, (imgs if r.returncode == 0 and len(imgs) == 2 and len(base) == 2 else None)
+
+    shown = {}
+    for name, script in [("shell", "1:density shell thickness 0.04 outer_density 1 inner_density 12"),
+                         ("shell smooth", "1:density shell thickness 0.06 transition 0.04 inner_density 0.2 samples 48"),
+                         ("npy", f"1:density npy {npy}"),
+                         ("npy scaled", f"1:density npy {npy} scale 4")]:
+        r, imgs = run_frames(name.replace(" ", "_"), script)
+        check(f"density {name}: same first frame", imgs is not None and mean_abs(imgs[0], base[0]) == 0.0,
+              r.stderr if imgs is None else f"{mean_abs(imgs[0], base[0]):.3f}")
+        if imgs is None:
+            continue
+        m = object_mask(imgs[1])
+        lit = imgs[1][..., :3][m]
+        check(f"density {name}: changes the image and is not black",
+              mean_abs(imgs[1], base[1]) > 0.1 and m.mean() > 0.05 and lit.size and lit.max() > 60,
+              f"mean abs difference {mean_abs(imgs[1], base[1]):.3f}, object share {m.mean():.3f}, "
+              f"brightest {lit.max() if lit.size else '-'}")
+        shown[name] = imgs[1]
+    r, imgs = run_frames("npy_bare_scale", f"1:density npy {npy} 4")
+    check("density npy PATH S is density npy PATH scale S", imgs is not None and "npy scaled" in shown
+          and mean_abs(imgs[1], shown["npy scaled"]) == 0.0, r.stderr if imgs is None else "images differ")
+    if "npy" in shown and "npy scaled" in shown:
+        check("density npy: the scale changes the image", mean_abs(shown["npy"], shown["npy scaled"]) > 0.1,
+              f"{mean_abs(shown['npy'], shown['npy scaled']):.3f}")
+    if "shell" in shown and "shell smooth" in shown:
+        check("density shell: the keys change the image", mean_abs(shown["shell"], shown["shell smooth"]) > 0.1,
+              f"{mean_abs(shown['shell'], shown['shell smooth']):.3f}")
+    # Live: the same sample count, so Renderer::setMaterial takes the new field; the frame is the one
+    # a renderer made for it gives (same passes, same inputs).
+    for name, live, fresh in [("npy scale", f"0:density npy {npy};1:density npy scale 4", "npy scaled"),
+                              ("shell keys", "0:density shell thickness 0.06 transition 0.04 inner_density 5 samples 48;"
+                               "1:density shell inner_density 0.2", "shell smooth")]:
+        r, imgs = run_frames("live_" + name.replace(" ", "_"), live)
+        check(f"density {name} changed live: the image a new renderer gives", imgs is not None and fresh in shown
+              and mean_abs(imgs[1], shown[fresh]) == 0.0 and mean_abs(imgs[0], base[0]) > 0.1,
+              r.stderr if imgs is None else f"{mean_abs(imgs[1], shown.get(fresh, imgs[1])):.4f}")
+    # Key H: uniform, core, veins, shell, the loaded volume (only once one is loaded), uniform.
+    r, shell_default = run_frames("shell_default", "1:density shell")
+    for name, script, want in [("key H three times is shell", "1:key H;1:key H;1:key H", shell_default),
+                               ("key H four times, no volume loaded, is uniform", "1:key H;1:key H;1:key H;1:key H",
+                                base),
+                               ("key H four times after a volume was loaded is the volume",
+                                f"0:density npy {npy} scale 4;0:density uniform;1:key H;1:key H;1:key H;1:key H",
+                                [None, shown.get("npy scaled")])]:
+        r, imgs = run_frames(name.replace(" ", "_"), script)
+        ok = imgs is not None and want is not None and want[1] is not None
+        check(name, ok and mean_abs(imgs[1], want[1]) == 0.0,
+              r.stderr if imgs is None else (f"{mean_abs(imgs[1], want[1]):.4f}" if ok else "no image to compare"))
+    # The CPU reference path sees the same fields.
+    for name, script in [("shell", "0:density shell inner_density 12"), ("npy", f"0:density npy {npy}")]:
+        r, gpu = run_frames("gpu_" + name, script)
+        r2, cpu = run_frames("cpu_" + name, script, ["--reference-cpu"])
+        check(f"density {name}: CPU reference path matches the GPU", gpu is not None and cpu is not None
+              and all(mean_abs(c, g) < 0.5 for c, g in zip(cpu, gpu)),
+              (r.stderr + r2.stderr) if gpu is None or cpu is None else [mean_abs(c, g) for c, g in zip(cpu, gpu)])
+    # Bad files and values: one line, exit 1, naming the file or the part that is wrong.
+    bad_out = ["--headless", "--frames", "3", "--out", os.path.join(tmp, "density_bad")]
+    absent = os.path.join(tmp, "absent.npy")
+    for name, script, text in [("missing .npy", f"1:density npy {absent}", "absent.npy"),
+                               ("truncated .npy", f"1:density npy {broken}", "broken.npy"),
+                               ("not a .npy", f"1:density npy {not_npy}", "not_a_volume.npy"),
+                               ("npy with no file loaded", "1:density npy scale 2", "no .npy file loaded yet"),
+                               ("npy scale negative", f"1:density npy {npy} scale -1", "must be a number >= 0"),
+                               ("npy samples", f"1:density npy {npy} samples 8", 'unknown key "samples"'),
+                               ("shell thickness 0", "1:density shell thickness 0", "must be a number > 0"),
+                               ("shell key of another kind", "1:density shell contrast 3", 'unknown key "contrast"'),
+                               ("shell samples", "1:density shell samples 300", "must be an integer >= 2 and <= 256"),
+                               ("unknown density kind", "1:density marble", "uniform, core, veins or shell")]:
+        expect_error(viewer, f"refused: density {name}", bad_out + ["--script", script], text)
+    shutil.rmtree(os.path.join(tmp, "density_bad"), ignore_errors=True)
+    r = run(viewer, bad_out + ["--script", f"0:density core;2:density npy {broken}"])
+    check("a bad .npy is refused before anything runs: the command named, nothing written",
+          r.returncode == 1 and f'"2:density npy {broken}"' in r.stderr
+          and not os.path.exists(os.path.join(tmp, "density_bad")), r.stderr)
+
+
+def density_window(viewer, tmp, wrap):
+    """The window with the shell and then a .npy volume (the panel shows its path, size and scale)."""
+    npy = os.path.join(tmp, "ramp.npy")
+    np.save(npy, np.linspace(0.2, 6.0, 6 * 5 * 4, dtype=np.float32).reshape(6, 5, 4))
+    shot = os.path.join(tmp, "shot_density.png")
+    r = run(viewer, ["--size", "900x800", "--frames", "20", "--screenshot", shot, "--script",
+                     f"2:density shell thickness 0.04 inner_density 12;6:density npy {npy} scale 2"], wrap=wrap, timeout=240)
+    check("window with a shell, then a .npy volume, writes a screenshot", r.returncode == 0 and os.path.exists(shot),
+          r.stderr)
+    if os.path.exists(shot):
+        m = object_mask(read_png(shot)[:, 360:])
+        check("the .npy volume's screenshot shows the object", m.mean() > 0.05, f"object share {m.mean():.3f}")
+        if os.environ.get("STEPMAP_VIEWER_SHOTS"):
+            shutil.copy(shot, os.path.join(os.environ["STEPMAP_VIEWER_SHOTS"], "shot_density.png"))
 
 
 def window(viewer):
@@ -297,6 +411,7 @@ def window(viewer):
             wrap=wrap, timeout=240)
     check("window with lights, density, soft-min and --res auto writes a screenshot", r.returncode == 0
           and os.path.exists(shot3) and "chose N=" in r.stderr, r.stderr)
+    density_window(viewer, tmp, wrap)
     if os.environ.get("STEPMAP_VIEWER_SHOTS"):  # keep the screenshots to look at
         for f in ["shot.png", "shot2.png", "shot3.png"]:
             if os.path.exists(os.path.join(tmp, f)):

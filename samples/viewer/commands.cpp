@@ -2,6 +2,7 @@
 // controls that have no single key, checked when the script is read.
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 #include "cli.h"
@@ -25,6 +26,27 @@ std::string rangeText(const Range& r) {
 bool inRange(float v, const Range& r) {
     return std::isfinite(v) && (r.openLo ? v > r.lo : v >= r.lo) && v <= r.hi;
 }
+
+// The density command's keys and ranges, as in the scene format (docs/scene-format.md,
+// material.density); kind "" is every kind with a sample lattice (core, veins, shell).
+struct DensityKey {
+    const char* name;
+    const char* kind;
+    Range range;
+    bool integer;
+};
+const DensityKey kDensityKeys[] = {{"inner_radius", "core", {0.0f, 1e3f, true}, false},
+                                   {"inner_density", "core", {0.0f, 1e4f}, false},
+                                   {"outer_density", "core", {0.0f, 1e4f}, false},
+                                   {"frequency", "veins", {0.0f, 1e3f, true}, false},
+                                   {"contrast", "veins", {0.0f, 1e4f}, false},
+                                   {"seed", "veins", {0.0f, 1e9f}, true},
+                                   {"thickness", "shell", {0.0f, 1e3f, true}, false},
+                                   {"outer_density", "shell", {0.0f, 1e4f}, false},
+                                   {"inner_density", "shell", {0.0f, 1e4f}, false},
+                                   {"transition", "shell", {0.0f, 1e3f}, false},
+                                   {"scale", "npy", {0.0f, 1e4f}, false},
+                                   {"samples", "", {2.0f, 256.0f}, true}};
 
 } // namespace
 
@@ -126,36 +148,36 @@ Expected<Command> parseCommand(const std::string& text) {
             return bad("takes paper, paper_scaled or diffusion");
         c.word = args[0];
     } else if (c.verb == "density") {
-        if (args.empty() || (args[0] != "uniform" && args[0] != "core" && args[0] != "veins"))
-            return bad("takes uniform, core or veins, then KEY VALUE pairs");
+        static const char* kinds[] = {"uniform", "core", "veins", "shell", "npy"};
+        if (args.empty() || std::find_if(std::begin(kinds), std::end(kinds),
+                                         [&](const char* k) { return args[0] == k; }) == std::end(kinds))
+            return bad("takes uniform, core, veins or shell, then KEY VALUE pairs, or npy PATH [[scale] S]");
         c.word = args[0];
-        if (args.size() % 2 != 1) return bad(c.word + ": expected KEY VALUE pairs after the kind");
-        // Keys and ranges as in the scene format (docs/scene-format.md, material.density).
-        struct Key {
-            const char* name;
-            const char* kind;
-            Range range;
-            bool integer;
-        };
-        static const Key keys[] = {{"inner_radius", "core", {0.0f, 1e3f, true}, false},
-                                   {"inner_density", "core", {0.0f, 1e4f}, false},
-                                   {"outer_density", "core", {0.0f, 1e4f}, false},
-                                   {"frequency", "veins", {0.0f, 1e3f, true}, false},
-                                   {"contrast", "veins", {0.0f, 1e4f}, false},
-                                   {"seed", "veins", {0.0f, 1e9f}, true},
-                                   {"samples", "", {2.0f, 256.0f}, true}};
+        size_t first = 1; // the first key
+        if (c.word == "npy" && args.size() > 1 && args[1] != "scale") {
+            // Read now, so that a missing or bad file is refused before anything runs.
+            c.path = args[1];
+            Expected<NpyVolume> volume = readNpyVolume(c.path);
+            if (!volume) return bad("npy: " + volume.error().message);
+            c.volume = std::make_shared<const NpyVolume>(std::move(volume).value());
+            first = 2;
+            if (args.size() == 3)
+                args.insert(args.begin() + 2, "scale"); // "npy PATH S" is "npy PATH scale S"
+        }
+        if ((args.size() - first) % 2 != 0)
+            return bad(c.word + ": expected KEY VALUE pairs after the " + (first == 2 ? "path" : "kind"));
         // numbers: pairs of (key index, value)
-        for (size_t i = 1; i + 1 < args.size(); i += 2) {
-            const Key* key = nullptr;
-            for (const Key& k : keys)
-                if (args[i] == k.name && (!*k.kind || c.word == k.kind)) key = &k;
+        for (size_t i = first; i + 1 < args.size(); i += 2) {
+            const DensityKey* key = nullptr;
+            for (const DensityKey& k : kDensityKeys)
+                if (args[i] == k.name && (*k.kind ? c.word == k.kind : c.word != "npy")) key = &k;
             if (!key || c.word == "uniform") return bad(c.word + ": unknown key \"" + args[i] + "\"");
             float v = 0.0f;
             if (!cli::parseFloat(args[i + 1], v) || !inRange(v, key->range) ||
                 (key->integer && v != std::floor(v)))
                 return bad(c.word + " " + args[i] + ": \"" + args[i + 1] + "\": must be " +
                            (key->integer ? "an integer " : "a number ") + rangeText(key->range));
-            c.numbers.push_back(float(key - keys));
+            c.numbers.push_back(float(key - kDensityKeys));
             c.numbers.push_back(v);
         }
     } else if (c.verb == "rgb") {
@@ -251,36 +273,52 @@ Status applyCommand(ViewerState& state, const Command& c) {
     } else if (c.verb == "calibration") {
         parseCalibration(c.word, s.calibration);
     } else if (c.verb == "density") {
-        DensityEdit& d = s.density;
-        d.kind = c.word == "core"    ? DensityKind::Core
-                 : c.word == "veins" ? DensityKind::Veins
-                                     : DensityKind::Uniform;
-        for (size_t i = 0; i + 1 < n.size(); i += 2) {
-            float v = n[i + 1];
-            switch (int(n[i])) {
-            case 0:
-                d.core.innerRadius = v;
-                break;
-            case 1:
-                d.core.innerDensity = v;
-                break;
-            case 2:
-                d.core.outerDensity = v;
-                break;
-            case 3:
-                d.veins.frequency = v;
-                break;
-            case 4:
-                d.veins.contrast = v;
-                break;
-            case 5:
-                d.veins.seed = uint32_t(v);
-                break;
-            default:
-                d.samples = int(v);
-                break;
+        DensityEdit d = s.density; // applied only once the whole command is good
+        if (c.word == "npy") {
+            if (c.volume) {
+                d.npy = c.volume;
+                d.npyPath = c.path;
+            } else if (!c.path.empty()) {
+                if (Status st = loadNpyDensity(d, c.path); !st) return st; // it names the file
+            } else if (!d.npy) {
+                return makeError("density npy: no .npy file loaded yet (give its path: density npy PATH)");
             }
         }
+        d.kind = c.word == "core"    ? DensityKind::Core
+                 : c.word == "veins" ? DensityKind::Veins
+                 : c.word == "shell" ? DensityKind::Shell
+                 : c.word == "npy"   ? DensityKind::Npy
+                                     : DensityKind::Uniform;
+        for (size_t i = 0; i + 1 < n.size(); i += 2) {
+            const DensityKey& key = kDensityKeys[size_t(n[i])];
+            const std::string name = key.name, kind = key.kind;
+            float v = n[i + 1];
+            if (name == "samples")
+                (d.kind == DensityKind::Shell ? d.shellSamples : d.samples) = int(v);
+            else if (name == "inner_radius")
+                d.core.innerRadius = v;
+            else if (kind == "core" && name == "inner_density")
+                d.core.innerDensity = v;
+            else if (kind == "core" && name == "outer_density")
+                d.core.outerDensity = v;
+            else if (name == "frequency")
+                d.veins.frequency = v;
+            else if (name == "contrast")
+                d.veins.contrast = v;
+            else if (name == "seed")
+                d.veins.seed = uint32_t(v);
+            else if (name == "thickness")
+                d.shell.thickness = v;
+            else if (kind == "shell" && name == "outer_density")
+                d.shell.outerDensity = v;
+            else if (kind == "shell" && name == "inner_density")
+                d.shell.innerDensity = v;
+            else if (name == "transition")
+                d.shell.transition = v;
+            else if (name == "scale")
+                d.npyScale = v;
+        }
+        s.density = std::move(d);
     } else if (c.verb == "rgb") {
         s.rgb = n[0] != 0.0f;
     } else if (c.verb == "sigma_s" || c.verb == "sigma_a") {

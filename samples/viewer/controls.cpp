@@ -118,25 +118,48 @@ const char* densityKindName(DensityKind kind) {
     switch (kind) {
     case DensityKind::Core: return "core";
     case DensityKind::Veins: return "veins";
+    case DensityKind::Shell: return "shell";
+    case DensityKind::Npy: return "npy volume";
     case DensityKind::SceneFile: return "the scene file's";
     default: return "uniform";
     }
 }
 
 bool DensityEdit::operator==(const DensityEdit& o) const {
-    if (kind != o.kind || samples != o.samples) return false;
-    if (kind == DensityKind::Core)
-        return core.innerRadius == o.core.innerRadius && core.innerDensity == o.core.innerDensity &&
-               core.outerDensity == o.core.outerDensity;
-    if (kind == DensityKind::Veins)
-        return veins.frequency == o.veins.frequency && veins.contrast == o.veins.contrast && veins.seed == o.veins.seed;
-    return true;
+    if (kind != o.kind) return false;
+    switch (kind) {
+    case DensityKind::Core:
+        return samples == o.samples && core.innerRadius == o.core.innerRadius &&
+               core.innerDensity == o.core.innerDensity && core.outerDensity == o.core.outerDensity;
+    case DensityKind::Veins:
+        return samples == o.samples && veins.frequency == o.veins.frequency && veins.contrast == o.veins.contrast &&
+               veins.seed == o.veins.seed;
+    case DensityKind::Shell:
+        return shellSamples == o.shellSamples && shell.thickness == o.shell.thickness &&
+               shell.outerDensity == o.shell.outerDensity && shell.innerDensity == o.shell.innerDensity &&
+               shell.transition == o.shell.transition;
+    case DensityKind::Npy:
+        return npy == o.npy && npyScale == o.npyScale;
+    default:
+        return true;
+    }
 }
 
-DensityField bakeDensity(const DensityEdit& e, const Bounds& box, const DensityField& sceneField) {
+Status loadNpyDensity(DensityEdit& edit, const std::string& path) {
+    if (path.empty()) return makeError("no .npy file given");
+    Expected<NpyVolume> volume = readNpyVolume(path);
+    if (!volume) return volume.error();
+    edit.npy = std::make_shared<const NpyVolume>(std::move(volume).value());
+    edit.npyPath = path;
+    return {};
+}
+
+DensityField bakeDensity(const DensityEdit& e, const Mesh& mesh, const DensityField& sceneField) {
     switch (e.kind) {
-    case DensityKind::Core: return bakeCoreDensity(box, e.samples, e.core);
-    case DensityKind::Veins: return bakeVeinDensity(box, e.samples, e.veins);
+    case DensityKind::Core: return bakeCoreDensity(mesh.bounds(), e.samples, e.core);
+    case DensityKind::Veins: return bakeVeinDensity(mesh.bounds(), e.samples, e.veins);
+    case DensityKind::Shell: return bakeShellDensity(mesh, e.shellSamples, e.shell);
+    case DensityKind::Npy: return e.npy ? densityFromVolume(mesh.bounds(), *e.npy, e.npyScale) : DensityField{};
     case DensityKind::SceneFile: return sceneField;
     default: return {};
     }
@@ -228,11 +251,15 @@ void handleKey(ViewerState& s, int key) {
         st.propagation = choices[(i + 1) % choices.size()].method;
         break;
     }
-    case 'H':
-        st.density.kind = st.density.kind == DensityKind::Uniform ? DensityKind::Core
-                          : st.density.kind == DensityKind::Core  ? DensityKind::Veins
-                                                                  : DensityKind::Uniform;
+    case 'H': { // uniform, core, veins, shell, the .npy volume once one is loaded, uniform again
+        DensityKind& k = st.density.kind;
+        k = k == DensityKind::Uniform ? DensityKind::Core
+            : k == DensityKind::Core  ? DensityKind::Veins
+            : k == DensityKind::Veins ? DensityKind::Shell
+            : k == DensityKind::Shell && st.density.npy ? DensityKind::Npy
+                                                        : DensityKind::Uniform;
         break;
+    }
     case 'G':
         st.rgb = !st.rgb;
         break;

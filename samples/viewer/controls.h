@@ -3,6 +3,7 @@
 // replays both go through handleKey / handleDrag / handleScroll, so scripted runs test the same code.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -59,17 +60,28 @@ struct LightEdit {
 bool parseLightType(const std::string& name, LightType& type);
 
 // The medium's density field as the viewer edits it; SceneFile keeps the scene file's own field.
-enum class DensityKind { Uniform, Core, Veins, SceneFile };
+// Shell is skin over flesh by depth below the rest-pose surface; Npy a volume read from a .npy file
+// (loaded when chosen, by the script command or the panel, so a bad file is refused there).
+enum class DensityKind { Uniform, Core, Veins, Shell, Npy, SceneFile };
 const char* densityKindName(DensityKind kind);
 struct DensityEdit {
     DensityKind kind = DensityKind::Uniform;
     CoreDensity core;
     VeinDensity veins;
-    int samples = 32;
+    ShellDensity shell;
+    int samples = 32;      // core and veins (the scene format's default)
+    int shellSamples = 64; // shell (the scene format's default for it)
+    std::string npyPath;   // the file the volume came from ("" until one is loaded)
+    std::shared_ptr<const NpyVolume> npy; // the loaded volume (a new load is a new pointer)
+    float npyScale = 1.0f; // every value multiplied by this (>= 0)
     bool operator==(const DensityEdit& o) const;
 };
-// The field for a mesh with box `box`; SceneFile and Uniform give `sceneField` and an empty field.
-DensityField bakeDensity(const DensityEdit& edit, const Bounds& box, const DensityField& sceneField);
+// Reads the .npy file at `path` into `edit` (npyPath, npy) without changing its kind; an error
+// starts with the file's name and says what is wrong, and leaves `edit` as it was.
+Status loadNpyDensity(DensityEdit& edit, const std::string& path);
+// The field for `mesh` (its bounds, and its rest-pose surface for a shell); SceneFile gives
+// `sceneField`, Uniform (and Npy with no volume loaded) an empty field.
+DensityField bakeDensity(const DensityEdit& edit, const Mesh& mesh, const DensityField& sceneField);
 
 // The propagation variants the viewer offers, in the order the panel and the T key show them (a new
 // variant is one more entry here).
@@ -125,6 +137,8 @@ struct ViewerState {
     bool screenshot = false;
     bool step = false;
     glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
+    // The panel's .npy path field and the last load's error ("" when it loaded).
+    std::string npyInput, npyError;
 };
 
 // Keys are upper-case ASCII, ' ' (space), '\t' (tab), 27 (escape).
@@ -138,11 +152,15 @@ LightEdit& selectedLight(Settings& settings);
 struct Command {
     std::string verb, word;     // "light", "intensity"
     std::vector<float> numbers; // its values
+    std::string path;           // density npy: the file, as written
+    std::shared_ptr<const NpyVolume> volume; // density npy: the file's volume, read by parseCommand
 };
 // Reads "VERB ARGS..." (controls.h lists them); an error says what is wrong with it.
 Expected<Command> parseCommand(const std::string& text);
-// Applies a command read by parseCommand. Refuses what depends on the state: removing the last
-// light, selecting one that does not exist, an eighth-plus-one light.
+// Applies a command read by parseCommand (or made by hand: a density npy with a path and no
+// volume reads the file). Refuses what depends on the state: removing the last light, selecting
+// one that does not exist, an eighth-plus-one light, "density npy" with no path when no volume was
+// loaded, a .npy file that cannot be read as a density volume.
 Status applyCommand(ViewerState& state, const Command& command);
 
 struct ScriptAction {
@@ -163,7 +181,9 @@ struct ScriptAction {
 //   the light), light direction X Y Z (the way it travels), light position X Y Z (from the object's
 //   centre), light distance D, light cone ANGLE SOFT, light orbit on|off, orbit-speed DEG_PER_S,
 //   propagation exact | propagation softmin TAU, calibration paper|paper_scaled|diffusion,
-//   density uniform|core|veins [KEY VALUE]... (the scene format's keys), rgb on|off,
+//   density uniform|core|veins|shell [KEY VALUE]... (the scene format's keys), density npy [PATH]
+//   [[scale] S] (PATH: one word, read when the script is read; without it the volume loaded
+//   last), rgb on|off,
 //   sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto.
 // Errors name the part that is wrong.
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text);

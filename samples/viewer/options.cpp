@@ -47,8 +47,12 @@ options:
                       light angles AZ EL, light direction X Y Z, light position X Y Z,
                       light distance D, light cone ANGLE SOFT, light orbit on|off,
                       orbit-speed DEG, propagation exact | softmin TAU | multi K, calibration NAME,
-                      density uniform|core|veins [KEY VALUE]..., rgb on|off, sigma_s X [Y Z],
-                      sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto)
+                      density uniform|core|veins|shell [KEY VALUE]... (the scene format's keys),
+                      density npy FILE [[scale] S] (a .npy volume over the object's box, its
+                      values times S; a file that cannot be read is refused with its name and
+                      what is wrong; without FILE the volume loaded last),
+                      rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T,
+                      colour R G B, res N | res auto)
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help
@@ -74,7 +78,7 @@ const char* kControls = R"(  left drag           orbit the camera
   O                   the selected light orbits (moving light) / stops
   A                   choose N again (--res auto / --budget-ms, else the accuracy table)
   G                   grey / RGB coefficients
-  H                   density: uniform, core, veins
+  H                   density: uniform, core, veins, shell, the .npy volume (once one is loaded)
   K                   calibration: paper, paper_scaled, diffusion
   T                   propagation: exact (the paper), soft-min, several step maps
   0 - 4               debug view: none, voxel points, voxel boxes, step map slice, surface voxels

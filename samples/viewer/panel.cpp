@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include "options.h"
 
@@ -112,13 +113,15 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         if (ImGui::Combo("calibration (K)", &calibration, calibrations, 3)) s.calibration = Calibration(calibration);
         DensityEdit& d = s.density;
         if (ImGui::BeginCombo("density (H)", densityKindName(d.kind))) {
-            for (DensityKind k : {DensityKind::Uniform, DensityKind::Core, DensityKind::Veins, DensityKind::SceneFile}) {
+            for (DensityKind k : {DensityKind::Uniform, DensityKind::Core, DensityKind::Veins, DensityKind::Shell,
+                                  DensityKind::Npy, DensityKind::SceneFile}) {
                 if (k == DensityKind::SceneFile && !session.sceneHasDensity(s.model)) continue;
                 if (ImGui::Selectable(densityKindName(k), k == d.kind)) d.kind = k;
             }
             ImGui::EndCombo();
         }
-        // A density field is a new renderer: the sliders apply when released.
+        // A density field is baked on the CPU (a new renderer for another sample count): the
+        // sliders apply when released.
         DensityEdit edit = d;
         bool released = false;
         if (d.kind == DensityKind::Core) {
@@ -136,6 +139,44 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             int seed = int(edit.veins.seed);
             if (ImGui::InputInt("seed", &seed)) edit.veins.seed = uint32_t(std::max(0, seed));
             released |= ImGui::IsItemDeactivatedAfterEdit();
+        } else if (d.kind == DensityKind::Shell) {
+            ImGui::SliderFloat("skin thickness", &edit.shell.thickness, 0.005f, 0.5f, "%.3f",
+                               ImGuiSliderFlags_Logarithmic);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("skin density", &edit.shell.outerDensity, 0.0f, 20.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("flesh density", &edit.shell.innerDensity, 0.0f, 20.0f);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderFloat("transition", &edit.shell.transition, 0.0f, 0.5f, "%.3f");
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::SliderInt("samples", &edit.shellSamples, 2, 128);
+            released |= ImGui::IsItemDeactivatedAfterEdit();
+            edit.shell.thickness = std::max(edit.shell.thickness, 0.001f); // > 0, as the scene format asks
+        } else if (d.kind == DensityKind::Npy) {
+            // The file is read when "load" is pressed (or enter): a bad one is reported here and
+            // the volume loaded before, if any, stays.
+            if (state.npyInput.empty()) state.npyInput = d.npyPath;
+            bool load = ImGui::InputText(".npy file", &state.npyInput, ImGuiInputTextFlags_EnterReturnsTrue);
+            ImGui::SameLine();
+            load |= ImGui::Button("load");
+            if (load) {
+                Status st = loadNpyDensity(edit, state.npyInput);
+                state.npyError = st ? std::string() : st.error().message;
+                released |= bool(st);
+            }
+            if (!state.npyError.empty()) {
+                ImGui::PushTextWrapPos(0.0f);
+                ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", state.npyError.c_str());
+                ImGui::PopTextWrapPos();
+            }
+            if (edit.npy) {
+                ImGui::TextDisabled("%d x %d x %d samples (%s)", edit.npy->dims.x, edit.npy->dims.y, edit.npy->dims.z,
+                                    edit.npy->dtype.c_str());
+                ImGui::SliderFloat("scale", &edit.npyScale, 0.0f, 20.0f);
+                released |= ImGui::IsItemDeactivatedAfterEdit();
+            } else {
+                ImGui::TextDisabled("no volume loaded: the medium is uniform");
+            }
         }
         if (d.kind == DensityKind::Core || d.kind == DensityKind::Veins) {
             ImGui::SliderInt("samples", &edit.samples, 2, 128);

@@ -10,6 +10,7 @@ namespace stepmap::viewer {
 
 namespace {
 
+// Everything but the density field, which may change live (Session::sync).
 bool needsNewRenderer(const Settings& a, const Settings& b) {
     bool softA = a.propagation == PropagationMethod::Softmin, softB = b.propagation == PropagationMethod::Softmin;
     // Several step maps keep one map per light (or per cluster of one light's sources): a new
@@ -18,7 +19,7 @@ bool needsNewRenderer(const Settings& a, const Settings& b) {
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
            a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
            a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) ||
-           (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size())) || !(a.density == b.density);
+           (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size()));
 }
 
 void printLines(const std::string& text) {
@@ -55,7 +56,7 @@ Expected<Mesh> Session::meshFor(int model) {
     return mesh;
 }
 
-Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize) {
+Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density) {
     const Settings& s = state.settings;
     auto mesh = meshFor(s.model);
     if (!mesh) return mesh.error();
@@ -70,7 +71,7 @@ Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize) {
     scene.imageSize = imageSize;
     const DensityField sceneField = scene.material.density;
     scene.material = materialOf(s, scene.material);
-    scene.material.density = bakeDensity(s.density, scene.mesh.bounds(), sceneField);
+    scene.material.density = density ? std::move(*density) : bakeDensity(s.density, scene.mesh, sceneField);
     scene.camera = state.camera.camera();
     std::vector<Light> lights = lightsOf(s);
     scene.light = lights.front();
@@ -134,7 +135,18 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
     if (applied_ && applied_->model == s.model && s.motion.deform.kind == DeformKind::Animation &&
         std::find(deformKinds_.begin(), deformKinds_.end(), DeformKind::Animation) == deformKinds_.end())
         s.motion.deform.kind = DeformKind::None; // the D key cycles past the animation of a mesh without one
-    if (!renderer_ || !applied_ || needsNewRenderer(*applied_, s) || imageSize != imageSize_) {
+    bool rebuild = !renderer_ || !applied_ || needsNewRenderer(*applied_, s) || imageSize != imageSize_;
+    // A new density field with as many samples as the renderer's goes to it live
+    // (Renderer::setMaterial); to or from uniform, or another sample count, is a new renderer.
+    std::optional<DensityField> liveField, baked;
+    if (!rebuild && !(applied_->density == s.density)) {
+        const ModelEntry& entry = models_[size_t(s.model)];
+        DensityField field =
+            bakeDensity(s.density, scene_.mesh, entry.scene ? entry.scene->material.density : DensityField{});
+        rebuild = field.values.empty() || field.values.size() != scene_.material.density.values.size();
+        (rebuild ? baked : liveField) = std::move(field);
+    }
+    if (rebuild) {
         auto mesh = meshFor(s.model);
         if (!mesh) return mesh.error();
         std::vector<DeformKind> kinds = deformKindsFor(*mesh);
@@ -150,7 +162,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
             s.motion.deform.kind = DeformKind::None;
-        auto built = sceneFor(state, imageSize);
+        auto built = sceneFor(state, imageSize, std::move(baked));
         if (!built) return built.error();
         Scene scene = std::move(*built);
         Transform rest = scene.transform;
@@ -178,7 +190,8 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         if (!st) return st;
     }
     Material m = materialOf(s, scene_.material);
-    if (m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
+    if (liveField) m.density = std::move(*liveField);
+    if (liveField || m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
         m.transmittance != scene_.material.transmittance || m.colour != scene_.material.colour ||
         m.calibration != scene_.material.calibration) {
         Status st = renderer_->setMaterial(m);

@@ -19,8 +19,9 @@ class Session {
     Session(gpu::Context& ctx, std::vector<ModelEntry> models) : ctx_(ctx), models_(std::move(models)) {}
 
     // Bring the renderer in line with `state` for an image of `imageSize`: a new Renderer when the
-    // model, N, grey/RGB, GPU/CPU path, image size or static/deforming changed; otherwise only the
-    // live changes (material, deformer, camera, light, radiance-only view). On a new model the
+    // model, N, grey/RGB, GPU/CPU path, image size or static/deforming changed, or the density
+    // field's sample count (or to or from uniform); otherwise only the live changes (material, a
+    // density field with the renderer's sample count, deformer, camera, light, radiance-only view). On a new model the
     // deformer follows it: a glTF animation plays when the file has one. On an error the previous
     // renderer stays.
     Status sync(ViewerState& state, glm::ivec2 imageSize);
@@ -49,8 +50,9 @@ class Session {
 
   private:
     Expected<Mesh> meshFor(int model);
-    // The scene for the state (the model's scene or the default, with every setting applied).
-    Expected<Scene> sceneFor(ViewerState& state, glm::ivec2 imageSize);
+    // The scene for the state (the model's scene or the default, with every setting applied);
+    // `density`: the field already baked for the state's density settings, else it is baked here.
+    Expected<Scene> sceneFor(ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density = {});
     // --res auto / --budget-ms for the current state: sets the resolution and the reason.
     Status chooseResolution(ViewerState& state, glm::ivec2 imageSize);
     // The lights of the settings in the world, about the object's centre.
