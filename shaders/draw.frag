@@ -16,6 +16,7 @@
 
 layout(constant_id = STEPMAP_DRAW_SPEC_LIGHT_COUNT) const int kLightCount = -1; // -1: general
 layout(constant_id = STEPMAP_DRAW_SPEC_LIGHT_TYPES) const int kLightTypes = 0;
+layout(constant_id = STEPMAP_DRAW_SPEC_SHININESS) const int kShininess = 0; // 0: draw.material.w
 
 layout(std140, binding = 0) uniform DrawBlock { DrawParams draw; };
 
@@ -23,6 +24,18 @@ layout(location = 0) in vec3 inRadiance;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec3 inWorld;
 layout(location = 0) out vec4 outColour;
+
+// x^kShininess by squaring (at most 9 squarings for exponents up to 511); with the exponent a
+// constant the compiler keeps only the multiplications its bits ask for.
+float powShininess(float x) {
+    if (kShininess == 0) return pow(x, draw.material.w);
+    float result = 1.0;
+    for (int bit = 0; bit < 9; ++bit) {
+        if (((kShininess >> bit) & 1) != 0) result *= x;
+        x *= x;
+    }
+    return result;
+}
 
 // Light l's specular reflection towards the eye (Blinn-Phong), `type` its STEPMAP_LIGHT_* type.
 vec3 reflectedLight(int l, int type, vec3 n, vec3 toEye) {
@@ -41,7 +54,7 @@ vec3 reflectedLight(int l, int type, vec3 n, vec3 toEye) {
     }
     vec3 halfway = normalize(toLight + toEye);
     float nl = max(dot(n, toLight), 0.0);
-    float spec = nl > 0.0 ? pow(max(dot(n, halfway), 0.0), draw.material.w) : 0.0;
+    float spec = nl > 0.0 ? powShininess(max(dot(n, halfway), 0.0)) : 0.0;
     return spec * radiance;
 }
 
@@ -54,7 +67,10 @@ void main() {
     vec3 toEye = normalize(draw.eye.xyz - inWorld);
     if (dot(n, toEye) < 0.0) n = -n;
     // Schlick Fresnel for an index of about 1.5 (F0 = 0.04) keeps the highlight plausible.
-    float fresnel = 0.04 + 0.96 * pow(1.0 - max(dot(n, toEye), 0.0), 5.0);
+    // (1 - cos)^5 by multiplications: lavapipe's pow is an exp2(log2) pair per pixel.
+    float m = 1.0 - max(dot(n, toEye), 0.0);
+    float m2 = m * m;
+    float fresnel = 0.04 + 0.96 * (m2 * m2 * m);
     vec3 reflected = vec3(0.0);
     if (kLightCount < 0) {
         for (int l = 0; l < draw.lightCount.x; ++l) reflected += reflectedLight(l, int(draw.lightPlace[l].w), n, toEye);

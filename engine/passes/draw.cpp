@@ -34,6 +34,9 @@ DrawLights drawLightsOf(const shader::DrawParams& params) {
     DrawLights lights;
     lights.count = std::clamp(params.lightCount.x, 0, STEPMAP_MAX_LIGHTS);
     for (int l = 0; l < lights.count; ++l) lights.types |= (uint32_t(params.lightPlace[l].w) & 3u) << (2 * l);
+    const float shininess = params.material.w;
+    if (shininess >= 1.0f && shininess <= float(STEPMAP_DRAW_MAX_SPEC_SHININESS) && shininess == std::floor(shininess))
+        lights.shininess = int32_t(shininess);
     return lights;
 }
 
@@ -42,9 +45,11 @@ namespace {
 Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass& p, DrawLights lights) {
     VkShaderModule vs = gpu::createShaderModule(ctx, "draw.vert");
     VkShaderModule fs = gpu::createShaderModule(ctx, "draw.frag");
-    const int32_t constants[2] = {lights.count, int32_t(lights.types)};
-    const VkSpecializationMapEntry entries[2] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4}, {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4}};
-    const VkSpecializationInfo specialization{2, entries, sizeof(constants), constants};
+    const int32_t constants[3] = {lights.count, int32_t(lights.types), lights.shininess};
+    const VkSpecializationMapEntry entries[3] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4},
+                                                 {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4},
+                                                 {STEPMAP_DRAW_SPEC_SHININESS, 8, 4}};
+    const VkSpecializationInfo specialization{3, entries, sizeof(constants), constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main", nullptr},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", &specialization},
@@ -112,6 +117,7 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
     if (r != VK_SUCCESS) return makeError(std::string("cannot create the draw pipeline: ") + gpu::resultName(r));
     std::string name = "draw.vert+draw.frag";
     if (lights.count >= 0) name += " (" + std::to_string(lights.count) + " lights, types " + std::to_string(lights.types) + ")";
+    if (lights.shininess > 0) name += " (shininess " + std::to_string(lights.shininess) + ")";
     gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);
     return pipeline;
 }

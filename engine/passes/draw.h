@@ -30,10 +30,14 @@ struct DrawTargets {
 struct DrawLights {
     int32_t count = -1;
     uint32_t types = 0;
+    // The material's shininess as a whole-number exponent (STEPMAP_DRAW_SPEC_SHININESS), or 0 for
+    // the general pow of the uniform shininess.
+    int32_t shininess = 0;
     bool operator==(const DrawLights&) const = default;
 };
 
-// The specialisation for the lights of `params` (lightCount, and each light's type in lightPlace[].w).
+// The specialisation for the lights of `params` (lightCount, and each light's type in lightPlace[].w)
+// and its shininess (material.w) when that is a whole number from 1 to STEPMAP_DRAW_MAX_SPEC_SHININESS.
 DrawLights drawLightsOf(const shader::DrawParams& params);
 
 struct DrawPipelineVariant {

@@ -12,6 +12,11 @@ SHADER_NS_BEGIN
 #define STEPMAP_DRAW_SPEC_LIGHT_COUNT 0
 // 2 bits per light, light l in bits 2l and 2l + 1: its STEPMAP_LIGHT_* type.
 #define STEPMAP_DRAW_SPEC_LIGHT_TYPES 1
+// The material's shininess when it is a whole number from 1 to STEPMAP_DRAW_MAX_SPEC_SHININESS:
+// the highlight's power is then a few multiplications (lavapipe's pow is an exp2(log2) pair per
+// pixel); 0 reads DrawParams.material.w and calls pow.
+#define STEPMAP_DRAW_SPEC_SHININESS 2
+#define STEPMAP_DRAW_MAX_SPEC_SHININESS 511
 
 struct DrawParams {
     mat4 model;
