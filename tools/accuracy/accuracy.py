@@ -30,8 +30,11 @@ COLUMNS = ["scene", "method", "res", "rel_mse", "rmse", "psnr", "mean_flip", "me
            "frame_ms", "propagate_ms", "pixels", "training"]
 
 
+PROGRAM = "accuracy"  # fail()'s prefix; auto_res_table.py, which reuses fail and load_json, sets its own
+
+
 def fail(message):
-    print(f"accuracy: error: {message}", file=sys.stderr)
+    print(f"{PROGRAM}: error: {message}", file=sys.stderr)
     sys.exit(1)
 
 

@@ -21,6 +21,11 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import accuracy  # noqa: E402
+from accuracy import fail, load_json  # noqa: E402
+
+accuracy.PROGRAM = "auto_res_table"
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 REFS = os.path.join(ROOT, "tests", "data", "references")
 LIGHTS = ["back", "side", "front"]
@@ -29,21 +34,6 @@ MEDIA = ["homogeneous", "heterogeneous"]
 # Which attributes a kind keeps while it is widened to find reference scenes, in order.
 WIDENINGS = [("light", "shape", "medium"), ("light", "shape"), ("shape", "medium"), ("shape",),
              ("light", "medium"), ("light",), ("medium",), ()]
-
-
-def fail(message):
-    print(f"auto_res_table: error: {message}", file=sys.stderr)
-    sys.exit(1)
-
-
-def load_json(path, what):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except OSError as e:
-        fail(f"{path}: cannot read the {what}: {e.strerror}")
-    except json.JSONDecodeError as e:
-        fail(f"{path}: not valid JSON ({what}): {e}")
 
 
 def method_definition(m):
