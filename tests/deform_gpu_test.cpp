@@ -13,6 +13,7 @@
 #include "gpu_fixture.h"
 #include "render/deform_frame.h"
 #include "render/renderer.h"
+#include "render_both.h"
 #include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "test_assets.h"
@@ -46,17 +47,8 @@ Expected<Mesh> asset(const char* name) {
     return m;
 }
 
-bool ranPass(const Renderer& r, const std::string& name) {
-    for (const PassTiming& p : r.stats().passes)
-        if (p.name == name) return p.ran;
-    return false;
-}
-
-bool hasPass(const Renderer& r, const std::string& name) {
-    for (const PassTiming& p : r.stats().passes)
-        if (p.name == name) return true;
-    return false;
-}
+bool ranPass(const Renderer& r, const std::string& name) { return test::passRan(r.stats(), name); }
+bool hasPass(const Renderer& r, const std::string& name) { return test::hasPass(r.stats(), name); }
 
 class DeformGpu : public GpuTest {
   protected:
@@ -293,15 +285,12 @@ namespace {
 void checkDensityFollows(gpu::Context& ctx, Scene scene, double t, bool expectMoved = true) {
     scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 24, VeinDensity{5.0f, 3.0f, 2});
     scene.time = t;
-    RenderOptions cpu;
-    cpu.cpuReference = true;
-    auto gpuRenderer = Renderer::create(ctx, scene, RenderOptions{});
-    auto cpuRenderer = Renderer::create(ctx, scene, cpu);
-    ASSERT_TRUE(gpuRenderer.ok() && cpuRenderer.ok());
-    ASSERT_TRUE((*gpuRenderer)->renderFrame().ok());
-    ASSERT_TRUE((*cpuRenderer)->renderFrame().ok());
-    auto g = (*gpuRenderer)->readGrid();
-    auto c = (*cpuRenderer)->readGrid();
+    auto both = test::renderBoth(ctx, scene);
+    ASSERT_TRUE(both) << both.error().message;
+    Renderer& gpuRenderer = *both->gpu;
+    Renderer& cpuRenderer = *both->cpu;
+    auto g = gpuRenderer.readGrid();
+    auto c = cpuRenderer.readGrid();
     ASSERT_TRUE(g.ok() && c.ok());
     ASSERT_EQ(g->solid, c->solid);
     ASSERT_EQ(g->cost.size(), c->cost.size());
@@ -318,8 +307,8 @@ void checkDensityFollows(gpu::Context& ctx, Scene scene, double t, bool expectMo
     if (expectMoved) {
         EXPECT_GT(moved, solid / 10) << "the field follows the mesh: the costs are not those where the voxels are now";
     }
-    auto gr = (*gpuRenderer)->readVertexRadiance();
-    auto cr = (*cpuRenderer)->readVertexRadiance();
+    auto gr = gpuRenderer.readVertexRadiance();
+    auto cr = cpuRenderer.readVertexRadiance();
     ASSERT_TRUE(gr.ok() && cr.ok());
     size_t radianceBad = 0;
     for (size_t i = 0; i < cr->size(); ++i)

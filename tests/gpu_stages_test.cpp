@@ -24,6 +24,7 @@
 
 #include "gpu_fixture.h"
 #include "render/renderer.h"
+#include "render_both.h"
 #include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "test_assets.h"
@@ -33,6 +34,7 @@ namespace {
 
 using test::GpuParamTest;
 using test::makeTestScene;
+using test::renderBoth;
 
 // --- The cases -----------------------------------------------------------------------------
 
@@ -395,29 +397,25 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     ASSERT_TRUE(mesh) << mesh.error().message;
     const Scene scene = sceneOf(c, std::move(mesh).value());
 
-    auto gpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs});
-    ASSERT_TRUE(gpuRenderer) << gpuRenderer.error().message;
-    auto cpuRenderer = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
-    ASSERT_TRUE(cpuRenderer) << cpuRenderer.error().message;
-    Status s = (*gpuRenderer)->renderFrame();
-    ASSERT_TRUE(s) << s.error().message;
-    s = (*cpuRenderer)->renderFrame();
-    ASSERT_TRUE(s) << s.error().message;
+    auto both = renderBoth(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs});
+    ASSERT_TRUE(both) << both.error().message;
+    Renderer& gpuRenderer = *both->gpu;
+    Renderer& cpuRenderer = *both->cpu;
 
-    auto gpuGrid = (*gpuRenderer)->readGrid();
+    auto gpuGrid = gpuRenderer.readGrid();
     ASSERT_TRUE(gpuGrid) << gpuGrid.error().message;
-    auto cpuGrid = (*cpuRenderer)->readGrid();
+    auto cpuGrid = cpuRenderer.readGrid();
     ASSERT_TRUE(cpuGrid) << cpuGrid.error().message;
-    auto gpuVertices = (*gpuRenderer)->readVertexRadiance();
+    auto gpuVertices = gpuRenderer.readVertexRadiance();
     ASSERT_TRUE(gpuVertices) << gpuVertices.error().message;
-    auto cpuVertices = (*cpuRenderer)->readVertexRadiance();
+    auto cpuVertices = cpuRenderer.readVertexRadiance();
     ASSERT_TRUE(cpuVertices) << cpuVertices.error().message;
 
     // The case is what it says it is.
     const GridSpec& spec = gpuGrid->spec;
     const int channels = c.medium == Medium::Rgb ? 3 : 1;
     EXPECT_EQ(gpuGrid->channels, channels);
-    EXPECT_EQ((*gpuRenderer)->channels(), channels);
+    EXPECT_EQ(gpuRenderer.channels(), channels);
     EXPECT_EQ(std::max({spec.dims.x, spec.dims.y, spec.dims.z}), c.resolution + 2);
     if (c.shape == Shape::Plate || c.shape == Shape::Box) {
         EXPECT_FALSE(spec.dims.x == spec.dims.y && spec.dims.y == spec.dims.z) << "expected a non-cubic grid";
@@ -425,14 +423,14 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     EXPECT_EQ(std::isinf(scene.propagation.cutoffDepth()), !c.cutoff);
 
     // Sanity: there is something to compare.
-    const FrameStats& stats = (*gpuRenderer)->stats();
+    const FrameStats& stats = gpuRenderer.stats();
     EXPECT_GT(stats.solidVoxels, 0u);
     EXPECT_GT(stats.surfaceVoxels, 0u);
     EXPECT_GT(stats.sourceVoxels, 0u);
     EXPECT_GT(countFinite(cpuGrid->w), 0u);
-    EXPECT_EQ(stats.solidVoxels, (*cpuRenderer)->stats().solidVoxels);
-    EXPECT_EQ(stats.surfaceVoxels, (*cpuRenderer)->stats().surfaceVoxels);
-    EXPECT_EQ(stats.sourceVoxels, (*cpuRenderer)->stats().sourceVoxels);
+    EXPECT_EQ(stats.solidVoxels, cpuRenderer.stats().solidVoxels);
+    EXPECT_EQ(stats.surfaceVoxels, cpuRenderer.stats().surfaceVoxels);
+    EXPECT_EQ(stats.sourceVoxels, cpuRenderer.stats().sourceVoxels);
     uint32_t unshaded = 0;
     (void)reference::shade(scene.mesh.weldedPositions, *cpuGrid, &unshaded);
     EXPECT_EQ(stats.unshadedVertices, unshaded);

@@ -10,6 +10,7 @@
 #include "gpu_fixture.h"
 #include "grid_compare.h"
 #include "reference/reference.h"
+#include "render_both.h"
 #include "render/light_list.h"
 #include "render/renderer.h"
 #include "scene/mesh_io.h"
@@ -227,25 +228,23 @@ TEST_P(GpuLights, MatchTheCpuReference) {
     scene.light = c.lights[0];
     scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
 
-    auto gpu = Renderer::create(ctx(), scene, RenderOptions{});
-    ASSERT_TRUE(gpu) << gpu.error().message;
-    auto cpu = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
-    ASSERT_TRUE(cpu) << cpu.error().message;
-    ASSERT_TRUE((*gpu)->renderFrame());
-    ASSERT_TRUE((*cpu)->renderFrame());
-    auto gg = (*gpu)->readGrid();
-    auto cg = (*cpu)->readGrid();
+    auto both = test::renderBoth(ctx(), scene);
+    ASSERT_TRUE(both) << both.error().message;
+    Renderer& gpu = *both->gpu;
+    Renderer& cpu = *both->cpu;
+    auto gg = gpu.readGrid();
+    auto cg = cpu.readGrid();
     ASSERT_TRUE(gg && cg);
-    EXPECT_GT((*gpu)->stats().sourceVoxels, 0u);
-    EXPECT_EQ((*gpu)->stats().sourceVoxels, (*cpu)->stats().sourceVoxels);
+    EXPECT_GT(gpu.stats().sourceVoxels, 0u);
+    EXPECT_EQ(gpu.stats().sourceVoxels, cpu.stats().sourceVoxels);
     test::expectGridsMatch(*gg, *cg, scene.propagation.cutoffDepth());
-    auto gv = (*gpu)->readVertexRadiance();
-    auto cv = (*cpu)->readVertexRadiance();
+    auto gv = gpu.readVertexRadiance();
+    auto cv = cpu.readVertexRadiance();
     ASSERT_TRUE(gv && cv);
     test::expectVertexRadianceMatch(*gv, *cv);
     // The image is lit (the draw's colour from the lights' irradiance, plus their highlights).
     std::vector<float> rgba;
-    ASSERT_TRUE((*gpu)->readImage(rgba));
+    ASSERT_TRUE(gpu.readImage(rgba));
     double sum = 0.0;
     for (size_t i = 0; i < rgba.size(); i += 4)
         sum += rgba[i] + rgba[i + 1] + rgba[i + 2];

@@ -12,6 +12,7 @@
 #include "grid_compare.h"
 #include "reference/multi.h"
 #include "reference/reference.h"
+#include "render_both.h"
 #include "render/light_list.h"
 #include "render/renderer.h"
 #include "scene/density.h"
@@ -201,18 +202,13 @@ Scene multiScene(const MultiCase& c) {
 TEST_P(GpuMulti, MatchesTheCpuReference) {
     const MultiCase& c = GetParam();
     Scene scene = multiScene(c);
-    auto gpu = Renderer::create(ctx(), scene, RenderOptions{});
-    ASSERT_TRUE(gpu) << gpu.error().message;
-    auto cpu = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
-    ASSERT_TRUE(cpu) << cpu.error().message;
-    ASSERT_TRUE((*gpu)->renderFrame());
-    ASSERT_TRUE((*cpu)->renderFrame());
-    bool ran = false;
-    for (const PassTiming& p : (*gpu)->stats().passes)
-        ran |= p.name == "multisources" && p.ran;
-    EXPECT_TRUE(ran);
-    auto gg = (*gpu)->readGrid();
-    auto cg = (*cpu)->readGrid();
+    auto both = test::renderBoth(ctx(), scene);
+    ASSERT_TRUE(both) << both.error().message;
+    Renderer& gpu = *both->gpu;
+    Renderer& cpu = *both->cpu;
+    EXPECT_TRUE(test::passRan(gpu.stats(), "multisources"));
+    auto gg = gpu.readGrid();
+    auto cg = cpu.readGrid();
     ASSERT_TRUE(gg && cg);
     const int maps = c.lights > 1 ? c.lights : c.clusters;
     ASSERT_EQ(gg->maps, maps);
@@ -229,8 +225,8 @@ TEST_P(GpuMulti, MatchesTheCpuReference) {
         EXPECT_NEAR(gg->mapWeights[k], cg->mapWeights[k], 1e-5f) << "map " << k;
     // Every map's w (maps x channels planes) and the summed radiance.
     test::expectGridsMatch(*gg, *cg, scene.propagation.cutoffDepth());
-    auto gv = (*gpu)->readVertexRadiance();
-    auto cv = (*cpu)->readVertexRadiance();
+    auto gv = gpu.readVertexRadiance();
+    auto cv = cpu.readVertexRadiance();
     ASSERT_TRUE(gv && cv);
     test::expectVertexRadianceMatch(*gv, *cv);
     // The GPU's maps are each the exact step map of the GPU's own sources.

@@ -28,6 +28,31 @@ class RendererLive : public test::GpuTest {
             if (p.ran && p.name != "readback") names.push_back(p.name);
         return names;
     }
+
+    // On the GPU and on the CPU reference path: a renderer made with `before` and then given
+    // `after` through setMaterial draws what a renderer made with `after` draws, and not its first
+    // frame; on the GPU path the passes that ran again are `reruns`, in order. `what` names the change.
+    void expectLiveMaterialChange(const Material& before, const Material& after,
+                                  const std::vector<std::string>& reruns, const std::string& what) {
+        for (bool cpu : {false, true}) {
+            SCOPED_TRACE(cpu ? "CPU reference path" : "GPU path");
+            RenderOptions options;
+            options.cpuReference = cpu;
+            auto live = Renderer::create(ctx(), scene(before), options);
+            auto fresh = Renderer::create(ctx(), scene(after), options);
+            ASSERT_TRUE(live && fresh);
+            std::vector<float> first = frame(**live);
+            Status s = (*live)->setMaterial(after);
+            ASSERT_TRUE(s.ok()) << what << ": " << s.error().message;
+            std::vector<float> changed = frame(**live);
+            std::vector<float> expected = frame(**fresh);
+            EXPECT_EQ(changed, expected) << what << ": setMaterial differs from a renderer made with the material";
+            EXPECT_NE(changed, first) << what << ": the change did not show";
+            if (!cpu) {
+                EXPECT_EQ(ran(**live), reruns) << what;
+            }
+        }
+    }
 };
 
 struct MaterialCase {
@@ -47,24 +72,7 @@ TEST_P(RendererLiveMaterial, MatchesAFreshRendererAndRerunsOnlyWhatDepends) {
     Material before = defaultScene().material;
     Material after = before;
     c.change(after);
-    for (bool cpu : {false, true}) {
-        SCOPED_TRACE(cpu ? "CPU reference path" : "GPU path");
-        RenderOptions options;
-        options.cpuReference = cpu;
-        auto live = Renderer::create(ctx(), scene(before), options);
-        auto fresh = Renderer::create(ctx(), scene(after), options);
-        ASSERT_TRUE(live && fresh);
-        std::vector<float> first = frame(**live);
-        ASSERT_TRUE((*live)->setMaterial(after).ok());
-        std::vector<float> changed = frame(**live);
-        std::vector<float> expected = frame(**fresh);
-        EXPECT_EQ(changed, expected) << c.name
-                                     << ": setMaterial differs from a renderer made with the material";
-        EXPECT_NE(changed, first) << c.name << ": the change did not show";
-        if (!cpu) {
-            EXPECT_EQ(ran(**live), c.reruns) << c.name;
-        }
-    }
+    expectLiveMaterialChange(before, after, c.reruns, c.name);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -145,23 +153,8 @@ TEST_F(RendererLive, SetMaterialTakesANewDensityFieldOfTheSameSize) {
     Material after = before;
     after.density = bakeShellDensity(makeSphere(), 16, ShellDensity{0.1f, 3.0f, 0.3f, 0.05f});
     ASSERT_EQ(after.density.values.size(), before.density.values.size());
-    for (bool cpu : {false, true}) {
-        SCOPED_TRACE(cpu ? "CPU reference path" : "GPU path");
-        RenderOptions options;
-        options.cpuReference = cpu;
-        auto live = Renderer::create(ctx(), scene(before), options);
-        auto fresh = Renderer::create(ctx(), scene(after), options);
-        ASSERT_TRUE(live && fresh);
-        std::vector<float> first = frame(**live);
-        Status s = (*live)->setMaterial(after);
-        ASSERT_TRUE(s.ok()) << s.error().message;
-        std::vector<float> changed = frame(**live);
-        EXPECT_EQ(changed, frame(**fresh)) << "setMaterial differs from a renderer made with the new field";
-        EXPECT_NE(changed, first) << "the new field did not show";
-        if (!cpu) {
-            EXPECT_EQ(ran(**live), (std::vector<std::string>{"voxelize", "light", "propagate", "radiance", "shade", "draw"}));
-        }
-    }
+    expectLiveMaterialChange(before, after, {"voxelize", "light", "propagate", "radiance", "shade", "draw"},
+                             "a new density field");
 }
 
 TEST_F(RendererLive, SetMaterialRefusesADensityFieldOfAnotherSize) {

@@ -10,6 +10,7 @@
 #include "gpu_fixture.h"
 #include "grid_compare.h"
 #include "reference/reference.h"
+#include "render_both.h"
 #include "render/renderer.h"
 #include "scene/density.h"
 #include "scene/mesh_io.h"
@@ -155,19 +156,14 @@ TEST_P(GpuSoftmin, MatchesTheCpuReference) {
     propagation.temperature = c.temperature;
     Scene scene = test::makeTestScene(std::move(mesh), c.resolution, material, c.light, propagation);
 
-    auto gpu = Renderer::create(ctx(), scene, RenderOptions{});
-    ASSERT_TRUE(gpu) << gpu.error().message;
-    auto cpu = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
-    ASSERT_TRUE(cpu) << cpu.error().message;
-    ASSERT_TRUE((*gpu)->renderFrame());
-    ASSERT_TRUE((*cpu)->renderFrame());
-    bool ran = false;
-    for (const PassTiming& p : (*gpu)->stats().passes)
-        ran |= p.name == "softmin" && p.ran;
-    EXPECT_TRUE(ran);
-    std::printf("  %u submit(s)\n", (*gpu)->stats().submits);
-    auto gg = (*gpu)->readGrid();
-    auto cg = (*cpu)->readGrid();
+    auto both = test::renderBoth(ctx(), scene);
+    ASSERT_TRUE(both) << both.error().message;
+    Renderer& gpu = *both->gpu;
+    Renderer& cpu = *both->cpu;
+    EXPECT_TRUE(test::passRan(gpu.stats(), "softmin"));
+    std::printf("  %u submit(s)\n", gpu.stats().submits);
+    auto gg = gpu.readGrid();
+    auto cg = cpu.readGrid();
     ASSERT_TRUE(gg && cg);
     ASSERT_EQ(gg->exactW.size(), gg->w.size());
     ASSERT_EQ(cg->exactW.size(), cg->w.size());
@@ -188,13 +184,13 @@ TEST_P(GpuSoftmin, MatchesTheCpuReference) {
     reference::softminPropagate(c.temperature, scene.propagation, expected);
     reference::radiance(scene.propagation, expected);
     test::expectGridsMatch(*gg, expected, cutoff, /* wAbsolute = */ 1e-6);
-    auto gv = (*gpu)->readVertexRadiance();
+    auto gv = gpu.readVertexRadiance();
     ASSERT_TRUE(gv);
     test::expectVertexRadianceMatch(*gv, reference::shade(scene.mesh.weldedPositions, expected));
     // And the whole CPU path: the forward margin of half a face step keeps w*'s last bits from
     // deciding which neighbours count.
     test::expectGridsMatch(*gg, *cg, cutoff, /* wAbsolute = */ 1e-6);
-    auto cv = (*cpu)->readVertexRadiance();
+    auto cv = cpu.readVertexRadiance();
     ASSERT_TRUE(cv);
     test::expectVertexRadianceMatch(*gv, *cv);
 
@@ -232,8 +228,7 @@ TEST_F(GpuSoftminZero, TemperatureZeroRunsThePapersPassesAndImage) {
     ASSERT_TRUE(exact && zero);
     ASSERT_TRUE((*exact)->renderFrame());
     ASSERT_TRUE((*zero)->renderFrame());
-    for (const PassTiming& p : (*zero)->stats().passes)
-        EXPECT_NE(p.name, "softmin");
+    EXPECT_FALSE(test::hasPass((*zero)->stats(), "softmin"));
     std::vector<float> a, b;
     ASSERT_TRUE((*exact)->readImage(a));
     ASSERT_TRUE((*zero)->readImage(b));
