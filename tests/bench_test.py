@@ -17,26 +17,17 @@ import csv
 import json
 import os
 import re
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import cli_common
+from cli_common import ROOT, check, error_lines
+
 PASSES = ["deform", "voxelize", "light", "propagate", "radiance", "shade", "draw"]
-failures = []
-child_env = dict(os.environ)
-if os.environ.get("STEPMAP_TEST_PRELOAD"):  # the sanitizer job: preload into the program only
-    child_env["LD_PRELOAD"] = os.environ["STEPMAP_TEST_PRELOAD"]
 
 
 def run(bench, args):
-    return subprocess.run([bench] + args, capture_output=True, text=True, timeout=600, env=child_env)
-
-
-def check(name, ok, detail=""):
-    print(("ok   " if ok else "FAIL ") + name + ("" if ok else f": {detail}"))
-    if not ok:
-        failures.append(name)
+    return cli_common.run(bench, args, timeout=600)
 
 
 def main():
@@ -89,7 +80,7 @@ def main():
     r = run(bench, ["--models", "sphere", "--res", "16", "--budget-ms", "10"])
     check("--budget-ms with a fixed N exits 2", r.returncode == 2 and "--budget-ms chooses N itself" in r.stderr, r.stderr)
     r = run(bench, ["--models", "sphere", "--budget-ms", "0.001", "--size", "64x48"])
-    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    errors = error_lines(r.stderr)
     check("--budget-ms nothing fits: one error", r.returncode == 1 and len(errors) == 1 and "no resolution fits" in errors[0],
           r.stderr)
     r = run(bench, ["--models", "sphere", "--budget-ms", "fast"])
@@ -107,11 +98,10 @@ def main():
     for name, args, text in bad:
         target = args[-1] if args[-2] == "--json" else out
         r = run(bench, args + ["--frames", "1", "--warmup", "0"] + ([] if "--json" in args else ["--json", out]))
-        errors = [l for l in r.stderr.splitlines() if "error:" in l]
+        errors = error_lines(r.stderr)
         check(f"bad input: {name}", r.returncode == 1 and len(errors) == 1 and text in errors[0] and not os.path.exists(target),
               f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
-    print(f"{len(failures)} failed")
-    return 1 if failures else 0
+    return cli_common.summary()
 
 
 if __name__ == "__main__":

@@ -20,52 +20,17 @@ import json
 import os
 import re
 import struct
-import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BAD = os.path.join(ROOT, "tests", "data", "bad")
-failures = []
-passed = 0
-
-
-# The sanitizer job (scripts/sanitize.sh) preloads libraries into the programs under test only:
-# it passes them as $STEPMAP_TEST_PRELOAD so that this interpreter itself runs without them.
-child_env = dict(os.environ)
-if os.environ.get("STEPMAP_TEST_PRELOAD"):
-    child_env["LD_PRELOAD"] = os.environ["STEPMAP_TEST_PRELOAD"]
-
-
-def run(render, args, cwd=None):
-    return subprocess.run([render] + args, capture_output=True, text=True, timeout=300, cwd=cwd, env=child_env)
-
-
-def check(name, ok, detail=""):
-    global passed
-    if ok:
-        passed += 1
-        print(f"ok   {name}")
-    else:
-        failures.append(name)
-        print(f"FAIL {name}: {detail}")
+from cli_common import ROOT, bad_input_args, bad_input_cases, check, error_lines, run, summary
 
 
 def expect_error(render, name, args, substring, out):
     r = run(render, args + ["--out", out])
-    lines = [l for l in r.stderr.splitlines() if "error:" in l]
+    lines = error_lines(r.stderr)
     check(name, r.returncode == 1 and len(lines) == 1 and substring in lines[0] and not os.path.exists(out),
           f"exit {r.returncode}, stderr {r.stderr.strip()!r}, expected {substring!r}")
-
-
-def bad_cases():
-    rows = []
-    with open(os.path.join(BAD, "README.md")) as f:
-        for line in f:
-            m = re.match(r"\|\s*`([^`]+)`\s*\|\s*`([^`]+)`\s*\|", line)
-            if m:
-                rows.append((m.group(1), m.group(2)))
-    return rows
 
 
 def read_npy_shape(path):
@@ -100,7 +65,7 @@ def res_auto(render, tmp):
     check("--budget-ms with a fixed N exits 2", r.returncode == 2 and "cannot be combined with --res 32" in r.stderr
           and not os.path.exists(out), r.stderr)
     r = run(render, ["--budget-ms", "0.001", "--size", "64x64", "--out", out])
-    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    errors = error_lines(r.stderr)
     check("a budget nothing fits is one error naming the smallest N's time",
           r.returncode == 1 and len(errors) == 1 and re.search(r"no resolution fits: the smallest, N=16, took [0-9.]+ ms", errors[0])
           and not os.path.exists(out), r.stderr)
@@ -149,24 +114,16 @@ def main():
     render = sys.argv[1]
     tmp = tempfile.mkdtemp(prefix="stepmap-cli-")
     out = os.path.join(tmp, "out.png")
-    cases = bad_cases()
+    cases = bad_input_cases()
     check("bad-input table is not empty", len(cases) >= 10, f"{len(cases)} rows")
     for fname, substring in cases:
-        path = os.path.join(BAD, fname)
-        if fname.endswith(".npy"):  # a density volume: through a scene that names it
-            scene = os.path.join(tmp, "uses_" + fname + ".json")
-            with open(scene, "w") as f:
-                json.dump({"mesh": "procedural:sphere", "material": {"density": {"kind": "npy", "file": path}}}, f)
-            args = [scene]
-        else:
-            args = [path] if fname.endswith(".json") else ["--mesh", path]
-        expect_error(render, f"bad input {fname}", args, substring, out)
+        expect_error(render, f"bad input {fname}", bad_input_args(fname, tmp), substring, out)
     expect_error(render, "resolution below 2", ["--res", "1"], "at least 2", out)
     expect_error(render, "unsupported extension", [], "unsupported image format", os.path.join(tmp, "out.bmp"))
     expect_error(render, "missing output folder", [], "does not exist", os.path.join(tmp, "nope", "out.png"))
     # The torus at N = 1024 needs a 5 GiB light-sum buffer, above any device's storage buffer range.
     r = run(render, ["--res", "1024", "--out", out])
-    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    errors = error_lines(r.stderr)
     check("grid too big for the device names the largest N that fits",
           r.returncode == 1 and len(errors) == 1 and "does not fit this device" in errors[0]
           and re.search(r"the largest resolution that fits is [1-9][0-9]*$", errors[0]) and not os.path.exists(out),
@@ -250,8 +207,7 @@ def main():
     leftovers = [f for f in os.listdir(tmp) if f.startswith(".tmp")]
     check("no temporary files left", not leftovers, str(leftovers))
 
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return summary()
 
 
 if __name__ == "__main__":
