@@ -23,29 +23,11 @@ import tempfile
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from png_read import read_png  # noqa: E402
+import cli_common
+from cli_common import bad_input_args, check, error_lines, failures, read_png, run  # noqa: F401
 
-failures = []
-passed = 0
 SIZE = "160x120"
-
-
-def run(viewer, args, env=None, timeout=300, wrap=None):
-    e = dict(os.environ)
-    if env:
-        e.update(env)
-    return subprocess.run((wrap or []) + [viewer] + args, capture_output=True, text=True, timeout=timeout, env=e)
-
-
-def check(name, ok, detail=""):
-    global passed
-    if ok:
-        passed += 1
-        print(f"ok   {name}")
-    else:
-        failures.append(name)
-        print(f"FAIL {name}: {detail}")
+bad_scene_cases = cli_common.bad_input_cases  # (folder): the rows of folder/README.md's bad-input table
 
 
 def expect_error(viewer, name, args, substring, code=1, env=None):
@@ -80,16 +62,6 @@ def mean_abs(a, b):
     return float(np.abs(a.astype(float) - b.astype(float)).mean())
 
 
-def bad_scene_cases(bad):
-    rows = []
-    with open(os.path.join(bad, "README.md")) as f:
-        for line in f:
-            m = re.match(r"\|\s*`([^`]+)`\s*\|\s*`([^`]+)`\s*\|", line)
-            if m:
-                rows.append((m.group(1), m.group(2)))
-    return rows
-
-
 def headless(viewer, render):
     tmp = tempfile.mkdtemp(prefix="stepmap-viewer-")
     r = run(viewer, ["--help"])
@@ -116,14 +88,7 @@ def headless(viewer, render):
     cases = bad_scene_cases(bad)
     check("bad-input table is not empty", len(cases) >= 10, str(cases))
     for fname, substring in cases:
-        path = os.path.join(bad, fname)
-        if fname.endswith(".npy"):  # a density volume: through a scene that names it
-            scene = os.path.join(tmp, "uses_" + fname + ".json")
-            with open(scene, "w") as f:
-                json.dump({"mesh": "procedural:sphere", "material": {"density": {"kind": "npy", "file": path}}}, f)
-            args = [scene]
-        else:
-            args = [path] if fname.endswith(".json") else ["--mesh", path]
+        args = bad_input_args(fname, tmp, bad)
         expect_error(viewer, f"bad input {fname}", args + ["--headless", "--out", os.path.join(tmp, "d")], substring)
     check("no stray output from bad runs", not os.path.exists(os.path.join(tmp, "d")),
           [n for n in os.listdir(tmp) if not n.startswith("uses_")])
@@ -246,7 +211,7 @@ def headless(viewer, render):
                  "cannot be combined with --res 32", code=2)
     expect_error(viewer, "--res neither N nor auto", ["--headless", "--res", "fine"], 'expected an integer N >= 2 or "auto"')
     r = run(viewer, ["--headless", "--frames", "1", "--budget-ms", "0.001", "--out", os.path.join(tmp, "over-budget")])
-    errors = [l for l in r.stderr.splitlines() if "error:" in l]
+    errors = error_lines(r.stderr)
     check("a budget nothing fits: one error, nothing written", r.returncode == 1 and len(errors) == 1
           and "no resolution fits" in errors[0] and not os.path.exists(os.path.join(tmp, "over-budget")), r.stderr)
 
@@ -313,8 +278,7 @@ def main():
             return 77
     else:
         headless(viewer, sys.argv[3])
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures else 0
+    return cli_common.summary()
 
 
 if __name__ == "__main__":
