@@ -1,6 +1,5 @@
 #include "render/renderer.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -26,11 +25,10 @@
 #include "passes/voxelize.h"
 #include "render/deform_frame.h"
 #include "render/density_warp.h"
+#include "render/renderer_impl.h"
 #include "reference/multi.h"
 
 namespace stepmap {
-
-using graph::Usage;
 
 namespace {
 
@@ -75,632 +73,193 @@ int largestFittingResolution(const gpu::Context& ctx, const Bounds& bounds, int 
     return best;
 }
 
-struct Renderer::Impl {
-    gpu::Context& ctx;
-    Scene scene;
-    RenderOptions options;
-    passes::FrameResources res;
-    passes::VoxelizePass voxelize;
-    passes::LightPass light;
-    passes::PropagatePass propagate;
-    passes::SoftminPass softmin;
-    passes::MultiPass multi; // several step maps only
-    passes::RadiancePass radiance;
-    passes::ShadePass shade;
-    passes::DrawPass draw;
-    passes::DrawTargets targets;
-    gpu::Buffer drawParams;
-    gpu::Buffer readback;
-    VkCommandBuffer cmd = VK_NULL_HANDLE;
-    VkFence fence = VK_NULL_HANDLE;
-    gpu::PassTimer timer;
+// --- Renderer::Impl: GPU objects, parameters and submits (the graph set-up: renderer_graph.cpp;
+// the CPU reference path: renderer_cpu.cpp) --------------------------------------------------
 
-    graph::FrameGraph graph;
-    std::vector<gpu::GraphResource> graphResources;
-    struct {
-        graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
-        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
-        graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
-            sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
-            radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
-    } id;
-    graph::PassId propagatePass;
-    graph::PassId softminPass;
-    uint32_t softminSweepsPerSubmit = 16;
-    bool restartSoftmin = true;
-    uint32_t softminSweepsRecorded = 0;
-    std::vector<graph::PassId> passOrder;
+Renderer::Impl::~Impl() {
+    if (ctx.device) vkDeviceWaitIdle(ctx.device);
+    passes::destroyVoxelizePass(ctx, voxelize);
+    passes::destroyLightPass(ctx, light);
+    passes::destroyPropagatePass(ctx, propagate);
+    if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
+    passes::destroyMultiPass(ctx, multi);
+    passes::destroyRadiancePass(ctx, radiance);
+    passes::destroyShadePass(ctx, shade);
+    passes::destroyDrawPass(ctx, draw);
+    passes::destroyDrawTargets(ctx, targets);
+    if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
+    passes::destroyDeformResources(ctx, deformRes);
+    passes::destroyPropagateViews(ctx, res);
+    passes::destroyMeshViews(ctx, res);
+    for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
+    gpu::destroyBuffer(ctx, drawParams);
+    gpu::destroyBuffer(ctx, readback);
+    gpu::destroyPassTimer(ctx, timer);
+    if (fence) vkDestroyFence(ctx.device, fence, nullptr);
+    if (cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+}
 
-    uint32_t roundsPerSubmit = 8;
-    bool restartPropagation = true;
-    uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
-    reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
-    bool cpuDirty = true;
-    uint32_t cpuUnshaded = 0;
-    // Deformation: only for a deforming scene (a static mesh has no deform pass or buffers).
-    bool animated = false;
-    DeformFrame deformFrame;
-    passes::DeformPass deformPass;
-    passes::DeformResources deformRes;
-    graph::ResourceId deformInput;
-    bool deformDirty = true;
-    reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
-    bool radianceOnly = false; // debug view: the draw shows vertex radiance alone
-    uint64_t allocatedVoxels = 0, allocatedColumnWords = 0; // what the grid buffers were made for
+std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
+    return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
+            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
+            &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
+            &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
+            &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
+            &res.vertexRadiance, &res.voxelCounters,
+            &res.sourceCounters, &res.shadeCounters};
+}
 
-    explicit Impl(gpu::Context& c) : ctx(c) {}
-    ~Impl() {
-        if (ctx.device) vkDeviceWaitIdle(ctx.device);
-        passes::destroyVoxelizePass(ctx, voxelize);
-        passes::destroyLightPass(ctx, light);
-        passes::destroyPropagatePass(ctx, propagate);
-        if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
-        passes::destroyMultiPass(ctx, multi);
-        passes::destroyRadiancePass(ctx, radiance);
-        passes::destroyShadePass(ctx, shade);
-        passes::destroyDrawPass(ctx, draw);
-        passes::destroyDrawTargets(ctx, targets);
-        if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
-        passes::destroyDeformResources(ctx, deformRes);
-        passes::destroyPropagateViews(ctx, res);
-        passes::destroyMeshViews(ctx, res);
-        for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
-        gpu::destroyBuffer(ctx, drawParams);
-        gpu::destroyBuffer(ctx, readback);
-        gpu::destroyPassTimer(ctx, timer);
-        if (fence) vkDestroyFence(ctx.device, fence, nullptr);
-        if (cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+Material Renderer::Impl::objectMaterial() const {
+    Material m = scene.material;
+    m.sigmaS *= scene.transform.scale;
+    m.sigmaA *= scene.transform.scale;
+    return m;
+}
+
+LightFrame Renderer::Impl::lightFrame() const {
+    glm::mat4 model = scene.transform.matrix();
+    glm::vec3 centre = glm::vec3(model * glm::vec4((meshBounds.min + meshBounds.max) * 0.5f, 1.0f));
+    auto frame = makeLightFrame(scene.lights(), model, centre);
+    return frame ? *frame : LightFrame{};
+}
+
+void Renderer::Impl::writeGridParams() {
+    const GridSpec& g = gridSpecOf();
+    shader::GridParams& p = res.grid;
+    p.dims = glm::ivec4(g.dims, (g.dims.z + 31) / 32);
+    p.origin = glm::vec4(g.origin, g.voxelSize);
+    glm::vec3 steps = reference::stepLengths(g.voxelSize);
+    p.steps = glm::vec4(steps, 1.0f / g.voxelSize);
+    p.light = glm::vec4(glm::vec3(lightFrame().list.lights[0].place), scene.material.transmittance); // xyz: the first light
+    Material m = objectMaterial();
+    p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
+    p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
+    const DensityField& d = scene.material.density;
+    p.densityMin = glm::vec4(d.boxMin, 0.0f);
+    p.densityMax = glm::vec4(d.boxMax, 0.0f);
+    p.densityDims = glm::ivec4(d.dims, 0);
+    p.densityWarp = densityWarp();
+    std::memcpy(res.gridParams.mapped, &p, sizeof(p));
+    shader::LightList lights = lightFrame().list;
+    std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
+    if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
+}
+
+void Renderer::Impl::writeDrawParams() {
+    shader::DrawParams d{};
+    float aspect = float(scene.imageSize.x) / float(scene.imageSize.y);
+    d.model = scene.transform.matrix();
+    d.normalMatrix = glm::inverseTranspose(d.model);
+    d.viewProjection = scene.camera.projection(aspect) * scene.camera.view();
+    d.eye = glm::vec4(scene.camera.position, 1.0f);
+    const std::vector<Light> lights = scene.lights();
+    d.lightCount = glm::ivec4(int(std::min<size_t>(lights.size(), STEPMAP_MAX_LIGHTS)), 0, 0, 0);
+    for (int l = 0; l < d.lightCount.x; ++l) {
+        const Light& sceneLight = lights[size_t(l)];
+        const bool directional = sceneLight.type == LightType::Directional;
+        d.lightPlace[l] = directional ? glm::vec4(glm::normalize(sceneLight.direction), float(STEPMAP_LIGHT_DIRECTIONAL))
+                                      : glm::vec4(sceneLight.position, float(sceneLight.type == LightType::Spot ? STEPMAP_LIGHT_SPOT : STEPMAP_LIGHT_POINT));
+        float inner = glm::radians(std::max(sceneLight.spotAngleDegrees - sceneLight.spotSoftDegrees, 0.0f));
+        d.lightAxis[l] = glm::vec4(glm::normalize(sceneLight.direction), std::cos(glm::radians(sceneLight.spotAngleDegrees)));
+        d.lightRadiance[l] = glm::vec4(sceneLight.colour * sceneLight.intensity, std::cos(inner));
     }
-
-    std::vector<gpu::Buffer*> allBuffers() {
-        return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
-                &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
-                &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
-                &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
-                &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
-                &res.vertexRadiance, &res.voxelCounters,
-                &res.sourceCounters, &res.shadeCounters};
+    d.lightColour = glm::vec4(lightFrame().colour, 1.0f);
+    d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
+    if (radianceOnly) {
+        d.lightColour = glm::vec4(1.0f);
+        d.lightCount = glm::ivec4(0);
+        d.albedo = glm::vec4(glm::vec3(radianceScale(scene.material)), 0.0f);
     }
+    d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
+    std::memcpy(drawParams.mapped, &d, sizeof(d));
+    drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
+    culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
+                                    scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
+}
 
-    // Cost per object-space unit: the coefficients are per world unit and the object is scaled.
-    Material objectMaterial() const {
-        Material m = scene.material;
-        m.sigmaS *= scene.transform.scale;
-        m.sigmaA *= scene.transform.scale;
-        return m;
+shader::DensityWarp Renderer::Impl::densityWarp() const {
+    if (!animated || !res.heterogeneous) return shader::DensityWarp{};
+    return densityWarpAt(deformFrame, scene.mesh, scene.time);
+}
+
+void Renderer::Impl::prepareDeform() {
+    if (!animated || !deformDirty || options.cpuReference) return;
+    Pose pose;
+    shader::DeformParams params = deformParamsAt(deformFrame, scene.mesh, scene.time, &pose);
+    passes::writeDeformFrame(deformRes, params, deformFrame.animated ? &pose : nullptr);
+    if (res.heterogeneous) { // only the warp: the deform pass writes the grid's origin on the GPU
+        res.grid.densityWarp = densityWarp();
+        std::memcpy(static_cast<char*>(res.gridParams.mapped) + offsetof(shader::GridParams, densityWarp),
+                    &res.grid.densityWarp, sizeof(shader::DensityWarp));
     }
+    (void)graph.touch(deformInput);
+    deformDirty = false;
+}
 
-    // The scene's lights for this frame (checked in create: at least one, at most STEPMAP_MAX_LIGHTS).
-    LightFrame lightFrame() const {
-        glm::mat4 model = scene.transform.matrix();
-        glm::vec3 centre = glm::vec3(model * glm::vec4((meshBounds.min + meshBounds.max) * 0.5f, 1.0f));
-        auto frame = makeLightFrame(scene.lights(), model, centre);
-        return frame ? *frame : LightFrame{};
+bool Renderer::Impl::collectDeform() {
+    if (!animated || options.cpuReference) return true;
+    shader::DeformBounds b = passes::readDeformBounds(deformRes);
+    if (b.status.x != 0) return false;
+    spec.origin = glm::vec3(b.origin);
+    res.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
+    return true;
+}
+
+Status Renderer::Impl::submitOnce(FrameStats& stats) {
+    VK_CHECK(vkResetCommandBuffer(cmd, 0));
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+    gpu::resetPassTimer(cmd, timer);
+    gpu::VulkanExecutor executor(ctx, cmd, graphResources, &timer);
+    Status s = graph.execute(executor);
+    VK_CHECK(vkEndCommandBuffer(cmd));
+    if (!s) return makeError("frame graph: " + s.error().message);
+    VK_CHECK(vkResetFences(ctx.device, 1, &fence));
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    VkResult r = vkQueueSubmit(ctx.queue, 1, &si, fence);
+    if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
+    if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
+    if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
+    std::vector<double> ms = gpu::readPassTimes(ctx, timer);
+    const graph::FrameReport& report = graph.lastReport();
+    for (PassTiming& p : stats.passes) {
+        for (const std::string& ran : report.ran)
+            if (ran == p.name) p.ran = true;
     }
-
-    void writeGridParams() {
-        const GridSpec& g = gridSpecOf();
-        shader::GridParams& p = res.grid;
-        p.dims = glm::ivec4(g.dims, (g.dims.z + 31) / 32);
-        p.origin = glm::vec4(g.origin, g.voxelSize);
-        glm::vec3 steps = reference::stepLengths(g.voxelSize);
-        p.steps = glm::vec4(steps, 1.0f / g.voxelSize);
-        p.light = glm::vec4(glm::vec3(lightFrame().list.lights[0].place), scene.material.transmittance); // xyz: the first light
-        Material m = objectMaterial();
-        p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
-        p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
-        const DensityField& d = scene.material.density;
-        p.densityMin = glm::vec4(d.boxMin, 0.0f);
-        p.densityMax = glm::vec4(d.boxMax, 0.0f);
-        p.densityDims = glm::ivec4(d.dims, 0);
-        p.densityWarp = densityWarp();
-        std::memcpy(res.gridParams.mapped, &p, sizeof(p));
-        shader::LightList lights = lightFrame().list;
-        std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
-        if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
+    for (graph::PassId pid : graph.executionOrder()) {
+        std::string_view name = graph.passName(pid);
+        for (PassTiming& p : stats.passes)
+            if (p.name == name) p.gpuMs += ms[pid.index];
     }
+    ++stats.submits;
+    return {};
+}
 
-    GridSpec spec;
-    const GridSpec& gridSpecOf() const { return spec; }
-    Bounds meshBounds;
-    passes::DrawCulling culling;
-    passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
-
-    void writeDrawParams() {
-        shader::DrawParams d{};
-        float aspect = float(scene.imageSize.x) / float(scene.imageSize.y);
-        d.model = scene.transform.matrix();
-        d.normalMatrix = glm::inverseTranspose(d.model);
-        d.viewProjection = scene.camera.projection(aspect) * scene.camera.view();
-        d.eye = glm::vec4(scene.camera.position, 1.0f);
-        const std::vector<Light> lights = scene.lights();
-        d.lightCount = glm::ivec4(int(std::min<size_t>(lights.size(), STEPMAP_MAX_LIGHTS)), 0, 0, 0);
-        for (int l = 0; l < d.lightCount.x; ++l) {
-            const Light& sceneLight = lights[size_t(l)];
-            const bool directional = sceneLight.type == LightType::Directional;
-            d.lightPlace[l] = directional ? glm::vec4(glm::normalize(sceneLight.direction), float(STEPMAP_LIGHT_DIRECTIONAL))
-                                          : glm::vec4(sceneLight.position, float(sceneLight.type == LightType::Spot ? STEPMAP_LIGHT_SPOT : STEPMAP_LIGHT_POINT));
-            float inner = glm::radians(std::max(sceneLight.spotAngleDegrees - sceneLight.spotSoftDegrees, 0.0f));
-            d.lightAxis[l] = glm::vec4(glm::normalize(sceneLight.direction), std::cos(glm::radians(sceneLight.spotAngleDegrees)));
-            d.lightRadiance[l] = glm::vec4(sceneLight.colour * sceneLight.intensity, std::cos(inner));
-        }
-        d.lightColour = glm::vec4(lightFrame().colour, 1.0f);
-        d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
-        if (radianceOnly) {
-            d.lightColour = glm::vec4(1.0f);
-            d.lightCount = glm::ivec4(0);
-            d.albedo = glm::vec4(glm::vec3(radianceScale(scene.material)), 0.0f);
-        }
-        d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
-        std::memcpy(drawParams.mapped, &d, sizeof(d));
-        drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
-        culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
-                                        scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
+Expected<bool> Renderer::Impl::continueSoftmin() {
+    if (!res.softmin) return false;
+    bool ran = false;
+    for (const std::string& name : graph.lastReport().ran) ran |= name == "softmin";
+    if (!ran) return false;
+    const auto* control = static_cast<const shader::SoftminControl*>(res.softminControl.mapped);
+    if (passes::softminConverged(*control)) {
+        // Next frame: a little more than this one needed, so it usually converges in one submit.
+        softminSweepsPerSubmit = std::max<uint32_t>(4, control->state.x + 2);
+        return false;
     }
-
-    uint64_t bufferBytes = 0; // createBuffers' total, for the stats
-
-    Status createBuffers() {
-        const Mesh& mesh = scene.mesh;
-        const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-        const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels, voxelize and light the welded mesh, light surfaceBits
-        uint64_t v = spec.voxelCount();
-        uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
-        struct Item {
-            gpu::Buffer* buffer;
-            uint64_t size;
-            VkBufferUsageFlags usage;
-            gpu::MemoryKind kind;
-            const char* name;
-        };
-        using gpu::MemoryKind;
-        uint64_t perChannel = v * 4 * res.channels;
-        const bool multiMaps = scene.propagation.multi();
-        // The deform pass writes the grid origin and the draw buffers, and reads the weld ids.
-        const VkBufferUsageFlags deformed = animated ? SB : 0;
-        Item items[] = {
-            {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
-            {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
-            {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB | TB, MemoryKind::DeviceLocal, "weldedPositions"},
-            {&res.weldedIndices, mesh.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
-            {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
-            {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
-            {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
-            {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
-            {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
-            {&res.flags, v * 4, SB | TB, MemoryKind::DeviceLocal, "voxelFlags"},
-            {&res.surfaceBits, words * 4, SB | TB, MemoryKind::DeviceLocal, "surfaceBits"},
-            {&res.raysX, res.robustVoxelization ? uint64_t(spec.dims.y) * spec.dims.z * ((spec.dims.x + 31) / 32) * 4 : 16, SB,
-             MemoryKind::DeviceLocal, "raysX"},
-            {&res.raysY, res.robustVoxelization ? uint64_t(spec.dims.z) * spec.dims.x * ((spec.dims.y + 31) / 32) * 4 : 16, SB,
-             MemoryKind::DeviceLocal, "raysY"},
-            {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
-            {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
-            {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
-            {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
-            {&res.stepMap, perChannel * res.stepMaps, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
-            {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
-            {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
-            {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims),
-                                                                      passes::propagateWorkChannels(res, options.propagateRgbTogether)) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
-            {&res.softStepMap, res.softmin ? perChannel : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "softStepMap"},
-            {&res.softminControl, sizeof(shader::SoftminControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "softminControl"},
-            {&res.mapSources, multiMaps ? v * 4 * res.stepMaps : 16, SB, MemoryKind::DeviceLocal, "mapSources"},
-            {&res.mapAccum, res.perLightMaps ? v * 16 : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "mapLightSums"},
-            {&res.mapLights, res.perLightMaps ? passes::multiLightStride(ctx) * res.stepMaps : 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
-             MemoryKind::HostVisible, "mapLights"},
-            {&res.multiShares, sizeof(shader::MultiShares), SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible, "multiShares"},
-            {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
-            {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
-            {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
-            {&res.shadeCounters, 16, SB, MemoryKind::HostVisible, "shadeCounters"},
-        };
-        bufferBytes = 0;
-        for (const Item& it : items) {
-            bufferBytes += it.size;
-            auto b = gpu::createBuffer(ctx, it.size, it.usage, it.kind, it.name);
-            if (!b) return b.error();
-            *it.buffer = *b;
-            if (!it.buffer->mapped && it.kind == MemoryKind::HostVisible)
-                return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
-        }
-        if (Status views = passes::createPropagateViews(ctx, res); !views) return views;
-        if (Status views = passes::createMeshViews(ctx, res); !views) return views;
-        auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
-        if (!dp) return dp.error();
-        drawParams = *dp;
-        auto rb = gpu::createBuffer(ctx, uint64_t(scene.imageSize.x) * scene.imageSize.y * 8, 0, MemoryKind::HostVisible, "readback");
-        if (!rb) return rb.error();
-        readback = *rb;
-
-        // Mesh data.
-        std::vector<glm::vec4> welded(mesh.weldedPositions.size());
-        for (size_t i = 0; i < welded.size(); ++i) welded[i] = glm::vec4(mesh.weldedPositions[i], 1.0f);
-        std::vector<uint32_t> weldedIdx(mesh.indices.size());
-        for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
-        Status s;
-        if (!(s = gpu::uploadBuffer(ctx, res.weldedPositions, welded.data(), welded.size() * 16))) return s;
-        if (!(s = gpu::uploadBuffer(ctx, res.weldedIndices, weldedIdx.data(), weldedIdx.size() * 4))) return s;
-        if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
-        if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
-        if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
-        if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, mesh.indices.data(), mesh.indices.size() * 4))) return s;
-        if (res.heterogeneous &&
-            !(s = gpu::uploadBuffer(ctx, res.density, scene.material.density.values.data(), scene.material.density.values.size() * 4)))
-            return s;
-        return {};
-    }
-
-    graph::ResourceId buffer(const char* name, const gpu::Buffer& b) {
-        graph::ResourceId r = graph.addBuffer(name);
-        graphResources.resize(r.index + 1);
-        graphResources[r.index].buffer = b.buffer;
-        return r;
-    }
-    graph::ResourceId image(const char* name, const gpu::Image& img, VkImageAspectFlags aspect) {
-        graph::ResourceId r = graph.addImage(name);
-        graphResources.resize(r.index + 1);
-        graphResources[r.index].image = img.image;
-        graphResources[r.index].aspect = aspect;
-        return r;
-    }
-    graph::ResourceId parameter(const char* name) {
-        graph::ResourceId r = graph.addParameter(name);
-        graphResources.resize(r.index + 1);
-        return r;
-    }
-
-    static VkCommandBuffer& commandBuffer(graph::PassContext& pc) { return pc.userAs<VkCommandBuffer>(); }
-
-    Status buildGraph() {
-        id.geometry = parameter("geometry");
-        id.lightParam = parameter("light");
-        id.medium = parameter("medium");
-        id.cutoff = parameter("cutoff");
-        id.view = parameter("view");
-        id.look = parameter("look");
-        id.weldedPositions = buffer("weldedPositions", res.weldedPositions);
-        id.weldedIndices = buffer("weldedIndices", res.weldedIndices);
-        id.density = buffer("density", res.density);
-        id.drawPositions = buffer("drawPositions", res.drawPositions);
-        id.drawNormals = buffer("drawNormals", res.drawNormals);
-        id.drawWeldIds = buffer("drawWeldIds", res.drawWeldIds);
-        id.drawIndices = buffer("drawIndices", res.drawIndices);
-        for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
-            graph.markImported(r, Usage::TransferDst);
-        id.columnBits = buffer("columnBits", res.columnBits);
-        id.flags = buffer("voxelFlags", res.flags);
-        id.surfaceBits = buffer("surfaceBits", res.surfaceBits);
-        id.raysX = buffer("raysX", res.raysX);
-        id.raysY = buffer("raysY", res.raysY);
-        id.cost = buffer("stepCost", res.cost);
-        id.voxelCounters = buffer("voxelCounters", res.voxelCounters);
-        id.accum = buffer("lightSums", res.accum);
-        id.sourceDepth = buffer("sourceDepth", res.sourceDepth);
-        id.stepMap = buffer("stepMap", res.stepMap);
-        id.sourceCounters = buffer("sourceCounters", res.sourceCounters);
-        id.control = buffer("propagateControl", res.control);
-        id.propagateWork = buffer("propagateWork", res.propagateWork);
-        id.radiance = buffer("voxelRadiance", res.radiance);
-        id.softStepMap = buffer("softStepMap", res.softStepMap);
-        id.softminControl = buffer("softminControl", res.softminControl);
-        id.mapSources = buffer("mapSources", res.mapSources);
-        id.mapAccum = buffer("mapLightSums", res.mapAccum);
-        id.multiShares = buffer("multiShares", res.multiShares);
-        id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
-        id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
-        id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
-        if (targets.colourMsaa.image) id.colourMsaa = image("colourMsaa", targets.colourMsaa, VK_IMAGE_ASPECT_COLOR_BIT);
-        id.depth = image("depth", targets.depth, VK_IMAGE_ASPECT_DEPTH_BIT);
-        id.readback = buffer("readback", readback);
-        graph.markOutput(id.readback);
-
-        if (animated && !options.cpuReference) addDeformPass();
-        if (!options.cpuReference) {
-            graph.addPass("voxelize", [this](graph::PassContext& pc) { passes::recordVoxelize(ctx, commandBuffer(pc), voxelize, res); })
-                .read(id.geometry, Usage::ParameterRead)
-                .read(id.medium, Usage::ParameterRead)
-                .read(id.weldedPositions, Usage::StorageRead)
-                .read(id.weldedIndices, Usage::StorageRead)
-                .read(id.density, Usage::StorageRead)
-                .write(id.columnBits, Usage::StorageWrite)
-                .write(id.raysX, Usage::StorageWrite)
-                .write(id.raysY, Usage::StorageWrite)
-                .write(id.flags, Usage::StorageWrite)
-                .write(id.surfaceBits, Usage::StorageWrite)
-                .write(id.cost, Usage::StorageWrite)
-                .write(id.voxelCounters, Usage::StorageWrite);
-            graph.addPass("light",
-                          [this](graph::PassContext& pc) {
-                              passes::recordLight(ctx, commandBuffer(pc), light, res);
-                              restartPropagation = true; // light rewrote w with the sources
-                          })
-                .read(id.geometry, Usage::ParameterRead)
-                .read(id.lightParam, Usage::ParameterRead)
-                .read(id.weldedPositions, Usage::StorageRead)
-                .read(id.weldedIndices, Usage::StorageRead)
-                .read(id.flags, Usage::StorageRead)
-                .read(id.surfaceBits, Usage::StorageRead)
-                .write(id.accum, Usage::StorageWrite)
-                .write(id.sourceDepth, Usage::StorageWrite)
-                .write(id.stepMap, Usage::StorageWrite)
-                .write(id.sourceCounters, Usage::StorageWrite);
-            if (scene.propagation.multi()) {
-                graph.addPass("multisources",
-                              [this](graph::PassContext& pc) {
-                                  glm::vec3 tangent, bitangent;
-                                  const glm::vec3 centre = spec.origin + glm::vec3(spec.dims) * (spec.voxelSize * 0.5f);
-                                  reference::clusterFrame(lightFrame().list, centre, tangent, bitangent);
-                                  passes::recordMultiSources(ctx, commandBuffer(pc), multi, res, tangent, bitangent);
-                                  restartPropagation = true; // the maps' sources were written again
-                              })
-                    .read(id.geometry, Usage::ParameterRead)
-                    .read(id.lightParam, Usage::ParameterRead)
-                    .read(id.weldedPositions, Usage::StorageRead)
-                    .read(id.weldedIndices, Usage::StorageRead)
-                    .read(id.flags, Usage::StorageRead)
-                    .read(id.surfaceBits, Usage::StorageRead)
-                    .read(id.sourceDepth, Usage::StorageRead)
-                    .write(id.stepMap, Usage::StorageWrite) // every plane, so propagate follows it
-                    .write(id.mapAccum, Usage::StorageReadWrite)
-                    .write(id.mapSources, Usage::StorageWrite)
-                    .write(id.multiShares, Usage::StorageReadWrite);
-            }
-            propagatePass = graph
-                                .addPass("propagate",
-                                         [this](graph::PassContext& pc) {
-                                             // A continuation goes on from the work lists the last
-                                             // submit left, unless light started w again.
-                                             uint32_t first = restartPropagation ? 0 : propagationRoundsRecorded;
-                                             passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, first,
-                                                                     roundsPerSubmit, restartPropagation);
-                                             propagationRoundsRecorded = first + roundsPerSubmit;
-                                             restartPropagation = false;
-                                             restartSoftmin = true; // soft-min starts again from the new w*
-                                         })
-                                .read(id.medium, Usage::ParameterRead)
-                                .read(id.cutoff, Usage::ParameterRead)
-                                .read(id.flags, Usage::StorageRead)
-                                .read(id.cost, Usage::StorageRead)
-                                .write(id.stepMap, Usage::StorageReadWrite)
-                                .write(id.propagateWork, Usage::StorageReadWrite)
-                                .write(id.control, Usage::StorageReadWrite);
-            if (res.softmin) {
-                softminPass = graph
-                                  .addPass("softmin",
-                                           [this](graph::PassContext& pc) {
-                                               passes::recordSoftmin(ctx, commandBuffer(pc), softmin, res,
-                                                                     scene.propagation.temperature, softminSweepsPerSubmit,
-                                                                     restartSoftmin);
-                                               softminSweepsRecorded = (restartSoftmin ? 0 : softminSweepsRecorded) + softminSweepsPerSubmit;
-                                               restartSoftmin = false;
-                                           })
-                                  .read(id.medium, Usage::ParameterRead)
-                                  .read(id.cutoff, Usage::ParameterRead)
-                                  .read(id.cost, Usage::StorageRead)
-                                  .read(id.sourceDepth, Usage::StorageRead)
-                                  .read(id.stepMap, Usage::StorageRead)
-                                  .write(id.softStepMap, Usage::StorageReadWrite)
-                                  .write(id.softminControl, Usage::StorageReadWrite);
-            }
-            auto radiancePass =
-                graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); });
-            radiancePass.read(id.cutoff, Usage::ParameterRead)
-                .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
-                .write(id.radiance, Usage::StorageWrite);
-            if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
-            graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
-                .read(id.geometry, Usage::ParameterRead)
-                .read(id.weldedPositions, Usage::StorageRead)
-                .read(id.flags, Usage::StorageRead)
-                .read(id.radiance, Usage::StorageRead)
-                .write(id.vertexRadiance, Usage::StorageWrite)
-                .write(id.shadeCounters, Usage::StorageWrite);
-        } else {
-            // The CPU path uploads vertex radiance itself before the frame.
-            graph.markImported(id.vertexRadiance, Usage::TransferDst);
-        }
-        auto drawPass = graph.addPass("draw", [this](graph::PassContext& pc) {
-            passes::recordDraw(ctx, commandBuffer(pc), draw, res, drawParams, targets, targets.colour.view,
-                               {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, scene.background, culling);
-        });
-        drawPass.read(id.view, Usage::ParameterRead)
-            .read(id.lightParam, Usage::ParameterRead)
-            .read(id.look, Usage::ParameterRead)
-            .read(id.vertexRadiance, Usage::StorageRead)
-            .read(id.drawPositions, Usage::VertexInput)
-            .read(id.drawNormals, Usage::VertexInput)
-            .read(id.drawWeldIds, Usage::VertexInput)
-            .read(id.drawIndices, Usage::IndexInput)
-            .write(id.colour, Usage::ColorAttachment)
-            .write(id.depth, Usage::DepthAttachment);
-        if (targets.colourMsaa.image) drawPass.write(id.colourMsaa, Usage::ColorAttachment);
-        graph.addPass("readback",
-                      [this](graph::PassContext& pc) {
-                          VkCommandBuffer c = commandBuffer(pc);
-                          VkBufferImageCopy region{};
-                          region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-                          region.imageExtent = {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y), 1};
-                          vkCmdCopyImageToBuffer(c, targets.colour.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, readback.buffer, 1, &region);
-                          // Everything the host reads after the fence (image, counters, control) becomes visible.
-                          VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-                          mb.srcStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
-                          mb.srcAccessMask = VK_ACCESS_2_MEMORY_WRITE_BIT;
-                          mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-                          mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-                          VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-                          dep.memoryBarrierCount = 1;
-                          dep.pMemoryBarriers = &mb;
-                          ctx.cmdPipelineBarrier2(c, &dep);
-                      })
-            .read(id.colour, Usage::TransferSrc)
-            .write(id.readback, Usage::TransferDst)
-            .alwaysRun();
-        Status s = graph.compile();
-        if (!s) return makeError("frame graph: " + s.error().message);
-        return {};
-    }
-
-    // The deform pass, first in the frame. It also writes GridParams.origin, which every pass reads
-    // as a uniform: recordDeform ends with the barrier that makes it visible (see deform.cpp), as
-    // the graph treats GridParams as a host parameter.
-    void addDeformPass() {
-        deformInput = parameter("deform");
-        graph.addPass("deform", [this](graph::PassContext& pc) { passes::recordDeform(ctx, commandBuffer(pc), deformPass, deformRes, res); })
-            .read(deformInput, Usage::ParameterRead)
-            .read(id.geometry, Usage::ParameterRead)
-            .read(id.weldedIndices, Usage::StorageRead)
-            .read(id.drawWeldIds, Usage::StorageRead)
-            .write(id.weldedPositions, Usage::StorageWrite)
-            .write(id.drawPositions, Usage::StorageWrite)
-            .write(id.drawNormals, Usage::StorageWrite);
-    }
-
-    // Where the voxels of this frame look up the density field: back in the rest pose for a
-    // deforming mesh (density_warp.h), as they are for a static one.
-    shader::DensityWarp densityWarp() const {
-        if (!animated || !res.heterogeneous) return shader::DensityWarp{};
-        return densityWarpAt(deformFrame, scene.mesh, scene.time);
-    }
-
-    // Host work before a frame of a deforming scene: this frame's parameters and pose.
-    void prepareDeform() {
-        if (!animated || !deformDirty || options.cpuReference) return;
-        Pose pose;
-        shader::DeformParams params = deformParamsAt(deformFrame, scene.mesh, scene.time, &pose);
-        passes::writeDeformFrame(deformRes, params, deformFrame.animated ? &pose : nullptr);
-        if (res.heterogeneous) { // only the warp: the deform pass writes the grid's origin on the GPU
-            res.grid.densityWarp = densityWarp();
-            std::memcpy(static_cast<char*>(res.gridParams.mapped) + offsetof(shader::GridParams, densityWarp),
-                        &res.grid.densityWarp, sizeof(shader::DensityWarp));
-        }
-        (void)graph.touch(deformInput);
-        deformDirty = false;
-    }
-
-    // After a frame: the grid origin the GPU chose (for readGrid, the host copy of GridParams and
-    // the stats). False if the deformed mesh did not fit the grid's capacity.
-    bool collectDeform() {
-        if (!animated || options.cpuReference) return true;
-        shader::DeformBounds b = passes::readDeformBounds(deformRes);
-        if (b.status.x != 0) return false;
-        spec.origin = glm::vec3(b.origin);
-        res.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
-        return true;
-    }
-
-    // The CPU path's deformed frame: positions for the stages, the grid around them, and the draw
-    // buffers. False if the deformed mesh did not fit the grid's capacity.
-    Expected<bool> deformOnCpuPath() {
-        cpuDeformed = deformOnCpu(deformFrame, scene.mesh, scene.time, true);
-        bool fits = false;
-        Pose unused;
-        GridSpec g = reference::followGrid(reference::pointBounds(cpuDeformed.weldedPositions),
-                                           deformParamsAt(deformFrame, scene.mesh, scene.time, &unused), &fits);
-        if (!fits) return false;
-        spec = g;
-        writeGridParams();
-        const Mesh& mesh = scene.mesh;
-        std::vector<glm::vec3> drawn(mesh.positions.size());
-        for (size_t v = 0; v < drawn.size(); ++v) drawn[v] = cpuDeformed.weldedPositions[mesh.weldIndex[v]];
-        Status s = gpu::uploadBuffer(ctx, res.drawPositions, drawn.data(), drawn.size() * 12);
-        if (s) s = gpu::uploadBuffer(ctx, res.drawNormals, cpuDeformed.normals.data(), cpuDeformed.normals.size() * 12);
-        if (s) s = graph.touch(id.drawPositions);
-        if (s) s = graph.touch(id.drawNormals);
-        if (!s) return s.error();
-        return true;
-    }
-
-    Status submitOnce(FrameStats& stats) {
-        VK_CHECK(vkResetCommandBuffer(cmd, 0));
-        VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-        bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-        VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-        gpu::resetPassTimer(cmd, timer);
-        gpu::VulkanExecutor executor(ctx, cmd, graphResources, &timer);
-        Status s = graph.execute(executor);
-        VK_CHECK(vkEndCommandBuffer(cmd));
-        if (!s) return makeError("frame graph: " + s.error().message);
-        VK_CHECK(vkResetFences(ctx.device, 1, &fence));
-        VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-        si.commandBufferCount = 1;
-        si.pCommandBuffers = &cmd;
-        VkResult r = vkQueueSubmit(ctx.queue, 1, &si, fence);
-        if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
-        if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
-        if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
-        std::vector<double> ms = gpu::readPassTimes(ctx, timer);
-        const graph::FrameReport& report = graph.lastReport();
-        for (PassTiming& p : stats.passes) {
-            for (const std::string& ran : report.ran)
-                if (ran == p.name) p.ran = true;
-        }
-        for (graph::PassId pid : graph.executionOrder()) {
-            std::string_view name = graph.passName(pid);
-            for (PassTiming& p : stats.passes)
-                if (p.name == name) p.gpuMs += ms[pid.index];
-        }
-        ++stats.submits;
-        return {};
-    }
-
-    // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
-    // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
-    Expected<bool> continueSoftmin() {
-        if (!res.softmin) return false;
-        bool ran = false;
-        for (const std::string& name : graph.lastReport().ran) ran |= name == "softmin";
-        if (!ran) return false;
-        const auto* control = static_cast<const shader::SoftminControl*>(res.softminControl.mapped);
-        if (passes::softminConverged(*control)) {
-            // Next frame: a little more than this one needed, so it usually converges in one submit.
-            softminSweepsPerSubmit = std::max<uint32_t>(4, control->state.x + 2);
-            return false;
-        }
-        // s only decreases and every sweep that changes something finalises at least one more
-        // level of the DAG, so no solution needs more sweeps than voxels (plus one that finds
-        // nothing to do). More means a bug: stop rather than hang.
-        const uint64_t cap = uint64_t(spec.voxelCount()) * res.channels + 2;
-        if (softminSweepsRecorded > cap)
-            return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
-        softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
-        Status f = graph.forceRun(softminPass);
-        if (!f) return f.error();
-        return true;
-    }
-
-    Status runCpuStages(FrameStats& stats) {
-        auto t0 = std::chrono::steady_clock::now();
-        const Mesh& mesh = scene.mesh;
-        std::vector<uint32_t> weldedIdx(mesh.indices.size());
-        for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
-        const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
-        cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
-        cpuGrid.channels = int(res.channels);
-        reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
-        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
-        if (scene.propagation.multi())
-            reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
-        reference::propagate(scene.propagation, cpuGrid);
-        if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
-        reference::radiance(scene.propagation, cpuGrid);
-        uint32_t unshaded = 0;
-        std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
-        stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        cpuUnshaded = unshaded;
-        std::vector<glm::vec4> packed(mesh.weldedPositions.size());
-        for (size_t i = 0; i < packed.size(); ++i) {
-            const float* v = &shaded[i * res.channels];
-            packed[i] = res.channels == 3 ? glm::vec4(v[0], v[1], v[2], 1.0f) : glm::vec4(v[0], v[0], v[0], 1.0f);
-        }
-        Status s = gpu::uploadBuffer(ctx, res.vertexRadiance, packed.data(), packed.size() * 16);
-        if (!s) return s;
-        s = graph.touch(id.vertexRadiance);
-        if (!s) return s;
-        cpuDirty = false;
-        return {};
-    }
-};
+    // s only decreases and every sweep that changes something finalises at least one more
+    // level of the DAG, so no solution needs more sweeps than voxels (plus one that finds
+    // nothing to do). More means a bug: stop rather than hang.
+    const uint64_t cap = uint64_t(spec.voxelCount()) * res.channels + 2;
+    if (softminSweepsRecorded > cap)
+        return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
+    softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
+    Status f = graph.forceRun(softminPass);
+    if (!f) return f.error();
+    return true;
+}
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::~Renderer() = default;

@@ -1,0 +1,61 @@
+#include "render/renderer_impl.h"
+
+#include <chrono>
+
+#include "reference/multi.h"
+
+namespace stepmap {
+
+Expected<bool> Renderer::Impl::deformOnCpuPath() {
+    cpuDeformed = deformOnCpu(deformFrame, scene.mesh, scene.time, true);
+    bool fits = false;
+    Pose unused;
+    GridSpec g = reference::followGrid(reference::pointBounds(cpuDeformed.weldedPositions),
+                                       deformParamsAt(deformFrame, scene.mesh, scene.time, &unused), &fits);
+    if (!fits) return false;
+    spec = g;
+    writeGridParams();
+    const Mesh& mesh = scene.mesh;
+    std::vector<glm::vec3> drawn(mesh.positions.size());
+    for (size_t v = 0; v < drawn.size(); ++v) drawn[v] = cpuDeformed.weldedPositions[mesh.weldIndex[v]];
+    Status s = gpu::uploadBuffer(ctx, res.drawPositions, drawn.data(), drawn.size() * 12);
+    if (s) s = gpu::uploadBuffer(ctx, res.drawNormals, cpuDeformed.normals.data(), cpuDeformed.normals.size() * 12);
+    if (s) s = graph.touch(id.drawPositions);
+    if (s) s = graph.touch(id.drawNormals);
+    if (!s) return s.error();
+    return true;
+}
+
+Status Renderer::Impl::runCpuStages(FrameStats& stats) {
+    auto t0 = std::chrono::steady_clock::now();
+    const Mesh& mesh = scene.mesh;
+    std::vector<uint32_t> weldedIdx(mesh.indices.size());
+    for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
+    const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
+    cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
+    cpuGrid.channels = int(res.channels);
+    reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
+    reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
+    if (scene.propagation.multi())
+        reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
+    reference::propagate(scene.propagation, cpuGrid);
+    if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
+    reference::radiance(scene.propagation, cpuGrid);
+    uint32_t unshaded = 0;
+    std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
+    stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    cpuUnshaded = unshaded;
+    std::vector<glm::vec4> packed(mesh.weldedPositions.size());
+    for (size_t i = 0; i < packed.size(); ++i) {
+        const float* v = &shaded[i * res.channels];
+        packed[i] = res.channels == 3 ? glm::vec4(v[0], v[1], v[2], 1.0f) : glm::vec4(v[0], v[0], v[0], 1.0f);
+    }
+    Status s = gpu::uploadBuffer(ctx, res.vertexRadiance, packed.data(), packed.size() * 16);
+    if (!s) return s;
+    s = graph.touch(id.vertexRadiance);
+    if (!s) return s;
+    cpuDirty = false;
+    return {};
+}
+
+} // namespace stepmap

@@ -1,0 +1,142 @@
+// Internal to engine/render: the state of one Renderer (its GPU objects, frame graph and the CPU
+// reference path's grid), shared by the files that implement it:
+//   renderer.cpp        the public Renderer: create, renderFrame, the reads and the live setters,
+//                       and the per-frame host work (parameters, submits, continuations);
+//   renderer_graph.cpp  the GPU buffers and the frame graph: every pass with what it reads and writes;
+//   renderer_cpu.cpp    the CPU reference path (RenderOptions::cpuReference): the stages in
+//                       engine/reference, and the deformed frame they see.
+// Include only from those files.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/error.h"
+#include "gpu/graph_vulkan.h"
+#include "graph/framegraph.h"
+#include "passes/deform.h"
+#include "passes/draw.h"
+#include "passes/frame_resources.h"
+#include "passes/light.h"
+#include "passes/multi.h"
+#include "passes/propagate.h"
+#include "passes/radiance.h"
+#include "passes/shade.h"
+#include "passes/softmin.h"
+#include "passes/voxelize.h"
+#include "reference/reference.h"
+#include "render/deform_frame.h"
+#include "render/light_list.h"
+#include "render/renderer.h"
+
+namespace stepmap {
+
+struct Renderer::Impl {
+    gpu::Context& ctx;
+    Scene scene;
+    RenderOptions options;
+    passes::FrameResources res;
+    passes::VoxelizePass voxelize;
+    passes::LightPass light;
+    passes::PropagatePass propagate;
+    passes::SoftminPass softmin;
+    passes::MultiPass multi; // several step maps only
+    passes::RadiancePass radiance;
+    passes::ShadePass shade;
+    passes::DrawPass draw;
+    passes::DrawTargets targets;
+    gpu::Buffer drawParams;
+    gpu::Buffer readback;
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkFence fence = VK_NULL_HANDLE;
+    gpu::PassTimer timer;
+
+    graph::FrameGraph graph;
+    std::vector<gpu::GraphResource> graphResources;
+    struct {
+        graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
+        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
+        graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
+            sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
+            radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
+    } id;
+    graph::PassId propagatePass;
+    graph::PassId softminPass;
+    uint32_t softminSweepsPerSubmit = 16;
+    bool restartSoftmin = true;
+    uint32_t softminSweepsRecorded = 0;
+    std::vector<graph::PassId> passOrder;
+
+    uint32_t roundsPerSubmit = 8;
+    bool restartPropagation = true;
+    uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
+    reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
+    bool cpuDirty = true;
+    uint32_t cpuUnshaded = 0;
+    // Deformation: only for a deforming scene (a static mesh has no deform pass or buffers).
+    bool animated = false;
+    DeformFrame deformFrame;
+    passes::DeformPass deformPass;
+    passes::DeformResources deformRes;
+    graph::ResourceId deformInput;
+    bool deformDirty = true;
+    reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
+    bool radianceOnly = false; // debug view: the draw shows vertex radiance alone
+    uint64_t allocatedVoxels = 0, allocatedColumnWords = 0; // what the grid buffers were made for
+
+    GridSpec spec;
+    Bounds meshBounds;
+    passes::DrawCulling culling;
+    passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
+    uint64_t bufferBytes = 0; // createBuffers' total, for the stats
+
+    explicit Impl(gpu::Context& c) : ctx(c) {}
+    ~Impl(); // waits for the device, then destroys every GPU object
+
+    const GridSpec& gridSpecOf() const { return spec; }
+    std::vector<gpu::Buffer*> allBuffers();
+    // Cost per object-space unit: the coefficients are per world unit and the object is scaled.
+    Material objectMaterial() const;
+    // The scene's lights for this frame (checked in create: at least one, at most STEPMAP_MAX_LIGHTS).
+    LightFrame lightFrame() const;
+    // The host copies of GridParams and the light list (and the several maps' lights), into their buffers.
+    void writeGridParams();
+    // DrawParams into its buffer; chooses the draw's light specialisation and face culling.
+    void writeDrawParams();
+    // Where the voxels of this frame look up the density field: back in the rest pose for a
+    // deforming mesh (density_warp.h), as they are for a static one.
+    shader::DensityWarp densityWarp() const;
+    // Host work before a frame of a deforming scene: this frame's parameters and pose.
+    void prepareDeform();
+    // After a frame: the grid origin the GPU chose (for readGrid, the host copy of GridParams and
+    // the stats). False if the deformed mesh did not fit the grid's capacity.
+    bool collectDeform();
+    // Records the frame graph's passes that need to run, submits and waits; adds to `stats`.
+    Status submitOnce(FrameStats& stats);
+    // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
+    // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
+    Expected<bool> continueSoftmin();
+
+    // --- renderer_graph.cpp ---
+    // Every buffer of the grid and the mesh (sized for spec), the mesh data uploaded.
+    Status createBuffers();
+    // The frame graph's resources, each bound to its Vulkan object.
+    graph::ResourceId buffer(const char* name, const gpu::Buffer& b);
+    graph::ResourceId image(const char* name, const gpu::Image& img, VkImageAspectFlags aspect);
+    graph::ResourceId parameter(const char* name);
+    // Declares every resource and pass (the GPU passes only without cpuReference) and compiles the graph.
+    Status buildGraph();
+    // The deform pass, first in the frame. It also writes GridParams.origin, which every pass reads
+    // as a uniform: recordDeform ends with the barrier that makes it visible (see deform.cpp), as
+    // the graph treats GridParams as a host parameter.
+    void addDeformPass();
+
+    // --- renderer_cpu.cpp ---
+    // The CPU path's deformed frame: positions for the stages, the grid around them, and the draw
+    // buffers. False if the deformed mesh did not fit the grid's capacity.
+    Expected<bool> deformOnCpuPath();
+    // The CPU reference stages for this frame; uploads their vertex radiance for the draw.
+    Status runCpuStages(FrameStats& stats);
+};
+
+} // namespace stepmap
