@@ -24,6 +24,8 @@ find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# meshoptimizer (Debian libmeshoptimizer-dev): the draw's vertex-cache-friendly triangle order.
+find_package(meshoptimizer REQUIRED)
 # Debian's OpenImageIO CMake package references tools from other packages; pkg-config is reliable.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)

@@ -3,6 +3,8 @@
 #include "gpu/pipeline.h"
 #include "gpu/vk_check.h"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -38,6 +40,12 @@ DrawLights drawLightsOf(const shader::DrawParams& params) {
     if (shininess >= 1.0f && shininess <= float(STEPMAP_DRAW_MAX_SPEC_SHININESS) && shininess == std::floor(shininess))
         lights.shininess = int32_t(shininess);
     return lights;
+}
+
+std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount) {
+    std::vector<uint32_t> ordered(indices.size());
+    if (!indices.empty()) meshopt_optimizeVertexCache(ordered.data(), indices.data(), indices.size(), vertexCount);
+    return ordered;
 }
 
 namespace {

@@ -71,6 +71,13 @@ struct DrawCulling {
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect);
 
+// The triangles of `indices` (a triangle list over `vertexCount` vertices) in an order that lets the
+// driver's post-transform vertex cache reuse shaded vertices (meshoptimizer's
+// optimizeVertexCache). A scanned mesh's own order shades each vertex about four times on
+// lavapipe; this order about once. The same triangles, each with its own winding, so the image
+// is the same except where two triangles tie in depth exactly.
+std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount);
+
 inline constexpr VkFormat kColourFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 inline constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
 

@@ -99,7 +99,8 @@ Status Renderer::Impl::createBuffers() {
     if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
-    if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, mesh.indices.data(), mesh.indices.size() * 4))) return s;
+    const std::vector<uint32_t> drawIndices = passes::drawOrder(mesh.indices, mesh.positions.size());
+    if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, drawIndices.data(), drawIndices.size() * 4))) return s;
     if (res.heterogeneous &&
         !(s = gpu::uploadBuffer(ctx, res.density, scene.material.density.values.data(), scene.material.density.values.size() * 4)))
         return s;
