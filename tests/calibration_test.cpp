@@ -2,6 +2,7 @@
 // exp(-w) to displayed radiance; the scene-file field that selects one; and the fitted scales
 // against the fit's record (tests/data/references/calibration.json).
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -106,6 +107,57 @@ TEST(Calibration, CompiledScalesAreTheRecordedFit) {
     EXPECT_GT(diffusion, 0.0);
     EXPECT_NEAR(kPaperScaledRadianceScale, paper, 1e-6 * paper) << "rerun tools/accuracy/fit_calibration.py and rebuild";
     EXPECT_NEAR(kDiffusionRadianceScale, diffusion, 1e-6 * diffusion) << "rerun tools/accuracy/fit_calibration.py and rebuild";
+}
+
+TEST(Calibration, SceneRadianceScaleReplacesTheCalibrationsScaleOnly) {
+    for (Calibration c : {Calibration::Paper, Calibration::PaperScaled, Calibration::Diffusion}) {
+        Material m = grey(20.0f, 1.0f, c);
+        Material o = m;
+        o.radianceScaleOverride = 0.125f;
+        EXPECT_EQ(radianceScale(o), 0.125f) << calibrationName(c);
+        EXPECT_EQ(stepCostPerUnit(o, 0), stepCostPerUnit(m, 0)) << "the step cost stays the calibration's";
+    }
+    auto scene = parseScene(R"({"mesh": "procedural:sphere", "material": {"calibration": "diffusion", "radiance_scale": 0.03}})",
+                            "s.json", ".");
+    ASSERT_TRUE(scene) << scene.error().message;
+    EXPECT_EQ(radianceScale(scene->material), 0.03f);
+    EXPECT_EQ(scene->material.calibration, Calibration::Diffusion);
+}
+
+// Methods of tools/accuracy/methods.json marked "fitted_scale" (a propagation variant with a
+// calibration's step cost and a radiance scale of its own) take that scale from calibration.json's
+// "variants", which fit_calibration.py writes from the same training scenes as the compiled scales.
+TEST(Calibration, VariantScalesAreRecordedForEveryFittedMethod) {
+    auto readJson = [](const std::filesystem::path& p) {
+        std::ifstream in(p);
+        EXPECT_TRUE(in) << p << " is missing";
+        std::stringstream text;
+        text << in.rdbuf();
+        return nlohmann::json::parse(text.str(), nullptr, true, true);
+    };
+    nlohmann::json fit = readJson(test::sourceDir() / "tests" / "data" / "references" / "calibration.json");
+    nlohmann::json methods = readJson(test::sourceDir() / "tools" / "accuracy" / "methods.json");
+    int fitted = 0;
+    for (const auto& m : methods.at("methods")) {
+        if (!m.value("fitted_scale", false) || !m.value("enabled", true)) continue;
+        ++fitted;
+        const std::string name = m.at("name").get<std::string>();
+        ASSERT_TRUE(fit.contains("variants") && fit["variants"].contains(name))
+            << name << ": no fitted scale in calibration.json (run tools/accuracy/fit_calibration.py --methods " << name << ")";
+        const auto& v = fit["variants"][name];
+        double k = v.at("radiance_scale").get<double>();
+        EXPECT_GT(k, 0.0) << name;
+        // The record says which scene overrides it was fitted for: the method's own.
+        EXPECT_EQ(v.at("scene"), m.at("scene")) << name << ": methods.json changed since the fit; refit it";
+        // The method's scene with the scale parses, and the scale is what the renderer shows.
+        nlohmann::json scene = m.at("scene");
+        scene["mesh"] = "procedural:sphere";
+        scene["material"]["radiance_scale"] = k;
+        auto parsed = parseScene(scene.dump(), name + ".json", ".");
+        ASSERT_TRUE(parsed) << parsed.error().message;
+        EXPECT_NEAR(radianceScale(parsed->material), k, 1e-6 * k) << name;
+    }
+    EXPECT_GT(fitted, 0) << "methods.json has no method with a fitted scale (multi_4_diffusion, softmin_0.05_diffusion)";
 }
 
 } // namespace

@@ -883,7 +883,7 @@ TEST(SceneFile, ReadsEveryKey) {
         "transform": {"translation": [1, 2, 3], "rotation_degrees": [10, 20, 30], "scale": 2},
         "material": {"sigma_s": [1, 2, 3], "sigma_a": 0.5, "transmittance": 0.25, "g": 0,
                      "colour": [0.5, 0.6, 0.7], "specular": 0, "shininess": 10,
-                     "density": {"kind": "uniform"}},
+                     "density": {"kind": "uniform"}, "calibration": "diffusion", "radiance_scale": 0.05},
         "light": {"type": "directional", "direction": [0, 0, 2], "colour": [1, 0.5, 0.25], "intensity": 3},
         "camera": {"position": [0, 1, 3], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y_degrees": 30,
                    "near": 0.1, "far": 20},
@@ -905,6 +905,9 @@ TEST(SceneFile, ReadsEveryKey) {
     EXPECT_EQ(s.material.specular, 0.0f);
     EXPECT_EQ(s.material.shininess, 10.0f);
     EXPECT_TRUE(s.material.density.empty());
+    EXPECT_EQ(s.material.calibration, Calibration::Diffusion);
+    EXPECT_EQ(s.material.radianceScaleOverride, 0.05f);
+    EXPECT_EQ(radianceScale(s.material), 0.05f) << "material.radiance_scale replaces the calibration's scale";
     EXPECT_EQ(s.light.direction, glm::vec3(0, 0, 1));
     EXPECT_EQ(s.light.colour, glm::vec3(1, 0.5f, 0.25f));
     EXPECT_EQ(s.light.intensity, 3.0f);
@@ -1008,6 +1011,14 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "material": {"shininess": 0}})", "material.shininess: must be > 0"},
         {R"({"mesh": "procedural:torus", "material": {"colour": [1, 1, -1]}})",
          "material.colour[2]: must be >= 0"},
+        {R"({"mesh": "procedural:torus", "material": {"radiance_scale": 0}})",
+         "material.radiance_scale: must be in (0, 1e6] (it replaces the calibration's radiance scale), got 0"},
+        {R"({"mesh": "procedural:torus", "material": {"radiance_scale": -0.1}})",
+         "material.radiance_scale: must be in (0, 1e6]"},
+        {R"({"mesh": "procedural:torus", "material": {"radiance_scale": 2e6}})",
+         "material.radiance_scale: must be in (0, 1e6]"},
+        {R"({"mesh": "procedural:torus", "material": {"radiance_scale": "fitted"}})",
+         "material.radiance_scale: expected a number, got string"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "marble"}}})",
          "material.density.kind: unknown density kind \"marble\" (expected uniform, core, veins, shell or npy)"},
         {R"({"mesh": "procedural:torus", "material": {"density": {"kind": "npy"}}})",

@@ -41,6 +41,9 @@ struct Material {
     float shininess = 48.0f;
     DensityField density;         // heterogeneous medium; empty = homogeneous
     Calibration calibration = Calibration::Paper;
+    // The scene file's material.radiance_scale: when > 0 it replaces the calibration's radiance scale
+    // (a scale fitted for one propagation variant, tools/accuracy/fit_calibration.py); 0 keeps it.
+    float radianceScaleOverride = 0.0f;
 
     bool isGrey() const { return sigmaS.x == sigmaS.y && sigmaS.y == sigmaS.z && sigmaA.x == sigmaA.y && sigmaA.y == sigmaA.z; }
     bool isHeterogeneous() const { return !density.empty(); }
@@ -67,7 +70,9 @@ inline float stepCostPerUnit(const Material& m, int c, float density = 1.0f) {
 }
 
 // What exp(-w) is multiplied by to become displayed radiance (per unit light intensity and colour).
+// A scene's material.radiance_scale (radianceScaleOverride > 0) replaces the calibration's.
 inline float radianceScale(const Material& m) {
+    if (m.radianceScaleOverride > 0.0f) return m.radianceScaleOverride;
     switch (m.calibration) {
     case Calibration::PaperScaled: return kPaperScaledRadianceScale;
     case Calibration::Diffusion: return kDiffusionRadianceScale;

@@ -1052,7 +1052,8 @@ Status Renderer::setMaterial(const Material& material) {
     bool medium = newField || material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g ||
                   material.calibration != old.calibration; // the calibration sets the step cost and the radiance scale
     bool lightInput = material.transmittance != old.transmittance;
-    bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess;
+    bool look = material.colour != old.colour || material.specular != old.specular || material.shininess != old.shininess ||
+                material.radianceScaleOverride != old.radianceScaleOverride;
     m.scene.material = material;
     m.writeGridParams();
     m.writeDrawParams();

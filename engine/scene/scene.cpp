@@ -289,7 +289,8 @@ DensityRequest readDensity(const json& d, const std::string& path) {
 void readMaterial(const json& m, Material& material, DensityRequest& density) {
     const std::string path = "material";
     checkKeys(m, path,
-              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density", "calibration"});
+              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density", "calibration",
+               "radiance_scale"});
     if (const json* v = find(m, "sigma_s")) material.sigmaS = nonNegativeRgb(*v, "material.sigma_s");
     if (const json* v = find(m, "sigma_a")) material.sigmaA = nonNegativeRgb(*v, "material.sigma_a");
     if (const json* v = find(m, "transmittance")) {
@@ -317,6 +318,12 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
         else if (c == "paper_scaled") material.calibration = Calibration::PaperScaled;
         else if (c == "diffusion") material.calibration = Calibration::Diffusion;
         else fail("material.calibration", "unknown calibration \"" + c + "\" (expected paper, paper_scaled or diffusion)");
+    }
+    if (const json* v = find(m, "radiance_scale")) {
+        double k = number(*v, "material.radiance_scale");
+        if (!(k > 0.0) || k > 1e6)
+            fail("material.radiance_scale", "must be in (0, 1e6] (it replaces the calibration's radiance scale), got " + show(k));
+        material.radianceScaleOverride = float(k);
     }
 }
 

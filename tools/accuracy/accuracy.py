@@ -51,7 +51,8 @@ def load_methods(path, wanted):
     for m in methods:
         if "name" not in m:
             fail(f"{path}: a method has no name")
-        unknown = set(m) - {"name", "label", "scene", "render_args", "bench_args", "enabled", "doc", "timing_from"}
+        unknown = set(m) - {"name", "label", "scene", "render_args", "bench_args", "enabled", "doc", "timing_from",
+                            "fitted_scale"}
         if unknown:
             fail(f"{path}: method {m['name']}: unknown key(s) {sorted(unknown)}")
     if wanted:
@@ -82,10 +83,29 @@ def merge(base, override):
     return out
 
 
-def method_scene(name, method, folder):
-    """The reference scene with the method's overrides, written to `folder` (mesh path made absolute)."""
+def fitted_scale(method):
+    """A "fitted_scale" method's radiance scale: calibration.json's "variants" entry that
+    fit_calibration.py wrote for it, on the same training scenes as the compiled scales."""
+    path = os.path.join(REFS_DEFAULT, "calibration.json")
+    record = load_json(path, "calibration record") if os.path.exists(path) else {}
+    v = record.get("variants", {}).get(method["name"])
+    if v is None:
+        fail(f"method {method['name']}: no fitted radiance scale in {path} "
+             f"(run tools/accuracy/fit_calibration.py --methods {method['name']})")
+    if v.get("scene") != method.get("scene", {}):
+        fail(f"method {method['name']}: its scene overrides changed since the fit in {path} "
+             f"(rerun tools/accuracy/fit_calibration.py --methods {method['name']})")
+    return v["radiance_scale"]
+
+
+def method_scene(name, method, folder, use_fit=True):
+    """The reference scene with the method's overrides, written to `folder` (mesh path made absolute).
+    A "fitted_scale" method also gets its fitted material.radiance_scale (unless use_fit is False:
+    the fit itself renders with the calibration's own scale)."""
     scene = load_json(os.path.join(REFS, name + ".json"), "reference scene")
     scene = merge(scene, method.get("scene", {}))
+    if method.get("fitted_scale") and use_fit:
+        scene = merge(scene, {"material": {"radiance_scale": fitted_scale(method)}})
     if not scene["mesh"].startswith("procedural:"):
         scene["mesh"] = os.path.normpath(os.path.join(REFS, scene["mesh"]))
     path = os.path.join(folder, f"{name}.{method['name']}.json")
@@ -212,6 +232,7 @@ def main():
     all_methods = [{"name": m["name"], "label": m.get("label", m["name"])} for m in methods]
     if a.update and os.path.exists(a.json):
         old = load_json(a.json, "previous results")
+        resolutions = sorted(set(resolutions) | set(old.get("resolutions", [])))
         done = {(r["scene"], r["method"]) for r in rows}
         rows = [r for r in old["rows"] if (r["scene"], r["method"]) not in done] + rows
         for m in old["methods"]:
