@@ -81,6 +81,9 @@ INSTANTIATE_TEST_SUITE_P(
                       MaterialCase{"transmittance",
                                    [](Material& m) { m.transmittance = 0.9f; },
                                    {"light", "propagate", "radiance", "shade", "draw"}},
+                      MaterialCase{"radiance_scale", // material.radiance_scale: only the display scale
+                                   [](Material& m) { m.radianceScaleOverride = 0.3f; },
+                                   {"draw"}},
                       MaterialCase{"colour",
                                    [](Material& m) {
                                        m.colour = {0.2f, 0.6f, 1.0f};
