@@ -30,10 +30,14 @@ struct DrawTargets {
 struct DrawLights {
     int32_t count = -1;
     uint32_t types = 0;
+    // The material's shininess as a whole-number exponent (STEPMAP_DRAW_SPEC_SHININESS), or 0 for
+    // the general pow of the uniform shininess.
+    int32_t shininess = 0;
     bool operator==(const DrawLights&) const = default;
 };
 
-// The specialisation for the lights of `params` (lightCount, and each light's type in lightPlace[].w).
+// The specialisation for the lights of `params` (lightCount, and each light's type in lightPlace[].w)
+// and its shininess (material.w) when that is a whole number from 1 to STEPMAP_DRAW_MAX_SPEC_SHININESS.
 DrawLights drawLightsOf(const shader::DrawParams& params);
 
 struct DrawPipelineVariant {
@@ -66,6 +70,13 @@ struct DrawCulling {
 // than any point of the near rectangle (so clipping cannot open a view into the inside).
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect);
+
+// The triangles of `indices` (a triangle list over `vertexCount` vertices) in an order that lets the
+// driver's post-transform vertex cache reuse shaded vertices (meshoptimizer's
+// optimizeVertexCache). A scanned mesh's own order shades each vertex about four times on
+// lavapipe; this order about once. The same triangles, each with its own winding, so the image
+// is the same except where two triangles tie in depth exactly.
+std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount);
 
 inline constexpr VkFormat kColourFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
 inline constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
