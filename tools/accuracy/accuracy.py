@@ -102,7 +102,7 @@ def fitted_scale(method):
 
 
 def method_scene(name, method, folder, use_fit=True):
-    """The reference scene with the method's overrides, written to `folder` (mesh path made absolute).
+    """The reference scene with the method's overrides, written to `folder` (mesh and .npy paths made absolute).
     A "fitted_scale" method also gets its fitted material.radiance_scale (unless use_fit is False:
     the fit itself renders with the calibration's own scale)."""
     scene = load_json(os.path.join(REFS, name + ".json"), "reference scene")
@@ -111,6 +111,9 @@ def method_scene(name, method, folder, use_fit=True):
         scene = merge(scene, {"material": {"radiance_scale": fitted_scale(method)}})
     if not scene["mesh"].startswith("procedural:"):
         scene["mesh"] = os.path.normpath(os.path.join(REFS, scene["mesh"]))
+    density = scene.get("material", {}).get("density", {})
+    if isinstance(density, dict) and isinstance(density.get("file"), str):  # a .npy volume, relative to the scene file
+        density["file"] = os.path.normpath(os.path.join(REFS, density["file"]))
     path = os.path.join(folder, f"{name}.{method['name']}.json")
     with open(path, "w") as f:
         json.dump(scene, f)
