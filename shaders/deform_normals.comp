@@ -9,16 +9,19 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
-layout(std430, binding = 1) readonly buffer FaceNormals { vec4 faceNormals[]; };
+// The face normals and the adjacency lists as texel buffers (DeformResources faceNormalTexels,
+// adjacencyTexels): lavapipe gathers a texel load for all lanes at once.
+layout(binding = 1, rgba32f) uniform readonly imageBuffer faceNormals;
 layout(std430, binding = 2) readonly buffer AdjacencyStart { uint adjacencyStart[]; };
-layout(std430, binding = 3) readonly buffer AdjacencyTriangles { uint adjacencyTriangles[]; };
+layout(binding = 3, r32ui) uniform readonly uimageBuffer adjacencyTriangles;
 layout(std430, binding = 4) writeonly buffer WeldedNormals { vec4 weldedNormals[]; };
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i >= uint(params.counts.x)) return;
     precise vec3 sum = vec3(0.0);
-    for (uint e = adjacencyStart[i]; e < adjacencyStart[i + 1u]; ++e) sum = sum + faceNormals[adjacencyTriangles[e]].xyz;
+    for (uint e = adjacencyStart[i]; e < adjacencyStart[i + 1u]; ++e)
+        sum = sum + imageLoad(faceNormals, int(imageLoad(adjacencyTriangles, int(e)).x)).xyz;
     float len = length(sum);
     weldedNormals[i] = vec4(len > 0.0 ? sum / len : vec3(0.0, 0.0, 1.0), 0.0);
 }

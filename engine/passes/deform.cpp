@@ -1,6 +1,7 @@
 #include "passes/deform.h"
 
 #include <cstring>
+#include <string>
 #include <vector>
 
 namespace stepmap::passes {
@@ -10,16 +11,17 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated) {
     DeformPass p;
     p.animated = animated;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // gathers read texels (passes/light.h)
     const uint32_t mode = animated ? 1u : 0u;
     auto vertices = gpu::createComputePipeline(
         ctx, {"deform.comp", {UB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
     if (!vertices) return vertices.error();
     p.vertices = *vertices;
     if (!animated) {
-        auto faces = gpu::createComputePipeline(ctx, {"deform_faces.comp", {SB, SB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        auto faces = gpu::createComputePipeline(ctx, {"deform_faces.comp", {TB, TB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!faces) return faces.error();
         p.faces = *faces;
-        auto normals = gpu::createComputePipeline(ctx, {"deform_normals.comp", {UB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        auto normals = gpu::createComputePipeline(ctx, {"deform_normals.comp", {UB, TB, SB, TB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!normals) return normals.error();
         p.normals = *normals;
     }
@@ -64,7 +66,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     if (animated && !anim) return makeError("the mesh has no glTF animation data");
     const size_t welded = mesh.weldedPositions.size(), render = mesh.positions.size();
     using gpu::MemoryKind;
-    const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT;
     d.renderVertexCount = uint32_t(render);
     d.jointCount = anim ? uint32_t(anim->jointNodes.size()) : 0;
     d.morphTargets = anim ? uint32_t(anim->morphTargets) : 0;
@@ -96,8 +98,8 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
         {&d.positionDeltas, std::max<uint64_t>(d.morphTargets * welded * 16, 16), SB, MemoryKind::DeviceLocal, "deformPositionDeltas"},
         {&d.normalDeltas, std::max<uint64_t>(d.morphTargets * render * 16, 16), SB, MemoryKind::DeviceLocal, "deformNormalDeltas"},
         {&d.adjacencyStart, animated ? 16 : start.size() * 4, SB, MemoryKind::DeviceLocal, "deformAdjacencyStart"},
-        {&d.adjacencyTriangles, animated ? 16 : std::max<uint64_t>(triangles.size() * 4, 16), SB, MemoryKind::DeviceLocal, "deformAdjacencyTriangles"},
-        {&d.faceNormals, animated ? 16 : std::max<uint64_t>(mesh.indices.size() / 3 * 16, 16), SB, MemoryKind::DeviceLocal, "deformFaceNormals"},
+        {&d.adjacencyTriangles, animated ? 16 : std::max<uint64_t>(triangles.size() * 4, 16), SB | TB, MemoryKind::DeviceLocal, "deformAdjacencyTriangles"},
+        {&d.faceNormals, animated ? 16 : std::max<uint64_t>(mesh.indices.size() / 3 * 16, 16), SB | TB, MemoryKind::DeviceLocal, "deformFaceNormals"},
         {&d.weldedNormals, animated ? 16 : welded * 16, SB, MemoryKind::DeviceLocal, "deformWeldedNormals"},
         {&d.bounds, sizeof(shader::DeformBounds), SB, MemoryKind::HostVisible, "deformBounds"},
     };
@@ -112,6 +114,15 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
             destroyDeformResources(ctx, d);
             return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
         }
+    }
+    if (!animated) {
+        if (mesh.indices.size() > ctx.properties.limits.maxTexelBufferElements) {
+            destroyDeformResources(ctx, d);
+            return makeError("the mesh's " + std::to_string(mesh.indices.size()) + " indices exceed this device's texel buffer limit of " +
+                             std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh)");
+        }
+        d.faceNormalTexels = gpu::createTexelView(ctx, d.faceNormals, VK_FORMAT_R32G32B32A32_SFLOAT, "deformFaceNormalTexels");
+        d.adjacencyTexels = gpu::createTexelView(ctx, d.adjacencyTriangles, VK_FORMAT_R32_UINT, "deformAdjacencyTexels");
     }
     Status s;
     auto upload = [&](gpu::Buffer& b, const void* data, size_t bytes) {
@@ -142,6 +153,9 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
 }
 
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& d) {
+    for (VkBufferView view : {d.faceNormalTexels, d.adjacencyTexels})
+        if (view) vkDestroyBufferView(ctx.device, view, nullptr);
+    d.faceNormalTexels = d.adjacencyTexels = VK_NULL_HANDLE;
     for (gpu::Buffer* b : allBuffers(d)) gpu::destroyBuffer(ctx, *b);
 }
 
@@ -175,10 +189,10 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
     vkCmdDispatch(cmd, 1, 1, 1);
     if (!p.animated) {
         const glm::uvec4 triangles(r.triangleCount, 0, 0, 0);
-        gpu::bindCompute(ctx, cmd, p.faces, {&r.weldedPositions, &r.weldedIndices, &d.faceNormals}, &triangles);
+        gpu::bindCompute(ctx, cmd, p.faces, {r.positionTexels, r.indexTexels, &d.faceNormals}, &triangles);
         gpu::dispatchThreads(cmd, p.faces, {r.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.normals, {&d.params, &d.faceNormals, &d.adjacencyStart, &d.adjacencyTriangles, &d.weldedNormals});
+        gpu::bindCompute(ctx, cmd, p.normals, {&d.params, d.faceNormalTexels, &d.adjacencyStart, d.adjacencyTexels, &d.weldedNormals});
         gpu::dispatchThreads(cmd, p.normals, {r.weldedVertexCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }

@@ -35,6 +35,10 @@ struct DeformResources {
     gpu::Buffer faceNormals;      // vec4 per triangle: faceNormal, area-weighted (procedural)
     gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural)
     gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
+    // faceNormals and adjacencyTriangles as texel buffers (procedural): the normals' gather reads
+    // them through these (lavapipe gathers a texel load for all lanes at once).
+    VkBufferView faceNormalTexels = VK_NULL_HANDLE;
+    VkBufferView adjacencyTexels = VK_NULL_HANDLE;
     uint32_t renderVertexCount = 0;
     uint32_t jointCount = 0;
     uint32_t morphTargets = 0;
