@@ -17,20 +17,22 @@ layout(constant_id = 0) const bool RGB = false;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
-layout(std430, binding = 2) readonly buffer Flags { uint flags[]; };
-layout(std430, binding = 3) readonly buffer Radiance { float radiance[]; };
+// Flags and radiance as texel buffers (FrameResources flagTexels, radianceTexels): lavapipe
+// gathers a texel load for all lanes at once.
+layout(binding = 2, r32ui) uniform readonly uimageBuffer flags;
+layout(binding = 3, r32f) uniform readonly imageBuffer radiance;
 layout(std430, binding = 4) writeonly buffer VertexRadiance { vec4 vertexRadiance[]; };
 layout(std430, binding = 5) buffer Counters { GridCounters counters; };
 
 void gather(ivec3 p, bool inside, vec3 x, float kernelScale, uint count, inout vec3 sum, inout float weight) {
     ivec3 q = clamp(p, ivec3(0), grid.dims.xyz - 1);
     uint v = voxelIndex(q, grid.dims.xyz);
-    bool surface = inside && (flags[v] & STEPMAP_FLAG_SURFACE) != 0u;
+    bool surface = inside && (imageLoad(flags, int(v)).x & STEPMAP_FLAG_SURFACE) != 0u;
     float k = surface ? exp(kernelScale * distance(voxelCentre(q, grid), x)) : 0.0;
-    vec3 L = vec3(radiance[v]);
+    vec3 L = vec3(imageLoad(radiance, int(v)).x);
     if (RGB) {
-        L.y = radiance[count + v];
-        L.z = radiance[2u * count + v];
+        L.y = imageLoad(radiance, int(count + v)).x;
+        L.z = imageLoad(radiance, int(2u * count + v)).x;
     }
     if (surface) {
         sum += L * k;

@@ -41,6 +41,7 @@ struct FrameResources {
     VkBufferView stepMapTexels = VK_NULL_HANDLE; // stepMap as an r32f texel buffer (propagate reads through it)
     VkBufferView costTexels = VK_NULL_HANDLE;    // cost as an r32f texel buffer
     VkBufferView flagTexels = VK_NULL_HANDLE;    // flags as an r32ui texel buffer
+    VkBufferView radianceTexels = VK_NULL_HANDLE; // radiance as an r32f texel buffer (shade reads through it)
     VkBufferView positionTexels = VK_NULL_HANDLE; // weldedPositions as an rgba32f texel buffer (voxelize and light read through it)
     VkBufferView indexTexels = VK_NULL_HANDLE;    // weldedIndices as an r32ui texel buffer
     VkBufferView surfaceBitTexels = VK_NULL_HANDLE; // surfaceBits as an r32ui texel buffer (light reads through it)

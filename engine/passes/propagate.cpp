@@ -53,6 +53,7 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     r.stepMapTexels = gpu::createTexelView(ctx, r.stepMap, VK_FORMAT_R32_SFLOAT, "stepMapTexels");
     r.costTexels = gpu::createTexelView(ctx, r.cost, VK_FORMAT_R32_SFLOAT, "stepCostTexels");
     r.flagTexels = gpu::createTexelView(ctx, r.flags, VK_FORMAT_R32_UINT, "voxelFlagTexels");
+    r.radianceTexels = gpu::createTexelView(ctx, r.radiance, VK_FORMAT_R32_SFLOAT, "voxelRadianceTexels");
     return {};
 }
 
@@ -60,7 +61,8 @@ void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     if (r.stepMapTexels) vkDestroyBufferView(ctx.device, r.stepMapTexels, nullptr);
     if (r.costTexels) vkDestroyBufferView(ctx.device, r.costTexels, nullptr);
     if (r.flagTexels) vkDestroyBufferView(ctx.device, r.flagTexels, nullptr);
-    r.stepMapTexels = r.costTexels = r.flagTexels = VK_NULL_HANDLE;
+    if (r.radianceTexels) vkDestroyBufferView(ctx.device, r.radianceTexels, nullptr);
+    r.stepMapTexels = r.costTexels = r.flagTexels = r.radianceTexels = VK_NULL_HANDLE;
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,

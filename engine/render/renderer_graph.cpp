@@ -18,7 +18,7 @@ VkCommandBuffer& commandBuffer(graph::PassContext& pc) { return pc.userAs<VkComm
 Status Renderer::Impl::createBuffers() {
     const Mesh& mesh = scene.mesh;
     const auto SB = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-    const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels, voxelize and light the welded mesh, light surfaceBits
+    const auto TB = VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT; // propagate reads stepMap, cost and flags as texels, voxelize and light the welded mesh, light surfaceBits, shade flags and radiance
     uint64_t v = spec.voxelCount();
     uint64_t words = uint64_t(spec.dims.x) * spec.dims.y * ((spec.dims.z + 31) / 32);
     struct Item {
@@ -54,7 +54,7 @@ Status Renderer::Impl::createBuffers() {
         {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
         {&res.sourceDepth, v * 4, SB, MemoryKind::DeviceLocal, "sourceDepth"},
         {&res.stepMap, perChannel * res.stepMaps, SB | TB, MemoryKind::DeviceLocal, "stepMap"},
-        {&res.radiance, perChannel, SB, MemoryKind::DeviceLocal, "voxelRadiance"},
+        {&res.radiance, perChannel, SB | TB, MemoryKind::DeviceLocal, "voxelRadiance"},
         {&res.control, sizeof(shader::PropagateControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT, MemoryKind::HostVisible, "propagateControl"},
         {&res.propagateWork, passes::propagateWorkWords(passes::propagateBrickCount(spec.dims),
                                                                   passes::propagateWorkChannels(res, options.propagateRgbTogether)) * 4, SB, MemoryKind::DeviceLocal, "propagateWork"},
