@@ -73,9 +73,9 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
 
 // The triangles of `indices` (a triangle list over `vertexCount` vertices) in an order that lets the
 // driver's post-transform vertex cache reuse shaded vertices (meshoptimizer's
-// optimizeVertexCache). A scanned mesh's own order shades each vertex about four times on
-// lavapipe; this order about once. The same triangles, each with its own winding, so the image
-// is the same except where two triangles tie in depth exactly.
+// optimizeVertexCache). With a 32-entry cache, the scanned bunny's own order shades each vertex
+// about four times, this order a little over once. The same triangles, each with its own
+// winding, so the image is the same except where two triangles tie in depth exactly.
 std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount);
 
 inline constexpr VkFormat kColourFormat = VK_FORMAT_R16G16B16A16_SFLOAT;
