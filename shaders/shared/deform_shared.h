@@ -29,8 +29,11 @@ SHADER_NS_BEGIN
 #define STEPMAP_DEFORM_BREATHE 3
 #define STEPMAP_DEFORM_ANIMATION 4
 
-// Welded vertices per thread of deform.comp (its dispatch has count / this many threads).
-#define STEPMAP_DEFORM_VERTICES_PER_THREAD 4
+// Welded vertices per thread of deform.comp (its dispatch has count / this many threads). Each
+// workgroup ends with a shared-memory bounds reduction (seven barriers, which lavapipe runs as a
+// switch through every invocation), so fewer, fuller workgroups are cheaper: 16 against 4 took
+// the deform pass of the twisting bunny from 3.03 to 2.80 ms and the dragon's from 3.72 to 3.30.
+#define STEPMAP_DEFORM_VERTICES_PER_THREAD 16
 
 // Ordered-uint encoding of floats for atomicMin/atomicMax bounds (monotonic in the float value).
 #define STEPMAP_BOUNDS_MIN_INIT 0xffffffffu
