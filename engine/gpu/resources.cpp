@@ -74,6 +74,11 @@ VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat 
     return view;
 }
 
+void destroyTexelView(const Context& ctx, VkBufferView& view) {
+    if (view) vkDestroyBufferView(ctx.device, view, nullptr);
+    view = VK_NULL_HANDLE;
+}
+
 Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDeviceSize size, VkDeviceSize offset) {
     if (size == 0) return {};
     if (buffer.mapped) {

@@ -25,8 +25,10 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
                               const std::string& name);
 void destroyBuffer(const Context& ctx, Buffer& buffer);
 // A texel-buffer view of the whole of `buffer` (made with a texel-buffer usage bit) as `format`,
-// named `name` for debuggers and validation messages. Destroy with vkDestroyBufferView.
+// named `name` for debuggers and validation messages. Destroy with destroyTexelView.
 VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const char* name);
+// Destroy a view made by createTexelView (nothing if it is null) and set it to null.
+void destroyTexelView(const Context& ctx, VkBufferView& view);
 
 // Copy host data into a buffer: directly when mapped, else through a staging buffer.
 Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDeviceSize size, VkDeviceSize offset = 0);

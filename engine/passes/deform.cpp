@@ -116,11 +116,8 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
         }
     }
     if (!animated) {
-        if (mesh.indices.size() > ctx.properties.limits.maxTexelBufferElements) {
-            destroyDeformResources(ctx, d);
-            return makeError("the mesh's " + std::to_string(mesh.indices.size()) + " indices exceed this device's texel buffer limit of " +
-                             std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh)");
-        }
+        // Both hold at most one element per index: passes::createMeshViews has checked that count
+        // against the device's texel-buffer limit.
         d.faceNormalTexels = gpu::createTexelView(ctx, d.faceNormals, VK_FORMAT_R32G32B32A32_SFLOAT, "deformFaceNormalTexels");
         d.adjacencyTexels = gpu::createTexelView(ctx, d.adjacencyTriangles, VK_FORMAT_R32_UINT, "deformAdjacencyTexels");
     }
@@ -153,9 +150,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
 }
 
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& d) {
-    for (VkBufferView view : {d.faceNormalTexels, d.adjacencyTexels})
-        if (view) vkDestroyBufferView(ctx.device, view, nullptr);
-    d.faceNormalTexels = d.adjacencyTexels = VK_NULL_HANDLE;
+    for (VkBufferView* view : {&d.faceNormalTexels, &d.adjacencyTexels}) gpu::destroyTexelView(ctx, *view);
     for (gpu::Buffer* b : allBuffers(d)) gpu::destroyBuffer(ctx, *b);
 }
 

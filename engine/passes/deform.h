@@ -58,6 +58,8 @@ void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
 
 // Creates and fills the rest data for `mesh`: its MeshAnimation when `animated`, else its welded
 // rest positions and the welded-vertex -> triangles adjacency.
+// After passes::createMeshViews, which checks the mesh's index count against the device's
+// texel-buffer limit (the procedural normals' views hold one element per index at most).
 Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated);
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& resources);
 

@@ -58,11 +58,7 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
 }
 
 void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
-    if (r.stepMapTexels) vkDestroyBufferView(ctx.device, r.stepMapTexels, nullptr);
-    if (r.costTexels) vkDestroyBufferView(ctx.device, r.costTexels, nullptr);
-    if (r.flagTexels) vkDestroyBufferView(ctx.device, r.flagTexels, nullptr);
-    if (r.radianceTexels) vkDestroyBufferView(ctx.device, r.radianceTexels, nullptr);
-    r.stepMapTexels = r.costTexels = r.flagTexels = r.radianceTexels = VK_NULL_HANDLE;
+    for (VkBufferView* view : {&r.stepMapTexels, &r.costTexels, &r.flagTexels, &r.radianceTexels}) gpu::destroyTexelView(ctx, *view);
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,

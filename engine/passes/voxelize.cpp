@@ -32,10 +32,7 @@ Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
 }
 
 void destroyMeshViews(const gpu::Context& ctx, FrameResources& r) {
-    if (r.positionTexels) vkDestroyBufferView(ctx.device, r.positionTexels, nullptr);
-    if (r.indexTexels) vkDestroyBufferView(ctx.device, r.indexTexels, nullptr);
-    if (r.surfaceBitTexels) vkDestroyBufferView(ctx.device, r.surfaceBitTexels, nullptr);
-    r.positionTexels = r.indexTexels = r.surfaceBitTexels = VK_NULL_HANDLE;
+    for (VkBufferView* view : {&r.positionTexels, &r.indexTexels, &r.surfaceBitTexels}) gpu::destroyTexelView(ctx, *view);
 }
 
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
