@@ -53,6 +53,10 @@ def main():
               row["dijkstra_ms"] > 0 and abs(row["ratio"] - row["propagate_ms"] / row["dijkstra_ms"]) <= 1e-6 * row["ratio"],
               f'{row["ratio"]} vs {row["propagate_ms"]} / {row["dijkstra_ms"]}')
         check(f"{name}: fps = 1000 / frame_ms", abs(row["fps"] * row["frame_ms"] - 1000.0) < 1e-3, f'{row["fps"]} {row["frame_ms"]}')
+        for p in PASSES:
+            med, low = row[p + "_ms"], row.get(p + "_ms_min", "missing")
+            check(f"{name}: {p}_ms_min is the fastest frame, at most the median",
+                  (med is None and low is None) or (med is not None and low is not None and 0 <= low <= med), f"{low} vs {med}")
         check(f"{name}: no deform pass for a static mesh", row["deform_ms"] is None, row["deform_ms"])
         check(f"{name}: the step map equals Dijkstra", row.get("w_max_rel_diff", 1) <= 1e-4, row.get("w_max_rel_diff"))
         check(f"{name}: static frames run only the readback", row.get("steady_passes") == "readback", row.get("steady_passes"))

@@ -72,7 +72,9 @@ options:
                     targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
                     full frames then advance the time by 1/60 s each, so the deform pass and
                     everything after it run every frame (deform_ms is that pass's GPU time)
-  --json FILE       also write the rows as a JSON list (written atomically)
+  --json FILE       also write the rows as a JSON list (written atomically); besides the medians
+                    (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
+                    moves less than the median on a machine shared with other work
   --csv FILE        also write the rows as CSV (written atomically)
   --device NAME     use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   -h, --help        show this help
@@ -122,6 +124,7 @@ struct Row {
     uint32_t triangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
+    std::optional<double> passMinMs[kPassCount]; // the fastest full frame's time of each pass
     double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
     // Median over the full frames of the frame's wall time minus the GPU time of all its passes
     // (the readback too): host work, submission, waits and the gaps between passes.
@@ -360,7 +363,10 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.fps = 1000.0 / row.frameMs;
     if (ctx.hasTimestamps) row.outsideMs = median(outsideMs);
     for (int c = 0; c < kPassCount; ++c)
-        if (!passMs[c].empty() && ctx.hasTimestamps) row.passMs[c] = median(passMs[c]);
+        if (!passMs[c].empty() && ctx.hasTimestamps) {
+            row.passMs[c] = median(passMs[c]);
+            row.passMinMs[c] = *std::min_element(passMs[c].begin(), passMs[c].end());
+        }
 
     // The CPU reference on this very grid (same solid, cost and sources), before the static
     // frames so the GPU's step map is the one the full frames computed.
@@ -505,8 +511,10 @@ nlohmann::json toJson(const Row& r) {
         {"w_max_rel_diff",
          std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
     };
-    for (int c = 0; c < kPassCount; ++c)
+    for (int c = 0; c < kPassCount; ++c) {
         j[std::string(kPasses[c]) + "_ms"] = opt(r.passMs[c]);
+        j[std::string(kPasses[c]) + "_ms_min"] = opt(r.passMinMs[c]);
+    }
     return j;
 }
 
