@@ -218,12 +218,7 @@ class GpuLights : public test::GpuParamTest<LightCase> {};
 
 TEST_P(GpuLights, MatchTheCpuReference) {
     const LightCase& c = GetParam();
-    Material material = defaultScene().material;
-    if (c.rgb) {
-        material.sigmaS = {150.0f, 80.0f, 40.0f};
-        material.sigmaA = {5.0f, 10.0f, 20.0f};
-    }
-    Scene scene = test::makeTestScene(makeTorus(), c.resolution, material, {0, 0, 1});
+    Scene scene = test::makeTestScene(makeTorus(), c.resolution, test::testMaterial(c.rgb), {0, 0, 1});
     scene.transform = c.transform;
     scene.light = c.lights[0];
     scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());

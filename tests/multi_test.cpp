@@ -173,15 +173,8 @@ const MultiCase kMultiCases[] = {
 class GpuMulti : public test::GpuParamTest<MultiCase> {};
 
 Scene multiScene(const MultiCase& c) {
-    Material material = defaultScene().material;
-    if (c.rgb) {
-        material.sigmaS = {150.0f, 80.0f, 40.0f};
-        material.sigmaA = {5.0f, 10.0f, 20.0f};
-    }
-    const std::string name = c.name;
-    Mesh mesh = name.rfind("sphere", 0) == 0 ? makeSphere()
-                : name.rfind("box", 0) == 0  ? makeBox()
-                                             : makeTorus();
+    Material material = test::testMaterial(c.rgb);
+    Mesh mesh = test::meshForCaseName(c.name);
     if (c.core) material.density = bakeCoreDensity(mesh.bounds(), 17, CoreDensity{});
     PropagationSettings propagation = multi(c.clusters);
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;

@@ -141,14 +141,8 @@ class GpuSoftmin : public test::GpuParamTest<SoftminCase> {};
 
 TEST_P(GpuSoftmin, MatchesTheCpuReference) {
     const SoftminCase& c = GetParam();
-    Material material = defaultScene().material;
-    if (c.rgb) {
-        material.sigmaS = {150.0f, 80.0f, 40.0f};
-        material.sigmaA = {5.0f, 10.0f, 20.0f};
-    }
-    Mesh mesh = std::string(c.name).rfind("sphere", 0) == 0 ? makeSphere()
-                : std::string(c.name).rfind("box", 0) == 0  ? makeBox()
-                                                            : makeTorus();
+    Material material = test::testMaterial(c.rgb);
+    Mesh mesh = test::meshForCaseName(c.name);
     if (c.core) material.density = bakeCoreDensity(mesh.bounds(), 17, CoreDensity{});
     PropagationSettings propagation;
     if (!c.cutoff) propagation.cutoffRadiance = 0.0f;

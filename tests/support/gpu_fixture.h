@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "gpu/context.h"
+#include "scene/mesh_io.h"
 #include "scene/scene.h"
 
 namespace stepmap::test {
@@ -105,6 +106,24 @@ inline Scene makeTestScene(Mesh mesh, int resolution, const Material& material, 
     scene.propagation = propagation;
     scene.imageSize = {64, 64};
     return scene;
+}
+
+// The default scene's marble, or with `rgb` a coloured medium (red scatters most, blue absorbs
+// most), as the lights, soft-min and several-step-maps tests use it.
+inline Material testMaterial(bool rgb) {
+    Material material = defaultScene().material;
+    if (rgb) {
+        material.sigmaS = {150.0f, 80.0f, 40.0f};
+        material.sigmaA = {5.0f, 10.0f, 20.0f};
+    }
+    return material;
+}
+
+// The procedural mesh a test case's name starts with: "sphere...", "box...", else the torus.
+inline Mesh meshForCaseName(const std::string& name) {
+    if (name.rfind("sphere", 0) == 0) return makeSphere();
+    if (name.rfind("box", 0) == 0) return makeBox();
+    return makeTorus();
 }
 
 } // namespace stepmap::test
