@@ -9,6 +9,9 @@
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(constant_id = 0) const bool ANIMATED = false;
+// The mesh's render vertices are its welded vertices (passes::weldIsIdentity), procedural
+// deformers: also write the draw's positions, so deform_draw.comp need not run.
+layout(constant_id = 1) const bool WRITE_DRAW = false;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
 layout(std430, binding = 1) readonly buffer Rest { vec4 restPositions[]; };
@@ -18,6 +21,7 @@ layout(std430, binding = 4) readonly buffer MorphWeights { float morphWeights[];
 layout(std430, binding = 5) readonly buffer PositionDeltas { vec4 positionDeltas[]; };
 layout(std430, binding = 6) writeonly buffer Welded { vec4 weldedPositions[]; };
 layout(std430, binding = 7) buffer BoundsBlock { DeformBounds bounds; };
+layout(std430, binding = 8) writeonly buffer DrawPositions { float drawPositions[]; };
 
 shared vec3 lowest[STEPMAP_WG_LINEAR];
 shared vec3 highest[STEPMAP_WG_LINEAR];
@@ -51,6 +55,11 @@ void main() {
         if (i >= count) break;
         vec3 p = deformVertex(i, count);
         weldedPositions[i] = vec4(p, 1.0);
+        if (WRITE_DRAW) {
+            drawPositions[3u * i] = p.x;
+            drawPositions[3u * i + 1u] = p.y;
+            drawPositions[3u * i + 2u] = p.z;
+        }
         lo = min(lo, p);
         hi = max(hi, p);
     }

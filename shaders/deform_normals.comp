@@ -7,6 +7,9 @@
 #include "deform_shared.h"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
+// The mesh's render vertices are its welded vertices (passes::weldIsIdentity): also write the
+// draw's normals, so deform_draw.comp need not run.
+layout(constant_id = 0) const bool WRITE_DRAW = false;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
 // The face normals and the adjacency lists as texel buffers (DeformResources faceNormalTexels,
@@ -15,6 +18,7 @@ layout(binding = 1, rgba32f) uniform readonly imageBuffer faceNormals;
 layout(std430, binding = 2) readonly buffer AdjacencyStart { uint adjacencyStart[]; };
 layout(binding = 3, r32ui) uniform readonly uimageBuffer adjacencyTriangles;
 layout(std430, binding = 4) writeonly buffer WeldedNormals { vec4 weldedNormals[]; };
+layout(std430, binding = 5) writeonly buffer DrawNormals { float drawNormals[]; };
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
@@ -23,5 +27,11 @@ void main() {
     for (uint e = adjacencyStart[i]; e < adjacencyStart[i + 1u]; ++e)
         sum = sum + imageLoad(faceNormals, int(imageLoad(adjacencyTriangles, int(e)).x)).xyz;
     float len = length(sum);
-    weldedNormals[i] = vec4(len > 0.0 ? sum / len : vec3(0.0, 0.0, 1.0), 0.0);
+    vec3 n = len > 0.0 ? sum / len : vec3(0.0, 0.0, 1.0);
+    weldedNormals[i] = vec4(n, 0.0);
+    if (WRITE_DRAW) {
+        drawNormals[3u * i] = n.x;
+        drawNormals[3u * i + 1u] = n.y;
+        drawNormals[3u * i + 2u] = n.z;
+    }
 }

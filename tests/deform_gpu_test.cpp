@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_fixture.h"
+#include "passes/deform.h"
 #include "render/deform_frame.h"
 #include "render/renderer.h"
 #include "render_both.h"
@@ -75,6 +76,14 @@ class DeformGpu : public GpuTest {
             size_t positionMismatches = 0;
             for (size_t i = 0; i < cpu.weldedPositions.size(); ++i) positionMismatches += (*positions)[i] != cpu.weldedPositions[i];
             EXPECT_EQ(positionMismatches, 0u) << "of " << cpu.weldedPositions.size() << " welded vertices";
+            // The draw's positions: each render vertex at its welded vertex, whether deform_draw.comp
+            // copied them or deform.comp wrote them itself (passes::weldIsIdentity meshes).
+            auto drawn = r.readDrawPositions();
+            ASSERT_TRUE(drawn.ok()) << drawn.error().message;
+            ASSERT_EQ(drawn->size(), scene.mesh.weldIndex.size());
+            size_t drawMismatches = 0;
+            for (size_t v = 0; v < drawn->size(); ++v) drawMismatches += (*drawn)[v] != cpu.weldedPositions[scene.mesh.weldIndex[v]];
+            EXPECT_EQ(drawMismatches, 0u) << "of " << drawn->size() << " render vertices";
             ASSERT_EQ(normals->size(), cpu.normals.size());
             double worst = 0.0;
             for (size_t v = 0; v < cpu.normals.size(); ++v) worst = std::max(worst, 1.0 - double(glm::dot((*normals)[v], cpu.normals[v])));
@@ -90,6 +99,11 @@ class DeformGpu : public GpuTest {
 };
 
 TEST_F(DeformGpu, ProceduralDeformersMatchTheCpuReference) {
+    // Both ways of filling the draw's buffers: the torus's render vertices are its welded vertices
+    // (deform.comp and deform_normals.comp write them), the box's faces split its corners
+    // (deform_draw.comp copies them per render vertex).
+    EXPECT_TRUE(passes::weldIsIdentity(makeTorus()));
+    EXPECT_FALSE(passes::weldIsIdentity(makeBox()));
     for (DeformKind kind : {DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe}) {
         SCOPED_TRACE(deformKindName(kind));
         float amplitude = kind == DeformKind::Breathe ? 0.15f : 1.3f;

@@ -7,21 +7,32 @@
 namespace stepmap::passes {
 
 
-Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated) {
+bool weldIsIdentity(const Mesh& mesh) {
+    if (mesh.weldIndex.size() != mesh.weldedPositions.size()) return false;
+    for (size_t v = 0; v < mesh.weldIndex.size(); ++v)
+        if (mesh.weldIndex[v] != v) return false;
+    return true;
+}
+
+Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bool drawFromWelded) {
     DeformPass p;
     p.animated = animated;
+    p.drawFromWelded = drawFromWelded && !animated;
+    const uint32_t direct = p.drawFromWelded ? 1u : 0u;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // gathers read texels (passes/light.h)
     const uint32_t mode = animated ? 1u : 0u;
     auto vertices = gpu::createComputePipeline(
-        ctx, {"deform.comp", {UB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
+        ctx, {"deform.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
+              {/* ANIMATED = */ mode, /* WRITE_DRAW = */ direct}});
     if (!vertices) return vertices.error();
     p.vertices = *vertices;
     if (!animated) {
         auto faces = gpu::createComputePipeline(ctx, {"deform_faces.comp", {TB, TB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
         if (!faces) return faces.error();
         p.faces = *faces;
-        auto normals = gpu::createComputePipeline(ctx, {"deform_normals.comp", {UB, TB, SB, TB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        auto normals = gpu::createComputePipeline(
+            ctx, {"deform_normals.comp", {UB, TB, SB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* WRITE_DRAW = */ direct}});
         if (!normals) return normals.error();
         p.normals = *normals;
     }
@@ -176,7 +187,7 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.vertices,
                      {&d.params, &d.restPositions, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
-                      &r.weldedPositions, &d.bounds});
+                      &r.weldedPositions, &d.bounds, &r.drawPositions});
     const uint32_t perThread = STEPMAP_DEFORM_VERTICES_PER_THREAD;
     gpu::dispatchThreads(cmd, p.vertices, {(r.weldedVertexCount + perThread - 1) / perThread, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
@@ -187,14 +198,17 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
         gpu::bindCompute(ctx, cmd, p.faces, {r.positionTexels, r.indexTexels, &d.faceNormals}, &triangles);
         gpu::dispatchThreads(cmd, p.faces, {r.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.normals, {&d.params, d.faceNormalTexels, &d.adjacencyStart, d.adjacencyTexels, &d.weldedNormals});
+        gpu::bindCompute(ctx, cmd, p.normals,
+                         {&d.params, d.faceNormalTexels, &d.adjacencyStart, d.adjacencyTexels, &d.weldedNormals, &r.drawNormals});
         gpu::dispatchThreads(cmd, p.normals, {r.weldedVertexCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }
-    gpu::bindCompute(ctx, cmd, p.draw,
-                     {&d.params, &r.weldedPositions, &r.drawWeldIds, &d.weldedNormals, &d.restNormals, &d.skins,
-                      &d.jointMatrices, &d.morphWeights, &d.normalDeltas, &r.drawPositions, &r.drawNormals});
-    gpu::dispatchThreads(cmd, p.draw, {d.renderVertexCount, 1, 1});
+    if (!p.drawFromWelded) {
+        gpu::bindCompute(ctx, cmd, p.draw,
+                         {&d.params, &r.weldedPositions, &r.drawWeldIds, &d.weldedNormals, &d.restNormals, &d.skins,
+                          &d.jointMatrices, &d.morphWeights, &d.normalDeltas, &r.drawPositions, &r.drawNormals});
+        gpu::dispatchThreads(cmd, p.draw, {d.renderVertexCount, 1, 1});
+    }
 
     // The fit's write of GridParams.origin is read as a uniform by every later pass. The graph
     // treats GridParams as a host parameter, so this one barrier lives here.

@@ -46,6 +46,10 @@ struct DeformResources {
 
 struct DeformPass {
     bool animated = false;
+    // Procedural deformer on a mesh whose render vertices are its welded vertices, in order
+    // (weldIsIdentity): deform.comp and deform_normals.comp write the draw's positions and normals
+    // themselves, and deform_draw.comp does not run.
+    bool drawFromWelded = false;
     gpu::ComputePipeline vertices;
     gpu::ComputePipeline faces;
     gpu::ComputePipeline normals;
@@ -53,7 +57,11 @@ struct DeformPass {
     gpu::ComputePipeline fit;
 };
 
-Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated);
+// Whether every render vertex of `mesh` is its own welded vertex (no split seams, same order).
+bool weldIsIdentity(const Mesh& mesh);
+
+// `drawFromWelded` (procedural deformers only, see DeformPass) needs weldIsIdentity(mesh).
+Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bool drawFromWelded = false);
 void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
 
 // Creates and fills the rest data for `mesh`: its MeshAnimation when `animated`, else its welded

@@ -353,7 +353,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         m.shade = *sh;
     }
     if (m.animated && !options.cpuReference) {
-        auto dp = passes::createDeformPass(ctx, m.deformFrame.animated);
+        auto dp = passes::createDeformPass(ctx, m.deformFrame.animated, passes::weldIsIdentity(scene.mesh));
         if (!dp) return dp.error();
         m.deformPass = *dp;
         auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated);
@@ -738,6 +738,20 @@ Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const {
     if (!s) return s.error();
     std::vector<glm::vec3> out(packed.size());
     for (size_t i = 0; i < out.size(); ++i) out[i] = glm::vec3(packed[i]);
+    return out;
+}
+
+Expected<std::vector<glm::vec3>> Renderer::readDrawPositions() const {
+    const Impl& m = *impl_;
+    if (!m.animated) return m.scene.mesh.positions;
+    if (m.options.cpuReference) {
+        std::vector<glm::vec3> out(m.scene.mesh.positions.size());
+        for (size_t v = 0; v < out.size(); ++v) out[v] = m.cpuDeformed.weldedPositions[m.scene.mesh.weldIndex[v]];
+        return out;
+    }
+    std::vector<glm::vec3> out(m.scene.mesh.positions.size());
+    Status s = gpu::downloadBuffer(m.ctx, m.res.drawPositions, out.data(), out.size() * 12);
+    if (!s) return s.error();
     return out;
 }
 

@@ -138,6 +138,8 @@ class Renderer {
     // renderer, the mesh's own.
     Expected<std::vector<glm::vec3>> readDeformedPositions() const;
     Expected<std::vector<glm::vec3>> readDeformedNormals() const;
+    // The draw's vertex positions, one per render vertex (the mesh's own for a static renderer).
+    Expected<std::vector<glm::vec3>> readDrawPositions() const;
 
   private:
     // Re-creates everything for the current scene state with `options` (grid capacity, deformer).
