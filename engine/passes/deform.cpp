@@ -36,10 +36,12 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
         if (!normals) return normals.error();
         p.normals = *normals;
     }
-    auto draw = gpu::createComputePipeline(
-        ctx, {"deform_draw.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
-    if (!draw) return draw.error();
-    p.draw = *draw;
+    if (!p.drawFromWelded) {
+        auto draw = gpu::createComputePipeline(
+            ctx, {"deform_draw.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
+        if (!draw) return draw.error();
+        p.draw = *draw;
+    }
     auto fit = gpu::createComputePipeline(ctx, {"deform_fit.comp", {UB, SB, SB}, 0, {1, 1, 1}, {}});
     if (!fit) return fit.error();
     p.fit = *fit;
@@ -50,7 +52,7 @@ void destroyDeformPass(const gpu::Context& ctx, DeformPass& p) {
     gpu::destroyComputePipeline(ctx, p.vertices);
     if (p.faces.pipeline) gpu::destroyComputePipeline(ctx, p.faces);
     if (p.normals.pipeline) gpu::destroyComputePipeline(ctx, p.normals);
-    gpu::destroyComputePipeline(ctx, p.draw);
+    if (p.draw.pipeline) gpu::destroyComputePipeline(ctx, p.draw);
     gpu::destroyComputePipeline(ctx, p.fit);
 }
 

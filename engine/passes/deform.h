@@ -53,7 +53,7 @@ struct DeformPass {
     gpu::ComputePipeline vertices;
     gpu::ComputePipeline faces;
     gpu::ComputePipeline normals;
-    gpu::ComputePipeline draw;
+    gpu::ComputePipeline draw;    // deform_draw.comp; not created when drawFromWelded
     gpu::ComputePipeline fit;
 };
 

@@ -744,11 +744,7 @@ Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const {
 Expected<std::vector<glm::vec3>> Renderer::readDrawPositions() const {
     const Impl& m = *impl_;
     if (!m.animated) return m.scene.mesh.positions;
-    if (m.options.cpuReference) {
-        std::vector<glm::vec3> out(m.scene.mesh.positions.size());
-        for (size_t v = 0; v < out.size(); ++v) out[v] = m.cpuDeformed.weldedPositions[m.scene.mesh.weldIndex[v]];
-        return out;
-    }
+    // The deform pass writes it on the GPU path; deformOnCpuPath uploads it on the CPU path.
     std::vector<glm::vec3> out(m.scene.mesh.positions.size());
     Status s = gpu::downloadBuffer(m.ctx, m.res.drawPositions, out.data(), out.size() * 12);
     if (!s) return s.error();
