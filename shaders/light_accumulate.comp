@@ -14,6 +14,14 @@
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
+// The lights this shader is compiled for (passes/light.h LightTypes): their number and their
+// types, 2 bits each; count -1 is the general loop over lightList. lavapipe runs every branch of
+// a shader for every SIMD lane, masked, so the general loop paid for the point and spot lights'
+// code (a square root, divisions, the cone) even for one directional light: about a fifth of the
+// pass for the deforming bunny at N = 32.
+layout(constant_id = STEPMAP_LIGHT_SPEC_COUNT) const int kLightCount = -1;
+layout(constant_id = STEPMAP_LIGHT_SPEC_TYPES) const int kLightTypes = 0;
+
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 // The welded mesh and the surface bits as texel buffers: lavapipe gathers a texel load for all
 // lanes at once.
@@ -34,6 +42,14 @@ uint rangeMask(uint w, int first, int last) {
     return (~0u << uint(lo)) & (hi >= 31 ? ~0u : (1u << uint(hi + 1)) - 1u);
 }
 
+#if STEPMAP_MAX_LIGHTS != 8
+#error "main() below unrolls the specialised lights for exactly STEPMAP_MAX_LIGHTS lights"
+#endif
+// Light l's term of the specialised shader: nothing past kLightCount; the type from kLightTypes.
+#define SPECIALISED_LIGHT(l)                                                                        \
+    if (kLightCount > l)                                                                            \
+    weightedFacing += litFacingOfType(lightList.lights[l], (kLightTypes >> (2 * l)) & 3, a, b, c, n)
+
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (t >= uint(grid.counts.x)) return;
@@ -44,7 +60,19 @@ void main() {
     vec3 n = crossPrecise(b - a, c - a);
     // s(t) * max(0, -L.N(t)), summed over the lights with their shares and falloffs (eq. 2 per light)
     float weightedFacing = 0.0;
-    for (int l = 0; l < lightList.count.x; ++l) weightedFacing += litFacing(lightList.lights[l], a, b, c, n);
+    if (kLightCount < 0) {
+        for (int l = 0; l < lightList.count.x; ++l) weightedFacing += litFacing(lightList.lights[l], a, b, c, n);
+    } else {
+        // Unrolled by hand for the specialised lights, in the loop's order (the same sums).
+        SPECIALISED_LIGHT(0);
+        SPECIALISED_LIGHT(1);
+        SPECIALISED_LIGHT(2);
+        SPECIALISED_LIGHT(3);
+        SPECIALISED_LIGHT(4);
+        SPECIALISED_LIGHT(5);
+        SPECIALISED_LIGHT(6);
+        SPECIALISED_LIGHT(7);
+    }
     float lambertTerm = weightedFacing * 0.5;
     float area = length(n) * 0.5;                                 // s(t)
     if (!(area > 0.0)) return;

@@ -212,6 +212,12 @@ const LightCase kLightCases[] = {
      {directional({0.3f, -0.2f, 1.0f}), spot({0.0f, 2.0f, 0.0f}, {0, -1, 0}, 25.0f, 10.0f, 2.0f),
       point({-1, -1, -1}, 2.0f)},
      kTurned},
+    // Every light the accumulate shader unrolls when it is specialised (passes/light.h LightTypes).
+    {"eight_lights_n16",
+     16,
+     {directional({0.3f, -0.2f, 1.0f}), point({1.0f, 1.0f, 1.5f}, 2.0f), spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f, 3.0f),
+      directional({-0.5f, 0.4f, -1.0f}, 0.5f), spot({2, 0, 2}, {-1, 0, -1}, 30.0f, 10.0f, 4.0f),
+      point({-1.5f, 0.5f, 2.0f}, 1.5f), directional({0.0f, -1.0f, -0.2f}, 0.7f), point({0.0f, -1.5f, 1.5f}, 2.5f)}},
 };
 
 class GpuLights : public test::GpuParamTest<LightCase> {};

@@ -142,6 +142,7 @@ void Renderer::Impl::writeGridParams() {
     std::memcpy(res.gridParams.mapped, &p, sizeof(p));
     shader::LightList lights = lightFrame().list;
     std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
+    lightTypes = passes::lightTypesOf(lights);
     if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
 }
 
@@ -327,7 +328,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto v = passes::createVoxelizePass(ctx, m.res.heterogeneous);
         if (!v) return v.error();
         m.voxelize = *v;
-        auto l = passes::createLightPass(ctx);
+        auto l = passes::createLightPass(ctx, m.lightTypes);
         if (!l) return l.error();
         m.light = *l;
         auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,
@@ -399,6 +400,8 @@ Status Renderer::renderFrame() {
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
     // The lights may have changed number or types since the last frame (setLights, setRadianceOnly).
     if (Status s = passes::useDrawLights(m.ctx, m.draw, m.drawLights); !s) return s;
+    if (!m.options.cpuReference)
+        if (Status s = passes::useLightTypes(m.ctx, m.light, m.lightTypes); !s) return s;
 
     stats.time = m.scene.time;
     if (m.options.cpuReference) {

@@ -88,6 +88,7 @@ struct Renderer::Impl {
     Bounds meshBounds;
     passes::DrawCulling culling;
     passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
+    passes::LightTypes lightTypes; // what the light pass's accumulate shader is specialised for
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}

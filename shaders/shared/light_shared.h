@@ -19,6 +19,10 @@ SHADER_NS_BEGIN
 #define STEPMAP_LIGHT_POINT 1
 #define STEPMAP_LIGHT_SPOT 2
 
+// light_accumulate.comp's specialisation constants (passes/light.h LightTypes).
+#define STEPMAP_LIGHT_SPEC_COUNT 0
+#define STEPMAP_LIGHT_SPEC_TYPES 1
+
 // One light in the object's frame. A light's share of the frame's light is `share`; a point or
 // spot light's falloff is (d_centre / d)^2, the inverse square relative to the object's centre,
 // held at most `maxFalloff` (a light almost touching a triangle).
@@ -46,8 +50,9 @@ SHADER_INLINE float spotCone(float cosAngle, float cosOuter, float cosInner) {
 // share * falloff * cone * max(0, -L.n), where L is the light's direction of travel, for a point
 // or spot light the direction from the light to the triangle's centroid. Twice eq. (2)'s
 // s(t) * max(0, -L.N(t)) for one light.
-SHADER_INLINE float litFacing(LightParams light, vec3 a, vec3 b, vec3 c, vec3 n) {
-    int type = int(light.place.w);
+// `type` is the light's STEPMAP_LIGHT_* type (light.place.w): light_accumulate.comp passes it as a
+// constant where it is specialised for the scene's lights, and only that type's code is compiled.
+SHADER_INLINE float litFacingOfType(LightParams light, int type, vec3 a, vec3 b, vec3 c, vec3 n) {
     if (type == STEPMAP_LIGHT_DIRECTIONAL)
         return light.weights.x * max(0.0f, facingPrecise(vec3(light.place), n));
     PRECISE vec3 middle = (a + b + c) * (1.0f / 3.0f);
@@ -65,6 +70,10 @@ SHADER_INLINE float litFacing(LightParams light, vec3 a, vec3 b, vec3 c, vec3 n)
     }
     PRECISE float r = weight * max(0.0f, facingPrecise(dir, n));
     return r;
+}
+
+SHADER_INLINE float litFacing(LightParams light, vec3 a, vec3 b, vec3 c, vec3 n) {
+    return litFacingOfType(light, int(light.place.w), a, b, c, n);
 }
 
 SHADER_NS_END
