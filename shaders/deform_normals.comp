@@ -28,7 +28,8 @@ void main() {
         sum = sum + imageLoad(faceNormals, int(imageLoad(adjacencyTriangles, int(e)).x)).xyz;
     float len = length(sum);
     vec3 n = len > 0.0 ? sum / len : vec3(0.0, 0.0, 1.0);
-    weldedNormals[i] = vec4(n, 0.0);
+    // Only deform_draw.comp reads the welded normals, and it does not run when this writes the draw's.
+    if (!WRITE_DRAW) weldedNormals[i] = vec4(n, 0.0);
     if (WRITE_DRAW) {
         drawNormals[3u * i] = n.x;
         drawNormals[3u * i + 1u] = n.y;

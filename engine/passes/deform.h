@@ -33,7 +33,7 @@ struct DeformResources {
     gpu::Buffer adjacencyStart;   // uint per welded vertex + 1: where its triangle list starts (procedural)
     gpu::Buffer adjacencyTriangles; // triangle indices, grouped by welded vertex, in index order (procedural)
     gpu::Buffer faceNormals;      // vec4 per triangle: faceNormal, area-weighted (procedural)
-    gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural)
+    gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural; only for deform_draw.comp, so not written when it does not run)
     gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
     // faceNormals and adjacencyTriangles as texel buffers (procedural): the normals' gather reads
     // them through these (lavapipe gathers a texel load for all lanes at once).
