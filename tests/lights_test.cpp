@@ -11,6 +11,7 @@
 #include "grid_compare.h"
 #include "reference/reference.h"
 #include "render_both.h"
+#include "passes/light.h"
 #include "render/light_list.h"
 #include "render/renderer.h"
 #include "scene/mesh_io.h"
@@ -175,6 +176,33 @@ TEST(Lights, ASpotLightLightsOnlyInsideItsCone) {
         EXPECT_GE(soft.a[v], hard.a[v] - 1e-6f);
 }
 
+// The GPU's triangle order (spatial, for the light pass's pairs) is a permutation of the mesh's
+// triangles, and pairs are chosen for triangles small against a voxel only.
+TEST(Lights, SpatialTriangleOrderAndTrianglePairs) {
+    const Mesh mesh = makeTorus();
+    std::vector<uint32_t> order = passes::spatialTriangleOrder(mesh);
+    ASSERT_EQ(order.size(), mesh.triangleCount());
+    std::vector<uint32_t> sorted = order;
+    std::sort(sorted.begin(), sorted.end());
+    for (size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k);
+    // Neighbours in the order lie closer together than the mesh's triangles do on average.
+    auto centroid = [&](uint32_t t) {
+        glm::vec3 c(0.0f);
+        for (int k = 0; k < 3; ++k) c += mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+        return c / 3.0f;
+    };
+    double step = 0.0, spread = 0.0;
+    for (size_t k = 1; k < order.size(); ++k) {
+        step += glm::distance(centroid(order[k - 1]), centroid(order[k]));
+        spread += glm::distance(centroid(order[k]), centroid(order[(k * 7919) % order.size()]));
+    }
+    EXPECT_LT(step, 0.1 * spread);
+    // The torus (1 across) has 4096 triangles of about 0.03-0.05: pairs at N = 16, not at 64 or 128.
+    EXPECT_TRUE(passes::useTrianglePairs(mesh, 1.0f / 16.0f));
+    EXPECT_FALSE(passes::useTrianglePairs(mesh, 1.0f / 64.0f));
+    EXPECT_FALSE(passes::useTrianglePairs(mesh, 1.0f / 128.0f));
+}
+
 TEST(Lights, TooManyLightsIsAnError) {
     std::vector<Light> lights(STEPMAP_MAX_LIGHTS + 1, directional({0, 0, 1}));
     auto frame = makeLightFrame(lights, glm::mat4(1.0f), glm::vec3(0.0f));
@@ -191,6 +219,7 @@ struct LightCase {
     std::vector<Light> lights;
     Transform transform{};
     bool rgb = false;
+    const char* mesh = "torus"; // test::meshForCaseName
 };
 void PrintTo(const LightCase& c, std::ostream* out) {
     *out << c.name;
@@ -218,18 +247,21 @@ const LightCase kLightCases[] = {
      {directional({0.3f, -0.2f, 1.0f}), point({1.0f, 1.0f, 1.5f}, 2.0f), spot({0, 0, 3}, {0, 0, -1}, 20.0f, 5.0f, 3.0f),
       directional({-0.5f, 0.4f, -1.0f}, 0.5f), spot({2, 0, 2}, {-1, 0, -1}, 30.0f, 10.0f, 4.0f),
       point({-1.5f, 0.5f, 2.0f}, 1.5f), directional({0.0f, -1.0f, -0.2f}, 0.7f), point({0.0f, -1.5f, 1.5f}, 2.5f)}},
+    // Triangles of about four voxels (the box: 8 cells a side): the light pass's column-by-column path.
+    {"box_large_triangles_n32", 32, {point({1.2f, 0.8f, -1.5f}, 3.0f)}, kTurned, false, "box"},
 };
 
 class GpuLights : public test::GpuParamTest<LightCase> {};
 
-TEST_P(GpuLights, MatchTheCpuReference) {
-    const LightCase& c = GetParam();
-    Scene scene = test::makeTestScene(makeTorus(), c.resolution, test::testMaterial(c.rgb), {0, 0, 1});
+// The light pass with one triangle a thread and with two (RenderOptions::lightTrianglePairs).
+void expectLightsMatchTheCpuReference(gpu::Context& ctx, const LightCase& c, int trianglePairs) {
+    SCOPED_TRACE(trianglePairs ? "two triangles a thread" : "one triangle a thread");
+    Scene scene = test::makeTestScene(test::meshForCaseName(c.mesh), c.resolution, test::testMaterial(c.rgb), {0, 0, 1});
     scene.transform = c.transform;
     scene.light = c.lights[0];
     scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
 
-    auto both = test::renderBoth(ctx(), scene);
+    auto both = test::renderBoth(ctx, scene, RenderOptions{.lightTrianglePairs = trianglePairs});
     ASSERT_TRUE(both) << both.error().message;
     Renderer& gpu = *both->gpu;
     Renderer& cpu = *both->cpu;
@@ -250,6 +282,11 @@ TEST_P(GpuLights, MatchTheCpuReference) {
     for (size_t i = 0; i < rgba.size(); i += 4)
         sum += rgba[i] + rgba[i + 1] + rgba[i + 2];
     EXPECT_GT(sum, 1.0);
+}
+
+TEST_P(GpuLights, MatchTheCpuReference) {
+    expectLightsMatchTheCpuReference(ctx(), GetParam(), 0);
+    expectLightsMatchTheCpuReference(ctx(), GetParam(), 1);
 }
 
 // The draw's fragment shader compiled for the scene's lights (their number and types unrolled as

@@ -72,7 +72,8 @@ std::vector<glm::vec4> padded(const std::vector<glm::vec3>& v, float w) {
 
 } // namespace
 
-Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated) {
+Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated,
+                                                const std::vector<uint32_t>& triangleOrder) {
     DeformResources d;
     d.animated = animated;
     const MeshAnimation* anim = animated ? mesh.animation.get() : nullptr;
@@ -84,15 +85,19 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     d.jointCount = anim ? uint32_t(anim->jointNodes.size()) : 0;
     d.morphTargets = anim ? uint32_t(anim->morphTargets) : 0;
 
-    // Adjacency for the normals of procedural deformers: triangles per welded vertex, in order.
+    // Adjacency for the normals of procedural deformers: triangles per welded vertex, in the mesh's
+    // order, each named by its position in the GPU's order.
     std::vector<uint32_t> start, triangles;
     if (!animated) {
+        if (triangleOrder.size() != mesh.indices.size() / 3) return makeError("deform: the triangle order does not match the mesh");
+        std::vector<uint32_t> gpuPosition(triangleOrder.size());
+        for (size_t k = 0; k < triangleOrder.size(); ++k) gpuPosition[triangleOrder[k]] = uint32_t(k);
         start.assign(welded + 1, 0);
         for (uint32_t i : mesh.indices) ++start[mesh.weldIndex[i] + 1];
         for (size_t i = 0; i < welded; ++i) start[i + 1] += start[i];
         triangles.resize(mesh.indices.size());
         std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-        for (size_t c = 0; c < mesh.indices.size(); ++c) triangles[fill[mesh.weldIndex[mesh.indices[c]]]++] = uint32_t(c / 3);
+        for (size_t c = 0; c < mesh.indices.size(); ++c) triangles[fill[mesh.weldIndex[mesh.indices[c]]]++] = gpuPosition[c / 3];
     }
     struct Item {
         gpu::Buffer* buffer;

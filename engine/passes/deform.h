@@ -68,7 +68,11 @@ void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
 // rest positions and the welded-vertex -> triangles adjacency.
 // After passes::createMeshViews, which checks the mesh's index count against the device's
 // texel-buffer limit (the procedural normals' views hold one element per index at most).
-Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated);
+// triangleOrder: the GPU's order of the triangles (passes::spatialTriangleOrder); the normals'
+// adjacency lists name the triangles by their GPU position but keep the mesh's order, so the sums
+// are those of the CPU reference.
+Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated,
+                                                const std::vector<uint32_t>& triangleOrder);
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& resources);
 
 // Writes this frame's parameters (and, when animated, the pose) into the host-visible buffers.

@@ -1,11 +1,14 @@
 #include "passes/light.h"
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
 
 namespace stepmap::passes {
 
-LightTypes lightTypesOf(const shader::LightList& list) {
+LightTypes lightTypesOf(const shader::LightList& list, bool pairs) {
     LightTypes lights;
+    lights.pairs = pairs;
     lights.count = std::clamp(list.count.x, 0, STEPMAP_MAX_LIGHTS);
     lights.types = 0;
     for (int l = 0; l < lights.count; ++l) lights.types |= (uint32_t(list.lights[l].place.w) & 3u) << (2 * l);
@@ -29,20 +32,73 @@ Status useLightTypes(const gpu::Context& ctx, LightPass& p, LightTypes lights) {
     for (const auto& [types, pipeline] : p.variants) {
         if (types == lights) {
             p.accumulate = pipeline;
+            p.current = lights;
             return {};
         }
     }
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
-    std::vector<uint32_t> constants(2);
+    std::vector<uint32_t> constants(3);
     constants[STEPMAP_LIGHT_SPEC_COUNT] = uint32_t(lights.count);
     constants[STEPMAP_LIGHT_SPEC_TYPES] = lights.types;
+    constants[STEPMAP_LIGHT_SPEC_PAIRS] = lights.pairs ? 1u : 0u;
     auto accumulate = gpu::createComputePipeline(
         ctx, {"light_accumulate.comp", {UB, TB, TB, TB, SB, UB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, constants});
     if (!accumulate) return accumulate.error();
     p.variants.emplace_back(lights, *accumulate);
     p.accumulate = *accumulate;
+    p.current = lights;
     return {};
+}
+
+namespace {
+
+// Bits 0-9 of v spread to every third bit.
+uint64_t spreadBits(uint32_t v) {
+    uint64_t x = v & 0x3ffu;
+    x = (x | x << 16) & 0x30000ffull;
+    x = (x | x << 8) & 0x300f00full;
+    x = (x | x << 4) & 0x30c30c3ull;
+    x = (x | x << 2) & 0x9249249ull;
+    return x;
+}
+
+} // namespace
+
+std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh) {
+    const size_t triangles = mesh.indices.size() / 3;
+    Bounds box = mesh.bounds();
+    const glm::vec3 extent = glm::max(box.max - box.min, glm::vec3(1e-30f));
+    std::vector<std::pair<uint64_t, uint32_t>> keys(triangles);
+    for (size_t t = 0; t < triangles; ++t) {
+        glm::vec3 c(0.0f);
+        for (int k = 0; k < 3; ++k) c += mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+        const glm::vec3 f = glm::clamp((c / 3.0f - box.min) / extent, 0.0f, 1.0f) * 1023.0f;
+        const uint64_t code = spreadBits(uint32_t(f.x)) | spreadBits(uint32_t(f.y)) << 1 | spreadBits(uint32_t(f.z)) << 2;
+        keys[t] = {code, uint32_t(t)}; // ties keep the mesh's order
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<uint32_t> order(triangles);
+    for (size_t k = 0; k < triangles; ++k) order[k] = keys[k].second;
+    return order;
+}
+
+bool useTrianglePairs(const Mesh& mesh, float voxelSize) {
+    const size_t triangles = mesh.indices.size() / 3;
+    if (triangles < 2) return false;
+    std::vector<float> longest(triangles);
+    for (size_t t = 0; t < triangles; ++t) {
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3 p = mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        const glm::vec3 e = hi - lo;
+        longest[t] = std::max(e.x, std::max(e.y, e.z));
+    }
+    std::nth_element(longest.begin(), longest.begin() + triangles / 2, longest.end());
+    return longest[triangles / 2] < voxelSize;
 }
 
 void destroyLightPass(const gpu::Context& ctx, LightPass& p) {
@@ -56,7 +112,7 @@ void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& 
     vkCmdFillBuffer(cmd, r.sourceCounters.buffer, 0, VK_WHOLE_SIZE, 0);
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.accum, &r.lightList});
-    gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
+    gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.triangleCount + 1) / 2 : r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.sources, {&r.gridParams, &r.flags, &r.accum, &r.sourceDepth, &r.stepMap, &r.sourceCounters});
     gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});

@@ -1,5 +1,6 @@
 // light: eq. (1)-(2) for the lights of lightList (light_shared.h). Accumulates, per surface voxel, the area-weighted
-// Lambert term of the triangles touching it (light_accumulate.comp), then turns it into the
+// Lambert term of the triangles touching it (light_accumulate.comp: one or two triangles a thread,
+// LightTypes::pairs), then turns it into the
 // source depth a = -ln(e T) and starts the step map at w = a (light_sources.comp).
 // Reads: gridParams, lightList, weldedPositions, weldedIndices, surfaceBits (these three through their
 // texel views, passes/voxelize.h createMeshViews), flags. Writes: accum, sourceDepth, stepMap,
@@ -10,6 +11,7 @@
 
 #include "core/error.h"
 #include "gpu/pipeline.h"
+#include "core/mesh.h"
 #include "passes/frame_resources.h"
 #include "light_shared.h"
 
@@ -19,17 +21,35 @@ namespace stepmap::passes {
 // light_shared.h): their number and their types, 2 bits each. lavapipe runs every branch of a
 // shader, masked, so the general loop over a uniform number of lights of any type paid for the
 // point and spot code even for one directional light. `count` -1 is the general shader.
+// `pairs`: two triangles a thread (STEPMAP_LIGHT_SPEC_PAIRS), for triangles small against a voxel
+// (useTrianglePairs).
 struct LightTypes {
     int32_t count = -1;
     uint32_t types = 0;
+    bool pairs = false;
     bool operator==(const LightTypes&) const = default;
 };
 
 // The specialisation for `list` (count.x lights, each one's type in place.w).
-LightTypes lightTypesOf(const shader::LightList& list);
+LightTypes lightTypesOf(const shader::LightList& list, bool pairs);
+
+// The order the GPU passes keep the mesh's triangles in (the welded index buffer): by the Morton
+// code of each triangle's centroid, so neighbouring threads (SIMD lanes) get neighbouring
+// triangles, with similar loop counts, and the light pass's pairs lie side by side. order[k] is
+// the mesh's triangle at GPU position k. The passes that read the triangles do not depend on
+// their order (integer and XOR atomics), except the deform pass's normals, whose adjacency lists
+// keep the mesh's order (passes/deform.h).
+std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh);
+
+// Whether the light pass should take two triangles a thread: when the mesh's triangles are small
+// against a voxel (median longest side of their bounding boxes under `voxelSize`), so two
+// neighbours usually fit one 4x4x4 box of candidates. Measured on the bunny: faster at N = 16-64,
+// slower at N = 128, where its triangles are larger than a voxel.
+bool useTrianglePairs(const Mesh& mesh, float voxelSize);
 
 struct LightPass {
     gpu::ComputePipeline accumulate; // the variant useLightTypes chose last
+    LightTypes current;              // and what it was compiled for
     gpu::ComputePipeline sources;
     // One accumulate pipeline per light setup met so far, kept until destroyLightPass.
     std::vector<std::pair<LightTypes, gpu::ComputePipeline>> variants;

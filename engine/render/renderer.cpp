@@ -142,8 +142,18 @@ void Renderer::Impl::writeGridParams() {
     std::memcpy(res.gridParams.mapped, &p, sizeof(p));
     shader::LightList lights = lightFrame().list;
     std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
-    lightTypes = passes::lightTypesOf(lights);
+    lightTypes = passes::lightTypesOf(lights, lightPairs());
     if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
+}
+
+bool Renderer::Impl::lightPairs() {
+    if (options.lightTrianglePairs >= 0) return options.lightTrianglePairs == 1;
+    const float voxelSize = gridSpecOf().voxelSize;
+    if (voxelSize != pairsVoxelSize) { // the median over the triangles, once per grid
+        pairsVoxelSize = voxelSize;
+        pairs = passes::useTrianglePairs(scene.mesh, voxelSize);
+    }
+    return pairs;
 }
 
 void Renderer::Impl::writeDrawParams() {
@@ -273,6 +283,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (scene.imageSize.x <= 0 || scene.imageSize.y <= 0) return makeError("image size must be positive");
     if (options.msaaSamples != 1 && options.msaaSamples != 2 && options.msaaSamples != 4 && options.msaaSamples != 8)
         return makeError("MSAA samples must be 1, 2, 4 or 8");
+    if (options.lightTrianglePairs < -1 || options.lightTrianglePairs > 1)
+        return makeError("lightTrianglePairs must be -1 (choose), 0 or 1");
     if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
         return makeError("the scene has " + std::to_string(scene.lights().size()) + " lights; at most " +
                          std::to_string(STEPMAP_MAX_LIGHTS) + " are supported");
@@ -357,7 +369,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto dp = passes::createDeformPass(ctx, m.deformFrame.animated, passes::weldIsIdentity(scene.mesh));
         if (!dp) return dp.error();
         m.deformPass = *dp;
-        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated);
+        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated, m.triangleOrder);
         if (!dr) return dr.error();
         m.deformRes = *dr;
     }

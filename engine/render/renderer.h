@@ -37,6 +37,10 @@ struct RenderOptions {
     // Draw with the fragment shader's general loop over any lights instead of one compiled for the
     // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
     bool generalDrawShader = false;
+    // The light pass: -1 chooses by the size of the triangles against a voxel
+    // (passes::useTrianglePairs), 0 takes one triangle a thread, 1 two. Same result either way;
+    // the tests run both.
+    int lightTrianglePairs = -1;
 };
 
 struct PassTiming {

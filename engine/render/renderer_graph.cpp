@@ -91,8 +91,10 @@ Status Renderer::Impl::createBuffers() {
     // Mesh data.
     std::vector<glm::vec4> welded(mesh.weldedPositions.size());
     for (size_t i = 0; i < welded.size(); ++i) welded[i] = glm::vec4(mesh.weldedPositions[i], 1.0f);
+    if (triangleOrder.empty()) triangleOrder = passes::spatialTriangleOrder(mesh);
     std::vector<uint32_t> weldedIdx(mesh.indices.size());
-    for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
+    for (size_t k = 0; k < triangleOrder.size(); ++k)
+        for (size_t c = 0; c < 3; ++c) weldedIdx[3 * k + c] = mesh.weldIndex[mesh.indices[3 * size_t(triangleOrder[k]) + c]];
     Status s;
     if (!(s = gpu::uploadBuffer(ctx, res.weldedPositions, welded.data(), welded.size() * 16))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.weldedIndices, weldedIdx.data(), weldedIdx.size() * 4))) return s;

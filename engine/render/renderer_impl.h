@@ -89,6 +89,14 @@ struct Renderer::Impl {
     passes::DrawCulling culling;
     passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
     passes::LightTypes lightTypes; // what the light pass's accumulate shader is specialised for
+    // Two triangles a thread in the light pass (RenderOptions::lightTrianglePairs), and the voxel
+    // size that choice was made for.
+    bool lightPairs();
+    bool pairs = false;
+    float pairsVoxelSize = -1.0f;
+    // The GPU's order of the mesh's triangles (passes::spatialTriangleOrder): weldedIndices holds
+    // triangle triangleOrder[k] at position k.
+    std::vector<uint32_t> triangleOrder;
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}

@@ -22,6 +22,7 @@ SHADER_NS_BEGIN
 // light_accumulate.comp's specialisation constants (passes/light.h LightTypes).
 #define STEPMAP_LIGHT_SPEC_COUNT 0
 #define STEPMAP_LIGHT_SPEC_TYPES 1
+#define STEPMAP_LIGHT_SPEC_PAIRS 2
 
 // One light in the object's frame. A light's share of the frame's light is `share`; a point or
 // spot light's falloff is (d_centre / d)^2, the inverse square relative to the object's centre,
