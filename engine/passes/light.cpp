@@ -18,7 +18,8 @@ LightTypes lightTypesOf(const shader::LightList& list, bool pairs) {
 Expected<LightPass> createLightPass(const gpu::Context& ctx, LightTypes lights) {
     LightPass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto sources = gpu::createComputePipeline(ctx, {"light_sources.comp", {UB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    auto sources = gpu::createComputePipeline(ctx, {"light_sources.comp", {UB, TB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!sources) return sources.error();
     p.sources = *sources;
     if (Status s = useLightTypes(ctx, p, lights); !s) {
@@ -110,12 +111,17 @@ void destroyLightPass(const gpu::Context& ctx, LightPass& p) {
 void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& p, const FrameResources& r) {
     vkCmdFillBuffer(cmd, r.accum.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.sourceCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    // a and w start at +inf (not a source); light_sources.comp writes only the sources.
+    const uint32_t infinity = 0x7f800000u;
+    const VkDeviceSize plane = VkDeviceSize(r.voxelCount()) * 4;
+    vkCmdFillBuffer(cmd, r.sourceDepth.buffer, 0, plane, infinity);
+    vkCmdFillBuffer(cmd, r.stepMap.buffer, 0, plane * r.channels, infinity);
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.accum, &r.lightList});
     gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.triangleCount + 1) / 2 : r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.sources, {&r.gridParams, &r.flags, &r.accum, &r.sourceDepth, &r.stepMap, &r.sourceCounters});
-    gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
+    gpu::bindCompute(ctx, cmd, p.sources, {&r.gridParams, r.surfaceBitTexels, &r.accum, &r.sourceDepth, &r.stepMap, &r.sourceCounters});
+    gpu::dispatchThreads(cmd, p.sources, {uint32_t(r.grid.dims.x) * uint32_t(r.grid.dims.y), 1, 1});
 }
 
 } // namespace stepmap::passes

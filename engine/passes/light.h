@@ -3,8 +3,8 @@
 // LightTypes::pairs), then turns it into the
 // source depth a = -ln(e T) and starts the step map at w = a (light_sources.comp).
 // Reads: gridParams, lightList, weldedPositions, weldedIndices, surfaceBits (these three through their
-// texel views, passes/voxelize.h createMeshViews), flags. Writes: accum, sourceDepth, stepMap,
-// sourceCounters.
+// texel views, passes/voxelize.h createMeshViews). Writes: accum, sourceDepth, stepMap (filled with
+// +inf, then the sources), sourceCounters.
 #pragma once
 
 #include <vector>
