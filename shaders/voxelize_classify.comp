@@ -69,13 +69,16 @@ void main() {
             surfaceBits[column * words + w] = surface;
             solidCount += uint(bitCount(solid));
             surfaceCount += uint(bitCount(surface));
-            int k1 = min(32, dims.z - int(w) * 32);
-            uint v = column + uint(w) * 32u * sliceSize;
-            for (int k = 0; k < k1; ++k, v += sliceSize) {
-                bool isSolid = ((solid >> uint(k)) & 1u) != 0u;
-                flags[v] = ((solid >> uint(k)) & 1u) * STEPMAP_FLAG_SOLID | ((surface >> uint(k)) & 1u) * STEPMAP_FLAG_SURFACE;
+            // Only the solid voxels: recordVoxelize filled flags (and cost) with 0, which is what
+            // every other voxel keeps. A store per voxel, lane by lane, cost far more than the fill.
+            uint left = solid;
+            while (left != 0u) {
+                int k = findLSB(left);
+                left &= left - 1u;
+                uint v = column + (uint(w) * 32u + uint(k)) * sliceSize;
+                flags[v] = STEPMAP_FLAG_SOLID | ((surface >> uint(k)) & 1u) * STEPMAP_FLAG_SURFACE;
                 if (HETEROGENEOUS) {
-                    float d = isSolid ? densityAt(densityRestPosition(voxelCentre(ivec3(x, y, int(w) * 32 + k), grid), grid.densityWarp)) : 0.0;
+                    float d = densityAt(densityRestPosition(voxelCentre(ivec3(x, y, int(w) * 32 + k), grid), grid.densityWarp));
                     for (int c = 0; c < grid.counts.z; ++c) cost[uint(c) * count + v] = grid.medium[1 + c] * d;
                 }
             }

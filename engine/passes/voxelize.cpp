@@ -62,6 +62,10 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
     const glm::ivec3 dims = glm::ivec3(r.grid.dims);
     vkCmdFillBuffer(cmd, r.columnBits.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.voxelCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    // voxelize_classify.comp writes the solid voxels only; every other voxel is 0 (not solid, no cost).
+    const VkDeviceSize plane = VkDeviceSize(r.voxelCount()) * 4;
+    vkCmdFillBuffer(cmd, r.flags.buffer, 0, plane, 0);
+    if (r.heterogeneous) vkCmdFillBuffer(cmd, r.cost.buffer, 0, plane * r.channels, 0);
     if (r.robustVoxelization) {
         vkCmdFillBuffer(cmd, r.raysX.buffer, 0, VK_WHOLE_SIZE, 0);
         vkCmdFillBuffer(cmd, r.raysY.buffer, 0, VK_WHOLE_SIZE, 0);
