@@ -132,6 +132,16 @@ void addToVoxel(uint v, uint64_t lambertFixed, uint64_t areaFixed) {
     atomicAdd(accum[2u * v + 1u], areaFixed);
 }
 
+// Takes the lowest set bit of the candidate masks (lo first, then hi) and returns the voxel it
+// stands for in the box at v0; inLo and bit say which bit it was.
+ivec3 takeCandidate(ivec3 v0, inout uint lo, inout uint hi, out bool inLo, out int bit) {
+    inLo = lo != 0u;
+    bit = findLSB(inLo ? lo : hi);
+    if (inLo) lo &= lo - 1u;
+    else hi &= hi - 1u;
+    return v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
+}
+
 // A triangle whose candidates do not fit a 4x4x4 box: every column of its reach, every word of
 // the column's surface bits.
 void accumulateColumns(Triangle tr, TriangleSlabs slabs, ivec3 v0, ivec3 v1) {
@@ -146,7 +156,7 @@ void accumulateColumns(Triangle tr, TriangleSlabs slabs, ivec3 v0, ivec3 v1) {
                     int z = int(w) * 32 + findLSB(bits);
                     bits &= bits - 1u;
                     if (!slabsContain(slabs, voxelCentre(ivec3(x, y, z), grid))) continue;
-                    addToVoxel(column + uint(dims.x * dims.y) * uint(z), tr.lambertFixed, tr.areaFixed);
+                    addToVoxel(voxelIndex(ivec3(x, y, z), dims), tr.lambertFixed, tr.areaFixed);
                 }
             }
         }
@@ -173,24 +183,18 @@ void accumulateOneTriangle() {
         candidateMasks(v0, span, lo, hi);
         uint hitLo = 0u, hitHi = 0u;
         while ((lo | hi) != 0u) {
-            bool inLo = lo != 0u;
-            uint word = inLo ? lo : hi;
-            int bit = findLSB(word);
-            if (inLo) lo &= lo - 1u;
-            else hi &= hi - 1u;
-            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
+            bool inLo;
+            int bit;
+            ivec3 p = takeCandidate(v0, lo, hi, inLo, bit);
             if (!slabsContain(slabs, voxelCentre(p, grid))) continue;
             if (inLo) hitLo |= 1u << uint(bit);
             else hitHi |= 1u << uint(bit);
         }
         while ((hitLo | hitHi) != 0u) {
-            bool inLo = hitLo != 0u;
-            uint word = inLo ? hitLo : hitHi;
-            int bit = findLSB(word);
-            if (inLo) hitLo &= hitLo - 1u;
-            else hitHi &= hitHi - 1u;
-            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
-            addToVoxel(uint(p.x + dims.x * (p.y + dims.y * p.z)), A.lambertFixed, A.areaFixed);
+            bool inLo;
+            int bit;
+            ivec3 p = takeCandidate(v0, hitLo, hitHi, inLo, bit);
+            addToVoxel(voxelIndex(p, dims), A.lambertFixed, A.areaFixed);
         }
         return;
     }
@@ -228,12 +232,9 @@ void accumulateTrianglePair() {
         if (useA || useB) candidateMasks(v0, v1 - v0 + 1, candLo, candHi);
         uint hitALo = 0u, hitAHi = 0u, hitBLo = 0u, hitBHi = 0u;
         while ((candLo | candHi) != 0u) {
-            bool inLo = candLo != 0u;
-            uint word = inLo ? candLo : candHi;
-            int bit = findLSB(word);
-            if (inLo) candLo &= candLo - 1u;
-            else candHi &= candHi - 1u;
-            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
+            bool inLo;
+            int bit;
+            ivec3 p = takeCandidate(v0, candLo, candHi, inLo, bit);
             vec3 centre = voxelCentre(p, grid);
             uint one = 1u << uint(bit);
             if (useA && slabsContain(slabsA, centre)) {
@@ -248,17 +249,13 @@ void accumulateTrianglePair() {
         // The voxels either triangle touches, each with one pair of atomics for both.
         uint hitLo = hitALo | hitBLo, hitHi = hitAHi | hitBHi;
         while ((hitLo | hitHi) != 0u) {
-            bool inLo = hitLo != 0u;
-            uint word = inLo ? hitLo : hitHi;
-            int bit = findLSB(word);
-            if (inLo) hitLo &= hitLo - 1u;
-            else hitHi &= hitHi - 1u;
+            bool inLo;
+            int bit;
+            ivec3 p = takeCandidate(v0, hitLo, hitHi, inLo, bit);
             uint one = 1u << uint(bit);
             bool inA = ((inLo ? hitALo : hitAHi) & one) != 0u;
             bool inB = ((inLo ? hitBLo : hitBHi) & one) != 0u;
-            ivec3 p = v0 + ivec3((bit >> 2) & 3, (bit >> 4) + (inLo ? 0 : 2), bit & 3);
-            uint v = uint(p.x + dims.x * (p.y + dims.y * p.z));
-            addToVoxel(v, (inA ? A.lambertFixed : 0ul) + (inB ? B.lambertFixed : 0ul),
+            addToVoxel(voxelIndex(p, dims), (inA ? A.lambertFixed : 0ul) + (inB ? B.lambertFixed : 0ul),
                        (inA ? A.areaFixed : 0ul) + (inB ? B.areaFixed : 0ul));
         }
     }
@@ -267,10 +264,9 @@ void accumulateTrianglePair() {
     bool largeA = A.valid && !smallA && all(greaterThanEqual(v1A - v0A + 1, ivec3(1)));
     bool largeB = B.valid && !smallB && all(greaterThanEqual(v1B - v0B + 1, ivec3(1)));
     for (int k = 0; k < ((largeA || largeB) ? 2 : 0); ++k) {
-        bool useA = k == 0 && largeA;
-        bool useB = k == 1 && largeB;
-        if (useA) accumulateColumns(A, slabsA, v0A, v1A);
-        if (useB) accumulateColumns(B, slabsB, v0B, v1B);
+        bool first = k == 0;
+        if (first ? largeA : largeB)
+            accumulateColumns(first ? A : B, first ? slabsA : slabsB, first ? v0A : v0B, first ? v1A : v1B);
     }
 }
 

@@ -10,7 +10,6 @@ LightTypes lightTypesOf(const shader::LightList& list, bool pairs) {
     LightTypes lights;
     lights.pairs = pairs;
     lights.count = std::clamp(list.count.x, 0, STEPMAP_MAX_LIGHTS);
-    lights.types = 0;
     for (int l = 0; l < lights.count; ++l) lights.types |= (uint32_t(list.lights[l].place.w) & 3u) << (2 * l);
     return lights;
 }
