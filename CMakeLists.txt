@@ -32,6 +32,29 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
+# Python 3 runs a shader generator at build time, and the command-line and viewer tests, which read
+# images with NumPy. When the first python3 on PATH (a pyenv or other private interpreter, say)
+# lacks NumPy and Debian's /usr/bin/python3 has it (python3-numpy), the build uses Debian's.
+# -DPython3_EXECUTABLE=... chooses another.
+if(STEPMAP_BUILD_TESTS AND NOT DEFINED CACHE{Python3_EXECUTABLE})
+  find_program(STEPMAP_PATH_PYTHON3 python3)
+  foreach(candidate ${STEPMAP_PATH_PYTHON3} /usr/bin/python3)
+    execute_process(COMMAND ${candidate} -c "import numpy" RESULT_VARIABLE numpy_missing OUTPUT_QUIET ERROR_QUIET)
+    if(numpy_missing EQUAL 0)
+      set(Python3_EXECUTABLE ${candidate} CACHE FILEPATH "Python 3 for the shader generator and the tests (with NumPy)")
+      break()
+    endif()
+  endforeach()
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+if(STEPMAP_BUILD_TESTS)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy" RESULT_VARIABLE numpy_missing OUTPUT_QUIET ERROR_QUIET)
+  if(NOT numpy_missing EQUAL 0)
+    message(FATAL_ERROR "The tests need NumPy for ${Python3_EXECUTABLE}: install python3-numpy (scripts/setup.sh does), "
+                        "choose another interpreter with -DPython3_EXECUTABLE=..., or configure with -DSTEPMAP_BUILD_TESTS=OFF")
+  endif()
+endif()
+
 add_subdirectory(shaders)
 add_subdirectory(engine)
 add_subdirectory(tools)

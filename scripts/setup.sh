@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install everything stepmap needs on Debian 12 (bookworm): compilers, Vulkan (loader, headers,
 # Mesa's lavapipe CPU driver, validation layers), glslang, GLFW, GLM, tinygltf, OpenImageIO,
-# nlohmann-json, meshoptimizer, GoogleTest, Dear ImGui, Xvfb; libllvm19 for Mitsuba's fast CPU backend (the
+# nlohmann-json, meshoptimizer, GoogleTest, Dear ImGui, Xvfb, NumPy for the Python tests; libllvm19 for Mitsuba's fast CPU backend (the
 # path-traced references). Safe to run again; skips what is installed.
 set -euo pipefail
 packages=(
@@ -11,7 +11,7 @@ packages=(
   libgtest-dev googletest libimgui-dev libstb-dev
   xvfb xauth
   clang libclang-rt-14-dev
-  python3 python3-venv
+  python3 python3-venv python3-numpy
   libllvm19
 )
 missing=()
