@@ -14,7 +14,9 @@ layout(constant_id = 0) const bool ANIMATED = false;
 layout(constant_id = 1) const bool WRITE_DRAW = false;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
-layout(std430, binding = 1) readonly buffer Rest { vec4 restPositions[]; };
+// Rest (or bind) positions as a texel buffer (DeformResources restPositionTexels): lavapipe gathers
+// a texel load for all lanes at once.
+layout(binding = 1, rgba32f) uniform readonly imageBuffer restPositions;
 layout(std430, binding = 2) readonly buffer Skins { Skin skins[]; };
 layout(std430, binding = 3) readonly buffer Joints { mat4 jointMatrices[]; };
 layout(std430, binding = 4) readonly buffer MorphWeights { float morphWeights[]; };
@@ -27,7 +29,7 @@ shared vec3 lowest[STEPMAP_WG_LINEAR];
 shared vec3 highest[STEPMAP_WG_LINEAR];
 
 vec3 deformVertex(uint i, uint count) {
-    vec3 p = restPositions[i].xyz;
+    vec3 p = imageLoad(restPositions, int(i)).xyz;
     if (ANIMATED) {
         uint targets = uint(params.counts.z);
         for (uint k = 0u; k < targets; ++k) {

@@ -13,9 +13,9 @@ layout(constant_id = 0) const bool WRITE_DRAW = false;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
 // The face normals and the adjacency lists as texel buffers (DeformResources faceNormalTexels,
-// adjacencyTexels): lavapipe gathers a texel load for all lanes at once.
+// adjacencyStartTexels, adjacencyTexels): lavapipe gathers a texel load for all lanes at once.
 layout(binding = 1, rgba32f) uniform readonly imageBuffer faceNormals;
-layout(std430, binding = 2) readonly buffer AdjacencyStart { uint adjacencyStart[]; };
+layout(binding = 2, r32ui) uniform readonly uimageBuffer adjacencyStart;
 layout(binding = 3, r32ui) uniform readonly uimageBuffer adjacencyTriangles;
 layout(std430, binding = 4) writeonly buffer WeldedNormals { vec4 weldedNormals[]; };
 layout(std430, binding = 5) writeonly buffer DrawNormals { float drawNormals[]; };
@@ -24,7 +24,10 @@ void main() {
     uint i = gl_GlobalInvocationID.x;
     if (i >= uint(params.counts.x)) return;
     precise vec3 sum = vec3(0.0);
-    for (uint e = adjacencyStart[i]; e < adjacencyStart[i + 1u]; ++e)
+    // The list's end is read once: as the loop's condition, re-read every round, it cost a fifth
+    // of the pass (deform 2.87 -> 2.26 ms, deforming bunny at N = 32).
+    uint end = imageLoad(adjacencyStart, int(i) + 1).x;
+    for (uint e = imageLoad(adjacencyStart, int(i)).x; e < end; ++e)
         sum = sum + imageLoad(faceNormals, int(imageLoad(adjacencyTriangles, int(e)).x)).xyz;
     float len = length(sum);
     vec3 n = len > 0.0 ? sum / len : vec3(0.0, 0.0, 1.0);

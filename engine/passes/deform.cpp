@@ -23,7 +23,7 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // gathers read texels (passes/light.h)
     const uint32_t mode = animated ? 1u : 0u;
     auto vertices = gpu::createComputePipeline(
-        ctx, {"deform.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
+        ctx, {"deform.comp", {UB, TB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
               {/* ANIMATED = */ mode, /* WRITE_DRAW = */ direct}});
     if (!vertices) return vertices.error();
     p.vertices = *vertices;
@@ -32,7 +32,7 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
         if (!faces) return faces.error();
         p.faces = *faces;
         auto normals = gpu::createComputePipeline(
-            ctx, {"deform_normals.comp", {UB, TB, SB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* WRITE_DRAW = */ direct}});
+            ctx, {"deform_normals.comp", {UB, TB, TB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* WRITE_DRAW = */ direct}});
         if (!normals) return normals.error();
         p.normals = *normals;
     }
@@ -108,14 +108,14 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     };
     const Item items[] = {
         {&d.params, sizeof(shader::DeformParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "deformParams"},
-        {&d.restPositions, welded * 16, SB, MemoryKind::DeviceLocal, "deformRestPositions"},
+        {&d.restPositions, welded * 16, SB | TB, MemoryKind::DeviceLocal, "deformRestPositions"},
         {&d.restNormals, animated ? render * 16 : 16, SB, MemoryKind::DeviceLocal, "deformRestNormals"},
         {&d.skins, animated ? welded * sizeof(shader::Skin) : 16, SB, MemoryKind::DeviceLocal, "deformSkins"},
         {&d.jointMatrices, animated ? std::max<uint64_t>(d.jointCount, 1) * 64 : 64, SB, MemoryKind::HostVisible, "deformJointMatrices"},
         {&d.morphWeights, std::max<uint64_t>(d.morphTargets, 1) * 4, SB, MemoryKind::HostVisible, "deformMorphWeights"},
         {&d.positionDeltas, std::max<uint64_t>(d.morphTargets * welded * 16, 16), SB, MemoryKind::DeviceLocal, "deformPositionDeltas"},
         {&d.normalDeltas, std::max<uint64_t>(d.morphTargets * render * 16, 16), SB, MemoryKind::DeviceLocal, "deformNormalDeltas"},
-        {&d.adjacencyStart, animated ? 16 : start.size() * 4, SB, MemoryKind::DeviceLocal, "deformAdjacencyStart"},
+        {&d.adjacencyStart, animated ? 16 : start.size() * 4, SB | TB, MemoryKind::DeviceLocal, "deformAdjacencyStart"},
         {&d.adjacencyTriangles, animated ? 16 : std::max<uint64_t>(triangles.size() * 4, 16), SB | TB, MemoryKind::DeviceLocal, "deformAdjacencyTriangles"},
         {&d.faceNormals, animated ? 16 : std::max<uint64_t>(mesh.indices.size() / 3 * 16, 16), SB | TB, MemoryKind::DeviceLocal, "deformFaceNormals"},
         {&d.weldedNormals, animated ? 16 : welded * 16, SB, MemoryKind::DeviceLocal, "deformWeldedNormals"},
@@ -133,11 +133,15 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
             return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
         }
     }
+    // One element per welded vertex, as weldedPositions, whose count passes::createMeshViews has
+    // checked against the device's texel-buffer limit.
+    d.restPositionTexels = gpu::createTexelView(ctx, d.restPositions, VK_FORMAT_R32G32B32A32_SFLOAT, "deformRestPositionTexels");
     if (!animated) {
-        // Both hold at most one element per index: passes::createMeshViews has checked that count
-        // against the device's texel-buffer limit.
+        // These hold at most one element per index or per welded vertex (and one more): counts
+        // passes::createMeshViews has checked against the device's texel-buffer limit.
         d.faceNormalTexels = gpu::createTexelView(ctx, d.faceNormals, VK_FORMAT_R32G32B32A32_SFLOAT, "deformFaceNormalTexels");
         d.adjacencyTexels = gpu::createTexelView(ctx, d.adjacencyTriangles, VK_FORMAT_R32_UINT, "deformAdjacencyTexels");
+        d.adjacencyStartTexels = gpu::createTexelView(ctx, d.adjacencyStart, VK_FORMAT_R32_UINT, "deformAdjacencyStartTexels");
     }
     Status s;
     auto upload = [&](gpu::Buffer& b, const void* data, size_t bytes) {
@@ -168,7 +172,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
 }
 
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& d) {
-    for (VkBufferView* view : {&d.faceNormalTexels, &d.adjacencyTexels}) gpu::destroyTexelView(ctx, *view);
+    for (VkBufferView* view : {&d.restPositionTexels, &d.faceNormalTexels, &d.adjacencyTexels, &d.adjacencyStartTexels}) gpu::destroyTexelView(ctx, *view);
     for (gpu::Buffer* b : allBuffers(d)) gpu::destroyBuffer(ctx, *b);
 }
 
@@ -193,7 +197,7 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
     vkCmdFillBuffer(cmd, d.bounds.buffer, 16, 16, STEPMAP_BOUNDS_MAX_INIT);
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.vertices,
-                     {&d.params, &d.restPositions, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
+                     {&d.params, d.restPositionTexels, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
                       &r.weldedPositions, &d.bounds, &r.drawPositions});
     const uint32_t perThread = STEPMAP_DEFORM_VERTICES_PER_THREAD;
     gpu::dispatchThreads(cmd, p.vertices, {(r.weldedVertexCount + perThread - 1) / perThread, 1, 1});
@@ -206,7 +210,7 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
         gpu::dispatchThreads(cmd, p.faces, {r.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
         gpu::bindCompute(ctx, cmd, p.normals,
-                         {&d.params, d.faceNormalTexels, &d.adjacencyStart, d.adjacencyTexels, &d.weldedNormals, &r.drawNormals});
+                         {&d.params, d.faceNormalTexels, d.adjacencyStartTexels, d.adjacencyTexels, &d.weldedNormals, &r.drawNormals});
         gpu::dispatchThreads(cmd, p.normals, {r.weldedVertexCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }

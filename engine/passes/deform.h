@@ -35,10 +35,14 @@ struct DeformResources {
     gpu::Buffer faceNormals;      // vec4 per triangle: faceNormal, area-weighted (procedural)
     gpu::Buffer weldedNormals;    // vec4 per welded vertex (procedural; only for deform_draw.comp, so not written when it does not run)
     gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
-    // faceNormals and adjacencyTriangles as texel buffers (procedural): the normals' gather reads
-    // them through these (lavapipe gathers a texel load for all lanes at once).
+    // Texel-buffer views the shaders read through (lavapipe gathers a texel load for all lanes at
+    // once, where a storage-buffer read is one load per lane): restPositions (both modes, for
+    // deform.comp), and faceNormals, adjacencyTriangles and adjacencyStart (procedural, for
+    // deform_normals.comp).
+    VkBufferView restPositionTexels = VK_NULL_HANDLE;
     VkBufferView faceNormalTexels = VK_NULL_HANDLE;
     VkBufferView adjacencyTexels = VK_NULL_HANDLE;
+    VkBufferView adjacencyStartTexels = VK_NULL_HANDLE;
     uint32_t renderVertexCount = 0;
     uint32_t jointCount = 0;
     uint32_t morphTargets = 0;

@@ -21,7 +21,8 @@ void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
 }
 
 Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
-    const uint64_t indices = r.weldedIndices.size / 4, positions = r.weldedPositions.size / 16, words = r.surfaceBits.size / 4;
+    // positions + 1: the deform pass's adjacencyStart view holds one element more than the vertices.
+    const uint64_t indices = r.weldedIndices.size / 4, positions = r.weldedPositions.size / 16 + 1, words = r.surfaceBits.size / 4;
     if (std::max({indices, positions, words}) > ctx.properties.limits.maxTexelBufferElements)
         return makeError("the mesh's " + std::to_string(indices) + " indices or " + std::to_string(words) + " surface bit words exceed this device's texel buffer limit of " +
                          std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh or resolution)");
