@@ -1,8 +1,11 @@
 // Faults during a frame become errors the tools report, never a hang: a wait that runs out of
-// time names what it waited for and how long.
+// time names what it waited for and how long. A mesh or grid too large for the device's texel
+// views is refused with a message that names which of them is too large.
 #include <gtest/gtest.h>
 
 #include "gpu/context.h"
+#include "passes/frame_resources.h"
+#include "passes/voxelize.h"
 
 namespace stepmap {
 namespace {
@@ -20,6 +23,32 @@ TEST(Faults, AFenceThatNeverSignalsTimesOutWithAMessage) {
     vkDestroyFence((*ctx)->device, fence, nullptr);
     gpu::destroyContext(*ctx);
     EXPECT_EQ(gpu::validationMessageCount(), 0u) << gpu::validationMessages();
+}
+
+// createMeshViews checks its counts before it creates anything, so a context with only a lowered
+// limit (no device) is enough. Each of the three views names itself and its count.
+TEST(Faults, TooManyElementsForTheMeshViewsNameWhichView) {
+    gpu::Context ctx;
+    ctx.properties.limits.maxTexelBufferElements = 1000;
+    auto refuse = [&](uint64_t indices, uint64_t vertices, uint64_t words) {
+        passes::FrameResources r;
+        r.weldedIndices.size = indices * 4;
+        r.weldedPositions.size = vertices * 16;
+        r.surfaceBits.size = words * 4;
+        Status s = passes::createMeshViews(ctx, r);
+        EXPECT_EQ(r.positionTexels, VkBufferView(VK_NULL_HANDLE));
+        return s ? std::string("(accepted)") : s.error().message;
+    };
+    std::string m = refuse(1001, 10, 10);
+    EXPECT_NE(m.find("triangle corners (indices), 1001 elements"), std::string::npos) << m;
+    EXPECT_NE(m.find("limit of 1000"), std::string::npos) << m;
+    // The deform pass's list starts hold one element more than the welded vertices.
+    m = refuse(10, 1000, 10);
+    EXPECT_NE(m.find("welded vertices (plus one), 1001 elements"), std::string::npos) << m;
+    EXPECT_NE(m.find("use a smaller mesh"), std::string::npos) << m;
+    m = refuse(10, 10, 1001);
+    EXPECT_NE(m.find("surface bit words, 1001 elements"), std::string::npos) << m;
+    EXPECT_NE(m.find("lower the resolution"), std::string::npos) << m;
 }
 
 } // namespace

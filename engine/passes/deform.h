@@ -70,8 +70,9 @@ void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
 
 // Creates and fills the rest data for `mesh`: its MeshAnimation when `animated`, else its welded
 // rest positions and the welded-vertex -> triangles adjacency.
-// After passes::createMeshViews, which checks the mesh's index count against the device's
-// texel-buffer limit (the procedural normals' views hold one element per index at most).
+// After passes::createMeshViews, which checks the mesh's index and welded vertex counts against
+// the device's texel-buffer limit (the procedural normals' views hold one element per index, and
+// one per welded vertex plus one, at most).
 // triangleOrder: the GPU's order of the triangles (passes::spatialTriangleOrder); the normals'
 // adjacency lists name the triangles by their GPU position but keep the mesh's order, so the sums
 // are those of the CPU reference.

@@ -1,6 +1,5 @@
 #include "passes/voxelize.h"
 
-#include <algorithm>
 #include <string>
 
 #include "gpu/vk_check.h"
@@ -21,11 +20,20 @@ void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
 }
 
 Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
-    // positions + 1: the deform pass's adjacencyStart view holds one element more than the vertices.
-    const uint64_t indices = r.weldedIndices.size / 4, positions = r.weldedPositions.size / 16 + 1, words = r.surfaceBits.size / 4;
-    if (std::max({indices, positions, words}) > ctx.properties.limits.maxTexelBufferElements)
-        return makeError("the mesh's " + std::to_string(indices) + " indices or " + std::to_string(words) + " surface bit words exceed this device's texel buffer limit of " +
-                         std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (use a smaller mesh or resolution)");
+    // Each view must fit the device's texel-buffer limit. The positions count one element more:
+    // the deform pass's adjacencyStart view holds one start per welded vertex plus the end.
+    const uint64_t limit = ctx.properties.limits.maxTexelBufferElements;
+    const struct {
+        uint64_t count;
+        const char* what;
+        const char* remedy;
+    } views[] = {{r.weldedIndices.size / 4, "the mesh's triangle corners (indices)", "use a smaller mesh"},
+                 {r.weldedPositions.size / 16 + 1, "the mesh's welded vertices (plus one)", "use a smaller mesh"},
+                 {r.surfaceBits.size / 4, "the grid's surface bit words", "lower the resolution"}};
+    for (const auto& v : views)
+        if (v.count > limit)
+            return makeError(std::string(v.what) + ", " + std::to_string(v.count) + " elements, exceed this device's texel buffer limit of " +
+                             std::to_string(limit) + " (" + v.remedy + ")");
     r.positionTexels = gpu::createTexelView(ctx, r.weldedPositions, VK_FORMAT_R32G32B32A32_SFLOAT, "weldedPositionTexels");
     r.indexTexels = gpu::createTexelView(ctx, r.weldedIndices, VK_FORMAT_R32_UINT, "weldedIndexTexels");
     r.surfaceBitTexels = gpu::createTexelView(ctx, r.surfaceBits, VK_FORMAT_R32_UINT, "surfaceBitTexels");
