@@ -1,9 +1,15 @@
 #version 450
-// voxelize, step 1: ray parity. One thread per triangle: for every ray whose centre the
+// voxelize, step 1: ray parity, in two dispatches per ray axis. For every ray whose centre a
 // triangle's projection covers (top-left rule), flip the bits of every voxel beyond the crossing.
 // Afterwards a voxel's bit is 1 when an odd number of surfaces lie before its centre on its ray.
 // Rays run along z for every mesh; an open mesh also gets rays along x and y (push constant), in
 // coordinates with the ray axis last (VoxelizePush), for the vote in voxelize_vote.comp.
+//
+// LISTED false: one thread per triangle keeps only the triangles whose bounds may hold a ray
+// centre (for a fine mesh, most triangles hold none) on a list, and counts the list's workgroups for the
+// indirect dispatch of LISTED true, one thread per listed triangle, which flips the bits. lavapipe
+// runs a loop's body for all 8 SIMD lanes while any lane needs it, so one thread per triangle
+// paid the crossing code for nearly every group of 8; the list packs the triangles that need it.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "geometry.h"
@@ -15,7 +21,11 @@ layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(binding = 1, rgba32f) uniform readonly imageBuffer positions;
 layout(binding = 2, r32ui) uniform readonly uimageBuffer indices;
 layout(std430, binding = 3) buffer RayBits { uint rayBits[]; };
+// This ray axis's part of the list buffer: a header (the indirect dispatch's workgroup counts x, y,
+// z, then the list's length), then the listed triangles.
+layout(std430, binding = 4) buffer RayTriangles { uvec4 header; uint listed[]; };
 layout(push_constant) uniform Push { VoxelizePush push; };
+layout(constant_id = 0) const bool LISTED = false;
 
 vec3 alongAxis(vec3 p) { return push.axis.x == 0u ? p.yzx : push.axis.x == 1u ? p.zxy : p; }
 ivec3 alongAxis(ivec3 p) { return push.axis.x == 0u ? p.yzx : push.axis.x == 1u ? p.zxy : p; }
@@ -39,9 +49,27 @@ ivec2 rayRange(float lo, float hi, float o, int count) {
     return ivec2(first, last);
 }
 
+// Puts triangle t on the list when its bounds lo..hi (across the rays) may hold a ray centre: a
+// superset of what rayRange finds (the margin of 0.01 ray spacings is far above the rounding of
+// these few operations), so every triangle that crosses a ray is listed.
+void listIfNearRay(uint t, vec2 lo, vec2 hi, vec2 origin, ivec2 count) {
+    vec2 first = max(ceil((lo - origin) * grid.steps.w - 0.5 - 0.01), vec2(0.0));
+    vec2 last = min(floor((hi - origin) * grid.steps.w - 0.5 + 0.01), vec2(count - 1));
+    if (any(greaterThan(first, last))) return;
+    uint slot = atomicAdd(header.w, 1u);
+    listed[slot] = t;
+    // The list's workgroup count, without a pass of its own: each slot that starts a workgroup adds one.
+    if (slot % uint(STEPMAP_WG_LINEAR) == 0u) atomicAdd(header.x, 1u);
+}
+
 void main() {
     uint t = gl_GlobalInvocationID.x;
-    if (t >= uint(grid.counts.x)) return;
+    if (LISTED) {
+        if (t >= header.w) return;
+        t = listed[t];
+    } else if (t >= uint(grid.counts.x)) {
+        return;
+    }
     int first = int(3u * t);
     vec3 a = alongAxis(imageLoad(positions, int(imageLoad(indices, first).x)).xyz);
     vec3 b = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 1).x)).xyz);
@@ -50,7 +78,10 @@ void main() {
     vec3 origin = alongAxis(grid.origin.xyz);
     vec2 lo = min(a.xy, min(b.xy, c.xy));
     vec2 hi = max(a.xy, max(b.xy, c.xy));
-    // Most triangles of a fine mesh contain no ray centre at all and stop here.
+    if (!LISTED) {
+        listIfNearRay(t, lo, hi, origin.xy, dims.xy);
+        return;
+    }
     ivec2 ru = rayRange(lo.x, hi.x, origin.x, dims.x);
     ivec2 rv = rayRange(lo.y, hi.y, origin.y, dims.y);
     uint words = push.axis.y;

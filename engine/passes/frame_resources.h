@@ -28,6 +28,7 @@ struct FrameResources {
     // Voxel grid.
     gpu::Buffer columnBits;       // solid parity bits, dims.w words per (x, y) column
     gpu::Buffer raysX, raysY;     // open meshes: parity along x per (y, z), along y per (z, x)
+    gpu::Buffer rayTriangles;     // voxelize: per ray axis the triangles that may cross a ray
     gpu::Buffer flags;            // uint per voxel: STEPMAP_FLAG_SOLID | STEPMAP_FLAG_SURFACE
     gpu::Buffer surfaceBits;      // surface voxels as bits, laid out like columnBits
     gpu::Buffer density;          // heterogeneous density samples (a dummy when homogeneous)

@@ -1,5 +1,6 @@
 #include "passes/voxelize.h"
 
+#include <algorithm>
 #include <string>
 
 #include "gpu/vk_check.h"
@@ -47,10 +48,15 @@ void destroyMeshViews(const gpu::Context& ctx, FrameResources& r) {
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
     VoxelizePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
     auto columns = gpu::createComputePipeline(
-        ctx, {"voxelize_columns.comp", {UB, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+        ctx, {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 0}});
     if (!columns) return columns.error();
     p.columns = *columns;
+    auto listed = gpu::createComputePipeline(
+        ctx, {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 1}});
+    if (!listed) return listed.error();
+    p.columnsListed = *listed;
     auto classify = gpu::createComputePipeline(
         ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
     if (!classify) return classify.error();
@@ -63,12 +69,24 @@ Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heteroge
 
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& p) {
     gpu::destroyComputePipeline(ctx, p.columns);
+    gpu::destroyComputePipeline(ctx, p.columnsListed);
     gpu::destroyComputePipeline(ctx, p.classify);
     gpu::destroyComputePipeline(ctx, p.vote);
 }
 
+VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCount) {
+    const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minStorageBufferOffsetAlignment, 16);
+    const VkDeviceSize bytes = sizeof(glm::uvec4) + VkDeviceSize(triangleCount) * 4;
+    return (bytes + align - 1) / align * align;
+}
+
 void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& p, const FrameResources& r) {
     const glm::ivec3 dims = glm::ivec3(r.grid.dims);
+    const int axes = r.robustVoxelization ? 3 : 1;
+    // Each axis's list header: no workgroups yet (y = z = 1 for the indirect dispatch), no triangles.
+    const VkDeviceSize axisBytes = rayTriangleAxisBytes(ctx, r.triangleCount);
+    const glm::uvec4 header{0, 1, 1, 0};
+    for (int i = 0; i < axes; ++i) vkCmdUpdateBuffer(cmd, r.rayTriangles.buffer, VkDeviceSize(i) * axisBytes, sizeof header, &header);
     vkCmdFillBuffer(cmd, r.columnBits.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.voxelCounters.buffer, 0, VK_WHOLE_SIZE, 0);
     // voxelize_classify.comp writes the solid voxels only; every other voxel is 0 (not solid, no cost).
@@ -88,12 +106,22 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
     const Rays rays[3] = {{&r.columnBits, 2, uint32_t(dims.x * dims.y), uint32_t(dims.z)},
                           {&r.raysX, 0, uint32_t(dims.y * dims.z), uint32_t(dims.x)},
                           {&r.raysY, 1, uint32_t(dims.z * dims.x), uint32_t(dims.y)}};
-    for (int i = 0; i < (r.robustVoxelization ? 3 : 1); ++i) {
-        shader::VoxelizePush push{{rays[i].axis, (rays[i].length + 31) / 32, 0, 0}};
-        gpu::bindCompute(ctx, cmd, p.columns, {&r.gridParams, r.positionTexels, r.indexTexels, rays[i].bits}, &push);
-        gpu::dispatchThreads(cmd, p.columns, {r.triangleCount, 1, 1});
+    // First the triangles that may cross a ray go on their axis's list, then one thread per listed
+    // triangle flips the bits (voxelize_columns.comp, LISTED false and true). Each axis has its
+    // own part of rayTriangles: its header, then its list.
+    for (int pipeline = 0; pipeline < 2; ++pipeline) {
+        for (int i = 0; i < axes; ++i) {
+            const shader::VoxelizePush push{{rays[i].axis, (rays[i].length + 31) / 32, 0, 0}};
+            const gpu::ComputePipeline& pass = pipeline == 0 ? p.columns : p.columnsListed;
+            const gpu::BufferBinding list(r.rayTriangles, VkDeviceSize(i) * axisBytes, axisBytes);
+            gpu::bindCompute(ctx, cmd, pass, {&r.gridParams, r.positionTexels, r.indexTexels, rays[i].bits, list}, &push);
+            if (pipeline == 0)
+                gpu::dispatchThreads(cmd, pass, {r.triangleCount, 1, 1});
+            else
+                vkCmdDispatchIndirect(cmd, r.rayTriangles.buffer, VkDeviceSize(i) * axisBytes);
+        }
+        gpu::computeToComputeBarrier(ctx, cmd);
     }
-    gpu::computeToComputeBarrier(ctx, cmd);
     const uint32_t columns = uint32_t(dims.x) * uint32_t(dims.y);
     if (r.robustVoxelization) {
         gpu::bindCompute(ctx, cmd, p.vote, {&r.gridParams, &r.columnBits, &r.raysX, &r.raysY});

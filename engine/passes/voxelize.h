@@ -1,9 +1,10 @@
 // voxelize: solid voxelization of the mesh on the GPU, every frame it changes (PAPER.md,
-// Pipeline 1). Ray parity along z (voxelize_columns.comp); for an open mesh
+// Pipeline 1). Ray parity along z (voxelize_columns.comp: the triangles that may cross a ray go
+// on a list, then one thread per listed triangle flips the ray bits); for an open mesh
 // (FrameResources::robustVoxelization) also along x and y and a 2-of-3 vote
 // (voxelize_vote.comp); then solid/surface classification and, for heterogeneous media, the
 // per-voxel step cost (voxelize_classify.comp).
-// Reads: gridParams, weldedPositions, weldedIndices (through their texel views), density. Writes: columnBits, raysX, raysY,
+// Reads: gridParams, weldedPositions, weldedIndices (through their texel views), density. Writes: rayTriangles, columnBits, raysX, raysY,
 // flags, surfaceBits, cost, voxelCounters.
 #pragma once
 
@@ -14,7 +15,8 @@
 namespace stepmap::passes {
 
 struct VoxelizePass {
-    gpu::ComputePipeline columns;
+    gpu::ComputePipeline columns;       // lists the triangles that may cross a ray
+    gpu::ComputePipeline columnsListed; // flips the ray bits for the listed triangles
     gpu::ComputePipeline classify;
     gpu::ComputePipeline vote;
 };
@@ -24,6 +26,11 @@ struct VoxelizePass {
 // vector gather instead of a loop over the lanes).
 Status createMeshViews(const gpu::Context& ctx, FrameResources& r);
 void destroyMeshViews(const gpu::Context& ctx, FrameResources& r);
+
+// Bytes of FrameResources::rayTriangles per ray axis (one axis for a closed mesh, three for an
+// open one): a header (the indirect dispatch's counts and the list's length) and a list with room
+// for every triangle, rounded up to the device's storage-buffer offset alignment.
+VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCount);
 
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous);
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& pass);

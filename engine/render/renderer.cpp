@@ -101,7 +101,7 @@ Renderer::Impl::~Impl() {
 
 std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
     return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
-            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY,
+            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY, &res.rayTriangles,
             &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
             &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
             &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,

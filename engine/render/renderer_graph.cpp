@@ -49,6 +49,8 @@ Status Renderer::Impl::createBuffers() {
          MemoryKind::DeviceLocal, "raysX"},
         {&res.raysY, res.robustVoxelization ? uint64_t(spec.dims.z) * spec.dims.x * ((spec.dims.y + 31) / 32) * 4 : 16, SB,
          MemoryKind::DeviceLocal, "raysY"},
+        {&res.rayTriangles, passes::rayTriangleAxisBytes(ctx, res.triangleCount) * (res.robustVoxelization ? 3 : 1),
+         SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::DeviceLocal, "rayTriangles"},
         {&res.density, res.heterogeneous ? scene.material.density.values.size() * 4 : 16, SB, MemoryKind::DeviceLocal, "density"},
         {&res.cost, res.heterogeneous ? perChannel : 16, SB | TB, MemoryKind::DeviceLocal, "stepCost"},
         {&res.accum, v * 16, SB, MemoryKind::DeviceLocal, "lightSums"},
@@ -151,6 +153,7 @@ Status Renderer::Impl::buildGraph() {
     id.surfaceBits = buffer("surfaceBits", res.surfaceBits);
     id.raysX = buffer("raysX", res.raysX);
     id.raysY = buffer("raysY", res.raysY);
+    id.rayTriangles = buffer("rayTriangles", res.rayTriangles);
     id.cost = buffer("stepCost", res.cost);
     id.voxelCounters = buffer("voxelCounters", res.voxelCounters);
     id.accum = buffer("lightSums", res.accum);
@@ -184,6 +187,7 @@ Status Renderer::Impl::buildGraph() {
             .write(id.columnBits, Usage::StorageWrite)
             .write(id.raysX, Usage::StorageWrite)
             .write(id.raysY, Usage::StorageWrite)
+            .write(id.rayTriangles, Usage::StorageWrite)
             .write(id.flags, Usage::StorageWrite)
             .write(id.surfaceBits, Usage::StorageWrite)
             .write(id.cost, Usage::StorageWrite)

@@ -56,7 +56,7 @@ struct Renderer::Impl {
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
         graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
-        graph::ResourceId columnBits, raysX, raysY, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
+        graph::ResourceId columnBits, raysX, raysY, rayTriangles, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
             sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
     } id;
