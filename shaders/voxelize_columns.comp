@@ -21,9 +21,8 @@ layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(binding = 1, rgba32f) uniform readonly imageBuffer positions;
 layout(binding = 2, r32ui) uniform readonly uimageBuffer indices;
 layout(std430, binding = 3) buffer RayBits { uint rayBits[]; };
-// This ray axis's part of the list buffer: a header (the indirect dispatch's workgroup counts x, y,
-// z, then the list's length), then the listed triangles.
-layout(std430, binding = 4) buffer RayTriangles { uvec4 header; uint listed[]; };
+// This ray axis's part of the list buffer: its header (stepmap_shared.h), then the listed triangles.
+layout(std430, binding = 4) buffer RayTriangles { RayTriangleHeader header; uint listed[]; };
 layout(push_constant) uniform Push { VoxelizePush push; };
 layout(constant_id = 0) const bool LISTED = false;
 
@@ -56,16 +55,16 @@ void listIfNearRay(uint t, vec2 lo, vec2 hi, vec2 origin, ivec2 count) {
     vec2 first = max(ceil((lo - origin) * grid.steps.w - 0.5 - 0.01), vec2(0.0));
     vec2 last = min(floor((hi - origin) * grid.steps.w - 0.5 + 0.01), vec2(count - 1));
     if (any(greaterThan(first, last))) return;
-    uint slot = atomicAdd(header.w, 1u);
+    uint slot = atomicAdd(header.value.w, 1u);
     listed[slot] = t;
     // The list's workgroup count, without a pass of its own: each slot that starts a workgroup adds one.
-    if (slot % uint(STEPMAP_WG_LINEAR) == 0u) atomicAdd(header.x, 1u);
+    if (slot % uint(STEPMAP_WG_LINEAR) == 0u) atomicAdd(header.value.x, 1u);
 }
 
 void main() {
     uint t = gl_GlobalInvocationID.x;
     if (LISTED) {
-        if (t >= header.w) return;
+        if (t >= header.value.w) return;
         t = listed[t];
     } else if (t >= uint(grid.counts.x)) {
         return;

@@ -76,7 +76,7 @@ void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& p) {
 
 VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCount) {
     const VkDeviceSize align = std::max<VkDeviceSize>(ctx.properties.limits.minStorageBufferOffsetAlignment, 16);
-    const VkDeviceSize bytes = sizeof(glm::uvec4) + VkDeviceSize(triangleCount) * 4;
+    const VkDeviceSize bytes = sizeof(shader::RayTriangleHeader) + VkDeviceSize(triangleCount) * 4;
     return (bytes + align - 1) / align * align;
 }
 
@@ -85,7 +85,7 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
     const int axes = r.robustVoxelization ? 3 : 1;
     // Each axis's list header: no workgroups yet (y = z = 1 for the indirect dispatch), no triangles.
     const VkDeviceSize axisBytes = rayTriangleAxisBytes(ctx, r.triangleCount);
-    const glm::uvec4 header{0, 1, 1, 0};
+    const shader::RayTriangleHeader header{{0, 1, 1, 0}};
     for (int i = 0; i < axes; ++i) vkCmdUpdateBuffer(cmd, r.rayTriangles.buffer, VkDeviceSize(i) * axisBytes, sizeof header, &header);
     vkCmdFillBuffer(cmd, r.columnBits.buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.voxelCounters.buffer, 0, VK_WHOLE_SIZE, 0);

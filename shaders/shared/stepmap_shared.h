@@ -69,6 +69,12 @@ struct VoxelizePush {
     uvec4 axis;    // x = 0, 1, 2 for rays along x, y, z; y = words per ray; zw unused
 };
 
+// voxelize_columns: the head of one ray axis's part of the rayTriangles buffer; the list of
+// triangles that may cross a ray (one uint each) follows it.
+struct RayTriangleHeader {
+    uvec4 value;   // xyz = workgroup counts of the indirect dispatch over the list, w = the list's length
+};
+
 SHADER_NS_END
 
 #ifdef __cplusplus
@@ -77,6 +83,7 @@ static_assert(sizeof(stepmap::shader::PropagateControl) == 48);
 static_assert(sizeof(stepmap::shader::GridCounters) == 16);
 static_assert(sizeof(stepmap::shader::PropagatePush) == 16);
 static_assert(sizeof(stepmap::shader::VoxelizePush) == 16);
+static_assert(sizeof(stepmap::shader::RayTriangleHeader) == 16);
 #endif
 
 #endif
