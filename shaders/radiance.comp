@@ -2,7 +2,8 @@
 // radiance (eq. 5): I(v) = exp(-w(v)) where w is below the cutoff depth, else 0. One thread per
 // voxel and channel. Several step maps (multi_shared.h): the sum over the MAPS maps of
 // weight_k exp(-w_k), weight_k = 1 (per light) or, WEIGHTED (source clusters), cluster k's share of
-// the entering light from the share sums.
+// the entering light from the share sums. Voxels that are not surface voxels get the sign bit
+// (STEPMAP_RADIANCE_NOT_SURFACE), so that shade tells them apart with the same load.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_ARB_gpu_shader_int64 : require
 #include "common.glsl"
@@ -16,16 +17,25 @@ layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer StepMap { float w[]; };
 layout(std430, binding = 2) writeonly buffer Radiance { float radiance[]; };
 layout(std430, binding = 3) readonly buffer Shares { uint64_t shareSums[]; };
+layout(std430, binding = 4) readonly buffer Flags { uint flags[]; };
+
+// I(v) as stored: the sign bit set unless voxel v is a surface voxel (I is never negative).
+float stored(float radiance, uint v) {
+    uint notSurface = (flags[v] & STEPMAP_FLAG_SURFACE) != 0u ? 0u : STEPMAP_RADIANCE_NOT_SURFACE;
+    return uintBitsToFloat(floatBitsToUint(radiance) | notSurface);
+}
 
 float toFloat(uint64_t s) { return float(uint(s >> 32)) * 4294967296.0 + float(uint(s)); }
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
-    uint count = uint(grid.dims.x * grid.dims.y * grid.dims.z) * uint(grid.counts.z);
+    uint voxels = uint(grid.dims.x * grid.dims.y * grid.dims.z);
+    uint count = voxels * uint(grid.counts.z);
     if (i >= count) return;
+    uint v = i % voxels;
     if (MAPS == 1 && !WEIGHTED) {
         float depth = w[i];
-        radiance[i] = depth < grid.medium.x ? exp(-depth) : 0.0;
+        radiance[i] = stored(depth < grid.medium.x ? exp(-depth) : 0.0, v);
         return;
     }
     float total = 0.0;
@@ -42,5 +52,5 @@ void main() {
         precise float weighted = weight * term;
         sum = sum + weighted;
     }
-    radiance[i] = sum;
+    radiance[i] = stored(sum, v);
 }

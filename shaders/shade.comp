@@ -17,19 +17,19 @@ layout(constant_id = 0) const bool RGB = false;
 
 layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer Positions { vec4 positions[]; };
-// Flags and radiance as texel buffers (FrameResources flagTexels, radianceTexels): lavapipe
-// gathers a texel load for all lanes at once.
-layout(binding = 2, r32ui) uniform readonly uimageBuffer flags;
-layout(binding = 3, r32f) uniform readonly imageBuffer radiance;
-layout(std430, binding = 4) writeonly buffer VertexRadiance { vec4 vertexRadiance[]; };
-layout(std430, binding = 5) buffer Counters { GridCounters counters; };
+// Radiance as a texel buffer (FrameResources radianceTexels): lavapipe gathers a texel load for
+// all lanes at once. Its sign bit marks the voxels that are not surface voxels (radiance.comp), so
+// one load per voxel tells both.
+layout(binding = 2, r32f) uniform readonly imageBuffer radiance;
+layout(std430, binding = 3) writeonly buffer VertexRadiance { vec4 vertexRadiance[]; };
+layout(std430, binding = 4) buffer Counters { GridCounters counters; };
 
 void gather(ivec3 p, bool inside, vec3 x, float kernelScale, uint count, inout vec3 sum, inout float weight) {
     ivec3 q = clamp(p, ivec3(0), grid.dims.xyz - 1);
     uint v = voxelIndex(q, grid.dims.xyz);
-    bool surface = inside && (imageLoad(flags, int(v)).x & STEPMAP_FLAG_SURFACE) != 0u;
-    float k = surface ? exp(kernelScale * distance(voxelCentre(q, grid), x)) : 0.0;
     vec3 L = vec3(imageLoad(radiance, int(v)).x);
+    bool surface = inside && (floatBitsToUint(L.x) & STEPMAP_RADIANCE_NOT_SURFACE) == 0u;
+    float k = surface ? exp(kernelScale * distance(voxelCentre(q, grid), x)) : 0.0;
     if (RGB) {
         L.y = imageLoad(radiance, int(count + v)).x;
         L.z = imageLoad(radiance, int(2u * count + v)).x;

@@ -36,7 +36,7 @@ struct FrameResources {
     gpu::Buffer accum;            // 2 uint64 per voxel: eq. (2) sums (lambert, area) as fixed point
     gpu::Buffer sourceDepth;      // a, eq. (1), per voxel
     gpu::Buffer stepMap;          // w, per voxel and channel
-    gpu::Buffer radiance;         // exp(-w), per voxel and channel
+    gpu::Buffer radiance;         // exp(-w), per voxel and channel; sign bit set off the surface (STEPMAP_RADIANCE_NOT_SURFACE)
     gpu::Buffer control;          // PropagateControl (host-visible)
     gpu::Buffer propagateWork;    // propagation bricks: state, solid masks, two work lists (stepmap_shared.h)
     VkBufferView stepMapTexels = VK_NULL_HANDLE; // stepMap as an r32f texel buffer (propagate reads through it)

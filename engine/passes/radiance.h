@@ -1,6 +1,6 @@
 // radiance: eq. (5), I(v) = exp(-w(v)) per voxel and channel (radiance.comp); with several step
 // maps the sum over the maps of weight_k exp(-w_k) (multi_shared.h).
-// Reads: gridParams, stepMap (softStepMap with soft-min propagation), multiShares. Writes: radiance.
+// Reads: gridParams, stepMap (softStepMap with soft-min propagation), multiShares, flags. Writes: radiance.
 #pragma once
 
 #include "core/error.h"

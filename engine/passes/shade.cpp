@@ -4,8 +4,8 @@ namespace stepmap::passes {
 
 Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // flags and radiance as texels (gathers)
-    auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, TB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* RGB = */ rgb}});
+    const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // radiance as texels (gathers)
+    auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* RGB = */ rgb}});
     if (!p) return p.error();
     return ShadePass{*p};
 }
@@ -16,7 +16,7 @@ void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& 
     vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.pipeline,
-                     {&r.gridParams, &r.weldedPositions, r.flagTexels, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
+                     {&r.gridParams, &r.weldedPositions, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
     gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
 }
 

@@ -1,6 +1,6 @@
 // shade: per-vertex metaball interpolation of the surface voxels' radiance, eq. (6) in its
 // normalised reading (shade.comp). One value per welded vertex, so seams do not show.
-// Reads: gridParams, weldedPositions, flags, radiance. Writes: vertexRadiance, shadeCounters.
+// Reads: gridParams, weldedPositions, radiance. Writes: vertexRadiance, shadeCounters.
 #pragma once
 
 #include "core/error.h"

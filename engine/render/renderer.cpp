@@ -536,6 +536,7 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
     }
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
+    for (float& r : g.radiance) r = std::fabs(r); // the sign bit marks voxels that are not surface voxels
     g.solid.resize(v);
     g.surface.resize(v);
     g.lambertSum.resize(v);

@@ -269,12 +269,12 @@ Status Renderer::Impl::buildGraph() {
             graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); });
         radiancePass.read(id.cutoff, Usage::ParameterRead)
             .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
+            .read(id.flags, Usage::StorageRead)
             .write(id.radiance, Usage::StorageWrite);
         if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
         graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
             .read(id.geometry, Usage::ParameterRead)
             .read(id.weldedPositions, Usage::StorageRead)
-            .read(id.flags, Usage::StorageRead)
             .read(id.radiance, Usage::StorageRead)
             .write(id.vertexRadiance, Usage::StorageWrite)
             .write(id.shadeCounters, Usage::StorageWrite);

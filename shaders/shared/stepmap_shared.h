@@ -22,6 +22,12 @@ SHADER_NS_BEGIN
 #define STEPMAP_FLAG_SOLID 1u
 #define STEPMAP_FLAG_SURFACE 2u
 
+// The radiance grid (voxel radiance buffer) holds I(v) >= 0 for every voxel, with the sign bit
+// set on the voxels that are not surface voxels (-0.0 where I(v) = 0). The shade pass, which
+// reads only surface voxels, then needs one load per voxel instead of a flag and a radiance;
+// Renderer::readGrid returns the magnitudes.
+#define STEPMAP_RADIANCE_NOT_SURFACE 0x80000000u
+
 // Per-frame grid and light parameters (uniform buffer "grid").
 struct GridParams {
     ivec4 dims;    // xyz voxels per axis, w = uint words per z column in the solid bit mask
