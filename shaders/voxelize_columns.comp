@@ -5,7 +5,7 @@
 // Rays run along z for every mesh; an open mesh also gets rays along x and y (push constant), in
 // coordinates with the ray axis last (VoxelizePush), for the vote in voxelize_vote.comp.
 //
-// LISTED false: one thread per triangle keeps only the triangles whose bounds may hold a ray
+// LISTED false: one thread per STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD triangles keeps only the triangles whose bounds may hold a ray
 // centre (for a fine mesh, most triangles hold none) on a list, and counts the list's workgroups for the
 // indirect dispatch of LISTED true, one thread per listed triangle, which flips the bits. lavapipe
 // runs a loop's body for all 8 SIMD lanes while any lane needs it, so one thread per triangle
@@ -61,26 +61,44 @@ void listIfNearRay(uint t, vec2 lo, vec2 hi, vec2 origin, ivec2 count) {
     if (slot % uint(STEPMAP_WG_LINEAR) == 0u) atomicAdd(header.value.x, 1u);
 }
 
-void main() {
-    uint t = gl_GlobalInvocationID.x;
-    if (LISTED) {
-        if (t >= header.value.w) return;
-        t = listed[t];
-    } else if (t >= uint(grid.counts.x)) {
-        return;
-    }
+// Triangle t's corners, with the ray axis last.
+void loadTriangle(uint t, out vec3 a, out vec3 b, out vec3 c) {
     int first = int(3u * t);
-    vec3 a = alongAxis(imageLoad(positions, int(imageLoad(indices, first).x)).xyz);
-    vec3 b = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 1).x)).xyz);
-    vec3 c = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 2).x)).xyz);
+    a = alongAxis(imageLoad(positions, int(imageLoad(indices, first).x)).xyz);
+    b = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 1).x)).xyz);
+    c = alongAxis(imageLoad(positions, int(imageLoad(indices, first + 2).x)).xyz);
+}
+
+// LISTED false: lists triangle t if its bounds may hold a ray centre.
+void listTriangle(uint t) {
+    vec3 a, b, c;
+    loadTriangle(t, a, b, c);
     ivec3 dims = alongAxis(grid.dims.xyz);
     vec3 origin = alongAxis(grid.origin.xyz);
     vec2 lo = min(a.xy, min(b.xy, c.xy));
     vec2 hi = max(a.xy, max(b.xy, c.xy));
+    listIfNearRay(t, lo, hi, origin.xy, dims.xy);
+}
+
+void main() {
+    uint t = gl_GlobalInvocationID.x;
     if (!LISTED) {
-        listIfNearRay(t, lo, hi, origin.xy, dims.xy);
+        // STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD consecutive triangles a thread: lavapipe also
+        // pays for each invocation, and this step is only loads and a few comparisons.
+        uint count = uint(grid.counts.x);
+        for (uint k = 0u; k < uint(STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD); ++k) {
+            uint s = t * uint(STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD) + k;
+            if (s < count) listTriangle(s);
+        }
         return;
     }
+    if (t >= header.value.w) return;
+    vec3 a, b, c;
+    loadTriangle(listed[t], a, b, c);
+    ivec3 dims = alongAxis(grid.dims.xyz);
+    vec3 origin = alongAxis(grid.origin.xyz);
+    vec2 lo = min(a.xy, min(b.xy, c.xy));
+    vec2 hi = max(a.xy, max(b.xy, c.xy));
     ivec2 ru = rayRange(lo.x, hi.x, origin.x, dims.x);
     ivec2 rv = rayRange(lo.y, hi.y, origin.y, dims.y);
     uint words = push.axis.y;

@@ -115,8 +115,9 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
             const gpu::ComputePipeline& pass = pipeline == 0 ? p.columns : p.columnsListed;
             const gpu::BufferBinding list(r.rayTriangles, VkDeviceSize(i) * axisBytes, axisBytes);
             gpu::bindCompute(ctx, cmd, pass, {&r.gridParams, r.positionTexels, r.indexTexels, rays[i].bits, list}, &push);
+            const uint32_t perThread = STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD;
             if (pipeline == 0)
-                gpu::dispatchThreads(cmd, pass, {r.triangleCount, 1, 1});
+                gpu::dispatchThreads(cmd, pass, {(r.triangleCount + perThread - 1) / perThread, 1, 1});
             else
                 vkCmdDispatchIndirect(cmd, r.rayTriangles.buffer, VkDeviceSize(i) * axisBytes);
         }

@@ -10,6 +10,7 @@ SHADER_NS_BEGIN
 
 // Workgroup sizes, used by the shaders' local_size and by dispatchThreads on the C++ side.
 #define STEPMAP_WG_LINEAR 64     // one thread per triangle, voxel or vertex
+#define STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD 2 // voxelize_columns.comp's listing step
 #define STEPMAP_WG_BRICKS 8      // propagate: one thread per 4x4x4 brick (and channel); lavapipe runs 8 lanes at once
 #define STEPMAP_BRICK 4          // voxels per brick edge (propagate_bricks.comp is written for 4)
 
