@@ -18,6 +18,7 @@ set(STEPMAP_SHADERS
   propagate_multi_sources.comp
   radiance.comp
   shade.comp
+  shade_draw.comp
   draw.vert
   draw.frag
 )

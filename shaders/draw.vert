@@ -6,10 +6,11 @@
 
 layout(location = 0) in vec3 inPosition;
 layout(location = 1) in vec3 inNormal;
-layout(location = 2) in uint inWeld;
+// The radiance of the vertex's welded vertex, copied per render vertex by shade_draw.comp: a
+// vertex attribute costs lavapipe far less than a storage-buffer fetch by weld id.
+layout(location = 2) in vec3 inRadiance;
 
 layout(std140, binding = 0) uniform DrawBlock { DrawParams draw; };
-layout(std430, binding = 1) readonly buffer VertexRadiance { vec4 vertexRadiance[]; };
 
 layout(location = 0) out vec3 outRadiance;
 layout(location = 1) out vec3 outNormal;
@@ -20,5 +21,5 @@ void main() {
     gl_Position = draw.viewProjection * world;
     outWorld = world.xyz;
     outNormal = mat3(draw.normalMatrix) * inNormal;
-    outRadiance = vertexRadiance[inWeld].xyz;
+    outRadiance = inRadiance;
 }

@@ -6,6 +6,7 @@
 //   normals                1e-5 in cos(angle): the GPU's normalize and the CPU's divide by sqrt
 //                          differ by a few ulp, and the procedural normals' sums run in one order
 //   voxel flags            exact; vertex radiance 1e-4 relative or 1e-6 absolute (as for every stage)
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -51,6 +52,20 @@ Expected<Mesh> asset(const char* name) {
 bool ranPass(const Renderer& r, const std::string& name) { return test::passRan(r.stats(), name); }
 bool hasPass(const Renderer& r, const std::string& name) { return test::hasPass(r.stats(), name); }
 
+// The draw's radiance per render vertex is exactly its welded vertex's vertex radiance, whether
+// shade_draw.comp (or the CPU path) copied it or the draw reads the vertex radiance itself.
+void expectDrawRadianceIsWelded(const Renderer& r, const Mesh& mesh) {
+    auto welded = r.readVertexRadiance();
+    auto drawn = r.readDrawRadiance();
+    ASSERT_TRUE(welded.ok() && drawn.ok());
+    const size_t c = size_t(r.channels());
+    ASSERT_EQ(drawn->size(), mesh.weldIndex.size() * c);
+    size_t mismatches = 0;
+    for (size_t v = 0; v < mesh.weldIndex.size(); ++v)
+        for (size_t ch = 0; ch < c; ++ch) mismatches += (*drawn)[v * c + ch] != (*welded)[mesh.weldIndex[v] * c + ch];
+    EXPECT_EQ(mismatches, 0u) << "of " << drawn->size() << " render vertex values";
+}
+
 class DeformGpu : public GpuTest {
   protected:
     // Renders `scene` at each time and compares the deform pass with the CPU reference.
@@ -84,6 +99,7 @@ class DeformGpu : public GpuTest {
             size_t drawMismatches = 0;
             for (size_t v = 0; v < drawn->size(); ++v) drawMismatches += (*drawn)[v] != cpu.weldedPositions[scene.mesh.weldIndex[v]];
             EXPECT_EQ(drawMismatches, 0u) << "of " << drawn->size() << " render vertices";
+            expectDrawRadianceIsWelded(r, scene.mesh);
             ASSERT_EQ(normals->size(), cpu.normals.size());
             double worst = 0.0;
             for (size_t v = 0; v < cpu.normals.size(); ++v) worst = std::max(worst, 1.0 - double(glm::dot((*normals)[v], cpu.normals[v])));
@@ -132,6 +148,21 @@ TEST_F(DeformGpu, MorphSphereMatchesTheCpuReference) {
     Expected<Mesh> sphere = asset("deforming/AnimatedMorphSphere.glb");
     ASSERT_TRUE(sphere.ok()) << sphere.error().message;
     compareWithReference(deformScene(*sphere, 24, deformer(DeformKind::Animation, 0.0f, 1.0f)), {0.5, 2.0, 4.5});
+}
+
+TEST_F(DeformGpu, TheDrawGetsEachVertexsWeldedRadianceOnBothPaths) {
+    // The torus's render vertices are its welded vertices (the draw reads the vertex radiance);
+    // the box's corners are split (shade_draw.comp, or the CPU path, copies it per render vertex).
+    for (const Mesh& mesh : {makeTorus(), makeBox()}) {
+        SCOPED_TRACE(passes::weldIsIdentity(mesh) ? "torus" : "box");
+        auto both = test::renderBoth(ctx(), deformScene(mesh, 16, DeformSettings{}));
+        ASSERT_TRUE(both.ok()) << both.error().message;
+        expectDrawRadianceIsWelded(*both->gpu, mesh);
+        expectDrawRadianceIsWelded(*both->cpu, mesh);
+        auto lit = both->gpu->readDrawRadiance();
+        ASSERT_TRUE(lit.ok());
+        EXPECT_GT(std::count_if(lit->begin(), lit->end(), [](float v) { return v > 0.0f; }), 0) << "some vertices are lit";
+    }
 }
 
 TEST_F(DeformGpu, AStaticMeshHasNoDeformPass) {

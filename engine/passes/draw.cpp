@@ -62,12 +62,13 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main", nullptr},
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", &specialization},
     };
+    // Position, normal and the subsurface radiance from shade (FrameResources::drawRadiance, vec4s).
     VkVertexInputBindingDescription vb[3] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
                                              {1, 12, VK_VERTEX_INPUT_RATE_VERTEX},
-                                             {2, 4, VK_VERTEX_INPUT_RATE_VERTEX}};
+                                             {2, 16, VK_VERTEX_INPUT_RATE_VERTEX}};
     VkVertexInputAttributeDescription va[3] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
                                                {1, 1, VK_FORMAT_R32G32B32_SFLOAT, 0},
-                                               {2, 2, VK_FORMAT_R32_UINT, 0}};
+                                               {2, 2, VK_FORMAT_R32G32B32_SFLOAT, 0}};
     VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vi.vertexBindingDescriptionCount = 3;
     vi.pVertexBindingDescriptions = vb;
@@ -138,13 +139,12 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     p.colourFormat = colourFormat;
     p.depthFormat = kDepthFormat;
     p.samples = samples;
-    VkDescriptorSetLayoutBinding bindings[2] = {
+    VkDescriptorSetLayoutBinding bindings[1] = {
         {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
     };
     VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    sli.bindingCount = 2;
+    sli.bindingCount = 1;
     sli.pBindings = bindings;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
     VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -245,18 +245,15 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
     vkCmdSetCullMode(cmd, culling.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
     vkCmdSetFrontFace(cmd, culling.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
-    VkDescriptorBufferInfo infos[2] = {{drawParams.buffer, 0, VK_WHOLE_SIZE}, {r.vertexRadiance.buffer, 0, VK_WHOLE_SIZE}};
-    VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-    writes[0].dstBinding = 0;
-    writes[0].descriptorCount = 1;
-    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    writes[0].pBufferInfo = &infos[0];
-    writes[1].dstBinding = 1;
-    writes[1].descriptorCount = 1;
-    writes[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[1].pBufferInfo = &infos[1];
-    ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 2, writes);
-    VkBuffer vbs[3] = {r.drawPositions.buffer, r.drawNormals.buffer, r.drawWeldIds.buffer};
+    VkDescriptorBufferInfo info{drawParams.buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstBinding = 0;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    write.pBufferInfo = &info;
+    ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &write);
+    VkBuffer vbs[3] = {r.drawPositions.buffer, r.drawNormals.buffer,
+                       r.drawVerticesAreWelded ? r.vertexRadiance.buffer : r.drawRadiance.buffer};
     VkDeviceSize offsets[3] = {0, 0, 0};
     vkCmdBindVertexBuffers(cmd, 0, 3, vbs, offsets);
     vkCmdBindIndexBuffer(cmd, r.drawIndices.buffer, 0, VK_INDEX_TYPE_UINT32);

@@ -1,6 +1,6 @@
 // draw (graphics): the mesh with its per-vertex subsurface radiance times the material colour,
 // plus a plain specular reflection (draw.vert, draw.frag). Depth tested; MSAA optional.
-// Reads: drawParams, vertexRadiance, draw mesh buffers. Writes: the colour (and depth) target.
+// Reads: drawParams, draw mesh buffers (drawRadiance among them, from shade). Writes: the colour (and depth) target.
 #pragma once
 
 #include <vector>

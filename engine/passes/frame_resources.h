@@ -24,7 +24,12 @@ struct FrameResources {
     gpu::Buffer drawNormals;      // vec3 per render vertex
     gpu::Buffer drawWeldIds;      // uint per render vertex: its welded vertex
     gpu::Buffer drawIndices;      // uint32 indices
+    gpu::Buffer drawRadiance;     // vec4 per render vertex: its welded vertex's vertexRadiance (a vertex attribute)
     uint32_t drawIndexCount = 0;
+    uint32_t drawVertexCount = 0;
+    // Render vertex i is welded vertex i for every i (a mesh without seams or repeated positions):
+    // the draw then reads vertexRadiance itself, and drawRadiance is neither filled nor used.
+    bool drawVerticesAreWelded = false;
     // Voxel grid.
     gpu::Buffer columnBits;       // solid parity bits, dims.w words per (x, y) column
     gpu::Buffer raysX, raysY;     // open meshes: parity along x per (y, z), along y per (z, x)

@@ -7,10 +7,20 @@ Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb) {
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // radiance as texels (gathers)
     auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* RGB = */ rgb}});
     if (!p) return p.error();
-    return ShadePass{*p};
+    ShadePass pass{*p, {}};
+    auto toDraw = gpu::createComputePipeline(ctx, {"shade_draw.comp", {SB, SB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    if (!toDraw) {
+        destroyShadePass(ctx, pass);
+        return toDraw.error();
+    }
+    pass.toDraw = *toDraw;
+    return pass;
 }
 
-void destroyShadePass(const gpu::Context& ctx, ShadePass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
+void destroyShadePass(const gpu::Context& ctx, ShadePass& p) {
+    gpu::destroyComputePipeline(ctx, p.pipeline);
+    gpu::destroyComputePipeline(ctx, p.toDraw);
+}
 
 void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
     vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
@@ -18,6 +28,11 @@ void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& 
     gpu::bindCompute(ctx, cmd, p.pipeline,
                      {&r.gridParams, &r.weldedPositions, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
     gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
+    if (r.drawVerticesAreWelded) return; // the draw reads vertexRadiance itself
+    gpu::computeToComputeBarrier(ctx, cmd);
+    const glm::uvec4 count{r.drawVertexCount, 0, 0, 0};
+    gpu::bindCompute(ctx, cmd, p.toDraw, {&r.vertexRadiance, &r.drawWeldIds, &r.drawRadiance}, &count);
+    gpu::dispatchThreads(cmd, p.toDraw, {r.drawVertexCount, 1, 1});
 }
 
 } // namespace stepmap::passes

@@ -1,6 +1,10 @@
 // shade: per-vertex metaball interpolation of the surface voxels' radiance, eq. (6) in its
 // normalised reading (shade.comp). One value per welded vertex, so seams do not show.
-// Reads: gridParams, weldedPositions, radiance. Writes: vertexRadiance, shadeCounters.
+// Then each vertex of the draw mesh takes its welded vertex's value (shade_draw.comp), so that
+// the draw reads it as a vertex attribute; not needed when the render vertices are the welded
+// ones (FrameResources::drawVerticesAreWelded).
+// Reads: gridParams, weldedPositions, radiance, drawWeldIds. Writes: vertexRadiance, shadeCounters,
+// drawRadiance.
 #pragma once
 
 #include "core/error.h"
@@ -11,6 +15,7 @@ namespace stepmap::passes {
 
 struct ShadePass {
     gpu::ComputePipeline pipeline;
+    gpu::ComputePipeline toDraw; // shade_draw.comp
 };
 
 // `rgb`: three colour channels (else one, grey).

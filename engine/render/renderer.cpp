@@ -101,7 +101,7 @@ Renderer::Impl::~Impl() {
 
 std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
     return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
-            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.columnBits, &res.raysX, &res.raysY, &res.rayTriangles,
+            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.drawRadiance, &res.columnBits, &res.raysX, &res.raysY, &res.rayTriangles,
             &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
             &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
             &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
@@ -302,6 +302,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
     m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
     m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
+    m.res.drawVertexCount = uint32_t(scene.mesh.positions.size());
+    m.res.drawVerticesAreWelded = passes::weldIsIdentity(scene.mesh);
     Bounds bounds = scene.mesh.bounds();
     if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
         return makeError("the mesh has no extent: all vertices are at one point");
@@ -559,16 +561,30 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     return g;
 }
 
-Expected<std::vector<float>> Renderer::readVertexRadiance() const {
-    const Impl& m = *impl_;
-    std::vector<glm::vec4> packed(m.res.weldedVertexCount);
-    Status s = gpu::downloadBuffer(m.ctx, m.res.vertexRadiance, packed.data(), packed.size() * 16);
+namespace {
+
+// A vec4-per-vertex radiance buffer as `channels` floats per vertex.
+Expected<std::vector<float>> readPackedRadiance(const gpu::Context& ctx, const gpu::Buffer& buffer, size_t vertices, size_t c) {
+    std::vector<glm::vec4> packed(vertices);
+    Status s = gpu::downloadBuffer(ctx, buffer, packed.data(), packed.size() * 16);
     if (!s) return s.error();
-    size_t c = m.res.channels;
     std::vector<float> out(packed.size() * c);
     for (size_t i = 0; i < packed.size(); ++i)
         for (size_t ch = 0; ch < c; ++ch) out[i * c + ch] = packed[i][int(ch)];
     return out;
+}
+
+} // namespace
+
+Expected<std::vector<float>> Renderer::readDrawRadiance() const {
+    const Impl& m = *impl_;
+    if (m.res.drawVerticesAreWelded) return readVertexRadiance(); // the draw reads vertexRadiance itself
+    return readPackedRadiance(m.ctx, m.res.drawRadiance, m.res.drawVertexCount, m.res.channels);
+}
+
+Expected<std::vector<float>> Renderer::readVertexRadiance() const {
+    const Impl& m = *impl_;
+    return readPackedRadiance(m.ctx, m.res.vertexRadiance, m.res.weldedVertexCount, m.res.channels);
 }
 
 void Renderer::setLight(const Light& light) {

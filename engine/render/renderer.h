@@ -144,6 +144,9 @@ class Renderer {
     Expected<std::vector<glm::vec3>> readDeformedNormals() const;
     // The draw's vertex positions, one per render vertex (the mesh's own for a static renderer).
     Expected<std::vector<glm::vec3>> readDrawPositions() const;
+    // The radiance the draw gives each render vertex, `channels` floats each: its welded vertex's
+    // readVertexRadiance() value.
+    Expected<std::vector<float>> readDrawRadiance() const;
 
   private:
     // Re-creates everything for the current scene state with `options` (grid capacity, deformer).

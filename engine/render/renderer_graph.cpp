@@ -40,8 +40,10 @@ Status Renderer::Impl::createBuffers() {
         {&res.weldedIndices, mesh.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
         {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
         {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
-        {&res.drawWeldIds, mesh.weldIndex.size() * 4, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawWeldIds"},
+        {&res.drawWeldIds, mesh.weldIndex.size() * 4, SB, MemoryKind::DeviceLocal, "drawWeldIds"},
         {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
+        {&res.drawRadiance, res.drawVerticesAreWelded ? 16 : mesh.positions.size() * 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | SB,
+         MemoryKind::DeviceLocal, "drawRadiance"},
         {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
         {&res.flags, v * 4, SB | TB, MemoryKind::DeviceLocal, "voxelFlags"},
         {&res.surfaceBits, words * 4, SB | TB, MemoryKind::DeviceLocal, "surfaceBits"},
@@ -67,7 +69,8 @@ Status Renderer::Impl::createBuffers() {
         {&res.mapLights, res.perLightMaps ? passes::multiLightStride(ctx) * res.stepMaps : 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
          MemoryKind::HostVisible, "mapLights"},
         {&res.multiShares, sizeof(shader::MultiShares), SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible, "multiShares"},
-        {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB, MemoryKind::DeviceLocal, "vertexRadiance"},
+        {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal,
+         "vertexRadiance"},
         {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
         {&res.sourceCounters, 16, SB, MemoryKind::HostVisible, "sourceCounters"},
         {&res.shadeCounters, 16, SB, MemoryKind::HostVisible, "shadeCounters"},
@@ -146,6 +149,7 @@ Status Renderer::Impl::buildGraph() {
     id.drawNormals = buffer("drawNormals", res.drawNormals);
     id.drawWeldIds = buffer("drawWeldIds", res.drawWeldIds);
     id.drawIndices = buffer("drawIndices", res.drawIndices);
+    id.drawRadiance = buffer("drawRadiance", res.drawRadiance);
     for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
         graph.markImported(r, Usage::TransferDst);
     id.columnBits = buffer("columnBits", res.columnBits);
@@ -272,15 +276,18 @@ Status Renderer::Impl::buildGraph() {
             .read(id.flags, Usage::StorageRead)
             .write(id.radiance, Usage::StorageWrite);
         if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
-        graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); })
-            .read(id.geometry, Usage::ParameterRead)
+        auto shadePass =
+            graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); });
+        shadePass.read(id.geometry, Usage::ParameterRead)
             .read(id.weldedPositions, Usage::StorageRead)
             .read(id.radiance, Usage::StorageRead)
             .write(id.vertexRadiance, Usage::StorageWrite)
             .write(id.shadeCounters, Usage::StorageWrite);
+        if (!res.drawVerticesAreWelded) shadePass.read(id.drawWeldIds, Usage::StorageRead).write(id.drawRadiance, Usage::StorageWrite);
     } else {
-        // The CPU path uploads vertex radiance itself before the frame.
+        // The CPU path uploads vertex radiance (and the draw mesh's copy) itself before the frame.
         graph.markImported(id.vertexRadiance, Usage::TransferDst);
+        graph.markImported(id.drawRadiance, Usage::TransferDst);
     }
     auto drawPass = graph.addPass("draw", [this](graph::PassContext& pc) {
         passes::recordDraw(ctx, commandBuffer(pc), draw, res, drawParams, targets, targets.colour.view,
@@ -289,10 +296,9 @@ Status Renderer::Impl::buildGraph() {
     drawPass.read(id.view, Usage::ParameterRead)
         .read(id.lightParam, Usage::ParameterRead)
         .read(id.look, Usage::ParameterRead)
-        .read(id.vertexRadiance, Usage::StorageRead)
+        .read(res.drawVerticesAreWelded ? id.vertexRadiance : id.drawRadiance, Usage::VertexInput)
         .read(id.drawPositions, Usage::VertexInput)
         .read(id.drawNormals, Usage::VertexInput)
-        .read(id.drawWeldIds, Usage::VertexInput)
         .read(id.drawIndices, Usage::IndexInput)
         .write(id.colour, Usage::ColorAttachment)
         .write(id.depth, Usage::DepthAttachment);

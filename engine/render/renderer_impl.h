@@ -55,7 +55,7 @@ struct Renderer::Impl {
     std::vector<gpu::GraphResource> graphResources;
     struct {
         graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
-        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices;
+        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices, drawRadiance;
         graph::ResourceId columnBits, raysX, raysY, rayTriangles, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
             sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
