@@ -46,9 +46,10 @@ uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether) {
 }
 
 Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
+    // The step map is the largest of the four views (every map, every channel), so it alone is checked.
     const uint64_t values = uint64_t(r.stepMap.size / 4);
     if (values > ctx.properties.limits.maxTexelBufferElements)
-        return makeError("the step map's " + std::to_string(values) + " values exceed this device's texel buffer limit of " +
+        return makeError("the grid's step map values, " + std::to_string(values) + " elements, exceed this device's texel buffer limit of " +
                          std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
     r.stepMapTexels = gpu::createTexelView(ctx, r.stepMap, VK_FORMAT_R32_SFLOAT, "stepMapTexels");
     r.costTexels = gpu::createTexelView(ctx, r.cost, VK_FORMAT_R32_SFLOAT, "stepCostTexels");

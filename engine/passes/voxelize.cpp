@@ -49,23 +49,24 @@ Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heteroge
     VoxelizePass p;
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
-    auto columns = gpu::createComputePipeline(
-        ctx, {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 0}});
-    if (!columns) return columns.error();
-    p.columns = *columns;
-    auto listed = gpu::createComputePipeline(
-        ctx, {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 1}});
-    if (!listed) return listed.error();
-    p.columnsListed = *listed;
-    auto classify = gpu::createComputePipeline(
-        ctx, {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}});
-    if (!classify) return classify.error();
-    p.classify = *classify;
-    auto vote = gpu::createComputePipeline(ctx, {"voxelize_vote.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
-    if (!vote) return vote.error();
-    p.vote = *vote;
+    const gpu::ComputePipelineDesc descs[4] = {
+        {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 0}},
+        {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 1}},
+        {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}},
+        {"voxelize_vote.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}}};
+    gpu::ComputePipeline* targets[4] = {&p.columns, &p.columnsListed, &p.classify, &p.vote};
+    for (int i = 0; i < 4; ++i) {
+        auto pipeline = gpu::createComputePipeline(ctx, descs[i]);
+        if (!pipeline) {
+            destroyVoxelizePass(ctx, p); // the pipelines made so far
+            return pipeline.error();
+        }
+        *targets[i] = *pipeline;
+    }
     return p;
 }
+
+uint32_t rayAxisCount(const FrameResources& r) { return r.robustVoxelization ? 3 : 1; }
 
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& p) {
     gpu::destroyComputePipeline(ctx, p.columns);
@@ -82,7 +83,7 @@ VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCoun
 
 void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& p, const FrameResources& r) {
     const glm::ivec3 dims = glm::ivec3(r.grid.dims);
-    const int axes = r.robustVoxelization ? 3 : 1;
+    const int axes = int(rayAxisCount(r));
     // Each axis's list header: no workgroups yet (y = z = 1 for the indirect dispatch), no triangles.
     const VkDeviceSize axisBytes = rayTriangleAxisBytes(ctx, r.triangleCount);
     const shader::RayTriangleHeader header{{0, 1, 1, 0}};

@@ -31,6 +31,8 @@ void destroyMeshViews(const gpu::Context& ctx, FrameResources& r);
 // open one): a header (the indirect dispatch's counts and the list's length) and a list with room
 // for every triangle, rounded up to the device's storage-buffer offset alignment.
 VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCount);
+// The ray axes: z alone for a closed mesh; x, y and z for an open one (robustVoxelization).
+uint32_t rayAxisCount(const FrameResources& r);
 
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous);
 void destroyVoxelizePass(const gpu::Context& ctx, VoxelizePass& pass);
