@@ -10,9 +10,9 @@ layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(std430, binding = 0) readonly buffer VertexRadiance { vec4 vertexRadiance[]; };
 layout(std430, binding = 1) readonly buffer WeldIds { uint weldIds[]; };
 layout(std430, binding = 2) writeonly buffer DrawRadiance { vec4 drawRadiance[]; };
-layout(push_constant) uniform Push { uvec4 count; }; // x = draw vertices
+layout(push_constant) uniform Push { ShadeDrawPush push; };
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
-    if (i < count.x) drawRadiance[i] = vertexRadiance[weldIds[i]];
+    if (i < push.count.x) drawRadiance[i] = vertexRadiance[weldIds[i]];
 }

@@ -8,7 +8,7 @@ Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb) {
     auto p = gpu::createComputePipeline(ctx, {"shade.comp", {UB, SB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* RGB = */ rgb}});
     if (!p) return p.error();
     ShadePass pass{*p, {}};
-    auto toDraw = gpu::createComputePipeline(ctx, {"shade_draw.comp", {SB, SB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    auto toDraw = gpu::createComputePipeline(ctx, {"shade_draw.comp", {SB, SB, SB}, sizeof(shader::ShadeDrawPush), {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!toDraw) {
         destroyShadePass(ctx, pass);
         return toDraw.error();
@@ -30,8 +30,8 @@ void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& 
     gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
     if (r.drawVerticesAreWelded) return; // the draw reads vertexRadiance itself
     gpu::computeToComputeBarrier(ctx, cmd);
-    const glm::uvec4 count{r.drawVertexCount, 0, 0, 0};
-    gpu::bindCompute(ctx, cmd, p.toDraw, {&r.vertexRadiance, &r.drawWeldIds, &r.drawRadiance}, &count);
+    const shader::ShadeDrawPush push{{r.drawVertexCount, 0, 0, 0}};
+    gpu::bindCompute(ctx, cmd, p.toDraw, {&r.vertexRadiance, &r.drawWeldIds, &r.drawRadiance}, &push);
     gpu::dispatchThreads(cmd, p.toDraw, {r.drawVertexCount, 1, 1});
 }
 

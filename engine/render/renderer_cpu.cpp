@@ -54,17 +54,16 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     if (!s) return s;
     s = graph.touch(id.vertexRadiance);
     if (!s) return s;
-    // The draw reads the radiance per render vertex, as the GPU path's shade_draw.comp writes it.
-    if (res.drawVerticesAreWelded) {
-        cpuDirty = false;
-        return {};
+    // A mesh with seams: the draw reads the radiance per render vertex, as the GPU path's
+    // shade_draw.comp writes it (otherwise it reads vertexRadiance itself).
+    if (!res.drawVerticesAreWelded) {
+        std::vector<glm::vec4> perDrawVertex(mesh.weldIndex.size());
+        for (size_t i = 0; i < perDrawVertex.size(); ++i) perDrawVertex[i] = packed[mesh.weldIndex[i]];
+        s = gpu::uploadBuffer(ctx, res.drawRadiance, perDrawVertex.data(), perDrawVertex.size() * 16);
+        if (!s) return s;
+        s = graph.touch(id.drawRadiance);
+        if (!s) return s;
     }
-    std::vector<glm::vec4> perDrawVertex(mesh.weldIndex.size());
-    for (size_t i = 0; i < perDrawVertex.size(); ++i) perDrawVertex[i] = packed[mesh.weldIndex[i]];
-    s = gpu::uploadBuffer(ctx, res.drawRadiance, perDrawVertex.data(), perDrawVertex.size() * 16);
-    if (!s) return s;
-    s = graph.touch(id.drawRadiance);
-    if (!s) return s;
     cpuDirty = false;
     return {};
 }

@@ -76,6 +76,11 @@ struct VoxelizePush {
     uvec4 axis;    // x = 0, 1, 2 for rays along x, y, z; y = words per ray; zw unused
 };
 
+// shade_draw: the number of render vertices to give their welded vertex's radiance.
+struct ShadeDrawPush {
+    uvec4 count;   // x = render vertices; yzw unused
+};
+
 // voxelize_columns: the head of one ray axis's part of the rayTriangles buffer; the list of
 // triangles that may cross a ray (one uint each) follows it.
 struct RayTriangleHeader {
@@ -91,6 +96,7 @@ static_assert(sizeof(stepmap::shader::GridCounters) == 16);
 static_assert(sizeof(stepmap::shader::PropagatePush) == 16);
 static_assert(sizeof(stepmap::shader::VoxelizePush) == 16);
 static_assert(sizeof(stepmap::shader::RayTriangleHeader) == 16);
+static_assert(sizeof(stepmap::shader::ShadeDrawPush) == 16);
 #endif
 
 #endif
