@@ -21,6 +21,8 @@ set(STEPMAP_SHADERS
   shade_draw.comp
   draw.vert
   draw.frag
+  draw_vertex_lit.vert
+  draw_vertex_lit.frag
 )
 file(GLOB STEPMAP_SHADER_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shared/*.h ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl)
 

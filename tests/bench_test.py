@@ -4,6 +4,8 @@
   (model, res, dims, fps, frame_ms, one <pass>_ms per pass, dijkstra_ms, ratio = propagate/dijkstra);
   the step map equals the CPU Dijkstra on that grid (w_max_rel_diff); progress lines go to stderr;
 - --deform makes the deform pass run (its column is filled) while static frames run only the readback;
+- draw_lighting says how the draw was lit: per pixel by default, per vertex with --vertex-lighting on
+  (rows named model/vertex-lit); a bad mode exits 2;
 - the second table's kinds of frame skip what did not change: a static frame runs only the
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
@@ -72,6 +74,17 @@ def main():
     r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "2", "--warmup", "1", "--size", "64x48", "--deform", "--json", js])
     rows = json.load(open(js)) if r.returncode == 0 else []
     check("--deform runs the deform pass every full frame", len(rows) == 1 and (rows[0]["deform_ms"] or 0) > 0, r.stderr)
+
+    # --vertex-lighting: the rows say how the draw was lit (pixel by default) and are named for it.
+    check("the default draw is lit per pixel", len(rows) == 1 and rows[0].get("draw_lighting") == "pixel",
+          str(rows[0].get("draw_lighting")) if rows else "no row")
+    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
+                    "--vertex-lighting", "on", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    check("--vertex-lighting on: a sphere/vertex-lit row lit per vertex", len(rows) == 1 and rows[0]["model"] == "sphere/vertex-lit"
+          and rows[0].get("draw_lighting") == "vertex", r.stderr + str(rows))
+    r = run(bench, ["--models", "sphere", "--vertex-lighting", "maybe"])
+    check("--vertex-lighting with a bad mode exits 2", r.returncode == 2 and "expected off, on or auto" in r.stderr, r.stderr)
 
     # --res auto: the table's N for the row's scene kind and method, with the reason in the JSON.
     r = run(bench, ["--models", "sphere", "--res", "auto,8", "--frames", "1", "--warmup", "0", "--size", "64x48", "--json", js])

@@ -11,6 +11,8 @@
 - An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 - --deform/--time render deformed frames (different at two times); their mistakes are one line.
 - Scenes with a .npy density volume and a shell render; --stats shows the density field's memory.
+- --vertex-lighting on lights the vertices, off (the default) the pixels, as --stats says; a bad
+  mode is one line.
 - --res auto picks the N that docs/accuracy/auto_res.json gives for the scene's kind and method, and
   says why; --budget-ms picks the largest N whose printed frame time fits (consistent with the
   times it prints; no speed is asserted); both together take the smaller; bad values are one line.
@@ -167,6 +169,20 @@ def main():
     several = os.path.join(tmp, "multi.png")
     r = run(render, ["--multi", "3", "--res", "12", "--stats", "--out", several])
     check("--multi runs the several-maps pass", r.returncode == 0 and os.path.exists(several) and "multisources" in r.stdout, r.stderr)
+    # --vertex-lighting: on lights the vertices, off (the default) the pixels; --stats says which.
+    r = run(render, ["--vertex-lighting", "sometimes"])
+    check("--vertex-lighting with a bad mode exits 2",
+          r.returncode == 2 and "--vertex-lighting: expected off, on or auto" in r.stderr, r.stderr)
+    lit = {}
+    for mode, says in [("on", "draw lit per vertex"), ("off", "draw lit per pixel"), (None, "draw lit per pixel")]:
+        lit[mode] = os.path.join(tmp, f"lit_{mode}.png")
+        args = ["--res", "12", "--size", "96x96", "--stats", "--out", lit[mode]] + (["--vertex-lighting", mode] if mode else [])
+        r = run(render, args)
+        check(f"--vertex-lighting {mode} renders and --stats says '{says}'",
+              r.returncode == 0 and os.path.exists(lit[mode]) and says in r.stdout, r.stderr + r.stdout)
+    with open(lit["on"], "rb") as a, open(lit["off"], "rb") as b, open(lit[None], "rb") as c:
+        on, off, default = a.read(), b.read(), c.read()
+        check("per-vertex and per-pixel images differ; the default is per pixel", on != off and off == default)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -1,7 +1,9 @@
-// The draw pass culls back faces only where that cannot change the image, and draws the mesh's own
-// triangles in a vertex-cache-friendly order.
+// The draw pass culls back faces only where that cannot change the image, draws the mesh's own
+// triangles in a vertex-cache-friendly order, and lights the vertices instead of the pixels only on
+// a CPU device when the triangles are a few pixels on screen.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <deque>
 #include <random>
 #include <vector>
@@ -113,6 +115,46 @@ TEST(DrawOrder, SameTrianglesAndWindingWithFewerShadedVertices) {
 
 TEST(DrawOrder, EmptyMeshGivesNoIndices) {
     EXPECT_TRUE(passes::drawOrder({}, 0).empty());
+}
+
+TEST(DrawLighting, MedianLongestEdgeOfTheWeldedTriangles) {
+    // Three separate right triangles with legs (1, 1), (2, 0.5) and (3, 3): longest edges sqrt 2,
+    // sqrt 4.25 and sqrt 18.
+    Mesh mesh;
+    const float legs[3][2] = {{1.0f, 1.0f}, {2.0f, 0.5f}, {3.0f, 3.0f}};
+    for (int t = 0; t < 3; ++t) {
+        const glm::vec3 o(10.0f * float(t), 0.0f, 0.0f);
+        mesh.positions.insert(mesh.positions.end(), {o, o + glm::vec3(legs[t][0], 0, 0), o + glm::vec3(0, legs[t][1], 0)});
+        for (uint32_t k = 0; k < 3; ++k) mesh.indices.push_back(uint32_t(3 * t) + k);
+    }
+    auto finished = finalizeMesh(mesh);
+    ASSERT_TRUE(finished) << finished.error().message;
+    EXPECT_FLOAT_EQ(passes::medianLongestEdge(*finished), std::sqrt(4.25f));
+    EXPECT_EQ(passes::medianLongestEdge(Mesh{}), 0.0f);
+}
+
+// The unit box's triangles, 0.01 long, seen from z = 2.2 (1.7 from the box) with a 40 degree
+// field of view: one pixel there is 2 * 1.7 * tan 20 / height = 1.24 / height.
+TEST(DrawLighting, VertexLightingOnlyOnACpuDeviceForTrianglesOfAFewPixels) {
+    const glm::vec3 eye(0.0f, 0.0f, 2.2f);
+    const float pixels600 = 0.01f / (1.2375f / 600.0f); // about 4.8 pixels at 600 rows
+    ASSERT_LT(pixels600, passes::kVertexLightingMaxPixels);
+    EXPECT_TRUE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, eye, 40.0f, 600));
+    EXPECT_FALSE(passes::useVertexLighting(false, 0.01f, kIdentity, kUnitBox, eye, 40.0f, 600)); // a GPU
+    // Twice the rows: about 9.7 pixels.
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, eye, 40.0f, 1200));
+    // The object scaled by 2 (its box reaches z = 1, 1.2 from the eye): 0.02 long, 1.2 away.
+    const glm::mat4 doubled = glm::scale(kIdentity, glm::vec3(2.0f));
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, doubled, kUnitBox, eye, 40.0f, 600));
+    // Half the size: 0.005 long at 1.95 from the eye, about 2.1 pixels.
+    const glm::mat4 halved = glm::scale(kIdentity, glm::vec3(0.5f));
+    EXPECT_TRUE(passes::useVertexLighting(true, 0.01f, halved, kUnitBox, eye, 40.0f, 600));
+    // The camera closer: 0.2 from the box, about 41 pixels.
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, {0.0f, 0.0f, 0.7f}, 40.0f, 600));
+    // Inside the bounds, or nothing to measure.
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, {0.0f, 0.1f, 0.2f}, 40.0f, 600));
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.0f, kIdentity, kUnitBox, eye, 40.0f, 600));
+    EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, eye, 40.0f, 0));
 }
 
 } // namespace

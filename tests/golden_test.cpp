@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "gpu_fixture.h"
+#include "image_compare.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -55,24 +56,11 @@ TEST_P(GoldenImage, MatchesWithinTolerance) {
     ASSERT_EQ(h, 256);
 
     // Compare as 8-bit sRGB, the way the PNG stores it.
-    double sumSquares = 0.0;
-    size_t bad = 0, pixels = size_t(w) * h;
-    for (size_t i = 0; i < pixels; ++i) {
-        bool pixelBad = false;
-        for (int c = 0; c < 3; ++c) {
-            float a = std::round(linearToSrgb(rendered[i * 4 + c]) * 255.0f) / 255.0f;
-            float b = std::round(linearToSrgb(golden[i * 4 + c]) * 255.0f) / 255.0f;
-            float d = a - b;
-            sumSquares += double(d) * d;
-            pixelBad |= std::fabs(d) > 0.05f;
-        }
-        bad += pixelBad ? 1 : 0;
-    }
-    double rmse = std::sqrt(sumSquares / double(pixels * 3));
-    double badShare = double(bad) / double(pixels);
-    EXPECT_LE(rmse, 0.01) << name << ": RMSE " << rmse;
-    EXPECT_LE(badShare, 0.005) << name << ": " << bad << " pixels differ by more than 0.05";
-    RecordProperty("rmse", std::to_string(rmse));
+    ASSERT_EQ(rendered.size(), golden.size());
+    const test::ImageDifference d = test::srgbDifference(rendered, golden);
+    EXPECT_LE(d.rmse, test::kMaxRmse) << name << ": RMSE " << d.rmse;
+    EXPECT_LE(d.badShare, test::kMaxBadShare) << name << ": " << d.badPixels << " pixels differ by more than " << test::kBadPixel;
+    RecordProperty("rmse", std::to_string(d.rmse));
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, GoldenImage, ::testing::ValuesIn(goldenScenes()),

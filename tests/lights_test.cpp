@@ -9,6 +9,7 @@
 
 #include "gpu_fixture.h"
 #include "grid_compare.h"
+#include "image_compare.h"
 #include "reference/reference.h"
 #include "render_both.h"
 #include "passes/light.h"
@@ -289,12 +290,36 @@ TEST_P(GpuLights, MatchTheCpuReference) {
     expectLightsMatchTheCpuReference(ctx(), GetParam(), 1);
 }
 
+// The largest difference between two images of the same size, in half-float steps (the colour
+// target's precision) of the larger value; `differing` counts the values that differ at all.
+double worstHalfFloatSteps(const std::vector<float>& a, const std::vector<float>& b, size_t& differing) {
+    double worst = 0.0;
+    differing = 0;
+    for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+        const double step = std::max(std::fabs(a[i]), std::fabs(b[i])) / 1024.0 + 1e-7;
+        worst = std::max(worst, std::fabs(double(a[i]) - b[i]) / step);
+        differing += a[i] != b[i];
+    }
+    return worst;
+}
+
+// Pixels of an RGBA image other than the background (the first pixel's colour, a corner).
+size_t drawnPixels(const std::vector<float>& rgba) {
+    size_t drawn = 0;
+    for (size_t i = 0; i < rgba.size(); i += 4)
+        drawn += rgba[i] != rgba[0] || rgba[i + 1] != rgba[1] || rgba[i + 2] != rgba[2];
+    return drawn;
+}
+
 // The draw's fragment shader compiled for the scene's lights (their number and types unrolled as
 // specialisation constants) draws what the general loop over the lights draws.
-void expectSpecialisedDrawMatchesGeneral(gpu::Context& ctx, const Scene& scene, bool radianceOnly = false) {
-    auto general = Renderer::create(ctx, scene, RenderOptions{.cpuReference = true, .generalDrawShader = true});
+// `vertexLighting`: RenderOptions::vertexLighting of both (0 per pixel, 1 per vertex).
+void expectSpecialisedDrawMatchesGeneral(gpu::Context& ctx, const Scene& scene, int vertexLighting, bool radianceOnly = false) {
+    SCOPED_TRACE(vertexLighting ? "lit per vertex" : "lit per pixel");
+    auto general = Renderer::create(
+        ctx, scene, RenderOptions{.cpuReference = true, .generalDrawShader = true, .vertexLighting = vertexLighting});
     ASSERT_TRUE(general) << general.error().message;
-    auto specialised = Renderer::create(ctx, scene, RenderOptions{.cpuReference = true});
+    auto specialised = Renderer::create(ctx, scene, RenderOptions{.cpuReference = true, .vertexLighting = vertexLighting});
     ASSERT_TRUE(specialised) << specialised.error().message;
     (*general)->setRadianceOnly(radianceOnly);
     (*specialised)->setRadianceOnly(radianceOnly);
@@ -304,16 +329,9 @@ void expectSpecialisedDrawMatchesGeneral(gpu::Context& ctx, const Scene& scene, 
     ASSERT_TRUE((*general)->readImage(a));
     ASSERT_TRUE((*specialised)->readImage(b));
     ASSERT_EQ(a.size(), b.size());
-    double worst = 0.0;
-    size_t differing = 0, drawn = 0;
-    for (size_t i = 0; i < a.size(); i += 4) // pixels other than the background (the corner's colour)
-        drawn += a[i] != a[0] || a[i + 1] != a[1] || a[i + 2] != a[2];
-    for (size_t i = 0; i < a.size(); ++i) {
-        // One half-float step (the colour target's precision) of either value.
-        const double step = std::max(std::fabs(a[i]), std::fabs(b[i])) / 1024.0 + 1e-7;
-        worst = std::max(worst, std::fabs(double(a[i]) - b[i]) / step);
-        differing += a[i] != b[i];
-    }
+    size_t differing = 0;
+    const double worst = worstHalfFloatSteps(a, b, differing);
+    const size_t drawn = drawnPixels(a);
     EXPECT_GT(drawn, a.size() / 4 / 50); // the object covers more than 2 % of the image
     EXPECT_LE(worst, 1.0) << differing << " of " << a.size() << " values differ, by up to " << worst
                           << " half-float steps";
@@ -326,7 +344,67 @@ TEST_P(GpuLights, SpecialisedDrawShaderMatchesTheGeneralOne) {
     scene.light = c.lights[0];
     scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
     scene.imageSize = {96, 96};
-    expectSpecialisedDrawMatchesGeneral(ctx(), scene);
+    expectSpecialisedDrawMatchesGeneral(ctx(), scene, 0);
+    expectSpecialisedDrawMatchesGeneral(ctx(), scene, 1);
+}
+
+// The image of a frame of `scene` with RenderOptions `options` (CPU reference path: the draw is
+// what differs), and whether the draw lit the vertices.
+struct DrawnImage {
+    std::vector<float> rgba;
+    bool vertexLighting = false;
+};
+Expected<DrawnImage> drawnImage(gpu::Context& ctx, const Scene& scene, RenderOptions options, bool radianceOnly = false) {
+    options.cpuReference = true;
+    auto r = Renderer::create(ctx, scene, options);
+    if (!r) return r.error();
+    (*r)->setRadianceOnly(radianceOnly);
+    if (Status s = (*r)->renderFrame(); !s) return s.error();
+    DrawnImage image;
+    if (Status s = (*r)->readImage(image.rgba); !s) return s.error();
+    image.vertexLighting = (*r)->stats().vertexLighting;
+    return image;
+}
+
+// Lit per vertex (draw_vertex_lit.vert) and per pixel, a finely divided sphere (192 x 96
+// segments) at 192x192, where its triangles are about 2.5 pixels across: the subsurface radiance
+// alone is the per-pixel image to within one half-float step (scaled before or after the
+// interpolation), and with every case's lights and highlights, back-lit rims included, the image
+// is within the golden images' tolerance of the per-pixel one. (On a coarser mesh the two differ
+// more: the torus of 4096 triangles lit from behind is 0.028 apart in RMSE, docs/benchmarks.md.)
+// RenderOptions::vertexLighting -1 chooses per-vertex lighting here on a CPU device.
+TEST_P(GpuLights, VertexLightingOfAFineMeshIsWithinTheGoldenToleranceOfPixelLighting) {
+    const LightCase& c = GetParam();
+    Scene scene = test::makeTestScene(makeSphere(0.5f, 192, 96), 16, defaultScene().material, {0, 0, 1});
+    scene.transform = c.transform;
+    scene.light = c.lights[0];
+    scene.moreLights.assign(c.lights.begin() + 1, c.lights.end());
+    scene.imageSize = {192, 192};
+    const bool cpuDevice = ctx().properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    for (bool radianceOnly : {true, false}) {
+        SCOPED_TRACE(radianceOnly ? "radiance only" : "lit");
+        auto chosen = drawnImage(ctx(), scene, RenderOptions{.vertexLighting = -1}, radianceOnly);
+        auto perVertex = drawnImage(ctx(), scene, RenderOptions{.vertexLighting = 1}, radianceOnly);
+        auto perPixel = drawnImage(ctx(), scene, RenderOptions{}, radianceOnly);
+        ASSERT_TRUE(chosen && perVertex && perPixel);
+        EXPECT_EQ(chosen->vertexLighting, cpuDevice);
+        EXPECT_TRUE(perVertex->vertexLighting);
+        EXPECT_FALSE(perPixel->vertexLighting); // the default
+        EXPECT_EQ(chosen->rgba, cpuDevice ? perVertex->rgba : perPixel->rgba);
+        const std::vector<float>& a = perVertex->rgba;
+        const std::vector<float>& b = perPixel->rgba;
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_GT(drawnPixels(b), b.size() / 4 / 20); // the sphere covers more than 5 % of the image
+        if (radianceOnly) {
+            size_t differing = 0;
+            EXPECT_LE(worstHalfFloatSteps(a, b, differing), 1.0) << differing << " values differ";
+        } else {
+            const test::ImageDifference d = test::srgbDifference(a, b);
+            EXPECT_LE(d.rmse, test::kMaxRmse);
+            EXPECT_LE(d.badShare, test::kMaxBadShare) << d.badPixels << " pixels";
+            EXPECT_NE(a, b); // the highlights are evaluated in different places
+        }
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, GpuLights, ::testing::ValuesIn(kLightCases),
@@ -348,8 +426,52 @@ TEST_F(GpuLightsLive, SpecialisedDrawShaderMatchesTheGeneralOneForEightLightsAnd
                         directional({0.0f, -1.0f, -0.2f}, 0.7f),
                         point({0.0f, -1.5f, 1.5f}, 2.5f)};
     ASSERT_EQ(scene.lights().size(), size_t(STEPMAP_MAX_LIGHTS));
-    expectSpecialisedDrawMatchesGeneral(ctx(), scene);
-    expectSpecialisedDrawMatchesGeneral(ctx(), scene, /*radianceOnly=*/true);
+    for (int vertexLighting : {0, 1}) {
+        expectSpecialisedDrawMatchesGeneral(ctx(), scene, vertexLighting);
+        expectSpecialisedDrawMatchesGeneral(ctx(), scene, vertexLighting, /*radianceOnly=*/true);
+    }
+}
+
+// RenderOptions::vertexLighting -1 follows the triangles' size on screen frame by frame: the
+// torus far away in a small image is lit per vertex (on a CPU device), brought close or drawn
+// large per pixel, and back; 1 forces per-vertex lighting, the default 0 per-pixel, and anything
+// else is refused.
+TEST_F(GpuLightsLive, VertexLightingFollowsTheTrianglesSizeOnScreen) {
+    Scene scene = test::makeTestScene(makeTorus(), 16, defaultScene().material, {0, 0, 1});
+    scene.imageSize = {128, 128};
+    const bool cpuDevice = ctx().properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    auto byDefault = Renderer::create(ctx(), scene, RenderOptions{});
+    ASSERT_TRUE(byDefault) << byDefault.error().message;
+    ASSERT_TRUE((*byDefault)->renderFrame());
+    EXPECT_FALSE((*byDefault)->stats().vertexLighting);
+    auto r = Renderer::create(ctx(), scene, RenderOptions{.vertexLighting = -1});
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_TRUE((*r)->renderFrame());
+    EXPECT_EQ((*r)->stats().vertexLighting, cpuDevice);
+    Camera close = scene.camera;
+    close.position = glm::vec3(0.0f) + glm::normalize(scene.camera.position) * 0.7f; // 0.55 from the torus's box
+    close.target = glm::vec3(0.0f);
+    (*r)->setCamera(close);
+    ASSERT_TRUE((*r)->renderFrame());
+    EXPECT_FALSE((*r)->stats().vertexLighting);
+    (*r)->setCamera(scene.camera);
+    ASSERT_TRUE((*r)->renderFrame());
+    EXPECT_EQ((*r)->stats().vertexLighting, cpuDevice);
+
+    Scene large = scene;
+    large.imageSize = {2048, 2048};
+    auto big = Renderer::create(ctx(), large, RenderOptions{.vertexLighting = -1});
+    ASSERT_TRUE(big) << big.error().message;
+    ASSERT_TRUE((*big)->renderFrame());
+    EXPECT_FALSE((*big)->stats().vertexLighting);
+    auto forced = Renderer::create(ctx(), large, RenderOptions{.vertexLighting = 1});
+    ASSERT_TRUE(forced) << forced.error().message;
+    ASSERT_TRUE((*forced)->renderFrame());
+    EXPECT_TRUE((*forced)->stats().vertexLighting);
+
+    auto bad = Renderer::create(ctx(), scene, RenderOptions{.vertexLighting = 2});
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find("vertexLighting"), std::string::npos) << bad.error().message;
 }
 
 TEST_F(GpuLightsLive, SetLightsEqualsAFreshRenderer) {

@@ -83,6 +83,7 @@ def headless(viewer, render):
     expect_error(viewer, "bad size", ["--size", "10x"], "expected WxH", code=2)
     expect_error(viewer, "bad screenshot extension", ["--screenshot", os.path.join(tmp, "shot.bmp")], "unsupported image format")
     expect_error(viewer, "unknown option", ["--frobnicate"], "unknown option", code=2)
+    expect_error(viewer, "bad --vertex-lighting", ["--headless", "--vertex-lighting", "half"], "expected off, on or auto", code=2)
     nodisplay = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
     expect_error(viewer, "no display", ["--frames", "1"], "cannot open a window", env=nodisplay)
     cases = bad_scene_cases(bad)
@@ -103,6 +104,14 @@ def headless(viewer, render):
         a, b = read_png(os.path.join(tmp, "scene", "frame_0000.png")), read_png(ref)
     check("a scene file renders as stepmap-render renders it", ok and a.shape == b.shape and mean_abs(a, b) < 0.05,
           (rr.stderr + r.stderr) if not ok else f"shapes {a.shape} {b.shape}, mean abs {mean_abs(a, b) if a.shape == b.shape else '-'}")
+
+    # --vertex-lighting on: the same scene lit per vertex, close to the per-pixel frame but not equal.
+    r = run(viewer, [scene, "--headless", "--frames", "1", "--vertex-lighting", "on", "--out", os.path.join(tmp, "vlit")])
+    ok = ok and r.returncode == 0
+    if ok:
+        c = read_png(os.path.join(tmp, "vlit", "frame_0000.png"))
+    check("--vertex-lighting on draws the scene lit per vertex", ok and c.shape == a.shape and 0 < mean_abs(a, c) < 2.0,
+          r.stderr if not ok else f"mean abs {mean_abs(a, c) if c.shape == a.shape else '-'}")
 
     # The moving default scene: N frames, each showing the object, differing only where it is.
     r, imgs = frames(viewer, tmp, "default", ["--frames", "4", "--dt", "0.5"])

@@ -42,6 +42,37 @@ DrawLights drawLightsOf(const shader::DrawParams& params) {
     return lights;
 }
 
+float medianLongestEdge(const Mesh& mesh) {
+    const size_t triangles = mesh.indices.size() / 3;
+    if (triangles == 0) return 0.0f;
+    std::vector<float> longest(triangles);
+    for (size_t t = 0; t < triangles; ++t) {
+        glm::vec3 p[3];
+        for (int k = 0; k < 3; ++k) p[k] = mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+        longest[t] = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+    }
+    std::nth_element(longest.begin(), longest.begin() + triangles / 2, longest.end());
+    return longest[triangles / 2];
+}
+
+bool useVertexLighting(bool cpuDevice, float medianEdge, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye,
+                       float fovYDegrees, int imageHeight) {
+    if (!cpuDevice || !(medianEdge > 0.0f) || imageHeight <= 0) return false;
+    // As in chooseCulling: the distance to the bounds in the object's frame, in world units by the
+    // smallest scale; the edge in world units by the largest, so the estimate errs towards large.
+    const glm::mat3 linear(model);
+    const float scales[3] = {glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])};
+    const float minScale = std::min({scales[0], scales[1], scales[2]});
+    const float maxScale = std::max({scales[0], scales[1], scales[2]});
+    const glm::vec3 eyeObject = glm::vec3(glm::inverse(model) * glm::vec4(eye, 1.0f));
+    const glm::vec3 outside = glm::max(glm::vec3(0.0f), glm::max(bounds.min - eyeObject, eyeObject - bounds.max));
+    const float distance = minScale * glm::length(outside);
+    if (!(distance > 0.0f)) return false;
+    // One pixel at that distance spans 2 d tan(fov / 2) / height world units.
+    const float pixel = 2.0f * distance * std::tan(glm::radians(fovYDegrees) * 0.5f) / float(imageHeight);
+    return medianEdge * maxScale <= kVertexLightingMaxPixels * pixel;
+}
+
 std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount) {
     std::vector<uint32_t> ordered(indices.size());
     if (!indices.empty()) meshopt_optimizeVertexCache(ordered.data(), indices.data(), indices.size(), vertexCount);
@@ -51,16 +82,21 @@ std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t ver
 namespace {
 
 Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass& p, DrawLights lights) {
-    VkShaderModule vs = gpu::createShaderModule(ctx, "draw.vert");
-    VkShaderModule fs = gpu::createShaderModule(ctx, "draw.frag");
+    const char* vsName = lights.perVertex ? "draw_vertex_lit.vert" : "draw.vert";
+    const char* fsName = lights.perVertex ? "draw_vertex_lit.frag" : "draw.frag";
+    VkShaderModule vs = gpu::createShaderModule(ctx, vsName);
+    VkShaderModule fs = gpu::createShaderModule(ctx, fsName);
     const int32_t constants[3] = {lights.count, int32_t(lights.types), lights.shininess};
     const VkSpecializationMapEntry entries[3] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4},
                                                  {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4},
                                                  {STEPMAP_DRAW_SPEC_SHININESS, 8, 4}};
     const VkSpecializationInfo specialization{3, entries, sizeof(constants), constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main", nullptr},
-        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main", &specialization},
+        // The stage that runs draw_lighting.glsl gets the lights' constants.
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main",
+         lights.perVertex ? &specialization : nullptr},
+        {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main",
+         lights.perVertex ? nullptr : &specialization},
     };
     // Position, normal and the subsurface radiance from shade (FrameResources::drawRadiance, vec4s).
     VkVertexInputBindingDescription vb[3] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
@@ -124,7 +160,7 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
     vkDestroyShaderModule(ctx.device, vs, nullptr);
     vkDestroyShaderModule(ctx.device, fs, nullptr);
     if (r != VK_SUCCESS) return makeError(std::string("cannot create the draw pipeline: ") + gpu::resultName(r));
-    std::string name = "draw.vert+draw.frag";
+    std::string name = std::string(vsName) + "+" + fsName;
     if (lights.count >= 0) name += " (" + std::to_string(lights.count) + " lights, types " + std::to_string(lights.types) + ")";
     if (lights.shininess > 0) name += " (shininess " + std::to_string(lights.shininess) + ")";
     gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);

@@ -23,16 +23,22 @@ struct DrawTargets {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
 };
 
-// The lights draw.frag is compiled for (its specialisation constants, draw_shared.h): their
-// number and their types, 2 bits each. lavapipe runs every branch of a fragment shader, masked, so
-// the general shader's loop over a uniform number of lights of any type made the draw about three
-// times slower than one unrolled for the scene's lights. `count` -1 is the general shader.
+// The lights the draw's lighting (draw_lighting.glsl) is compiled for (its specialisation
+// constants, draw_shared.h): their number and their types, 2 bits each. lavapipe runs every branch
+// of a shader, masked, so the general shader's loop over a uniform number of lights of any type
+// made the draw about three times slower than one unrolled for the scene's lights. `count` -1 is
+// the general shader.
 struct DrawLights {
     int32_t count = -1;
     uint32_t types = 0;
     // The material's shininess as a whole-number exponent (STEPMAP_DRAW_SPEC_SHININESS), or 0 for
     // the general pow of the uniform shininess.
     int32_t shininess = 0;
+    // Where the lighting is evaluated: false, at every pixel (draw.vert + draw.frag, from the
+    // interpolated radiance, normal and position); true, at every vertex (draw_vertex_lit.vert +
+    // .frag, the colour interpolated, as the paper draws its per-vertex colours: faster on
+    // lavapipe, softer highlights on a coarse mesh). RenderOptions::vertexLighting.
+    bool perVertex = false;
     bool operator==(const DrawLights&) const = default;
 };
 
@@ -70,6 +76,26 @@ struct DrawCulling {
 // than any point of the near rectangle (so clipping cannot open a view into the inside).
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect);
+
+// The median over the mesh's triangles of their longest edge, in object units (welded rest
+// positions; zero-area triangles count too). 0 for a mesh without triangles.
+float medianLongestEdge(const Mesh& mesh);
+
+// On screen, triangles this many pixels across or smaller are lit per vertex on a CPU device
+// when the renderer chooses (useVertexLighting). The scanned meshes at 800x600 are 4.4-6.7.
+inline constexpr float kVertexLightingMaxPixels = 8.0f;
+
+// The choice of RenderOptions::vertexLighting -1: whether the draw should light the vertices
+// instead of the pixels (DrawLights::perVertex). Only on a CPU device (lavapipe), and only when
+// the mesh's triangles (median longest edge `medianEdge`, object units) appear at most
+// kVertexLightingMaxPixels across where the object is nearest to the eye (the closest point of
+// its object-space `bounds`, turned and scaled by `model`, the largest scale taken) in an image
+// `imageHeight` pixels high with vertical field of view `fovYDegrees`. lavapipe shades pixels in
+// 4x4 blocks, so for a triangle of a few pixels most of the per-pixel lighting falls outside it:
+// lit per vertex, the scanned bunny's draw at 800x600 takes about half the rasterizer's work
+// (docs/benchmarks.md). An eye inside the bounds gets per-pixel lighting.
+bool useVertexLighting(bool cpuDevice, float medianEdge, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye,
+                       float fovYDegrees, int imageHeight);
 
 // The triangles of `indices` (a triangle list over `vertexCount` vertices) in an order that lets the
 // driver's post-transform vertex cache reuse shaded vertices (meshoptimizer's

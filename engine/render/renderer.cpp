@@ -184,6 +184,11 @@ void Renderer::Impl::writeDrawParams() {
     d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
     std::memcpy(drawParams.mapped, &d, sizeof(d));
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
+    drawLights.perVertex = options.vertexLighting >= 0
+                               ? options.vertexLighting == 1
+                               : passes::useVertexLighting(ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU, medianEdge,
+                                                           d.model, meshBounds, scene.camera.position,
+                                                           scene.camera.fovYDegrees, scene.imageSize.y);
     culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                     scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
 }
@@ -285,6 +290,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         return makeError("MSAA samples must be 1, 2, 4 or 8");
     if (options.lightTrianglePairs < -1 || options.lightTrianglePairs > 1)
         return makeError("lightTrianglePairs must be -1 (choose), 0 or 1");
+    if (options.vertexLighting < -1 || options.vertexLighting > 1)
+        return makeError("vertexLighting must be -1 (choose), 0 (per pixel) or 1 (per vertex)");
     if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
         return makeError("the scene has " + std::to_string(scene.lights().size()) + " lights; at most " +
                          std::to_string(STEPMAP_MAX_LIGHTS) + " are supported");
@@ -309,6 +316,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         return makeError("the mesh has no extent: all vertices are at one point");
     m.animated = scene.deform.kind != DeformKind::None;
     m.meshBounds = bounds;
+    m.medianEdge = passes::medianLongestEdge(scene.mesh);
     if (m.animated) {
         auto frame = makeDeformFrame(scene.mesh, scene.deform, scene.resolution, std::max(0, options.deformMarginVoxels));
         if (!frame) return frame.error();
@@ -409,6 +417,7 @@ Status Renderer::renderFrame() {
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;
     stats.bufferBytes = m.bufferBytes;
+    stats.vertexLighting = m.drawLights.perVertex;
     stats.densityBytes = m.res.heterogeneous ? m.scene.material.density.values.size() * 4 : 0;
     stats.stepCostBytes = m.res.heterogeneous ? m.spec.voxelCount() * 4 * m.res.channels : 0;
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});

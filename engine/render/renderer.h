@@ -41,6 +41,13 @@ struct RenderOptions {
     // (passes::useTrianglePairs), 0 takes one triangle a thread, 1 two. Same result either way;
     // the tests run both.
     int lightTrianglePairs = -1;
+    // The draw's lighting: 0 (the default) lights every pixel, 1 every vertex, -1 chooses frame by
+    // frame (passes::useVertexLighting: per vertex on a CPU device when the mesh's triangles are at
+    // most a few pixels on screen, else per pixel). The subsurface radiance is per vertex either
+    // way; lit per vertex, the highlights are interpolated too. That is faster on lavapipe (about
+    // half the rasterizer's work for the scanned meshes at 800x600) and the same image for a
+    // finely divided mesh, but softer highlights and back-lit rims on a coarser one.
+    int vertexLighting = 0;
 };
 
 struct PassTiming {
@@ -66,6 +73,7 @@ struct FrameStats {
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
+    bool vertexLighting = false;    // the draw lit the vertices, not the pixels (RenderOptions::vertexLighting)
     // GPU memory: every buffer of the grid and the mesh (not the deform pass's own, nor images),
     // and within it the density field's samples and the per-voxel step costs, both 0 for a
     // homogeneous medium (16-byte placeholders stand in for them, counted in bufferBytes).

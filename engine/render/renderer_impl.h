@@ -87,7 +87,8 @@ struct Renderer::Impl {
     GridSpec spec;
     Bounds meshBounds;
     passes::DrawCulling culling;
-    passes::DrawLights drawLights; // what the draw's fragment shader is specialised for
+    passes::DrawLights drawLights; // what the draw's shaders are specialised for, and lit per vertex or per pixel
+    float medianEdge = 0.0f;       // passes::medianLongestEdge of the mesh, for the draw's lighting
     passes::LightTypes lightTypes; // what the light pass's accumulate shader is specialised for
     // Two triangles a thread in the light pass (RenderOptions::lightTrianglePairs), and the voxel
     // size that choice was made for.
@@ -110,7 +111,8 @@ struct Renderer::Impl {
     LightFrame lightFrame() const;
     // The host copies of GridParams and the light list (and the several maps' lights), into their buffers.
     void writeGridParams();
-    // DrawParams into its buffer; chooses the draw's light specialisation and face culling.
+    // DrawParams into its buffer; chooses the draw's light specialisation, per-vertex or per-pixel
+    // lighting and face culling.
     void writeDrawParams();
     // Where the voxels of this frame look up the density field: back in the rest pose for a
     // deforming mesh (density_warp.h), as they are for a static one.

@@ -114,6 +114,7 @@ struct Settings {
     MotionSettings motion;
     bool paused = false;
     bool cpuReference = false;
+    int vertexLighting = 0; // RenderOptions::vertexLighting: 0 per pixel, 1 per vertex, -1 chosen
     DebugView debugView = DebugView::None;
     bool radianceOnly = false;
     int sliceAxis = 2;          // step map slice: 0 x, 1 y, 2 z

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
     state.modelCount = int(models.size());
     st.resolution = options.resolution;
     st.cpuReference = options.cpuReference;
+    st.vertexLighting = options.vertexLighting;
     st.vsync = options.vsync;
     Scene start = defaultScene();
     if (sceneFile && startName == "scene") {

@@ -40,6 +40,9 @@ options:
   --size WxH          window or image size in pixels (default 960x640; headless: or the scene's)
   --no-vsync          present without waiting for the display (mailbox or immediate)
   --reference-cpu     start on the CPU reference path (key C toggles it)
+  --vertex-lighting M light the mesh per pixel (off, the default), per vertex (on: faster on
+                      lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
+                      device while the triangles are at most 8 pixels on screen); also in the panel
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
                       actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
                       settings by name: light add point|spot|directional, light remove,
@@ -118,11 +121,15 @@ int parseOptions(int argc, char** argv, Options& o) {
             o.cpuReference = true;
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
-                 a == "--budget-ms") {
+                 a == "--budget-ms" || a == "--vertex-lighting") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
                 o.outDir = v;
+            else if (a == "--vertex-lighting") {
+                if (!cli::parseVertexLighting(v, o.vertexLighting))
+                    return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
+            }
             else if (a == "--screenshot")
                 o.screenshot = v;
             else if (a == "--mesh")

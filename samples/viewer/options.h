@@ -28,6 +28,7 @@ struct Options {
     bool vsync = true;
     bool validation = false;
     bool cpuReference = false;
+    int vertexLighting = 0; // --vertex-lighting (RenderOptions::vertexLighting)
 };
 
 // Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,

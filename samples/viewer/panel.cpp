@@ -39,6 +39,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             ImGui::Text("grid %dx%dx%d", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z);
             ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
+            ImGui::Text("draw lit per %s", st.vertexLighting ? "vertex" : "pixel");
             double total = 0.0;
             for (const PassTiming& p : st.passes) {
                 ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
@@ -230,6 +231,16 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::SameLine();
         ImGui::RadioButton("CPU reference (C)", &path, 1);
         s.cpuReference = path == 1;
+        // RenderOptions::vertexLighting: 0 per pixel, 1 per vertex, -1 chosen by the renderer.
+        int lighting = s.vertexLighting == 1 ? 1 : s.vertexLighting == -1 ? 2 : 0;
+        ImGui::RadioButton("lit per pixel", &lighting, 0);
+        ImGui::SameLine();
+        ImGui::RadioButton("per vertex", &lighting, 1);
+        ImGui::SameLine();
+        ImGui::RadioButton("auto", &lighting, 2);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("per vertex on a CPU device while the triangles are at most 8 pixels on screen");
+        s.vertexLighting = lighting == 1 ? 1 : lighting == 2 ? -1 : 0;
         const auto& choices = propagationChoices();
         int current = 0;
         for (int i = 0; i < int(choices.size()); ++i)

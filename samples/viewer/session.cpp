@@ -17,7 +17,7 @@ bool needsNewRenderer(const Settings& a, const Settings& b) {
     // cluster count or number of lights is a new set of maps.
     bool multi = a.propagation == PropagationMethod::Multi && b.propagation == PropagationMethod::Multi;
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
-           a.cpuReference != b.cpuReference || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
+           a.cpuReference != b.cpuReference || a.vertexLighting != b.vertexLighting || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
            a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) ||
            (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size()));
 }
@@ -100,6 +100,7 @@ Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
     if (!scene) return scene.error();
     RenderOptions options;
     options.cpuReference = state.settings.cpuReference;
+    options.vertexLighting = state.settings.vertexLighting;
     auto choice = stepmap::chooseResolution(ctx_, *scene, options, request, [](const std::string& line) { printLines(line); });
     if (!choice) {
         state.resolutionReason = choice.error().message;
@@ -169,6 +170,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         scene.transform = spunTransform(rest, spinDegrees_);
         RenderOptions options;
         options.cpuReference = s.cpuReference;
+        options.vertexLighting = s.vertexLighting;
         auto renderer = Renderer::create(ctx_, scene, options);
         if (!renderer) return renderer.error();
         renderer_ = std::move(*renderer);

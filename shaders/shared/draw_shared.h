@@ -7,7 +7,8 @@
 
 SHADER_NS_BEGIN
 
-// Specialisation constants of draw.frag: the lights it is compiled for (passes/draw.h DrawLights).
+// Specialisation constants of draw_lighting.glsl (in draw.frag, or draw_vertex_lit.vert when the
+// draw lights the vertices): the lights it is compiled for (passes/draw.h DrawLights).
 // LIGHT_COUNT -1 is the general shader, which loops over DrawParams.lightCount lights of any type.
 #define STEPMAP_DRAW_SPEC_LIGHT_COUNT 0
 // 2 bits per light, light l in bits 2l and 2l + 1: its STEPMAP_LIGHT_* type.

@@ -72,6 +72,11 @@ options:
                     targets) when it has one, else a twist (amplitude 0.8 rad, 0.5 cycles/s); the
                     full frames then advance the time by 1/60 s each, so the deform pass and
                     everything after it run every frame (deform_ms is that pass's GPU time)
+  --vertex-lighting M the draw's lighting: off (every pixel, the default), on (every vertex: about
+                    half the draw's rasterizer work on lavapipe for fine meshes, softer highlights
+                    on coarse ones) or auto (per vertex on a CPU device while the triangles are at
+                    most 8 pixels on screen); rows are named model/vertex-lit or model/auto-lit,
+                    and the JSON's draw_lighting says which the draw used
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
                     moves less than the median on a machine shared with other work
@@ -122,6 +127,7 @@ struct Row {
     int res = 0;
     glm::ivec3 dims{0};
     uint32_t triangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
+    bool vertexLighting = false; // the draw lit the vertices (RenderOptions::vertexLighting)
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
     std::optional<double> passMinMs[kPassCount]; // the fastest full frame's time of each pass
@@ -234,6 +240,7 @@ struct Settings {
     std::string density = "none";
     int multi = 0; // --multi: 0 when not given
     bool rgbTogether = false;
+    int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -278,13 +285,15 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     Row row;
     row.deform = deformKindName(scene.deform.kind);
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
-                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "");
+                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "") +
+                (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "");
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
     auto t0 = std::chrono::steady_clock::now();
     RenderOptions options;
     options.propagateRgbTogether = set.rgbTogether;
+    options.vertexLighting = set.vertexLighting;
     auto created = Renderer::create(ctx, scene, options);
     if (!created) return makeError(model.name + " N=" + std::to_string(res) + ": " + created.error().message);
     row.setupMs = msSince(t0);
@@ -357,6 +366,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.sources = st.sourceVoxels;
     row.rounds = st.propagationRounds;
     row.submits = st.submits;
+    row.vertexLighting = st.vertexLighting;
     row.frameMs = median(frameMs);
     row.frameMin = *std::min_element(frameMs.begin(), frameMs.end());
     row.frameMax = *std::max_element(frameMs.begin(), frameMs.end());
@@ -508,6 +518,7 @@ nlohmann::json toJson(const Row& r) {
         {"ratio", opt(r.ratio)},
         {"propagation_rounds", r.rounds},
         {"submits", r.submits},
+        {"draw_lighting", r.vertexLighting ? "vertex" : "pixel"},
         {"w_max_rel_diff",
          std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
     };
@@ -572,7 +583,7 @@ int main(int argc, char** argv) {
             set.rgbTogether = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
-                   a == "--scene" || a == "--budget-ms" || a == "--multi") {
+                   a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -615,6 +626,9 @@ int main(int argc, char** argv) {
             } else if (a == "--cutoff") {
                 if (!cli::parseFloat(v, set.cutoff) || !(set.cutoff >= 0.0f && set.cutoff < 1.0f))
                     return fail("--cutoff " + v + ": must be a number in [0, 1)");
+            } else if (a == "--vertex-lighting") {
+                if (!cli::parseVertexLighting(v, set.vertexLighting))
+                    return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");

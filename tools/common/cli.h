@@ -43,4 +43,15 @@ inline bool parseSize(const std::string& s, int& width, int& height) {
     return true;
 }
 
+// --vertex-lighting: "off" (every pixel lit, the default) -> 0, "on" (every vertex) -> 1, "auto"
+// (per vertex on a CPU device when the triangles are a few pixels on screen) -> -1, the values
+// of RenderOptions::vertexLighting. False for anything else; `out` is then unchanged.
+inline bool parseVertexLighting(const std::string& s, int& out) {
+    if (s == "off") out = 0;
+    else if (s == "on") out = 1;
+    else if (s == "auto") out = -1;
+    else return false;
+    return true;
+}
+
 } // namespace stepmap::cli

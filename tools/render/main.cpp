@@ -42,6 +42,9 @@ options:
   --size WxH          image size in pixels (default 256x256, or the scene's)
   --cutoff X          stop propagating where exp(-w) < X (default 1/1024; 0 = off, exact everywhere)
   --msaa N            multisampling: 1, 2, 4 or 8 samples (default 1)
+  --vertex-lighting M draw lighting: off (every pixel, the default), on (every vertex: faster on
+                      lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
+                      device while the triangles are at most 8 pixels on screen)
   --time T            seconds into the deformation (default 0, or the scene's "time")
   --deform KIND       deform the mesh: none, twist, bend, breathe, or animation (the glTF file's own
                       skins and morph targets, all its animations at once); overrides the scene's
@@ -88,6 +91,7 @@ void printStats(const stepmap::Renderer& r) {
                 s.weldedVertices, s.degenerateTriangles, s.boundaryEdges);
     if (r.animated()) std::printf("deformation at t = %.4g s (one loop takes %.4g s)\n", s.time, r.period());
     std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
+    std::printf("draw lit per %s\n", s.vertexLighting ? "vertex (the triangles are a few pixels on screen)" : "pixel");
     auto kib = [](uint64_t bytes) { return double(bytes) / 1024.0; };
     if (s.densityBytes == 0)
         std::printf("memory %.1f KiB in buffers; homogeneous medium: no density field, no per-voxel step cost\n", kib(s.bufferBytes));
@@ -109,7 +113,7 @@ int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
-    int msaa = 1, width = -1, height = -1;
+    int msaa = 1, width = -1, height = -1, vertexLighting = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
     float cutoff = -1.0f;
@@ -132,7 +136,7 @@ int main(int argc, char** argv) {
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
-                   a == "--multi") {
+                   a == "--multi" || a == "--vertex-lighting") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -179,6 +183,9 @@ int main(int argc, char** argv) {
                 if (stepmap::Status ok = stepmap::cli::parseResolutionValue(v, resRequest); !ok) return fail(ok.error().message);
             } else if (a == "--budget-ms") {
                 if (stepmap::Status ok = stepmap::cli::parseBudgetValue(v, resRequest); !ok) return fail(ok.error().message);
+            } else if (a == "--vertex-lighting") {
+                if (!stepmap::cli::parseVertexLighting(v, vertexLighting))
+                    return usageError("--vertex-lighting: expected off, on or auto, got \"" + std::string(v) + "\"");
             } else if (a == "--msaa") {
                 if (!stepmap::cli::parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
             } else if (a == "--cutoff") {
@@ -270,6 +277,7 @@ int main(int argc, char** argv) {
     stepmap::RenderOptions ropt;
     ropt.cpuReference = cpu;
     ropt.msaaSamples = msaa;
+    ropt.vertexLighting = vertexLighting;
     if (resRequest.chooses()) {
         auto choice = stepmap::chooseResolution(**ctx, scene, ropt, resRequest, [](const std::string& line) {
             std::fprintf(stderr, "stepmap-render: %s\n", line.c_str());
