@@ -45,8 +45,9 @@ struct RenderOptions {
     // frame (passes::useVertexLighting: per vertex on a CPU device when the mesh's triangles are at
     // most a few pixels on screen, else per pixel). The subsurface radiance is per vertex either
     // way; lit per vertex, the highlights are interpolated too. That is faster on lavapipe (about
-    // half the rasterizer's work for the scanned meshes at 800x600) and the same image for a
-    // finely divided mesh, but softer highlights and back-lit rims on a coarser one.
+    // half the rasterizer's work for the scanned meshes at 800x600) and, for a finely divided
+    // mesh, within the golden images' tolerance of per-pixel lighting; a coarser mesh gets softer
+    // highlights and back-lit rims.
     int vertexLighting = 0;
 };
 
