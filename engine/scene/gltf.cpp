@@ -285,6 +285,45 @@ class GltfReader {
     bool allHaveNormals_ = true;
 };
 
+uint32_t littleEndian32(const unsigned char* p) {
+    return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+// The .glb container's header and chunk headers against the file's size, before tinygltf reads
+// it: tinygltf says only "Invalid glTF binary." for a cut-off file, and it copies a chunk of the
+// length its header gives without checking that the file holds that much (a heap overflow found
+// by fuzzing). A file that is not a binary glTF at all is left to tinygltf's own message.
+Status checkGlbChunks(const std::filesystem::path& path, const std::string& file) {
+    std::error_code ec;
+    const uint64_t size = std::filesystem::file_size(path, ec);
+    std::ifstream in(path, std::ios::binary);
+    unsigned char header[12] = {};
+    in.read(reinterpret_cast<char*>(header), sizeof header);
+    if (ec || in.gcount() != 12 || std::memcmp(header, "glTF", 4) != 0) return {};
+    const uint64_t declared = littleEndian32(header + 8);
+    if (declared > size)
+        return makeError(file + ": truncated: the .glb header says " + std::to_string(declared) + " bytes, the file has " +
+                         std::to_string(size));
+    // Chunks (length, type, data) follow the header and must end within the declared length.
+    uint64_t at = 12;
+    for (int chunk = 0; at + 8 <= declared; ++chunk) {
+        unsigned char chunkHeader[8] = {};
+        in.seekg(std::streamoff(at));
+        in.read(reinterpret_cast<char*>(chunkHeader), sizeof chunkHeader);
+        if (in.gcount() != 8) break;
+        const uint64_t length = littleEndian32(chunkHeader);
+        std::string type; // "JSON", "BIN"; other bytes shown as '?'
+        for (int k = 4; k < 8 && chunkHeader[k] != 0; ++k)
+            type += std::isprint(chunkHeader[k]) ? char(chunkHeader[k]) : '?';
+        if (at + 8 + length > declared)
+            return makeError(file + ": truncated: .glb chunk " + std::to_string(chunk) + " (" + (type.empty() ? "?" : type) +
+                             ") of " + std::to_string(length) + " bytes at byte " + std::to_string(at + 8) +
+                             " runs past the " + std::to_string(declared) + " bytes the header gives");
+        at += 8 + length;
+    }
+    return {};
+}
+
 } // namespace
 
 Expected<Mesh> loadGltf(const std::filesystem::path& path) {
@@ -302,18 +341,7 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
                          "\" (expected .glb or .gltf)");
 
     if (ext == ".glb") {
-        // tinygltf says only "Invalid glTF binary." for a cut-off file; say what is wrong.
-        std::ifstream in(path, std::ios::binary);
-        unsigned char header[12] = {};
-        in.read(reinterpret_cast<char*>(header), sizeof header);
-        const uint64_t size = std::filesystem::file_size(path, ec);
-        if (in.gcount() == 12 && std::memcmp(header, "glTF", 4) == 0 && !ec) {
-            const uint64_t declared = uint64_t(header[8]) | uint64_t(header[9]) << 8 |
-                                      uint64_t(header[10]) << 16 | uint64_t(header[11]) << 24;
-            if (declared > size)
-                return makeError(file + ": truncated: the .glb header says " + std::to_string(declared) +
-                                 " bytes, the file has " + std::to_string(size));
-        }
+        if (Status s = checkGlbChunks(path, file); !s) return s.error();
     }
 
     tinygltf::Model model;
