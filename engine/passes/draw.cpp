@@ -11,19 +11,28 @@
 
 namespace stepmap::passes {
 
+namespace {
+
+// The eye's distance to the object-space `bounds`, measured in the object's frame (a box turned
+// by the model matrix is not inflated into its world-axis box) and brought back to world units by
+// the smallest scale of the model (its linear part is rotation times scale: orthogonal columns).
+// 0 when the eye is inside the bounds.
+float eyeDistanceToBounds(const glm::mat4& model, const Bounds& bounds, glm::vec3 eye) {
+    const glm::mat3 linear(model);
+    const float minScale = std::min({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+    const glm::vec3 eyeObject = glm::vec3(glm::inverse(model) * glm::vec4(eye, 1.0f));
+    const glm::vec3 outside = glm::max(glm::vec3(0.0f), glm::max(bounds.min - eyeObject, eyeObject - bounds.max));
+    return minScale * glm::length(outside);
+}
+
+} // namespace
+
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect) {
     DrawCulling c;
     c.mirrored = glm::determinant(glm::mat3(model)) < 0.0f;
     if (!outwardClosed) return c;
-    // The eye's distance to the bounds, measured in the object's frame (a box turned by the model
-    // matrix is not inflated into its world-axis box) and brought back to world units by the
-    // smallest scale of the model (its linear part is rotation times scale: orthogonal columns).
-    const glm::mat3 linear(model);
-    const float minScale = std::min({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-    const glm::vec3 eyeObject = glm::vec3(glm::inverse(model) * glm::vec4(eye, 1.0f));
-    const glm::vec3 outside = glm::max(glm::vec3(0.0f), glm::max(bounds.min - eyeObject, eyeObject - bounds.max));
-    float distance = minScale * glm::length(outside);
+    const float distance = eyeDistanceToBounds(model, bounds, eye);
     // The near rectangle's corners are the points of the clipped-away region farthest from the eye.
     float t = std::tan(glm::radians(fovYDegrees) * 0.5f);
     float nearReach = nearPlane * std::sqrt(1.0f + t * t * (1.0f + aspect * aspect));
@@ -58,16 +67,12 @@ float medianLongestEdge(const Mesh& mesh) {
 bool useVertexLighting(bool cpuDevice, float medianEdge, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye,
                        float fovYDegrees, int imageHeight) {
     if (!cpuDevice || !(medianEdge > 0.0f) || imageHeight <= 0) return false;
-    // As in chooseCulling: the distance to the bounds in the object's frame, in world units by the
-    // smallest scale; the edge in world units by the largest, so the estimate errs towards large.
-    const glm::mat3 linear(model);
-    const float scales[3] = {glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])};
-    const float minScale = std::min({scales[0], scales[1], scales[2]});
-    const float maxScale = std::max({scales[0], scales[1], scales[2]});
-    const glm::vec3 eyeObject = glm::vec3(glm::inverse(model) * glm::vec4(eye, 1.0f));
-    const glm::vec3 outside = glm::max(glm::vec3(0.0f), glm::max(bounds.min - eyeObject, eyeObject - bounds.max));
-    const float distance = minScale * glm::length(outside);
+    // The distance errs towards near, and the edge, in world units by the model's largest scale,
+    // towards long: the estimate errs towards large triangles.
+    const float distance = eyeDistanceToBounds(model, bounds, eye);
     if (!(distance > 0.0f)) return false;
+    const glm::mat3 linear(model);
+    const float maxScale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
     // One pixel at that distance spans 2 d tan(fov / 2) / height world units.
     const float pixel = 2.0f * distance * std::tan(glm::radians(fovYDegrees) * 0.5f) / float(imageHeight);
     return medianEdge * maxScale <= kVertexLightingMaxPixels * pixel;
