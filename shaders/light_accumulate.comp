@@ -4,7 +4,9 @@
 // lights, light_shared.h) and s(t), as 64-bit fixed point, so the sums do not depend on thread
 // order. The candidate voxels come from the surface bit masks (one word per (x, y) column), so
 // only surface voxels are tested: for triangles whose reach fits 4x4x4 voxels (nearly all of a
-// fine mesh) as one 64-bit candidate mask, else column by column. Two neighbouring triangles
+// fine mesh) as one 64-bit candidate mask, else column by column. In such a box, bit masks built
+// from the triangle's bounds accept the voxels whose box covers the triangle's extent on two axes
+// (boxMasks), and the other slab tests run only for the rest. Two neighbouring triangles
 // whose reach fits one such box together are tested against it in one pass and add their sums
 // to each voxel with one pair of atomics.
 #extension GL_GOOGLE_include_directive : require
@@ -127,6 +129,45 @@ void candidateMasks(ivec3 v0, ivec3 span, out uint lo, out uint hi) {
         }
 }
 
+// Masks over a 4x4x4 box from one bit per position d = 0..3 along one axis (the layout of
+// candidateMasks: bit dz + 4 dx + 16 dy, dy 0-1 in the low word, 2-3 in the high).
+uint spreadZ(uint m) { return m * 0x11111111u; }
+uint spreadX(uint m) {
+    uint s = (m & 1u) * 0xFu | (m & 2u) * 0x78u | (m & 4u) * 0x3C0u | (m & 8u) * 0x1E00u;
+    return s | (s << 16u);
+}
+uint spreadYLo(uint m) { return (m & 1u) * 0xFFFFu | (m & 2u) * 0x7FFF8000u; }
+uint spreadYHi(uint m) { return spreadYLo(m >> 2u); }
+
+// Which voxels of the 4x4x4 box at v0 slabsContain (geometry.h) decides from the triangle's
+// bounds alone: `accept` where the voxel's box reaches the bounds on every axis and covers the
+// triangle's extent on two, `test` where it reaches them but the eleven other tests decide.
+// The comparisons are slabsContain's, per axis, for the box's four positions along it.
+struct BoxMasks {
+    uint acceptLo, acceptHi, testLo, testHi;
+};
+
+BoxMasks boxMasks(TriangleSlabs s, ivec3 v0) {
+    uvec3 bounds = uvec3(0u), covers = uvec3(0u);
+    for (int d = 0; d < 4; ++d) {
+        vec3 p = voxelCentre(v0 + ivec3(d), grid);
+        bounds |= (uvec3(not(lessThan(p, s.lo))) & uvec3(not(greaterThan(p, s.hi)))) << uint(d);
+        covers |= uvec3(slabCovers(s, p)) << uint(d);
+    }
+    uint bx = spreadX(bounds.x), bz = spreadZ(bounds.z);
+    uint cx = spreadX(covers.x), cz = spreadZ(covers.z);
+    uint cyLo = spreadYLo(covers.y), cyHi = spreadYHi(covers.y);
+    uint reachLo = bx & bz & spreadYLo(bounds.y), reachHi = bx & bz & spreadYHi(bounds.y);
+    uint twoLo = (cx & cz) | (cx & cyLo) | (cz & cyLo);
+    uint twoHi = (cx & cz) | (cx & cyHi) | (cz & cyHi);
+    BoxMasks m;
+    m.acceptLo = reachLo & twoLo;
+    m.acceptHi = reachHi & twoHi;
+    m.testLo = reachLo & ~twoLo;
+    m.testHi = reachHi & ~twoHi;
+    return m;
+}
+
 void addToVoxel(uint v, uint64_t lambertFixed, uint64_t areaFixed) {
     if (lambertFixed != 0ul) atomicAdd(accum[2u * v], lambertFixed);
     atomicAdd(accum[2u * v + 1u], areaFixed);
@@ -177,16 +218,20 @@ void accumulateOneTriangle() {
     if (any(lessThan(span, ivec3(1)))) return;
     TriangleSlabs slabs = setupTriangleSlabs(A.a, A.b, A.c, vec3(grid.origin.w));
     if (fitsBox(span)) {
-        // Flat loops over set bits (slab tests, then the atomics of the hits) keep the SIMD
-        // lanes of a CPU driver together better than nested loops over columns and words.
+        // Flat loops over set bits (slab tests of the candidates the masks leave undecided,
+        // then the atomics of the hits) keep the SIMD lanes of a CPU driver together better than
+        // nested loops over columns and words.
         uint lo, hi;
         candidateMasks(v0, span, lo, hi);
-        uint hitLo = 0u, hitHi = 0u;
+        BoxMasks m = boxMasks(slabs, v0);
+        uint hitLo = lo & m.acceptLo, hitHi = hi & m.acceptHi;
+        lo &= m.testLo;
+        hi &= m.testHi;
         while ((lo | hi) != 0u) {
             bool inLo;
             int bit;
             ivec3 p = takeCandidate(v0, lo, hi, inLo, bit);
-            if (!slabsContain(slabs, voxelCentre(p, grid))) continue;
+            if (!slabAxesContain(slabs, voxelCentre(p, grid))) continue;
             if (inLo) hitLo |= 1u << uint(bit);
             else hitHi |= 1u << uint(bit);
         }
@@ -230,18 +275,24 @@ void accumulateTrianglePair() {
         ivec3 v1 = together ? v1U : (r == 0 ? v1A : v1B);
         uint candLo = 0u, candHi = 0u;
         if (useA || useB) candidateMasks(v0, v1 - v0 + 1, candLo, candHi);
-        uint hitALo = 0u, hitAHi = 0u, hitBLo = 0u, hitBHi = 0u;
-        while ((candLo | candHi) != 0u) {
+        // Accepted from the bounds alone, or to be tested (boxMasks), per triangle.
+        BoxMasks mA = boxMasks(slabsA, v0), mB = boxMasks(slabsB, v0);
+        uint hitALo = useA ? candLo & mA.acceptLo : 0u, hitAHi = useA ? candHi & mA.acceptHi : 0u;
+        uint hitBLo = useB ? candLo & mB.acceptLo : 0u, hitBHi = useB ? candHi & mB.acceptHi : 0u;
+        uint testALo = useA ? candLo & mA.testLo : 0u, testAHi = useA ? candHi & mA.testHi : 0u;
+        uint testBLo = useB ? candLo & mB.testLo : 0u, testBHi = useB ? candHi & mB.testHi : 0u;
+        uint testLo = testALo | testBLo, testHi = testAHi | testBHi;
+        while ((testLo | testHi) != 0u) {
             bool inLo;
             int bit;
-            ivec3 p = takeCandidate(v0, candLo, candHi, inLo, bit);
+            ivec3 p = takeCandidate(v0, testLo, testHi, inLo, bit);
             vec3 centre = voxelCentre(p, grid);
             uint one = 1u << uint(bit);
-            if (useA && slabsContain(slabsA, centre)) {
+            if (((inLo ? testALo : testAHi) & one) != 0u && slabAxesContain(slabsA, centre)) {
                 if (inLo) hitALo |= one;
                 else hitAHi |= one;
             }
-            if (useB && slabsContain(slabsB, centre)) {
+            if (((inLo ? testBLo : testBHi) & one) != 0u && slabAxesContain(slabsB, centre)) {
                 if (inLo) hitBLo |= one;
                 else hitBHi |= one;
             }

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "core/grid.h"
+#include "geometry.h"
 #include "reference/reference.h"
 
 namespace stepmap::reference {
@@ -415,6 +416,60 @@ TEST(ReferenceLight, TriangleReachesVoxelsWithinTheGrownBox) {
                 EXPECT_EQ(g.lambertSum[v], reached ? 800.0 : 0.0);
                 EXPECT_EQ(g.a[v], reached ? float(-std::log(0.5)) : kInf);
             }
+}
+
+// The exact triangle / box overlap in double (separating axis theorem over the 13 axes): the
+// smallest gap between the box's and the triangle's projections, > 0 where they overlap.
+double overlapMargin(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec3 centre, double h) {
+    const glm::dvec3 e[3] = {b - a, c - b, a - c};
+    std::vector<glm::dvec3> axes = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, glm::cross(e[0], e[1])};
+    for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 3; ++i) axes.push_back(glm::cross(glm::dvec3(i == 0, i == 1, i == 2), e[k]));
+    double margin = std::numeric_limits<double>::infinity();
+    for (glm::dvec3 axis : axes) {
+        double length = glm::length(axis);
+        if (length < 1e-12) continue;
+        axis /= length;
+        double pa = glm::dot(axis, a), pb = glm::dot(axis, b), pc = glm::dot(axis, c), p = glm::dot(axis, centre);
+        double r = h * (std::fabs(axis.x) + std::fabs(axis.y) + std::fabs(axis.z));
+        margin = std::min({margin, p + r - std::min({pa, pb, pc}), std::max({pa, pb, pc}) - (p - r)});
+    }
+    return margin;
+}
+
+// The light pass's touch test (geometry.h slabsContain: the bounds, the two-axes cover rule the
+// GPU takes from bit masks, the other eleven slabs) against the exact overlap, for small
+// triangles around voxels of a grid away from the origin, wherever the exact margin is clear of
+// rounding. Both outcomes and the cover rule must occur.
+TEST(ReferenceLight, TouchTestAgreesWithTheExactOverlap) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    const float h = 0.03125f;
+    const glm::vec3 origin(-1.7f, 0.3f, 2.9f);
+    int touching = 0, separate = 0, byCover = 0, checked = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        glm::vec3 centre = origin + (glm::vec3(5.0f) + glm::floor(glm::vec3(unit(rng), unit(rng), unit(rng)) * 4.0f) + 0.5f) * h;
+        float size = h * (0.05f + 1.5f * unit(rng) * unit(rng));
+        glm::vec3 base = centre + (glm::vec3(unit(rng), unit(rng), unit(rng)) * 4.0f - 2.0f) * h;
+        glm::vec3 a = base + (glm::vec3(unit(rng), unit(rng), unit(rng)) - 0.5f) * size;
+        glm::vec3 b = base + (glm::vec3(unit(rng), unit(rng), unit(rng)) - 0.5f) * size;
+        glm::vec3 c = base + (glm::vec3(unit(rng), unit(rng), unit(rng)) - 0.5f) * size;
+        shader::TriangleSlabs slabs = shader::setupTriangleSlabs(a, b, c, glm::vec3(h));
+        double margin = overlapMargin(a, b, c, centre, h);
+        if (std::fabs(margin) < 1e-5 * h) continue;
+        ++checked;
+        bool touches = shader::slabsContain(slabs, centre);
+        ASSERT_EQ(touches, margin > 0.0) << "trial " << trial << ", exact margin " << margin;
+        (touches ? touching : separate) += 1;
+        glm::bvec3 covers = shader::slabCovers(slabs, centre);
+        if (touches && int(covers.x) + int(covers.y) + int(covers.z) >= 2 && !shader::slabAxesContain(slabs, centre))
+            ADD_FAILURE() << "trial " << trial << ": covered on two axes but separated by an edge or normal axis";
+        if (touches && int(covers.x) + int(covers.y) + int(covers.z) >= 2) ++byCover;
+    }
+    EXPECT_GT(checked, 19000);
+    EXPECT_GT(touching, 2000);
+    EXPECT_GT(separate, 2000);
+    EXPECT_GT(byCover, 1000);
 }
 
 TEST(ReferenceLight, SphereBrightnessFollowsTheNormal) {

@@ -13,7 +13,10 @@ using glm::bvec2;
 using glm::bvec3;
 using glm::bvec4;
 using glm::greaterThan;
+using glm::greaterThanEqual;
 using glm::lessThan;
+using glm::lessThanEqual;
+using glm::notEqual;
 } // namespace stepmap::shader
 #endif
 
@@ -115,6 +118,7 @@ SHADER_INLINE float facingPrecise(vec3 lightDir, vec3 n) {
 // ez x e = (-e.y, e.x, 0), written out so no multiplication by zero is done.
 struct TriangleSlabs {
     vec3 lo, hi;                  // the triangle's bounds grown by halfSize
+    vec3 coverLo, coverHi;        // its upper bounds - halfSize, its lower bounds + halfSize
     vec3 normal;
     vec2 normalSlab;
     vec3 e0, e1, e2;              // edges b - a, c - b, a - c
@@ -141,6 +145,10 @@ SHADER_INLINE TriangleSlabs setupTriangleSlabs(vec3 a, vec3 b, vec3 c, vec3 h) {
     PRECISE vec3 hi = max(a, max(b, c)) + h;
     s.lo = lo;
     s.hi = hi;
+    PRECISE vec3 coverLo = max(a, max(b, c)) - h;
+    PRECISE vec3 coverHi = min(a, min(b, c)) + h;
+    s.coverLo = coverLo;
+    s.coverHi = coverHi;
     PRECISE vec3 e0 = b - a;
     PRECISE vec3 e1 = c - b;
     PRECISE vec3 e2 = a - c;
@@ -176,15 +184,41 @@ SHADER_INLINE TriangleSlabs setupTriangleSlabs(vec3 a, vec3 b, vec3 c, vec3 h) {
     return s;
 }
 
-// Does the box of the set-up half-size centred at `centre` touch the triangle?
-SHADER_INLINE bool slabsContain(TriangleSlabs s, vec3 p) {
-    // Every test is evaluated and combined without branches: one SIMD pass on a CPU driver
-    // instead of a chain of short-circuit jumps (the same predicate as a chain of &&).
+// Does the box centred at p reach the triangle's bounds on each axis (the first test of the
+// separating axis theorem)?
+SHADER_INLINE bool slabBoundsContain(TriangleSlabs s, vec3 p) {
+    return all(bvec2(!any(lessThan(p, s.lo)), !any(greaterThan(p, s.hi))));
+}
+
+// On which axes does the box centred at p cover the triangle's whole extent (p - h <= min and
+// max <= p + h)?
+SHADER_INLINE bvec3 slabCovers(TriangleSlabs s, vec3 p) {
+    uvec3 covers = uvec3(greaterThanEqual(p, s.coverLo)) & uvec3(lessThanEqual(p, s.coverHi));
+    return notEqual(covers, uvec3(0u));
+}
+
+// The separating axis theorem's other eleven tests: the triangle's normal and the nine edge
+// cross products. Every test is evaluated and combined without branches: one SIMD pass on a CPU
+// driver instead of a chain of short-circuit jumps (the same predicate as a chain of &&).
+SHADER_INLINE bool slabAxesContain(TriangleSlabs s, vec3 p) {
     PRECISE float dn = (s.normal.x * p.x + s.normal.y * p.y) + s.normal.z * p.z;
-    bvec4 a = bvec4(!any(lessThan(p, s.lo)), !any(greaterThan(p, s.hi)), inSlab(dn, s.normalSlab), inSlab(onX(s.e0, p), s.x0));
-    bvec4 b = bvec4(inSlab(onX(s.e1, p), s.x1), inSlab(onX(s.e2, p), s.x2), inSlab(onY(s.e0, p), s.y0), inSlab(onY(s.e1, p), s.y1));
-    bvec4 c = bvec4(inSlab(onY(s.e2, p), s.y2), inSlab(onZ(s.e0, p), s.z0), inSlab(onZ(s.e1, p), s.z1), inSlab(onZ(s.e2, p), s.z2));
+    bvec4 a = bvec4(inSlab(dn, s.normalSlab), inSlab(onX(s.e0, p), s.x0), inSlab(onX(s.e1, p), s.x1), inSlab(onX(s.e2, p), s.x2));
+    bvec4 b = bvec4(inSlab(onY(s.e0, p), s.y0), inSlab(onY(s.e1, p), s.y1), inSlab(onY(s.e2, p), s.y2), inSlab(onZ(s.e0, p), s.z0));
+    bvec2 c = bvec2(inSlab(onZ(s.e1, p), s.z1), inSlab(onZ(s.e2, p), s.z2));
     return all(bvec3(all(a), all(b), all(c)));
+}
+
+// Does the box of the set-up half-size centred at p touch the triangle? It must reach the
+// triangle's bounds on every axis. If it also covers the triangle's whole extent on two axes, it
+// touches: the triangle's points span an interval of the third axis that meets the box's, and
+// all of them lie inside the box on the other two. Else the other eleven tests decide. The light
+// pass takes the first two rules from bit masks, for a whole box of voxels at once
+// (light_accumulate.comp), and runs the eleven tests only where they decide; this function
+// states the whole predicate once, for it and for the CPU reference.
+SHADER_INLINE bool slabsContain(TriangleSlabs s, vec3 p) {
+    bvec3 covers = slabCovers(s, p);
+    bool coversTwo = int(covers.x) + int(covers.y) + int(covers.z) >= 2;
+    return all(bvec2(slabBoundsContain(s, p), any(bvec2(coversTwo, slabAxesContain(s, p)))));
 }
 
 // Does triangle (a, b, c) touch the closed box centre +- halfSize?
