@@ -55,6 +55,12 @@ def main():
               row["dijkstra_ms"] > 0 and abs(row["ratio"] - row["propagate_ms"] / row["dijkstra_ms"]) <= 1e-6 * row["ratio"],
               f'{row["ratio"]} vs {row["propagate_ms"]} / {row["dijkstra_ms"]}')
         check(f"{name}: fps = 1000 / frame_ms", abs(row["fps"] * row["frame_ms"] - 1000.0) < 1e-3, f'{row["fps"]} {row["frame_ms"]}')
+        # frame_ms from untimed frames; timed_frame_ms from the frames between them that time
+        # their passes: each of those frames holds each of its passes, so their medians do too.
+        timed, outside = row.get("timed_frame_ms", "missing"), row.get("outside_passes_ms")
+        longest = max(row[p + "_ms"] or 0 for p in PASSES)
+        check(f"{name}: timed_frame_ms holds every pass", isinstance(timed, float) and outside is not None and
+              0 < longest <= timed, f"timed {timed}, longest pass {longest}, outside {outside}")
         for p in PASSES:
             med, low = row[p + "_ms"], row.get(p + "_ms_min", "missing")
             check(f"{name}: {p}_ms_min is the fastest frame, at most the median",

@@ -99,6 +99,61 @@ INSTANTIATE_TEST_SUITE_P(
                                    {"draw"}}),
     [](const ::testing::TestParamInfo<MaterialCase>& param) { return std::string(param.param.name); });
 
+// A device without timestamp queries (some drivers lack them) renders the same frame; its passes
+// run and report 0 ms. The bench crashed here once, indexing pass times that were never read.
+TEST_F(RendererLive, ADeviceWithoutTimestampsDrawsTheSameFrameWithNoPassTimes) {
+    Scene s = scene(defaultScene().material);
+    auto timed = Renderer::create(ctx(), s, {});
+    ASSERT_TRUE(timed);
+    std::vector<float> expected = frame(**timed);
+    gpu::Context& c = ctx();
+    const bool had = c.hasTimestamps;
+    c.hasTimestamps = false;
+    auto untimed = Renderer::create(c, s, {});
+    std::vector<float> image;
+    std::vector<PassTiming> passes;
+    if (untimed) {
+        image = frame(**untimed);
+        passes = (*untimed)->stats().passes;
+    }
+    c.hasTimestamps = had;
+    ASSERT_TRUE(untimed) << untimed.error().message;
+    EXPECT_EQ(image, expected);
+    int ran = 0;
+    for (const PassTiming& p : passes) {
+        ran += p.ran ? 1 : 0;
+        EXPECT_EQ(p.gpuMs, 0.0) << p.name;
+    }
+    EXPECT_GE(ran, 5);
+}
+
+// setPassTiming(false) (what the bench's frame times and most of the viewer's frames use) draws
+// the same frame with no pass times; switched on again, the passes are timed.
+TEST_F(RendererLive, FramesWithoutPassTimingDrawTheSameImage) {
+    if (!ctx().hasTimestamps) GTEST_SKIP() << "this device has no timestamps";
+    auto r = Renderer::create(ctx(), scene(defaultScene().material), {});
+    ASSERT_TRUE(r);
+    Renderer& renderer = **r;
+    std::vector<float> timed = frame(renderer);
+    EXPECT_TRUE(renderer.stats().passesTimed);
+    double total = 0.0;
+    for (const PassTiming& p : renderer.stats().passes) total += p.gpuMs;
+    EXPECT_GT(total, 0.0);
+
+    renderer.setPassTiming(false);
+    renderer.setTransform(scene(defaultScene().material).transform); // every pass runs again
+    std::vector<float> untimed = frame(renderer);
+    EXPECT_FALSE(renderer.stats().passesTimed);
+    EXPECT_EQ(untimed, timed);
+    EXPECT_EQ(ran(renderer), (std::vector<std::string>{"voxelize", "light", "propagate", "radiance", "shade", "draw"}));
+    for (const PassTiming& p : renderer.stats().passes) EXPECT_EQ(p.gpuMs, 0.0) << p.name;
+
+    renderer.setPassTiming(true);
+    renderer.setTransform(scene(defaultScene().material).transform);
+    EXPECT_EQ(frame(renderer), timed);
+    EXPECT_TRUE(renderer.stats().passesTimed);
+}
+
 TEST_F(RendererLive, SetMaterialRefusesAChannelCountChange) {
     auto r = Renderer::create(ctx(), scene(defaultScene().material), {});
     ASSERT_TRUE(r);

@@ -344,7 +344,10 @@ measureFrameTimes(gpu::Context& ctx, const Scene& base, const RenderOptions& opt
     for (int n : candidates) {
         Scene scene = base;
         scene.resolution = n;
-        auto created = Renderer::create(ctx, scene, options);
+        // Frame times without pass timestamps, which would add their own cost to the budget.
+        RenderOptions untimed = options;
+        untimed.timePasses = false;
+        auto created = Renderer::create(ctx, scene, untimed);
         if (!created)
             return makeError("--budget-ms: N=" + std::to_string(n) + ": " + created.error().message);
         Renderer& r = **created;

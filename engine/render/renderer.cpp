@@ -226,8 +226,9 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-    gpu::resetPassTimer(cmd, timer);
-    gpu::VulkanExecutor executor(ctx, cmd, graphResources, &timer);
+    const bool timed = options.timePasses && timer.pool != VK_NULL_HANDLE;
+    if (timed) gpu::resetPassTimer(cmd, timer);
+    gpu::VulkanExecutor executor(ctx, cmd, graphResources, timed ? &timer : nullptr);
     Status s = graph.execute(executor);
     VK_CHECK(vkEndCommandBuffer(cmd));
     if (!s) return makeError("frame graph: " + s.error().message);
@@ -239,7 +240,8 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
     if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
     if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
-    std::vector<double> ms = gpu::readPassTimes(ctx, timer);
+    std::vector<double> ms = timed ? gpu::readPassTimes(ctx, timer) : std::vector<double>();
+    stats.passesTimed = timed;
     const graph::FrameReport& report = graph.lastReport();
     for (PassTiming& p : stats.passes) {
         for (const std::string& ran : report.ran)
@@ -248,7 +250,7 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     for (graph::PassId pid : graph.executionOrder()) {
         std::string_view name = graph.passName(pid);
         for (PassTiming& p : stats.passes)
-            if (p.name == name) p.gpuMs += ms[pid.index];
+            if (p.name == name && pid.index < ms.size()) p.gpuMs += ms[pid.index];
     }
     ++stats.submits;
     return {};
@@ -622,6 +624,8 @@ Status Renderer::setLights(const std::vector<Light>& lights) {
     (void)m.graph.touch(m.id.lightParam);
     return {};
 }
+
+void Renderer::setPassTiming(bool timePasses) { impl_->options.timePasses = timePasses; }
 
 void Renderer::setCamera(const Camera& camera) {
     Impl& m = *impl_;

@@ -49,6 +49,12 @@ struct RenderOptions {
     // mesh, within the golden images' tolerance of per-pixel lighting; a coarser mesh gets softer
     // highlights and back-lit rims.
     int vertexLighting = 0;
+    // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
+    // free: lavapipe waits for all the work before each one, which cost the deforming bunny's
+    // frame about 4.5 ms at N = 32 and 9.5 ms at N = 64 (docs/benchmarks.md, twelfth round), so
+    // the bench and the viewer time only the frames whose pass times they show
+    // (Renderer::setPassTiming).
+    bool timePasses = true;
 };
 
 struct PassTiming {
@@ -75,6 +81,7 @@ struct FrameStats {
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
     bool vertexLighting = false;    // the draw lit the vertices, not the pixels (RenderOptions::vertexLighting)
+    bool passesTimed = false;       // passes' gpuMs were measured (RenderOptions::timePasses, a device with timestamps)
     // GPU memory: every buffer of the grid and the mesh (not the deform pass's own, nor images),
     // and within it the density field's samples and the per-voxel step costs, both 0 for a
     // homogeneous medium (16-byte placeholders stand in for them, counted in bufferBytes).
@@ -118,6 +125,9 @@ class Renderer {
     Status setLights(const std::vector<Light>& lights);
     void setCamera(const Camera& camera);
     void setTransform(const Transform& transform);
+    // Whether the next frames time their passes (RenderOptions::timePasses). The image and every
+    // other statistic are the same either way.
+    void setPassTiming(bool timePasses);
     // A new material with the same channel count (grey or RGB): sigma_s, sigma_a, the calibration
     // and a new density field rerun the step cost and everything after it, T the light pass and
     // after it, colour, specular and shininess only the draw. The density field may change (kind,

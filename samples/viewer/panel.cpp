@@ -40,12 +40,13 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
             ImGui::Text("draw lit per %s", st.vertexLighting ? "vertex" : "pixel");
+            // GPU times come from one frame in Session::kTimedFrameEvery (timestamps cost time).
             double total = 0.0;
-            for (const PassTiming& p : st.passes) {
+            for (const PassTiming& p : session.timedPasses()) {
                 ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
                 total += p.gpuMs;
             }
-            ImGui::Text("  %-10s %7.2f ms", "GPU total", total);
+            ImGui::Text("  %-10s %7.2f ms (one frame in %d)", "GPU total", total, Session::kTimedFrameEvery);
             if (st.cpuReferenceMs > 0.0) ImGui::Text("  CPU stages %7.2f ms", st.cpuReferenceMs);
         }
     }

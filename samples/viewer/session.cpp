@@ -174,6 +174,8 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         auto renderer = Renderer::create(ctx_, scene, options);
         if (!renderer) return renderer.error();
         renderer_ = std::move(*renderer);
+        framesSinceRenderer_ = 0;
+        timedPasses_.clear();
         renderer_->setRadianceOnly(s.radianceOnly);
         scene_ = std::move(scene);
         base_ = rest;
@@ -232,8 +234,10 @@ Status Session::frame(ViewerState& state, double dt) {
         renderer_->setTransform(transform_);
         spinApplied_ = true;
     }
+    renderer_->setPassTiming(framesSinceRenderer_++ % kTimedFrameEvery == 0);
     Status st = renderer_->renderFrame();
     if (!st) return st;
+    if (renderer_->stats().passesTimed) timedPasses_ = renderer_->stats().passes;
     for (const PassTiming& p : renderer_->stats().passes)
         if (p.ran && (p.name == "voxelize" || p.name == "propagate")) gridStale_ = true;
     if (s.cpuReference) gridStale_ = true;

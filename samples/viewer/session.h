@@ -43,6 +43,11 @@ class Session {
     Renderer* renderer() { return renderer_.get(); }
     const Scene& scene() const { return scene_; }
     double time() const { return time_; }
+    // The passes of the last frame that timed them on the GPU: one frame in kTimedFrameEvery, since
+    // the timestamps themselves cost lavapipe time (RenderOptions::timePasses), and the FPS shown
+    // is that of every frame. Empty before the first.
+    static constexpr int kTimedFrameEvery = 10;
+    const std::vector<PassTiming>& timedPasses() const { return timedPasses_; }
     // The grid of the last frame when a debug view is on, else null.
     const reference::VoxelGrid* grid() const { return grid_ ? &*grid_ : nullptr; }
     // The transform the object has this frame (for projecting voxels in the overlays).
@@ -78,6 +83,8 @@ class Session {
     double time_ = 0.0;
     std::optional<reference::VoxelGrid> grid_;
     bool gridStale_ = true;
+    uint64_t framesSinceRenderer_ = 0; // frames of this renderer: the first and every kTimedFrameEvery-th are timed
+    std::vector<PassTiming> timedPasses_;
 };
 
 // `base` (the model's scene material) with the settings' sigma_s, sigma_a (grey uses the .x

@@ -38,7 +38,9 @@ Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: set
 milliseconds (from the passes' timestamps), frame wall time and FPS, the part of the frame outside
 every pass ("outside": host work, submission, waits, gaps between passes; median over the frames of
 frame minus the sum of its passes, readback included), and the CPU Dijkstra reference on the same
-voxel grid. The main table shows "full" frames, where every pass is forced to run
+voxel grid. Timestamps cost time too (lavapipe waits for the work before each one), so the frame
+times and FPS come from frames run without them, and the pass times from as many frames again
+with them ("timed": the median of those frames). The main table shows "full" frames, where every pass is forced to run
 again each frame; the second shows the static steady state (the frame graph skips passes whose
 inputs did not change), frames where only the camera moves and frames where only the light moves
 (the passes that ran are listed); the third the ratio propagate (GPU) / Dijkstra (CPU). A progress
@@ -131,7 +133,8 @@ struct Row {
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
     std::optional<double> passMinMs[kPassCount]; // the fastest full frame's time of each pass
-    double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0;
+    double frameMs = 0, frameMin = 0, frameMax = 0, fps = 0; // untimed full frames
+    std::optional<double> timedFrameMs; // full frames with every pass timed
     // Median over the full frames of the frame's wall time minus the GPU time of all its passes
     // (the readback too): host work, submission, waits and the gaps between passes.
     std::optional<double> outsideMs;
@@ -299,35 +302,49 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.setupMs = msSince(t0);
     Renderer& r = **created;
 
-    // Runs W + K frames, `change` before each; returns the K measured wall times (and, through
-    // `perPass`, each pass's GPU ms). `requireAll`: every pass must have run (the forced frames).
-    auto runFrames = [&](auto change, bool requireAll, std::vector<double>* perPass,
-                         std::vector<double>* outside = nullptr) -> Expected<std::vector<double>> {
+    // Runs W + K frames, `change` before each, none of them timing its passes; returns the K
+    // measured wall times. `requireAll`: every pass must have run (the forced frames). With
+    // `timed`, each of those frames is followed by one more (after `change` again) that times its
+    // passes: each pass's GPU ms go to perPass, the frame's wall time to timed->wall and its part
+    // outside the passes to timed->outside. The timestamps themselves cost lavapipe several ms a
+    // frame, so the frame times come from the untimed frames; taking the two kinds in turn keeps
+    // a slow spell of the machine from falling on one kind only.
+    struct Timed {
+        std::vector<double> perPass[kPassCount];
+        std::vector<double> wall, outside;
+    };
+    auto runFrames = [&](auto change, bool requireAll, Timed* timed = nullptr) -> Expected<std::vector<double>> {
         std::vector<double> wall;
         for (int i = 0; i < set.warmup + set.frames; ++i) {
-            change();
-            auto start = std::chrono::steady_clock::now();
-            Status s = r.renderFrame();
-            double ms = msSince(start);
-            if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
-            if (requireAll)
-                for (const PassTiming& p : r.stats().passes)
-                    if (!p.ran)
-                        return makeError(
-                            "pass " + p.name +
-                            " did not run in a forced full frame: the measurement would be wrong");
-            if (i < set.warmup) continue;
-            wall.push_back(ms);
-            if (outside) {
+            for (int kind = 0; kind < (timed ? 2 : 1); ++kind) {
+                const bool timing = kind == 1;
+                r.setPassTiming(timing);
+                change();
+                auto start = std::chrono::steady_clock::now();
+                Status s = r.renderFrame();
+                double ms = msSince(start);
+                if (!s) return makeError(model.name + " N=" + std::to_string(res) + ": " + s.error().message);
+                if (requireAll)
+                    for (const PassTiming& p : r.stats().passes)
+                        if (!p.ran)
+                            return makeError(
+                                "pass " + p.name +
+                                " did not run in a forced full frame: the measurement would be wrong");
+                if (i < set.warmup) continue;
+                if (!timing) {
+                    wall.push_back(ms);
+                    continue;
+                }
                 double inPasses = 0.0;
                 for (const PassTiming& p : r.stats().passes) inPasses += p.gpuMs;
-                outside->push_back(ms - inPasses);
-            }
-            if (perPass)
+                timed->wall.push_back(ms);
+                timed->outside.push_back(ms - inPasses);
                 for (int c = 0; c < kPassCount; ++c)
                     for (const PassTiming& p : r.stats().passes)
-                        if (p.name == kPasses[c]) perPass[c].push_back(p.gpuMs);
+                        if (p.name == kPasses[c]) timed->perPass[c].push_back(p.gpuMs);
+            }
         }
+        r.setPassTiming(false);
         return wall;
     };
     auto ranPasses = [&] {
@@ -346,8 +363,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     // (a) Full frames. setTransform with the unchanged transform touches the geometry-dependent
     // parameters (view, light, medium), and voxelize reads `medium`, so every pass runs again.
     // Deforming: the time moves on by 1/60 s instead, which re-runs deform and everything after it.
-    std::vector<double> passMs[kPassCount];
-    std::vector<double> outsideMs;
+    // The untimed frames give the frame times, the timed ones between them the passes' times.
+    Timed timedFull;
     auto full = runFrames(
         [&] {
             if (set.deform)
@@ -355,7 +372,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
             else
                 r.setTransform(scene.transform);
         },
-        true, passMs, &outsideMs);
+        true, &timedFull);
     if (!full) return full.error();
     std::vector<double>& frameMs = *full;
     const FrameStats& st = r.stats();
@@ -371,12 +388,17 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.frameMin = *std::min_element(frameMs.begin(), frameMs.end());
     row.frameMax = *std::max_element(frameMs.begin(), frameMs.end());
     row.fps = 1000.0 / row.frameMs;
-    if (ctx.hasTimestamps) row.outsideMs = median(outsideMs);
-    for (int c = 0; c < kPassCount; ++c)
-        if (!passMs[c].empty() && ctx.hasTimestamps) {
-            row.passMs[c] = median(passMs[c]);
-            row.passMinMs[c] = *std::min_element(passMs[c].begin(), passMs[c].end());
+    if (ctx.hasTimestamps) {
+        row.outsideMs = median(timedFull.outside);
+        row.timedFrameMs = median(timedFull.wall);
+    }
+    for (int c = 0; c < kPassCount; ++c) {
+        const std::vector<double>& ms = timedFull.perPass[c];
+        if (!ms.empty() && ctx.hasTimestamps) {
+            row.passMs[c] = median(ms);
+            row.passMinMs[c] = *std::min_element(ms.begin(), ms.end());
         }
+    }
 
     // The CPU reference on this very grid (same solid, cost and sources), before the static
     // frames so the GPU's step map is the one the full frames computed.
@@ -409,14 +431,14 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
             model.name.c_str(), res, row.wMaxRelDiff);
 
     // (b) The static steady state: nothing changes, the frame graph skips what it can.
-    auto steady = runFrames([] {}, false, nullptr);
+    auto steady = runFrames([] {}, false);
     if (!steady) return steady.error();
     row.steadyPasses = ranPasses();
     row.steadyMs = median(*steady);
     row.steadyFps = 1000.0 / row.steadyMs;
 
     // (c) Only the view changes (an orbiting camera over a static object): draw + readback.
-    auto view = runFrames([&] { r.setCamera(scene.camera); }, false, nullptr);
+    auto view = runFrames([&] { r.setCamera(scene.camera); }, false);
     if (!view) return view.error();
     row.viewPasses = ranPasses();
     row.viewMs = median(*view);
@@ -431,7 +453,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
             moving.direction = glm::normalize(scene.light.direction + glm::vec3(std::sin(angle), 0.0f, 0.0f) * 0.2f);
             r.setLight(moving);
         },
-        false, nullptr);
+        false);
     if (!lit) return lit.error();
     row.lightPasses = ranPasses();
     row.lightMs = median(*lit);
@@ -456,7 +478,7 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
     std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
-    std::printf(" %9s %8s %8s %7s %8s\n", "frame", "min", "max", "fps", "outside");
+    std::printf(" %9s %8s %8s %7s %8s %8s\n", "frame", "min", "max", "fps", "timed", "outside");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
@@ -464,7 +486,8 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                     r.solid, r.surface, r.setupMs);
         for (int c = 0; c < kPassCount; ++c)
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
-        std::printf(" %9.2f %8.2f %8.2f %7.1f %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps, cell(r.outsideMs, 8, 2).c_str());
+        std::printf(" %9.2f %8.2f %8.2f %7.1f %s %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps, cell(r.timedFrameMs, 8, 2).c_str(),
+                    cell(r.outsideMs, 8, 2).c_str());
     }
     std::printf("\nstatic frames (nothing changes), camera-only and light-only frames, and the CPU reference "
                 "(single-threaded Dijkstra,\n"
@@ -503,6 +526,7 @@ nlohmann::json toJson(const Row& r) {
         {"frame_ms", r.frameMs},
         {"frame_ms_min", r.frameMin},
         {"frame_ms_max", r.frameMax},
+        {"timed_frame_ms", opt(r.timedFrameMs)},
         {"outside_passes_ms", opt(r.outsideMs)},
         {"steady_frame_ms", r.steadyMs},
         {"steady_fps", r.steadyFps},

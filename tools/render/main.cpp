@@ -278,6 +278,7 @@ int main(int argc, char** argv) {
     ropt.cpuReference = cpu;
     ropt.msaaSamples = msaa;
     ropt.vertexLighting = vertexLighting;
+    ropt.timePasses = stats; // GPU timestamps only when --stats prints them
     if (resRequest.chooses()) {
         auto choice = stepmap::chooseResolution(**ctx, scene, ropt, resRequest, [](const std::string& line) {
             std::fprintf(stderr, "stepmap-render: %s\n", line.c_str());
