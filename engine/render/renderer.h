@@ -50,9 +50,10 @@ struct RenderOptions {
     // highlights and back-lit rims.
     int vertexLighting = 0;
     // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
-    // free: lavapipe waits for all the work before each one, which cost the deforming bunny's
-    // frame about 4.5 ms at N = 32 and 9.5 ms at N = 64 (docs/benchmarks.md, twelfth round), so
-    // the bench and the viewer time only the frames whose pass times they show
+    // free: lavapipe waits for all the work before each one. Timed frames of the deforming bunny
+    // took 0.6 ms (N = 32) and 3.2 ms (N = 64) longer than the untimed frames run in turn with
+    // them, and whole runs without timestamps 4.5 and 9.5 ms less a frame (docs/benchmarks.md,
+    // twelfth round), so the bench and the viewer time only the frames whose pass times they use
     // (Renderer::setPassTiming).
     bool timePasses = true;
 };
