@@ -52,9 +52,8 @@ struct RenderOptions {
     // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
     // free: lavapipe waits for all the work before each one. Timed frames of the deforming bunny
     // took 0.6 ms (N = 32) and 3.2 ms (N = 64) longer than the untimed frames run in turn with
-    // them, and whole runs without timestamps 4.5 and 9.5 ms less a frame (docs/benchmarks.md,
-    // twelfth round), so the bench and the viewer time only the frames whose pass times they use
-    // (Renderer::setPassTiming).
+    // them (docs/benchmarks.md, twelfth round), so the bench and the viewer time only the frames
+    // whose pass times they use (Renderer::setPassTiming).
     bool timePasses = true;
 };
 
