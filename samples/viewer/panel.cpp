@@ -40,13 +40,21 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
             ImGui::Text("draw lit per %s", st.vertexLighting ? "vertex" : "pixel");
-            // GPU times come from one frame in Session::kTimedFrameEvery (timestamps cost time).
-            double total = 0.0;
-            for (const PassTiming& p : session.timedPasses()) {
-                ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
-                total += p.gpuMs;
+            // GPU times come from one frame in Session::kTimedFrameEvery (timestamps cost time),
+            // the first frame of each renderer among them.
+            if (!session.deviceHasTimestamps()) {
+                ImGui::TextDisabled("  no pass times: the device has no GPU timestamps");
+            } else if (session.timedPasses().empty()) {
+                ImGui::TextDisabled("  pass times after the first frame");
+            } else {
+                ImGui::TextDisabled("GPU ms, timed in one frame of %d:", Session::kTimedFrameEvery);
+                double total = 0.0;
+                for (const PassTiming& p : session.timedPasses()) {
+                    ImGui::Text("  %-10s %7.2f ms%s", p.name.c_str(), p.gpuMs, p.ran ? "" : "  (skipped)");
+                    total += p.gpuMs;
+                }
+                ImGui::Text("  %-10s %7.2f ms", "GPU total", total);
             }
-            ImGui::Text("  %-10s %7.2f ms (one frame in %d)", "GPU total", total, Session::kTimedFrameEvery);
             if (st.cpuReferenceMs > 0.0) ImGui::Text("  CPU stages %7.2f ms", st.cpuReferenceMs);
         }
     }

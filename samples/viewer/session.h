@@ -48,6 +48,7 @@ class Session {
     // is that of every frame. Empty before the first.
     static constexpr int kTimedFrameEvery = 10;
     const std::vector<PassTiming>& timedPasses() const { return timedPasses_; }
+    bool deviceHasTimestamps() const { return ctx_.hasTimestamps; }
     // The grid of the last frame when a debug view is on, else null.
     const reference::VoxelGrid* grid() const { return grid_ ? &*grid_ : nullptr; }
     // The transform the object has this frame (for projecting voxels in the overlays).
