@@ -151,7 +151,7 @@ BoxMasks boxMasks(TriangleSlabs s, ivec3 v0) {
     uvec3 bounds = uvec3(0u), covers = uvec3(0u);
     for (int d = 0; d < 4; ++d) {
         vec3 p = voxelCentre(v0 + ivec3(d), grid);
-        bounds |= (uvec3(not(lessThan(p, s.lo))) & uvec3(not(greaterThan(p, s.hi)))) << uint(d);
+        bounds |= uvec3(slabReaches(s, p)) << uint(d);
         covers |= uvec3(slabCovers(s, p)) << uint(d);
     }
     uint bx = spreadX(bounds.x), bz = spreadZ(bounds.z);

@@ -51,15 +51,14 @@ UsageScope usageScope(Usage usage) {
 
 PassTimer createPassTimer(const Context& ctx, uint32_t passCount) {
     PassTimer t;
-    // Without timestamps every pass reads 0 ms, but the slots exist, so callers index them alike.
-    t.capacity = passCount;
-    t.written.assign(passCount, 0);
     if (!ctx.hasTimestamps) return t;
     VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
     qi.queryCount = passCount * 2;
     VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &t.pool));
     setName(ctx, VK_OBJECT_TYPE_QUERY_POOL, uint64_t(t.pool), "pass timestamps");
+    t.capacity = passCount;
+    t.written.assign(passCount, 0);
     t.nanosecondsPerTick = ctx.properties.limits.timestampPeriod;
     return t;
 }

@@ -240,17 +240,20 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
     if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
     if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
-    std::vector<double> ms = timed ? gpu::readPassTimes(ctx, timer) : std::vector<double>();
     stats.passesTimed = timed;
     const graph::FrameReport& report = graph.lastReport();
     for (PassTiming& p : stats.passes) {
         for (const std::string& ran : report.ran)
             if (ran == p.name) p.ran = true;
     }
-    for (graph::PassId pid : graph.executionOrder()) {
-        std::string_view name = graph.passName(pid);
-        for (PassTiming& p : stats.passes)
-            if (p.name == name && pid.index < ms.size()) p.gpuMs += ms[pid.index];
+    // Untimed (or no timestamps on the device): every pass keeps 0 ms.
+    if (timed) {
+        const std::vector<double> ms = gpu::readPassTimes(ctx, timer);
+        for (graph::PassId pid : graph.executionOrder()) {
+            std::string_view name = graph.passName(pid);
+            for (PassTiming& p : stats.passes)
+                if (p.name == name) p.gpuMs += ms[pid.index];
+        }
     }
     ++stats.submits;
     return {};

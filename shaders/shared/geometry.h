@@ -12,6 +12,7 @@ using glm::any;
 using glm::bvec2;
 using glm::bvec3;
 using glm::bvec4;
+using glm::equal;
 using glm::greaterThan;
 using glm::greaterThanEqual;
 using glm::lessThan;
@@ -184,11 +185,14 @@ SHADER_INLINE TriangleSlabs setupTriangleSlabs(vec3 a, vec3 b, vec3 c, vec3 h) {
     return s;
 }
 
-// Does the box centred at p reach the triangle's bounds on each axis (the first test of the
-// separating axis theorem)?
-SHADER_INLINE bool slabBoundsContain(TriangleSlabs s, vec3 p) {
-    return all(bvec2(!any(lessThan(p, s.lo)), !any(greaterThan(p, s.hi))));
+// On which axes does the box centred at p reach the triangle's bounds?
+SHADER_INLINE bvec3 slabReaches(TriangleSlabs s, vec3 p) {
+    uvec3 outside = uvec3(lessThan(p, s.lo)) | uvec3(greaterThan(p, s.hi));
+    return equal(outside, uvec3(0u));
 }
+
+// Does it reach them on every axis (the first test of the separating axis theorem)?
+SHADER_INLINE bool slabBoundsContain(TriangleSlabs s, vec3 p) { return all(slabReaches(s, p)); }
 
 // On which axes does the box centred at p cover the triangle's whole extent (p - h <= min and
 // max <= p + h)?

@@ -344,7 +344,6 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
                         if (p.name == kPasses[c]) timed->perPass[c].push_back(p.gpuMs);
             }
         }
-        r.setPassTiming(false);
         return wall;
     };
     auto ranPasses = [&] {
