@@ -2,8 +2,6 @@
 # (so tools run from anywhere), and looked up by name through engine/gpu/shaders.h.
 set(STEPMAP_SHADERS
   deform.comp
-  deform_faces.comp
-  deform_normals.comp
   deform_draw.comp
   deform_fit.comp
   voxelize_columns.comp

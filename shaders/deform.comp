@@ -2,7 +2,8 @@
 // deform, step 1: STEPMAP_DEFORM_VERTICES_PER_THREAD welded vertices per thread. Writes the
 // deformed positions (procedural deformer, or morph targets then linear blend skinning) and folds
 // them into the frame's bounds: a min/max reduction in shared memory, then one atomic per
-// workgroup and axis.
+// workgroup and axis. With WRITE_DRAW it also writes the draw's positions and normals (each rest
+// normal through the deformer's Jacobian, deformProceduralNormal).
 #extension GL_GOOGLE_include_directive : require
 #include "stepmap_shared.h"
 #include "deform_shared.h"
@@ -10,7 +11,7 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(constant_id = 0) const bool ANIMATED = false;
 // The mesh's render vertices are its welded vertices (passes::weldIsIdentity), procedural
-// deformers: also write the draw's positions, so deform_draw.comp need not run.
+// deformers: also write the draw's positions and normals, so deform_draw.comp need not run.
 layout(constant_id = 1) const bool WRITE_DRAW = false;
 
 layout(std140, binding = 0) uniform ParamsBlock { DeformParams params; };
@@ -24,12 +25,15 @@ layout(std430, binding = 5) readonly buffer PositionDeltas { vec4 positionDeltas
 layout(std430, binding = 6) writeonly buffer Welded { vec4 weldedPositions[]; };
 layout(std430, binding = 7) buffer BoundsBlock { DeformBounds bounds; };
 layout(std430, binding = 8) writeonly buffer DrawPositions { float drawPositions[]; };
+// Rest normals per render vertex (DeformResources restNormalTexels) and the draw's normals: WRITE_DRAW only.
+layout(binding = 9, rgba32f) uniform readonly imageBuffer restNormals;
+layout(std430, binding = 10) writeonly buffer DrawNormals { float drawNormals[]; };
 
 shared vec3 lowest[STEPMAP_WG_LINEAR];
 shared vec3 highest[STEPMAP_WG_LINEAR];
 
-vec3 deformVertex(uint i, uint count) {
-    vec3 p = imageLoad(restPositions, int(i)).xyz;
+// Welded vertex i, at rest (or bind) point p, deformed.
+vec3 deformVertex(uint i, uint count, vec3 p) {
     if (ANIMATED) {
         uint targets = uint(params.counts.z);
         for (uint k = 0u; k < targets; ++k) {
@@ -55,12 +59,19 @@ void main() {
     for (uint k = 0u; k < uint(STEPMAP_DEFORM_VERTICES_PER_THREAD); ++k) {
         uint i = first + k * uint(STEPMAP_WG_LINEAR);
         if (i >= count) break;
-        vec3 p = deformVertex(i, count);
+        vec3 rest = imageLoad(restPositions, int(i)).xyz;
+        vec3 p = deformVertex(i, count, rest);
         weldedPositions[i] = vec4(p, 1.0);
         if (WRITE_DRAW) {
             drawPositions[3u * i] = p.x;
             drawPositions[3u * i + 1u] = p.y;
             drawPositions[3u * i + 2u] = p.z;
+            vec3 n = deformProceduralNormal(rest, imageLoad(restNormals, int(i)).xyz, params);
+            float len = length(n);
+            n = len > 0.0 ? n / len : vec3(0.0, 0.0, 1.0);
+            drawNormals[3u * i] = n.x;
+            drawNormals[3u * i + 1u] = n.y;
+            drawNormals[3u * i + 2u] = n.z;
         }
         lo = min(lo, p);
         hi = max(hi, p);

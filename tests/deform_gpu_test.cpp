@@ -4,7 +4,7 @@
 //                          multiplies (shaders/shared/deform_shared.h, PRECISE), no library math
 //   grid origin            exact (same bounds, same fit)
 //   normals                1e-5 in cos(angle): the GPU's normalize and the CPU's divide by sqrt
-//                          differ by a few ulp, and the procedural normals' sums run in one order
+//                          differ by a few ulp, and so may the Jacobian's products (not PRECISE)
 //   voxel flags            exact; vertex radiance 1e-4 relative or 1e-6 absolute (as for every stage)
 #include <algorithm>
 #include <cmath>
@@ -116,7 +116,7 @@ class DeformGpu : public GpuTest {
 
 TEST_F(DeformGpu, ProceduralDeformersMatchTheCpuReference) {
     // Both ways of filling the draw's buffers: the torus's render vertices are its welded vertices
-    // (deform.comp and deform_normals.comp write them), the box's faces split its corners
+    // (deform.comp writes them), the box's faces split its corners
     // (deform_draw.comp copies them per render vertex).
     EXPECT_TRUE(passes::weldIsIdentity(makeTorus()));
     EXPECT_FALSE(passes::weldIsIdentity(makeBox()));

@@ -1,10 +1,12 @@
 // Deformation on the CPU: the shared per-vertex arithmetic, the procedural deformers against
 // independent constructions, animation sampling, the glTF assets' skins and morph targets, the
 // grid that follows the object, and the scene file's deform keys.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -98,28 +100,71 @@ TEST(DeformMath, BreatheSwellsTheMiddleAndKeepsTheEnds) {
     EXPECT_EQ(end, glm::vec3(0.4f, 0.5f, -0.2f));
 }
 
-TEST(DeformReference, RecomputedNormalsAreSharedAcrossSeamsAndMatchTheShape) {
-    Mesh sphere = makeBox(); // flat faces: every edge vertex is split, more render than welded vertices
-    ASSERT_GT(sphere.positions.size(), sphere.weldedPositions.size());
-    shader::DeformParams d = paramsFor(DeformKind::Twist, 0.0f, 1, sphere.bounds());
-    reference::DeformedMesh out = reference::deformProcedural(sphere, d);
-    ASSERT_EQ(out.normals.size(), sphere.positions.size());
-    std::vector<int> seen(sphere.weldedPositions.size(), -1);
-    for (size_t v = 0; v < sphere.positions.size(); ++v) {
-        uint32_t w = sphere.weldIndex[v];
-        if (seen[w] >= 0) {
-            EXPECT_EQ(out.normals[v], out.normals[size_t(seen[w])]) << "render vertex " << v;
-        }
-        seen[w] = int(v);
-        // Outward, and equal to the face normal inside a face (where all triangles share it).
-        glm::vec3 p = sphere.weldedPositions[w];
-        EXPECT_GT(glm::dot(out.normals[v], p), 0.0f) << "render vertex " << v;
-        glm::vec3 e = glm::abs(p) - glm::vec3(0.5f, 0.3f, 0.2f);
-        int onFaces = (std::fabs(e.x) < 1e-5f) + (std::fabs(e.y) < 1e-5f) + (std::fabs(e.z) < 1e-5f);
-        if (onFaces == 1) {
-            EXPECT_NEAR(glm::dot(out.normals[v], sphere.normals[v]), 1.0f, 1e-5f) << "render vertex " << v;
+// The area-weighted normal of each welded vertex of the deformed mesh, from its triangles: an
+// independent estimate of the deformed surface's normal, to check the Jacobian normals against.
+std::vector<glm::vec3> recomputedNormals(const Mesh& mesh, const std::vector<glm::vec3>& welded) {
+    std::vector<glm::dvec3> sum(welded.size(), glm::dvec3(0.0));
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+        uint32_t a = mesh.weldIndex[mesh.indices[t]], b = mesh.weldIndex[mesh.indices[t + 1]], c = mesh.weldIndex[mesh.indices[t + 2]];
+        glm::dvec3 n = glm::cross(glm::dvec3(welded[b] - welded[a]), glm::dvec3(welded[c] - welded[a]));
+        sum[a] += n;
+        sum[b] += n;
+        sum[c] += n;
+    }
+    std::vector<glm::vec3> out(welded.size());
+    for (size_t i = 0; i < welded.size(); ++i) out[i] = glm::vec3(glm::normalize(sum[i]));
+    return out;
+}
+
+TEST(DeformReference, NormalsTurnWithTheSurface) {
+    // A fine sphere, strongly deformed along each axis: each vertex's rest normal through the
+    // deformer's Jacobian agrees with the normal recomputed from the deformed triangles.
+    Mesh sphere = makeSphere(0.5f, 128, 96);
+    for (DeformKind kind : {DeformKind::Twist, DeformKind::Bend, DeformKind::Breathe}) {
+        for (int axis = 0; axis < 3; ++axis) {
+            SCOPED_TRACE(std::string(deformKindName(kind)) + " along axis " + std::to_string(axis));
+            float amplitude = kind == DeformKind::Breathe ? 0.3f : 1.5f;
+            shader::DeformParams d = paramsFor(kind, amplitude, axis, sphere.bounds());
+            reference::DeformedMesh out = reference::deformProcedural(sphere, d);
+            std::vector<glm::vec3> estimate = recomputedNormals(sphere, out.weldedPositions);
+            ASSERT_EQ(out.normals.size(), sphere.positions.size());
+            double worst = 1.0, mean = 0.0;
+            for (size_t v = 0; v < sphere.positions.size(); ++v) {
+                ASSERT_NEAR(glm::length(out.normals[v]), 1.0f, 1e-5f);
+                double c = glm::dot(out.normals[v], estimate[sphere.weldIndex[v]]);
+                worst = std::min(worst, c);
+                mean += c;
+            }
+            mean /= double(sphere.positions.size());
+            EXPECT_GT(worst, 0.9998) << "worst cos(angle) against the triangles' normal (about 1 degree)";
+            EXPECT_GT(mean, 0.999995);
+            // And they did turn: against the rest normals, the deformed ones differ.
+            double meanRest = 0.0;
+            for (size_t v = 0; v < sphere.positions.size(); ++v) meanRest += glm::dot(out.normals[v], sphere.normals[v]);
+            EXPECT_LT(meanRest / double(sphere.positions.size()), 0.999);
         }
     }
+}
+
+TEST(DeformReference, ZeroStrengthKeepsTheMeshNormalsAndHardEdgesStay) {
+    Mesh box = makeBox(); // flat faces: every edge vertex is split, more render than welded vertices
+    ASSERT_GT(box.positions.size(), box.weldedPositions.size());
+    reference::DeformedMesh still = reference::deformProcedural(box, paramsFor(DeformKind::Twist, 0.0f, 1, box.bounds()));
+    for (size_t v = 0; v < box.positions.size(); ++v) EXPECT_NEAR(glm::dot(still.normals[v], box.normals[v]), 1.0f, 1e-6f);
+    // Twisted, a corner's render vertices keep one normal per face (the edges stay sharp), each
+    // close to its face's deformed triangles.
+    reference::DeformedMesh out = reference::deformProcedural(box, paramsFor(DeformKind::Twist, 0.6f, 1, box.bounds()));
+    for (size_t t = 0; t + 2 < box.indices.size(); t += 3) {
+        glm::vec3 a = out.weldedPositions[box.weldIndex[box.indices[t]]], b = out.weldedPositions[box.weldIndex[box.indices[t + 1]]],
+                  c = out.weldedPositions[box.weldIndex[box.indices[t + 2]]];
+        glm::vec3 face = glm::normalize(glm::cross(b - a, c - a));
+        for (int k = 0; k < 3; ++k) EXPECT_GT(glm::dot(out.normals[box.indices[t + k]], face), 0.9f) << "triangle " << t / 3;
+    }
+    size_t split = 0;
+    for (size_t v = 0; v < box.positions.size(); ++v)
+        for (size_t u = v + 1; u < box.positions.size(); ++u)
+            if (box.weldIndex[u] == box.weldIndex[v] && glm::dot(out.normals[u], out.normals[v]) < 0.5f) ++split;
+    EXPECT_GT(split, 0u);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -30,23 +30,26 @@ TEST(Faults, AFenceThatNeverSignalsTimesOutWithAMessage) {
 TEST(Faults, TooManyElementsForTheMeshViewsNameWhichView) {
     gpu::Context ctx;
     ctx.properties.limits.maxTexelBufferElements = 1000;
-    auto refuse = [&](uint64_t indices, uint64_t vertices, uint64_t words) {
+    auto refuse = [&](uint64_t indices, uint64_t vertices, uint64_t renderVertices, uint64_t words) {
         passes::FrameResources r;
         r.weldedIndices.size = indices * 4;
         r.weldedPositions.size = vertices * 16;
+        r.drawPositions.size = renderVertices * 12;
         r.surfaceBits.size = words * 4;
         Status s = passes::createMeshViews(ctx, r);
         EXPECT_EQ(r.positionTexels, VkBufferView(VK_NULL_HANDLE));
         return s ? std::string("(accepted)") : s.error().message;
     };
-    std::string m = refuse(1001, 10, 10);
+    std::string m = refuse(1001, 10, 10, 10);
     EXPECT_NE(m.find("triangle corners (indices), 1001 elements"), std::string::npos) << m;
     EXPECT_NE(m.find("limit of 1000"), std::string::npos) << m;
-    // The deform pass's list starts hold one element more than the welded vertices.
-    m = refuse(10, 1000, 10);
-    EXPECT_NE(m.find("welded vertices (plus one), 1001 elements"), std::string::npos) << m;
+    m = refuse(10, 1001, 10, 10);
+    EXPECT_NE(m.find("welded vertices, 1001 elements"), std::string::npos) << m;
     EXPECT_NE(m.find("use a smaller mesh"), std::string::npos) << m;
-    m = refuse(10, 10, 1001);
+    // The deform pass's rest normals hold one element per render vertex.
+    m = refuse(10, 10, 1001, 10);
+    EXPECT_NE(m.find("render vertices, 1001 elements"), std::string::npos) << m;
+    m = refuse(10, 10, 10, 1001);
     EXPECT_NE(m.find("surface bit words, 1001 elements"), std::string::npos) << m;
     EXPECT_NE(m.find("lower the resolution"), std::string::npos) << m;
 }

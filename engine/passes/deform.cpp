@@ -23,19 +23,10 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER; // gathers read texels (passes/light.h)
     const uint32_t mode = animated ? 1u : 0u;
     auto vertices = gpu::createComputePipeline(
-        ctx, {"deform.comp", {UB, TB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
+        ctx, {"deform.comp", {UB, TB, SB, SB, SB, SB, SB, SB, SB, TB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
               {/* ANIMATED = */ mode, /* WRITE_DRAW = */ direct}});
     if (!vertices) return vertices.error();
     p.vertices = *vertices;
-    if (!animated) {
-        auto faces = gpu::createComputePipeline(ctx, {"deform_faces.comp", {TB, TB, SB}, sizeof(glm::uvec4), {STEPMAP_WG_LINEAR, 1, 1}, {}});
-        if (!faces) return faces.error();
-        p.faces = *faces;
-        auto normals = gpu::createComputePipeline(
-            ctx, {"deform_normals.comp", {UB, TB, TB, TB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* WRITE_DRAW = */ direct}});
-        if (!normals) return normals.error();
-        p.normals = *normals;
-    }
     if (!p.drawFromWelded) {
         auto draw = gpu::createComputePipeline(
             ctx, {"deform_draw.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
@@ -50,8 +41,6 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
 
 void destroyDeformPass(const gpu::Context& ctx, DeformPass& p) {
     gpu::destroyComputePipeline(ctx, p.vertices);
-    if (p.faces.pipeline) gpu::destroyComputePipeline(ctx, p.faces);
-    if (p.normals.pipeline) gpu::destroyComputePipeline(ctx, p.normals);
     if (p.draw.pipeline) gpu::destroyComputePipeline(ctx, p.draw);
     gpu::destroyComputePipeline(ctx, p.fit);
 }
@@ -59,9 +48,8 @@ void destroyDeformPass(const gpu::Context& ctx, DeformPass& p) {
 namespace {
 
 std::vector<gpu::Buffer*> allBuffers(DeformResources& d) {
-    return {&d.params,         &d.restPositions, &d.restNormals,    &d.skins,          &d.jointMatrices,
-            &d.morphWeights,   &d.positionDeltas, &d.normalDeltas,  &d.adjacencyStart, &d.adjacencyTriangles,
-            &d.faceNormals,    &d.weldedNormals,  &d.bounds};
+    return {&d.params,       &d.restPositions,  &d.restNormals,  &d.skins, &d.jointMatrices,
+            &d.morphWeights, &d.positionDeltas, &d.normalDeltas, &d.bounds};
 }
 
 std::vector<glm::vec4> padded(const std::vector<glm::vec3>& v, float w) {
@@ -72,8 +60,7 @@ std::vector<glm::vec4> padded(const std::vector<glm::vec3>& v, float w) {
 
 } // namespace
 
-Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated,
-                                                const std::vector<uint32_t>& triangleOrder) {
+Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated) {
     DeformResources d;
     d.animated = animated;
     const MeshAnimation* anim = animated ? mesh.animation.get() : nullptr;
@@ -85,20 +72,6 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     d.jointCount = anim ? uint32_t(anim->jointNodes.size()) : 0;
     d.morphTargets = anim ? uint32_t(anim->morphTargets) : 0;
 
-    // Adjacency for the normals of procedural deformers: triangles per welded vertex, in the mesh's
-    // order, each named by its position in the GPU's order.
-    std::vector<uint32_t> start, triangles;
-    if (!animated) {
-        if (triangleOrder.size() != mesh.indices.size() / 3) return makeError("deform: the triangle order does not match the mesh");
-        std::vector<uint32_t> gpuPosition(triangleOrder.size());
-        for (size_t k = 0; k < triangleOrder.size(); ++k) gpuPosition[triangleOrder[k]] = uint32_t(k);
-        start.assign(welded + 1, 0);
-        for (uint32_t i : mesh.indices) ++start[mesh.weldIndex[i] + 1];
-        for (size_t i = 0; i < welded; ++i) start[i + 1] += start[i];
-        triangles.resize(mesh.indices.size());
-        std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-        for (size_t c = 0; c < mesh.indices.size(); ++c) triangles[fill[mesh.weldIndex[mesh.indices[c]]]++] = gpuPosition[c / 3];
-    }
     struct Item {
         gpu::Buffer* buffer;
         uint64_t size;
@@ -109,16 +82,12 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     const Item items[] = {
         {&d.params, sizeof(shader::DeformParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "deformParams"},
         {&d.restPositions, welded * 16, SB | TB, MemoryKind::DeviceLocal, "deformRestPositions"},
-        {&d.restNormals, animated ? render * 16 : 16, SB, MemoryKind::DeviceLocal, "deformRestNormals"},
+        {&d.restNormals, render * 16, SB | TB, MemoryKind::DeviceLocal, "deformRestNormals"},
         {&d.skins, animated ? welded * sizeof(shader::Skin) : 16, SB, MemoryKind::DeviceLocal, "deformSkins"},
         {&d.jointMatrices, animated ? std::max<uint64_t>(d.jointCount, 1) * 64 : 64, SB, MemoryKind::HostVisible, "deformJointMatrices"},
         {&d.morphWeights, std::max<uint64_t>(d.morphTargets, 1) * 4, SB, MemoryKind::HostVisible, "deformMorphWeights"},
         {&d.positionDeltas, std::max<uint64_t>(d.morphTargets * welded * 16, 16), SB, MemoryKind::DeviceLocal, "deformPositionDeltas"},
         {&d.normalDeltas, std::max<uint64_t>(d.morphTargets * render * 16, 16), SB, MemoryKind::DeviceLocal, "deformNormalDeltas"},
-        {&d.adjacencyStart, animated ? 16 : start.size() * 4, SB | TB, MemoryKind::DeviceLocal, "deformAdjacencyStart"},
-        {&d.adjacencyTriangles, animated ? 16 : std::max<uint64_t>(triangles.size() * 4, 16), SB | TB, MemoryKind::DeviceLocal, "deformAdjacencyTriangles"},
-        {&d.faceNormals, animated ? 16 : std::max<uint64_t>(mesh.indices.size() / 3 * 16, 16), SB | TB, MemoryKind::DeviceLocal, "deformFaceNormals"},
-        {&d.weldedNormals, animated ? 16 : welded * 16, SB, MemoryKind::DeviceLocal, "deformWeldedNormals"},
         {&d.bounds, sizeof(shader::DeformBounds), SB, MemoryKind::HostVisible, "deformBounds"},
     };
     for (const Item& it : items) {
@@ -136,13 +105,8 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
     // One element per welded vertex, as weldedPositions, whose count passes::createMeshViews has
     // checked against the device's texel-buffer limit.
     d.restPositionTexels = gpu::createTexelView(ctx, d.restPositions, VK_FORMAT_R32G32B32A32_SFLOAT, "deformRestPositionTexels");
-    if (!animated) {
-        // These hold at most one element per index or per welded vertex (and one more): counts
-        // passes::createMeshViews has checked against the device's texel-buffer limit.
-        d.faceNormalTexels = gpu::createTexelView(ctx, d.faceNormals, VK_FORMAT_R32G32B32A32_SFLOAT, "deformFaceNormalTexels");
-        d.adjacencyTexels = gpu::createTexelView(ctx, d.adjacencyTriangles, VK_FORMAT_R32_UINT, "deformAdjacencyTexels");
-        d.adjacencyStartTexels = gpu::createTexelView(ctx, d.adjacencyStart, VK_FORMAT_R32_UINT, "deformAdjacencyStartTexels");
-    }
+    // One element per render vertex: passes::createMeshViews has checked that count too.
+    d.restNormalTexels = gpu::createTexelView(ctx, d.restNormals, VK_FORMAT_R32G32B32A32_SFLOAT, "deformRestNormalTexels");
     Status s;
     auto upload = [&](gpu::Buffer& b, const void* data, size_t bytes) {
         if (s && bytes > 0) s = gpu::uploadBuffer(ctx, b, data, bytes);
@@ -159,10 +123,9 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
         upload(d.positionDeltas, pd.data(), pd.size() * 16);
         upload(d.normalDeltas, nd.data(), nd.size() * 16);
     } else {
-        std::vector<glm::vec4> rest = padded(mesh.weldedPositions, 1.0f);
+        std::vector<glm::vec4> rest = padded(mesh.weldedPositions, 1.0f), normals = padded(mesh.normals, 0.0f);
         upload(d.restPositions, rest.data(), rest.size() * 16);
-        upload(d.adjacencyStart, start.data(), start.size() * 4);
-        upload(d.adjacencyTriangles, triangles.data(), triangles.size() * 4);
+        upload(d.restNormals, normals.data(), normals.size() * 16);
     }
     if (!s) {
         destroyDeformResources(ctx, d);
@@ -172,7 +135,7 @@ Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const M
 }
 
 void destroyDeformResources(const gpu::Context& ctx, DeformResources& d) {
-    for (VkBufferView* view : {&d.restPositionTexels, &d.faceNormalTexels, &d.adjacencyTexels, &d.adjacencyStartTexels}) gpu::destroyTexelView(ctx, *view);
+    for (VkBufferView* view : {&d.restPositionTexels, &d.restNormalTexels}) gpu::destroyTexelView(ctx, *view);
     for (gpu::Buffer* b : allBuffers(d)) gpu::destroyBuffer(ctx, *b);
 }
 
@@ -198,25 +161,15 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
     transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.vertices,
                      {&d.params, d.restPositionTexels, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
-                      &r.weldedPositions, &d.bounds, &r.drawPositions});
+                      &r.weldedPositions, &d.bounds, &r.drawPositions, d.restNormalTexels, &r.drawNormals});
     const uint32_t perThread = STEPMAP_DEFORM_VERTICES_PER_THREAD;
     gpu::dispatchThreads(cmd, p.vertices, {(r.weldedVertexCount + perThread - 1) / perThread, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.fit, {&d.params, &d.bounds, &r.gridParams});
     vkCmdDispatch(cmd, 1, 1, 1);
-    if (!p.animated) {
-        const glm::uvec4 triangles(r.triangleCount, 0, 0, 0);
-        gpu::bindCompute(ctx, cmd, p.faces, {r.positionTexels, r.indexTexels, &d.faceNormals}, &triangles);
-        gpu::dispatchThreads(cmd, p.faces, {r.triangleCount, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(ctx, cmd, p.normals,
-                         {&d.params, d.faceNormalTexels, d.adjacencyStartTexels, d.adjacencyTexels, &d.weldedNormals, &r.drawNormals});
-        gpu::dispatchThreads(cmd, p.normals, {r.weldedVertexCount, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
-    }
     if (!p.drawFromWelded) {
         gpu::bindCompute(ctx, cmd, p.draw,
-                         {&d.params, &r.weldedPositions, &r.drawWeldIds, &d.weldedNormals, &d.restNormals, &d.skins,
+                         {&d.params, &r.weldedPositions, &r.drawWeldIds, &d.restPositions, &d.restNormals, &d.skins,
                           &d.jointMatrices, &d.morphWeights, &d.normalDeltas, &r.drawPositions, &r.drawNormals});
         gpu::dispatchThreads(cmd, p.draw, {d.renderVertexCount, 1, 1});
     }

@@ -37,8 +37,7 @@ LightTypes lightTypesOf(const shader::LightList& list, bool pairs);
 // code of each triangle's centroid, so neighbouring threads (SIMD lanes) get neighbouring
 // triangles, with similar loop counts, and the light pass's pairs lie side by side. order[k] is
 // the mesh's triangle at GPU position k. The passes that read the triangles do not depend on
-// their order (integer and XOR atomics), except the deform pass's normals, whose adjacency lists
-// keep the mesh's order (passes/deform.h).
+// their order (integer and XOR atomics).
 std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh);
 
 // Whether the light pass should take two triangles a thread: when the mesh's triangles are small

@@ -21,15 +21,16 @@ void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
 }
 
 Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
-    // Each view must fit the device's texel-buffer limit. The positions count one element more:
-    // the deform pass's adjacencyStart view holds one start per welded vertex plus the end.
+    // Each view must fit the device's texel-buffer limit, and so must the deform pass's views of
+    // its rest data: one element per welded vertex, and one per render vertex.
     const uint64_t limit = ctx.properties.limits.maxTexelBufferElements;
     const struct {
         uint64_t count;
         const char* what;
         const char* remedy;
     } views[] = {{r.weldedIndices.size / 4, "the mesh's triangle corners (indices)", "use a smaller mesh"},
-                 {r.weldedPositions.size / 16 + 1, "the mesh's welded vertices (plus one)", "use a smaller mesh"},
+                 {r.weldedPositions.size / 16, "the mesh's welded vertices", "use a smaller mesh"},
+                 {r.drawPositions.size / 12, "the mesh's render vertices", "use a smaller mesh"},
                  {r.surfaceBits.size / 4, "the grid's surface bit words", "lower the resolution"}};
     for (const auto& v : views)
         if (v.count > limit)

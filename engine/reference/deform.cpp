@@ -44,18 +44,10 @@ DeformedMesh deformProcedural(const Mesh& mesh, const shader::DeformParams& para
     for (size_t i = 0; i < mesh.weldedPositions.size(); ++i)
         out.weldedPositions[i] = shader::deformProcedural(mesh.weldedPositions[i], params);
     if (!withNormals) return out;
-    // Area-weighted normals per welded vertex, triangles in index order (as the GPU's gather).
-    std::vector<glm::vec3> sum(mesh.weldedPositions.size(), glm::vec3(0.0f));
-    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-        uint32_t a = mesh.weldIndex[mesh.indices[t]], b = mesh.weldIndex[mesh.indices[t + 1]],
-                 c = mesh.weldIndex[mesh.indices[t + 2]];
-        glm::vec3 n = shader::faceNormal(out.weldedPositions[a], out.weldedPositions[b], out.weldedPositions[c]);
-        sum[a] += n;
-        sum[b] += n;
-        sum[c] += n;
-    }
+    // Each render vertex's own rest normal through the deformer's Jacobian at its welded rest point.
     out.normals.resize(mesh.positions.size());
-    for (size_t v = 0; v < mesh.positions.size(); ++v) out.normals[v] = unit(sum[mesh.weldIndex[v]]);
+    for (size_t v = 0; v < mesh.positions.size(); ++v)
+        out.normals[v] = unit(shader::deformProceduralNormal(mesh.weldedPositions[mesh.weldIndex[v]], mesh.normals[v], params));
     return out;
 }
 

@@ -25,9 +25,10 @@ struct DeformedMesh {
 // window fields are left zero (see followGrid).
 shader::DeformParams proceduralParams(const ProceduralDeform& deform);
 
-// Twist, bend or breathe of the mesh's welded rest positions. Normals are recomputed: per welded
-// vertex the sum of faceNormal() over its triangles (area-weighted), normalised, shared by all its
-// render vertices, so split seams get one normal and do not show.
+// Twist, bend or breathe of the mesh's welded rest positions. Normals turn with the surface: each
+// render vertex's rest normal through the deformer's Jacobian at its rest point
+// (deformProceduralNormal), normalised. So the mesh keeps its own normals, hard edges and smooth
+// seams alike, and a deformer at zero strength leaves them as they are.
 DeformedMesh deformProcedural(const Mesh& mesh, const shader::DeformParams& params, bool withNormals = true);
 
 // Skinning and morph targets of `anim` (loaded with the mesh) in `pose`: per welded vertex,

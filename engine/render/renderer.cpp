@@ -384,7 +384,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto dp = passes::createDeformPass(ctx, m.deformFrame.animated, passes::weldIsIdentity(scene.mesh));
         if (!dp) return dp.error();
         m.deformPass = *dp;
-        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated, m.triangleOrder);
+        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated);
         if (!dr) return dr.error();
         m.deformRes = *dr;
     }

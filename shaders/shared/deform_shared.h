@@ -160,6 +160,69 @@ SHADER_INLINE vec3 deformProcedural(vec3 p, DeformParams d) {
     return p;
 }
 
+// The vector with components x, y, z placed on axes a, b and the third axis c (a permutation of
+// 0, 1, 2), by selection (see componentOf).
+SHADER_INLINE vec3 onAxes(int a, int b, float x, float y, float z) {
+    return vec3(a == 0 ? x : (b == 0 ? y : z), a == 1 ? x : (b == 1 ? y : z), a == 2 ? x : (b == 2 ? y : z));
+}
+
+// The normal at rest point p with rest normal n after the procedural deformer, not normalised:
+// n through the cofactor matrix of the deformer's Jacobian J (det(J) J^-T, as transformNormal does
+// for a skinning matrix), so a surface's normals turn with it without being recomputed from its
+// triangles. The columns of J are the derivatives of the deformed point along x, y and z:
+//   twist   rotation by theta = strength * h about the main axis a; along a the rotated offset
+//           also turns, by dtheta/da = strength / extent[a];
+//   bend    along a: (cos theta, sin theta) (1 - k u) in the (a, b) plane (u the offset along b,
+//           k the curvature), along b: (-sin theta, cos theta); the third axis is unchanged;
+//   breathe the cross-section scaled by s(h), and along a its offsets grow by ds/da.
+// Where J turns the surface inside out (det < 0, a bend past its centre of curvature) the normal
+// is flipped to keep facing outwards.
+SHADER_INLINE vec3 deformProceduralNormal(vec3 p, vec3 n, DeformParams d) {
+    int kind = d.counts.w;
+    if (kind != STEPMAP_DEFORM_TWIST && kind != STEPMAP_DEFORM_BEND && kind != STEPMAP_DEFORM_BREATHE) return n;
+    int a = d.axes.x;
+    float invA = componentOf(d.restInvExtent, a);
+    vec3 ja, jb, jc; // the derivatives along a, b and the third axis c
+    int b;
+    if (kind == STEPMAP_DEFORM_TWIST) {
+        b = d.axes.z;
+        int c = d.axes.w;
+        vec2 sc = deformSinCos(d.restMin.w * deformAxisPosition(p, d));
+        float u = componentOf(p, b) - componentOf(d.restCentre, b);
+        float v = componentOf(p, c) - componentOf(d.restCentre, c);
+        float turn = d.restMin.w * invA;
+        ja = onAxes(a, b, 1.0f, -turn * (u * sc.x + v * sc.y), turn * (u * sc.y - v * sc.x));
+        jb = onAxes(a, b, 0.0f, sc.y, sc.x);
+        jc = onAxes(a, b, 0.0f, -sc.x, sc.y);
+    } else if (kind == STEPMAP_DEFORM_BEND) {
+        b = d.axes.y;
+        float k = d.restInvExtent.w;
+        vec2 sc = deformSinCos(k * (componentOf(p, a) - componentOf(d.restCentre, a)));
+        float stretch = 1.0f - k * (componentOf(p, b) - componentOf(d.restCentre, b));
+        ja = onAxes(a, b, sc.y * stretch, sc.x * stretch, 0.0f);
+        jb = onAxes(a, b, -sc.x, sc.y, 0.0f);
+        jc = onAxes(a, b, 0.0f, 0.0f, 1.0f);
+    } else {
+        b = d.axes.z;
+        int c = d.axes.w;
+        float h = deformAxisPosition(p, d);
+        float s = 1.0f + d.restMin.w * (1.0f - 4.0f * h * h);
+        float grow = -8.0f * d.restMin.w * h * invA;
+        float u = componentOf(p, b) - componentOf(d.restCentre, b);
+        float v = componentOf(p, c) - componentOf(d.restCentre, c);
+        ja = onAxes(a, b, 1.0f, u * grow, v * grow);
+        jb = onAxes(a, b, 0.0f, s, 0.0f);
+        jc = onAxes(a, b, 0.0f, 0.0f, s);
+    }
+    // The columns in x, y, z order, then the cofactor formula of transformNormal.
+    vec3 jx = a == 0 ? ja : (b == 0 ? jb : jc);
+    vec3 jy = a == 1 ? ja : (b == 1 ? jb : jc);
+    vec3 jz = a == 2 ? ja : (b == 2 ? jb : jc);
+    vec3 yz = cross(jy, jz);
+    vec3 r = yz * n.x + cross(jz, jx) * n.y + cross(jx, jy) * n.z;
+    return dot(jx, yz) < 0.0f ? -r : r;
+}
+
 // Linear blend skinning: the weighted sum of four joint matrices.
 SHADER_INLINE mat4 blendJoints(mat4 j0, mat4 j1, mat4 j2, mat4 j3, vec4 w) {
     PRECISE mat4 m = ((j0 * w.x + j1 * w.y) + j2 * w.z) + j3 * w.w;
@@ -178,14 +241,6 @@ SHADER_INLINE vec3 transformNormal(mat4 m, vec3 n) {
     vec3 bc = cross(b, c);
     vec3 r = bc * n.x + cross(c, a) * n.y + cross(a, b) * n.z;
     return dot(a, bc) < 0.0f ? -r : r;
-}
-
-// A triangle's normal times twice its area (the area weight of the vertex normals).
-SHADER_INLINE vec3 faceNormal(vec3 a, vec3 b, vec3 c) {
-    PRECISE vec3 e1 = b - a;
-    PRECISE vec3 e2 = c - a;
-    PRECISE vec3 n = vec3(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
-    return n;
 }
 
 // Ordered-uint encoding and decoding of a float (for atomic min/max).
