@@ -334,7 +334,6 @@ void Renderer::Impl::addDeformPass() {
     graph.addPass("deform", [this](graph::PassContext& pc) { passes::recordDeform(ctx, commandBuffer(pc), deformPass, deformRes, res); })
         .read(deformInput, Usage::ParameterRead)
         .read(id.geometry, Usage::ParameterRead)
-        .read(id.weldedIndices, Usage::StorageRead)
         .read(id.drawWeldIds, Usage::StorageRead)
         .write(id.weldedPositions, Usage::StorageWrite)
         .write(id.drawPositions, Usage::StorageWrite)
