@@ -6,6 +6,8 @@
 - --deform makes the deform pass run (its column is filled) while static frames run only the readback;
 - draw_lighting says how the draw was lit: per pixel by default, per vertex with --vertex-lighting on
   (rows named model/vertex-lit); a bad mode exits 2;
+- lit_triangles says how many triangles voxelize and light read: all of them by default, fewer with
+  --lit-mesh simplified (rows named model/simplified); a bad mode exits 2;
 - the second table's kinds of frame skip what did not change: a static frame runs only the
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
@@ -91,6 +93,20 @@ def main():
           and rows[0].get("draw_lighting") == "vertex", r.stderr + str(rows))
     r = run(bench, ["--models", "sphere", "--vertex-lighting", "maybe"])
     check("--vertex-lighting with a bad mode exits 2", r.returncode == 2 and "expected off, on or auto" in r.stderr, r.stderr)
+
+    # --lit-mesh: lit_triangles is the whole mesh by default, fewer for a simplified copy.
+    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    check("by default voxelize and light read every triangle", len(rows) == 1 and rows[0].get("lit_triangles") == rows[0]["triangles"],
+          r.stderr + str(rows))
+    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
+                    "--lit-mesh", "simplified", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    check("--lit-mesh simplified: a sphere/simplified row that reads fewer triangles",
+          len(rows) == 1 and rows[0]["model"] == "sphere/simplified" and 0 < rows[0].get("lit_triangles", 0) < rows[0]["triangles"],
+          r.stderr + str(rows))
+    r = run(bench, ["--models", "sphere", "--lit-mesh", "half"])
+    check("--lit-mesh with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
 
     # --res auto: the table's N for the row's scene kind and method, with the reason in the JSON.
     r = run(bench, ["--models", "sphere", "--res", "auto,8", "--frames", "1", "--warmup", "0", "--size", "64x48", "--json", js])

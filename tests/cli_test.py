@@ -13,6 +13,8 @@
 - Scenes with a .npy density volume and a shell render; --stats shows the density field's memory.
 - --vertex-lighting on lights the vertices, off (the default) the pixels, as --stats says; a bad
   mode is one line.
+- --lit-mesh simplified builds the grid from fewer triangles than full (the default), as --stats
+  says, and the images differ; a bad mode is one line.
 - --res auto picks the N that docs/accuracy/auto_res.json gives for the scene's kind and method, and
   says why; --budget-ms picks the largest N whose printed frame time fits (consistent with the
   times it prints; no speed is asserted); both together take the smaller; bad values are one line.
@@ -183,6 +185,29 @@ def main():
     with open(lit["on"], "rb") as a, open(lit["off"], "rb") as b, open(lit[None], "rb") as c:
         on, off, default = a.read(), b.read(), c.read()
         check("per-vertex and per-pixel images differ; the default is per pixel", on != off and off == default)
+    # --lit-mesh: simplified builds and lights the grid from a simplified copy, full (the default)
+    # from the mesh's own triangles; --stats says which and how many.
+    r = run(render, ["--lit-mesh", "coarse"])
+    check("--lit-mesh with a bad mode exits 2",
+          r.returncode == 2 and "--lit-mesh: expected full, simplified or auto" in r.stderr, r.stderr)
+    grid_from = {}
+    for mode in ["simplified", "full", None]:
+        grid_from[mode] = os.path.join(tmp, f"grid_from_{mode}.png")
+        args = ["--res", "24", "--size", "96x96", "--stats", "--out", grid_from[mode]] + (["--lit-mesh", mode] if mode else [])
+        r = run(render, args)
+        m = re.search(r"mesh (\d+) triangles", r.stdout)
+        own = re.search(r"voxel grid built and lit from the mesh's own (\d+) triangles", r.stdout)
+        copy = re.search(r"voxel grid built and lit from a simplified copy of the mesh: (\d+) triangles, within ([0-9.e-]+) voxels",
+                         r.stdout)
+        if mode == "simplified":
+            ok = m is not None and copy is not None and int(copy.group(1)) < int(m.group(1)) and float(copy.group(2)) <= 0.2
+        else:
+            ok = m is not None and own is not None and own.group(1) == m.group(1)
+        check(f"--lit-mesh {mode} renders and --stats says which triangles the grid comes from",
+              r.returncode == 0 and os.path.exists(grid_from[mode]) and ok, r.stderr + r.stdout)
+    with open(grid_from["simplified"], "rb") as a, open(grid_from["full"], "rb") as b, open(grid_from[None], "rb") as c:
+        simplified, full, default = a.read(), b.read(), c.read()
+        check("the simplified grid gives another image; the default is the full mesh", simplified != full and full == default)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

@@ -38,7 +38,7 @@ using test::renderBoth;
 
 // --- The cases -----------------------------------------------------------------------------
 
-enum class Shape { Sphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen, HoledSphere };
+enum class Shape { Sphere, FineSphere, Torus, Plate, Box, Bunny, Dragon, Buddha, BunnyOpen, HoledSphere };
 enum class Medium { Grey, Rgb };
 enum class Density { None, Core, Veins, Random, Serpentine, Shell, Npy };
 
@@ -61,6 +61,7 @@ struct StageCase {
     glm::vec3 light;
     Transform transform{}; // object to world; the stages run in the object's frame
     int sweepPairs = 0;    // RenderOptions::propagationSweepPairs (0: the default)
+    int litMesh = 0;       // RenderOptions::litMesh (0: the mesh's own triangles)
 };
 
 // N = 64 only where it adds something (a thick body, a thin plate, a scan, RGB in a random
@@ -128,6 +129,8 @@ Expected<Mesh> meshOf(Shape shape) {
     switch (shape) {
     case Shape::Sphere:
         return makeSphere();
+    case Shape::FineSphere: // 64k triangles, far finer than the grids it is tested on
+        return makeSphere(0.5f, 256, 128);
     case Shape::Torus:
         return makeTorus();
     case Shape::Plate:
@@ -397,7 +400,7 @@ TEST_P(GpuStages, MatchTheCpuReference) {
     ASSERT_TRUE(mesh) << mesh.error().message;
     const Scene scene = sceneOf(c, std::move(mesh).value());
 
-    auto both = renderBoth(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs});
+    auto both = renderBoth(ctx(), scene, RenderOptions{.propagationSweepPairs = c.sweepPairs, .litMesh = c.litMesh});
     ASSERT_TRUE(both) << both.error().message;
     Renderer& gpuRenderer = *both->gpu;
     Renderer& cpuRenderer = *both->cpu;
@@ -421,6 +424,13 @@ TEST_P(GpuStages, MatchTheCpuReference) {
         EXPECT_FALSE(spec.dims.x == spec.dims.y && spec.dims.y == spec.dims.z) << "expected a non-cubic grid";
     }
     EXPECT_EQ(std::isinf(scene.propagation.cutoffDepth()), !c.cutoff);
+    // A simplified lit mesh (passes/lit_mesh.h) has far fewer triangles, and both paths read the same one.
+    EXPECT_EQ(gpuRenderer.stats().litTriangles, cpuRenderer.stats().litTriangles);
+    if (c.litMesh == 1) {
+        EXPECT_LT(2 * gpuRenderer.stats().litTriangles, gpuRenderer.stats().triangles) << "expected a simplified lit mesh";
+    } else {
+        EXPECT_EQ(gpuRenderer.stats().litTriangles, gpuRenderer.stats().triangles);
+    }
 
     // Sanity: there is something to compare.
     const FrameStats& stats = gpuRenderer.stats();
@@ -465,6 +475,19 @@ const StageCase kOpenMeshCases[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(OpenMesh, GpuStages, ::testing::ValuesIn(kOpenMeshCases), caseName);
+
+// The grid built and lit from a simplified copy of the mesh (RenderOptions::litMesh 1): the GPU
+// passes read the same triangles as the CPU reference and agree with it as closely as with the
+// whole mesh. A closed procedural sphere of 64k triangles (no assets needed), the scanned bunny,
+// and an open mesh whose borders the simplification keeps.
+const StageCase kLitMeshCases[] = {
+    {"fine_sphere_n16_grey_oblique_simplified", Shape::FineSphere, 16, Medium::Grey, Density::None, true, kOblique, {}, 0, 1},
+    {"fine_sphere_n32_rgb_back_exact_simplified", Shape::FineSphere, 32, Medium::Rgb, Density::None, false, kBack, {}, 0, 1},
+    {"bunny_n16_veins_side_simplified", Shape::Bunny, 16, Medium::Grey, Density::Veins, true, kSide, {}, 0, 1},
+    {"bunny_open_n16_grey_back_simplified", Shape::BunnyOpen, 16, Medium::Grey, Density::None, true, kBack, {}, 0, 1},
+};
+
+INSTANTIATE_TEST_SUITE_P(LitMesh, GpuStages, ::testing::ValuesIn(kLitMeshCases), caseName);
 
 // A live light change re-runs light, propagate, radiance and shade; the result must equal a fresh
 // renderer's, on the GPU as on the CPU.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "passes/lit_mesh.h"
+
 namespace stepmap::passes {
 
 LightTypes lightTypesOf(const shader::LightList& list, bool pairs) {
@@ -65,14 +67,16 @@ uint64_t spreadBits(uint32_t v) {
 
 } // namespace
 
-std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh) {
-    const size_t triangles = mesh.indices.size() / 3;
+std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh) { return spatialTriangleOrder(mesh, weldedTriangles(mesh)); }
+
+std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh, const std::vector<uint32_t>& welded) {
+    const size_t triangles = welded.size() / 3;
     Bounds box = mesh.bounds();
     const glm::vec3 extent = glm::max(box.max - box.min, glm::vec3(1e-30f));
     std::vector<std::pair<uint64_t, uint32_t>> keys(triangles);
     for (size_t t = 0; t < triangles; ++t) {
         glm::vec3 c(0.0f);
-        for (int k = 0; k < 3; ++k) c += mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+        for (int k = 0; k < 3; ++k) c += mesh.weldedPositions[welded[3 * t + k]];
         const glm::vec3 f = glm::clamp((c / 3.0f - box.min) / extent, 0.0f, 1.0f) * 1023.0f;
         const uint64_t code = spreadBits(uint32_t(f.x)) | spreadBits(uint32_t(f.y)) << 1 | spreadBits(uint32_t(f.z)) << 2;
         keys[t] = {code, uint32_t(t)}; // ties keep the mesh's order
@@ -83,14 +87,16 @@ std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh) {
     return order;
 }
 
-bool useTrianglePairs(const Mesh& mesh, float voxelSize) {
-    const size_t triangles = mesh.indices.size() / 3;
+bool useTrianglePairs(const Mesh& mesh, float voxelSize) { return useTrianglePairs(mesh, weldedTriangles(mesh), voxelSize); }
+
+bool useTrianglePairs(const Mesh& mesh, const std::vector<uint32_t>& welded, float voxelSize) {
+    const size_t triangles = welded.size() / 3;
     if (triangles < 2) return false;
     std::vector<float> longest(triangles);
     for (size_t t = 0; t < triangles; ++t) {
         glm::vec3 lo(INFINITY), hi(-INFINITY);
         for (int k = 0; k < 3; ++k) {
-            const glm::vec3 p = mesh.weldedPositions[mesh.weldIndex[mesh.indices[3 * t + k]]];
+            const glm::vec3 p = mesh.weldedPositions[welded[3 * t + k]];
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }

@@ -39,12 +39,17 @@ LightTypes lightTypesOf(const shader::LightList& list, bool pairs);
 // the mesh's triangle at GPU position k. The passes that read the triangles do not depend on
 // their order (integer and XOR atomics).
 std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh);
+// The same for the triangles `welded` (three indices each into mesh.weldedPositions: the lit mesh,
+// passes/lit_mesh.h); order[k] is its triangle at GPU position k.
+std::vector<uint32_t> spatialTriangleOrder(const Mesh& mesh, const std::vector<uint32_t>& welded);
 
 // Whether the light pass should take two triangles a thread: when the mesh's triangles are small
 // against a voxel (median longest side of their bounding boxes under `voxelSize`), so two
 // neighbours usually fit one 4x4x4 box of candidates. Measured on the bunny: faster at N = 16-64,
 // slower at N = 128, where its triangles are larger than a voxel.
 bool useTrianglePairs(const Mesh& mesh, float voxelSize);
+// The same for the triangles `welded` over mesh.weldedPositions (the lit mesh).
+bool useTrianglePairs(const Mesh& mesh, const std::vector<uint32_t>& welded, float voxelSize);
 
 struct LightPass {
     gpu::ComputePipeline accumulate; // the variant useLightTypes chose last

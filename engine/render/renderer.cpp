@@ -151,7 +151,7 @@ bool Renderer::Impl::lightPairs() {
     const float voxelSize = gridSpecOf().voxelSize;
     if (voxelSize != pairsVoxelSize) { // the median over the triangles, once per grid
         pairsVoxelSize = voxelSize;
-        pairs = passes::useTrianglePairs(scene.mesh, voxelSize);
+        pairs = passes::useTrianglePairs(scene.mesh, lit.indices, voxelSize);
     }
     return pairs;
 }
@@ -295,6 +295,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         return makeError("MSAA samples must be 1, 2, 4 or 8");
     if (options.lightTrianglePairs < -1 || options.lightTrianglePairs > 1)
         return makeError("lightTrianglePairs must be -1 (choose), 0 or 1");
+    if (options.litMesh < -1 || options.litMesh > 1) return makeError("litMesh must be -1 (choose), 0 (the mesh) or 1 (simplified)");
     if (options.vertexLighting < -1 || options.vertexLighting > 1)
         return makeError("vertexLighting must be -1 (choose), 0 (per pixel) or 1 (per vertex)");
     if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
@@ -345,6 +346,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     VkSampleCountFlagBits samples = VkSampleCountFlagBits(options.msaaSamples);
     if (!(ctx.properties.limits.framebufferColorSampleCounts & samples)) return makeError("this device does not support that MSAA sample count");
 
+    m.lit = passes::makeLitMesh(scene.mesh, m.spec.voxelSize, options.litMesh);
+    m.res.triangleCount = uint32_t(m.lit.indices.size() / 3);
     Status s = m.createBuffers();
     if (!s) return s.error();
     m.allocatedVoxels = m.spec.voxelCount();
@@ -417,7 +420,9 @@ Status Renderer::renderFrame() {
     Impl& m = *impl_;
     FrameStats stats;
     stats.grid = m.spec;
-    stats.triangles = m.res.triangleCount;
+    stats.triangles = uint32_t(m.scene.mesh.triangleCount());
+    stats.litTriangles = m.res.triangleCount;
+    stats.litMeshError = m.lit.error;
     stats.weldedVertices = m.res.weldedVertexCount;
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;

@@ -49,6 +49,16 @@ struct RenderOptions {
     // mesh, within the golden images' tolerance of per-pixel lighting; a coarser mesh gets softer
     // highlights and back-lit rims.
     int vertexLighting = 0;
+    // The triangles the voxel grid is built and lit from (passes/lit_mesh.h): 0 (the default) the
+    // mesh's own; 1 a simplified copy within a fifth of a voxel of the mesh's surface, with
+    // triangles of about half a voxel's face; -1 the simplified copy when it has at most half the
+    // triangles (a mesh much finer than the grid), else the mesh's own. The draw and the
+    // per-vertex shading always take the whole mesh. The simplified copy makes voxelize and light
+    // several times faster for the scanned meshes at N <= 64 but changes the image: eq. (2) weighs
+    // every triangle touching a voxel by its whole area, so larger triangles average the light's
+    // facing over more of the surface (the scanned bunny at N = 32 comes out about 5 % darker;
+    // docs/benchmarks.md, fourteenth round). Off by default for that reason.
+    int litMesh = 0;
     // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
     // free: lavapipe waits for all the work before each one. Timed frames of the deforming bunny
     // took 0.6 ms (N = 32) and 3.2 ms (N = 64) longer than the untimed frames run in turn with
@@ -68,6 +78,8 @@ struct FrameStats {
     double cpuReferenceMs = 0.0;    // time of the CPU path's stages (cpuReference only)
     GridSpec grid;
     uint32_t triangles = 0;
+    uint32_t litTriangles = 0;      // the triangles voxelize and light read (RenderOptions::litMesh)
+    float litMeshError = 0.0f;      // a simplified lit mesh's largest distance from the mesh's surface (object units)
     uint32_t weldedVertices = 0;
     uint32_t degenerateTriangles = 0;
     uint32_t boundaryEdges = 0;

@@ -29,8 +29,7 @@ Expected<bool> Renderer::Impl::deformOnCpuPath() {
 Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     auto t0 = std::chrono::steady_clock::now();
     const Mesh& mesh = scene.mesh;
-    std::vector<uint32_t> weldedIdx(mesh.indices.size());
-    for (size_t i = 0; i < weldedIdx.size(); ++i) weldedIdx[i] = mesh.weldIndex[mesh.indices[i]];
+    const std::vector<uint32_t>& weldedIdx = lit.indices; // the triangles voxelize and light read
     const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
     cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
     cpuGrid.channels = int(res.channels);

@@ -37,7 +37,7 @@ Status Renderer::Impl::createBuffers() {
         {&res.gridParams, sizeof(shader::GridParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT | deformed, MemoryKind::HostVisible, "gridParams"},
         {&res.lightList, sizeof(shader::LightList), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "lightList"},
         {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB | TB, MemoryKind::DeviceLocal, "weldedPositions"},
-        {&res.weldedIndices, mesh.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
+        {&res.weldedIndices, lit.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
         {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
         {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
         {&res.drawWeldIds, mesh.weldIndex.size() * 4, SB, MemoryKind::DeviceLocal, "drawWeldIds"},
@@ -96,10 +96,10 @@ Status Renderer::Impl::createBuffers() {
     // Mesh data.
     std::vector<glm::vec4> welded(mesh.weldedPositions.size());
     for (size_t i = 0; i < welded.size(); ++i) welded[i] = glm::vec4(mesh.weldedPositions[i], 1.0f);
-    if (triangleOrder.empty()) triangleOrder = passes::spatialTriangleOrder(mesh);
-    std::vector<uint32_t> weldedIdx(mesh.indices.size());
+    if (triangleOrder.empty()) triangleOrder = passes::spatialTriangleOrder(mesh, lit.indices);
+    std::vector<uint32_t> weldedIdx(lit.indices.size());
     for (size_t k = 0; k < triangleOrder.size(); ++k)
-        for (size_t c = 0; c < 3; ++c) weldedIdx[3 * k + c] = mesh.weldIndex[mesh.indices[3 * size_t(triangleOrder[k]) + c]];
+        for (size_t c = 0; c < 3; ++c) weldedIdx[3 * k + c] = lit.indices[3 * size_t(triangleOrder[k]) + c];
     Status s;
     if (!(s = gpu::uploadBuffer(ctx, res.weldedPositions, welded.data(), welded.size() * 16))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.weldedIndices, weldedIdx.data(), weldedIdx.size() * 4))) return s;

@@ -18,6 +18,7 @@
 #include "passes/draw.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
+#include "passes/lit_mesh.h"
 #include "passes/multi.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
@@ -95,7 +96,10 @@ struct Renderer::Impl {
     bool lightPairs();
     bool pairs = false;
     float pairsVoxelSize = -1.0f;
-    // The GPU's order of the mesh's triangles (passes::spatialTriangleOrder): weldedIndices holds
+    // The triangles voxelize and light read (the mesh's, or a simplified copy: passes/lit_mesh.h),
+    // for the voxel size the renderer was made with.
+    passes::LitMesh lit;
+    // The GPU's order of the lit mesh's triangles (passes::spatialTriangleOrder): weldedIndices holds
     // triangle triangleOrder[k] at position k.
     std::vector<uint32_t> triangleOrder;
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats

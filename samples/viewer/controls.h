@@ -115,6 +115,7 @@ struct Settings {
     bool paused = false;
     bool cpuReference = false;
     int vertexLighting = 0; // RenderOptions::vertexLighting: 0 per pixel, 1 per vertex, -1 chosen
+    int litMesh = 0;        // RenderOptions::litMesh: 0 the mesh's triangles, 1 simplified, -1 chosen
     DebugView debugView = DebugView::None;
     bool radianceOnly = false;
     int sliceAxis = 2;          // step map slice: 0 x, 1 y, 2 z

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
     st.resolution = options.resolution;
     st.cpuReference = options.cpuReference;
     st.vertexLighting = options.vertexLighting;
+    st.litMesh = options.litMesh;
     st.vsync = options.vsync;
     Scene start = defaultScene();
     if (sceneFile && startName == "scene") {

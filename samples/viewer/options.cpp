@@ -43,6 +43,10 @@ options:
   --vertex-lighting M light the mesh per pixel (off, the default), per vertex (on: faster on
                       lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
                       device while the triangles are at most 8 pixels on screen); also in the panel
+  --lit-mesh M        build and light the voxel grid from the mesh's own triangles (full, the
+                      default), from a simplified copy within a fifth of a voxel of its surface
+                      (simplified: faster for a fine mesh, a few per cent darker) or from that copy
+                      when it halves the triangles (auto); also in the panel
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
                       actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
                       settings by name: light add point|spot|directional, light remove,
@@ -121,7 +125,7 @@ int parseOptions(int argc, char** argv, Options& o) {
             o.cpuReference = true;
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
-                 a == "--budget-ms" || a == "--vertex-lighting") {
+                 a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -129,6 +133,10 @@ int parseOptions(int argc, char** argv, Options& o) {
             else if (a == "--vertex-lighting") {
                 if (!cli::parseVertexLighting(v, o.vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
+            }
+            else if (a == "--lit-mesh") {
+                if (!cli::parseLitMesh(v, o.litMesh))
+                    return usageError("--lit-mesh: expected full, simplified or auto, got \"" + v + "\"");
             }
             else if (a == "--screenshot")
                 o.screenshot = v;

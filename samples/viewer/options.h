@@ -29,6 +29,7 @@ struct Options {
     bool validation = false;
     bool cpuReference = false;
     int vertexLighting = 0; // --vertex-lighting (RenderOptions::vertexLighting)
+    int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
 };
 
 // Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,

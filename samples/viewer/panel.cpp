@@ -39,6 +39,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             ImGui::Text("grid %dx%dx%d", st.grid.dims.x, st.grid.dims.y, st.grid.dims.z);
             ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
+            if (st.litTriangles != st.triangles) ImGui::Text("grid from a simplified copy of %u triangles", st.litTriangles);
             ImGui::Text("draw lit per %s", st.vertexLighting ? "vertex" : "pixel");
             // GPU times come from one frame in Session::kTimedFrameEvery (timestamps cost time),
             // the first frame of each renderer among them.
@@ -250,6 +251,17 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         if (ImGui::IsItemHovered())
             ImGui::SetTooltip("per vertex on a CPU device while the triangles are at most 8 pixels on screen");
         s.vertexLighting = lighting == 1 ? 1 : lighting == 2 ? -1 : 0;
+        // RenderOptions::litMesh: 0 the mesh's own triangles, 1 a simplified copy, -1 chosen.
+        int lit = s.litMesh == 1 ? 1 : s.litMesh == -1 ? 2 : 0;
+        ImGui::RadioButton("grid from the mesh", &lit, 0);
+        ImGui::SameLine();
+        ImGui::RadioButton("simplified", &lit, 1);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("voxelize and light a copy within a fifth of a voxel of the surface: faster for a fine mesh, a few per cent darker");
+        ImGui::SameLine();
+        ImGui::RadioButton("auto##lit", &lit, 2);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("the simplified copy when it has at most half the triangles");
+        s.litMesh = lit == 1 ? 1 : lit == 2 ? -1 : 0;
         const auto& choices = propagationChoices();
         int current = 0;
         for (int i = 0; i < int(choices.size()); ++i)

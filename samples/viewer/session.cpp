@@ -17,7 +17,8 @@ bool needsNewRenderer(const Settings& a, const Settings& b) {
     // cluster count or number of lights is a new set of maps.
     bool multi = a.propagation == PropagationMethod::Multi && b.propagation == PropagationMethod::Multi;
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
-           a.cpuReference != b.cpuReference || a.vertexLighting != b.vertexLighting || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
+           a.cpuReference != b.cpuReference || a.vertexLighting != b.vertexLighting ||
+           a.litMesh != b.litMesh || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
            a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) ||
            (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size()));
 }
@@ -101,6 +102,7 @@ Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
     RenderOptions options;
     options.cpuReference = state.settings.cpuReference;
     options.vertexLighting = state.settings.vertexLighting;
+    options.litMesh = state.settings.litMesh;
     auto choice = stepmap::chooseResolution(ctx_, *scene, options, request, [](const std::string& line) { printLines(line); });
     if (!choice) {
         state.resolutionReason = choice.error().message;
@@ -171,6 +173,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         RenderOptions options;
         options.cpuReference = s.cpuReference;
         options.vertexLighting = s.vertexLighting;
+        options.litMesh = s.litMesh;
         auto renderer = Renderer::create(ctx_, scene, options);
         if (!renderer) return renderer.error();
         renderer_ = std::move(*renderer);

@@ -79,6 +79,12 @@ options:
                     on coarse ones) or auto (per vertex on a CPU device while the triangles are at
                     most 8 pixels on screen); rows are named model/vertex-lit or model/auto-lit,
                     and the JSON's draw_lighting says which the draw used
+  --lit-mesh M      the triangles voxelize and light read: full (the mesh's own, the default),
+                    simplified (a copy within a fifth of a voxel of the surface, faster, the
+                    image a few per cent darker) or auto (simplified when that keeps at most
+                    half the triangles); rows are named model/simplified or model/auto-mesh
+                    unless full, and the "lit" column and the JSON's lit_triangles say how many
+                    triangles they read
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
                     moves less than the median on a machine shared with other work
@@ -128,7 +134,7 @@ struct Row {
     std::string deform = "none"; // the deformer of the full frames
     int res = 0;
     glm::ivec3 dims{0};
-    uint32_t triangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
+    uint32_t triangles = 0, litTriangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
     bool vertexLighting = false; // the draw lit the vertices (RenderOptions::vertexLighting)
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
@@ -244,6 +250,7 @@ struct Settings {
     int multi = 0; // --multi: 0 when not given
     bool rgbTogether = false;
     int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
+    int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -289,7 +296,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.deform = deformKindName(scene.deform.kind);
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
                 (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "") +
-                (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "");
+                (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "") +
+                (set.litMesh == 1 ? "/simplified" : set.litMesh == -1 ? "/auto-mesh" : "");
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
@@ -297,6 +305,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     RenderOptions options;
     options.propagateRgbTogether = set.rgbTogether;
     options.vertexLighting = set.vertexLighting;
+    options.litMesh = set.litMesh;
     auto created = Renderer::create(ctx, scene, options);
     if (!created) return makeError(model.name + " N=" + std::to_string(res) + ": " + created.error().message);
     row.setupMs = msSince(t0);
@@ -377,6 +386,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     const FrameStats& st = r.stats();
     row.dims = st.grid.dims;
     row.triangles = st.triangles;
+    row.litTriangles = st.litTriangles;
     row.solid = st.solidVoxels;
     row.surface = st.surfaceVoxels;
     row.sources = st.sourceVoxels;
@@ -474,14 +484,14 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                 "%d warm-up; GPU ms per pass\n",
                 set.deform ? "; the mesh deforms every frame: its glTF animation, else a twist" : "", set.size.x, set.size.y,
                 set.frames, set.warmup);
-    std::printf("%-10s %4s %7s %-11s %8s %8s %8s", "model", "N", "tris", "grid", "solid", "surface", "setup");
+    std::printf("%-10s %4s %7s %7s %-11s %8s %8s %8s", "model", "N", "tris", "lit", "grid", "solid", "surface", "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
     std::printf(" %9s %8s %8s %7s %8s %8s\n", "frame", "min", "max", "fps", "timed", "outside");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
-        std::printf("%-10.10s %4d %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, dims,
+        std::printf("%-10.10s %4d %7u %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, r.litTriangles, dims,
                     r.solid, r.surface, r.setupMs);
         for (int c = 0; c < kPassCount; ++c)
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
@@ -516,6 +526,7 @@ nlohmann::json toJson(const Row& r) {
         {"deform", r.deform},
         {"dims", {r.dims.x, r.dims.y, r.dims.z}},
         {"triangles", r.triangles},
+        {"lit_triangles", r.litTriangles},
         {"solid", r.solid},
         {"surface", r.surface},
         {"sources", r.sources},
@@ -553,7 +564,7 @@ nlohmann::json toJson(const Row& r) {
 }
 
 std::string toCsv(const std::vector<Row>& rows) {
-    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "solid", "surface", "setup_ms"};
+    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "lit_triangles", "solid", "surface", "setup_ms"};
     for (const char* p : kPasses)
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :
@@ -606,7 +617,8 @@ int main(int argc, char** argv) {
             set.rgbTogether = true;
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
-                   a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting") {
+                   a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
+                   a == "--lit-mesh") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -652,6 +664,9 @@ int main(int argc, char** argv) {
             } else if (a == "--vertex-lighting") {
                 if (!cli::parseVertexLighting(v, set.vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
+            } else if (a == "--lit-mesh") {
+                if (!cli::parseLitMesh(v, set.litMesh))
+                    return usageError("--lit-mesh: expected full, simplified or auto, got \"" + v + "\"");
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");

@@ -45,6 +45,11 @@ options:
   --vertex-lighting M draw lighting: off (every pixel, the default), on (every vertex: faster on
                       lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
                       device while the triangles are at most 8 pixels on screen)
+  --lit-mesh M        the triangles the voxel grid is built and lit from: full (the mesh's own,
+                      the default), simplified (a copy within a fifth of a voxel of the surface:
+                      voxelize and light several times faster for a fine mesh, the image a few
+                      per cent darker) or auto (simplified when that keeps at most half the
+                      triangles); the draw always takes the whole mesh
   --time T            seconds into the deformation (default 0, or the scene's "time")
   --deform KIND       deform the mesh: none, twist, bend, breathe, or animation (the glTF file's own
                       skins and morph targets, all its animations at once); overrides the scene's
@@ -92,6 +97,11 @@ void printStats(const stepmap::Renderer& r) {
     if (r.animated()) std::printf("deformation at t = %.4g s (one loop takes %.4g s)\n", s.time, r.period());
     std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
     std::printf("draw lit per %s\n", s.vertexLighting ? "vertex (the triangles are a few pixels on screen)" : "pixel");
+    if (s.litTriangles != s.triangles)
+        std::printf("voxel grid built and lit from a simplified copy of the mesh: %u triangles, within %.3g voxels of its surface\n",
+                    s.litTriangles, s.grid.voxelSize > 0.0f ? s.litMeshError / s.grid.voxelSize : 0.0f);
+    else
+        std::printf("voxel grid built and lit from the mesh's own %u triangles\n", s.litTriangles);
     auto kib = [](uint64_t bytes) { return double(bytes) / 1024.0; };
     if (s.densityBytes == 0)
         std::printf("memory %.1f KiB in buffers; homogeneous medium: no density field, no per-voxel step cost\n", kib(s.bufferBytes));
@@ -113,7 +123,7 @@ int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
-    int msaa = 1, width = -1, height = -1, vertexLighting = 0;
+    int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
     float cutoff = -1.0f;
@@ -136,7 +146,7 @@ int main(int argc, char** argv) {
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
-                   a == "--multi" || a == "--vertex-lighting") {
+                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -186,6 +196,9 @@ int main(int argc, char** argv) {
             } else if (a == "--vertex-lighting") {
                 if (!stepmap::cli::parseVertexLighting(v, vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + std::string(v) + "\"");
+            } else if (a == "--lit-mesh") {
+                if (!stepmap::cli::parseLitMesh(v, litMesh))
+                    return usageError("--lit-mesh: expected full, simplified or auto, got \"" + std::string(v) + "\"");
             } else if (a == "--msaa") {
                 if (!stepmap::cli::parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
             } else if (a == "--cutoff") {
@@ -278,6 +291,7 @@ int main(int argc, char** argv) {
     ropt.cpuReference = cpu;
     ropt.msaaSamples = msaa;
     ropt.vertexLighting = vertexLighting;
+    ropt.litMesh = litMesh;
     ropt.timePasses = stats; // GPU timestamps only when --stats prints them
     if (resRequest.chooses()) {
         auto choice = stepmap::chooseResolution(**ctx, scene, ropt, resRequest, [](const std::string& line) {
