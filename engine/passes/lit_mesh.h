@@ -5,7 +5,8 @@
 //
 // The simplified copy (meshoptimizer's meshopt_simplify, which keeps the topology and the mesh's
 // borders and uses a subset of its vertices) strays from the mesh's surface by at most
-// kLitMeshMaxError voxels. Its vertices are welded vertices of the mesh, so a deformation moves
+// kLitMeshMaxError voxels by meshoptimizer's measure (its quadric error estimate; the tests
+// check sample points of a simplified sphere against the bound). Its vertices are welded vertices of the mesh, so a deformation moves
 // both alike. Voxelize and light cost about in proportion to the triangles (on lavapipe the
 // light pass is the largest of the compute passes), and triangles much smaller than a voxel only
 // repeat what their neighbours tell the grid: at N = 32 the scanned bunny's 70k triangles are
@@ -28,7 +29,7 @@ inline constexpr double kLitMeshTrianglesPerVoxelArea = 2.0;
 struct LitMesh {
     std::vector<uint32_t> indices; // three per triangle, into Mesh::weldedPositions
     bool simplified = false;
-    float error = 0.0f;            // simplified: its largest distance from the mesh's surface, object units
+    float error = 0.0f;            // simplified: its distance from the mesh's surface as meshoptimizer estimates it, object units
 };
 
 // The mesh's triangles over its welded vertices, in the mesh's order.

@@ -79,7 +79,7 @@ struct FrameStats {
     GridSpec grid;
     uint32_t triangles = 0;
     uint32_t litTriangles = 0;      // the triangles voxelize and light read (RenderOptions::litMesh)
-    float litMeshError = 0.0f;      // a simplified lit mesh's largest distance from the mesh's surface (object units)
+    float litMeshError = 0.0f;      // a simplified lit mesh's distance from the mesh's surface, as meshoptimizer estimates it (object units)
     uint32_t weldedVertices = 0;
     uint32_t degenerateTriangles = 0;
     uint32_t boundaryEdges = 0;
