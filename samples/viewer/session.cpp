@@ -35,6 +35,15 @@ bool showsGrid(DebugView v) {
     return v != DebugView::None;
 }
 
+// The renderer options the panel's settings choose (the same for choosing N and for rendering).
+RenderOptions renderOptionsOf(const Settings& s) {
+    RenderOptions options;
+    options.cpuReference = s.cpuReference;
+    options.vertexLighting = s.vertexLighting;
+    options.litMesh = s.litMesh;
+    return options;
+}
+
 } // namespace
 
 Material materialOf(const Settings& s, const Material& base) {
@@ -99,10 +108,7 @@ Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
     if (!request.chooses()) request.automatic = true; // the A key alone: the accuracy table
     auto scene = sceneFor(state, imageSize);
     if (!scene) return scene.error();
-    RenderOptions options;
-    options.cpuReference = state.settings.cpuReference;
-    options.vertexLighting = state.settings.vertexLighting;
-    options.litMesh = state.settings.litMesh;
+    const RenderOptions options = renderOptionsOf(state.settings);
     auto choice = stepmap::chooseResolution(ctx_, *scene, options, request, [](const std::string& line) { printLines(line); });
     if (!choice) {
         state.resolutionReason = choice.error().message;
@@ -170,11 +176,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         Scene scene = std::move(*built);
         Transform rest = scene.transform;
         scene.transform = spunTransform(rest, spinDegrees_);
-        RenderOptions options;
-        options.cpuReference = s.cpuReference;
-        options.vertexLighting = s.vertexLighting;
-        options.litMesh = s.litMesh;
-        auto renderer = Renderer::create(ctx_, scene, options);
+        auto renderer = Renderer::create(ctx_, scene, renderOptionsOf(s));
         if (!renderer) return renderer.error();
         renderer_ = std::move(*renderer);
         framesSinceRenderer_ = 0;
