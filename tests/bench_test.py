@@ -8,6 +8,8 @@
   (rows named model/vertex-lit); a bad mode exits 2;
 - lit_triangles says how many triangles voxelize and light read: all of them by default, fewer with
   --lit-mesh simplified (rows named model/simplified); a bad mode exits 2;
+  draw_triangles is the whole mesh by default and fewer with --draw-mesh simplified (rows named
+  model/draw-simplified); a bad mode exits 2;
 - the second table's kinds of frame skip what did not change: a static frame runs only the
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
@@ -99,12 +101,24 @@ def main():
     rows = json.load(open(js)) if r.returncode == 0 else []
     check("by default voxelize and light read every triangle", len(rows) == 1 and rows[0].get("lit_triangles") == rows[0]["triangles"],
           r.stderr + str(rows))
+    check("by default the draw rasterizes every triangle", len(rows) == 1 and rows[0].get("draw_triangles") == rows[0]["triangles"],
+          r.stderr + str(rows))
     r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
                     "--lit-mesh", "simplified", "--json", js])
     rows = json.load(open(js)) if r.returncode == 0 else []
     check("--lit-mesh simplified: a sphere/simplified row that reads fewer triangles",
           len(rows) == 1 and rows[0]["model"] == "sphere/simplified" and 0 < rows[0].get("lit_triangles", 0) < rows[0]["triangles"],
           r.stderr + str(rows))
+    # --draw-mesh: draw_triangles is the whole mesh by default (the first run above), fewer for the
+    # simplified levels.
+    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
+                    "--draw-mesh", "simplified", "--json", js])
+    rows = json.load(open(js)) if r.returncode == 0 else []
+    check("--draw-mesh simplified: a sphere/draw-simplified row that draws fewer triangles",
+          len(rows) == 1 and rows[0]["model"] == "sphere/draw-simplified" and 0 < rows[0].get("draw_triangles", 0) < rows[0]["triangles"],
+          r.stderr + str(rows))
+    r = run(bench, ["--models", "sphere", "--draw-mesh", "half"])
+    check("--draw-mesh with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
     r = run(bench, ["--models", "sphere", "--lit-mesh", "half"])
     check("--lit-mesh with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
 

@@ -15,6 +15,9 @@
   mode is one line.
 - --lit-mesh simplified builds the grid from fewer triangles than full (the default), as --stats
   says, and the images differ; a bad mode is one line.
+- --draw-mesh simplified draws fewer triangles than full (the default), within a pixel of the
+  surface, as --stats says; the image is close to the full mesh's but not the same; a bad mode is
+  one line.
 - --res auto picks the N that docs/accuracy/auto_res.json gives for the scene's kind and method, and
   says why; --budget-ms picks the largest N whose printed frame time fits (consistent with the
   times it prints; no speed is asserted); both together take the smaller; bad values are one line.
@@ -208,6 +211,28 @@ def main():
     with open(grid_from["simplified"], "rb") as a, open(grid_from["full"], "rb") as b, open(grid_from[None], "rb") as c:
         simplified, full, default = a.read(), b.read(), c.read()
         check("the simplified grid gives another image; the default is the full mesh", simplified != full and full == default)
+    # --draw-mesh: simplified draws a simplified copy within a pixel of the surface, full (the
+    # default) the mesh's own triangles; --stats says which and how many.
+    r = run(render, ["--draw-mesh", "coarse"])
+    check("--draw-mesh with a bad mode exits 2",
+          r.returncode == 2 and "--draw-mesh: expected full, simplified or auto" in r.stderr, r.stderr)
+    drawn_from = {}
+    for mode in ["simplified", "full", None]:
+        drawn_from[mode] = os.path.join(tmp, f"drawn_from_{mode}.png")
+        args = ["--res", "12", "--size", "96x96", "--stats", "--out", drawn_from[mode]] + (["--draw-mesh", mode] if mode else [])
+        r = run(render, args)
+        m = re.search(r"mesh (\d+) triangles", r.stdout)
+        own = re.search(r"drawn from the mesh's own (\d+) triangles", r.stdout)
+        copy = re.search(r"drawn from a simplified copy of the mesh: (\d+) triangles, within ([0-9.e-]+) pixels", r.stdout)
+        if mode == "simplified":
+            ok = m is not None and copy is not None and int(copy.group(1)) < int(m.group(1)) and float(copy.group(2)) <= 1.0
+        else:
+            ok = m is not None and own is not None and own.group(1) == m.group(1)
+        check(f"--draw-mesh {mode} renders and --stats says which triangles it drew",
+              r.returncode == 0 and os.path.exists(drawn_from[mode]) and ok, r.stderr + r.stdout)
+    with open(drawn_from["simplified"], "rb") as a, open(drawn_from["full"], "rb") as b, open(drawn_from[None], "rb") as c:
+        simplified, full, default = a.read(), b.read(), c.read()
+        check("the simplified draw gives another image; the default is the full mesh", simplified != full and full == default)
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

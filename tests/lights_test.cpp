@@ -414,6 +414,54 @@ INSTANTIATE_TEST_SUITE_P(Cases, GpuLights, ::testing::ValuesIn(kLightCases),
 
 class GpuLightsLive : public test::GpuTest {};
 
+// The draw's simplified levels (RenderOptions::drawMesh 1, passes/draw_levels.h) on a fine torus
+// (74k triangles, about the scanned bunny's count) at 400x400: the level chosen stays within a
+// pixel of the surface, the image is within the golden images' tolerance of the whole mesh's,
+// and as the camera comes closer the renderer draws finer levels, down to the mesh itself, whose
+// image is the full mesh's exactly. The CPU reference path, so only the draw differs.
+TEST_F(GpuLightsLive, SimplifiedDrawIsWithinTheGoldenToleranceAndFollowsTheCamera) {
+    Scene scene = test::makeTestScene(makeTorus(0.35f, 0.15f, 384, 96), 16, defaultScene().material, {0, 0, 1});
+    scene.imageSize = {400, 400};
+    scene.light = directional({0.3f, -0.2f, 1.0f});
+    auto full = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true});
+    auto simplified = Renderer::create(ctx(), scene, RenderOptions{.cpuReference = true, .drawMesh = 1});
+    ASSERT_TRUE(full && simplified);
+    uint32_t previous = 0;
+    for (float z : {2.2f, 1.2f, 0.8f, 0.5f}) {
+        SCOPED_TRACE("camera at z = " + std::to_string(z));
+        Camera camera = scene.camera;
+        camera.position = {0.0f, 0.0f, z};
+        for (auto* r : {&*full, &*simplified}) {
+            (*r)->setCamera(camera);
+            ASSERT_TRUE((*r)->renderFrame());
+        }
+        const FrameStats& f = (*full)->stats();
+        const FrameStats& s = (*simplified)->stats();
+        EXPECT_EQ(f.drawTriangles, f.triangles); // the default draws the whole mesh
+        EXPECT_EQ(f.drawErrorPixels, 0.0f);
+        EXPECT_LE(s.drawErrorPixels, 1.0f);
+        EXPECT_GE(s.drawTriangles, previous); // nearer, never coarser
+        previous = s.drawTriangles;
+        std::vector<float> a, b;
+        ASSERT_TRUE((*full)->readImage(a));
+        ASSERT_TRUE((*simplified)->readImage(b));
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_GT(drawnPixels(a), a.size() / 4 / 20);
+        const test::ImageDifference d = test::srgbDifference(a, b);
+        std::printf("  camera at z = %.1f: %u of %u triangles drawn, within %.2f pixels; rmse %.4f, %zu pixels over the bound\n", z,
+                    s.drawTriangles, s.triangles, s.drawErrorPixels, d.rmse, d.badPixels);
+        EXPECT_LE(d.rmse, test::kMaxRmse);
+        EXPECT_LE(d.badShare, test::kMaxBadShare) << d.badPixels << " pixels";
+        if (s.drawTriangles == s.triangles) {
+            EXPECT_EQ(a, b);
+        }
+        if (z == 2.2f) {
+            EXPECT_LT(2 * s.drawTriangles, s.triangles) << "expected a simplified level at the default distance";
+        }
+    }
+    EXPECT_EQ(previous, (*full)->stats().triangles) << "expected the whole mesh when the camera is close";
+}
+
 TEST_F(GpuLightsLive, SpecialisedDrawShaderMatchesTheGeneralOneForEightLightsAndRadianceOnly) {
     Scene scene = test::makeTestScene(makeSphere(), 16, defaultScene().material, {0, 0, 1});
     scene.imageSize = {96, 96};

@@ -7,8 +7,8 @@ headless: bad input gives one error line and a nonzero exit; --headless writes N
           show the object and differ from each other only where the object is (it moves);
           scripted input (orbit, light, radiance-only view, CPU reference path) changes the image
           through the same handlers the window uses, and a run is deterministic; a scene file
-          renders as stepmap-render renders it (also with --lit-mesh simplified, which differs
-          from the full mesh), and every bad scene or glTF file of tests/data/bad fails with its
+          renders as stepmap-render renders it (also with --lit-mesh simplified and with
+          --draw-mesh simplified, which differ from the full mesh), and every bad scene or glTF file of tests/data/bad fails with its
           message.
 window:   under Xvfb (xvfb-run) on lavapipe the window opens, runs a few seconds, survives scripted
           resizes and writes a screenshot that shows the object and the panel. Skipped (exit 77)
@@ -86,6 +86,7 @@ def headless(viewer, render):
     expect_error(viewer, "unknown option", ["--frobnicate"], "unknown option", code=2)
     expect_error(viewer, "bad --vertex-lighting", ["--headless", "--vertex-lighting", "half"], "expected off, on or auto", code=2)
     expect_error(viewer, "bad --lit-mesh", ["--headless", "--lit-mesh", "half"], "expected full, simplified or auto", code=2)
+    expect_error(viewer, "bad --draw-mesh", ["--headless", "--draw-mesh", "half"], "expected full, simplified or auto", code=2)
     nodisplay = {"DISPLAY": "", "WAYLAND_DISPLAY": ""}
     expect_error(viewer, "no display", ["--frames", "1"], "cannot open a window", env=nodisplay)
     cases = bad_scene_cases(bad)
@@ -128,6 +129,18 @@ def headless(viewer, render):
           ok and d.shape == e.shape == f.shape and mean_abs(d, e) < 0.05 and mean_abs(e, f) > 0,
           (rr.stderr + rg.stderr + r.stderr) if not ok else
           f"mean abs {mean_abs(d, e) if d.shape == e.shape else '-'} against stepmap-render, {mean_abs(e, f) if e.shape == f.shape else '-'} full to simplified")
+
+    # --draw-mesh simplified: the draw from a simplified copy of the mesh, as stepmap-render draws it.
+    ds = os.path.join(tmp, "render_draw_simplified.png")
+    rr = run(render, [scene, "--res", "12", "--draw-mesh", "simplified", "--out", ds])
+    r = run(viewer, [scene, "--headless", "--frames", "1", "--res", "12", "--draw-mesh", "simplified", "--out", os.path.join(tmp, "drawsimple")])
+    ok = rr.returncode == 0 and rg.returncode == 0 and r.returncode == 0
+    if ok:
+        g, h = read_png(os.path.join(tmp, "drawsimple", "frame_0000.png")), read_png(ds)
+    check("--draw-mesh simplified renders as stepmap-render renders it, and not as the full mesh",
+          ok and g.shape == h.shape == f.shape and mean_abs(g, h) < 0.05 and mean_abs(h, f) > 0,
+          (rr.stderr + r.stderr) if not ok else
+          f"mean abs {mean_abs(g, h) if g.shape == h.shape else '-'} against stepmap-render, {mean_abs(h, f) if h.shape == f.shape else '-'} full to simplified")
 
     # The moving default scene: N frames, each showing the object, differing only where it is.
     r, imgs = frames(viewer, tmp, "default", ["--frames", "4", "--dt", "0.5"])

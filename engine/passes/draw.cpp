@@ -64,18 +64,27 @@ float medianLongestEdge(const Mesh& mesh) {
     return longest[triangles / 2];
 }
 
+float pixelSizeAtBounds(const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float fovYDegrees, int imageHeight) {
+    if (imageHeight <= 0) return 0.0f;
+    const float distance = eyeDistanceToBounds(model, bounds, eye);
+    if (!(distance > 0.0f)) return 0.0f;
+    // One pixel at that distance spans 2 d tan(fov / 2) / height world units.
+    return 2.0f * distance * std::tan(glm::radians(fovYDegrees) * 0.5f) / float(imageHeight);
+}
+
+float maxScaleOf(const glm::mat4& model) {
+    const glm::mat3 linear(model);
+    return std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
+}
+
 bool useVertexLighting(bool cpuDevice, float medianEdge, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye,
                        float fovYDegrees, int imageHeight) {
-    if (!cpuDevice || !(medianEdge > 0.0f) || imageHeight <= 0) return false;
+    if (!cpuDevice || !(medianEdge > 0.0f)) return false;
     // The distance errs towards near, and the edge, in world units by the model's largest scale,
     // towards long: the estimate errs towards large triangles.
-    const float distance = eyeDistanceToBounds(model, bounds, eye);
-    if (!(distance > 0.0f)) return false;
-    const glm::mat3 linear(model);
-    const float maxScale = std::max({glm::length(linear[0]), glm::length(linear[1]), glm::length(linear[2])});
-    // One pixel at that distance spans 2 d tan(fov / 2) / height world units.
-    const float pixel = 2.0f * distance * std::tan(glm::radians(fovYDegrees) * 0.5f) / float(imageHeight);
-    return medianEdge * maxScale <= kVertexLightingMaxPixels * pixel;
+    const float pixel = pixelSizeAtBounds(model, bounds, eye, fovYDegrees, imageHeight);
+    if (!(pixel > 0.0f)) return false;
+    return medianEdge * maxScaleOf(model) <= kVertexLightingMaxPixels * pixel;
 }
 
 std::vector<uint32_t> drawOrder(const std::vector<uint32_t>& indices, size_t vertexCount) {
@@ -298,7 +307,7 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
     VkDeviceSize offsets[3] = {0, 0, 0};
     vkCmdBindVertexBuffers(cmd, 0, 3, vbs, offsets);
     vkCmdBindIndexBuffer(cmd, r.drawIndices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    vkCmdDrawIndexed(cmd, r.drawIndexCount, 1, 0, 0, 0);
+    vkCmdDrawIndexed(cmd, r.drawIndexCount, 1, r.drawFirstIndex, 0, 0);
     vkCmdEndRendering(cmd);
 }
 

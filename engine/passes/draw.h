@@ -81,6 +81,15 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
 // positions; zero-area triangles count too). 0 for a mesh without triangles.
 float medianLongestEdge(const Mesh& mesh);
 
+// World units per pixel of an image `imageHeight` pixels high with vertical field of view
+// `fovYDegrees`, at the eye's distance from the object-space `bounds` drawn with `model` (measured
+// in the object's frame, brought back to world units by the model's smallest scale: the estimate
+// errs towards near, so towards small pixels). 0 when the eye is inside the bounds.
+float pixelSizeAtBounds(const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float fovYDegrees, int imageHeight);
+
+// The largest scale of `model`'s linear part (rotation times scale: orthogonal columns).
+float maxScaleOf(const glm::mat4& model);
+
 // On screen, triangles this many pixels across or smaller are lit per vertex on a CPU device
 // when the renderer chooses (useVertexLighting). The scanned meshes at 800x600 are 4.4-6.7.
 inline constexpr float kVertexLightingMaxPixels = 8.0f;

@@ -25,6 +25,7 @@ struct FrameResources {
     gpu::Buffer drawWeldIds;      // uint per render vertex: its welded vertex
     gpu::Buffer drawIndices;      // uint32 indices
     gpu::Buffer drawRadiance;     // vec4 per render vertex: its welded vertex's vertexRadiance (a vertex attribute)
+    uint32_t drawFirstIndex = 0;  // the draw's triangles: drawIndexCount indices from here (passes/draw_levels.h)
     uint32_t drawIndexCount = 0;
     uint32_t drawVertexCount = 0;
     // Render vertex i is welded vertex i for every i (a mesh without seams or repeated positions):

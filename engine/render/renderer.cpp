@@ -189,6 +189,15 @@ void Renderer::Impl::writeDrawParams() {
                                : passes::useVertexLighting(ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU, medianEdge,
                                                            d.model, meshBounds, scene.camera.position,
                                                            scene.camera.fovYDegrees, scene.imageSize.y);
+    drawLevel = passes::chooseDrawLevel(drawLevels, d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
+                                        scene.imageSize.y);
+    if (drawLevel < drawLevels.levels.size()) {
+        res.drawFirstIndex = drawLevels.levels[drawLevel].firstIndex;
+        res.drawIndexCount = drawLevels.levels[drawLevel].indexCount;
+        const float pixel = passes::pixelSizeAtBounds(d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
+                                                      scene.imageSize.y);
+        drawErrorPixels = pixel > 0.0f ? drawLevels.levels[drawLevel].error * passes::maxScaleOf(d.model) / pixel : 0.0f;
+    }
     culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                     scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
 }
@@ -296,6 +305,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (options.lightTrianglePairs < -1 || options.lightTrianglePairs > 1)
         return makeError("lightTrianglePairs must be -1 (choose), 0 or 1");
     if (options.litMesh < -1 || options.litMesh > 1) return makeError("litMesh must be -1 (choose), 0 (the mesh) or 1 (simplified)");
+    if (options.drawMesh < -1 || options.drawMesh > 1)
+        return makeError("drawMesh must be -1 (choose), 0 (the mesh) or 1 (simplified levels)");
     if (options.vertexLighting < -1 || options.vertexLighting > 1)
         return makeError("vertexLighting must be -1 (choose), 0 (per pixel) or 1 (per vertex)");
     if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
@@ -348,6 +359,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
 
     m.lit = passes::makeLitMesh(scene.mesh, m.spec.voxelSize, options.litMesh);
     m.res.triangleCount = uint32_t(m.lit.indices.size() / 3);
+    const bool cpuDevice = ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    m.drawLevels = passes::makeDrawLevels(scene.mesh, options.drawMesh == 1 || (options.drawMesh == -1 && cpuDevice));
     Status s = m.createBuffers();
     if (!s) return s.error();
     m.allocatedVoxels = m.spec.voxelCount();
@@ -423,6 +436,8 @@ Status Renderer::renderFrame() {
     stats.triangles = uint32_t(m.scene.mesh.triangleCount());
     stats.litTriangles = m.res.triangleCount;
     stats.litMeshError = m.lit.error;
+    stats.drawTriangles = m.res.drawIndexCount / 3;
+    stats.drawErrorPixels = m.drawErrorPixels;
     stats.weldedVertices = m.res.weldedVertexCount;
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;

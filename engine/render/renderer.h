@@ -59,6 +59,15 @@ struct RenderOptions {
     // facing over more of the surface (the scanned bunny at N = 32 comes out about 5 % darker;
     // docs/benchmarks.md, fourteenth round). Off by default for that reason.
     int litMesh = 0;
+    // The triangles the draw rasterizes (passes/draw_levels.h): 0 (the default) the mesh's own; 1
+    // a chain of simplified copies, drawing frame by frame the coarsest whose measured distance
+    // from the mesh's surface appears at most a pixel on screen where the object is nearest (the
+    // whole mesh when the camera comes close enough); -1 that chain on a CPU device (lavapipe),
+    // the mesh's own elsewhere. Deform and shade still move and shade every vertex. Making the
+    // chain takes a few hundred milliseconds for the scanned meshes, once per renderer. The image
+    // differs along the silhouette and in the highlights by a few levels (docs/benchmarks.md,
+    // fifteenth round).
+    int drawMesh = 0;
     // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
     // free: lavapipe waits for all the work before each one. Timed frames of the deforming bunny
     // took 0.6 ms (N = 32) and 3.2 ms (N = 64) longer than the untimed frames run in turn with
@@ -80,6 +89,10 @@ struct FrameStats {
     uint32_t triangles = 0;
     uint32_t litTriangles = 0;      // the triangles voxelize and light read (RenderOptions::litMesh)
     float litMeshError = 0.0f;      // a simplified lit mesh's distance from the mesh's surface, as meshoptimizer estimates it (object units)
+    uint32_t drawTriangles = 0;     // the triangles the draw rasterized this frame (RenderOptions::drawMesh)
+    // Their distance from the mesh's surface (meshoptimizer's estimate) in pixels where the object
+    // is nearest the camera; 0 for the mesh itself.
+    float drawErrorPixels = 0.0f;
     uint32_t weldedVertices = 0;
     uint32_t degenerateTriangles = 0;
     uint32_t boundaryEdges = 0;

@@ -41,7 +41,7 @@ Status Renderer::Impl::createBuffers() {
         {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
         {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
         {&res.drawWeldIds, mesh.weldIndex.size() * 4, SB, MemoryKind::DeviceLocal, "drawWeldIds"},
-        {&res.drawIndices, mesh.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
+        {&res.drawIndices, drawLevels.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
         {&res.drawRadiance, res.drawVerticesAreWelded ? 16 : mesh.positions.size() * 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | SB,
          MemoryKind::DeviceLocal, "drawRadiance"},
         {&res.columnBits, words * 4, SB, MemoryKind::DeviceLocal, "columnBits"},
@@ -106,8 +106,7 @@ Status Renderer::Impl::createBuffers() {
     if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
-    const std::vector<uint32_t> drawIndices = passes::drawOrder(mesh.indices, mesh.positions.size());
-    if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, drawIndices.data(), drawIndices.size() * 4))) return s;
+    if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, drawLevels.indices.data(), drawLevels.indices.size() * 4))) return s;
     if (res.heterogeneous &&
         !(s = gpu::uploadBuffer(ctx, res.density, scene.material.density.values.data(), scene.material.density.values.size() * 4)))
         return s;

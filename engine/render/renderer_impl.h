@@ -16,6 +16,7 @@
 #include "graph/framegraph.h"
 #include "passes/deform.h"
 #include "passes/draw.h"
+#include "passes/draw_levels.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
 #include "passes/lit_mesh.h"
@@ -102,6 +103,12 @@ struct Renderer::Impl {
     // The GPU's order of the lit mesh's triangles (passes::spatialTriangleOrder): weldedIndices holds
     // triangle triangleOrder[k] at position k.
     std::vector<uint32_t> triangleOrder;
+    // The triangles the draw may rasterize (the mesh's own, and simplified levels when
+    // RenderOptions::drawMesh asks), all in drawIndices, and the level writeDrawParams chose for
+    // this view.
+    passes::DrawLevels drawLevels;
+    size_t drawLevel = 0;
+    float drawErrorPixels = 0.0f; // that level's error on screen (FrameStats::drawErrorPixels)
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}

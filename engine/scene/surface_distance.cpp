@@ -101,7 +101,7 @@ uint32_t SurfaceDistance::build(uint32_t first, uint32_t count, std::vector<glm:
     return index;
 }
 
-float SurfaceDistance::distance(glm::vec3 p, float limit) const {
+float SurfaceDistance::distance(glm::vec3 p, float limit, float enough) const {
     float best = limit;
     if (nodes_.empty()) return best;
     auto boxDistance = [&](const Node& n) {
@@ -118,6 +118,7 @@ float SurfaceDistance::distance(glm::vec3 p, float limit) const {
                 const glm::uvec3 tri = triangles_[t];
                 best = std::min(
                     best, pointTriangleDistance(p, positions_[tri.x], positions_[tri.y], positions_[tri.z]));
+                if (best <= enough) return best;
             }
             continue;
         }

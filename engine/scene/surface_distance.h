@@ -17,8 +17,10 @@ class SurfaceDistance {
     SurfaceDistance(std::vector<glm::vec3> positions, const std::vector<uint32_t>& indices);
 
     // The unsigned distance from p to the nearest triangle, or `limit` if every triangle is at
-    // least `limit` away (pass +inf for the exact distance everywhere).
-    float distance(glm::vec3 p, float limit) const;
+    // least `limit` away (pass +inf for the exact distance everywhere). With `enough` > 0 it
+    // stops at the first triangle found within `enough` and returns that triangle's distance
+    // (for a running maximum of distances, which no point nearer than it can raise).
+    float distance(glm::vec3 p, float limit, float enough = 0.0f) const;
 
   private:
     struct Node {

@@ -116,6 +116,7 @@ struct Settings {
     bool cpuReference = false;
     int vertexLighting = 0; // RenderOptions::vertexLighting: 0 per pixel, 1 per vertex, -1 chosen
     int litMesh = 0;        // RenderOptions::litMesh: 0 the mesh's triangles, 1 simplified, -1 chosen
+    int drawMesh = 0;       // RenderOptions::drawMesh: 0 the mesh's triangles, 1 simplified levels, -1 chosen
     DebugView debugView = DebugView::None;
     bool radianceOnly = false;
     int sliceAxis = 2;          // step map slice: 0 x, 1 y, 2 z

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
     st.cpuReference = options.cpuReference;
     st.vertexLighting = options.vertexLighting;
     st.litMesh = options.litMesh;
+    st.drawMesh = options.drawMesh;
     st.vsync = options.vsync;
     Scene start = defaultScene();
     if (sceneFile && startName == "scene") {

@@ -47,6 +47,10 @@ options:
                       default), from a simplified copy within a fifth of a voxel of its surface
                       (simplified: faster for a fine mesh, a few per cent darker) or from that copy
                       when it halves the triangles (auto); also in the panel
+  --draw-mesh M       draw the mesh's own triangles (full, the default), the coarsest of a chain of
+                      simplified copies within a pixel of the surface on screen, chosen frame by
+                      frame as the camera moves (simplified: a faster draw for a fine mesh on
+                      lavapipe), or that chain on a CPU device only (auto); also in the panel
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
                       actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
                       settings by name: light add point|spot|directional, light remove,
@@ -125,7 +129,8 @@ int parseOptions(int argc, char** argv, Options& o) {
             o.cpuReference = true;
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
-                 a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh") {
+                 a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh" ||
+                 a == "--draw-mesh") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -135,8 +140,12 @@ int parseOptions(int argc, char** argv, Options& o) {
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
             }
             else if (a == "--lit-mesh") {
-                if (!cli::parseLitMesh(v, o.litMesh))
+                if (!cli::parseMeshChoice(v, o.litMesh))
                     return usageError("--lit-mesh: expected full, simplified or auto, got \"" + v + "\"");
+            }
+            else if (a == "--draw-mesh") {
+                if (!cli::parseMeshChoice(v, o.drawMesh))
+                    return usageError("--draw-mesh: expected full, simplified or auto, got \"" + v + "\"");
             }
             else if (a == "--screenshot")
                 o.screenshot = v;

@@ -30,6 +30,7 @@ struct Options {
     bool cpuReference = false;
     int vertexLighting = 0; // --vertex-lighting (RenderOptions::vertexLighting)
     int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
+    int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)
 };
 
 // Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,

@@ -40,6 +40,8 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
             ImGui::Text("%u solid, %u surface voxels", st.solidVoxels, st.surfaceVoxels);
             ImGui::Text("%u triangles, %u propagation rounds", st.triangles, st.propagationRounds);
             if (st.litTriangles != st.triangles) ImGui::Text("grid from a simplified copy of %u triangles", st.litTriangles);
+            if (st.drawTriangles != st.triangles)
+                ImGui::Text("drew %u triangles (within %.2f px)", st.drawTriangles, st.drawErrorPixels);
             ImGui::Text("draw lit per %s", st.vertexLighting ? "vertex" : "pixel");
             // GPU times come from one frame in Session::kTimedFrameEvery (timestamps cost time),
             // the first frame of each renderer among them.
@@ -262,6 +264,17 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::RadioButton("auto##lit", &lit, 2);
         if (ImGui::IsItemHovered()) ImGui::SetTooltip("the simplified copy when it has at most half the triangles");
         s.litMesh = lit == 1 ? 1 : lit == 2 ? -1 : 0;
+        // RenderOptions::drawMesh: 0 the mesh's own triangles, 1 simplified levels, -1 chosen.
+        int drawn = s.drawMesh == 1 ? 1 : s.drawMesh == -1 ? 2 : 0;
+        ImGui::RadioButton("draw the mesh", &drawn, 0);
+        ImGui::SameLine();
+        ImGui::RadioButton("simplified##draw", &drawn, 1);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("draw the coarsest simplified copy within a pixel of the surface on screen: faster on lavapipe");
+        ImGui::SameLine();
+        ImGui::RadioButton("auto##draw", &drawn, 2);
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("the simplified copies on a CPU device, the mesh elsewhere");
+        s.drawMesh = drawn == 1 ? 1 : drawn == 2 ? -1 : 0;
         const auto& choices = propagationChoices();
         int current = 0;
         for (int i = 0; i < int(choices.size()); ++i)

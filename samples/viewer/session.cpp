@@ -18,7 +18,7 @@ bool needsNewRenderer(const Settings& a, const Settings& b) {
     bool multi = a.propagation == PropagationMethod::Multi && b.propagation == PropagationMethod::Multi;
     return a.model != b.model || a.resolution != b.resolution || a.rgb != b.rgb ||
            a.cpuReference != b.cpuReference || a.vertexLighting != b.vertexLighting ||
-           a.litMesh != b.litMesh || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
+           a.litMesh != b.litMesh || a.drawMesh != b.drawMesh || deformNeedsNewRenderer(a.motion.deform, b.motion.deform) ||
            a.propagation != b.propagation || (softA && softB && a.temperature != b.temperature) ||
            (multi && (a.clusters != b.clusters || a.lights.size() != b.lights.size()));
 }
@@ -41,6 +41,7 @@ RenderOptions renderOptionsOf(const Settings& s) {
     options.cpuReference = s.cpuReference;
     options.vertexLighting = s.vertexLighting;
     options.litMesh = s.litMesh;
+    options.drawMesh = s.drawMesh;
     return options;
 }
 

@@ -85,6 +85,11 @@ options:
                     half the triangles); rows are named model/simplified or model/auto-mesh
                     unless full, and the "lit" column and the JSON's lit_triangles say how many
                     triangles they read
+  --draw-mesh M     the triangles the draw rasterizes: full (the mesh's own, the default),
+                    simplified (the coarsest of a chain of simplified copies within a pixel of
+                    the surface on screen) or auto (simplified on a CPU device, full elsewhere);
+                    rows are named model/draw-simplified or model/draw-auto unless full, and
+                    the "drawn" column and the JSON's draw_triangles say how many it drew
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
                     moves less than the median on a machine shared with other work
@@ -134,7 +139,7 @@ struct Row {
     std::string deform = "none"; // the deformer of the full frames
     int res = 0;
     glm::ivec3 dims{0};
-    uint32_t triangles = 0, litTriangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
+    uint32_t triangles = 0, litTriangles = 0, drawTriangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
     bool vertexLighting = false; // the draw lit the vertices (RenderOptions::vertexLighting)
     double setupMs = 0, firstFrameMs = 0;
     std::optional<double> passMs[kPassCount]; // medians over the full frames; empty: no such pass
@@ -251,6 +256,7 @@ struct Settings {
     bool rgbTogether = false;
     int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
     int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
+    int drawMesh = 0;       // --draw-mesh: RenderOptions::drawMesh
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -297,7 +303,8 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
                 (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "") +
                 (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "") +
-                (set.litMesh == 1 ? "/simplified" : set.litMesh == -1 ? "/auto-mesh" : "");
+                (set.litMesh == 1 ? "/simplified" : set.litMesh == -1 ? "/auto-mesh" : "") +
+                (set.drawMesh == 1 ? "/draw-simplified" : set.drawMesh == -1 ? "/draw-auto" : "");
     row.source = model.source;
     row.device = ctx.properties.deviceName;
     row.res = res;
@@ -306,6 +313,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     options.propagateRgbTogether = set.rgbTogether;
     options.vertexLighting = set.vertexLighting;
     options.litMesh = set.litMesh;
+    options.drawMesh = set.drawMesh;
     auto created = Renderer::create(ctx, scene, options);
     if (!created) return makeError(model.name + " N=" + std::to_string(res) + ": " + created.error().message);
     row.setupMs = msSince(t0);
@@ -387,6 +395,7 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.dims = st.grid.dims;
     row.triangles = st.triangles;
     row.litTriangles = st.litTriangles;
+    row.drawTriangles = st.drawTriangles;
     row.solid = st.solidVoxels;
     row.surface = st.surfaceVoxels;
     row.sources = st.sourceVoxels;
@@ -484,15 +493,16 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                 "%d warm-up; GPU ms per pass\n",
                 set.deform ? "; the mesh deforms every frame: its glTF animation, else a twist" : "", set.size.x, set.size.y,
                 set.frames, set.warmup);
-    std::printf("%-10s %4s %7s %7s %-11s %8s %8s %8s", "model", "N", "tris", "lit", "grid", "solid", "surface", "setup");
+    std::printf("%-10s %4s %7s %7s %7s %-11s %8s %8s %8s", "model", "N", "tris", "lit", "drawn", "grid", "solid", "surface",
+                "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
     std::printf(" %9s %8s %8s %7s %8s %8s\n", "frame", "min", "max", "fps", "timed", "outside");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
-        std::printf("%-10.10s %4d %7u %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, r.litTriangles, dims,
-                    r.solid, r.surface, r.setupMs);
+        std::printf("%-10.10s %4d %7u %7u %7u %-11s %8u %8u %8.1f", r.model.c_str(), r.res, r.triangles, r.litTriangles,
+                    r.drawTriangles, dims, r.solid, r.surface, r.setupMs);
         for (int c = 0; c < kPassCount; ++c)
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
         std::printf(" %9.2f %8.2f %8.2f %7.1f %s %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps, cell(r.timedFrameMs, 8, 2).c_str(),
@@ -527,6 +537,7 @@ nlohmann::json toJson(const Row& r) {
         {"dims", {r.dims.x, r.dims.y, r.dims.z}},
         {"triangles", r.triangles},
         {"lit_triangles", r.litTriangles},
+        {"draw_triangles", r.drawTriangles},
         {"solid", r.solid},
         {"surface", r.surface},
         {"sources", r.sources},
@@ -564,7 +575,7 @@ nlohmann::json toJson(const Row& r) {
 }
 
 std::string toCsv(const std::vector<Row>& rows) {
-    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "lit_triangles", "solid", "surface", "setup_ms"};
+    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "lit_triangles", "draw_triangles", "solid", "surface", "setup_ms"};
     for (const char* p : kPasses)
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :
@@ -618,7 +629,7 @@ int main(int argc, char** argv) {
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
-                   a == "--lit-mesh") {
+                   a == "--lit-mesh" || a == "--draw-mesh") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -665,8 +676,11 @@ int main(int argc, char** argv) {
                 if (!cli::parseVertexLighting(v, set.vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
             } else if (a == "--lit-mesh") {
-                if (!cli::parseLitMesh(v, set.litMesh))
+                if (!cli::parseMeshChoice(v, set.litMesh))
                     return usageError("--lit-mesh: expected full, simplified or auto, got \"" + v + "\"");
+            } else if (a == "--draw-mesh") {
+                if (!cli::parseMeshChoice(v, set.drawMesh))
+                    return usageError("--draw-mesh: expected full, simplified or auto, got \"" + v + "\"");
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");

@@ -54,10 +54,10 @@ inline bool parseVertexLighting(const std::string& s, int& out) {
     return true;
 }
 
-// --lit-mesh: "full" (the mesh's own triangles, the default) -> 0, "simplified" -> 1, "auto"
-// (simplified when that keeps at most half the triangles) -> -1, the values of RenderOptions::litMesh.
-// False for anything else; `out` is then unchanged.
-inline bool parseLitMesh(const std::string& s, int& out) {
+// --lit-mesh and --draw-mesh: "full" (the mesh's own triangles, the default) -> 0, "simplified"
+// -> 1, "auto" -> -1, the values of RenderOptions::litMesh and RenderOptions::drawMesh. False for
+// anything else; `out` is then unchanged.
+inline bool parseMeshChoice(const std::string& s, int& out) {
     if (s == "full") out = 0;
     else if (s == "simplified") out = 1;
     else if (s == "auto") out = -1;

@@ -50,6 +50,11 @@ options:
                       voxelize and light several times faster for a fine mesh, the image a few
                       per cent darker) or auto (simplified when that keeps at most half the
                       triangles); the draw always takes the whole mesh
+  --draw-mesh M       the triangles the draw rasterizes: full (the mesh's own, the default),
+                      simplified (the coarsest of a chain of simplified copies that stays within
+                      a pixel of the surface on screen: a faster draw for a fine mesh on
+                      lavapipe, the silhouette and highlights a few levels apart) or auto
+                      (simplified on a CPU device such as lavapipe, full elsewhere)
   --time T            seconds into the deformation (default 0, or the scene's "time")
   --deform KIND       deform the mesh: none, twist, bend, breathe, or animation (the glTF file's own
                       skins and morph targets, all its animations at once); overrides the scene's
@@ -102,6 +107,11 @@ void printStats(const stepmap::Renderer& r) {
                     s.litTriangles, s.grid.voxelSize > 0.0f ? s.litMeshError / s.grid.voxelSize : 0.0f);
     else
         std::printf("voxel grid built and lit from the mesh's own %u triangles\n", s.litTriangles);
+    if (s.drawTriangles != s.triangles)
+        std::printf("drawn from a simplified copy of the mesh: %u triangles, within %.3g pixels of its surface here\n",
+                    s.drawTriangles, s.drawErrorPixels);
+    else
+        std::printf("drawn from the mesh's own %u triangles\n", s.drawTriangles);
     auto kib = [](uint64_t bytes) { return double(bytes) / 1024.0; };
     if (s.densityBytes == 0)
         std::printf("memory %.1f KiB in buffers; homogeneous medium: no density field, no per-voxel step cost\n", kib(s.bufferBytes));
@@ -123,7 +133,7 @@ int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
-    int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0;
+    int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0, drawMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
     float cutoff = -1.0f;
@@ -146,7 +156,7 @@ int main(int argc, char** argv) {
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
-                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh") {
+                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -197,8 +207,11 @@ int main(int argc, char** argv) {
                 if (!stepmap::cli::parseVertexLighting(v, vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + std::string(v) + "\"");
             } else if (a == "--lit-mesh") {
-                if (!stepmap::cli::parseLitMesh(v, litMesh))
+                if (!stepmap::cli::parseMeshChoice(v, litMesh))
                     return usageError("--lit-mesh: expected full, simplified or auto, got \"" + std::string(v) + "\"");
+            } else if (a == "--draw-mesh") {
+                if (!stepmap::cli::parseMeshChoice(v, drawMesh))
+                    return usageError("--draw-mesh: expected full, simplified or auto, got \"" + std::string(v) + "\"");
             } else if (a == "--msaa") {
                 if (!stepmap::cli::parseInt(v, msaa)) return usageError("--msaa: \"" + std::string(v) + "\" is not an integer");
             } else if (a == "--cutoff") {
@@ -292,6 +305,7 @@ int main(int argc, char** argv) {
     ropt.msaaSamples = msaa;
     ropt.vertexLighting = vertexLighting;
     ropt.litMesh = litMesh;
+    ropt.drawMesh = drawMesh;
     ropt.timePasses = stats; // GPU timestamps only when --stats prints them
     if (resRequest.chooses()) {
         auto choice = stepmap::chooseResolution(**ctx, scene, ropt, resRequest, [](const std::string& line) {
