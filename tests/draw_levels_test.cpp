@@ -54,6 +54,7 @@ TEST(DrawLevels, FullIsTheMeshsOwnTrianglesInDrawOrder) {
     EXPECT_EQ(d.levels[0].firstIndex, 0u);
     EXPECT_EQ(d.levels[0].indexCount, mesh.indices.size());
     EXPECT_EQ(d.levels[0].error, 0.0f);
+    EXPECT_EQ(d.levels[0].medianEdge, 0.0f); // the renderer takes the mesh's own (passes::medianLongestEdge)
     EXPECT_EQ(d.indices, passes::drawOrder(mesh.indices, mesh.positions.size()));
     EXPECT_TRUE(passes::makeDrawLevels(Mesh{}, true).levels.empty());
 }
@@ -87,6 +88,8 @@ TEST(DrawLevels, EachLevelHasFewerTrianglesWithinItsErrorOfTheSurface) {
         EXPECT_GT(level.error, 0.0f);
         EXPECT_GE(level.error, finer.error);
         EXPECT_LE(level.error, passes::kDrawLevelMaxError * extent);
+        // Fewer triangles, longer ones (per-vertex lighting's choice reads the drawn level's).
+        EXPECT_GT(level.medianEdge, k == 1 ? passes::medianLongestEdge(mesh) : finer.medianEdge);
         const std::vector<uint32_t> tri = levelIndices(d, k);
         for (uint32_t v : tri) ASSERT_LT(v, mesh.positions.size()); // the mesh's own render vertices
         // Closed: every welded edge joins an even number of triangles (two, or four where

@@ -11,9 +11,9 @@ namespace stepmap::passes {
 
 namespace {
 
-void appendLevel(DrawLevels& out, const std::vector<uint32_t>& indices, size_t vertexCount, float error) {
+void appendLevel(DrawLevels& out, const std::vector<uint32_t>& indices, size_t vertexCount, float medianEdge, float error) {
     const std::vector<uint32_t> ordered = drawOrder(indices, vertexCount);
-    out.levels.push_back({uint32_t(out.indices.size()), uint32_t(ordered.size()), error});
+    out.levels.push_back({uint32_t(out.indices.size()), uint32_t(ordered.size()), medianEdge, error});
     out.indices.insert(out.indices.end(), ordered.begin(), ordered.end());
 }
 
@@ -68,7 +68,7 @@ DrawLevels makeDrawLevels(const Mesh& mesh, bool simplify) {
     DrawLevels out;
     if (mesh.indices.empty()) return out;
     const size_t vertexCount = mesh.positions.size();
-    appendLevel(out, mesh.indices, vertexCount, 0.0f);
+    appendLevel(out, mesh.indices, vertexCount, 0.0f, 0.0f);
     if (!simplify) return out;
     // Simplified over the welded vertices, so render vertices split along seams (glTF's UV or
     // normal seams, a procedural mesh's wrap-around) do not look like borders or get collapsed
@@ -118,15 +118,19 @@ DrawLevels makeDrawLevels(const Mesh& mesh, bool simplify) {
         if (!(measured < limit)) break; // too coarse for any view worth simplifying for
         const float error = std::max(measured, previousError); // never closer than a finer level
         level.clear();
+        std::vector<float> longest;
         for (size_t t = 0; t < count; t += 3) {
             const glm::vec3 a = mesh.weldedPositions[next[t]], b = mesh.weldedPositions[next[t + 1]],
                             c = mesh.weldedPositions[next[t + 2]];
             const glm::vec3 n = glm::cross(b - a, c - a);
             const float length = glm::length(n);
             if (!(length > 0.0f)) continue; // collinear corners (a flat face's): nothing to draw
+            longest.push_back(std::max({glm::length(b - a), glm::length(c - b), glm::length(a - c)}));
             for (size_t k = 0; k < 3; ++k) level.push_back(renderVertexFor(mesh, start, render, next[t + k], n / length));
         }
-        appendLevel(out, level, vertexCount, error);
+        if (longest.empty()) break;
+        std::nth_element(longest.begin(), longest.begin() + longest.size() / 2, longest.end());
+        appendLevel(out, level, vertexCount, longest[longest.size() / 2], error);
         previous.swap(next);
         next.resize(previous.size());
         previousError = error;

@@ -43,6 +43,7 @@ inline constexpr float kDrawLevelMaxError = 0.01f;
 struct DrawLevel {
     uint32_t firstIndex = 0; // into DrawLevels::indices
     uint32_t indexCount = 0;
+    float medianEdge = 0.0f; // the median over its triangles of their longest edge, object units (0 for level 0)
     float error = 0.0f;      // measured distance from the mesh's surface, object units (0 for level 0, the mesh itself)
 };
 

@@ -184,11 +184,6 @@ void Renderer::Impl::writeDrawParams() {
     d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
     std::memcpy(drawParams.mapped, &d, sizeof(d));
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
-    drawLights.perVertex = options.vertexLighting >= 0
-                               ? options.vertexLighting == 1
-                               : passes::useVertexLighting(ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU, medianEdge,
-                                                           d.model, meshBounds, scene.camera.position,
-                                                           scene.camera.fovYDegrees, scene.imageSize.y);
     drawLevel = passes::chooseDrawLevel(drawLevels, d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
                                         scene.imageSize.y);
     if (drawLevel < drawLevels.levels.size()) {
@@ -198,6 +193,13 @@ void Renderer::Impl::writeDrawParams() {
                                                       scene.imageSize.y);
         drawErrorPixels = pixel > 0.0f ? drawLevels.levels[drawLevel].error * passes::maxScaleOf(d.model) / pixel : 0.0f;
     }
+    // The triangles of the level drawn decide per-vertex lighting: a coarser level's are longer.
+    const float levelMedianEdge = drawLevel > 0 ? drawLevels.levels[drawLevel].medianEdge : medianEdge;
+    drawLights.perVertex = options.vertexLighting >= 0
+                               ? options.vertexLighting == 1
+                               : passes::useVertexLighting(ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU, levelMedianEdge,
+                                                           d.model, meshBounds, scene.camera.position,
+                                                           scene.camera.fovYDegrees, scene.imageSize.y);
     culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                     scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
 }
