@@ -117,6 +117,30 @@ def res_auto(render, tmp):
           r.stderr)
 
 
+def check_mesh_choice(render, tmp, option, res, says, unit, bound, what):
+    """`option` (--lit-mesh or --draw-mesh): a bad mode exits 2; simplified takes fewer triangles
+    than the mesh's, within `bound` `unit` of its surface, and full (the default) the mesh's own,
+    as --stats says after `says`; the simplified image differs, the default is the full one."""
+    r = run(render, [option, "coarse"])
+    check(f"{option} with a bad mode exits 2", r.returncode == 2 and f"{option}: expected full, simplified or auto" in r.stderr, r.stderr)
+    images = {}
+    for mode in ["simplified", "full", None]:
+        images[mode] = os.path.join(tmp, f"{option[2:]}_{mode}.png")
+        r = run(render, ["--res", res, "--size", "96x96", "--stats", "--out", images[mode]] + ([option, mode] if mode else []))
+        m = re.search(r"mesh (\d+) triangles", r.stdout)
+        own = re.search(says + r" the mesh's own (\d+) triangles", r.stdout)
+        copy = re.search(says + r" a simplified copy of the mesh: (\d+) triangles, within ([0-9.e-]+) " + unit, r.stdout)
+        if mode == "simplified":
+            ok = m is not None and copy is not None and int(copy.group(1)) < int(m.group(1)) and float(copy.group(2)) <= bound
+        else:
+            ok = m is not None and own is not None and own.group(1) == m.group(1)
+        check(f"{option} {mode} renders and --stats says which triangles {what} takes",
+              r.returncode == 0 and os.path.exists(images[mode]) and ok, r.stderr + r.stdout)
+    with open(images["simplified"], "rb") as a, open(images["full"], "rb") as b, open(images[None], "rb") as c:
+        simplified, full, default = a.read(), b.read(), c.read()
+        check(f"{option} simplified gives another image; the default is the full mesh", simplified != full and full == default)
+
+
 def main():
     render = sys.argv[1]
     tmp = tempfile.mkdtemp(prefix="stepmap-cli-")
@@ -188,51 +212,12 @@ def main():
     with open(lit["on"], "rb") as a, open(lit["off"], "rb") as b, open(lit[None], "rb") as c:
         on, off, default = a.read(), b.read(), c.read()
         check("per-vertex and per-pixel images differ; the default is per pixel", on != off and off == default)
-    # --lit-mesh: simplified builds and lights the grid from a simplified copy, full (the default)
-    # from the mesh's own triangles; --stats says which and how many.
-    r = run(render, ["--lit-mesh", "coarse"])
-    check("--lit-mesh with a bad mode exits 2",
-          r.returncode == 2 and "--lit-mesh: expected full, simplified or auto" in r.stderr, r.stderr)
-    grid_from = {}
-    for mode in ["simplified", "full", None]:
-        grid_from[mode] = os.path.join(tmp, f"grid_from_{mode}.png")
-        args = ["--res", "24", "--size", "96x96", "--stats", "--out", grid_from[mode]] + (["--lit-mesh", mode] if mode else [])
-        r = run(render, args)
-        m = re.search(r"mesh (\d+) triangles", r.stdout)
-        own = re.search(r"voxel grid built and lit from the mesh's own (\d+) triangles", r.stdout)
-        copy = re.search(r"voxel grid built and lit from a simplified copy of the mesh: (\d+) triangles, within ([0-9.e-]+) voxels",
-                         r.stdout)
-        if mode == "simplified":
-            ok = m is not None and copy is not None and int(copy.group(1)) < int(m.group(1)) and float(copy.group(2)) <= 0.2
-        else:
-            ok = m is not None and own is not None and own.group(1) == m.group(1)
-        check(f"--lit-mesh {mode} renders and --stats says which triangles the grid comes from",
-              r.returncode == 0 and os.path.exists(grid_from[mode]) and ok, r.stderr + r.stdout)
-    with open(grid_from["simplified"], "rb") as a, open(grid_from["full"], "rb") as b, open(grid_from[None], "rb") as c:
-        simplified, full, default = a.read(), b.read(), c.read()
-        check("the simplified grid gives another image; the default is the full mesh", simplified != full and full == default)
+    # --lit-mesh: simplified builds and lights the grid from a simplified copy within a fifth of a
+    # voxel, full (the default) from the mesh's own triangles; --stats says which and how many.
+    check_mesh_choice(render, tmp, "--lit-mesh", "24", "voxel grid built and lit from", "voxels", 0.2, "the grid")
     # --draw-mesh: simplified draws a simplified copy within a pixel of the surface, full (the
-    # default) the mesh's own triangles; --stats says which and how many.
-    r = run(render, ["--draw-mesh", "coarse"])
-    check("--draw-mesh with a bad mode exits 2",
-          r.returncode == 2 and "--draw-mesh: expected full, simplified or auto" in r.stderr, r.stderr)
-    drawn_from = {}
-    for mode in ["simplified", "full", None]:
-        drawn_from[mode] = os.path.join(tmp, f"drawn_from_{mode}.png")
-        args = ["--res", "12", "--size", "96x96", "--stats", "--out", drawn_from[mode]] + (["--draw-mesh", mode] if mode else [])
-        r = run(render, args)
-        m = re.search(r"mesh (\d+) triangles", r.stdout)
-        own = re.search(r"drawn from the mesh's own (\d+) triangles", r.stdout)
-        copy = re.search(r"drawn from a simplified copy of the mesh: (\d+) triangles, within ([0-9.e-]+) pixels", r.stdout)
-        if mode == "simplified":
-            ok = m is not None and copy is not None and int(copy.group(1)) < int(m.group(1)) and float(copy.group(2)) <= 1.0
-        else:
-            ok = m is not None and own is not None and own.group(1) == m.group(1)
-        check(f"--draw-mesh {mode} renders and --stats says which triangles it drew",
-              r.returncode == 0 and os.path.exists(drawn_from[mode]) and ok, r.stderr + r.stdout)
-    with open(drawn_from["simplified"], "rb") as a, open(drawn_from["full"], "rb") as b, open(drawn_from[None], "rb") as c:
-        simplified, full, default = a.read(), b.read(), c.read()
-        check("the simplified draw gives another image; the default is the full mesh", simplified != full and full == default)
+    # default) the mesh's own triangles.
+    check_mesh_choice(render, tmp, "--draw-mesh", "12", "drawn from", "pixels", 1.0, "the draw")
     r = run(render, ["--frobnicate"])
     check("unknown option exits 2", r.returncode == 2 and "unknown option" in r.stderr, r.stderr)
 

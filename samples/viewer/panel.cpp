@@ -10,6 +10,25 @@
 
 namespace stepmap::viewer {
 
+namespace {
+
+// Three radio buttons on one line for a RenderOptions choice of the 0 / 1 / -1 kind (the default,
+// the other way, chosen by the renderer), each with its tooltip where one is given.
+void threeWayChoice(int& value, const char* zero, const char* one, const char* oneTip, const char* automatic,
+                    const char* automaticTip) {
+    int choice = value == 1 ? 1 : value == -1 ? 2 : 0;
+    ImGui::RadioButton(zero, &choice, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton(one, &choice, 1);
+    if (oneTip && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", oneTip);
+    ImGui::SameLine();
+    ImGui::RadioButton(automatic, &choice, 2);
+    if (automaticTip && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", automaticTip);
+    value = choice == 1 ? 1 : choice == 2 ? -1 : 0;
+}
+
+} // namespace
+
 void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     Settings& s = state.settings;
     if (!s.showPanel) {
@@ -244,37 +263,16 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::RadioButton("CPU reference (C)", &path, 1);
         s.cpuReference = path == 1;
         // RenderOptions::vertexLighting: 0 per pixel, 1 per vertex, -1 chosen by the renderer.
-        int lighting = s.vertexLighting == 1 ? 1 : s.vertexLighting == -1 ? 2 : 0;
-        ImGui::RadioButton("lit per pixel", &lighting, 0);
-        ImGui::SameLine();
-        ImGui::RadioButton("per vertex", &lighting, 1);
-        ImGui::SameLine();
-        ImGui::RadioButton("auto", &lighting, 2);
-        if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("per vertex on a CPU device while the triangles are at most 8 pixels on screen");
-        s.vertexLighting = lighting == 1 ? 1 : lighting == 2 ? -1 : 0;
+        threeWayChoice(s.vertexLighting, "lit per pixel", "per vertex", nullptr, "auto",
+                       "per vertex on a CPU device while the triangles are at most 8 pixels on screen");
         // RenderOptions::litMesh: 0 the mesh's own triangles, 1 a simplified copy, -1 chosen.
-        int lit = s.litMesh == 1 ? 1 : s.litMesh == -1 ? 2 : 0;
-        ImGui::RadioButton("grid from the mesh", &lit, 0);
-        ImGui::SameLine();
-        ImGui::RadioButton("simplified", &lit, 1);
-        if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("voxelize and light a copy within a fifth of a voxel of the surface: faster for a fine mesh, a few per cent darker");
-        ImGui::SameLine();
-        ImGui::RadioButton("auto##lit", &lit, 2);
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("the simplified copy when it has at most half the triangles");
-        s.litMesh = lit == 1 ? 1 : lit == 2 ? -1 : 0;
+        threeWayChoice(s.litMesh, "grid from the mesh", "simplified",
+                       "voxelize and light a copy within a fifth of a voxel of the surface: faster for a fine mesh, a few per cent darker",
+                       "auto##lit", "the simplified copy when it has at most half the triangles");
         // RenderOptions::drawMesh: 0 the mesh's own triangles, 1 simplified levels, -1 chosen.
-        int drawn = s.drawMesh == 1 ? 1 : s.drawMesh == -1 ? 2 : 0;
-        ImGui::RadioButton("draw the mesh", &drawn, 0);
-        ImGui::SameLine();
-        ImGui::RadioButton("simplified##draw", &drawn, 1);
-        if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("draw the coarsest simplified copy within a pixel of the surface on screen: faster on lavapipe");
-        ImGui::SameLine();
-        ImGui::RadioButton("auto##draw", &drawn, 2);
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("the simplified copies on a CPU device, the mesh elsewhere");
-        s.drawMesh = drawn == 1 ? 1 : drawn == 2 ? -1 : 0;
+        threeWayChoice(s.drawMesh, "draw the mesh", "simplified##draw",
+                       "draw the coarsest simplified copy within a pixel of the surface on screen: faster on lavapipe",
+                       "auto##draw", "the simplified copies on a CPU device, the mesh elsewhere");
         const auto& choices = propagationChoices();
         int current = 0;
         for (int i = 0; i < int(choices.size()); ++i)
