@@ -112,7 +112,7 @@ DrawLevels makeDrawLevels(const Mesh& mesh, bool simplify) {
         // meshoptimizer's own error estimate measures how far the kept vertices lie from the planes
         // of the triangles they replace, not how far the new, larger triangles' interiors lie from
         // the surface: on a finely divided torus the interiors strayed eight times as far, on the
-        // scanned meshes two to ten times. So the level's distance from the mesh is measured, both
+        // scanned meshes two to thirteen times. So the level's distance from the mesh is measured, both
         // ways.
         const float measured = levelDistance(mesh, original, surfaceVertices, next, limit);
         if (!(measured < limit)) break; // too coarse for any view worth simplifying for

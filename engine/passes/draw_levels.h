@@ -16,7 +16,7 @@
 // a level only draws fewer of the vertices. A level's error is its measured distance from the mesh
 // in the rest pose (a deformation that stretches the mesh stretches it too), both ways: the mesh's
 // vertices from the level's triangles and the level's centroids and edge midpoints from the mesh's
-// triangles. meshoptimizer's own estimate was two to ten times smaller on the scanned meshes: it
+// triangles. meshoptimizer's own estimate was two to thirteen times smaller on the scanned meshes: it
 // measures the kept vertices against the planes they replace, not the new triangles' interiors.
 #pragma once
 
