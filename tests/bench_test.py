@@ -103,24 +103,18 @@ def main():
           r.stderr + str(rows))
     check("by default the draw rasterizes every triangle", len(rows) == 1 and rows[0].get("draw_triangles") == rows[0]["triangles"],
           r.stderr + str(rows))
-    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
-                    "--lit-mesh", "simplified", "--json", js])
-    rows = json.load(open(js)) if r.returncode == 0 else []
-    check("--lit-mesh simplified: a sphere/simplified row that reads fewer triangles",
-          len(rows) == 1 and rows[0]["model"] == "sphere/simplified" and 0 < rows[0].get("lit_triangles", 0) < rows[0]["triangles"],
-          r.stderr + str(rows))
-    # --draw-mesh: draw_triangles is the whole mesh by default (the first run above), fewer for the
-    # simplified levels.
-    r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
-                    "--draw-mesh", "simplified", "--json", js])
-    rows = json.load(open(js)) if r.returncode == 0 else []
-    check("--draw-mesh simplified: a sphere/draw-simplified row that draws fewer triangles",
-          len(rows) == 1 and rows[0]["model"] == "sphere/draw-simplified" and 0 < rows[0].get("draw_triangles", 0) < rows[0]["triangles"],
-          r.stderr + str(rows))
-    r = run(bench, ["--models", "sphere", "--draw-mesh", "half"])
-    check("--draw-mesh with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
-    r = run(bench, ["--models", "sphere", "--lit-mesh", "half"])
-    check("--lit-mesh with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
+    # Simplified, fewer: --lit-mesh (lit_triangles, rows model/simplified) and --draw-mesh
+    # (draw_triangles, rows model/draw-simplified); a bad mode exits 2.
+    for option, suffix, field, what in [("--lit-mesh", "simplified", "lit_triangles", "reads"),
+                                        ("--draw-mesh", "draw-simplified", "draw_triangles", "draws")]:
+        r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "1", "--warmup", "0", "--size", "64x48",
+                        option, "simplified", "--json", js])
+        rows = json.load(open(js)) if r.returncode == 0 else []
+        check(f"{option} simplified: a sphere/{suffix} row that {what} fewer triangles",
+              len(rows) == 1 and rows[0]["model"] == f"sphere/{suffix}" and 0 < rows[0].get(field, 0) < rows[0]["triangles"],
+              r.stderr + str(rows))
+        r = run(bench, ["--models", "sphere", option, "half"])
+        check(f"{option} with a bad mode exits 2", r.returncode == 2 and "expected full, simplified or auto" in r.stderr, r.stderr)
 
     # --res auto: the table's N for the row's scene kind and method, with the reason in the JSON.
     r = run(bench, ["--models", "sphere", "--res", "auto,8", "--frames", "1", "--warmup", "0", "--size", "64x48", "--json", js])

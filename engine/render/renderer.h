@@ -90,8 +90,8 @@ struct FrameStats {
     uint32_t litTriangles = 0;      // the triangles voxelize and light read (RenderOptions::litMesh)
     float litMeshError = 0.0f;      // a simplified lit mesh's distance from the mesh's surface, as meshoptimizer estimates it (object units)
     uint32_t drawTriangles = 0;     // the triangles the draw rasterized this frame (RenderOptions::drawMesh)
-    // Their distance from the mesh's surface (meshoptimizer's estimate) in pixels where the object
-    // is nearest the camera; 0 for the mesh itself.
+    // Their measured distance from the mesh's surface (passes/draw_levels.h) in pixels where the
+    // object is nearest the camera; 0 for the mesh itself.
     float drawErrorPixels = 0.0f;
     uint32_t weldedVertices = 0;
     uint32_t degenerateTriangles = 0;

@@ -43,26 +43,22 @@ inline bool parseSize(const std::string& s, int& width, int& height) {
     return true;
 }
 
-// --vertex-lighting: "off" (every pixel lit, the default) -> 0, "on" (every vertex) -> 1, "auto"
-// (per vertex on a CPU device when the triangles are a few pixels on screen) -> -1, the values
-// of RenderOptions::vertexLighting. False for anything else; `out` is then unchanged.
-inline bool parseVertexLighting(const std::string& s, int& out) {
-    if (s == "off") out = 0;
-    else if (s == "on") out = 1;
+// A three-way choice of RenderOptions: `zero` (the default) -> 0, `one` -> 1, "auto" (the renderer
+// chooses) -> -1. False for anything else; `out` is then unchanged.
+inline bool parseChoice(const std::string& s, const char* zero, const char* one, int& out) {
+    if (s == zero) out = 0;
+    else if (s == one) out = 1;
     else if (s == "auto") out = -1;
     else return false;
     return true;
 }
 
-// --lit-mesh and --draw-mesh: "full" (the mesh's own triangles, the default) -> 0, "simplified"
-// -> 1, "auto" -> -1, the values of RenderOptions::litMesh and RenderOptions::drawMesh. False for
-// anything else; `out` is then unchanged.
-inline bool parseMeshChoice(const std::string& s, int& out) {
-    if (s == "full") out = 0;
-    else if (s == "simplified") out = 1;
-    else if (s == "auto") out = -1;
-    else return false;
-    return true;
-}
+// --vertex-lighting: "off" (every pixel lit, the default), "on" (every vertex) or "auto" (per
+// vertex on a CPU device when the triangles are a few pixels on screen): RenderOptions::vertexLighting.
+inline bool parseVertexLighting(const std::string& s, int& out) { return parseChoice(s, "off", "on", out); }
+
+// --lit-mesh and --draw-mesh: "full" (the mesh's own triangles, the default), "simplified" or
+// "auto": RenderOptions::litMesh and RenderOptions::drawMesh.
+inline bool parseMeshChoice(const std::string& s, int& out) { return parseChoice(s, "full", "simplified", out); }
 
 } // namespace stepmap::cli
