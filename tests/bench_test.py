@@ -14,6 +14,9 @@
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
   --budget-ms with a fixed N, or a budget nothing fits, is an error;
+- the full frames are also timed on two devices in turn (alternate-frame rendering: afr_devices,
+  afr_frame_ms, afr_fps, in the JSON and the CSV); --devices 1 turns that off, 3 uses three, 0 or a
+  word is an error;
 - bad input (a missing or broken mesh, N below 2, bad size, an output folder that does not exist)
   gives exit status 1 and one `error:` line, and writes no output file.
 Timings are never asserted: speed stays out of the test suite.
@@ -77,9 +80,31 @@ def main():
               and "propagate" not in view, row.get("view_passes"))
         check(f"{name}: light-only frames propagate again but do not voxelize", "propagate" in light and "voxelize" not in light,
               row.get("light_passes"))
+        # Alternate-frame rendering (--devices, 2 by default): the same full frames on two devices
+        # in turn, as ms per frame and FPS.
+        afr_ms, afr_fps = row.get("afr_frame_ms"), row.get("afr_fps")
+        check(f"{name}: by default the full frames are timed on two devices in turn too", row.get("afr_devices") == 2 and
+              isinstance(afr_ms, float) and afr_ms > 0 and abs(afr_fps * afr_ms - 1000.0) < 1e-3, f"{afr_ms} {afr_fps}")
     with open(cs) as f:
         csv_rows = list(csv.DictReader(f))
     check("CSV has the same rows", [(x["model"], int(x["res"])) for x in csv_rows] == [(x["model"], x["res"]) for x in rows])
+    check("CSV has the alternate-frame columns", all(float(x["afr_frame_ms"]) > 0 and float(x["afr_fps"]) > 0 for x in csv_rows),
+          str([(x.get("afr_frame_ms"), x.get("afr_fps")) for x in csv_rows]))
+
+    # --devices 1 times one device only; 3 takes the frames on three; out of range or not a number is an error.
+    for devices in (1, 3):
+        r = run(bench, ["--models", "torus", "--res", "8", "--frames", "3", "--warmup", "1", "--size", "64x48", "--deform",
+                        "--devices", str(devices), "--json", js])
+        rows = json.load(open(js)) if r.returncode == 0 else []
+        timed = (lambda x: x.get("afr_frame_ms") is None and x.get("afr_fps") is None) if devices == 1 else \
+            (lambda x: (x.get("afr_frame_ms") or 0) > 0)
+        check(f"--devices {devices}: afr_devices {devices}", len(rows) == 1 and rows[0].get("afr_devices") == devices
+              and timed(rows[0]), r.stderr + str(rows))
+    r = run(bench, ["--models", "torus", "--devices", "0", "--json", out_devices := os.path.join(tmp, "devices.json")])
+    check("--devices 0: one error, no output", r.returncode == 1 and len(error_lines(r.stderr)) == 1 and
+          "device count from 1 to 8" in r.stderr and not os.path.exists(out_devices), r.stderr)
+    r = run(bench, ["--models", "torus", "--devices", "two"])
+    check("--devices not a number exits 2", r.returncode == 2 and "is not an integer" in r.stderr, r.stderr)
 
     r = run(bench, ["--models", "sphere", "--res", "8", "--frames", "2", "--warmup", "1", "--size", "64x48", "--deform", "--json", js])
     rows = json.load(open(js)) if r.returncode == 0 else []

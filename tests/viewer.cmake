@@ -12,3 +12,6 @@ endif()
 
 # The Renderer's live changes the viewer relies on (setMaterial, the radiance-only view).
 stepmap_add_test(renderer_live_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/renderer_live_test.cpp LABELS gpu)
+
+# Alternate-frame rendering on two devices (render/alternate_frames.h), which stepmap-bench times.
+stepmap_add_test(alternate_frames_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/alternate_frames_test.cpp LABELS gpu)

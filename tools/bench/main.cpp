@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "render/alternate_frames.h"
 #include "render/auto_res.h"
 #include "res_option.h"
 #include "gpu/context.h"
@@ -44,7 +45,8 @@ with them ("timed": the median of those frames). The main table shows "full" fra
 again each frame; the second shows the static steady state (the frame graph skips passes whose
 inputs did not change), frames where only the camera moves and frames where only the light moves
 (the passes that ran are listed); the third the ratio propagate (GPU) / Dijkstra (CPU). A progress
-line per row goes to stderr.
+line per row goes to stderr. The main table also times the full frames rendered by two devices in
+turn (--devices).
 
 options:
   --models LIST     comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon,
@@ -90,6 +92,13 @@ options:
                     the surface on screen) or auto (simplified on a CPU device, full elsewhere);
                     rows are named model/draw-simplified or model/draw-auto unless full, and
                     the "drawn" column and the JSON's draw_triangles say how many it drew
+  --devices N       also time the full frames rendered by N devices in turn (alternate-frame
+                    rendering, render/alternate_frames.h: a renderer per device, each on a thread
+                    of its own, frame k on device k mod N; on lavapipe a device is a set of CPU
+                    threads, and a second one fills the time the first leaves its cores idle):
+                    columns "afr ms" and "afr fps", JSON afr_frame_ms and afr_fps (the median over
+                    the frames of a whole turn's time per frame). 1 to 8, default 2; 1 turns it
+                    off. Each frame is the one a single device draws; it is ready later
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
                     moves less than the median on a machine shared with other work
@@ -126,6 +135,7 @@ constexpr const char* kPasses[] = {"deform", "voxelize", "light", "propagate", "
 constexpr int kPassCount = int(std::size(kPasses));
 constexpr const char* kStanford[] = {"bunny", "bunny_lo", "dragon", "dragon_lo", "buddha", "buddha_lo"};
 constexpr const char* kProcedural[] = {"sphere", "torus", "plate", "box"};
+constexpr int kMaxDevices = 8; // --devices
 
 struct Model {
     std::string name;   // as given on the command line
@@ -150,6 +160,10 @@ struct Row {
     // (the readback too): host work, submission, waits and the gaps between passes.
     std::optional<double> outsideMs;
     double steadyMs = 0, steadyFps = 0, viewMs = 0, viewFps = 0, lightMs = 0, lightFps = 0;
+    // The full frames on `afrDevices` devices in turn (alternate-frame rendering): the median over
+    // the measured frames of the time from the frame `afrDevices` before to this one, per frame.
+    int afrDevices = 1;
+    std::optional<double> afrFrameMs, afrFps;
     std::string steadyPasses, viewPasses, lightPasses; // what still ran in a static, camera-only, light-only frame
     std::string resChoice; // --res auto / --budget-ms: why this N
     double dijkstraMs = 0;
@@ -257,6 +271,7 @@ struct Settings {
     int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
     int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
     int drawMesh = 0;       // --draw-mesh: RenderOptions::drawMesh
+    int devices = 2;        // --devices: renderers taking the full frames in turn (1: none)
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -295,7 +310,8 @@ Scene benchScene(const Model& model, int res, const Settings& set) {
 
 // One row: setup, the first frame, W + K full frames, the CPU Dijkstra on the GPU's grid, then
 // W + K static frames and W + K camera-only frames.
-Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Settings& set) {
+Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreDevices, const Model& model, int res,
+                      const Settings& set) {
     Scene scene = benchScene(model, res, set);
 
     Row row;
@@ -476,6 +492,76 @@ Expected<Row> measure(gpu::Context& ctx, const Model& model, int res, const Sett
     row.lightPasses = ranPasses();
     row.lightMs = median(*lit);
     row.lightFps = 1000.0 / row.lightMs;
+
+    // (e) The full frames of (a) again, untimed, with alternate-frame rendering
+    // (render/alternate_frames.h): this renderer and one more on each further device take the
+    // frames in turn, each on a thread of its own, so one frame's passes run while the frame
+    // before it is drawn. Each frame is the one a single renderer would draw.
+    if (!moreDevices.empty()) {
+        std::vector<std::unique_ptr<Renderer>> more;
+        std::vector<Renderer*> turn{&r};
+        for (gpu::Context* device : moreDevices) {
+            auto another = Renderer::create(*device, scene, options);
+            if (!another)
+                return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + another.error().message);
+            // Its first frame pays for the first use of its pipelines and buffers, as (a)'s does.
+            if (Status s = (*another)->renderFrame(); !s)
+                return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + s.error().message);
+            turn.push_back(another->get());
+            more.push_back(std::move(*another));
+        }
+        for (Renderer* each : turn) each->setPassTiming(false);
+        auto frames = AlternateFrames::create(turn);
+        if (!frames) return frames.error();
+        const double start = r.time();
+        const int total = set.warmup + set.frames;
+        int submitted = 0;
+        // Frame k sets the scene's light (part (d) moved this renderer's) and, deforming, the time
+        // start + (k + 1) / 60 s, else the unchanged transform, so that every pass runs again.
+        auto submitNext = [&] {
+            const int k = submitted++;
+            (*frames)->submit([&scene, &set, start, k](Renderer& each) -> Status {
+                each.setLight(scene.light);
+                if (set.deform)
+                    each.setTime(start + double(k + 1) / 60.0);
+                else
+                    each.setTransform(scene.transform);
+                return {};
+            });
+        };
+        // Two frames queued per device, so that no device waits for another's frame to be collected
+        // (the frames come back in order, as a viewer would show them).
+        for (size_t i = 0; i < 2 * turn.size() && submitted < total; ++i) submitNext();
+        std::vector<double> doneMs;
+        t0 = std::chrono::steady_clock::now();
+        while ((*frames)->inFlight() > 0) {
+            auto frame = (*frames)->wait();
+            if (!frame) return frame.error();
+            if (!frame->status)
+                return makeError(model.name + " N=" + std::to_string(res) + ": " + frame->status.error().message);
+            for (const PassTiming& p : frame->stats.passes)
+                if (!p.ran)
+                    return makeError("pass " + p.name +
+                                     " did not run in a forced full frame of alternate-frame rendering: the "
+                                     "measurement would be wrong");
+            doneMs.push_back(msSince(t0));
+            if (submitted < total) submitNext();
+        }
+        frames->reset(); // stops the threads before the renderers go
+        // One frame's share of a whole turn (n frames, one per device), so that the uneven spacing of
+        // frames finishing close together on different devices averages out within the turn.
+        const size_t n = turn.size();
+        std::vector<double> perFrame;
+        for (size_t k = std::max<size_t>(size_t(set.warmup), n); k < doneMs.size(); ++k)
+            perFrame.push_back((doneMs[k] - doneMs[k - n]) / double(n));
+        if (perFrame.empty() && doneMs.size() >= 2)
+            perFrame.push_back((doneMs.back() - doneMs.front()) / double(doneMs.size() - 1));
+        row.afrDevices = int(n);
+        if (!perFrame.empty()) {
+            row.afrFrameMs = median(perFrame);
+            row.afrFps = 1000.0 / *row.afrFrameMs;
+        }
+    }
     return row;
 }
 
@@ -493,11 +579,15 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                 "%d warm-up; GPU ms per pass\n",
                 set.deform ? "; the mesh deforms every frame: its glTF animation, else a twist" : "", set.size.x, set.size.y,
                 set.frames, set.warmup);
+    if (set.devices > 1)
+        std::printf("afr: the same full frames rendered by %d devices in turn (alternate-frame rendering), ms per frame and "
+                    "FPS\n",
+                    set.devices);
     std::printf("%-10s %4s %7s %7s %7s %-11s %8s %8s %8s", "model", "N", "tris", "lit", "drawn", "grid", "solid", "surface",
                 "setup");
     for (const char* p : kPasses)
         std::printf(" %9.9s", p);
-    std::printf(" %9s %8s %8s %7s %8s %8s\n", "frame", "min", "max", "fps", "timed", "outside");
+    std::printf(" %9s %8s %8s %7s %8s %8s %8s %7s\n", "frame", "min", "max", "fps", "timed", "outside", "afr ms", "afr fps");
     for (const Row& r : rows) {
         char dims[32];
         std::snprintf(dims, sizeof dims, "%dx%dx%d", r.dims.x, r.dims.y, r.dims.z);
@@ -505,8 +595,9 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
                     r.drawTriangles, dims, r.solid, r.surface, r.setupMs);
         for (int c = 0; c < kPassCount; ++c)
             std::printf(" %s", cell(r.passMs[c], 9, 3).c_str());
-        std::printf(" %9.2f %8.2f %8.2f %7.1f %s %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps, cell(r.timedFrameMs, 8, 2).c_str(),
-                    cell(r.outsideMs, 8, 2).c_str());
+        std::printf(" %9.2f %8.2f %8.2f %7.1f %s %s %s %s\n", r.frameMs, r.frameMin, r.frameMax, r.fps,
+                    cell(r.timedFrameMs, 8, 2).c_str(), cell(r.outsideMs, 8, 2).c_str(), cell(r.afrFrameMs, 8, 2).c_str(),
+                    cell(r.afrFps, 7, 1).c_str());
     }
     std::printf("\nstatic frames (nothing changes), camera-only and light-only frames, and the CPU reference "
                 "(single-threaded Dijkstra,\n"
@@ -564,6 +655,9 @@ nlohmann::json toJson(const Row& r) {
         {"propagation_rounds", r.rounds},
         {"submits", r.submits},
         {"draw_lighting", r.vertexLighting ? "vertex" : "pixel"},
+        {"afr_devices", r.afrDevices},
+        {"afr_frame_ms", opt(r.afrFrameMs)},
+        {"afr_fps", opt(r.afrFps)},
         {"w_max_rel_diff",
          std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
     };
@@ -580,7 +674,7 @@ std::string toCsv(const std::vector<Row>& rows) {
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :
          {"frame_ms", "frame_ms_min", "frame_ms_max", "fps", "outside_passes_ms", "steady_frame_ms", "steady_fps", "view_frame_ms",
-          "view_fps", "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
+          "view_fps", "afr_frame_ms", "afr_fps", "dijkstra_ms", "ratio", "propagation_rounds", "submits", "w_max_rel_diff"})
         keys.push_back(k);
     std::string out;
     for (size_t k = 0; k < keys.size(); ++k)
@@ -629,7 +723,7 @@ int main(int argc, char** argv) {
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
-                   a == "--lit-mesh" || a == "--draw-mesh") {
+                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -681,6 +775,10 @@ int main(int argc, char** argv) {
             } else if (a == "--draw-mesh") {
                 if (!cli::parseMeshChoice(v, set.drawMesh))
                     return usageError("--draw-mesh: expected full, simplified or auto, got \"" + v + "\"");
+            } else if (a == "--devices") {
+                if (!cli::parseInt(v, set.devices)) return usageError("--devices: \"" + v + "\" is not an integer");
+                if (set.devices < 1 || set.devices > kMaxDevices)
+                    return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");
@@ -743,6 +841,17 @@ int main(int argc, char** argv) {
                      "stepmap-bench: warning: %s has no GPU timestamps; per-pass times are not available\n",
                      (*ctx)->properties.deviceName);
     std::fprintf(stderr, "stepmap-bench: device %s\n", (*ctx)->properties.deviceName);
+    // --devices: one more context (lavapipe: a device with threads of its own) per further device.
+    std::vector<gpu::Context*> moreDevices;
+    for (int d = 1; d < set.devices; ++d) {
+        auto another = gpu::createContext(copt);
+        if (!another) {
+            for (gpu::Context* c : moreDevices) gpu::destroyContext(c);
+            gpu::destroyContext(*ctx);
+            return fail("--devices " + std::to_string(set.devices) + ": " + another.error().message);
+        }
+        moreDevices.push_back(*another);
+    }
 
     std::vector<Row> rows;
     int code = 0;
@@ -771,7 +880,7 @@ int main(int argc, char** argv) {
             }
             std::fprintf(stderr, "stepmap-bench: [%zu/%zu] %s N=%d (%.0f s so far)\n", ++done, total,
                          model.name.c_str(), res, msSince(started) / 1000.0);
-            auto row = measure(**ctx, model, res, set);
+            auto row = measure(**ctx, moreDevices, model, res, set);
             if (!row) {
                 code = fail(row.error().message);
                 break;
@@ -781,6 +890,7 @@ int main(int argc, char** argv) {
         }
         if (code) break;
     }
+    for (gpu::Context* c : moreDevices) gpu::destroyContext(c);
     gpu::destroyContext(*ctx);
     if (code) return code;
 
