@@ -272,6 +272,7 @@ struct Settings {
     int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
     int drawMesh = 0;       // --draw-mesh: RenderOptions::drawMesh
     int devices = 2;        // --devices: renderers taking the full frames in turn (1: none)
+    bool devicesGiven = false; // --devices was given: a device or renderer that cannot be made is an error, else a warning
 };
 
 // What --deform applies to a model: its own glTF animation, else a twist.
@@ -502,6 +503,13 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
         std::vector<Renderer*> turn{&r};
         for (gpu::Context* device : moreDevices) {
             auto another = Renderer::create(*device, scene, options);
+            if (!another && !set.devicesGiven) {
+                // Without --devices, a row that does not fit a second time (device memory) keeps
+                // its one-device figures.
+                std::fprintf(stderr, "stepmap-bench: warning: %s N=%d: no alternate-frame timing: %s\n", model.name.c_str(), res,
+                             another.error().message.c_str());
+                return row;
+            }
             if (!another)
                 return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + another.error().message);
             // Its first frame pays for the first use of its pipelines and buffers, as (a)'s does.
@@ -779,6 +787,7 @@ int main(int argc, char** argv) {
                 if (!cli::parseInt(v, set.devices)) return usageError("--devices: \"" + v + "\" is not an integer");
                 if (set.devices < 1 || set.devices > kMaxDevices)
                     return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
+                set.devicesGiven = true;
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");
@@ -842,15 +851,24 @@ int main(int argc, char** argv) {
                      (*ctx)->properties.deviceName);
     std::fprintf(stderr, "stepmap-bench: device %s\n", (*ctx)->properties.deviceName);
     // --devices: one more context (lavapipe: a device with threads of its own) per further device.
+    // Without --devices, a second device that cannot be made only drops the afr columns.
     std::vector<gpu::Context*> moreDevices;
     for (int d = 1; d < set.devices; ++d) {
         auto another = gpu::createContext(copt);
-        if (!another) {
-            for (gpu::Context* c : moreDevices) gpu::destroyContext(c);
+        if (another) {
+            moreDevices.push_back(*another);
+            continue;
+        }
+        for (gpu::Context* c : moreDevices) gpu::destroyContext(c);
+        moreDevices.clear();
+        if (set.devicesGiven) {
             gpu::destroyContext(*ctx);
             return fail("--devices " + std::to_string(set.devices) + ": " + another.error().message);
         }
-        moreDevices.push_back(*another);
+        std::fprintf(stderr, "stepmap-bench: warning: no second device for alternate-frame rendering (%s); timing one device only\n",
+                     another.error().message.c_str());
+        set.devices = 1;
+        break;
     }
 
     std::vector<Row> rows;
