@@ -98,7 +98,9 @@ options:
                     threads, and a second one fills the time the first leaves its cores idle):
                     columns "afr ms" and "afr fps", JSON afr_frame_ms and afr_fps (the median over
                     the frames of a whole turn's time per frame). 1 to 8, default 2; 1 turns it
-                    off. Each frame is the one a single device draws; it is ready later
+                    off. Each frame is the one a single device draws; it is ready later.
+                    Without --devices, a second device or renderer that cannot be made (too
+                    little memory) drops the columns with a warning; with it, that is an error
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
                     moves less than the median on a machine shared with other work
