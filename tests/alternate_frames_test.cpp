@@ -42,12 +42,13 @@ class AlternateFramesGpu : public GpuTest {
         second_ = nullptr;
         GpuTest::TearDown();
     }
-    Renderer& make(gpu::Context& on, const Scene& scene) {
+    // A renderer of `scene` on `on`, kept until TearDown; null (with a failure) if it cannot be made.
+    Renderer* make(gpu::Context& on, const Scene& scene) {
         auto created = Renderer::create(on, scene, RenderOptions{});
-        EXPECT_TRUE(created.ok()) << created.error().message;
-        if (!created.ok()) std::abort();
+        EXPECT_TRUE(created.ok()) << (created.ok() ? "" : created.error().message);
+        if (!created.ok()) return nullptr;
         renderers_.push_back(std::move(*created));
-        return *renderers_.back();
+        return renderers_.back().get();
     }
     gpu::Context* second_ = nullptr;
     std::vector<std::unique_ptr<Renderer>> renderers_;
@@ -62,9 +63,11 @@ std::vector<float> imageOf(const Renderer& r) {
 
 TEST_F(AlternateFramesGpu, TwoDevicesInTurnDrawTheFramesOneRendererDraws) {
     const Scene scene = twistingTorus();
-    Renderer& alone = make(ctx(), scene);
-    Renderer& first = make(ctx(), scene);
-    Renderer& second = make(*second_, scene);
+    Renderer* alonePtr = make(ctx(), scene);
+    Renderer* firstPtr = make(ctx(), scene);
+    Renderer* secondPtr = make(*second_, scene);
+    ASSERT_TRUE(alonePtr && firstPtr && secondPtr);
+    Renderer &alone = *alonePtr, &first = *firstPtr, &second = *secondPtr;
     auto frames = AlternateFrames::create({&first, &second});
     ASSERT_TRUE(frames.ok()) << frames.error().message;
     ASSERT_EQ((*frames)->size(), 2u);
@@ -118,8 +121,10 @@ TEST_F(AlternateFramesGpu, TwoDevicesInTurnDrawTheFramesOneRendererDraws) {
 
 TEST_F(AlternateFramesGpu, FramesQueuedFarAheadComeBackInOrderAndAFailedFrameSaysWhy) {
     const Scene scene = twistingTorus();
-    Renderer& first = make(ctx(), scene);
-    Renderer& second = make(*second_, scene);
+    Renderer* firstPtr = make(ctx(), scene);
+    Renderer* secondPtr = make(*second_, scene);
+    ASSERT_TRUE(firstPtr && secondPtr);
+    Renderer &first = *firstPtr, &second = *secondPtr;
 
     EXPECT_FALSE(AlternateFrames::create({}).ok());
     EXPECT_FALSE(AlternateFrames::create({&first, nullptr}).ok());

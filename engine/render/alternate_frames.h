@@ -7,13 +7,14 @@
 // (the draw's front end runs on one core, small dispatches do not fill both, hand-overs between
 // threads wait for wake-ups). A second device (a second lavapipe context with its own threads)
 // rendering the next frame meanwhile fills that time: for the deforming bunny at 800x600 on this
-// project's 2-vCPU machine, about a quarter to a third more frames per second
-// (docs/benchmarks.md, sixteenth round). A real GPU overlaps frames by itself, so there the
-// renderers only cost memory.
+// project's 2-vCPU machine, about an eighth (N = 32) to a quarter (N = 64) more frames per second
+// over six runs, a third in some single runs (docs/benchmarks.md, sixteenth round). A real GPU
+// overlaps frames by itself, so there the renderers only cost memory.
 //
 // Each frame is exactly the frame its renderer would draw alone: nothing carries over from one
-// frame to the next but the state the caller sets (time, camera, light, material), so the caller
-// sets that state for every frame (submit's `change`), and the images are those of one renderer.
+// frame to the next but the state the caller sets (time, camera, light, material): what changes
+// from frame to frame goes in each frame's `change`, what holds for all frames is set on every
+// renderer before the first submit, and the images are those of one renderer.
 // Each frame is shown later, though: with n renderers a frame is ready about n frame-times after
 // it was submitted.
 #pragma once

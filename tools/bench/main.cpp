@@ -505,33 +505,36 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
         std::vector<Renderer*> turn{&r};
         for (gpu::Context* device : moreDevices) {
             auto another = Renderer::create(*device, scene, options);
-            if (!another && !set.devicesGiven) {
+            if (!another) {
+                if (set.devicesGiven)
+                    return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + another.error().message);
                 // Without --devices, a row that does not fit a second time (device memory) keeps
                 // its one-device figures.
                 std::fprintf(stderr, "stepmap-bench: warning: %s N=%d: no alternate-frame timing: %s\n", model.name.c_str(), res,
                              another.error().message.c_str());
                 return row;
             }
-            if (!another)
-                return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + another.error().message);
             // Its first frame pays for the first use of its pipelines and buffers, as (a)'s does.
             if (Status s = (*another)->renderFrame(); !s)
                 return makeError(model.name + " N=" + std::to_string(res) + ", another device: " + s.error().message);
             turn.push_back(another->get());
             more.push_back(std::move(*another));
         }
-        for (Renderer* each : turn) each->setPassTiming(false);
+        // Untimed, and lit by the scene's light (part (d) moved this renderer's), once for all frames.
+        for (Renderer* each : turn) {
+            each->setPassTiming(false);
+            each->setLight(scene.light);
+        }
         auto frames = AlternateFrames::create(turn);
         if (!frames) return frames.error();
         const double start = r.time();
         const int total = set.warmup + set.frames;
         int submitted = 0;
-        // Frame k sets the scene's light (part (d) moved this renderer's) and, deforming, the time
-        // start + (k + 1) / 60 s, else the unchanged transform, so that every pass runs again.
+        // Frame k sets, deforming, the time start + (k + 1) / 60 s, else the unchanged transform,
+        // so that every pass runs again.
         auto submitNext = [&] {
             const int k = submitted++;
             (*frames)->submit([&scene, &set, start, k](Renderer& each) -> Status {
-                each.setLight(scene.light);
                 if (set.deform)
                     each.setTime(start + double(k + 1) / 60.0);
                 else
