@@ -1,8 +1,6 @@
 // draw (graphics): the mesh with its per-vertex subsurface radiance times the material colour,
 // plus a plain specular reflection (draw.vert, draw.frag). Depth tested; MSAA optional.
-// Reads: drawParams, draw mesh buffers (drawRadiance among them, from shade). Writes: the colour (and depth) target,
-// within the frame's draw area only (drawAreaOf): the rest of the colour image keeps the background
-// an earlier frame cleared it to.
+// Reads: drawParams, draw mesh buffers (drawRadiance among them, from shade). Writes: the colour (and depth) target.
 #pragma once
 
 #include <vector>
@@ -79,16 +77,6 @@ struct DrawCulling {
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect);
 
-// The pixels of an image of `imageSize` that the object-space `bounds` drawn with `model` and
-// `viewProjection` (the draw's matrices, Vulkan clip space, the viewport the whole image) can
-// cover: the rectangle around the projections of the bounds' eight corners, a pixel wider on every
-// side, clamped to the image. The whole image when a corner is not in front of the eye (w at most
-// a millionth of the largest |w|: there the projection is unbounded). The draw clears and
-// rasterizes only there (recordDraw's area).
-VkRect2D drawAreaOf(const glm::mat4& model, const glm::mat4& viewProjection, const Bounds& bounds, glm::ivec2 imageSize);
-// The smallest rectangle holding both (either may be empty: zero width or height).
-VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b);
-
 // The median over the mesh's triangles of their longest edge, in object units (welded rest
 // positions; zero-area triangles count too). 0 for a mesh without triangles.
 float medianLongestEdge(const Mesh& mesh);
@@ -144,11 +132,9 @@ Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D exte
 void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& targets);
 
 // Record the draw into `colourView` (a target image or a swapchain image) with `targets`' depth
-// and MSAA images. The images must already be in attachment layouts (the graph's barriers), the
-// colour image's content kept. Only `area` (within `extent`) is cleared to `background` and
-// drawn: it must hold every pixel the mesh covers this frame and every pixel not background yet.
+// and MSAA images. The images must already be in attachment layouts (the graph's barriers).
 void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& pass, const FrameResources& r,
                 const gpu::Buffer& drawParams, const DrawTargets& targets, VkImageView colourView, VkExtent2D extent,
-                VkRect2D area, glm::vec3 background, DrawCulling culling);
+                glm::vec3 background, DrawCulling culling);
 
 } // namespace stepmap::passes
