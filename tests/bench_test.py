@@ -9,7 +9,8 @@
 - lit_triangles says how many triangles voxelize and light read: all of them by default, fewer with
   --lit-mesh simplified (rows named model/simplified); a bad mode exits 2;
   draw_triangles is the whole mesh by default and fewer with --draw-mesh simplified (rows named
-  model/draw-simplified); a bad mode exits 2;
+  model/draw-simplified); a bad mode exits 2; draw_pixels counts the pixels the draw covered
+  (at most the image's);
 - the second table's kinds of frame skip what did not change: a static frame runs only the
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
@@ -126,6 +127,8 @@ def main():
     rows = json.load(open(js)) if r.returncode == 0 else []
     check("by default voxelize and light read every triangle", len(rows) == 1 and rows[0].get("lit_triangles") == rows[0]["triangles"],
           r.stderr + str(rows))
+    check("draw_pixels: the draw covered some of the 64x48 image's pixels, at most all",
+          len(rows) == 1 and 0 < rows[0].get("draw_pixels", 0) <= 64 * 48, r.stderr + str(rows))
     check("by default the draw rasterizes every triangle", len(rows) == 1 and rows[0].get("draw_triangles") == rows[0]["triangles"],
           r.stderr + str(rows))
     # Simplified, fewer: --lit-mesh (lit_triangles, rows model/simplified) and --draw-mesh

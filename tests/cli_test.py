@@ -6,7 +6,8 @@
   (a bad .npy density volume through a scene file that names it).
 - Bad options (resolution below 2, unsupported output extension, missing output folder, a grid too
   big for the device, which names the largest N that fits) do too.
-- The default scene renders to a PNG, and --dump-grid writes every field with grid.json.
+- The default scene renders to a PNG, and --dump-grid writes every field with grid.json; --stats
+  says how many of the image's pixels the draw cleared and rasterized (all, in a first frame).
 - A mesh with zero-area triangles renders, with one warning that counts them.
 - An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
 - --deform/--time render deformed frames (different at two times); their mistakes are one line.
@@ -227,6 +228,11 @@ def main():
     check("default scene renders", r.returncode == 0 and os.path.getsize(out) > 1000, r.stderr)
     check("--stats prints every pass", all(p in r.stdout for p in ["voxelize", "light", "propagate", "radiance", "shade", "draw"]),
           r.stdout)
+    # A single frame's draw clears and rasterizes the whole image (256x256, the default size);
+    # later frames only the object's rectangle (renderer_live_test).
+    m = re.search(r"draw cleared and rasterized (\d+) of the image's (\d+) pixels", r.stdout)
+    check("--stats says how many of the image's pixels the draw covered: a first frame all of them",
+          m is not None and int(m.group(2)) == 256 * 256 and int(m.group(1)) == int(m.group(2)), r.stdout)
     with open(os.path.join(dump, "grid.json")) as f:
         grid = json.load(f)
     dims = grid["dims"]

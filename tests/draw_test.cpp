@@ -14,6 +14,7 @@
 
 #include "passes/draw.h"
 #include "scene/mesh_io.h"
+#include "scene/scene.h"
 
 namespace stepmap {
 namespace {
@@ -155,6 +156,93 @@ TEST(DrawLighting, VertexLightingOnlyOnACpuDeviceForTrianglesOfAFewPixels) {
     EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, {0.0f, 0.1f, 0.2f}, 40.0f, 600));
     EXPECT_FALSE(passes::useVertexLighting(true, 0.0f, kIdentity, kUnitBox, eye, 40.0f, 600));
     EXPECT_FALSE(passes::useVertexLighting(true, 0.01f, kIdentity, kUnitBox, eye, 40.0f, 0));
+}
+
+// The draw's area: the pixels the object's bounds can cover, a pixel wider, clamped to the image.
+TEST(DrawArea, HoldsEveryProjectedPointOfTheBoundsAndLittleMore) {
+    Camera camera; // at z = 2.2, looking at the origin
+    const glm::ivec2 size(800, 600);
+    const glm::mat4 viewProjection = camera.projection(800.0f / 600.0f) * camera.view();
+    const VkRect2D area = passes::drawAreaOf(kIdentity, viewProjection, kUnitBox, size);
+    EXPECT_GT(area.extent.width, 0u);
+    EXPECT_LT(uint64_t(area.extent.width) * area.extent.height, uint64_t(size.x) * size.y / 2);
+    // Points on and in the box project inside the area, and the area is at most two pixels more
+    // than the points' extent on each side.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    glm::vec2 lo(1e9f), hi(-1e9f);
+    for (int i = 0; i < 2000; ++i) {
+        glm::vec3 p(u(rng), u(rng), u(rng));
+        p[i % 3] = (i & 1) ? 0.5f : -0.5f; // on a face: the extremes lie there
+        const glm::vec4 clip = viewProjection * glm::vec4(p, 1.0f);
+        const glm::vec2 pixel = (glm::vec2(clip) / clip.w * 0.5f + 0.5f) * glm::vec2(size);
+        lo = glm::min(lo, pixel);
+        hi = glm::max(hi, pixel);
+        EXPECT_GE(pixel.x, float(area.offset.x));
+        EXPECT_GE(pixel.y, float(area.offset.y));
+        EXPECT_LE(pixel.x, float(area.offset.x + int32_t(area.extent.width)));
+        EXPECT_LE(pixel.y, float(area.offset.y + int32_t(area.extent.height)));
+    }
+    EXPECT_LE(lo.x - float(area.offset.x), 2.5f);
+    EXPECT_LE(float(area.offset.x + int32_t(area.extent.width)) - hi.x, 2.5f);
+    EXPECT_LE(lo.y - float(area.offset.y), 2.5f);
+    EXPECT_LE(float(area.offset.y + int32_t(area.extent.height)) - hi.y, 2.5f);
+}
+
+TEST(DrawArea, WholeImageWhenTheBoundsReachTheEyeAndClampedAtTheEdges) {
+    const glm::ivec2 size(320, 240);
+    Camera camera;
+    camera.position = {0.0f, 0.1f, 0.2f}; // inside the box
+    const float aspect = 320.0f / 240.0f;
+    VkRect2D area = passes::drawAreaOf(kIdentity, camera.projection(aspect) * camera.view(), kUnitBox, size);
+    EXPECT_EQ(area.offset.x, 0);
+    EXPECT_EQ(area.offset.y, 0);
+    EXPECT_EQ(area.extent.width, 320u);
+    EXPECT_EQ(area.extent.height, 240u);
+    // Behind the eye altogether: the projection of w <= 0 corners is no bound either.
+    camera.position = {0.0f, 0.0f, -3.0f};
+    camera.target = {0.0f, 0.0f, -6.0f};
+    area = passes::drawAreaOf(kIdentity, camera.projection(aspect) * camera.view(), kUnitBox, size);
+    EXPECT_EQ(area.extent.width, 320u);
+    EXPECT_EQ(area.extent.height, 240u);
+    // Off to the side, partly outside the image: clamped to it.
+    camera = Camera{};
+    const glm::mat4 model = glm::translate(kIdentity, {0.9f, 0.0f, 0.0f});
+    area = passes::drawAreaOf(model, camera.projection(aspect) * camera.view(), kUnitBox, size);
+    EXPECT_GT(area.offset.x, 160);
+    EXPECT_EQ(area.offset.x + int32_t(area.extent.width), 320);
+    // Entirely outside the image: nothing to draw.
+    const glm::mat4 far = glm::translate(kIdentity, {5.0f, 0.0f, 0.0f});
+    area = passes::drawAreaOf(far, camera.projection(aspect) * camera.view(), kUnitBox, size);
+    EXPECT_EQ(uint64_t(area.extent.width) * area.extent.height, 0u);
+}
+
+TEST(DrawArea, UnionHoldsBothAndSkipsEmptyRectangles) {
+    const VkRect2D a{{10, 20}, {30, 40}}, b{{50, 5}, {10, 10}}, empty{{200, 200}, {0, 7}};
+    const VkRect2D u = passes::unionOf(a, b);
+    EXPECT_EQ(u.offset.x, 10);
+    EXPECT_EQ(u.offset.y, 5);
+    EXPECT_EQ(u.extent.width, 50u);
+    EXPECT_EQ(u.extent.height, 55u);
+    const VkRect2D ue = passes::unionOf(a, empty), eu = passes::unionOf(empty, a);
+    EXPECT_EQ(ue.offset.x, a.offset.x);
+    EXPECT_EQ(ue.extent.width, a.extent.width);
+    EXPECT_EQ(eu.offset.y, a.offset.y);
+    EXPECT_EQ(eu.extent.height, a.extent.height);
+}
+
+TEST(DrawArea, ChoosesFromTheOriginToTheFarCornerOfBoth) {
+    const VkRect2D now{{10, 10}, {30, 20}}, before{{30, 20}, {30, 40}}, empty{{5, 5}, {0, 0}};
+    const VkRect2D a = passes::chooseDrawArea(now, before);
+    EXPECT_EQ(a.offset.x, 0);
+    EXPECT_EQ(a.offset.y, 0);
+    EXPECT_EQ(a.extent.width, 60u);  // before's right edge
+    EXPECT_EQ(a.extent.height, 60u); // before's bottom edge
+    const VkRect2D n = passes::chooseDrawArea(now, empty);
+    EXPECT_EQ(n.extent.width, 40u);
+    EXPECT_EQ(n.extent.height, 30u);
+    const VkRect2D e = passes::chooseDrawArea(empty, empty);
+    EXPECT_EQ(e.extent.width * e.extent.height, 0u);
 }
 
 } // namespace

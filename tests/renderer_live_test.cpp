@@ -234,5 +234,69 @@ TEST_F(RendererLive, SetMaterialRefusesADensityFieldOfAnotherSize) {
     EXPECT_NE(s.error().message.find("between a homogeneous and a heterogeneous medium"), std::string::npos) << s.error().message;
 }
 
+// The draw clears and rasterizes only up to the rectangle the object can cover (with last frame's): as
+// the camera comes close, moves away and swings the object across the image, and the mesh deforms,
+// every frame is the whole-image draw's, value for value, with or without MSAA.
+TEST_F(RendererLive, TheDrawsAreaGivesTheWholeImagesFrames) {
+    for (int samples : {1, 4}) {
+        for (bool deforming : {false, true}) {
+            SCOPED_TRACE(std::string(deforming ? "twisting" : "static") + ", MSAA " + std::to_string(samples));
+            Scene s = test::makeTestScene(makeTorus(), 16, defaultScene().material, {-0.4f, -0.3f, 1.0f});
+            s.imageSize = {160, 120};
+            if (deforming) s.deform = DeformSettings{DeformKind::Twist, 1.2f, 0.5f, 1};
+            RenderOptions areaOptions, wholeOptions;
+            areaOptions.msaaSamples = wholeOptions.msaaSamples = samples;
+            wholeOptions.drawWholeImage = true;
+            auto area = Renderer::create(ctx(), s, areaOptions);
+            auto whole = Renderer::create(ctx(), s, wholeOptions);
+            ASSERT_TRUE(area && whole);
+            const uint64_t pixels = 160u * 120u;
+            // The area is where the object is and where it was last frame: `small` frames have the
+            // object far away where it was the frame before, `whole` frames are or follow one
+            // where it fills the image.
+            enum class Area { Any, Small, Whole };
+            struct Step { glm::vec3 eye, target; Area area; };
+            const glm::vec3 centre(0.0f), corner(1.6f, 0.9f, 0.0f), near(0.0f, 0.0f, 0.9f), far(0.0f, 0.0f, 6.0f);
+            const Step steps[] = {
+                {{0.0f, 0.0f, 2.2f}, centre, Area::Whole}, // the first frame clears the whole image
+                {far, centre, Area::Any},
+                {far, centre, Area::Small},
+                {far, corner, Area::Any},   // the middle must be background again
+                {far, -corner, Area::Any},  // across to the other corner
+                {far, -corner, Area::Small},
+                {near, centre, Area::Whole}, // larger than the image
+                {far, centre, Area::Whole},  // clears what the close frame drew
+                {far, centre, Area::Small},
+            };
+            int frame = 0;
+            for (const Step& step : steps) {
+                SCOPED_TRACE("frame " + std::to_string(frame));
+                Camera c = s.camera;
+                c.position = step.eye;
+                c.target = step.target;
+                for (Renderer* r : {area->get(), whole->get()}) {
+                    r->setCamera(c);
+                    r->setTime(0.1 * frame);
+                }
+                std::vector<float> a = this->frame(**area), w = this->frame(**whole);
+                ASSERT_EQ(a.size(), w.size());
+                EXPECT_TRUE(a == w) << "the draw's area changed the image";
+                EXPECT_EQ((*whole)->stats().drawPixels, pixels);
+                const uint64_t drawn = (*area)->stats().drawPixels;
+                EXPECT_GT(drawn, 0u);
+                if (step.area == Area::Whole) {
+                    EXPECT_EQ(drawn, pixels);
+                } else if (step.area == Area::Small) {
+                    EXPECT_LT(drawn, pixels / 2); // the far torus in the middle: about a third
+                }
+                ++frame;
+            }
+            // A frame where the draw does not run: no area.
+            EXPECT_TRUE((*area)->renderFrame().ok());
+            EXPECT_EQ((*area)->stats().drawPixels, 0u);
+        }
+    }
+}
+
 } // namespace
 } // namespace stepmap

@@ -104,8 +104,9 @@ void VulkanExecutor::barrier(const std::vector<graph::Barrier>& barriers) {
             ib.srcAccessMask = src.access;
             ib.dstStageMask = dst.stages;
             ib.dstAccessMask = dst.access;
-            // Attachments are cleared at load, so their old content never matters.
-            bool discard = b.before == Usage::Undefined || b.after == Usage::ColorAttachment || b.after == Usage::DepthAttachment;
+            // Depth is cleared at load wherever it is used. The colour attachment keeps its content:
+            // the draw clears only the area it draws (passes::recordDraw), the rest stays.
+            bool discard = b.before == Usage::Undefined || b.after == Usage::DepthAttachment;
             ib.oldLayout = discard ? VK_IMAGE_LAYOUT_UNDEFINED : src.layout;
             ib.newLayout = dst.layout;
             ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;

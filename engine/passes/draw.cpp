@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace stepmap::passes {
@@ -26,6 +27,52 @@ float eyeDistanceToBounds(const glm::mat4& model, const Bounds& bounds, glm::vec
 }
 
 } // namespace
+
+VkRect2D drawAreaOf(const glm::mat4& model, const glm::mat4& viewProjection, const Bounds& bounds, glm::ivec2 imageSize) {
+    const VkRect2D whole{{0, 0}, {uint32_t(std::max(imageSize.x, 0)), uint32_t(std::max(imageSize.y, 0))}};
+    const glm::mat4 m = viewProjection * model;
+    glm::vec4 clip[8];
+    float largestW = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+        const glm::vec3 corner((c & 1) ? bounds.max.x : bounds.min.x, (c & 2) ? bounds.max.y : bounds.min.y,
+                               (c & 4) ? bounds.max.z : bounds.min.z);
+        clip[c] = m * glm::vec4(corner, 1.0f);
+        largestW = std::max(largestW, std::abs(clip[c].w));
+    }
+    if (!(largestW > 0.0f) || !std::isfinite(largestW)) return whole;
+    glm::vec2 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    for (const glm::vec4& p : clip) {
+        if (!(p.w > 1e-6f * largestW)) return whole; // at or behind the eye
+        // The viewport transform of the whole image: x_ndc -1 .. 1 to 0 .. width, y likewise.
+        const glm::vec2 pixel = (glm::vec2(p) / p.w * 0.5f + 0.5f) * glm::vec2(imageSize);
+        lo = glm::min(lo, pixel);
+        hi = glm::max(hi, pixel);
+    }
+    if (!std::isfinite(lo.x) || !std::isfinite(lo.y) || !std::isfinite(hi.x) || !std::isfinite(hi.y)) return whole;
+    // A pixel more on every side than the pixels whose centres the corners' hull can hold.
+    const glm::vec2 first = glm::clamp(glm::floor(lo) - 1.0f, glm::vec2(0.0f), glm::vec2(imageSize));
+    const glm::vec2 end = glm::clamp(glm::ceil(hi) + 1.0f, glm::vec2(0.0f), glm::vec2(imageSize));
+    VkRect2D area{{int32_t(first.x), int32_t(first.y)}, {0u, 0u}};
+    area.extent.width = uint32_t(std::max(0.0f, end.x - first.x));
+    area.extent.height = uint32_t(std::max(0.0f, end.y - first.y));
+    return area;
+}
+
+VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b) {
+    const bool emptyA = a.extent.width == 0 || a.extent.height == 0, emptyB = b.extent.width == 0 || b.extent.height == 0;
+    if (emptyA) return b;
+    if (emptyB) return a;
+    const int32_t x0 = std::min(a.offset.x, b.offset.x), y0 = std::min(a.offset.y, b.offset.y);
+    const int32_t x1 = std::max(a.offset.x + int32_t(a.extent.width), b.offset.x + int32_t(b.extent.width));
+    const int32_t y1 = std::max(a.offset.y + int32_t(a.extent.height), b.offset.y + int32_t(b.extent.height));
+    return {{x0, y0}, {uint32_t(x1 - x0), uint32_t(y1 - y0)}};
+}
+
+VkRect2D chooseDrawArea(const VkRect2D& object, const VkRect2D& dirty) {
+    const VkRect2D area = unionOf(object, dirty);
+    if (area.extent.width == 0 || area.extent.height == 0) return {{0, 0}, {0u, 0u}};
+    return {{0, 0}, {uint32_t(area.offset.x) + area.extent.width, uint32_t(area.offset.y) + area.extent.height}};
+}
 
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect) {
@@ -260,7 +307,7 @@ void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& t) {
 
 void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p, const FrameResources& r,
                 const gpu::Buffer& drawParams, const DrawTargets& t, VkImageView colourView, VkExtent2D extent,
-                glm::vec3 background, DrawCulling culling) {
+                VkRect2D area, glm::vec3 background, DrawCulling culling) {
     VkRenderingAttachmentInfo colour{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     colour.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     colour.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
@@ -282,14 +329,15 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
     depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
     depth.clearValue.depthStencil = {1.0f, 0};
     VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
-    ri.renderArea = {{0, 0}, extent};
+    // An object small on screen need not pay for clearing and binning every 64x64 tile of the image.
+    ri.renderArea = area;
     ri.layerCount = 1;
     ri.colorAttachmentCount = 1;
     ri.pColorAttachments = &colour;
     ri.pDepthAttachment = &depth;
     vkCmdBeginRendering(cmd, &ri);
     VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
-    VkRect2D scissor{{0, 0}, extent};
+    VkRect2D scissor = area; // no fragment outside the render area (the viewport is the whole image)
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);

@@ -1,6 +1,8 @@
 // draw (graphics): the mesh with its per-vertex subsurface radiance times the material colour,
 // plus a plain specular reflection (draw.vert, draw.frag). Depth tested; MSAA optional.
-// Reads: drawParams, draw mesh buffers (drawRadiance among them, from shade). Writes: the colour (and depth) target.
+// Reads: drawParams, draw mesh buffers (drawRadiance among them, from shade). Writes: the colour (and depth) target,
+// within the frame's draw area only (chooseDrawArea): the rest of the colour image keeps the background
+// an earlier frame cleared it to.
 #pragma once
 
 #include <vector>
@@ -77,6 +79,23 @@ struct DrawCulling {
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
                           float fovYDegrees, float aspect);
 
+// The pixels of an image of `imageSize` that the object-space `bounds` drawn with `model` and
+// `viewProjection` (the draw's matrices, Vulkan clip space, the viewport the whole image) can
+// cover: the rectangle around the projections of the bounds' eight corners, a pixel wider on every
+// side, clamped to the image. The whole image when a corner is not in front of the eye (w at most
+// a millionth of the largest |w|: there the projection is unbounded).
+VkRect2D drawAreaOf(const glm::mat4& model, const glm::mat4& viewProjection, const Bounds& bounds, glm::ivec2 imageSize);
+// The smallest rectangle holding both (either may be empty: zero width or height).
+VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b);
+// The rectangle the draw clears and rasterizes this frame: from the image's top-left corner to the
+// far corner of the object's area now (`object`, drawAreaOf) joined with the one it was drawn in
+// last (`dirty`; outside both the image holds the background already). The corner stays at the
+// origin because lavapipe clears in its rasterizer's threads, tile by tile, only a render area
+// that starts there (it then renders into a framebuffer of the area's size); any other area it
+// fills on the queue thread first and flushes, which made the draw of the scanned meshes slower
+// (docs/benchmarks.md, seventeenth round).
+VkRect2D chooseDrawArea(const VkRect2D& object, const VkRect2D& dirty);
+
 // The median over the mesh's triangles of their longest edge, in object units (welded rest
 // positions; zero-area triangles count too). 0 for a mesh without triangles.
 float medianLongestEdge(const Mesh& mesh);
@@ -132,9 +151,11 @@ Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D exte
 void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& targets);
 
 // Record the draw into `colourView` (a target image or a swapchain image) with `targets`' depth
-// and MSAA images. The images must already be in attachment layouts (the graph's barriers).
+// and MSAA images. The images must already be in attachment layouts (the graph's barriers), the
+// colour image's content kept. Only `area` (within `extent`) is cleared to `background` and
+// drawn: it must hold every pixel the mesh covers this frame and every pixel not background yet.
 void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& pass, const FrameResources& r,
                 const gpu::Buffer& drawParams, const DrawTargets& targets, VkImageView colourView, VkExtent2D extent,
-                glm::vec3 background, DrawCulling culling);
+                VkRect2D area, glm::vec3 background, DrawCulling culling);
 
 } // namespace stepmap::passes

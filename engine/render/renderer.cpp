@@ -184,6 +184,12 @@ void Renderer::Impl::writeDrawParams() {
     d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
     std::memcpy(drawParams.mapped, &d, sizeof(d));
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
+    // The CPU path deforms on the host and keeps the whole image; a deformed frame that left
+    // meshBounds (the reach of the sampled poses) switches to it for good (renderFrame).
+    const VkRect2D wholeImage{{0, 0}, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}};
+    drawObjectArea = options.drawWholeImage || options.cpuReference || drawWholeImage
+                         ? wholeImage
+                         : passes::drawAreaOf(d.model, d.viewProjection, meshBounds, scene.imageSize);
     drawLevel = passes::chooseDrawLevel(drawLevels, d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
                                         scene.imageSize.y);
     if (drawLevel < drawLevels.levels.size()) {
@@ -221,6 +227,14 @@ void Renderer::Impl::prepareDeform() {
     }
     (void)graph.touch(deformInput);
     deformDirty = false;
+}
+
+bool Renderer::Impl::deformedWithinDrawBounds() const {
+    if (!animated || options.cpuReference) return true;
+    const shader::DeformBounds b = passes::readDeformBounds(deformRes);
+    const glm::vec3 lo(shader::orderedFloat(b.minBits.x), shader::orderedFloat(b.minBits.y), shader::orderedFloat(b.minBits.z));
+    const glm::vec3 hi(shader::orderedFloat(b.maxBits.x), shader::orderedFloat(b.maxBits.y), shader::orderedFloat(b.maxBits.z));
+    return glm::all(glm::greaterThanEqual(lo, meshBounds.min)) && glm::all(glm::lessThanEqual(hi, meshBounds.max));
 }
 
 bool Renderer::Impl::collectDeform() {
@@ -413,6 +427,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
                                        samples, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
     if (!t) return t.error();
     m.targets = *t;
+    m.drawDirtyArea = {{0, 0}, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}}; // nothing cleared yet
 
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = ctx.commandPool;
@@ -434,6 +449,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
 Status Renderer::renderFrame() {
     Impl& m = *impl_;
     FrameStats stats;
+    m.drawPixels = 0; // set when the draw is recorded
     stats.grid = m.spec;
     stats.triangles = uint32_t(m.scene.mesh.triangleCount());
     stats.litTriangles = m.res.triangleCount;
@@ -472,6 +488,7 @@ Status Renderer::renderFrame() {
         stats.surfaceVoxels = count(m.cpuGrid.surface);
         for (float a : m.cpuGrid.a) stats.sourceVoxels += std::isfinite(a) ? 1u : 0u;
         stats.unshadedVertices = m.cpuUnshaded;
+        stats.drawPixels = m.drawPixels;
         stats_ = stats;
         gridSpec_ = m.spec;
         return {};
@@ -520,6 +537,15 @@ Status Renderer::renderFrame() {
     if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds + 2);
 
     if (!m.collectDeform()) return growGrid();
+    if (!m.drawWholeImage && !m.deformedWithinDrawBounds()) {
+        // The draw's area came from meshBounds, and this pose went past it (poses between the
+        // sampled ones): draw the frame again over the whole image, and from now on.
+        m.drawWholeImage = true;
+        m.writeDrawParams();
+        if (Status f = m.graph.forceRun(m.drawPass); !f) return f;
+        if (Status s = m.submitOnce(stats); !s) return s;
+    }
+    stats.drawPixels = m.drawPixels;
     stats.grid = m.spec;
     gridSpec_ = m.spec;
 

@@ -37,6 +37,9 @@ struct RenderOptions {
     // Draw with the fragment shader's general loop over any lights instead of one compiled for the
     // scene's lights (passes/draw.h DrawLights). Slower on lavapipe; the tests compare the two.
     bool generalDrawShader = false;
+    // Clear and draw the whole image every frame instead of only the part the object can cover
+    // (passes::chooseDrawArea). The same image either way; the tests compare the two.
+    bool drawWholeImage = false;
     // The light pass: -1 chooses by the size of the triangles against a voxel
     // (passes::useTrianglePairs), 0 takes one triangle a thread, 1 two. Same result either way;
     // the tests run both.
@@ -93,6 +96,10 @@ struct FrameStats {
     // Their measured distance from the mesh's surface (passes/draw_levels.h) in pixels where the
     // object is nearest the camera; 0 for the mesh itself.
     float drawErrorPixels = 0.0f;
+    // The pixels the draw cleared and rasterized this frame (passes::chooseDrawArea: from the
+    // image's top-left corner to the far corner of the rectangle the object can cover, joined with
+    // last frame's), 0 when the draw did not run.
+    uint64_t drawPixels = 0;
     uint32_t weldedVertices = 0;
     uint32_t degenerateTriangles = 0;
     uint32_t boundaryEdges = 0;

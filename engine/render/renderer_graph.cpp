@@ -288,11 +288,15 @@ Status Renderer::Impl::buildGraph() {
         graph.markImported(id.vertexRadiance, Usage::TransferDst);
         graph.markImported(id.drawRadiance, Usage::TransferDst);
     }
-    auto drawPass = graph.addPass("draw", [this](graph::PassContext& pc) {
+    auto drawBuilder = graph.addPass("draw", [this](graph::PassContext& pc) {
+        const VkRect2D area = passes::chooseDrawArea(drawObjectArea, drawDirtyArea);
+        drawDirtyArea = drawObjectArea;
+        drawPixels = uint64_t(area.extent.width) * area.extent.height;
         passes::recordDraw(ctx, commandBuffer(pc), draw, res, drawParams, targets, targets.colour.view,
-                           {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, scene.background, culling);
+                           {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, area, scene.background, culling);
     });
-    drawPass.read(id.view, Usage::ParameterRead)
+    drawPass = drawBuilder.id();
+    drawBuilder.read(id.view, Usage::ParameterRead)
         .read(id.lightParam, Usage::ParameterRead)
         .read(id.look, Usage::ParameterRead)
         .read(res.drawVerticesAreWelded ? id.vertexRadiance : id.drawRadiance, Usage::VertexInput)
@@ -301,7 +305,7 @@ Status Renderer::Impl::buildGraph() {
         .read(id.drawIndices, Usage::IndexInput)
         .write(id.colour, Usage::ColorAttachment)
         .write(id.depth, Usage::DepthAttachment);
-    if (targets.colourMsaa.image) drawPass.write(id.colourMsaa, Usage::ColorAttachment);
+    if (targets.colourMsaa.image) drawBuilder.write(id.colourMsaa, Usage::ColorAttachment);
     graph.addPass("readback",
                   [this](graph::PassContext& pc) {
                       VkCommandBuffer c = commandBuffer(pc);

@@ -109,6 +109,19 @@ struct Renderer::Impl {
     passes::DrawLevels drawLevels;
     size_t drawLevel = 0;
     float drawErrorPixels = 0.0f; // that level's error on screen (FrameStats::drawErrorPixels)
+    // The draw's area (passes::drawAreaOf): where the object can be this frame (from meshBounds,
+    // writeDrawParams), and where the colour image may hold anything but the background (the
+    // object's area of the last frame drawn; the whole image before the first). The draw clears
+    // and rasterizes from the image's corner to the far corner of the two (passes::chooseDrawArea).
+    // `drawWholeImage` once a deformed frame left meshBounds.
+    VkRect2D drawObjectArea{};
+    VkRect2D drawDirtyArea{};
+    bool drawWholeImage = false;
+    uint64_t drawPixels = 0; // the last draw's area, FrameStats::drawPixels
+    graph::PassId drawPass;
+    // After a GPU frame of a deforming mesh: whether the deformed vertices stayed within the
+    // bounds the draw's area came from.
+    bool deformedWithinDrawBounds() const;
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}

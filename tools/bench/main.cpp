@@ -151,6 +151,7 @@ struct Row {
     std::string deform = "none"; // the deformer of the full frames
     int res = 0;
     glm::ivec3 dims{0};
+    uint64_t drawPixels = 0;
     uint32_t triangles = 0, litTriangles = 0, drawTriangles = 0, solid = 0, surface = 0, sources = 0, rounds = 0, submits = 0;
     bool vertexLighting = false; // the draw lit the vertices (RenderOptions::vertexLighting)
     double setupMs = 0, firstFrameMs = 0;
@@ -415,6 +416,7 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
     row.triangles = st.triangles;
     row.litTriangles = st.litTriangles;
     row.drawTriangles = st.drawTriangles;
+    row.drawPixels = st.drawPixels;
     row.solid = st.solidVoxels;
     row.surface = st.surfaceVoxels;
     row.sources = st.sourceVoxels;
@@ -642,6 +644,7 @@ nlohmann::json toJson(const Row& r) {
         {"triangles", r.triangles},
         {"lit_triangles", r.litTriangles},
         {"draw_triangles", r.drawTriangles},
+        {"draw_pixels", r.drawPixels},
         {"solid", r.solid},
         {"surface", r.surface},
         {"sources", r.sources},
@@ -682,7 +685,7 @@ nlohmann::json toJson(const Row& r) {
 }
 
 std::string toCsv(const std::vector<Row>& rows) {
-    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "lit_triangles", "draw_triangles", "solid", "surface", "setup_ms"};
+    std::vector<std::string> keys = {"model", "res", "deform", "dims", "triangles", "lit_triangles", "draw_triangles", "draw_pixels", "solid", "surface", "setup_ms"};
     for (const char* p : kPasses)
         keys.push_back(std::string(p) + "_ms");
     for (const char* k :

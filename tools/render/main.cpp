@@ -112,6 +112,12 @@ void printStats(const stepmap::Renderer& r) {
                     s.drawTriangles, s.drawErrorPixels);
     else
         std::printf("drawn from the mesh's own %u triangles\n", s.drawTriangles);
+    if (s.drawPixels > 0)
+        std::printf("draw cleared and rasterized %llu of the image's %llu pixels (all of them in a first frame; later "
+                    "frames from the top-left corner to the far corner of the object's screen rectangle and the last "
+                    "frame's)\n",
+                    static_cast<unsigned long long>(s.drawPixels),
+                    static_cast<unsigned long long>(r.imageSize().x) * static_cast<unsigned long long>(r.imageSize().y));
     auto kib = [](uint64_t bytes) { return double(bytes) / 1024.0; };
     if (s.densityBytes == 0)
         std::printf("memory %.1f KiB in buffers; homogeneous medium: no density field, no per-voxel step cost\n", kib(s.bufferBytes));
