@@ -91,9 +91,9 @@ VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b);
 // far corner of the object's area now (`object`, drawAreaOf) joined with the one it was drawn in
 // last (`dirty`; outside both the image holds the background already). The corner stays at the
 // origin because lavapipe clears in its rasterizer's threads, tile by tile, only a render area
-// that starts there (it then renders into a framebuffer of the area's size); any other area it
-// fills on the queue thread first and flushes, which made the draw of the scanned meshes slower
-// (docs/benchmarks.md, seventeenth round).
+// that starts there (it then renders into a framebuffer of the area's size); any other area goes
+// through its generic clear, which made the draw of the scanned bunny slower, up to three times
+// for an object small on screen (docs/benchmarks.md, seventeenth round).
 VkRect2D chooseDrawArea(const VkRect2D& object, const VkRect2D& dirty);
 
 // The median over the mesh's triangles of their longest edge, in object units (welded rest

@@ -103,7 +103,9 @@ options:
                     little memory) drops the columns with a warning; with it, that is an error
   --json FILE       also write the rows as a JSON list (written atomically); besides the medians
                     (<pass>_ms) it holds each pass's fastest full frame (<pass>_ms_min), which
-                    moves less than the median on a machine shared with other work
+                    moves less than the median on a machine shared with other work, and
+                    draw_pixels, how many of the image's pixels the last full frame's draw cleared
+                    and rasterized (from the image's corner to the far corner of the object's)
   --csv FILE        also write the rows as CSV (written atomically)
   --device NAME     use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   -h, --help        show this help
