@@ -236,7 +236,8 @@ TEST_F(RendererLive, SetMaterialRefusesADensityFieldOfAnotherSize) {
 
 // The draw clears and rasterizes only up to the rectangle the object can cover (with last frame's): as
 // the camera comes close, moves away and swings the object across the image, and the mesh deforms,
-// every frame is the whole-image draw's, value for value, with or without MSAA.
+// every frame is the whole-image draw's, value for value, with or without MSAA; and the area
+// follows a deformer changed live.
 TEST_F(RendererLive, TheDrawsAreaGivesTheWholeImagesFrames) {
     for (int samples : {1, 4}) {
         for (bool deforming : {false, true}) {
@@ -294,6 +295,34 @@ TEST_F(RendererLive, TheDrawsAreaGivesTheWholeImagesFrames) {
             // A frame where the draw does not run: no area.
             EXPECT_TRUE((*area)->renderFrame().ok());
             EXPECT_EQ((*area)->stats().drawPixels, 0u);
+            if (deforming) {
+                // The viewer's deformer controls (Renderer::setDeform): a small breath and a large
+                // one reach differently far, and the area follows the deformer: the large breath,
+                // which makes the grid buffers large enough that the small one and the large one
+                // again after it change only the parameters, covers more pixels than the small.
+                Camera c = s.camera;
+                c.position = far;
+                c.target = corner;
+                for (Renderer* r : {area->get(), whole->get()}) r->setCamera(c);
+                const DeformSettings large{DeformKind::Breathe, 0.5f, 0.5f, 1}, small{DeformKind::Breathe, 0.02f, 0.5f, 1};
+                std::vector<uint64_t> settled; // each deformer's area once it has left the last one's
+                for (const DeformSettings& d : {large, small, large}) {
+                    SCOPED_TRACE("breathing by " + std::to_string(d.amplitude));
+                    for (double t : {0.25, 0.5, 1.0}) {
+                        for (Renderer* r : {area->get(), whole->get()}) {
+                            ASSERT_TRUE(r->setDeform(d).ok());
+                            r->setTime(t);
+                        }
+                        std::vector<float> a = this->frame(**area), w = this->frame(**whole);
+                        EXPECT_TRUE(a == w) << "the draw's area changed the image at t = " << t;
+                        EXPECT_LT((*area)->stats().drawPixels, pixels);
+                    }
+                    settled.push_back((*area)->stats().drawPixels);
+                }
+                ASSERT_EQ(settled.size(), 3u);
+                EXPECT_LT(settled[1], settled[0]);
+                EXPECT_EQ(settled[2], settled[0]);
+            }
         }
     }
 }
