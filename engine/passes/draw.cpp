@@ -28,8 +28,12 @@ float eyeDistanceToBounds(const glm::mat4& model, const Bounds& bounds, glm::vec
 
 } // namespace
 
+VkRect2D wholeImageArea(glm::ivec2 imageSize) {
+    return {{0, 0}, {uint32_t(std::max(imageSize.x, 0)), uint32_t(std::max(imageSize.y, 0))}};
+}
+
 VkRect2D drawAreaOf(const glm::mat4& model, const glm::mat4& viewProjection, const Bounds& bounds, glm::ivec2 imageSize) {
-    const VkRect2D whole{{0, 0}, {uint32_t(std::max(imageSize.x, 0)), uint32_t(std::max(imageSize.y, 0))}};
+    const VkRect2D whole = wholeImageArea(imageSize);
     const glm::mat4 m = viewProjection * model;
     glm::vec4 clip[8];
     float largestW = 0.0f;

@@ -85,6 +85,8 @@ DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Boun
 // side, clamped to the image. The whole image when a corner is not in front of the eye (w at most
 // a millionth of the largest |w|: there the projection is unbounded).
 VkRect2D drawAreaOf(const glm::mat4& model, const glm::mat4& viewProjection, const Bounds& bounds, glm::ivec2 imageSize);
+// The whole image of `imageSize` as a rectangle.
+VkRect2D wholeImageArea(glm::ivec2 imageSize);
 // The smallest rectangle holding both (either may be empty: zero width or height).
 VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b);
 // The rectangle the draw clears and rasterizes this frame: from the image's top-left corner to the

@@ -186,9 +186,8 @@ void Renderer::Impl::writeDrawParams() {
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
     // The CPU path deforms on the host and keeps the whole image; a deformed frame that left
     // meshBounds (the reach of the sampled poses) switches to it for good (renderFrame).
-    const VkRect2D wholeImage{{0, 0}, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}};
     drawObjectArea = options.drawWholeImage || options.cpuReference || drawWholeImage
-                         ? wholeImage
+                         ? passes::wholeImageArea(scene.imageSize)
                          : passes::drawAreaOf(d.model, d.viewProjection, meshBounds, scene.imageSize);
     drawLevel = passes::chooseDrawLevel(drawLevels, d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
                                         scene.imageSize.y);
@@ -229,20 +228,16 @@ void Renderer::Impl::prepareDeform() {
     deformDirty = false;
 }
 
-bool Renderer::Impl::deformedWithinDrawBounds() const {
-    if (!animated || options.cpuReference) return true;
-    const shader::DeformBounds b = passes::readDeformBounds(deformRes);
-    const glm::vec3 lo(shader::orderedFloat(b.minBits.x), shader::orderedFloat(b.minBits.y), shader::orderedFloat(b.minBits.z));
-    const glm::vec3 hi(shader::orderedFloat(b.maxBits.x), shader::orderedFloat(b.maxBits.y), shader::orderedFloat(b.maxBits.z));
-    return glm::all(glm::greaterThanEqual(lo, meshBounds.min)) && glm::all(glm::lessThanEqual(hi, meshBounds.max));
-}
-
-bool Renderer::Impl::collectDeform() {
+bool Renderer::Impl::collectDeform(bool& leftDrawBounds) {
+    leftDrawBounds = false;
     if (!animated || options.cpuReference) return true;
     shader::DeformBounds b = passes::readDeformBounds(deformRes);
     if (b.status.x != 0) return false;
     spec.origin = glm::vec3(b.origin);
     res.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
+    const glm::vec3 lo(shader::orderedFloat(b.minBits.x), shader::orderedFloat(b.minBits.y), shader::orderedFloat(b.minBits.z));
+    const glm::vec3 hi(shader::orderedFloat(b.maxBits.x), shader::orderedFloat(b.maxBits.y), shader::orderedFloat(b.maxBits.z));
+    leftDrawBounds = !(glm::all(glm::greaterThanEqual(lo, meshBounds.min)) && glm::all(glm::lessThanEqual(hi, meshBounds.max)));
     return true;
 }
 
@@ -427,7 +422,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
                                        samples, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
     if (!t) return t.error();
     m.targets = *t;
-    m.drawDirtyArea = {{0, 0}, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}}; // nothing cleared yet
+    m.drawDirtyArea = passes::wholeImageArea(scene.imageSize); // nothing cleared yet
 
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = ctx.commandPool;
@@ -536,8 +531,9 @@ Status Renderer::renderFrame() {
     // Next frame: record a little more than this one needed, so it usually converges in one submit.
     if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds + 2);
 
-    if (!m.collectDeform()) return growGrid();
-    if (!m.drawWholeImage && !m.deformedWithinDrawBounds()) {
+    bool leftDrawBounds = false;
+    if (!m.collectDeform(leftDrawBounds)) return growGrid();
+    if (leftDrawBounds && !m.drawWholeImage) {
         // The draw's area came from meshBounds, and this pose went past it (poses between the
         // sampled ones): draw the frame again over the whole image, and from now on.
         m.drawWholeImage = true;

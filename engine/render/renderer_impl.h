@@ -119,9 +119,6 @@ struct Renderer::Impl {
     bool drawWholeImage = false;
     uint64_t drawPixels = 0; // the last draw's area, FrameStats::drawPixels
     graph::PassId drawPass;
-    // After a GPU frame of a deforming mesh: whether the deformed vertices stayed within the
-    // bounds the draw's area came from.
-    bool deformedWithinDrawBounds() const;
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
@@ -144,8 +141,9 @@ struct Renderer::Impl {
     // Host work before a frame of a deforming scene: this frame's parameters and pose.
     void prepareDeform();
     // After a frame: the grid origin the GPU chose (for readGrid, the host copy of GridParams and
-    // the stats). False if the deformed mesh did not fit the grid's capacity.
-    bool collectDeform();
+    // the stats). False if the deformed mesh did not fit the grid's capacity. `leftDrawBounds`:
+    // whether the deformed vertices went past meshBounds, which the draw's area came from.
+    bool collectDeform(bool& leftDrawBounds);
     // Records the frame graph's passes that need to run, submits and waits; adds to `stats`.
     Status submitOnce(FrameStats& stats);
     // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
