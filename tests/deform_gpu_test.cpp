@@ -7,6 +7,7 @@
 //                          differ by a few ulp, and so may the Jacobian's products (not PRECISE)
 //   voxel flags            exact; vertex radiance 1e-4 relative or 1e-6 absolute (as for every stage)
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -162,6 +163,48 @@ TEST_F(DeformGpu, TheDrawGetsEachVertexsWeldedRadianceOnBothPaths) {
         auto lit = both->gpu->readDrawRadiance();
         ASSERT_TRUE(lit.ok());
         EXPECT_GT(std::count_if(lit->begin(), lit->end(), [](float v) { return v > 0.0f; }), 0) << "some vertices are lit";
+    }
+}
+
+// A frame's radiance pass writes I at the surface voxels only and -0.0 everywhere else (shade
+// reads nothing more); readGrid's run over the whole grid gives the same value at every surface
+// voxel. Frames of a twisting torus move the surface from voxel to voxel, and readGrid in between
+// leaves other values in the buffer, so a frame that skipped its fill or a surface voxel fails.
+TEST_F(DeformGpu, TheFramesRadianceHoldsTheSurfaceVoxelsAlone) {
+    for (bool rgb : {false, true}) {
+        SCOPED_TRACE(rgb ? "RGB" : "grey");
+        Scene scene = deformScene(makeTorus(0.35f, 0.15f, 48, 24), 24, deformer(DeformKind::Twist, 0.9f, 0.5f));
+        if (rgb) scene.material.sigmaA = glm::vec3(2.0f, 3.0f, 5.0f);
+        auto created = Renderer::create(ctx(), scene, RenderOptions{});
+        ASSERT_TRUE(created.ok()) << created.error().message;
+        Renderer& r = **created;
+        ASSERT_EQ(r.channels(), rgb ? 3 : 1);
+        for (double t : {0.0, 0.4, 0.8, 1.2}) {
+            SCOPED_TRACE("t = " + std::to_string(t));
+            r.setTime(t);
+            ASSERT_TRUE(r.renderFrame().ok());
+            auto frame = r.readFrameRadiance();
+            ASSERT_TRUE(frame.ok()) << frame.error().message;
+            auto grid = r.readGrid();
+            ASSERT_TRUE(grid.ok()) << grid.error().message;
+            const size_t voxels = grid->spec.voxelCount();
+            ASSERT_EQ(frame->size(), voxels * size_t(r.channels()));
+            ASSERT_EQ(grid->radiance.size(), frame->size());
+            size_t surface = 0, lit = 0, wrongSurface = 0, wrongElsewhere = 0;
+            for (size_t i = 0; i < frame->size(); ++i) {
+                const uint32_t bits = std::bit_cast<uint32_t>((*frame)[i]);
+                if (grid->surface[i % voxels]) {
+                    ++surface;
+                    lit += (*frame)[i] > 0.0f;
+                    wrongSurface += bits != std::bit_cast<uint32_t>(grid->radiance[i]);
+                } else {
+                    wrongElsewhere += bits != STEPMAP_RADIANCE_NOT_SURFACE;
+                }
+            }
+            EXPECT_GT(lit, surface / 4) << "of " << surface << " surface voxel values";
+            EXPECT_EQ(wrongSurface, 0u) << "of " << surface << " surface voxel values";
+            EXPECT_EQ(wrongElsewhere, 0u) << "of " << frame->size() - surface << " other values";
+        }
     }
 }
 

@@ -5,19 +5,6 @@
 namespace stepmap::passes {
 namespace {
 
-// The previous light's sources dispatch read mapAccum; the next fill overwrites it.
-void computeToTransferBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-    mb.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &mb;
-    ctx.cmdPipelineBarrier2(cmd, &dep);
-}
-
 float fixedToFloat(uint32_t lo, uint32_t hi) {
     return float(hi) * 4294967296.0f + float(lo);
 }
@@ -84,7 +71,7 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
     }
     const VkDeviceSize stride = multiLightStride(ctx);
     for (uint32_t k = 0; k < planes; ++k) {
-        if (k > 0) computeToTransferBarrier(ctx, cmd);
+        if (k > 0) gpu::computeToTransferBarrier(ctx, cmd); // the previous light's sources read mapAccum; the fill overwrites it
         vkCmdFillBuffer(cmd, r.mapAccum.buffer, 0, VK_WHOLE_SIZE, 0);
         transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(

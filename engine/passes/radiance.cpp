@@ -3,18 +3,45 @@
 namespace stepmap::passes {
 
 Expected<RadiancePass> createRadiancePass(const gpu::Context& ctx, uint32_t maps, bool weighted) {
-    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-    auto p = gpu::createComputePipeline(ctx, {"radiance.comp", {UB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
-                                              {/* MAPS = */ maps, /* WEIGHTED = */ weighted}});
-    if (!p) return p.error();
-    return RadiancePass{*p};
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+               TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    RadiancePass pass;
+    for (bool surfaceOnly : {true, false}) {
+        auto p = gpu::createComputePipeline(ctx, {"radiance.comp", {UB, SB, SB, SB, SB, TB}, 0, {STEPMAP_WG_LINEAR, 1, 1},
+                                                  {/* MAPS = */ maps, /* WEIGHTED = */ weighted, /* SURFACE_ONLY = */ surfaceOnly}});
+        if (!p) {
+            destroyRadiancePass(ctx, pass);
+            return p.error();
+        }
+        (surfaceOnly ? pass.surface : pass.whole) = *p;
+    }
+    return pass;
 }
 
-void destroyRadiancePass(const gpu::Context& ctx, RadiancePass& p) { gpu::destroyComputePipeline(ctx, p.pipeline); }
+void destroyRadiancePass(const gpu::Context& ctx, RadiancePass& p) {
+    gpu::destroyComputePipeline(ctx, p.surface);
+    gpu::destroyComputePipeline(ctx, p.whole);
+}
+
+namespace {
+
+void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r) {
+    gpu::bindCompute(ctx, cmd, pipeline,
+                     {&r.gridParams, r.softmin ? &r.softStepMap : &r.stepMap, &r.radiance, &r.multiShares, &r.flags, r.surfaceBitTexels});
+}
+
+} // namespace
 
 void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
-    gpu::bindCompute(ctx, cmd, p.pipeline, {&r.gridParams, r.softmin ? &r.softStepMap : &r.stepMap, &r.radiance, &r.multiShares, &r.flags});
-    gpu::dispatchThreads(cmd, p.pipeline, {r.voxelCount() * r.channels, 1, 1});
+    vkCmdFillBuffer(cmd, r.radiance.buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    transferToComputeBarrier(ctx, cmd);
+    bind(ctx, cmd, p.surface, r);
+    gpu::dispatchThreads(cmd, p.surface, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
+}
+
+void recordRadianceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
+    bind(ctx, cmd, p.whole, r);
+    gpu::dispatchThreads(cmd, p.whole, {r.voxelCount() * r.channels, 1, 1});
 }
 
 } // namespace stepmap::passes

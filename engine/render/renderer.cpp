@@ -595,6 +595,14 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
         g.exactW.resize(v * c);
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
     }
+    // A frame computes the radiance of the surface voxels only (all that shade reads); the grid
+    // returned has every voxel's, from the same shader run over the whole grid.
+    s = gpu::submitAndWait(m.ctx, [&](VkCommandBuffer cmd) {
+        gpu::computeToComputeBarrier(m.ctx, cmd);
+        passes::recordRadianceWholeGrid(m.ctx, cmd, m.radiance, m.res);
+        gpu::computeToTransferBarrier(m.ctx, cmd);
+    });
+    if (!s) return s.error();
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
     for (float& r : g.radiance) r = std::fabs(r); // the sign bit marks voxels that are not surface voxels
     g.solid.resize(v);
@@ -633,6 +641,14 @@ Expected<std::vector<float>> readPackedRadiance(const gpu::Context& ctx, const g
 }
 
 } // namespace
+
+Expected<std::vector<float>> Renderer::readFrameRadiance() const {
+    const Impl& m = *impl_;
+    if (m.options.cpuReference) return makeError("readFrameRadiance: the CPU path keeps no radiance buffer");
+    std::vector<float> out(m.spec.voxelCount() * m.res.channels);
+    if (Status s = gpu::downloadBuffer(m.ctx, m.res.radiance, out.data(), out.size() * 4); !s) return s.error();
+    return out;
+}
 
 Expected<std::vector<float>> Renderer::readDrawRadiance() const {
     const Impl& m = *impl_;

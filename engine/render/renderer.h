@@ -135,8 +135,15 @@ class Renderer {
 
     // The last frame's image: linear RGBA floats, width * height * 4, top row first.
     Status readImage(std::vector<float>& rgba) const;
-    // Every grid field of the last frame (from the GPU buffers, or the CPU path's grid).
+    // Every grid field of the last frame (from the GPU buffers, or the CPU path's grid). The GPU
+    // path's radiance comes from the radiance shader run over the whole grid for this call: a
+    // frame computes it at the surface voxels only (see readFrameRadiance).
     Expected<reference::VoxelGrid> readGrid() const;
+    // The voxel radiance as the last frame left it for shade, `channels` blocks of voxelCount()
+    // floats: I at the surface voxels, -0.0 (STEPMAP_RADIANCE_NOT_SURFACE) at every other voxel.
+    // Read it before readGrid(), which overwrites the buffer with every voxel's value. Not for the
+    // CPU path (an error there).
+    Expected<std::vector<float>> readFrameRadiance() const;
     // Per welded vertex radiance of the last frame, `channels` floats each (1 grey, 3 RGB).
     Expected<std::vector<float>> readVertexRadiance() const;
 

@@ -273,6 +273,7 @@ Status Renderer::Impl::buildGraph() {
         radiancePass.read(id.cutoff, Usage::ParameterRead)
             .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
             .read(id.flags, Usage::StorageRead)
+            .read(id.surfaceBits, Usage::StorageRead)
             .write(id.radiance, Usage::StorageWrite);
         if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
         auto shadePass =
