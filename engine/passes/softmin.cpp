@@ -25,15 +25,7 @@ void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPa
         // The exact step map was just written by the propagation's compute dispatches (the frame
         // graph's barrier covers compute reads only), and the previous frame's radiance pass read
         // softStepMap and this pass's control block: make both safe for the transfers below.
-        VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        mb.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT;
-        mb.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-        mb.dstStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
-        mb.dstAccessMask = VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.memoryBarrierCount = 1;
-        dep.pMemoryBarriers = &mb;
-        ctx.cmdPipelineBarrier2(cmd, &dep);
+        gpu::computeToTransferBarrier(ctx, cmd);
         shader::SoftminControl init{};
         init.dispatch = glm::uvec4(groups, 1, 1, 0);
         init.state = glm::uvec4(0, groups, 0, 0);
