@@ -451,6 +451,11 @@ TEST_P(GpuStages, MatchTheCpuReference) {
         stats.propagationRounds, stats.propagationBrickVisits, stats.submits);
     EXPECT_GT(stats.propagationRounds, 0u);
     EXPECT_GT(stats.propagationBrickVisits, 0u);
+    // The winding paths need more rounds than a first frame records: the continuation over
+    // further submits is exercised, and the result must not change.
+    if (c.density == Density::Serpentine) {
+        EXPECT_GT(stats.submits, 1u);
+    }
     compareGrids(*gpuGrid, *cpuGrid, scene.propagation.cutoffDepth());
     compareVertexRadiance(*gpuVertices, *cpuVertices);
     ++runErrors().cases;

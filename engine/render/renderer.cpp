@@ -1,5 +1,6 @@
 #include "render/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -491,6 +492,14 @@ Status Renderer::renderFrame() {
 
     m.prepareDeform();
     m.restartPropagation = true;
+    if (m.recentRounds[0] == 0) {
+        // No frame has propagated yet: record about as many rounds as the scanned meshes need
+        // across their grid (half its bricks on the longest axis, plus four: 8 at N = 32, 20 at
+        // N = 128, where the bunny needs 16), so that a first frame seldom needs a second submit.
+        const glm::ivec3 dims(m.spec.dims);
+        const uint32_t bricks = uint32_t(std::max({dims.x, dims.y, dims.z}) + STEPMAP_BRICK - 1) / STEPMAP_BRICK;
+        m.roundsPerSubmit = std::max(m.roundsPerSubmit, bricks / 2 + 4);
+    }
     uint32_t totalRounds = 0;
     for (;;) {
         Status s = m.submitOnce(stats);
@@ -528,8 +537,16 @@ Status Renderer::renderFrame() {
         Status f = m.graph.forceRun(m.propagatePass);
         if (!f) return f;
     }
-    // Next frame: record a little more than this one needed, so it usually converges in one submit.
-    if (totalRounds > 0) m.roundsPerSubmit = std::max<uint32_t>(4, totalRounds + 2);
+    // Next frame: record a little more than the most any of the last frames needed, so it
+    // usually converges in one submit. A deforming mesh's rounds move by a few from frame to frame
+    // (14-19 for the bunny at N = 128), and a frame that needs more than were recorded runs its
+    // radiance, shade and draw again after the continuation; an empty round costs one indirect
+    // dispatch of no workgroups and a barrier.
+    if (totalRounds > 0) {
+        m.recentRounds[m.recentRoundsNext++ % m.recentRounds.size()] = totalRounds;
+        const uint32_t most = *std::max_element(m.recentRounds.begin(), m.recentRounds.end());
+        m.roundsPerSubmit = std::max<uint32_t>(4, most + 2);
+    }
 
     bool leftDrawBounds = false;
     if (!m.collectDeform(leftDrawBounds)) return growGrid();

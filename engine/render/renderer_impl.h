@@ -8,6 +8,8 @@
 // Include only from those files.
 #pragma once
 
+#include <array>
+
 #include <cstdint>
 #include <vector>
 
@@ -70,6 +72,9 @@ struct Renderer::Impl {
     std::vector<graph::PassId> passOrder;
 
     uint32_t roundsPerSubmit = 8;
+    // The propagation rounds the last frames needed (0: no frame yet), for roundsPerSubmit.
+    std::array<uint32_t, 8> recentRounds{};
+    uint32_t recentRoundsNext = 0;
     bool restartPropagation = true;
     uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
