@@ -63,6 +63,8 @@ void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& pipeline, glm::
 // One compute-to-compute memory barrier, for passes that run several dependent dispatches of their
 // own (the graph derives every barrier between passes).
 void computeToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
+// Transfers (a fill or update at a pass's start) before the pass's compute dispatches.
+void transferToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
 // Compute shader reads and writes, and indirect dispatches' reads of their arguments, before later
 // transfers (a download of what a dispatch wrote, a fill or copy over what one read).
 void computeToTransferBarrier(const Context& ctx, VkCommandBuffer cmd);

@@ -158,7 +158,7 @@ void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass
                   const FrameResources& r) {
     vkCmdFillBuffer(cmd, d.bounds.buffer, 0, 16, STEPMAP_BOUNDS_MIN_INIT);
     vkCmdFillBuffer(cmd, d.bounds.buffer, 16, 16, STEPMAP_BOUNDS_MAX_INIT);
-    transferToComputeBarrier(ctx, cmd);
+    gpu::transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.vertices,
                      {&d.params, d.restPositionTexels, &d.skins, &d.jointMatrices, &d.morphWeights, &d.positionDeltas,
                       &r.weldedPositions, &d.bounds, &r.drawPositions, d.restNormalTexels, &r.drawNormals});

@@ -74,7 +74,4 @@ struct FrameResources {
     uint32_t voxelCount() const { return uint32_t(grid.dims.x) * uint32_t(grid.dims.y) * uint32_t(grid.dims.z); }
 };
 
-// Barrier from a transfer (fill/update at a pass's start) to the pass's compute dispatches.
-void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd);
-
 } // namespace stepmap::passes

@@ -121,7 +121,7 @@ void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& 
     const VkDeviceSize plane = VkDeviceSize(r.voxelCount()) * 4;
     vkCmdFillBuffer(cmd, r.sourceDepth.buffer, 0, plane, infinity);
     vkCmdFillBuffer(cmd, r.stepMap.buffer, 0, plane * r.channels, infinity);
-    transferToComputeBarrier(ctx, cmd);
+    gpu::transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.accum, &r.lightList});
     gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.triangleCount + 1) / 2 : r.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);

@@ -61,7 +61,7 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
     push.bitangent = glm::vec4(bitangent, 0.0f);
     if (!r.perLightMaps) {
         vkCmdFillBuffer(cmd, r.multiShares.buffer, 0, VK_WHOLE_SIZE, 0);
-        transferToComputeBarrier(ctx, cmd);
+        gpu::transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(
             ctx, cmd, p.sources,
             {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources},
@@ -73,7 +73,7 @@ void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const Mult
     for (uint32_t k = 0; k < planes; ++k) {
         if (k > 0) gpu::computeToTransferBarrier(ctx, cmd); // the previous light's sources read mapAccum; the fill overwrites it
         vkCmdFillBuffer(cmd, r.mapAccum.buffer, 0, VK_WHOLE_SIZE, 0);
-        transferToComputeBarrier(ctx, cmd);
+        gpu::transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(
             ctx, cmd, p.accumulate,
             {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.mapAccum,

@@ -70,7 +70,7 @@ void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const Propaga
         shader::PropagateControl init{};
         init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
         vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
-        transferToComputeBarrier(ctx, cmd);
+        gpu::transferToComputeBarrier(ctx, cmd);
         shader::PropagatePush push{{0, r.voxelCount(), bricks, channels}};
         gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});

@@ -34,7 +34,7 @@ void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeli
 
 void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
     vkCmdFillBuffer(cmd, r.radiance.buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
-    transferToComputeBarrier(ctx, cmd);
+    gpu::transferToComputeBarrier(ctx, cmd);
     bind(ctx, cmd, p.surface, r);
     gpu::dispatchThreads(cmd, p.surface, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
 }

@@ -24,7 +24,7 @@ void destroyShadePass(const gpu::Context& ctx, ShadePass& p) {
 
 void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
     vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
-    transferToComputeBarrier(ctx, cmd);
+    gpu::transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.pipeline,
                      {&r.gridParams, &r.weldedPositions, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
     gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});

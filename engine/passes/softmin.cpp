@@ -32,7 +32,7 @@ void recordSoftmin(const gpu::Context& ctx, VkCommandBuffer cmd, const SoftminPa
         vkCmdUpdateBuffer(cmd, r.softminControl.buffer, 0, sizeof init, &init);
         VkBufferCopy copy{0, 0, VkDeviceSize(threads) * 4};
         vkCmdCopyBuffer(cmd, r.stepMap.buffer, r.softStepMap.buffer, 1, &copy);
-        transferToComputeBarrier(ctx, cmd);
+        gpu::transferToComputeBarrier(ctx, cmd);
     }
     const shader::SoftminPush sweep{{1.0f / tau, tau, 0.0f, 0.0f},
                                     {STEPMAP_SOFTMIN_SWEEP, r.voxelCount(), r.channels, 0}};

@@ -7,19 +7,6 @@
 
 namespace stepmap::passes {
 
-void transferToComputeBarrier(const gpu::Context& ctx, VkCommandBuffer cmd) {
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
-    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT |
-                       VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &mb;
-    ctx.cmdPipelineBarrier2(cmd, &dep);
-}
-
 Status createMeshViews(const gpu::Context& ctx, FrameResources& r) {
     // Each view must fit the device's texel-buffer limit, and so must the deform pass's views of
     // its rest data: one element per welded vertex, and one per render vertex.
@@ -99,7 +86,7 @@ void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const Voxelize
         vkCmdFillBuffer(cmd, r.raysX.buffer, 0, VK_WHOLE_SIZE, 0);
         vkCmdFillBuffer(cmd, r.raysY.buffer, 0, VK_WHOLE_SIZE, 0);
     }
-    transferToComputeBarrier(ctx, cmd);
+    gpu::transferToComputeBarrier(ctx, cmd);
     // Rays along z always; along x and y too for an open mesh (rays: (u, v) count, bits per ray).
     struct Rays {
         const gpu::Buffer* bits;
