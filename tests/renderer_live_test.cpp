@@ -3,6 +3,8 @@
 // that depend on what changed; the radiance-only view draws vertex radiance alone.
 #include <gtest/gtest.h>
 
+#include <glm/gtc/packing.hpp>
+
 #include "gpu_fixture.h"
 #include "render/renderer.h"
 #include "scene/density.h"
@@ -152,6 +154,26 @@ TEST_F(RendererLive, FramesWithoutPassTimingDrawTheSameImage) {
     renderer.setTransform(scene(defaultScene().material).transform);
     EXPECT_EQ(frame(renderer), timed);
     EXPECT_TRUE(renderer.stats().passesTimed);
+}
+
+// readImageHalf (how the viewer hands a second device's frame to the window's) holds the half
+// floats that readImage widens, and refuses a buffer of another size.
+TEST_F(RendererLive, ReadImageHalfHoldsTheImagesHalfFloats) {
+    auto r = Renderer::create(ctx(), scene(defaultScene().material), {});
+    ASSERT_TRUE(r);
+    std::vector<float> rgba = frame(**r);
+    std::vector<uint16_t> half(rgba.size());
+    ASSERT_TRUE((*r)->readImageHalf(half.data(), half.size()).ok());
+    size_t differ = 0, lit = 0;
+    for (size_t i = 0; i < rgba.size(); ++i) {
+        differ += glm::unpackHalf1x16(half[i]) != rgba[i] ? 1 : 0;
+        lit += (i % 4 != 3 && rgba[i] > 0.0f) ? 1 : 0;
+    }
+    EXPECT_EQ(differ, 0u);
+    EXPECT_GT(lit, rgba.size() / 20) << "the image shows the object";
+    Status s = (*r)->readImageHalf(half.data(), half.size() - 1);
+    ASSERT_FALSE(s.ok());
+    EXPECT_NE(s.error().message.find("the image has"), std::string::npos) << s.error().message;
 }
 
 TEST_F(RendererLive, SetMaterialRefusesAChannelCountChange) {

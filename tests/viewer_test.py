@@ -260,7 +260,30 @@ def headless(viewer, render):
     ok = r.returncode == 0 and len(cpu) == 2 and len(base) == 2
     check("CPU reference path matches the GPU", ok and all(mean_abs(c, g) < 0.5 for c, g in zip(cpu, base)),
           r.stderr if not ok else [mean_abs(c, g) for c, g in zip(cpu, base)])
+    devices_headless(viewer, tmp)
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def devices_headless(viewer, tmp):
+    """--devices N: the frames taken in turn by N renderers, each brought in line with the state
+    when its turn comes, are the files one renderer writes, through live changes and new renderers
+    (a model change, a new density field, the deformer switched off and a light added)."""
+    expect_error(viewer, "--devices 0", ["--headless", "--devices", "0"], "must be a device count from 1 to 4")
+    expect_error(viewer, "--devices 5", ["--headless", "--devices", "5"], "must be a device count from 1 to 4")
+    expect_error(viewer, "--devices not a number", ["--headless", "--devices", "two"], "is not an integer", code=2)
+    args = ["--frames", "9", "--dt", "0.2", "--script",
+            "1:drag 40 0;2:key L;3:light orbit on;4:density veins;5:key M;6:key D;7:light add point;8:scroll 2"]
+    r1, one = frames(viewer, tmp, "devices1", args)
+    check("--devices 1 writes 9 frames", r1.returncode == 0 and len(one) == 9, r1.stderr)
+    for n in (2, 3):
+        r, imgs = frames(viewer, tmp, f"devices{n}", args + ["--devices", str(n)])
+        ok = r.returncode == 0 and len(imgs) == len(one) == 9
+        check(f"--devices {n} writes the frames --devices 1 writes, bit for bit",
+              ok and all(np.array_equal(a, b) for a, b in zip(imgs, one)),
+              r.stderr if not ok else [mean_abs(a, b) for a, b in zip(imgs, one)])
+        check(f"--devices {n} says so", f"{n} devices in turn" in r.stderr, r.stderr)
+    check("the frames of the scripted run change", len(one) == 9 and all(mean_abs(one[i], one[i + 1]) > 0 for i in range(8)),
+          [mean_abs(one[i], one[i + 1]) for i in range(len(one) - 1)])
 
 
 def density_kinds(viewer, tmp, base_args, base):
@@ -415,8 +438,21 @@ def window(viewer):
     check("window with lights, density, soft-min and --res auto writes a screenshot", r.returncode == 0
           and os.path.exists(shot3) and "chose N=" in r.stderr, r.stderr)
     density_window(viewer, tmp, wrap)
+    # Two devices taking the frames in turn, the window's device showing them, with a debug view
+    # (each shown frame's grid from the renderer that drew it) and a resize (new renderers).
+    shot4 = os.path.join(tmp, "shot4.png")
+    r = run(viewer, ["--size", "640x480", "--frames", "30", "--devices", "2", "--no-vsync", "--screenshot", shot4,
+                     "--script", "3:key 1;8:resize 600 460;14:key 0"], wrap=wrap, timeout=240)
+    check("window on two devices in turn writes a screenshot", r.returncode == 0 and os.path.exists(shot4)
+          and "2 devices taking frames in turn" in r.stderr, r.stderr)
+    if os.path.exists(shot4):
+        img = read_png(shot4)
+        right = object_mask(img[:, 360:])
+        check("the two devices' screenshot shows the object beside the panel", img.shape[:2] == (460, 600)
+              and right.mean() > 0.05 and object_mask(img[:, :300]).mean() > 0.3,
+              f"shape {img.shape}, object share {right.mean():.3f}")
     if os.environ.get("STEPMAP_VIEWER_SHOTS"):  # keep the screenshots to look at
-        for f in ["shot.png", "shot2.png", "shot3.png"]:
+        for f in ["shot.png", "shot2.png", "shot3.png", "shot4.png"]:
             if os.path.exists(os.path.join(tmp, f)):
                 shutil.copy(os.path.join(tmp, f), os.path.join(os.environ["STEPMAP_VIEWER_SHOTS"], f))
     shutil.rmtree(tmp, ignore_errors=True)

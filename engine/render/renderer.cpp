@@ -584,6 +584,16 @@ Status Renderer::readImage(std::vector<float>& rgba) const {
     return {};
 }
 
+Status Renderer::readImageHalf(uint16_t* rgbaHalf, size_t count) const {
+    const Impl& m = *impl_;
+    size_t n = size_t(m.scene.imageSize.x) * m.scene.imageSize.y * 4;
+    if (count != n)
+        return makeError("readImageHalf: room for " + std::to_string(count) + " half floats, the image has " +
+                         std::to_string(n));
+    std::memcpy(rgbaHalf, m.readback.mapped, n * sizeof(uint16_t));
+    return {};
+}
+
 Expected<reference::VoxelGrid> Renderer::readGrid() const {
     const Impl& m = *impl_;
     if (m.options.cpuReference) return m.cpuGrid;

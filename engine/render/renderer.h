@@ -135,6 +135,10 @@ class Renderer {
 
     // The last frame's image: linear RGBA floats, width * height * 4, top row first.
     Status readImage(std::vector<float>& rgba) const;
+    // The same image as it came off the GPU: RGBA half floats (passes::kColourFormat), width *
+    // height * 4 of them, top row first, copied into `rgbaHalf` (which must hold that many). The
+    // viewer hands a second device's frames to the window's device this way.
+    Status readImageHalf(uint16_t* rgbaHalf, size_t count) const;
     // Every grid field of the last frame (from the GPU buffers, or the CPU path's grid). The GPU
     // path's radiance comes from the radiance shader run over the whole grid for this call: a
     // frame computes it at the surface voxels only (see readFrameRadiance).

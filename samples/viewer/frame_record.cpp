@@ -7,6 +7,7 @@
 #include <imgui_impl_vulkan.h>
 
 #include "gpu/vk_check.h"
+#include "passes/draw.h"
 #include "render/image_io.h"
 
 namespace stepmap::viewer {
@@ -45,6 +46,38 @@ void destroyFrameRecorder(const gpu::Context& ctx, FrameRecorder& r) {
     r = {};
 }
 
+Status stageImage(const gpu::Context& ctx, ImageUpload& u, const Renderer& renderer) {
+    const glm::ivec2 size = renderer.imageSize();
+    const VkDeviceSize bytes = VkDeviceSize(size.x) * VkDeviceSize(size.y) * 4 * sizeof(uint16_t);
+    if (u.size != size || !u.staging.mapped) {
+        destroyImageUpload(ctx, u);
+        auto b = gpu::createBuffer(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryKind::HostVisible,
+                                   "frame from another device");
+        if (!b) return b.error();
+        u.staging = *b;
+        auto image = gpu::createImage(ctx, {uint32_t(size.x), uint32_t(size.y)}, passes::kColourFormat,
+                                      // (sampled: gpu::createImage makes a view, which needs a usage that views have)
+                                      VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                          VK_IMAGE_USAGE_SAMPLED_BIT,
+                                      VK_IMAGE_ASPECT_COLOR_BIT, VK_SAMPLE_COUNT_1_BIT, "frame from another device");
+        if (!image) {
+            destroyImageUpload(ctx, u);
+            return image.error();
+        }
+        u.image = *image;
+        u.size = size;
+    }
+    return renderer.readImageHalf(static_cast<uint16_t*>(u.staging.mapped), size_t(bytes / sizeof(uint16_t)));
+}
+
+void destroyImageUpload(const gpu::Context& ctx, ImageUpload& u) {
+    if (!ctx.device) return;
+    if (u.staging.buffer || u.image.image) vkDeviceWaitIdle(ctx.device);
+    gpu::destroyBuffer(ctx, u.staging);
+    gpu::destroyImage(ctx, u.image);
+    u = {};
+}
+
 namespace {
 
 // The swapchain image's layout changes. The app owns these images, outside the renderer's frame
@@ -71,8 +104,8 @@ void imageBarrier(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage image, V
 } // namespace
 
 FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc,
-                             VkRenderPass renderPass, const Renderer& renderer, const ViewRect& view,
-                             glm::vec3 background, ImDrawData* panel, bool screenshot) {
+                             VkRenderPass renderPass, const Renderer& renderer, const ImageUpload* upload,
+                             const ViewRect& view, glm::vec3 background, ImDrawData* panel, bool screenshot) {
     FrameResult result;
     uint32_t index = 0;
     VkResult ar =
@@ -118,14 +151,28 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
                  T, VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_WRITE_BIT);
     // The renderer left its colour image in TRANSFER_SRC_OPTIMAL after its own readback; the blit
     // converts linear half floats to the sRGB swapchain format and scales to the view rectangle.
+    // A frame from another device comes through upload's buffer into its image first.
+    VkImage source = renderer.colourImage();
     glm::ivec2 src = renderer.imageSize();
+    if (upload) {
+        source = upload->image.image;
+        src = upload->size;
+        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T, 0, T,
+                     VK_ACCESS_2_TRANSFER_WRITE_BIT);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {uint32_t(src.x), uint32_t(src.y), 1};
+        vkCmdCopyBufferToImage(cmd, upload->staging.buffer, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, T,
+                     VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_READ_BIT);
+    }
     VkImageBlit blit{};
     blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.srcOffsets[1] = {src.x, src.y, 1};
     blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.dstOffsets[0] = {view.origin.x, view.origin.y, 0};
     blit.dstOffsets[1] = {view.origin.x + view.size.x, view.origin.y + view.size.y, 1};
-    vkCmdBlitImage(cmd, renderer.colourImage(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+    vkCmdBlitImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
                    VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
 
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};

@@ -33,16 +33,32 @@ struct FrameRecorder {
 Status createFrameRecorder(const gpu::Context& ctx, FrameRecorder& recorder);
 void destroyFrameRecorder(const gpu::Context& ctx, FrameRecorder& recorder);
 
+// A frame rendered on another device (Session with several), on its way to the window's device:
+// its half-float pixels in a host-visible buffer there, and an image they are copied into for the
+// blit. Both are remade when the image size changes.
+struct ImageUpload {
+    gpu::Buffer staging;
+    gpu::Image image;
+    glm::ivec2 size{0};
+};
+
+// Copy `renderer`'s last image (its frame done, on any device) into upload.staging on ctx's device.
+Status stageImage(const gpu::Context& ctx, ImageUpload& upload, const Renderer& renderer);
+void destroyImageUpload(const gpu::Context& ctx, ImageUpload& upload);
+
 struct FrameResult {
     Status status;
     bool presented = false;      // the image reached the screen (and the screenshot buffer, if asked)
     bool swapchainStale = false; // out of date or suboptimal: recreate before the next frame
 };
 
-// Record, submit and present one frame, then wait for it. `screenshot` also copies the finished
-// image into recorder.screenshot.
+// Record, submit and present one frame, then wait for it. The image blitted in is `renderer`'s own
+// colour image when it renders on ctx's device, else `upload`'s (stageImage, copied into its image
+// first in the same command buffer). `screenshot` also copies the finished image into
+// recorder.screenshot.
 FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& recorder, Swapchain& sc,
-                             VkRenderPass renderPass, const Renderer& renderer, const ViewRect& view,
+                             VkRenderPass renderPass, const Renderer& renderer, const ImageUpload* upload,
+                             const ViewRect& view,
                              glm::vec3 background, ImDrawData* panel, bool screenshot);
 
 // Write the last frame copied by recordAndPresent(screenshot = true) to a PNG, atomically.

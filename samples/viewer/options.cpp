@@ -65,6 +65,13 @@ options:
                       rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T,
                       colour R G B, res N | res auto)
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
+  --devices N         render on N devices (1 to 4, default 1) taking the frames in turn
+                      (alternate-frame rendering): each device renders its frame while the others
+                      render theirs, and a frame reaches the screen a frame later. On lavapipe a
+                      device is a set of CPU threads, and a second one fills the time the first
+                      leaves the cores idle (more frames per second, twice the memory); a real GPU
+                      overlaps frames by itself. The frames are the ones one device would draw
+                      (headless: the same files)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help
 
@@ -130,7 +137,7 @@ int parseOptions(int argc, char** argv, Options& o) {
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
                  a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh" ||
-                 a == "--draw-mesh") {
+                 a == "--draw-mesh" || a == "--devices") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -146,6 +153,11 @@ int parseOptions(int argc, char** argv, Options& o) {
             else if (a == "--draw-mesh") {
                 if (!cli::parseMeshChoice(v, o.drawMesh))
                     return usageError("--draw-mesh: expected full, simplified or auto, got \"" + v + "\"");
+            }
+            else if (a == "--devices") {
+                if (!cli::parseInt(v, o.devices)) return usageError("--devices: \"" + v + "\" is not an integer");
+                if (o.devices < 1 || o.devices > kMaxDevices)
+                    return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
             }
             else if (a == "--screenshot")
                 o.screenshot = v;

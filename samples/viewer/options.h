@@ -9,6 +9,9 @@
 
 namespace stepmap::viewer {
 
+// The most devices --devices takes.
+inline constexpr int kMaxDevices = 4;
+
 struct Options {
     bool headless = false;
     int frames = -1;        // quit after this many frames (windowed: -1 = run until closed)
@@ -31,6 +34,7 @@ struct Options {
     int vertexLighting = 0; // --vertex-lighting (RenderOptions::vertexLighting)
     int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
     int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)
+    int devices = 1;        // --devices: renderers on devices of their own, taking the frames in turn
 };
 
 // Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,

@@ -50,6 +50,12 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     ImGui::PushItemWidth(-110); // room for the labels
     ImGui::Text("%.1f FPS (%.1f ms)  %s", info.fps, info.frameMs, info.presentMode);
     ImGui::TextDisabled("%s", info.device);
+    if (session.devices() > 1) {
+        ImGui::TextDisabled("%zu devices taking frames in turn", session.devices());
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("--devices: each frame renders on its own device while the others render theirs; "
+                              "the image shown is a frame behind");
+    }
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
 
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) {

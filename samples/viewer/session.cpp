@@ -57,6 +57,22 @@ Material materialOf(const Settings& s, const Material& base) {
     return m;
 }
 
+Session::Session(std::vector<gpu::Context*> contexts, std::vector<ModelEntry> models) : models_(std::move(models)) {
+    replicas_.resize(std::max<size_t>(contexts.size(), 1));
+    for (size_t i = 0; i < contexts.size(); ++i) replicas_[i].ctx = contexts[i];
+}
+
+Session::~Session() {
+    for (Replica& r : replicas_)
+        if (r.rendering.valid()) r.rendering.wait();
+}
+
+size_t Session::inFlight() const {
+    size_t n = 0;
+    for (const Replica& r : replicas_) n += r.rendering.valid() ? 1 : 0;
+    return n;
+}
+
 Expected<Mesh> Session::meshFor(int model) {
     if (model < 0 || model >= int(models_.size()))
         return makeError("no model number " + std::to_string(model));
@@ -67,7 +83,7 @@ Expected<Mesh> Session::meshFor(int model) {
     return mesh;
 }
 
-Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density) {
+Expected<Scene> Session::sceneFor(Replica& r, ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density) {
     const Settings& s = state.settings;
     auto mesh = meshFor(s.model);
     if (!mesh) return mesh.error();
@@ -77,14 +93,14 @@ Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize, std:
     if (!entry.scene && entry.source != "procedural:torus") scene.transform.rotationDegrees = glm::vec3(0.0f);
     scene.meshSource = entry.source;
     scene.mesh = std::move(*mesh);
-    centre_ = glm::vec3(scene.transform.matrix() * glm::vec4(scene.mesh.bounds().center(), 1.0f));
+    r.centre = glm::vec3(scene.transform.matrix() * glm::vec4(scene.mesh.bounds().center(), 1.0f));
     scene.resolution = s.resolution;
     scene.imageSize = imageSize;
     const DensityField sceneField = scene.material.density;
     scene.material = materialOf(s, scene.material);
     scene.material.density = density ? std::move(*density) : bakeDensity(s.density, scene.mesh, sceneField);
     scene.camera = state.camera.camera();
-    std::vector<Light> lights = lightsOf(s);
+    std::vector<Light> lights = lightsOf(r, s);
     scene.light = lights.front();
     scene.moreLights.assign(lights.begin() + 1, lights.end());
     scene.propagation.method = s.propagation;
@@ -95,22 +111,22 @@ Expected<Scene> Session::sceneFor(ViewerState& state, glm::ivec2 imageSize, std:
     return scene;
 }
 
-std::vector<Light> Session::lightsOf(const Settings& s) const {
+std::vector<Light> Session::lightsOf(const Replica& r, const Settings& s) {
     std::vector<Light> lights;
     for (const LightEdit& l : s.lights)
-        lights.push_back(l.light(centre_));
+        lights.push_back(l.light(r.centre));
     if (lights.empty()) lights.push_back(Light{});
     return lights;
 }
 
-Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
+Status Session::chooseResolution(Replica& r, ViewerState& state, glm::ivec2 imageSize) {
     state.chooseResolution = false;
     ResolutionRequest request = state.autoRequest;
     if (!request.chooses()) request.automatic = true; // the A key alone: the accuracy table
-    auto scene = sceneFor(state, imageSize);
+    auto scene = sceneFor(r, state, imageSize);
     if (!scene) return scene.error();
     const RenderOptions options = renderOptionsOf(state.settings);
-    auto choice = stepmap::chooseResolution(ctx_, *scene, options, request, [](const std::string& line) { printLines(line); });
+    auto choice = stepmap::chooseResolution(*r.ctx, *scene, options, request, [](const std::string& line) { printLines(line); });
     if (!choice) {
         state.resolutionReason = choice.error().message;
         return choice.error();
@@ -121,39 +137,40 @@ Status Session::chooseResolution(ViewerState& state, glm::ivec2 imageSize) {
     return {};
 }
 
-Status Session::syncLights(const Settings& s) {
-    std::vector<Light> lights = lightsOf(s);
-    bool same = lights.size() == lights_.size();
+Status Session::syncLights(Replica& r, const Settings& s) {
+    std::vector<Light> lights = lightsOf(r, s);
+    bool same = lights.size() == r.lights.size();
     for (size_t i = 0; same && i < lights.size(); ++i) {
-        const Light &a = lights[i], &b = lights_[i];
+        const Light &a = lights[i], &b = r.lights[i];
         same = a.type == b.type && a.direction == b.direction && a.position == b.position && a.colour == b.colour &&
                a.intensity == b.intensity && a.spotAngleDegrees == b.spotAngleDegrees && a.spotSoftDegrees == b.spotSoftDegrees;
     }
     if (same) return {};
-    if (Status st = renderer_->setLights(lights); !st) return st;
-    lights_ = std::move(lights);
-    scene_.light = lights_.front();
-    scene_.moreLights.assign(lights_.begin() + 1, lights_.end());
+    if (Status st = r.renderer->setLights(lights); !st) return st;
+    r.lights = std::move(lights);
+    r.scene.light = r.lights.front();
+    r.scene.moreLights.assign(r.lights.begin() + 1, r.lights.end());
     return {};
 }
 
 Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
     Settings& s = state.settings;
+    Replica& r = next(); // idle: its last frame was shown before this one was started
     if (state.chooseResolution) {
-        if (Status st = chooseResolution(state, imageSize); !st) return st;
+        if (Status st = chooseResolution(r, state, imageSize); !st) return st;
     }
-    if (applied_ && applied_->model == s.model && s.motion.deform.kind == DeformKind::Animation &&
-        std::find(deformKinds_.begin(), deformKinds_.end(), DeformKind::Animation) == deformKinds_.end())
+    if (r.applied && r.applied->model == s.model && s.motion.deform.kind == DeformKind::Animation &&
+        std::find(r.deformKinds.begin(), r.deformKinds.end(), DeformKind::Animation) == r.deformKinds.end())
         s.motion.deform.kind = DeformKind::None; // the D key cycles past the animation of a mesh without one
-    bool rebuild = !renderer_ || !applied_ || needsNewRenderer(*applied_, s) || imageSize != imageSize_;
+    bool rebuild = !r.renderer || !r.applied || needsNewRenderer(*r.applied, s) || imageSize != r.imageSize;
     // A new density field with as many samples as the renderer's goes to it live
     // (Renderer::setMaterial); to or from uniform, or another sample count, is a new renderer.
     std::optional<DensityField> liveField, baked;
-    if (!rebuild && !(applied_->density == s.density)) {
+    if (!rebuild && !(r.applied->density == s.density)) {
         const ModelEntry& entry = models_[size_t(s.model)];
         DensityField field =
-            bakeDensity(s.density, scene_.mesh, entry.scene ? entry.scene->material.density : DensityField{});
-        rebuild = field.values.empty() || field.values.size() != scene_.material.density.values.size();
+            bakeDensity(s.density, r.scene.mesh, entry.scene ? entry.scene->material.density : DensityField{});
+        rebuild = field.values.empty() || field.values.size() != r.scene.material.density.values.size();
         (rebuild ? baked : liveField) = std::move(field);
     }
     if (rebuild) {
@@ -163,7 +180,9 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         bool hasAnimation = kinds.back() == DeformKind::Animation;
         const ModelEntry& entry = models_[size_t(s.model)];
         // (A scene file's own deformation is already in the settings when it is the first model.)
-        if ((applied_ && applied_->model != s.model) || (!applied_ && !entry.scene)) {
+        // Once per model change, not once per renderer: the second device's first renderer must
+        // not undo a deformer chosen since the first one's.
+        if ((fittedModel_ && *fittedModel_ != s.model) || (!fittedModel_ && !entry.scene)) {
             // A glTF file's own animation is what it is for; other meshes keep the chosen deformer.
             if (hasAnimation)
                 s.motion.deform.kind = DeformKind::Animation;
@@ -172,55 +191,57 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         }
         if (s.motion.deform.kind == DeformKind::Animation && !hasAnimation)
             s.motion.deform.kind = DeformKind::None;
-        auto built = sceneFor(state, imageSize, std::move(baked));
+        auto built = sceneFor(r, state, imageSize, std::move(baked));
         if (!built) return built.error();
         Scene scene = std::move(*built);
         Transform rest = scene.transform;
         scene.transform = spunTransform(rest, spinDegrees_);
-        auto renderer = Renderer::create(ctx_, scene, renderOptionsOf(s));
+        auto renderer = Renderer::create(*r.ctx, scene, renderOptionsOf(s));
         if (!renderer) return renderer.error();
-        renderer_ = std::move(*renderer);
-        framesSinceRenderer_ = 0;
-        timedPasses_.clear();
-        renderer_->setRadianceOnly(s.radianceOnly);
-        scene_ = std::move(scene);
-        base_ = rest;
-        transform_ = scene_.transform;
-        deformKinds_ = std::move(kinds);
-        applied_ = s;
-        imageSize_ = imageSize;
-        camera_ = scene_.camera;
-        lights_ = scene_.lights();
-        gridStale_ = true;
-        spinApplied_ = true;
+        r.renderer = std::move(*renderer);
+        r.framesSinceRenderer = 0;
+        if (&r == &shown()) timedPasses_.clear();
+        r.renderer->setRadianceOnly(s.radianceOnly);
+        r.scene = std::move(scene);
+        r.base = rest;
+        r.transform = r.scene.transform;
+        r.deformKinds = std::move(kinds);
+        r.applied = s;
+        r.imageSize = imageSize;
+        r.camera = r.scene.camera;
+        r.lights = r.scene.lights();
+        r.spinApplied = true;
+        r.appliedSpin = spinDegrees_;
+        fittedModel_ = s.model;
         return {};
     }
-    if (!(s.motion.deform == renderer_->deform()) && renderer_->animated()) {
-        Status st = renderer_->setDeform(s.motion.deform);
+    if (!(s.motion.deform == r.renderer->deform()) && r.renderer->animated()) {
+        Status st = r.renderer->setDeform(s.motion.deform);
         if (!st) return st;
     }
-    Material m = materialOf(s, scene_.material);
+    Material m = materialOf(s, r.scene.material);
     if (liveField) m.density = std::move(*liveField);
-    if (liveField || m.sigmaS != scene_.material.sigmaS || m.sigmaA != scene_.material.sigmaA ||
-        m.transmittance != scene_.material.transmittance || m.colour != scene_.material.colour ||
-        m.calibration != scene_.material.calibration) {
-        Status st = renderer_->setMaterial(m);
+    if (liveField || m.sigmaS != r.scene.material.sigmaS || m.sigmaA != r.scene.material.sigmaA ||
+        m.transmittance != r.scene.material.transmittance || m.colour != r.scene.material.colour ||
+        m.calibration != r.scene.material.calibration) {
+        Status st = r.renderer->setMaterial(m);
         if (!st) return st;
-        scene_.material = m;
+        r.scene.material = m;
     }
     Camera c = state.camera.camera();
-    if (c.position != camera_.position || c.target != camera_.target) {
-        renderer_->setCamera(c);
-        camera_ = c;
+    if (c.position != r.camera.position || c.target != r.camera.target) {
+        r.renderer->setCamera(c);
+        r.camera = c;
     }
-    if (Status st = syncLights(s); !st) return st;
-    renderer_->setRadianceOnly(s.radianceOnly);
-    applied_ = s;
+    if (Status st = syncLights(r, s); !st) return st;
+    r.renderer->setRadianceOnly(s.radianceOnly);
+    r.applied = s;
     return {};
 }
 
 Status Session::frame(ViewerState& state, double dt) {
-    if (!renderer_) return makeError("no renderer (sync failed)");
+    Replica& r = next();
+    if (!r.renderer) return makeError("no renderer (sync failed)");
     const Settings& s = state.settings;
     bool advance = !s.paused || state.step;
     if (state.step && s.paused) dt = 1.0 / 30.0;
@@ -233,25 +254,53 @@ Status Session::frame(ViewerState& state, double dt) {
         if (s.motion.spin)
             spinDegrees_ = std::fmod(spinDegrees_ + dt * double(s.motion.spinDegreesPerSecond), 360.0);
     }
-    if (Status st = syncLights(state.settings); !st) return st;
-    renderer_->setTime(time_);
-    if ((advance && s.motion.spin) || !spinApplied_) {
-        transform_ = spunTransform(base_, spinDegrees_);
-        renderer_->setTransform(transform_);
-        spinApplied_ = true;
+    if (Status st = syncLights(r, state.settings); !st) return st;
+    r.renderer->setTime(time_);
+    // The spin angle is the session's; each renderer takes it when it changed since its last frame.
+    if (!r.spinApplied || r.appliedSpin != spinDegrees_) {
+        r.transform = spunTransform(r.base, spinDegrees_);
+        r.renderer->setTransform(r.transform);
+        r.spinApplied = true;
+        r.appliedSpin = spinDegrees_;
     }
-    renderer_->setPassTiming(framesSinceRenderer_++ % kTimedFrameEvery == 0);
-    Status st = renderer_->renderFrame();
-    if (!st) return st;
-    if (renderer_->stats().passesTimed) timedPasses_ = renderer_->stats().passes;
-    for (const PassTiming& p : renderer_->stats().passes)
+    r.renderer->setPassTiming(r.framesSinceRenderer++ % kTimedFrameEvery == 0);
+    const size_t index = size_t(started_) % replicas_.size();
+    r.frameNumber = started_++;
+    if (replicas_.size() == 1) return show(index, s, r.renderer->renderFrame());
+    Renderer* renderer = r.renderer.get();
+    r.rendering = std::async(std::launch::async, [renderer] { return renderer->renderFrame(); });
+    // The oldest frame in flight is the one after the shown one, in turn.
+    if (inFlight() < replicas_.size() && shownFrame_ >= 0) return {};
+    return show((shownReplica_ + (shownFrame_ >= 0 ? 1 : 0)) % replicas_.size(), s, {});
+}
+
+Status Session::showOldest(const Settings& settings) {
+    // Frames start in turn, so the oldest in flight is the first busy replica after the shown one.
+    for (size_t k = 1; k <= replicas_.size(); ++k) {
+        size_t i = (shownReplica_ + k) % replicas_.size();
+        if (replicas_[i].rendering.valid()) return show(i, settings, {});
+    }
+    return makeError("no frame is rendering");
+}
+
+Status Session::show(size_t i, const Settings& s, Status rendered) {
+    Replica& r = replicas_[i];
+    if (r.rendering.valid()) rendered = r.rendering.get();
+    if (!rendered) return rendered;
+    // Another renderer's grid may be of other inputs than the one read last.
+    if (i != shownReplica_) gridStale_ = true;
+    shownReplica_ = i;
+    shownFrame_ = r.frameNumber;
+    const FrameStats& stats = r.renderer->stats();
+    if (stats.passesTimed) timedPasses_ = stats.passes;
+    for (const PassTiming& p : stats.passes)
         if (p.ran && (p.name == "voxelize" || p.name == "propagate")) gridStale_ = true;
     if (s.cpuReference) gridStale_ = true;
     if (!showsGrid(s.debugView)) {
         grid_.reset();
         gridStale_ = true;
     } else if (gridStale_ || !grid_) {
-        auto g = renderer_->readGrid();
+        auto g = r.renderer->readGrid();
         if (!g) return g.error();
         grid_ = std::move(*g);
         gridStale_ = false;

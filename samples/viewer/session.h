@@ -2,6 +2,7 @@
 // headless mode both drive a Session, so they render through the same code.
 #pragma once
 
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -16,23 +17,45 @@ namespace stepmap::viewer {
 
 class Session {
   public:
-    Session(gpu::Context& ctx, std::vector<ModelEntry> models) : ctx_(ctx), models_(std::move(models)) {}
+    // One renderer per context, taking the frames in turn (alternate-frame rendering): with two,
+    // the next frame renders on the second device while the last one is shown, as stepmap-bench's
+    // --devices does (render/alternate_frames.h). On lavapipe a device is a set of CPU threads, and
+    // a second one fills the time the first leaves the cores idle; a frame reaches the screen a
+    // frame later. contexts.front() is the window's. At least one context; none shared.
+    Session(std::vector<gpu::Context*> contexts, std::vector<ModelEntry> models);
+    // Waits for the frames still rendering.
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
 
-    // Bring the renderer in line with `state` for an image of `imageSize`: a new Renderer when the
-    // model, N, grey/RGB, GPU/CPU path, image size or static/deforming changed, or the density
-    // field's sample count (or to or from uniform); otherwise only the live changes (material, a
-    // density field with the renderer's sample count, deformer, camera, light, radiance-only view). On a new model the
-    // deformer follows it: a glTF animation plays when the file has one. On an error the previous
-    // renderer stays.
+    // Bring the renderer that draws the next frame in line with `state` for an image of
+    // `imageSize`: a new Renderer when the model, N, grey/RGB, GPU/CPU path, image size or
+    // static/deforming changed, or the density field's sample count (or to or from uniform);
+    // otherwise only the live changes (material, a density field with the renderer's sample count,
+    // deformer, camera, light, radiance-only view). On a new model the deformer follows it: a glTF
+    // animation plays when the file has one. On an error the previous renderer stays. With several
+    // devices each renderer is brought in line when its turn comes, so every frame shows the
+    // state as it was when the frame began.
     Status sync(ViewerState& state, glm::ivec2 imageSize);
 
     // Advance the clock by dt seconds (not while paused, except one frame for a step request), move
-    // the object, render one frame, and read the voxel grid back when a debug view shows it and the
-    // grid changed.
+    // the object and render one frame; then renderer() is the renderer of the frame to show, its
+    // frame done, and the voxel grid is read back from it when a debug view shows it and the grid
+    // changed. With one device that is this frame. With n devices the frame renders on its own
+    // device while the call waits for the oldest frame in flight once n are (the first frame is
+    // waited for at once, so that there is one to show; the second call shows it again).
     Status frame(ViewerState& state, double dt);
+    // Wait for the oldest frame still rendering and make it the one shown (headless writes the
+    // frames still in flight after the last frame() this way); an error when none is.
+    Status showOldest(const Settings& settings);
+    // The frame renderer() holds: its number, counting frame() calls from 0 (-1 before the first).
+    int64_t shownFrame() const { return shownFrame_; }
+    // Frames started and not yet shown.
+    size_t inFlight() const;
+    size_t devices() const { return replicas_.size(); }
 
     // The deform kinds the current model offers.
-    std::vector<DeformKind> deformKinds() const { return deformKinds_; }
+    std::vector<DeformKind> deformKinds() const { return shown().deformKinds; }
 
     const std::vector<ModelEntry>& models() const { return models_; }
     // Whether model `model` is a scene file with a density field of its own.
@@ -40,51 +63,71 @@ class Session {
         return model >= 0 && model < int(models_.size()) && models_[size_t(model)].scene &&
                models_[size_t(model)].scene->material.isHeterogeneous();
     }
-    Renderer* renderer() { return renderer_.get(); }
-    const Scene& scene() const { return scene_; }
+    // The renderer of the frame to show (see frame()); before the first frame, the first one made.
+    Renderer* renderer() { return shown().renderer.get(); }
+    // The context renderer() renders on (the window's, contexts.front(), or another device's).
+    gpu::Context& rendererContext() { return *shown().ctx; }
+    const Scene& scene() const { return shown().scene; }
     double time() const { return time_; }
     // The passes of the last frame that timed them on the GPU: one frame in kTimedFrameEvery, since
     // the timestamps themselves cost lavapipe time (RenderOptions::timePasses), and the FPS shown
     // is that of every frame. Empty before the first.
     static constexpr int kTimedFrameEvery = 10;
     const std::vector<PassTiming>& timedPasses() const { return timedPasses_; }
-    bool deviceHasTimestamps() const { return ctx_.hasTimestamps; }
-    // The grid of the last frame when a debug view is on, else null.
+    bool deviceHasTimestamps() const { return shown().ctx->hasTimestamps; }
+    // The grid of the shown frame when a debug view is on, else null.
     const reference::VoxelGrid* grid() const { return grid_ ? &*grid_ : nullptr; }
-    // The transform the object has this frame (for projecting voxels in the overlays).
-    const Transform& transform() const { return transform_; }
+    // The transform the object has in the shown frame (for projecting voxels in the overlays).
+    const Transform& transform() const { return shown().transform; }
 
   private:
+    // A renderer on one device and the state it was last brought in line with.
+    struct Replica {
+        gpu::Context* ctx = nullptr;
+        std::unique_ptr<Renderer> renderer;
+        Scene scene;
+        Transform base;      // the model's rest transform
+        Transform transform; // where the motion has it in this renderer's frame
+        std::optional<Settings> applied;
+        glm::ivec2 imageSize{0};
+        Camera camera;
+        std::vector<Light> lights;
+        glm::vec3 centre{0.0f}; // the object's centre at rest (world), what the lights are placed about
+        std::vector<DeformKind> deformKinds;
+        bool spinApplied = false;
+        double appliedSpin = 0.0;         // the spin angle its transform has (spinApplied)
+        uint64_t framesSinceRenderer = 0; // the first and every kTimedFrameEvery-th are timed
+        std::future<Status> rendering;    // the frame in flight (several devices only)
+        int64_t frameNumber = -1;         // the frame it renders or rendered last
+    };
+
+    Replica& next() { return replicas_[size_t(started_) % replicas_.size()]; }
+    const Replica& shown() const { return replicas_[shownReplica_]; }
     Expected<Mesh> meshFor(int model);
     // The scene for the state (the model's scene or the default, with every setting applied);
     // `density`: the field already baked for the state's density settings, else it is baked here.
-    Expected<Scene> sceneFor(ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density = {});
+    Expected<Scene> sceneFor(Replica& r, ViewerState& state, glm::ivec2 imageSize, std::optional<DensityField> density = {});
     // --res auto / --budget-ms for the current state: sets the resolution and the reason.
-    Status chooseResolution(ViewerState& state, glm::ivec2 imageSize);
+    Status chooseResolution(Replica& r, ViewerState& state, glm::ivec2 imageSize);
     // The lights of the settings in the world, about the object's centre.
-    std::vector<Light> lightsOf(const Settings& settings) const;
+    static std::vector<Light> lightsOf(const Replica& r, const Settings& settings);
     // Hands the renderer the settings' lights when they changed.
-    Status syncLights(const Settings& settings);
+    static Status syncLights(Replica& r, const Settings& settings);
+    // Make replica i's frame the one shown, waiting for it if it is in flight (else `rendered` is
+    // how it went), and take its statistics and, for a debug view, its grid.
+    Status show(size_t i, const Settings& settings, Status rendered);
 
-    gpu::Context& ctx_;
+    std::vector<Replica> replicas_;
     std::vector<ModelEntry> models_;
     std::map<int, Mesh> meshes_; // loaded models, by index
-    std::unique_ptr<Renderer> renderer_;
-    Scene scene_;
-    Transform base_;      // the model's rest transform
-    Transform transform_; // where the motion has it now
-    std::optional<Settings> applied_;
-    glm::ivec2 imageSize_{0};
-    Camera camera_;
-    std::vector<Light> lights_;
-    glm::vec3 centre_{0.0f}; // the object's centre at rest (world), what the lights are placed about
-    std::vector<DeformKind> deformKinds_;
     double spinDegrees_ = 0.0;
-    bool spinApplied_ = false;
     double time_ = 0.0;
+    std::optional<int> fittedModel_; // the model the deformer setting was last fitted to (sync)
+    int64_t started_ = 0;     // frames started
+    size_t shownReplica_ = 0; // the replica of the frame to show
+    int64_t shownFrame_ = -1;
     std::optional<reference::VoxelGrid> grid_;
     bool gridStale_ = true;
-    uint64_t framesSinceRenderer_ = 0; // frames of this renderer: the first and every kTimedFrameEvery-th are timed
     std::vector<PassTiming> timedPasses_;
 };
 

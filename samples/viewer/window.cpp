@@ -133,11 +133,31 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     }
     gpu::Context& ctx = **ctxOr;
     int code = 0;
-    {
+    // --devices N > 1: N more contexts, each a device of its own (on lavapipe, its own threads),
+    // rendering every N-th frame; their frames reach the window's device through host memory, and
+    // the window's device only shows them. (Were it one of the N, showing another device's frame
+    // would wait on its queue behind the frame it is rendering.)
+    std::vector<gpu::Context*> contexts;
+    if (o.devices == 1) contexts.push_back(&ctx);
+    gpu::ContextOptions moreOptions = copt;
+    moreOptions.createSurface = nullptr;
+    for (int d = 0; code == 0 && o.devices > 1 && d < o.devices; ++d) {
+        auto more = gpu::createContext(moreOptions);
+        if (!more)
+            code = fail("--devices " + std::to_string(o.devices) + ": device " + std::to_string(d + 1) + ": " +
+                        more.error().message);
+        else
+            contexts.push_back(*more);
+    }
+    const std::string deviceLabel =
+        std::string(ctx.properties.deviceName) +
+        (o.devices > 1 ? ", " + std::to_string(o.devices) + " devices taking frames in turn" : "");
+    if (code == 0) {
         auto format = chooseSurfaceFormat(ctx);
         FrameRecorder recorder;
+        ImageUpload upload;
         Swapchain sc;
-        Session session(ctx, std::move(models));
+        Session session(contexts, std::move(models));
         WindowInput input;
         input.state = &state;
         if (!format) code = fail(format.error().message);
@@ -281,8 +301,17 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 warn("this swapchain's images cannot be read back; no screenshot");
                 shoot = false;
             }
-            FrameResult fr = recordAndPresent(ctx, recorder, sc, renderPass, *session.renderer(), view,
-                                              session.scene().background, ImGui::GetDrawData(), shoot);
+            // A frame from another device: its pixels to the window's device first.
+            const ImageUpload* fromElsewhere = nullptr;
+            if (&session.rendererContext() != &ctx) {
+                if (Status s = stageImage(ctx, upload, *session.renderer()); !s) {
+                    code = fail(s.error().message);
+                    break;
+                }
+                fromElsewhere = &upload;
+            }
+            FrameResult fr = recordAndPresent(ctx, recorder, sc, renderPass, *session.renderer(), fromElsewhere,
+                                              view, session.scene().background, ImGui::GetDrawData(), shoot);
             if (!fr.status) {
                 code = fail(fr.status.error().message);
                 break;
@@ -309,7 +338,7 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             std::fprintf(
                 stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n", frame,
                 1000.0 * timed / sumMs, frame, state.settings.resolution,
-                session.models()[size_t(state.settings.model)].name.c_str(), ctx.properties.deviceName);
+                session.models()[size_t(state.settings.model)].name.c_str(), deviceLabel.c_str());
         vkDeviceWaitIdle(ctx.device);
         if (imguiUp) {
             ImGui_ImplVulkan_Shutdown();
@@ -318,12 +347,15 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         }
         if (imguiPool) vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
         destroyFrameRecorder(ctx, recorder);
+        destroyImageUpload(ctx, upload);
         destroySwapchain(ctx, sc);
         if (renderPass) vkDestroyRenderPass(ctx.device, renderPass, nullptr);
     }
     if (code == 0 && gpu::validationMessageCount() > 0)
         code =
             fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
+    for (gpu::Context* c : contexts)
+        if (c != &ctx) gpu::destroyContext(c);
     gpu::destroyContext(&ctx);
     glfwDestroyWindow(window);
     glfwTerminate();
