@@ -67,11 +67,11 @@ options:
   --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
   --devices N         render on N devices (1 to 4, default 1) taking the frames in turn
                       (alternate-frame rendering): each device renders its frame while the others
-                      render theirs, and a frame reaches the screen a frame later. On lavapipe a
-                      device is a set of CPU threads, and a second one fills the time the first
-                      leaves the cores idle (more frames per second, twice the memory); a real GPU
-                      overlaps frames by itself. The frames are the ones one device would draw
-                      (headless: the same files)
+                      render theirs, and a frame reaches the screen N - 1 frames later. On
+                      lavapipe a device is a set of CPU threads, and a second one fills the time
+                      the first leaves the cores idle (more frames per second, N renderers'
+                      memory); a real GPU overlaps frames by itself. The frames are the ones one
+                      device would draw (headless: the same files)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
   -h, --help          show this help
 
