@@ -43,7 +43,8 @@ class Session {
     // frame done, and the voxel grid is read back from it when a debug view shows it and the grid
     // changed. With one device that is this frame. With n devices the frame renders on its own
     // device while the call waits for the oldest frame in flight once n are (the first frame is
-    // waited for at once, so that there is one to show; the second call shows it again).
+    // waited for at once, so that there is one to show; the calls until n are in flight show
+    // it again).
     Status frame(ViewerState& state, double dt);
     // Wait for the oldest frame still rendering and make it the one shown (headless writes the
     // frames still in flight after the last frame() this way); an error when none is.
