@@ -54,7 +54,8 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
         ImGui::TextDisabled("%zu devices taking frames in turn", session.devices());
         if (ImGui::IsItemHovered())
             ImGui::SetTooltip("--devices: each frame renders on its own device while the others render theirs; "
-                              "the image shown is a frame behind");
+                              "the image shown is %zu frame(s) behind",
+                              session.devices() - 1);
     }
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
 

@@ -210,7 +210,6 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         r.imageSize = imageSize;
         r.camera = r.scene.camera;
         r.lights = r.scene.lights();
-        r.spinApplied = true;
         r.appliedSpin = spinDegrees_;
         fittedModel_ = s.model;
         return {};
@@ -257,10 +256,9 @@ Status Session::frame(ViewerState& state, double dt) {
     if (Status st = syncLights(r, state.settings); !st) return st;
     r.renderer->setTime(time_);
     // The spin angle is the session's; each renderer takes it when it changed since its last frame.
-    if (!r.spinApplied || r.appliedSpin != spinDegrees_) {
+    if (r.appliedSpin != spinDegrees_) {
         r.transform = spunTransform(r.base, spinDegrees_);
         r.renderer->setTransform(r.transform);
-        r.spinApplied = true;
         r.appliedSpin = spinDegrees_;
     }
     r.renderer->setPassTiming(r.framesSinceRenderer++ % kTimedFrameEvery == 0);
@@ -269,9 +267,9 @@ Status Session::frame(ViewerState& state, double dt) {
     if (replicas_.size() == 1) return show(index, s, r.renderer->renderFrame());
     Renderer* renderer = r.renderer.get();
     r.rendering = std::async(std::launch::async, [renderer] { return renderer->renderFrame(); });
-    // The oldest frame in flight is the one after the shown one, in turn.
-    if (inFlight() < replicas_.size() && shownFrame_ >= 0) return {};
-    return show((shownReplica_ + (shownFrame_ >= 0 ? 1 : 0)) % replicas_.size(), s, {});
+    if (shownFrame_ < 0) return show(index, s, {}); // the first frame: one to show
+    if (inFlight() < replicas_.size()) return {};
+    return showOldest(s);
 }
 
 Status Session::showOldest(const Settings& settings) {

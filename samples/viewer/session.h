@@ -20,8 +20,8 @@ class Session {
     // One renderer per context, taking the frames in turn (alternate-frame rendering): with two,
     // the next frame renders on the second device while the last one is shown, as stepmap-bench's
     // --devices does (render/alternate_frames.h). On lavapipe a device is a set of CPU threads, and
-    // a second one fills the time the first leaves the cores idle; a frame reaches the screen a
-    // frame later. contexts.front() is the window's. At least one context; none shared.
+    // a second one fills the time the first leaves the cores idle; with n devices a frame reaches
+    // the screen n - 1 frames later. At least one context; none shared.
     Session(std::vector<gpu::Context*> contexts, std::vector<ModelEntry> models);
     // Waits for the frames still rendering.
     ~Session();
@@ -66,7 +66,7 @@ class Session {
     }
     // The renderer of the frame to show (see frame()); before the first frame, the first one made.
     Renderer* renderer() { return shown().renderer.get(); }
-    // The context renderer() renders on (the window's, contexts.front(), or another device's).
+    // The context renderer() renders on (the window shows another context's frames through host memory).
     gpu::Context& rendererContext() { return *shown().ctx; }
     const Scene& scene() const { return shown().scene; }
     double time() const { return time_; }
@@ -95,8 +95,7 @@ class Session {
         std::vector<Light> lights;
         glm::vec3 centre{0.0f}; // the object's centre at rest (world), what the lights are placed about
         std::vector<DeformKind> deformKinds;
-        bool spinApplied = false;
-        double appliedSpin = 0.0;         // the spin angle its transform has (spinApplied)
+        std::optional<double> appliedSpin; // the spin angle its transform has
         uint64_t framesSinceRenderer = 0; // the first and every kTimedFrameEvery-th are timed
         std::future<Status> rendering;    // the frame in flight (several devices only)
         int64_t frameNumber = -1;         // the frame it renders or rendered last
