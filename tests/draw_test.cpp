@@ -45,6 +45,37 @@ TEST(DrawCulling, CameraInsideTheBoundsOrWithinTheNearPlaneIsNotCulled) {
                     .cullBackFaces);
 }
 
+TEST(DrawCulling, AShiftedImageReachesFartherOnTheNearPlane) {
+    // 0.012 from the box: beyond the centred near rectangle's corners (0.01 * 1.125, with the 1 %
+    // margin 0.01136), within those of an image shifted by half its width (0.01 * 1.289).
+    const glm::vec3 eye(0.0f, 0.0f, 0.512f);
+    EXPECT_TRUE(passes::chooseCulling(true, kIdentity, kUnitBox, eye, 0.01f, 40.0f, 1.0f).cullBackFaces);
+    EXPECT_FALSE(passes::chooseCulling(true, kIdentity, kUnitBox, eye, 0.01f, 40.0f, 1.0f, {1.0f, 0.0f}).cullBackFaces);
+    EXPECT_FALSE(passes::chooseCulling(true, kIdentity, kUnitBox, eye, 0.01f, 40.0f, 1.0f, {0.0f, -1.0f}).cullBackFaces);
+    EXPECT_TRUE(passes::chooseCulling(true, kIdentity, kUnitBox, {0.0f, 0.0f, 0.53f}, 0.01f, 40.0f, 1.0f, {1.0f, 0.0f})
+                    .cullBackFaces);
+}
+
+TEST(CameraImageShift, MovesEveryPointByTheShiftInNormalisedDeviceUnits) {
+    Camera centred;
+    Camera shifted = centred;
+    shifted.imageShift = {0.4f, -0.25f};
+    const float aspect = 1.5f;
+    const glm::mat4 a = centred.projection(aspect) * centred.view();
+    const glm::mat4 b = shifted.projection(aspect) * shifted.view();
+    for (glm::vec3 p : {glm::vec3(0.0f), glm::vec3(0.3f, -0.2f, 0.4f), glm::vec3(-0.5f, 0.5f, -0.5f)}) {
+        const glm::vec4 ca = a * glm::vec4(p, 1.0f), cb = b * glm::vec4(p, 1.0f);
+        EXPECT_NEAR(cb.x / cb.w - ca.x / ca.w, 0.4f, 1e-5f);
+        EXPECT_NEAR(cb.y / cb.w - ca.y / ca.w, -0.25f, 1e-5f);
+        EXPECT_FLOAT_EQ(cb.z / cb.w, ca.z / ca.w); // depth unchanged
+        EXPECT_FLOAT_EQ(cb.w, ca.w);
+    }
+    // No shift: glm's perspective matrix with y flipped, as before there was a shift.
+    glm::mat4 expected = glm::perspective(glm::radians(centred.fovYDegrees), aspect, centred.nearPlane, centred.farPlane);
+    expected[1][1] *= -1.0f;
+    EXPECT_EQ(centred.projection(aspect), expected);
+}
+
 TEST(DrawCulling, BoundsFollowTheModelMatrix) {
     // Scaled by 4 and moved to z = -1: the eye at the origin is inside the world bounds.
     glm::mat4 model = glm::scale(glm::translate(kIdentity, {0.0f, 0.0f, -1.0f}), glm::vec3(4.0f));

@@ -260,6 +260,40 @@ TEST_F(RendererLive, SetMaterialRefusesADensityFieldOfAnotherSize) {
 // the camera comes close, moves away and swings the object across the image, and the mesh deforms,
 // every frame is the whole-image draw's, value for value, with or without MSAA; and the area
 // follows a deformer changed live.
+// Camera::imageShift (the viewer centres the object beside its panel with it): a shift of whole
+// pixels moves the frame by those pixels and changes nothing else, and the draw's area follows it.
+TEST_F(RendererLive, AnImageShiftMovesTheFrameByWholePixels) {
+    const int width = 160, height = 120, dx = 16, dy = 8;
+    Scene s = test::makeTestScene(makeTorus(), 16, defaultScene().material, {-0.4f, -0.3f, 1.0f});
+    s.imageSize = {width, height};
+    RenderOptions wholeOptions;
+    wholeOptions.drawWholeImage = true;
+    auto area = Renderer::create(ctx(), s, {});
+    auto whole = Renderer::create(ctx(), s, wholeOptions);
+    ASSERT_TRUE(area && whole);
+    const std::vector<float> centred = frame(**area);
+    Camera c = s.camera;
+    c.imageShift = {2.0f * dx / width, 2.0f * dy / height}; // right and down
+    for (Renderer* r : {area->get(), whole->get()}) r->setCamera(c);
+    const std::vector<float> shifted = frame(**area);
+    EXPECT_TRUE(shifted == frame(**whole)) << "the draw's area did not follow the shift";
+    EXPECT_EQ(ran(**area), std::vector<std::string>{"draw"}) << "a shift is a camera change";
+    // Pixel (x, y) of the centred frame is pixel (x + dx, y + dy) of the shifted one. Rounding in
+    // the projection can move an edge by a sub-pixel step, so a few silhouette pixels may differ.
+    size_t object = 0, differ = 0;
+    for (int y = 0; y + dy < height; ++y)
+        for (int x = 0; x + dx < width; ++x) {
+            const float* a = &centred[4 * size_t(y * width + x)];
+            const float* b = &shifted[4 * size_t((y + dy) * width + x + dx)];
+            float d = 0.0f;
+            for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(a[k] - b[k]));
+            object += a[0] != centred[0] || a[1] != centred[1]; // unlike the corner's background
+            differ += d > 1e-3f;
+        }
+    EXPECT_GT(object, size_t(width * height / 10)) << "the torus should fill a good part of the frame";
+    EXPECT_LE(differ, object / 100) << differ << " of " << object << " object pixels moved by other than the shift";
+}
+
 TEST_F(RendererLive, TheDrawsAreaGivesTheWholeImagesFrames) {
     for (int samples : {1, 4}) {
         for (bool deforming : {false, true}) {

@@ -45,9 +45,27 @@ def background_of(img):
     return colours[np.argmax(counts)]
 
 
-def object_mask(img, tolerance=12):
-    bg = background_of(img).astype(int)
+def object_mask(img, tolerance=12, bg=None):
+    bg = (background_of(img) if bg is None else bg).astype(int)
     return np.abs(img[..., :3].astype(int) - bg).max(axis=2) > tolerance
+
+
+def window_mask(img, tolerance=12):
+    """A window screenshot's pixels unlike its background, the colour at the top right corner
+    (the panel is at the left, the object centred beside it)."""
+    return object_mask(img, tolerance, img[2, -3, :3])
+
+
+def check_framed_beside_panel(name, img, panel_right=308):
+    """The object is centred in the part of the window right of the panel (Camera::imageShift from
+    the panel's span, the default panel at x 8-308): the centroid of its pixels there lies within
+    30 pixels of that part's centre. Centred in the whole window instead, the default torus's
+    visible part centres 80-140 pixels further left."""
+    m = window_mask(img)
+    xs = np.nonzero(m[:, panel_right + 4:])[1] + panel_right + 4
+    centre = (panel_right + img.shape[1]) / 2
+    check(name, xs.size > 0 and abs(xs.mean() - centre) < 30,
+          f"object centroid x {xs.mean() if xs.size else float('nan'):.1f}, free part's centre {centre:.1f}")
 
 
 def frames(viewer, tmp, name, args):
@@ -392,7 +410,7 @@ def density_window(viewer, tmp, wrap):
     check("window with a shell, then a .npy volume, writes a screenshot", r.returncode == 0 and os.path.exists(shot),
           r.stderr)
     if os.path.exists(shot):
-        m = object_mask(read_png(shot)[:, 360:])
+        m = window_mask(read_png(shot))[:, 360:]
         check("the .npy volume's screenshot shows the object", m.mean() > 0.05, f"object share {m.mean():.3f}")
         if os.environ.get("STEPMAP_VIEWER_SHOTS"):
             shutil.copy(shot, os.path.join(os.environ["STEPMAP_VIEWER_SHOTS"], "shot_density.png"))
@@ -411,12 +429,13 @@ def window(viewer):
     if os.path.exists(shot):
         img = read_png(shot)
         colours = len(np.unique(img[..., :3].reshape(-1, 3), axis=0))
-        right = object_mask(img[:, 360:])  # right of the panel
+        right = window_mask(img)[:, 360:]  # right of the panel
         check("screenshot is the window's size", img.shape[:2] == (480, 640), str(img.shape))
         check("screenshot is not blank or one colour", colours > 200, f"{colours} colours")
         check("screenshot shows the object beside the panel", right.mean() > 0.05, f"object share {right.mean():.3f}")
-        left = object_mask(img[:, :300])
+        left = window_mask(img)[:, :300]
         check("screenshot shows the panel", left.mean() > 0.3, f"panel share {left.mean():.3f}")
+        check_framed_beside_panel("the object is centred beside the panel, not behind it", img)
 
     # Resizes and vsync toggles recreate the swapchain (and resizes the renderer's image); hiding the
     # panel shows more object.
@@ -427,9 +446,12 @@ def window(viewer):
     if os.path.exists(shot2) and os.path.exists(shot):
         img2 = read_png(shot2)
         check("screenshot has the resized size", img2.shape[:2] == (360, 720), str(img2.shape))
-        m = object_mask(img2)
-        check("without the panel the object is in the middle", m[:, 250:470].mean() > 0.1 and m[:, :60].mean() < 0.1,
-              f"middle {m[:, 250:470].mean():.3f}, left edge {m[:, :60].mean():.3f}")
+        m = window_mask(img2)
+        xs = np.nonzero(m[48:])[1]  # below the hint line at the top left
+        check("without the panel the object is in the middle", m[:, 250:470].mean() > 0.1 and m[:, :60].mean() < 0.1
+              and xs.size > 0 and abs(xs.mean() - 360) < 30,
+              f"middle {m[:, 250:470].mean():.3f}, left edge {m[:, :60].mean():.3f}, "
+              f"centroid x {xs.mean() if xs.size else float('nan'):.1f}")
     # The panel with every new control showing: several lights (a spot), a density, soft-min, N chosen.
     shot3 = os.path.join(tmp, "shot3.png")
     r = run(viewer, ["--size", "900x700", "--frames", "30", "--screenshot", shot3, "--script",
@@ -447,10 +469,11 @@ def window(viewer):
           and "2 devices taking frames in turn" in r.stderr, r.stderr)
     if os.path.exists(shot4):
         img = read_png(shot4)
-        right = object_mask(img[:, 360:])
+        right = window_mask(img)[:, 360:]
         check("the two devices' screenshot shows the object beside the panel", img.shape[:2] == (460, 600)
-              and right.mean() > 0.05 and object_mask(img[:, :300]).mean() > 0.3,
+              and right.mean() > 0.05 and window_mask(img)[:, :300].mean() > 0.3,
               f"shape {img.shape}, object share {right.mean():.3f}")
+        check_framed_beside_panel("the two devices' frames are centred beside the panel", img)
     if os.environ.get("STEPMAP_VIEWER_SHOTS"):  # keep the screenshots to look at
         for f in ["shot.png", "shot2.png", "shot3.png", "shot4.png"]:
             if os.path.exists(os.path.join(tmp, f)):

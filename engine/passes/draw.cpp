@@ -79,14 +79,17 @@ VkRect2D chooseDrawArea(const VkRect2D& object, const VkRect2D& dirty) {
 }
 
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
-                          float fovYDegrees, float aspect) {
+                          float fovYDegrees, float aspect, glm::vec2 imageShift) {
     DrawCulling c;
     c.mirrored = glm::determinant(glm::mat3(model)) < 0.0f;
     if (!outwardClosed) return c;
     const float distance = eyeDistanceToBounds(model, bounds, eye);
     // The near rectangle's corners are the points of the clipped-away region farthest from the eye.
+    // A shifted image sees NDC -1 - shift .. 1 - shift of the unshifted frustum on each axis.
     float t = std::tan(glm::radians(fovYDegrees) * 0.5f);
-    float nearReach = nearPlane * std::sqrt(1.0f + t * t * (1.0f + aspect * aspect));
+    float halfX = t * aspect * (1.0f + std::abs(imageShift.x));
+    float halfY = t * (1.0f + std::abs(imageShift.y));
+    float nearReach = nearPlane * std::sqrt(1.0f + halfX * halfX + halfY * halfY);
     // A little margin for the rounding of the transform.
     c.cullBackFaces = distance > nearReach * 1.01f + 1e-6f;
     return c;

@@ -73,11 +73,12 @@ struct DrawCulling {
 };
 
 // Culling for a mesh with object-space `bounds` drawn with `model` by a perspective camera at
-// `eye` (world) with the given near plane, vertical field of view and aspect ratio. Culls only
-// when outwardClosed and every point of the mesh's world bounding box is farther from the eye
-// than any point of the near rectangle (so clipping cannot open a view into the inside).
+// `eye` (world) with the given near plane, vertical field of view, aspect ratio and image shift
+// (Camera::imageShift, which moves the near rectangle off the axis). Culls only when
+// outwardClosed and every point of the mesh's world bounding box is farther from the eye than any
+// point of the near rectangle (so clipping cannot open a view into the inside).
 DrawCulling chooseCulling(bool outwardClosed, const glm::mat4& model, const Bounds& bounds, glm::vec3 eye, float nearPlane,
-                          float fovYDegrees, float aspect);
+                          float fovYDegrees, float aspect, glm::vec2 imageShift = glm::vec2(0.0f));
 
 // The pixels of an image of `imageSize` that the object-space `bounds` drawn with `model` and
 // `viewProjection` (the draw's matrices, Vulkan clip space, the viewport the whole image) can

@@ -207,7 +207,7 @@ void Renderer::Impl::writeDrawParams() {
                                                            d.model, meshBounds, scene.camera.position,
                                                            scene.camera.fovYDegrees, scene.imageSize.y);
     culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
-                                    scene.camera.nearPlane, scene.camera.fovYDegrees, aspect);
+                                    scene.camera.nearPlane, scene.camera.fovYDegrees, aspect, scene.camera.imageShift);
 }
 
 shader::DensityWarp Renderer::Impl::densityWarp() const {

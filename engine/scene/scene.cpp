@@ -23,7 +23,11 @@ glm::mat4 Camera::view() const {
 glm::mat4 Camera::projection(float aspect) const {
     glm::mat4 p = glm::perspective(glm::radians(fovYDegrees), aspect, nearPlane, farPlane);
     p[1][1] *= -1.0f; // Vulkan's clip space has y pointing down
-    return p;
+    // x_ndc += shift.x, y_ndc += shift.y: clip x and y gain shift times clip w.
+    glm::mat4 shift(1.0f);
+    shift[3][0] = imageShift.x;
+    shift[3][1] = imageShift.y;
+    return imageShift == glm::vec2(0.0f) ? p : shift * p;
 }
 
 glm::mat4 Transform::matrix() const {

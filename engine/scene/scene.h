@@ -22,8 +22,12 @@ struct Camera {
     float fovYDegrees = 40.0f;
     float nearPlane = 0.01f;
     float farPlane = 100.0f;
+    // Where the image's centre moves, in normalised device units (x right, y down; 1 = half the
+    // image): a shift of the lens, so the view is the same, framed off-centre. The viewer sets it
+    // to centre the object in the part of the window its panel leaves free; scenes keep 0.
+    glm::vec2 imageShift{0.0f};
     glm::mat4 view() const;
-    glm::mat4 projection(float aspect) const; // Vulkan clip space (y down, depth 0..1)
+    glm::mat4 projection(float aspect) const; // Vulkan clip space (y down, depth 0..1), imageShift applied
 };
 
 // Object-to-world: scale, then rotate (degrees about x, then y, then z), then translate.

@@ -45,6 +45,22 @@ Camera OrbitCamera::camera() const {
     return c;
 }
 
+Camera shownCamera(const ViewerState& state) {
+    Camera c = state.camera.camera();
+    c.imageShift = state.imageShift;
+    return c;
+}
+
+float framingShift(float panelLeft, float panelRight, float viewLeft, float viewWidth) {
+    if (viewWidth <= 0.0f || panelRight <= panelLeft) return 0.0f;
+    const float viewRight = viewLeft + viewWidth;
+    const float left = std::max(panelLeft, viewLeft), right = std::min(panelRight, viewRight);
+    if (right <= left) return 0.0f; // the panel is beside the view
+    // Whole pixels, so that a panel that stays put keeps the camera (and the frame graph) still.
+    const float centre = std::round(viewRight - right >= left - viewLeft ? (right + viewRight) * 0.5f : (viewLeft + left) * 0.5f);
+    return 2.0f * (centre - viewLeft) / viewWidth - 1.0f;
+}
+
 void OrbitCamera::orbit(float dx, float dy) {
     yawDegrees = std::fmod(yawDegrees - dx * kDegreesPerPixel, 360.0f);
     pitchDegrees = std::clamp(pitchDegrees + dy * kDegreesPerPixel, -89.0f, 89.0f);

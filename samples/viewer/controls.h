@@ -142,7 +142,19 @@ struct ViewerState {
     glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
     // The panel's .npy path field and the last load's error ("" when it loaded).
     std::string npyInput, npyError;
+    // Camera::imageShift of the frames shown: the window sets it from where the panel is
+    // (framingShift), so the object is centred in the part of the window the panel leaves free.
+    // Headless runs have no panel and keep 0.
+    glm::vec2 imageShift{0.0f};
 };
+
+// The camera the frames are drawn with: the orbit camera, its image shifted by state.imageShift.
+Camera shownCamera(const ViewerState& state);
+
+// Camera::imageShift's x that centres the image in the wider of the two parts of the view (the
+// image's place in the window, viewLeft and viewWidth pixels) beside a panel spanning panelLeft to
+// panelRight: 0 when the panel is hidden (right <= left) or outside the view.
+float framingShift(float panelLeft, float panelRight, float viewLeft, float viewWidth);
 
 // Keys are upper-case ASCII, ' ' (space), '\t' (tab), 27 (escape).
 void handleKey(ViewerState& state, int key);

@@ -50,7 +50,7 @@ void drawDebugOverlay(ImDrawList* list, const Session& session, const ViewerStat
     const reference::VoxelGrid* grid = session.grid();
     if (s.debugView == DebugView::None || !grid || grid->spec.voxelCount() == 0) return;
     const GridSpec& g = grid->spec;
-    Camera cam = state.camera.camera();
+    Camera cam = shownCamera(state);
     float aspect = float(view.size.x) / float(std::max(1, view.size.y));
     Projector pr{cam.projection(aspect) * cam.view() * session.transform().matrix(), glm::vec2(view.origin),
                  glm::vec2(view.size)};

@@ -29,7 +29,7 @@ void threeWayChoice(int& value, const char* zero, const char* one, const char* o
 
 } // namespace
 
-void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
+PanelSpan drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     Settings& s = state.settings;
     if (!s.showPanel) {
         ImGui::SetNextWindowPos(ImVec2(8, 8));
@@ -39,7 +39,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
                          ImGuiWindowFlags_NoInputs);
         ImGui::Text("%.1f FPS  -  tab: panel", info.fps);
         ImGui::End();
-        return;
+        return {};
     }
     ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
@@ -47,6 +47,11 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     ImGui::SetNextWindowSizeConstraints(ImVec2(200, 100), ImVec2(display.x - 16, display.y - 16));
     ImGui::SetNextWindowBgAlpha(0.8f);
     ImGui::Begin("stepmap");
+    PanelSpan span;
+    if (!ImGui::IsWindowCollapsed()) {
+        span.left = ImGui::GetWindowPos().x;
+        span.right = span.left + ImGui::GetWindowSize().x;
+    }
     ImGui::PushItemWidth(-110); // room for the labels
     ImGui::Text("%.1f FPS (%.1f ms)  %s", info.fps, info.frameMs, info.presentMode);
     ImGui::TextDisabled("%s", info.device);
@@ -318,6 +323,7 @@ void drawPanel(ViewerState& state, Session& session, const PanelInfo& info) {
     if (ImGui::CollapsingHeader("Controls")) ImGui::TextUnformatted(controlsText());
     ImGui::PopItemWidth();
     ImGui::End();
+    return span;
 }
 
 } // namespace stepmap::viewer

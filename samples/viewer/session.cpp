@@ -99,7 +99,7 @@ Expected<Scene> Session::sceneFor(Replica& r, ViewerState& state, glm::ivec2 ima
     const DensityField sceneField = scene.material.density;
     scene.material = materialOf(s, scene.material);
     scene.material.density = density ? std::move(*density) : bakeDensity(s.density, scene.mesh, sceneField);
-    scene.camera = state.camera.camera();
+    scene.camera = shownCamera(state);
     std::vector<Light> lights = lightsOf(r, s);
     scene.light = lights.front();
     scene.moreLights.assign(lights.begin() + 1, lights.end());
@@ -227,8 +227,8 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         if (!st) return st;
         r.scene.material = m;
     }
-    Camera c = state.camera.camera();
-    if (c.position != r.camera.position || c.target != r.camera.target) {
+    Camera c = shownCamera(state);
+    if (c.position != r.camera.position || c.target != r.camera.target || c.imageShift != r.camera.imageShift) {
         r.renderer->setCamera(c);
         r.camera = c;
     }

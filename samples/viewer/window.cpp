@@ -293,8 +293,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             info.presentMode = presentModeName(sc.presentMode);
             info.device = ctx.properties.deviceName;
             info.error = lastError;
-            drawPanel(state, session, info);
+            const PanelSpan panel = drawPanel(state, session, info);
             ImGui::Render();
+            // The next frames centre the object beside the panel where it is now.
+            state.imageShift.x = framingShift(panel.left, panel.right, float(view.origin.x), float(view.size.x));
 
             bool shoot = state.screenshot || frame == autoShotFrame;
             if (shoot && !sc.canReadBack) {
