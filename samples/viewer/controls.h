@@ -151,9 +151,10 @@ struct ViewerState {
 // The camera the frames are drawn with: the orbit camera, its image shifted by state.imageShift.
 Camera shownCamera(const ViewerState& state);
 
-// Camera::imageShift's x that centres the image in the wider of the two parts of the view (the
-// image's place in the window, viewLeft and viewWidth pixels) beside a panel spanning panelLeft to
-// panelRight: 0 when the panel is hidden (right <= left) or outside the view.
+// The x of Camera::imageShift that moves the image's centre (where the camera looks: the object)
+// to the middle of the wider of the two parts of the view beside a panel spanning panelLeft to
+// panelRight, all in window pixels (the view is the image's place in the window: viewLeft,
+// viewWidth). 0 when the panel is hidden (right <= left) or beside the view.
 float framingShift(float panelLeft, float panelRight, float viewLeft, float viewWidth);
 
 // Keys are upper-case ASCII, ' ' (space), '\t' (tab), 27 (escape).
