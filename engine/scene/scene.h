@@ -28,6 +28,7 @@ struct Camera {
     glm::vec2 imageShift{0.0f};
     glm::mat4 view() const;
     glm::mat4 projection(float aspect) const; // Vulkan clip space (y down, depth 0..1), imageShift applied
+    bool operator==(const Camera&) const = default;
 };
 
 // Object-to-world: scale, then rotate (degrees about x, then y, then z), then translate.

@@ -228,7 +228,7 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         r.scene.material = m;
     }
     Camera c = shownCamera(state);
-    if (c.position != r.camera.position || c.target != r.camera.target || c.imageShift != r.camera.imageShift) {
+    if (c != r.camera) {
         r.renderer->setCamera(c);
         r.camera = c;
     }
