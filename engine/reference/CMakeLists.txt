@@ -8,6 +8,9 @@ add_library(stepmap_reference STATIC
   multi.cpp
   shade.cpp
   deform.cpp
+  fluence.cpp
 )
-target_link_libraries(stepmap_reference PUBLIC stepmap_core)
+# The fluence method's reference solves its diffusion system with Eigen's sparse conjugate gradient.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(stepmap_reference PUBLIC stepmap_core PRIVATE Eigen3::Eigen)
 target_link_libraries(stepmap_engine INTERFACE stepmap_reference)

@@ -1,0 +1,79 @@
+// CPU reference of the fluence method: the light's power deposited in the solid voxels, the
+// diffusion system of shaders/shared/fluence_shared.h solved with Eigen, and the exitance of the
+// surface voxels. The GPU passes (engine/passes/fluence.h) must agree with it: source power to
+// 1e-4 relative, fluence and exitance to the solver's tolerance (tests/fluence_test.cpp).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/material.h"
+#include "light_shared.h"
+#include "reference/reference.h"
+
+namespace stepmap::reference {
+
+// What the fluence method computes on the grid. Arrays per voxel and channel, channel c of voxel v
+// at c * voxelCount() + v.
+struct FluenceGrid {
+    std::vector<double> source; // P_i: light power deposited in voxel i per unit irradiance (0 where not solid)
+    std::vector<double> phi;    // the fluence rate solving the system (0 where not solid)
+    double lostPower = 0.0;     // power of samples no solid voxel near them could take (all channels)
+};
+
+// The medium's coefficients at density 1 in the form the system takes them.
+struct FluenceMedium {
+    glm::vec3 reducedExtinction{0.0f}; // sigma_s (1 - g) + sigma_a
+    glm::vec3 absorption{0.0f};        // sigma_a
+    glm::vec3 extinction{0.0f};        // sigma_s + sigma_a
+    float robinA = 1.0f;               // fluenceRobinA(material.ior)
+    float transmittance = 1.0f;        // T
+};
+FluenceMedium fluenceMedium(const Material& material);
+
+// Density multiplier per voxel: 1 for a homogeneous material, else grid.cost (channel 0) divided by
+// the paper calibration's cost at density 1, (sigma_s + sigma_a) / (4 pi) (grid.cost must have been
+// filled by reference::cost with material.calibration = Paper, as the renderer does for fluence;
+// std::invalid_argument if it is not). One value per voxel; a heterogeneous material's is 0 where
+// the voxel is not solid (its cost is 0 there).
+std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& grid);
+
+// The source: every triangle (positions/indices in the grid's frame) split into m x m sub-triangles
+// (fluenceSubdivisions), each sub-triangle's centroid p (fluenceSamplePoint) carrying, per channel c,
+//   P = T / m^2 * sum_l (litFacing_l(a, b, c, n) / 2) * exp(-extinction_c * len_l(p)),
+// len_l(p) = the density-weighted length of solid voxels between p and light l: the sum of
+// density(v) * h over the march samples fluenceMarchPoint(p, toward light l, h, k), k = 0, 1, ...,
+// whose voxel (fluenceVoxelOf) is in the grid and solid; the march stops at the first sample outside
+// the grid, at the first sample at or beyond the light's distance (point and spot lights), or once
+// extinction_c * len passes STEPMAP_FLUENCE_SHADOW_LIMIT for every channel. The power goes to the first
+// solid voxel among fluenceDepositPoint(p, N, 1 / (reducedExtinction_c * d_p), h, 0..2) (N the
+// triangle's unit normal, d_p the density of p's voxel if solid, else 1), else the solid voxel of
+// the 3x3x3 block around p's voxel whose centre is nearest p (loop z, y, x from -1 to 1; the first of
+// equal distances), else it is lost (lostPower).
+void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+                   const shader::LightList& lights, const FluenceMedium& medium, const std::vector<float>& density,
+                   const VoxelGrid& grid, FluenceGrid& out);
+
+// Solves the system of fluence_shared.h for out.source (Eigen: conjugate gradient with a diagonal
+// preconditioner, in double, to a relative residual |b - A phi| / |b| of 1e-10, one solve per
+// channel, the solid voxels the unknowns) into out.phi. Throws std::invalid_argument if a solid
+// voxel has sigma_t' <= 0 (density 0: D would be infinite) and std::runtime_error if the solve does
+// not converge. Where the true phi is below what the tolerance resolves (optically very thick
+// media, far from the light) phi may come out exactly 0.
+void fluenceSolve(const FluenceMedium& medium, const std::vector<float>& density, const VoxelGrid& grid, FluenceGrid& out);
+
+// Power balance of a solution: injected = sum of the source, absorbed = sum of sigma_a_i h^3 phi_i,
+// escaped = sum over open faces of J_i h^2 (all channels together).
+struct FluenceBalance {
+    double injected = 0.0, absorbed = 0.0, escaped = 0.0;
+};
+FluenceBalance fluenceBalance(const FluenceMedium& medium, const std::vector<float>& density, const VoxelGrid& grid,
+                              const FluenceGrid& f);
+
+// The whole method: density, source, solve, then grid.radiance = the exitance fluenceExitance at the
+// surface voxels (0 elsewhere), per channel. grid.channels must be set (1 or 3; else
+// std::invalid_argument, as for the other functions here).
+FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+                    const shader::LightList& lights, const Material& material, VoxelGrid& grid);
+
+} // namespace stepmap::reference

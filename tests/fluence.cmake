@@ -1,0 +1,4 @@
+# The fluence method's CPU reference (engine/reference/fluence.h): power balance, the slab and the
+# sphere against their analytic diffusion solutions, positivity, the Robin boundary, the self-shadow
+# march and the source's independence of the tessellation. CPU only.
+stepmap_add_test(fluence_reference_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/fluence_reference_test.cpp LABELS cpu quick)
