@@ -151,8 +151,8 @@ Material heterogeneous(Material m, const Bounds& b) {
 
 // injected = absorbed + escaped (measured 1e-11 to 1e-12 relative), nothing lost, and injected =
 // T * lit area less the shadowed power. Measured at N = 32: the spheres (no true self-shadow) come
-// out 2.0 to 2.9 % short, the torus lit along its axis 0.65 to 0.78 %, both the staircase's false
-// shadow (FalseShadowOfTheStaircase); the torus lit at a grazing angle 10.7 to 10.8 % (its own shadow).
+// out at most 0.3 % short at an oblique light and exactly at T * lit area along an axis, the torus
+// lit along its axis exactly; the torus lit at a grazing angle 8.5 % short (its own shadow).
 TEST(FluenceReference, PowerBalance) {
     const Material grey = medium(glm::vec3(20.0f), glm::vec3(2.0f), 1.3f);
     const Material rgb = medium({20.0f, 15.0f, 10.0f}, {1.0f, 2.0f, 4.0f}, 1.3f);
@@ -188,7 +188,7 @@ TEST(FluenceReference, PowerBalance) {
         EXPECT_EQ(f.lostPower, 0.0);
         EXPECT_LE(b.injected, reaching * (1.0 + 1e-6));
         if (c.unshadowed)
-            EXPECT_LT(relative(b.injected, reaching), 0.035); // the staircase's false shadow (below)
+            EXPECT_LT(relative(b.injected, reaching), 5e-3); // no false shadow (NoFalseShadowOnAConvexBody)
         else
             EXPECT_LT(b.injected, 0.97 * reaching); // the tube shadows itself at a grazing light
         EXPECT_GT(b.absorbed, 0.0);
@@ -196,32 +196,31 @@ TEST(FluenceReference, PowerBalance) {
     }
 }
 
-// The march's first sample, one voxel from a surface point, lands in a solid voxel of the staircase
-// wherever the surface is steep enough to the light (a solid voxel's centre is inside the mesh but
-// its box reaches past it): a sphere without any true self-shadow loses light there, an amount of
-// first order in sigma_t h. Measured, sigma_t = 22, light along -y: 2.85 % (N = 16), 2.46 % (32),
-// 1.34 % (64); sigma_t = 110 (sigma_t h >= 1): 3.7, 4.5, 3.4 %. A march that counts solid voxels
-// only once it has left the object (a non-solid sample first) loses none along -y, 0.2 to 0.7 % at
-// an oblique light.
-TEST(FluenceReference, FalseShadowOfTheStaircase) {
+// A convex body casts no shadow on itself. The march's first samples, one voxel and more from a
+// surface point, can land in solid voxels of the staircase around it wherever the surface is steep
+// to the light (a solid voxel's centre is inside the mesh but its box reaches past it); the march
+// counts solid voxels only once it has left the object, so they cast no false shadow. Along an
+// axis nothing is lost; at an oblique light a little, where a sample's march leaves through one
+// staircase voxel and grazes the next (0.2-0.3 % measured at N = 32 and 64). Counting from the first
+// sample instead loses 2.5 % (N = 32) and 1.3 % (N = 64) along -y.
+TEST(FluenceReference, NoFalseShadowOnAConvexBody) {
     const TestMesh sphere = fromMesh(makeSphere(0.5f, 96, 64));
     const Material material = medium(glm::vec3(20.0f), glm::vec3(2.0f), 1.0f, 1.0f);
-    const shader::LightList lights = directional({0.0f, -1.0f, 0.0f});
-    double shortfall[2] = {0.0, 0.0};
-    int k = 0;
-    for (int N : {32, 64}) {
-        VoxelGrid g = gridFor(sphere, N, material);
-        FluenceGrid f;
-        fluenceSource(sphere.positions, sphere.indices, lights, fluenceMedium(material),
-                      fluenceDensity(material, g), g, f);
-        EXPECT_EQ(f.lostPower, 0.0);
-        shortfall[k++] = 1.0 - std::accumulate(f.source.begin(), f.source.end(), 0.0) / litArea(sphere, lights);
+    for (glm::vec3 direction : {glm::vec3(0.0f, -1.0f, 0.0f), glm::normalize(glm::vec3(0.4f, -0.3f, -1.0f))}) {
+        const shader::LightList lights = directional(direction);
+        const bool alongAxis = direction.x == 0.0f;
+        for (int N : {32, 64}) {
+            VoxelGrid g = gridFor(sphere, N, material);
+            FluenceGrid f;
+            fluenceSource(sphere.positions, sphere.indices, lights, fluenceMedium(material), fluenceDensity(material, g), g, f);
+            EXPECT_EQ(f.lostPower, 0.0);
+            const double shortfall = 1.0 - std::accumulate(f.source.begin(), f.source.end(), 0.0) / litArea(sphere, lights);
+            std::printf("sphere, light (%.2f, %.2f, %.2f), N = %d: injected short of T * lit area by %.2e\n", direction.x,
+                        direction.y, direction.z, N, shortfall);
+            EXPECT_GT(shortfall, -1e-6);
+            EXPECT_LT(shortfall, alongAxis ? 1e-6 : 5e-3);
+        }
     }
-    std::printf("sphere lit along -y: injected short of the lit area by %.4f (N = 32), %.4f (N = 64)\n", shortfall[0],
-                shortfall[1]);
-    EXPECT_GT(shortfall[0], 0.0);
-    EXPECT_LT(shortfall[0], 0.03);
-    EXPECT_LT(shortfall[1], 0.65 * shortfall[0]);
 }
 
 // fluenceDensity recovers the field from reference::cost, and is 1 for a homogeneous material.

@@ -36,6 +36,7 @@ struct Material {
     glm::vec3 sigmaA{5.0f};       // absorption coefficient per world unit
     float transmittance = 0.5f;   // T of eq. (1): share of incident light that enters
     float g = 0.0f;               // Henyey-Greenstein asymmetry; the paper (and this engine) use 0
+    float ior = 1.0f;             // relative index of refraction at the surface (fluence method; 1 = index matched)
     glm::vec3 colour{1.0f};       // albedo colour the subsurface radiance is multiplied by
     float specular = 0.25f;       // strength of the plain surface reflection term in the draw pass
     float shininess = 48.0f;
@@ -120,7 +121,9 @@ inline const char* lightTypeName(LightType t) {
 // (reference.h: softminPropagate) run after it with temperature > 0, or several exact step maps
 // summed in radiance (reference/multi.h, multi_shared.h): one per light, or `clusters` clusters
 // of a single light's sources.
-enum class PropagationMethod { Exact, Softmin, Multi };
+// The fluence method (reference/fluence.h, passes/fluence.h) replaces the step map by a diffusion
+// solve on the same grid, in absolute units.
+enum class PropagationMethod { Exact, Softmin, Multi, Fluence };
 inline constexpr double kMaxSoftminTemperature = 10.0; // tau beyond this makes every path count alike
 inline constexpr int kMaxSourceClusters = 8;           // STEPMAP_MAX_STEP_MAPS (multi_shared.h)
 
@@ -129,11 +132,21 @@ struct PropagationSettings {
     PropagationMethod method = PropagationMethod::Exact;
     float temperature = 0.0f; // softmin: tau (optical depth); 0 is the exact method
     int clusters = 4;         // multi with one light: source clusters, 1 to kMaxSourceClusters (1 is the paper's map)
+    float tolerance = 1e-3f;  // fluence: the solve stops at this relative residual |b - A phi| / |b|
+    int maxCycles = 40;       // fluence: hard cap on multigrid V-cycles per frame
+    bool fluence() const { return method == PropagationMethod::Fluence; }
     bool softmin() const { return method == PropagationMethod::Softmin && temperature > 0.0f; }
     bool multi() const { return method == PropagationMethod::Multi; }
     float cutoffDepth() const {
         return cutoffRadiance > 0.0f ? -std::log(cutoffRadiance) : std::numeric_limits<float>::infinity();
     }
 };
+
+// What the draw multiplies the voxel radiance by (with the material's colour and the lights'):
+// the calibration's radiance scale for a step map, 1 for the fluence method, whose exitance is
+// already in absolute units (per unit irradiance).
+inline float displayRadianceScale(const Material& m, const PropagationSettings& p) {
+    return p.fluence() ? 1.0f : radianceScale(m);
+}
 
 } // namespace stepmap

@@ -93,7 +93,8 @@ std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& gri
     // The paper calibration's cost at density 1, stepCostPerUnit(Paper, 0, 1).
     const float unit = (material.sigmaS[0] + material.sigmaA[0]) * kIsotropicPhase;
     for (size_t v = 0; v < count; ++v)
-        density[v] = grid.solid[v] && unit > 0.0f ? grid.cost[v] / unit : (grid.solid[v] ? 1.0f : 0.0f);
+        density[v] = grid.solid[v] && unit > 0.0f ? std::max(grid.cost[v] / unit, float(STEPMAP_FLUENCE_MIN_DENSITY))
+                                                  : (grid.solid[v] ? 1.0f : 0.0f);
     return density;
 }
 
@@ -128,13 +129,18 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
         float distance = 0.0f;
         glm::vec3 toLight = shader::fluenceTowardLight(light.place, p, distance);
         float len = 0.0f;
+        bool leftObject = false; // solid voxels before the march first leaves the object are the staircase around p
         for (int k = 0; k < maxSteps; ++k) {
             if (h * float(k + 1) >= distance) break; // at or beyond the light
             glm::vec3 q = shader::fluenceMarchPoint(p, toLight, h, k);
             glm::ivec3 ijk;
             if (!voxelIn(q, spec, invH, ijk)) break; // left the grid
             size_t v = spec.index(ijk.x, ijk.y, ijk.z);
-            if (!grid.solid[v]) continue;
+            if (!grid.solid[v]) {
+                leftObject = true;
+                continue;
+            }
+            if (!leftObject) continue;
             len += density[v] * h;
             if (double(extinctionMin * len) > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
         }

@@ -35,7 +35,7 @@ FluenceMedium fluenceMedium(const Material& material);
 // the paper calibration's cost at density 1, (sigma_s + sigma_a) / (4 pi) (grid.cost must have been
 // filled by reference::cost with material.calibration = Paper, as the renderer does for fluence;
 // std::invalid_argument if it is not). One value per voxel; a heterogeneous material's is 0 where
-// the voxel is not solid (its cost is 0 there).
+// the voxel is not solid (its cost is 0 there), and at least STEPMAP_FLUENCE_MIN_DENSITY where it is.
 std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& grid);
 
 // The source: every triangle (positions/indices in the grid's frame) split into m x m sub-triangles
@@ -43,7 +43,8 @@ std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& gri
 //   P = T / m^2 * sum_l (litFacing_l(a, b, c, n) / 2) * exp(-extinction_c * len_l(p)),
 // len_l(p) = the density-weighted length of solid voxels between p and light l: the sum of
 // density(v) * h over the march samples fluenceMarchPoint(p, toward light l, h, k), k = 0, 1, ...,
-// whose voxel (fluenceVoxelOf) is in the grid and solid; the march stops at the first sample outside
+// whose voxel (fluenceVoxelOf) is in the grid and solid, after the first sample that is not (the solid samples
+// before it are the voxel staircase around p, not a shadow); the march stops at the first sample outside
 // the grid, at the first sample at or beyond the light's distance (point and spot lights), or once
 // extinction_c * len passes STEPMAP_FLUENCE_SHADOW_LIMIT for every channel. The power goes to the first
 // solid voxel among fluenceDepositPoint(p, N, 1 / (reducedExtinction_c * d_p), h, 0..2) (N the

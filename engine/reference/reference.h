@@ -37,6 +37,11 @@ struct VoxelGrid {
     int maps = 1;
     std::vector<float> mapSources; // a per map and voxel (empty: one map, from a)
     std::vector<float> mapWeights; // weight_k of each map's exp(-w_k) in the radiance
+    // The fluence method (reference/fluence.h) only: the light power deposited per voxel and
+    // channel (per unit irradiance) and the fluence solving the diffusion system; radiance then
+    // holds the surface voxels' exitance. Empty for the step map.
+    std::vector<double> fluenceSource;
+    std::vector<float> fluence;
 };
 
 // Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
