@@ -9,7 +9,7 @@
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json; --stats
   says how many of the image's pixels the draw cleared and rasterized (all, in a first frame).
 - A mesh with zero-area triangles renders, with one warning that counts them.
-- An open mesh (bunny_open.glb, when the assets are there) renders with a boundary-edge warning.
+- An open mesh (assets/bunny_open.glb) renders with a boundary-edge warning.
 - --deform/--time render deformed frames (different at two times); their mistakes are one line.
 - Scenes with a .npy density volume and a shell render; --stats shows the density field's memory.
 - --vertex-lighting on lights the vertices, off (the default) the pixels, as --stats says; a bad
@@ -249,15 +249,13 @@ def main():
           r.returncode == 0 and os.path.exists(cube) and len(warnings) == 1 and "skipped 2 zero-area triangles" in warnings[0]
           and "2 degenerate triangles skipped" in r.stdout, f"exit {r.returncode}, stderr {r.stderr.strip()!r}")
 
-    # An open mesh renders, with a warning that counts its boundary edges (skipped without the assets).
-    assets = os.environ.get("STEPMAP_ASSETS", os.path.join(os.path.dirname(ROOT), "shared", "assets"))
+    # An open mesh renders, with a warning that counts its boundary edges.
+    assets = os.environ.get("STEPMAP_ASSETS") or os.path.join(ROOT, "assets")
     bunny_open = os.path.join(assets, "bunny_open.glb")
-    if os.path.exists(bunny_open):
-        r = run(render, ["--mesh", bunny_open, "--res", "16", "--size", "64x64", "--out", out])
-        warnings = [l for l in r.stderr.splitlines() if "warning:" in l and "223 boundary edges" in l]
-        check("open mesh renders with a boundary-edge warning", r.returncode == 0 and len(warnings) == 1, r.stderr)
-    else:
-        print(f"skip open mesh warning (no {bunny_open})")
+    r = run(render, ["--mesh", bunny_open, "--res", "16", "--size", "64x64", "--out", out])
+    warnings = [l for l in r.stderr.splitlines() if "warning:" in l and "223 boundary edges" in l]
+    check("open mesh renders with a boundary-edge warning", r.returncode == 0 and len(warnings) == 1,
+          f"{bunny_open}: {r.stderr}")
 
     res_auto(render, tmp)
 

@@ -225,7 +225,7 @@ TEST(AnimationSampling, RotationsInterpolateOnTheSphere) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The shared glTF assets.
+// The glTF assets (assets/deforming/).
 
 TEST(DeformAssets, CesiumManIsSkinnedAndWalks) {
     STEPMAP_REQUIRE_ASSET("deforming/CesiumMan.glb");

@@ -34,10 +34,6 @@ class GoldenImage : public test::GpuParamTest<std::string> {};
 TEST_P(GoldenImage, MatchesWithinTolerance) {
     const std::string name = GetParam();
     auto scenePath = test::sourceDir() / "tests/data/scenes" / (name + ".json");
-    std::ifstream probe(scenePath);
-    std::string text((std::istreambuf_iterator<char>(probe)), std::istreambuf_iterator<char>());
-    if (text.find("shared/assets") != std::string::npos && !std::filesystem::exists(test::assetsDir()))
-        GTEST_SKIP() << name << " needs " << test::assetsDir();
     auto scene = loadSceneFile(scenePath);
     ASSERT_TRUE(scene.ok()) << scene.error().message;
     scene->imageSize = {256, 256};

@@ -1,4 +1,4 @@
-// Scene: procedural meshes, mesh checks and welding, glTF loading (shared assets and generated bad
+// Scene: procedural meshes, mesh checks and welding, glTF loading (the assets/ meshes and generated bad
 // files), the scene file, density fields, .npy output and atomic writes.
 #include <cmath>
 #include <cstdint>
@@ -462,7 +462,7 @@ TEST(NormaliseMesh, CentresAndScalesToUnitLongestSide) {
 }
 
 // =============================================================================================
-// glTF: the shared assets
+// glTF: the meshes in assets/
 
 struct AssetCase {
     const char* file;
@@ -471,9 +471,9 @@ struct AssetCase {
     size_t weldedVertices; // 0: not checked
 };
 
-class SharedAsset : public ::testing::TestWithParam<AssetCase> {};
+class AssetMesh : public ::testing::TestWithParam<AssetCase> {};
 
-TEST_P(SharedAsset, LoadsWithExpectedCounts) {
+TEST_P(AssetMesh, LoadsWithExpectedCounts) {
     const AssetCase& c = GetParam();
     STEPMAP_REQUIRE_ASSET(c.file);
     Expected<Mesh> r = loadGltf(test::assetPath(c.file));
@@ -490,7 +490,7 @@ TEST_P(SharedAsset, LoadsWithExpectedCounts) {
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Shared, SharedAsset,
+INSTANTIATE_TEST_SUITE_P(Assets, AssetMesh,
                          ::testing::Values(AssetCase{"bunny_lo.glb", 4998, 0, 2501},
                                            AssetCase{"dragon_lo.glb", 4848, 0, 2424},
                                            AssetCase{"buddha_lo.glb", 4992, 0, 2482},
@@ -854,7 +854,7 @@ TEST(SceneFile, TheExampleInTheFormatDocParses) {
     EXPECT_EQ(r->material.density.dims, glm::ivec3(48));
 }
 
-TEST(SceneFile, BunnySceneFindsTheSharedAssetRelativeToItself) {
+TEST(SceneFile, BunnySceneFindsTheAssetRelativeToItself) {
     STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
     Expected<Scene> r = loadSceneFile(test::sourceDir() / "tests" / "data" / "scenes" / "bunny_back.json");
     ASSERT_TRUE(r.ok()) << r.error().message;

@@ -154,7 +154,7 @@ TEST_F(Stability, SlowTwistAndSlowRotationOfTheTorus) {
     }
 }
 
-// The same on the bunny (when the assets are there), for the figures in docs/deformation.md.
+// The same on the bunny (assets/bunny_lo.glb), for the figures in docs/deformation.md.
 TEST_F(Stability, SlowTwistAndSlowRotationOfTheBunny) {
     STEPMAP_REQUIRE_ASSET("bunny_lo.glb");
     Expected<Mesh> bunny = loadGltf(test::assetPath("bunny_lo.glb"));

@@ -15,8 +15,5 @@ fi
 for name in "${names[@]}"; do
   scene="$root/tests/data/scenes/$name.json"
   [ -f "$scene" ] || { echo "update-goldens: no scene $scene" >&2; exit 1; }
-  if grep -q 'shared/assets' "$scene" && [ ! -d "$root/../shared/assets" ]; then
-    echo "update-goldens: skipping $name (needs ../shared/assets)"; continue
-  fi
   STEPMAP_VALIDATION=1 "$render" "$scene" --size 256x256 --out "$root/tests/golden/$name.png"
 done

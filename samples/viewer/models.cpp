@@ -25,9 +25,9 @@ fs::path executableDir(const char* argv0) {
 fs::path findAssets(const char* argv0) {
     if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) return fs::path(env);
     std::error_code ec;
+    if (fs::is_directory(STEPMAP_ASSETS_DIR, ec)) return fs::path(STEPMAP_ASSETS_DIR).lexically_normal();
     for (fs::path dir = executableDir(argv0); !dir.empty(); dir = dir.parent_path()) {
-        for (const fs::path& c : {dir / "shared" / "assets", dir / "assets"})
-            if (fs::is_directory(c, ec)) return c.lexically_normal();
+        if (fs::is_directory(dir / "assets", ec)) return (dir / "assets").lexically_normal();
         if (dir == dir.root_path()) break;
     }
     return {};

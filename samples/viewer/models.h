@@ -1,5 +1,5 @@
 // The models the viewer offers: the procedural meshes, a glTF given with --mesh, and the Stanford
-// scans and deforming glTF samples when the shared assets folder is found.
+// scans and deforming glTF samples when the assets folder is found.
 #pragma once
 
 #include <filesystem>
@@ -21,8 +21,9 @@ struct ModelEntry {
     std::shared_ptr<const Scene> scene;
 };
 
-// The assets folder: $STEPMAP_ASSETS when set (even if it does not exist), else the first of
-// shared/assets or assets in the executable's folder or any folder above it. Empty if none.
+// The assets folder: $STEPMAP_ASSETS when set (even if it does not exist), else the source tree's
+// assets/ (STEPMAP_ASSETS_DIR, set by CMake) when it exists, else the first assets folder in the
+// executable's folder or any folder above it (a binary moved away from its source). Empty if none.
 std::filesystem::path findAssets(const char* argv0);
 
 // Procedural models first, then the assets' models that exist, then `meshPath` (as "mesh").

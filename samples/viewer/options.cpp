@@ -76,7 +76,7 @@ options:
   -h, --help          show this help
 
 The Stanford meshes and the deforming glTF samples are listed when the assets folder is found:
-$STEPMAP_ASSETS, else shared/assets or assets in a folder above the executable.
+$STEPMAP_ASSETS, else the source tree's assets/, else assets in a folder above the executable.
 
 controls:
 %s

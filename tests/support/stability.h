@@ -52,8 +52,8 @@ inline Expected<nlohmann::json> readReferenceJson(const std::string& name) {
     }
 }
 
-// The reference scene NAME with its mesh taken from the assets folder ($STEPMAP_ASSETS or
-// ../shared/assets), resolution N and the given calibration.
+// The reference scene NAME with its mesh taken from the assets folder ($STEPMAP_ASSETS or the
+// repository's assets/), resolution N and the given calibration.
 inline Expected<Scene> loadReferenceScene(const std::string& name, int resolution, Calibration calibration) {
     auto doc = readReferenceJson(name);
     if (!doc) return doc.error();

@@ -1,5 +1,6 @@
-// Where tests find their data. The Stanford scans live in ../shared/assets beside the project (or
-// $STEPMAP_ASSETS); tests that need them call STEPMAP_REQUIRE_ASSET, which skips when absent.
+// Where tests find their data. The Stanford scans and the deforming glTF samples live in the
+// repository's assets/ (or $STEPMAP_ASSETS); tests that need them call STEPMAP_REQUIRE_ASSET, which
+// fails when one is missing (they are committed, so a missing one is a broken checkout).
 #pragma once
 
 #include <cstdlib>
@@ -13,8 +14,8 @@ namespace stepmap::test {
 inline std::filesystem::path sourceDir() { return std::filesystem::path(STEPMAP_SOURCE_DIR); }
 
 inline std::filesystem::path assetsDir() {
-    if (const char* env = std::getenv("STEPMAP_ASSETS")) return env;
-    return sourceDir().parent_path() / "shared" / "assets";
+    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) return env;
+    return sourceDir() / "assets";
 }
 
 inline std::filesystem::path assetPath(const std::string& name) { return assetsDir() / name; }
@@ -24,5 +25,5 @@ inline std::filesystem::path assetPath(const std::string& name) { return assetsD
 #define STEPMAP_REQUIRE_ASSET(name)                                                                          \
     do {                                                                                                     \
         if (!std::filesystem::exists(::stepmap::test::assetPath(name)))                                      \
-            GTEST_SKIP() << "needs " << ::stepmap::test::assetPath(name).string() << " (the shared assets folder)"; \
+            FAIL() << "needs " << ::stepmap::test::assetPath(name).string() << " (the repo's assets/)";      \
     } while (0)

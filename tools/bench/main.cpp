@@ -51,7 +51,7 @@ turn (--devices).
 options:
   --models LIST     comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon,
                     dragon_lo, buddha, buddha_lo (Stanford meshes from the assets folder:
-                    $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets);
+                    $STEPMAP_ASSETS, else the source tree's assets/, else ./assets);
                     or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist
   --scene FILE      time this scene file (mesh, material, light, camera and image size; --size
                     overrides the size) instead of --models; may be given more than once
@@ -187,16 +187,15 @@ double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The assets folder: $STEPMAP_ASSETS, else ../shared/assets beside the source tree, else ./assets
-// or ../shared/assets from the current folder. Empty when none exists.
+// The assets folder: $STEPMAP_ASSETS, else the source tree's assets/, else ./assets from the current
+// folder. Empty when none exists.
 fs::path findAssets(std::vector<std::string>& looked) {
     std::vector<fs::path> candidates;
     if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) {
         candidates.emplace_back(env); // set: the only place to look
     } else {
-        candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / ".." / "shared" / "assets");
+        candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / "assets");
         candidates.emplace_back("assets");
-        candidates.push_back(fs::path("..") / "shared" / "assets");
     }
     std::error_code ec;
     for (const fs::path& c : candidates) {
