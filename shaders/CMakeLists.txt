@@ -14,6 +14,15 @@ set(STEPMAP_SHADERS
   propagate_bricks_rgb.comp
   propagate_softmin.comp
   propagate_multi_sources.comp
+  fluence_source.comp
+  fluence_operator.comp
+  fluence_coarsen.comp
+  fluence_smooth.comp
+  fluence_restrict.comp
+  fluence_prolong.comp
+  fluence_norm.comp
+  fluence_check.comp
+  fluence_exitance.comp
   radiance.comp
   shade.comp
   shade_draw.comp

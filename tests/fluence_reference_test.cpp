@@ -151,7 +151,7 @@ Material heterogeneous(Material m, const Bounds& b) {
 
 // injected = absorbed + escaped (measured 1e-11 to 1e-12 relative), nothing lost, and injected =
 // T * lit area less the shadowed power. Measured at N = 32: the spheres (no true self-shadow) come
-// out at most 0.3 % short at an oblique light and exactly at T * lit area along an axis, the torus
+// out at most 0.8 % short at an oblique light and exactly at T * lit area along an axis, the torus
 // lit along its axis exactly; the torus lit at a grazing angle 8.5 % short (its own shadow).
 TEST(FluenceReference, PowerBalance) {
     const Material grey = medium(glm::vec3(20.0f), glm::vec3(2.0f), 1.3f);
@@ -188,7 +188,7 @@ TEST(FluenceReference, PowerBalance) {
         EXPECT_EQ(f.lostPower, 0.0);
         EXPECT_LE(b.injected, reaching * (1.0 + 1e-6));
         if (c.unshadowed)
-            EXPECT_LT(relative(b.injected, reaching), 5e-3); // no false shadow (NoFalseShadowOnAConvexBody)
+            EXPECT_LT(relative(b.injected, reaching), 1e-2); // no false shadow (NoFalseShadowOnAConvexBody)
         else
             EXPECT_LT(b.injected, 0.97 * reaching); // the tube shadows itself at a grazing light
         EXPECT_GT(b.absorbed, 0.0);
@@ -200,9 +200,11 @@ TEST(FluenceReference, PowerBalance) {
 // surface point, can land in solid voxels of the staircase around it wherever the surface is steep
 // to the light (a solid voxel's centre is inside the mesh but its box reaches past it); the march
 // counts solid voxels only once it has left the object, so they cast no false shadow. Along an
-// axis nothing is lost; at an oblique light a little, where a sample's march leaves through one
-// staircase voxel and grazes the next (0.2-0.3 % measured at N = 32 and 64). Counting from the first
-// sample instead loses 2.5 % (N = 32) and 1.3 % (N = 64) along -y.
+// axis nothing is lost; at an oblique light a little, where the march from a surface voxel's centre
+// (the shadow of the samples near it) leaves through one staircase voxel and grazes the next: 0.6 %
+// (N = 32) and 0.75 % (N = 64) measured (0.25 % marching from each sample itself, which costs a
+// march per sample instead of one per surface voxel). Counting from the first sample instead loses
+// 2.5 % (N = 32) and 1.3 % (N = 64) along -y.
 TEST(FluenceReference, NoFalseShadowOnAConvexBody) {
     const TestMesh sphere = fromMesh(makeSphere(0.5f, 96, 64));
     const Material material = medium(glm::vec3(20.0f), glm::vec3(2.0f), 1.0f, 1.0f);
@@ -218,7 +220,7 @@ TEST(FluenceReference, NoFalseShadowOnAConvexBody) {
             std::printf("sphere, light (%.2f, %.2f, %.2f), N = %d: injected short of T * lit area by %.2e\n", direction.x,
                         direction.y, direction.z, N, shortfall);
             EXPECT_GT(shortfall, -1e-6);
-            EXPECT_LT(shortfall, alongAxis ? 1e-6 : 5e-3);
+            EXPECT_LT(shortfall, alongAxis ? 1e-6 : 1e-2);
         }
     }
 }
@@ -361,6 +363,7 @@ TEST(FluenceReference, DepositRules) {
         SCOPED_TRACE(k);
         g.solid.assign(s.voxelCount(), 0);
         for (glm::ivec3 v : cases[k].solid) g.solid[s.index(v.x, v.y, v.z)] = 1;
+        g.surface = g.solid; // every solid voxel of these grids has a face neighbour outside
         FluenceGrid f;
         fluenceSource(triangle.positions, triangle.indices, directional({0.0f, 0.0f, -1.0f}), m,
                       fluenceDensity(material, g), g, f);

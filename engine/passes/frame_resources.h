@@ -5,6 +5,7 @@
 
 #include "gpu/context.h"
 #include "gpu/resources.h"
+#include "fluence_shared.h"
 #include "stepmap_shared.h"
 
 namespace stepmap::passes {
@@ -62,6 +63,17 @@ struct FrameResources {
     gpu::Buffer mapAccum;         // per-light maps: one light's eq. (2) sums, as accum (else a dummy)
     gpu::Buffer mapLights;        // per-light maps: one LightList per light, multiLightStride apart (host-visible)
     gpu::Buffer multiShares;      // MultiShares: the clusters' share sums (host-visible; always made, radiance binds it)
+    // The fluence method only (passes/fluence.h; else 16-byte dummies).
+    bool fluence = false;
+    gpu::Buffer fluenceParams;    // FluenceParams (uniform, host-visible)
+    shader::FluenceParams fluenceHost{}; // host copy of fluenceParams
+    gpu::Buffer fluenceSource;    // P per voxel and channel, uint64 fixed point
+    gpu::Buffer fluenceMatrix;    // vec4 per cell of every multigrid level and channel
+    gpu::Buffer fluencePhi;       // float per cell of every level and channel; level 0 is the fluence
+    gpu::Buffer fluenceRhs;       // float per cell of every level and channel
+    gpu::Buffer fluenceControl;   // FluenceControl (host-visible)
+    gpu::Buffer fluencePartials;  // vec2 per workgroup of the norm
+    gpu::Buffer fluenceShadow;    // float per light (up to STEPMAP_MAX_LIGHTS) and voxel: a surface voxel's self-shadow march
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

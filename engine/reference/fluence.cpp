@@ -147,6 +147,30 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
         return len;
     };
 
+    if (grid.surface.size() != count) throw std::invalid_argument("fluenceSource: grid.surface must hold every voxel's flag");
+    // The march from every surface voxel's centre, per light: the shadow of the samples near it.
+    std::vector<float> surfaceShadow(size_t(lightCount) * count, 0.0f);
+    for (int z = 0; z < spec.dims.z; ++z)
+        for (int y = 0; y < spec.dims.y; ++y)
+            for (int x = 0; x < spec.dims.x; ++x) {
+                const size_t v = spec.index(x, y, z);
+                if (!grid.surface[v]) continue;
+                for (int l = 0; l < lightCount; ++l) surfaceShadow[size_t(l) * count + v] = shadowLength(spec.center(x, y, z), lights.lights[l]);
+            }
+    // A sample's shadow voxel: the first surface voxel among fluenceShadowPoint's three candidates.
+    auto shadowVoxel = [&](glm::vec3 p, glm::vec3 unitNormal, size_t& found) {
+        for (int k = 0; k < 3; ++k) {
+            glm::ivec3 ijk;
+            if (!voxelIn(shader::fluenceShadowPoint(p, unitNormal, h, k), spec, invH, ijk)) continue;
+            const size_t v = spec.index(ijk.x, ijk.y, ijk.z);
+            if (grid.surface[v]) {
+                found = v;
+                return true;
+            }
+        }
+        return false;
+    };
+
     float facing[STEPMAP_MAX_LIGHTS] = {};
     float shadow[STEPMAP_MAX_LIGHTS] = {};
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
@@ -164,8 +188,12 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
         const double perSample = double(medium.transmittance) / (double(m) * double(m));
 
         auto deposit = [&](glm::vec3 p) {
+            size_t sv = 0;
+            const bool nearSurface = shadowVoxel(p, unitNormal, sv);
             for (int l = 0; l < lightCount; ++l)
-                shadow[l] = facing[l] > 0.0f ? shadowLength(p, lights.lights[l]) : 0.0f;
+                shadow[l] = !(facing[l] > 0.0f) ? 0.0f
+                            : nearSurface       ? surfaceShadow[size_t(l) * count + sv]
+                                                : shadowLength(p, lights.lights[l]);
             size_t pv = 0;
             const bool pSolid = solidIndex(p, pv);
             const float dp = pSolid ? density[pv] : 1.0f;

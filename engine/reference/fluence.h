@@ -40,13 +40,17 @@ std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& gri
 
 // The source: every triangle (positions/indices in the grid's frame) split into m x m sub-triangles
 // (fluenceSubdivisions), each sub-triangle's centroid p (fluenceSamplePoint) carrying, per channel c,
-//   P = T / m^2 * sum_l (litFacing_l(a, b, c, n) / 2) * exp(-extinction_c * len_l(p)),
-// len_l(p) = the density-weighted length of solid voxels between p and light l: the sum of
-// density(v) * h over the march samples fluenceMarchPoint(p, toward light l, h, k), k = 0, 1, ...,
-// whose voxel (fluenceVoxelOf) is in the grid and solid, after the first sample that is not (the solid samples
-// before it are the voxel staircase around p, not a shadow); the march stops at the first sample outside
-// the grid, at the first sample at or beyond the light's distance (point and spot lights), or once
-// extinction_c * len passes STEPMAP_FLUENCE_SHADOW_LIMIT for every channel. The power goes to the first
+//   P = T / m^2 * sum_l (litFacing_l(a, b, c, n) / 2) * exp(-extinction_c * len_l),
+// len_l the self-shadow of the sample's shadow voxel: the first surface voxel among the voxels of
+// fluenceShadowPoint(p, N, h, 0..2) (p, then half a voxel and a voxel inside along the inward
+// normal N); len_l = march(centre of that voxel), or march(p) if there is none.
+// march(x) is the density-weighted length of solid voxels between x and light l: the sum of
+// density(v) * h over the samples fluenceMarchPoint(x, toward light l, h, k), k = 0, 1, ..., whose
+// voxel (fluenceVoxelOf) is in the grid and solid, after the first sample that is not (the solid
+// samples before it are the voxel staircase around x, not a shadow); the march stops at the first
+// sample outside the grid, at the first sample at or beyond the light's distance (point and spot
+// lights), or once extinction_c * len passes STEPMAP_FLUENCE_SHADOW_LIMIT for every channel. The
+// power goes to the first
 // solid voxel among fluenceDepositPoint(p, N, 1 / (reducedExtinction_c * d_p), h, 0..2) (N the
 // triangle's unit normal, d_p the density of p's voxel if solid, else 1), else the solid voxel of
 // the 3x3x3 block around p's voxel whose centre is nearest p (loop z, y, x from -1 to 1; the first of

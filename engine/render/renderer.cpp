@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/gtc/packing.hpp>
@@ -85,6 +86,7 @@ Renderer::Impl::~Impl() {
     if (softmin.pipeline.pipeline) passes::destroySoftminPass(ctx, softmin);
     passes::destroyMultiPass(ctx, multi);
     passes::destroyRadiancePass(ctx, radiance);
+    passes::destroyFluencePass(ctx, fluence);
     passes::destroyShadePass(ctx, shade);
     passes::destroyDrawPass(ctx, draw);
     passes::destroyDrawTargets(ctx, targets);
@@ -106,6 +108,8 @@ std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
             &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
             &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
             &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
+            &res.fluenceParams, &res.fluenceSource, &res.fluenceMatrix, &res.fluencePhi, &res.fluenceRhs,
+            &res.fluenceControl, &res.fluencePartials, &res.fluenceShadow,
             &res.vertexRadiance, &res.voxelCounters,
             &res.sourceCounters, &res.shadeCounters};
 }
@@ -114,6 +118,9 @@ Material Renderer::Impl::objectMaterial() const {
     Material m = scene.material;
     m.sigmaS *= scene.transform.scale;
     m.sigmaA *= scene.transform.scale;
+    // The fluence method has no step cost; the cost buffer then carries the paper's, from which
+    // the solve reads the density (reference::fluenceDensity).
+    if (scene.propagation.fluence()) m.calibration = Calibration::Paper;
     return m;
 }
 
@@ -145,6 +152,10 @@ void Renderer::Impl::writeGridParams() {
     std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
     lightTypes = passes::lightTypesOf(lights, lightPairs());
     if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
+    if (res.fluence) {
+        res.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.channels, res.heterogeneous);
+        std::memcpy(res.fluenceParams.mapped, &res.fluenceHost, sizeof(res.fluenceHost));
+    }
 }
 
 bool Renderer::Impl::lightPairs() {
@@ -176,11 +187,12 @@ void Renderer::Impl::writeDrawParams() {
         d.lightRadiance[l] = glm::vec4(sceneLight.colour * sceneLight.intensity, std::cos(inner));
     }
     d.lightColour = glm::vec4(lightFrame().colour, 1.0f);
-    d.albedo = glm::vec4(scene.material.colour * radianceScale(scene.material), scene.material.specular);
+    const float scale = displayRadianceScale(scene.material, scene.propagation);
+    d.albedo = glm::vec4(scene.material.colour * scale, scene.material.specular);
     if (radianceOnly) {
         d.lightColour = glm::vec4(1.0f);
         d.lightCount = glm::ivec4(0);
-        d.albedo = glm::vec4(glm::vec3(radianceScale(scene.material)), 0.0f);
+        d.albedo = glm::vec4(glm::vec3(scale), 0.0f);
     }
     d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
     std::memcpy(drawParams.mapped, &d, sizeof(d));
@@ -303,6 +315,38 @@ Expected<bool> Renderer::Impl::continueSoftmin() {
     return true;
 }
 
+Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
+    if (!res.fluence) return false;
+    bool ran = false;
+    for (const std::string& name : graph.lastReport().ran) ran |= name == "fluence";
+    if (!ran) return false;
+    const auto* control = static_cast<const shader::FluenceControl*>(res.fluenceControl.mapped);
+    stats.fluenceCycles = control->state.x;
+    stats.fluenceResidual = control->residual.x;
+    stats.fluenceStartResidual = control->residual.w;
+    stats.fluenceCapped = control->state.z != 0;
+    stats.fluenceLostSamples = control->state.w;
+    if (passes::fluenceFinished(*control)) {
+        // Next frame: one cycle more than the most any of the last frames needed (the warm start
+        // from this frame's fluence usually needs fewer), so it usually finishes in one submit.
+        recentFluenceCycles[recentFluenceCyclesNext++ % recentFluenceCycles.size()] = control->state.x;
+        const uint32_t most = *std::max_element(recentFluenceCycles.begin(), recentFluenceCycles.end());
+        fluenceCyclesPerSubmit = std::max<uint32_t>(2, most + 1);
+        return false;
+    }
+    // The check stops the solve at the hard cap, so it cannot need more cycles than that: more
+    // means a bug. Stop rather than hang.
+    if (control->state.x > uint32_t(scene.propagation.maxCycles) || fluenceCyclesRecorded > uint32_t(scene.propagation.maxCycles) + 1)
+        return makeError("the fluence solve did not stop at its cap of " + std::to_string(scene.propagation.maxCycles) +
+                         " V-cycles (" + std::to_string(control->state.x) + " run, " + std::to_string(fluenceCyclesRecorded) +
+                         " recorded; this is a bug)");
+    fluenceCyclesPerSubmit = std::min<uint32_t>(fluenceCyclesPerSubmit * 2, uint32_t(scene.propagation.maxCycles));
+    restartFluence = false;
+    Status f = graph.forceRun(fluencePass);
+    if (!f) return f.error();
+    return true;
+}
+
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::~Renderer() = default;
 
@@ -332,6 +376,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.res.heterogeneous = scene.material.isHeterogeneous();
     m.res.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
     m.res.softmin = scene.propagation.softmin();
+    m.res.fluence = scene.propagation.fluence();
     const reference::StepMapPlan plan = reference::planStepMaps(scene.propagation, int(scene.lights().size()));
     m.res.stepMaps = uint32_t(plan.maps);
     m.res.perLightMaps = plan.perLight;
@@ -404,6 +449,11 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto r = passes::createRadiancePass(ctx, m.res.stepMaps, scene.propagation.multi() && !m.res.perLightMaps);
         if (!r) return r.error();
         m.radiance = *r;
+        if (m.res.fluence) {
+            auto f = passes::createFluencePass(ctx, m.res.channels, m.res.heterogeneous);
+            if (!f) return f.error();
+            m.fluence = *f;
+        }
         auto sh = passes::createShadePass(ctx, m.res.channels == 3);
         if (!sh) return sh.error();
         m.shade = *sh;
@@ -510,6 +560,9 @@ Status Renderer::renderFrame() {
             Expected<bool> more = m.continueSoftmin();
             if (!more) return more.error();
             if (*more) continue;
+            Expected<bool> moreFluence = m.continueFluence(stats);
+            if (!moreFluence) return moreFluence.error();
+            if (*moreFluence) continue;
             break;
         }
         const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
@@ -567,7 +620,7 @@ Status Renderer::renderFrame() {
     const auto* hc = static_cast<const shader::GridCounters*>(m.res.shadeCounters.mapped);
     stats.solidVoxels = vc->voxels.x;
     stats.surfaceVoxels = vc->voxels.y;
-    stats.sourceVoxels = sc->voxels.z;
+    stats.sourceVoxels = m.res.fluence ? 0 : sc->voxels.z; // the fluence method has no step-map sources
     stats.unshadedVertices = hc->voxels.w;
     stats.propagationRounds = totalRounds ? totalRounds : stats_.propagationRounds;
     if (!totalRounds) stats.propagationBrickVisits = stats_.propagationBrickVisits;
@@ -608,8 +661,24 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     g.radiance.resize(v * c);
     Status s;
     if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
+    if (m.res.fluence) {
+        // No step map: the light's power per voxel and the fluence instead (a and w stay +inf).
+        std::fill(g.a.begin(), g.a.end(), std::numeric_limits<float>::infinity());
+        std::fill(g.w.begin(), g.w.end(), std::numeric_limits<float>::infinity());
+        std::vector<uint64_t> fixed(v * c);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluenceSource, fixed.data(), fixed.size() * 8))) return s.error();
+        const double unit = double(m.spec.voxelSize) * double(m.spec.voxelSize) / STEPMAP_FLUENCE_FIXED_SCALE;
+        g.fluenceSource.resize(fixed.size());
+        for (size_t i = 0; i < fixed.size(); ++i) g.fluenceSource[i] = double(fixed[i]) * unit;
+        g.fluence.resize(v * c);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluencePhi, g.fluence.data(), g.fluence.size() * 4))) return s.error();
+        for (size_t i = 0; i < v; ++i)
+            if (!(flags[i] & STEPMAP_FLAG_SOLID))
+                for (size_t ch = 0; ch < c; ++ch) g.fluence[ch * v + i] = 0.0f; // cells outside the system keep old values
+    } else {
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
+    }
     if (m.scene.propagation.multi()) {
         g.maps = int(m.res.stepMaps);
         g.w.resize(v * c * m.res.stepMaps);
@@ -617,7 +686,9 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.mapSources, g.mapSources.data(), g.mapSources.size() * 4))) return s.error();
         g.mapWeights = passes::multiWeights(m.res);
     }
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), g.w.size() * 4))) return s.error();
+    if (!m.res.fluence &&
+        !(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), g.w.size() * 4)))
+        return s.error();
     if (m.res.softmin) {
         g.exactW.resize(v * c);
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
@@ -626,7 +697,8 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     // returned has every voxel's, from the same shader run over the whole grid.
     s = gpu::submitAndWait(m.ctx, [&](VkCommandBuffer cmd) {
         gpu::computeToComputeBarrier(m.ctx, cmd);
-        passes::recordRadianceWholeGrid(m.ctx, cmd, m.radiance, m.res);
+        if (m.res.fluence) passes::recordFluenceExitanceWholeGrid(m.ctx, cmd, m.fluence, m.res);
+        else passes::recordRadianceWholeGrid(m.ctx, cmd, m.radiance, m.res);
         gpu::computeToTransferBarrier(m.ctx, cmd);
     });
     if (!s) return s.error();

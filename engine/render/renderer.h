@@ -110,6 +110,14 @@ struct FrameStats {
     uint32_t propagationRounds = 0;      // propagation rounds that had bricks to visit (all channels at once)
     uint32_t propagationBrickVisits = 0; // (channel, brick) visits over those rounds
     uint32_t submits = 0;           // command buffers this frame needed (more when propagation continued)
+    // The fluence method: V-cycles run this frame (0 when the solve did not run), the relative
+    // residual |b - A phi| / |b| they reached and the one the warm start began from, whether the
+    // hard cap stopped them before the tolerance, and the light samples no solid voxel could take.
+    uint32_t fluenceCycles = 0;
+    float fluenceResidual = 0.0f;
+    float fluenceStartResidual = 0.0f;
+    bool fluenceCapped = false;
+    uint32_t fluenceLostSamples = 0;
     double time = 0.0;              // the deformation time this frame shows
     bool gridGrew = false;          // the deformed mesh outgrew the grid's capacity, which was re-created
     bool vertexLighting = false;    // the draw lit the vertices, not the pixels (RenderOptions::vertexLighting)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "reference/fluence.h"
 #include "reference/multi.h"
 
 namespace stepmap {
@@ -33,13 +34,21 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
     cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
     cpuGrid.channels = int(res.channels);
-    reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
-    reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
-    if (scene.propagation.multi())
-        reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
-    reference::propagate(scene.propagation, cpuGrid);
-    if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
-    reference::radiance(scene.propagation, cpuGrid);
+    if (scene.propagation.fluence()) {
+        // The diffusion solve in place of light, the step map and eq. (5).
+        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
+        reference::FluenceGrid f = reference::fluence(positions, weldedIdx, lightFrame().list, objectMaterial(), cpuGrid);
+        cpuGrid.fluenceSource = std::move(f.source);
+        cpuGrid.fluence.assign(f.phi.begin(), f.phi.end());
+    } else {
+        reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
+        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
+        if (scene.propagation.multi())
+            reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
+        reference::propagate(scene.propagation, cpuGrid);
+        if (scene.propagation.softmin()) reference::softminPropagate(scene.propagation.temperature, scene.propagation, cpuGrid);
+        reference::radiance(scene.propagation, cpuGrid);
+    }
     uint32_t unshaded = 0;
     std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
     stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -69,6 +69,19 @@ Status Renderer::Impl::createBuffers() {
         {&res.mapLights, res.perLightMaps ? passes::multiLightStride(ctx) * res.stepMaps : 16, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
          MemoryKind::HostVisible, "mapLights"},
         {&res.multiShares, sizeof(shader::MultiShares), SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryKind::HostVisible, "multiShares"},
+        {&res.fluenceParams, sizeof(shader::FluenceParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "fluenceParams"},
+        {&res.fluenceSource, res.fluence ? passes::fluenceSourceBytes(v, res.channels) : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+         MemoryKind::DeviceLocal, "fluenceSource"},
+        {&res.fluenceMatrix, res.fluence ? passes::fluenceCellBytes(spec.dims, res.channels, 16) : 16, SB, MemoryKind::DeviceLocal,
+         "fluenceMatrix"},
+        {&res.fluencePhi, res.fluence ? passes::fluenceCellBytes(spec.dims, res.channels, 4) : 16, SB | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+         MemoryKind::DeviceLocal, "fluencePhi"},
+        {&res.fluenceRhs, res.fluence ? passes::fluenceCellBytes(spec.dims, res.channels, 4) : 16, SB, MemoryKind::DeviceLocal, "fluenceRhs"},
+        {&res.fluenceControl, sizeof(shader::FluenceControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+         MemoryKind::HostVisible, "fluenceControl"},
+        {&res.fluenceShadow, res.fluence ? passes::fluenceShadowBytes(v) : 16, SB, MemoryKind::DeviceLocal, "fluenceShadow"},
+        {&res.fluencePartials, res.fluence ? passes::fluencePartialsBytes(v, res.channels) : 16, SB, MemoryKind::DeviceLocal,
+         "fluencePartials"},
         {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal,
          "vertexRadiance"},
         {&res.voxelCounters, 16, SB, MemoryKind::HostVisible, "voxelCounters"},
@@ -84,6 +97,7 @@ Status Renderer::Impl::createBuffers() {
         if (!it.buffer->mapped && it.kind == MemoryKind::HostVisible)
             return makeError(std::string("buffer ") + it.name + " needs host-visible coherent memory, which this device lacks");
     }
+    clearFluence = true; // new buffers: the solve starts from 0
     if (Status views = passes::createPropagateViews(ctx, res); !views) return views;
     if (Status views = passes::createMeshViews(ctx, res); !views) return views;
     auto dp = gpu::createBuffer(ctx, sizeof(shader::DrawParams), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, MemoryKind::HostVisible, "drawParams");
@@ -171,6 +185,13 @@ Status Renderer::Impl::buildGraph() {
     id.mapSources = buffer("mapSources", res.mapSources);
     id.mapAccum = buffer("mapLightSums", res.mapAccum);
     id.multiShares = buffer("multiShares", res.multiShares);
+    id.fluenceSource = buffer("fluenceSource", res.fluenceSource);
+    id.fluenceMatrix = buffer("fluenceMatrix", res.fluenceMatrix);
+    id.fluencePhi = buffer("fluencePhi", res.fluencePhi);
+    id.fluenceRhs = buffer("fluenceRhs", res.fluenceRhs);
+    id.fluenceControl = buffer("fluenceControl", res.fluenceControl);
+    id.fluencePartials = buffer("fluencePartials", res.fluencePartials);
+    id.fluenceShadow = buffer("fluenceShadow", res.fluenceShadow);
     id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
     id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
     id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -195,29 +216,13 @@ Status Renderer::Impl::buildGraph() {
             .write(id.surfaceBits, Usage::StorageWrite)
             .write(id.cost, Usage::StorageWrite)
             .write(id.voxelCounters, Usage::StorageWrite);
-        graph.addPass("light",
-                      [this](graph::PassContext& pc) {
-                          passes::recordLight(ctx, commandBuffer(pc), light, res);
-                          restartPropagation = true; // light rewrote w with the sources
-                      })
-            .read(id.geometry, Usage::ParameterRead)
-            .read(id.lightParam, Usage::ParameterRead)
-            .read(id.weldedPositions, Usage::StorageRead)
-            .read(id.weldedIndices, Usage::StorageRead)
-            .read(id.flags, Usage::StorageRead)
-            .read(id.surfaceBits, Usage::StorageRead)
-            .write(id.accum, Usage::StorageWrite)
-            .write(id.sourceDepth, Usage::StorageWrite)
-            .write(id.stepMap, Usage::StorageWrite)
-            .write(id.sourceCounters, Usage::StorageWrite);
-        if (scene.propagation.multi()) {
-            graph.addPass("multisources",
+        if (res.fluence) {
+            addFluencePass();
+        } else {
+            graph.addPass("light",
                           [this](graph::PassContext& pc) {
-                              glm::vec3 tangent, bitangent;
-                              const glm::vec3 centre = spec.origin + glm::vec3(spec.dims) * (spec.voxelSize * 0.5f);
-                              reference::clusterFrame(lightFrame().list, centre, tangent, bitangent);
-                              passes::recordMultiSources(ctx, commandBuffer(pc), multi, res, tangent, bitangent);
-                              restartPropagation = true; // the maps' sources were written again
+                              passes::recordLight(ctx, commandBuffer(pc), light, res);
+                              restartPropagation = true; // light rewrote w with the sources
                           })
                 .read(id.geometry, Usage::ParameterRead)
                 .read(id.lightParam, Usage::ParameterRead)
@@ -225,57 +230,77 @@ Status Renderer::Impl::buildGraph() {
                 .read(id.weldedIndices, Usage::StorageRead)
                 .read(id.flags, Usage::StorageRead)
                 .read(id.surfaceBits, Usage::StorageRead)
-                .read(id.sourceDepth, Usage::StorageRead)
-                .write(id.stepMap, Usage::StorageWrite) // every plane, so propagate follows it
-                .write(id.mapAccum, Usage::StorageReadWrite)
-                .write(id.mapSources, Usage::StorageWrite)
-                .write(id.multiShares, Usage::StorageReadWrite);
+                .write(id.accum, Usage::StorageWrite)
+                .write(id.sourceDepth, Usage::StorageWrite)
+                .write(id.stepMap, Usage::StorageWrite)
+                .write(id.sourceCounters, Usage::StorageWrite);
+            if (scene.propagation.multi()) {
+                graph.addPass("multisources",
+                              [this](graph::PassContext& pc) {
+                                  glm::vec3 tangent, bitangent;
+                                  const glm::vec3 centre = spec.origin + glm::vec3(spec.dims) * (spec.voxelSize * 0.5f);
+                                  reference::clusterFrame(lightFrame().list, centre, tangent, bitangent);
+                                  passes::recordMultiSources(ctx, commandBuffer(pc), multi, res, tangent, bitangent);
+                                  restartPropagation = true; // the maps' sources were written again
+                              })
+                    .read(id.geometry, Usage::ParameterRead)
+                    .read(id.lightParam, Usage::ParameterRead)
+                    .read(id.weldedPositions, Usage::StorageRead)
+                    .read(id.weldedIndices, Usage::StorageRead)
+                    .read(id.flags, Usage::StorageRead)
+                    .read(id.surfaceBits, Usage::StorageRead)
+                    .read(id.sourceDepth, Usage::StorageRead)
+                    .write(id.stepMap, Usage::StorageWrite) // every plane, so propagate follows it
+                    .write(id.mapAccum, Usage::StorageReadWrite)
+                    .write(id.mapSources, Usage::StorageWrite)
+                    .write(id.multiShares, Usage::StorageReadWrite);
+            }
+            propagatePass = graph
+                                .addPass("propagate",
+                                         [this](graph::PassContext& pc) {
+                                             // A continuation goes on from the work lists the last
+                                             // submit left, unless light started w again.
+                                             uint32_t first = restartPropagation ? 0 : propagationRoundsRecorded;
+                                             passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, first,
+                                                                     roundsPerSubmit, restartPropagation);
+                                             propagationRoundsRecorded = first + roundsPerSubmit;
+                                             restartPropagation = false;
+                                             restartSoftmin = true; // soft-min starts again from the new w*
+                                         })
+                                .read(id.medium, Usage::ParameterRead)
+                                .read(id.cutoff, Usage::ParameterRead)
+                                .read(id.flags, Usage::StorageRead)
+                                .read(id.cost, Usage::StorageRead)
+                                .write(id.stepMap, Usage::StorageReadWrite)
+                                .write(id.propagateWork, Usage::StorageReadWrite)
+                                .write(id.control, Usage::StorageReadWrite);
+            if (res.softmin) {
+                softminPass = graph
+                                  .addPass("softmin",
+                                           [this](graph::PassContext& pc) {
+                                               passes::recordSoftmin(ctx, commandBuffer(pc), softmin, res,
+                                                                     scene.propagation.temperature, softminSweepsPerSubmit,
+                                                                     restartSoftmin);
+                                               softminSweepsRecorded = (restartSoftmin ? 0 : softminSweepsRecorded) + softminSweepsPerSubmit;
+                                               restartSoftmin = false;
+                                           })
+                                  .read(id.medium, Usage::ParameterRead)
+                                  .read(id.cutoff, Usage::ParameterRead)
+                                  .read(id.cost, Usage::StorageRead)
+                                  .read(id.sourceDepth, Usage::StorageRead)
+                                  .read(id.stepMap, Usage::StorageRead)
+                                  .write(id.softStepMap, Usage::StorageReadWrite)
+                                  .write(id.softminControl, Usage::StorageReadWrite);
+            }
+            auto radiancePass =
+                graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); });
+            radiancePass.read(id.cutoff, Usage::ParameterRead)
+                .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
+                .read(id.flags, Usage::StorageRead)
+                .read(id.surfaceBits, Usage::StorageRead)
+                .write(id.radiance, Usage::StorageWrite);
+            if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
         }
-        propagatePass = graph
-                            .addPass("propagate",
-                                     [this](graph::PassContext& pc) {
-                                         // A continuation goes on from the work lists the last
-                                         // submit left, unless light started w again.
-                                         uint32_t first = restartPropagation ? 0 : propagationRoundsRecorded;
-                                         passes::recordPropagate(ctx, commandBuffer(pc), propagate, res, first,
-                                                                 roundsPerSubmit, restartPropagation);
-                                         propagationRoundsRecorded = first + roundsPerSubmit;
-                                         restartPropagation = false;
-                                         restartSoftmin = true; // soft-min starts again from the new w*
-                                     })
-                            .read(id.medium, Usage::ParameterRead)
-                            .read(id.cutoff, Usage::ParameterRead)
-                            .read(id.flags, Usage::StorageRead)
-                            .read(id.cost, Usage::StorageRead)
-                            .write(id.stepMap, Usage::StorageReadWrite)
-                            .write(id.propagateWork, Usage::StorageReadWrite)
-                            .write(id.control, Usage::StorageReadWrite);
-        if (res.softmin) {
-            softminPass = graph
-                              .addPass("softmin",
-                                       [this](graph::PassContext& pc) {
-                                           passes::recordSoftmin(ctx, commandBuffer(pc), softmin, res,
-                                                                 scene.propagation.temperature, softminSweepsPerSubmit,
-                                                                 restartSoftmin);
-                                           softminSweepsRecorded = (restartSoftmin ? 0 : softminSweepsRecorded) + softminSweepsPerSubmit;
-                                           restartSoftmin = false;
-                                       })
-                              .read(id.medium, Usage::ParameterRead)
-                              .read(id.cutoff, Usage::ParameterRead)
-                              .read(id.cost, Usage::StorageRead)
-                              .read(id.sourceDepth, Usage::StorageRead)
-                              .read(id.stepMap, Usage::StorageRead)
-                              .write(id.softStepMap, Usage::StorageReadWrite)
-                              .write(id.softminControl, Usage::StorageReadWrite);
-        }
-        auto radiancePass =
-            graph.addPass("radiance", [this](graph::PassContext& pc) { passes::recordRadiance(ctx, commandBuffer(pc), radiance, res); });
-        radiancePass.read(id.cutoff, Usage::ParameterRead)
-            .read(res.softmin ? id.softStepMap : id.stepMap, Usage::StorageRead)
-            .read(id.flags, Usage::StorageRead)
-            .read(id.surfaceBits, Usage::StorageRead)
-            .write(id.radiance, Usage::StorageWrite);
-        if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
         auto shadePass =
             graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); });
         shadePass.read(id.geometry, Usage::ParameterRead)
@@ -331,6 +356,35 @@ Status Renderer::Impl::buildGraph() {
     Status s = graph.compile();
     if (!s) return makeError("frame graph: " + s.error().message);
     return {};
+}
+
+void Renderer::Impl::addFluencePass() {
+    fluencePass = graph
+                      .addPass("fluence",
+                               [this](graph::PassContext& pc) {
+                                   passes::recordFluence(ctx, commandBuffer(pc), fluence, res, fluenceCyclesPerSubmit,
+                                                         restartFluence, clearFluence, lightFrame().list.count.x);
+                                   fluenceCyclesRecorded = (restartFluence ? 0 : fluenceCyclesRecorded) + fluenceCyclesPerSubmit;
+                                   restartFluence = true; // the next run, unless a continuation, rebuilds the system
+                                   clearFluence = false;
+                               })
+                      .read(id.geometry, Usage::ParameterRead)
+                      .read(id.lightParam, Usage::ParameterRead)
+                      .read(id.medium, Usage::ParameterRead)
+                      .read(id.weldedPositions, Usage::StorageRead)
+                      .read(id.weldedIndices, Usage::StorageRead)
+                      .read(id.flags, Usage::StorageRead)
+                      .read(id.surfaceBits, Usage::StorageRead)
+                      .read(id.cost, Usage::StorageRead)
+                      .write(id.fluenceSource, Usage::StorageReadWrite)
+                      .write(id.fluenceMatrix, Usage::StorageReadWrite)
+                      .write(id.fluencePhi, Usage::StorageReadWrite)
+                      .write(id.fluenceRhs, Usage::StorageReadWrite)
+                      .write(id.fluenceControl, Usage::StorageReadWrite)
+                      .write(id.fluencePartials, Usage::StorageReadWrite)
+                      .write(id.fluenceShadow, Usage::StorageReadWrite)
+                      .write(id.radiance, Usage::StorageWrite)
+                      .id();
 }
 
 void Renderer::Impl::addDeformPass() {

@@ -18,6 +18,7 @@
 #include "passes/deform.h"
 #include "passes/draw.h"
 #include "passes/draw_levels.h"
+#include "passes/fluence.h"
 #include "passes/frame_resources.h"
 #include "passes/light.h"
 #include "passes/lit_mesh.h"
@@ -45,6 +46,7 @@ struct Renderer::Impl {
     passes::SoftminPass softmin;
     passes::MultiPass multi; // several step maps only
     passes::RadiancePass radiance;
+    passes::FluencePass fluence; // the fluence method only
     passes::ShadePass shade;
     passes::DrawPass draw;
     passes::DrawTargets targets;
@@ -62,13 +64,23 @@ struct Renderer::Impl {
         graph::ResourceId columnBits, raysX, raysY, rayTriangles, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
             sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
+        graph::ResourceId fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials, fluenceShadow;
     } id;
     graph::PassId propagatePass;
     graph::PassId softminPass;
     uint32_t softminSweepsPerSubmit = 16;
     bool restartSoftmin = true;
     uint32_t softminSweepsRecorded = 0;
-    std::vector<graph::PassId> passOrder;
+    // The fluence method: V-cycles recorded per submit (a little more than the last frames needed),
+    // whether the next recording rebuilds the system (else it continues the solve), and whether
+    // the fluence buffer is new (its content undefined) so the solve starts from 0.
+    graph::PassId fluencePass;
+    uint32_t fluenceCyclesPerSubmit = 8;
+    std::array<uint32_t, 8> recentFluenceCycles{};
+    uint32_t recentFluenceCyclesNext = 0;
+    bool restartFluence = true;
+    uint32_t fluenceCyclesRecorded = 0; // V-cycles recorded since the last restart
+    bool clearFluence = true;
 
     uint32_t roundsPerSubmit = 8;
     // The propagation rounds the last frames needed (0: no frame yet), for roundsPerSubmit.
@@ -153,6 +165,10 @@ struct Renderer::Impl {
     // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
     // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
     Expected<bool> continueSoftmin();
+    // After a submit: if the fluence solve ran and neither converged nor reached its cap, force it
+    // to run again (continuing, with more cycles) and return true: the caller submits again.
+    // Fills the frame's fluence figures in `stats` either way.
+    Expected<bool> continueFluence(FrameStats& stats);
 
     // --- renderer_graph.cpp ---
     // Every buffer of the grid and the mesh (sized for spec), the mesh data uploaded.
@@ -167,6 +183,8 @@ struct Renderer::Impl {
     // as a uniform: recordDeform ends with the barrier that makes it visible (see deform.cpp), as
     // the graph treats GridParams as a host parameter.
     void addDeformPass();
+    // The fluence method's pass (passes/fluence.h), in place of light, propagate and radiance.
+    void addFluencePass();
 
     // --- renderer_cpu.cpp ---
     // The CPU path's deformed frame: positions for the stages, the grid around them, and the draw

@@ -293,7 +293,7 @@ DensityRequest readDensity(const json& d, const std::string& path) {
 void readMaterial(const json& m, Material& material, DensityRequest& density) {
     const std::string path = "material";
     checkKeys(m, path,
-              {"sigma_s", "sigma_a", "transmittance", "g", "colour", "specular", "shininess", "density", "calibration",
+              {"sigma_s", "sigma_a", "transmittance", "g", "ior", "colour", "specular", "shininess", "density", "calibration",
                "radiance_scale"});
     if (const json* v = find(m, "sigma_s")) material.sigmaS = nonNegativeRgb(*v, "material.sigma_s");
     if (const json* v = find(m, "sigma_a")) material.sigmaA = nonNegativeRgb(*v, "material.sigma_a");
@@ -309,6 +309,11 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
             fail("material.g",
                  "only g = 0 (isotropic scattering, as in the paper) is implemented, got " + show(g));
         material.g = 0.0f;
+    }
+    if (const json* v = find(m, "ior")) {
+        double eta = number(*v, "material.ior");
+        if (!(eta >= 1.0 && eta <= 3.0)) fail("material.ior", "must be in [1, 3] (1 = index matched), got " + show(eta));
+        material.ior = float(eta);
     }
     if (const json* v = find(m, "colour")) material.colour = nonNegativeVec3(*v, "material.colour");
     if (const json* v = find(m, "specular"))
@@ -383,13 +388,14 @@ void readLight(const json& l, const std::string& path, Light& light) {
 
 // "propagation": which step map (docs/scene-format.md).
 void readPropagation(const json& p, PropagationSettings& settings) {
-    checkKeys(p, "propagation", {"method", "temperature", "clusters"});
+    checkKeys(p, "propagation", {"method", "temperature", "clusters", "tolerance", "max_cycles"});
     if (const json* v = find(p, "method")) {
         std::string method = stringValue(*v, "propagation.method");
         if (method == "exact") settings.method = PropagationMethod::Exact;
         else if (method == "softmin") settings.method = PropagationMethod::Softmin;
         else if (method == "multi") settings.method = PropagationMethod::Multi;
-        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact, softmin or multi)");
+        else if (method == "fluence") settings.method = PropagationMethod::Fluence;
+        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact, softmin, multi or fluence)");
     }
     if (const json* c = find(p, "clusters")) {
         if (settings.method != PropagationMethod::Multi) fail("propagation.clusters", "only for method \"multi\"");
@@ -397,6 +403,18 @@ void readPropagation(const json& p, PropagationSettings& settings) {
         if (k < 1 || k > kMaxSourceClusters)
             fail("propagation.clusters", "must be in [1, " + std::to_string(kMaxSourceClusters) + "], got " + std::to_string(k));
         settings.clusters = k;
+    }
+    if (const json* v = find(p, "tolerance")) {
+        if (settings.method != PropagationMethod::Fluence) fail("propagation.tolerance", "only for method \"fluence\"");
+        double tol = number(*v, "propagation.tolerance");
+        if (!(tol >= 1e-7 && tol <= 0.5)) fail("propagation.tolerance", "must be in [1e-7, 0.5], got " + show(tol));
+        settings.tolerance = float(tol);
+    }
+    if (const json* v = find(p, "max_cycles")) {
+        if (settings.method != PropagationMethod::Fluence) fail("propagation.max_cycles", "only for method \"fluence\"");
+        int k = integer(*v, "propagation.max_cycles");
+        if (k < 1 || k > 1000) fail("propagation.max_cycles", "must be in [1, 1000], got " + std::to_string(k));
+        settings.maxCycles = k;
     }
     const json* t = find(p, "temperature");
     if (settings.method == PropagationMethod::Softmin && !t)

@@ -127,6 +127,14 @@ SHADER_INLINE vec3 fluenceTowardLight(vec4 place, vec3 p, OUT(float) distance) {
     return u;
 }
 
+// Candidate k (0 to 2) for a sample's shadow voxel: the sample itself, then half a voxel and a
+// voxel inside along the inward normal.
+SHADER_INLINE vec3 fluenceShadowPoint(vec3 p, vec3 unitNormal, float h, int candidate) {
+    PRECISE float s = 0.5f * h * float(candidate);
+    PRECISE vec3 q = p - unitNormal * s;
+    return q;
+}
+
 // Where a sample's power goes, first candidate first: the point one reduced mean free path
 // (depth) inside along the inward normal, then half a voxel inside, then the sample itself.
 // (If none of these voxels is solid the nearest solid voxel of the 3x3x3 block around the

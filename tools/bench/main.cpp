@@ -67,6 +67,9 @@ options:
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
   --density KIND    material density: none (homogeneous, the default), core or veins
                     (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
+  --propagation M   exact (the paper's step map, the default) or fluence (the diffusion solve on
+                    the voxel grid; its pass is the fluence column, the rounds column its V-cycles);
+                    rows are named model/fluence
   --multi K         several step maps (propagation "multi"): one per light when the scene has
                     several lights, else K source clusters (1 to 8); rows are named model/multiK
   --rgb-together    RGB materials: propagate the three colour channels of a voxel together as a
@@ -135,7 +138,7 @@ std::vector<std::string> splitCommas(const std::string& s) {
 }
 
 // The table's pass columns, in pipeline order. A pass the renderer does not have prints "-".
-constexpr const char* kPasses[] = {"deform", "voxelize", "light", "propagate", "radiance", "shade", "draw"};
+constexpr const char* kPasses[] = {"deform", "voxelize", "light", "propagate", "fluence", "radiance", "shade", "draw"};
 constexpr int kPassCount = int(std::size(kPasses));
 constexpr const char* kStanford[] = {"bunny", "bunny_lo", "dragon", "dragon_lo", "buddha", "buddha_lo"};
 constexpr const char* kProcedural[] = {"sphere", "torus", "plate", "box"};
@@ -271,6 +274,7 @@ struct Settings {
     bool deform = false;
     std::string density = "none";
     int multi = 0; // --multi: 0 when not given
+    bool fluence = false; // --propagation fluence
     bool rgbTogether = false;
     int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
     int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
@@ -307,6 +311,7 @@ Scene benchScene(const Model& model, int res, const Settings& set) {
         scene.propagation.method = PropagationMethod::Multi;
         scene.propagation.clusters = set.multi;
     }
+    if (set.fluence) scene.propagation.method = PropagationMethod::Fluence;
     if (set.deform) scene.deform = benchDeform(scene.mesh);
     if (set.density == "core") scene.material.density = bakeCoreDensity(scene.mesh.bounds(), 32, CoreDensity{});
     if (set.density == "veins") scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 32, VeinDensity{});
@@ -322,7 +327,7 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
     Row row;
     row.deform = deformKindName(scene.deform.kind);
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
-                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.rgbTogether ? "/vec3" : "") +
+                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.fluence ? "/fluence" : "") + (set.rgbTogether ? "/vec3" : "") +
                 (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "") +
                 (set.litMesh == 1 ? "/simplified" : set.litMesh == -1 ? "/auto-mesh" : "") +
                 (set.drawMesh == 1 ? "/draw-simplified" : set.drawMesh == -1 ? "/draw-auto" : "");
@@ -421,7 +426,7 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
     row.solid = st.solidVoxels;
     row.surface = st.surfaceVoxels;
     row.sources = st.sourceVoxels;
-    row.rounds = st.propagationRounds;
+    row.rounds = scene.propagation.fluence() ? st.fluenceCycles : st.propagationRounds;
     row.submits = st.submits;
     row.vertexLighting = st.vertexLighting;
     row.frameMs = median(frameMs);
@@ -740,7 +745,7 @@ int main(int argc, char** argv) {
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
-                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices") {
+                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices" || a == "--propagation") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -797,6 +802,9 @@ int main(int argc, char** argv) {
                 if (set.devices < 1 || set.devices > kMaxDevices)
                     return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
                 set.devicesGiven = true;
+            } else if (a == "--propagation") {
+                if (v != "exact" && v != "fluence") return usageError("--propagation: expected exact or fluence, got \"" + v + "\"");
+                set.fluence = v == "fluence";
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");

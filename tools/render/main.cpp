@@ -69,6 +69,10 @@ options:
                       (tools/reference renders it with Mitsuba)
   --calibration NAME  paper, paper_scaled or diffusion: how sigma_s, sigma_a become step cost and
                       exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
+  --propagation M     exact, softmin, multi or fluence: the paper's step map, its soft-min or
+                      several-map variants (temperature and count from --softmin / --multi, else
+                      0.05 and 4), or the fluence method (a diffusion solve on the voxel grid, in
+                      absolute units: no calibration); overrides the scene's "propagation"
   --softmin T         soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact
                       step map): near-shortest paths add up; overrides the scene's "propagation"
   --multi K           several step maps summed in radiance: one per light when the scene has
@@ -93,14 +97,19 @@ int usageError(const std::string& message) {
     return 2;
 }
 
-void printStats(const stepmap::Renderer& r) {
+void printStats(const stepmap::Renderer& r, bool fluence) {
     const stepmap::FrameStats& s = r.stats();
     std::printf("grid %dx%dx%d, voxel size %.6g, %u solid, %u surface, %u sources\n", s.grid.dims.x, s.grid.dims.y,
                 s.grid.dims.z, s.grid.voxelSize, s.solidVoxels, s.surfaceVoxels, s.sourceVoxels);
     std::printf("mesh %u triangles, %u welded vertices, %u degenerate triangles skipped, %u boundary edges\n", s.triangles,
                 s.weldedVertices, s.degenerateTriangles, s.boundaryEdges);
     if (r.animated()) std::printf("deformation at t = %.4g s (one loop takes %.4g s)\n", s.time, r.period());
-    std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
+    if (fluence)
+        std::printf("fluence %u V-cycles%s, relative residual %.3g (from %.3g), %u submit(s), %u unshaded vertices, %u light samples lost\n",
+                    s.fluenceCycles, s.fluenceCapped ? " (stopped by the cap)" : "", s.fluenceResidual, s.fluenceStartResidual,
+                    s.submits, s.unshadedVertices, s.fluenceLostSamples);
+    else
+        std::printf("propagation %u rounds, %u submit(s), %u unshaded vertices\n", s.propagationRounds, s.submits, s.unshadedVertices);
     std::printf("draw lit per %s\n", s.vertexLighting ? "vertex (the triangles are a few pixels on screen)" : "pixel");
     if (s.litTriangles != s.triangles)
         std::printf("voxel grid built and lit from a simplified copy of the mesh: %u triangles, within %.3g voxels of its surface\n",
@@ -138,7 +147,7 @@ void printStats(const stepmap::Renderer& r) {
 int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
-    std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration;
+    std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration, propagation;
     int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0, drawMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
@@ -162,7 +171,7 @@ int main(int argc, char** argv) {
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
-                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh") {
+                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh" || a == "--propagation") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -173,6 +182,11 @@ int main(int argc, char** argv) {
                 calibration = v;
                 if (calibration != "paper" && calibration != "paper_scaled" && calibration != "diffusion")
                     return usageError("--calibration: expected paper, paper_scaled or diffusion, got \"" + calibration + "\"");
+            }
+            else if (a == "--propagation") {
+                propagation = v;
+                if (propagation != "exact" && propagation != "softmin" && propagation != "multi" && propagation != "fluence")
+                    return usageError("--propagation: expected exact, softmin, multi or fluence, got \"" + propagation + "\"");
             }
             else if (a == "--softmin") {
                 float t = 0.0f;
@@ -282,6 +296,14 @@ int main(int argc, char** argv) {
         scene.material.calibration = calibration == "diffusion"      ? stepmap::Calibration::Diffusion
                                      : calibration == "paper_scaled" ? stepmap::Calibration::PaperScaled
                                                                      : stepmap::Calibration::Paper;
+    if (propagation == "exact" || propagation == "fluence") {
+        if (softmin >= 0.0f || multi > 0) return usageError("--propagation " + propagation + " cannot be combined with --softmin or --multi");
+        scene.propagation.method = propagation == "exact" ? stepmap::PropagationMethod::Exact : stepmap::PropagationMethod::Fluence;
+    } else if (propagation == "softmin" && softmin < 0.0f) {
+        softmin = 0.05f;
+    } else if (propagation == "multi" && multi == 0) {
+        multi = 4;
+    }
     if (softmin >= 0.0f) {
         scene.propagation.method = stepmap::PropagationMethod::Softmin;
         scene.propagation.temperature = softmin;
@@ -344,7 +366,7 @@ int main(int argc, char** argv) {
             }
             if (!s) code = fail(s.error().message);
             else {
-                if (stats) printStats(**renderer);
+                if (stats) printStats(**renderer, scene.propagation.fluence());
                 std::fprintf(stderr, "stepmap-render: wrote %s (%dx%d, N=%d)\n", outPath.c_str(), scene.imageSize.x,
                              scene.imageSize.y, scene.resolution);
             }

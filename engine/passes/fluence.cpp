@@ -1,0 +1,214 @@
+#include "passes/fluence.h"
+
+#include <algorithm>
+#include <cstddef>
+
+#include "reference/fluence.h"
+
+namespace stepmap::passes {
+
+namespace {
+
+uint32_t groupsFor(uint64_t threads) { return uint32_t((threads + STEPMAP_WG_LINEAR - 1) / STEPMAP_WG_LINEAR); }
+
+} // namespace
+
+Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channels, bool heterogeneous) {
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+               TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
+    const std::vector<VkDescriptorType> bindings{UB, UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, TB, TB, UB, TB, SB, TB};
+    FluencePass pass;
+    struct Entry {
+        gpu::ComputePipeline* pipeline;
+        const char* shader;
+        uint32_t workgroup;
+        bool flag; // fluence_exitance's SURFACE_ONLY, fluence_source's SHADOW
+    };
+    const Entry entries[] = {
+        {&pass.shadow, "fluence_source.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.source, "fluence_source.comp", STEPMAP_WG_LINEAR, false},
+        {&pass.operatorRows, "fluence_operator.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.coarsen, "fluence_coarsen.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.smooth, "fluence_smooth.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.restrictResidual, "fluence_restrict.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.prolong, "fluence_prolong.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.norm, "fluence_norm.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.check, "fluence_check.comp", STEPMAP_FLUENCE_WG_CHECK, true},
+        {&pass.exitance, "fluence_exitance.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.exitanceWhole, "fluence_exitance.comp", STEPMAP_WG_LINEAR, false},
+    };
+    for (const Entry& e : entries) {
+        std::vector<uint32_t> constants{/* CHANNELS = */ channels, /* HETEROGENEOUS = */ heterogeneous};
+        if (e.pipeline == &pass.exitance || e.pipeline == &pass.exitanceWhole) constants.push_back(/* SURFACE_ONLY = */ e.flag);
+        if (e.pipeline == &pass.shadow || e.pipeline == &pass.source) constants.push_back(/* SHADOW = */ e.flag);
+        auto p = gpu::createComputePipeline(ctx, {e.shader, bindings, sizeof(shader::FluencePush), {e.workgroup, 1, 1}, constants});
+        if (!p) {
+            destroyFluencePass(ctx, pass);
+            return p.error();
+        }
+        *e.pipeline = *p;
+    }
+    return pass;
+}
+
+void destroyFluencePass(const gpu::Context& ctx, FluencePass& p) {
+    for (gpu::ComputePipeline* q : {&p.shadow, &p.source, &p.operatorRows, &p.coarsen, &p.smooth, &p.restrictResidual, &p.prolong, &p.norm,
+                                    &p.check, &p.exitance, &p.exitanceWhole})
+        gpu::destroyComputePipeline(ctx, *q);
+}
+
+FluenceLevels fluenceLevels(glm::ivec3 gridDims) {
+    FluenceLevels L;
+    glm::ivec3 d = gridDims;
+    for (;;) {
+        L.dims[L.count] = d;
+        L.first[L.count] = L.totalCells;
+        L.totalCells += uint64_t(d.x) * uint64_t(d.y) * uint64_t(d.z);
+        ++L.count;
+        if (std::max({d.x, d.y, d.z}) <= STEPMAP_FLUENCE_COARSEST_CELLS || L.count == STEPMAP_FLUENCE_MAX_LEVELS) break;
+        d = (d + 1) / 2;
+    }
+    return L;
+}
+
+shader::FluenceParams fluenceParams(const Material& objectMaterial, const PropagationSettings& settings, glm::ivec3 gridDims,
+                                    uint32_t channels, bool heterogeneous) {
+    const reference::FluenceMedium m = reference::fluenceMedium(objectMaterial);
+    shader::FluenceParams p{};
+    p.reducedExtinction = glm::vec4(m.reducedExtinction, m.robinA);
+    p.absorption = glm::vec4(m.absorption, m.transmittance);
+    p.extinction = glm::vec4(m.extinction, settings.tolerance);
+    const FluenceLevels L = fluenceLevels(gridDims);
+    const uint64_t voxels = uint64_t(gridDims.x) * gridDims.y * gridDims.z;
+    p.levels = glm::ivec4(int(L.count), settings.maxCycles, int(groupsFor(voxels * channels)), heterogeneous ? 1 : 0);
+    for (uint32_t l = 0; l < L.count; ++l) {
+        p.levelDims[l] = glm::ivec4(L.dims[l], L.dims[l].x * L.dims[l].y * L.dims[l].z);
+        p.levelFirst[l] = glm::uvec4(uint32_t(L.first[l]), 0, 0, 0);
+    }
+    return p;
+}
+
+uint64_t fluenceSourceBytes(uint64_t voxels, uint32_t channels) { return voxels * channels * 8; }
+uint64_t fluenceCellBytes(glm::ivec3 gridDims, uint32_t channels, uint32_t bytesPerCell) {
+    return fluenceLevels(gridDims).totalCells * channels * bytesPerCell;
+}
+uint64_t fluenceShadowBytes(uint64_t voxels) { return voxels * STEPMAP_MAX_LIGHTS * 4; }
+uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels) { return uint64_t(groupsFor(voxels * channels)) * 8; }
+
+namespace {
+
+void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r,
+          uint32_t level = 0, uint32_t colour = 0, uint32_t afterCycle = 0) {
+    const shader::FluencePush push{{level, colour, afterCycle, 0}};
+    gpu::bindCompute(ctx, cmd, pipeline,
+                     {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
+                      &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
+                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels},
+                     &push);
+}
+
+void dispatchSlot(VkCommandBuffer cmd, const FrameResources& r, int slot) {
+    vkCmdDispatchIndirect(cmd, r.fluenceControl.buffer, offsetof(shader::FluenceControl, args) + sizeof(glm::uvec4) * size_t(slot));
+}
+
+// The indirect dispatches of every step of the solve, for the grid's levels.
+shader::FluenceControl initialControl(const FrameResources& r) {
+    shader::FluenceControl c{};
+    const shader::FluenceParams& p = r.fluenceHost;
+    const uint64_t ch = r.channels;
+    for (int l = 0; l < p.levels.x; ++l) {
+        const glm::ivec4 d = p.levelDims[l];
+        c.args[STEPMAP_FLUENCE_SLOT_SMOOTH(l)] = glm::uvec4(groupsFor(uint64_t((d.x + 1) / 2) * d.y * d.z * ch), 1, 1, 0);
+        if (l + 1 < p.levels.x) {
+            c.args[STEPMAP_FLUENCE_SLOT_RESTRICT(l)] = glm::uvec4(groupsFor(uint64_t(p.levelDims[l + 1].w) * ch), 1, 1, 0);
+            c.args[STEPMAP_FLUENCE_SLOT_PROLONG(l)] = glm::uvec4(groupsFor(uint64_t(d.w) * ch), 1, 1, 0);
+        }
+    }
+    c.args[STEPMAP_FLUENCE_SLOT_NORM] = glm::uvec4(uint32_t(p.levels.z), 1, 1, 0);
+    c.args[STEPMAP_FLUENCE_SLOT_CHECK] = glm::uvec4(1, 1, 1, 0);
+    return c;
+}
+
+void smoothSweep(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, uint32_t level,
+                 bool redFirst) {
+    for (uint32_t k = 0; k < 2; ++k) {
+        bind(ctx, cmd, p.smooth, r, level, redFirst ? k : 1 - k);
+        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_SMOOTH(int(level)));
+        gpu::computeToComputeBarrier(ctx, cmd);
+    }
+}
+
+void convergenceTest(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, bool afterCycle) {
+    bind(ctx, cmd, p.norm, r);
+    dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_NORM);
+    gpu::computeToComputeBarrier(ctx, cmd);
+    bind(ctx, cmd, p.check, r, 0, 0, afterCycle ? 1 : 0);
+    dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_CHECK);
+    gpu::computeToComputeBarrier(ctx, cmd);
+}
+
+// One V(1,1) cycle: a sweep down each level, the residual restricted to the next; several sweeps on
+// the coarsest; back up, each level corrected from the coarser one and swept again.
+void vCycle(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
+    const uint32_t levels = uint32_t(r.fluenceHost.levels.x);
+    for (uint32_t l = 0; l + 1 < levels; ++l) {
+        smoothSweep(ctx, cmd, p, r, l, true);
+        bind(ctx, cmd, p.restrictResidual, r, l);
+        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_RESTRICT(int(l)));
+        gpu::computeToComputeBarrier(ctx, cmd);
+    }
+    for (uint32_t s = 0; s < STEPMAP_FLUENCE_COARSEST_SWEEPS; ++s) smoothSweep(ctx, cmd, p, r, levels - 1, true);
+    for (uint32_t l = levels - 1; l-- > 0;) {
+        bind(ctx, cmd, p.prolong, r, l);
+        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_PROLONG(int(l)));
+        gpu::computeToComputeBarrier(ctx, cmd);
+        smoothSweep(ctx, cmd, p, r, l, false);
+    }
+}
+
+} // namespace
+
+void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, uint32_t cycles,
+                   bool restart, bool clearFluence, int lightCount) {
+    const uint64_t voxels = r.voxelCount();
+    if (restart) {
+        // The last frame's steps and shade read what the fills and the update below overwrite.
+        gpu::computeToTransferBarrier(ctx, cmd);
+        vkCmdFillBuffer(cmd, r.fluenceSource.buffer, 0, VK_WHOLE_SIZE, 0);
+        if (clearFluence) vkCmdFillBuffer(cmd, r.fluencePhi.buffer, 0, VK_WHOLE_SIZE, 0);
+        const shader::FluenceControl init = initialControl(r);
+        vkCmdUpdateBuffer(cmd, r.fluenceControl.buffer, 0, sizeof init, &init);
+        gpu::transferToComputeBarrier(ctx, cmd);
+        bind(ctx, cmd, p.shadow, r);
+        gpu::dispatchThreads(cmd, p.shadow, {uint32_t(r.grid.dims.x * r.grid.dims.y) * uint32_t(lightCount), 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+        bind(ctx, cmd, p.source, r);
+        gpu::dispatchThreads(cmd, p.source, {r.triangleCount, 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+        bind(ctx, cmd, p.operatorRows, r);
+        gpu::dispatchThreads(cmd, p.operatorRows, {uint32_t(voxels * r.channels), 1, 1});
+        gpu::computeToComputeBarrier(ctx, cmd);
+        for (int l = 0; l + 1 < r.fluenceHost.levels.x; ++l) {
+            bind(ctx, cmd, p.coarsen, r, uint32_t(l));
+            gpu::dispatchThreads(cmd, p.coarsen, {uint32_t(r.fluenceHost.levelDims[l + 1].w) * r.channels, 1, 1});
+            gpu::computeToComputeBarrier(ctx, cmd);
+        }
+        convergenceTest(ctx, cmd, p, r, false);
+    }
+    for (uint32_t k = 0; k < cycles; ++k) {
+        vCycle(ctx, cmd, p, r);
+        convergenceTest(ctx, cmd, p, r, true);
+    }
+    gpu::computeToTransferBarrier(ctx, cmd);
+    vkCmdFillBuffer(cmd, r.radiance.buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    gpu::transferToComputeBarrier(ctx, cmd);
+    bind(ctx, cmd, p.exitance, r);
+    gpu::dispatchThreads(cmd, p.exitance, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
+}
+
+void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
+    bind(ctx, cmd, p.exitanceWhole, r);
+    gpu::dispatchThreads(cmd, p.exitanceWhole, {r.voxelCount() * r.channels, 1, 1});
+}
+
+} // namespace stepmap::passes
