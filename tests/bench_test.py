@@ -33,7 +33,7 @@ import tempfile
 import cli_common
 from cli_common import ROOT, check, error_lines
 
-PASSES = ["deform", "voxelize", "light", "propagate", "radiance", "shade", "draw"]
+PASSES = ["deform", "voxelize", "light", "propagate", "fluence", "radiance", "shade", "draw"]
 
 
 def run(bench, args):
@@ -160,6 +160,19 @@ def main():
           r.stderr)
     r = run(bench, ["--models", "sphere", "--budget-ms", "fast"])
     check("--budget-ms not a number: one error", r.returncode == 1 and "--budget-ms: expected a frame time" in r.stderr, r.stderr)
+
+    fl = os.path.join(tmp, "fluence.json")
+    r = run(bench, ["--models", "sphere", "--res", "12", "--frames", "2", "--warmup", "1", "--size", "64x48", "--devices", "1",
+                    "--propagation", "fluence", "--json", fl])
+    rows = json.load(open(fl)) if r.returncode == 0 and os.path.exists(fl) else []
+    row = rows[0] if rows else {}
+    check("--propagation fluence: the fluence pass timed instead of light, propagate and radiance",
+          r.returncode == 0 and row.get("model") == "sphere/fluence" and (row.get("fluence_ms") or 0) > 0
+          and all(row.get(p + "_ms") is None for p in ["light", "propagate", "radiance"]) and "propagation_rounds" in row,
+          r.stderr + str(row))
+    r = run(bench, ["--models", "sphere", "--propagation", "softmin"])
+    check("--propagation with an unknown method exits 2", r.returncode == 2 and "--propagation: expected exact or fluence" in r.stderr,
+          r.stderr)
 
     out = os.path.join(tmp, "bad.json")
     bad = [

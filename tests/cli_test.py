@@ -194,6 +194,15 @@ def main():
         r = run(render, [scene, "--stats", "--out", image])
         check(f"density kind {kind} renders and --stats shows its memory",
               r.returncode == 0 and os.path.exists(image) and memory in r.stdout, r.stderr + r.stdout)
+    r = run(render, ["--propagation", "dijkstra"])
+    check("--propagation with an unknown method exits 2", r.returncode == 2 and "--propagation: expected exact, softmin, multi or fluence" in r.stderr, r.stderr)
+    r = run(render, ["--propagation", "fluence", "--softmin", "0.1"])
+    check("--propagation fluence with --softmin exits 2", r.returncode == 2 and "cannot be combined" in r.stderr, r.stderr)
+    fluence = os.path.join(tmp, "fluence.png")
+    r = run(render, ["--propagation", "fluence", "--res", "12", "--stats", "--out", fluence])
+    check("--propagation fluence runs the fluence pass and reports its solve",
+          r.returncode == 0 and os.path.exists(fluence) and "fluence " in r.stdout and "V-cycles" in r.stdout
+          and "propagate" not in r.stdout, r.stdout + r.stderr)
     r = run(render, ["--multi", "9"])
     check("--multi out of range exits 2", r.returncode == 2 and "--multi: expected a cluster count from 1 to 8" in r.stderr, r.stderr)
     several = os.path.join(tmp, "multi.png")
