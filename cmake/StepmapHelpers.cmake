@@ -52,6 +52,16 @@ function(stepmap_add_test name)
   endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "STEPMAP_VALIDATION=1"
+    PROPERTIES ENVIRONMENT "STEPMAP_VALIDATION=1"
+    TEST_LIST ${name}_TESTS
     DISCOVERY_TIMEOUT 60)
+  # The labels go on in a script CTest reads after the discovered tests: gtest_discover_tests's
+  # PROPERTIES is a flat key-value list, so a list of labels passed there would be split, its second
+  # label taken for a property name (and ENVIRONMENT after it lost).
+  if(T_LABELS)
+    set(labels_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+    file(WRITE "${labels_script}"
+         "if(DEFINED ${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_script}")
+  endif()
 endfunction()

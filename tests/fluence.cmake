@@ -3,4 +3,4 @@
 # march and the source's independence of the tessellation. CPU only.
 stepmap_add_test(fluence_reference_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/fluence_reference_test.cpp LABELS cpu quick)
 # The GPU passes against that reference, the solve's convergence, warm start and cap (lavapipe).
-stepmap_add_test(fluence_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/fluence_test.cpp LABELS gpu)
+stepmap_add_test(fluence_tests SOURCES ${CMAKE_CURRENT_LIST_DIR}/fluence_test.cpp LABELS gpu quick)

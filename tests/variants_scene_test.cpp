@@ -129,7 +129,7 @@ TEST(ScenePropagation, ErrorsNameTheKeyPath) {
     const std::vector<std::pair<std::string, std::string>> cases = {
         {R"("propagation": 1)", "propagation: expected an object, got number"},
         {R"("propagation": {"method": "fast"})",
-         "propagation.method: unknown method \"fast\" (expected exact, softmin or multi)"},
+         "propagation.method: unknown method \"fast\" (expected exact, softmin, multi or fluence)"},
         {R"("propagation": {"clusters": 2})", "propagation.clusters: only for method \"multi\""},
         {R"("propagation": {"method": "multi", "clusters": 9})", "propagation.clusters: must be in [1, 8], got 9"},
         {R"("propagation": {"method": "multi", "clusters": 0})", "propagation.clusters: must be in [1, 8], got 0"},

@@ -209,6 +209,7 @@ def headless(viewer, render):
                                 ("soft-min propagation", "1:propagation softmin 0.05", 0.1),
                                 ("soft-min (key T)", "1:key T", 0.1),
                                 ("several step maps", "1:propagation multi 4", 0.1),
+                                ("fluence method", "1:propagation fluence", 0.1),
                                 ("calibration diffusion", "1:calibration diffusion", 0.5),
                                 ("calibration (key K)", "1:key K", 0.3),
                                 ("density veins", "1:density veins contrast 8 frequency 6", 0.1),

@@ -128,8 +128,8 @@ Expected<Command> parseCommand(const std::string& text) {
     } else if (c.verb == "orbit-speed") {
         st = numbers(0, 1, {-720.0f, 720.0f}, "number (degrees per second)");
     } else if (c.verb == "propagation") {
-        if (args.size() == 1 && args[0] == "exact") {
-            c.word = "exact";
+        if (args.size() == 1 && (args[0] == "exact" || args[0] == "fluence")) {
+            c.word = args[0];
         } else if (!args.empty() && args[0] == "softmin") {
             c.word = "softmin";
             st = numbers(1, 1, {0.0f, float(kMaxSoftminTemperature), true}, "number (the temperature tau)");
@@ -140,7 +140,7 @@ Expected<Command> parseCommand(const std::string& text) {
                 return bad("multi \"" + args[1] + "\": the cluster count must be an integer from 1 to " +
                            std::to_string(kMaxSourceClusters));
         } else {
-            return bad("takes exact, softmin and a temperature, or multi and a cluster count");
+            return bad("takes exact, fluence, softmin and a temperature, or multi and a cluster count");
         }
     } else if (c.verb == "calibration") {
         Calibration k;
@@ -265,9 +265,10 @@ Status applyCommand(ViewerState& state, const Command& c) {
     } else if (c.verb == "orbit-speed") {
         s.orbitDegreesPerSecond = n[0];
     } else if (c.verb == "propagation") {
-        s.propagation = c.word == "softmin" ? PropagationMethod::Softmin
-                        : c.word == "multi" ? PropagationMethod::Multi
-                                            : PropagationMethod::Exact;
+        s.propagation = c.word == "softmin"   ? PropagationMethod::Softmin
+                        : c.word == "multi"   ? PropagationMethod::Multi
+                        : c.word == "fluence" ? PropagationMethod::Fluence
+                                              : PropagationMethod::Exact;
         if (c.word == "softmin") s.temperature = n[0];
         if (c.word == "multi") s.clusters = int(n[0]);
     } else if (c.verb == "calibration") {

@@ -186,6 +186,7 @@ const std::vector<PropagationChoice>& propagationChoices() {
         {PropagationMethod::Exact, "exact (paper)"},
         {PropagationMethod::Softmin, "soft-min"},
         {PropagationMethod::Multi, "several step maps"},
+        {PropagationMethod::Fluence, "fluence (diffusion solve)"},
     };
     return choices;
 }

@@ -69,7 +69,9 @@ int main(int argc, char** argv) {
     if (sceneFile && startName == "scene") {
         st.calibration = start.material.calibration;
         if (start.material.isHeterogeneous()) st.density.kind = DensityKind::SceneFile;
-        st.propagation = start.propagation.softmin() ? PropagationMethod::Softmin : PropagationMethod::Exact;
+        st.propagation = start.propagation.softmin()   ? PropagationMethod::Softmin
+                         : start.propagation.fluence() ? PropagationMethod::Fluence
+                                                       : PropagationMethod::Exact;
         if (start.propagation.softmin()) st.temperature = start.propagation.temperature;
     }
     state.camera = state.homeCamera = OrbitCamera::fromCamera(start.camera);

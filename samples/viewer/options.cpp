@@ -57,7 +57,7 @@ options:
                       light select I, light type T, light intensity X, light colour R G B,
                       light angles AZ EL, light direction X Y Z, light position X Y Z,
                       light distance D, light cone ANGLE SOFT, light orbit on|off,
-                      orbit-speed DEG, propagation exact | softmin TAU | multi K, calibration NAME,
+                      orbit-speed DEG, propagation exact | softmin TAU | multi K | fluence, calibration NAME,
                       density uniform|core|veins|shell [KEY VALUE]... (the scene format's keys),
                       density npy FILE [[scale] S] (a .npy volume over the object's box, its
                       values times S; a file that cannot be read is refused with its name and
