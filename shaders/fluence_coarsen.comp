@@ -23,7 +23,7 @@ void main() {
             for (int dx = 0; dx < 2; ++dx) {
                 ivec3 child = 2 * P + ivec3(dx, dy, dz);
                 if (any(greaterThanEqual(child, fd))) continue;
-                vec4 r = matrix[levelIndex(fine, c, child)];
+                vec4 r = matrixAt(levelIndex(fine, c, child));
                 if (r.x == 0.0) continue;
                 row.x += r.x;
                 if (dx == 0) row.x += 2.0 * r.y; else row.y += r.y;

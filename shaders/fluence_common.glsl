@@ -28,7 +28,16 @@ layout(std140, binding = 13) uniform LightBlock { LightList lightList; };
 layout(binding = 14, r32ui) uniform readonly uimageBuffer surfaceBitTexels;
 layout(std430, binding = 15) buffer SurfaceShadow { float surfaceShadow[]; }; // per light and voxel: the march from a surface voxel's centre
 layout(binding = 16, r32ui) uniform readonly uimageBuffer flagTexels;   // the flags again: lavapipe gathers a texel load for all lanes at once
+// The multigrid's arrays again, for reading (lavapipe gathers a texel load for all lanes at once;
+// an SSBO read is a loop over the lanes). Every step writes through the SSBOs above and reads
+// through these only cells no invocation of the same dispatch writes (or its own, before writing).
+layout(binding = 17, rgba32f) uniform readonly imageBuffer matrixTexels;
+layout(binding = 18, r32f) uniform readonly imageBuffer phiTexels;
+layout(binding = 19, r32f) uniform readonly imageBuffer rhsTexels;
 layout(push_constant) uniform Push { FluencePush push; };
+vec4 matrixAt(uint i) { return imageLoad(matrixTexels, int(i)); }
+float phiAt(uint i) { return imageLoad(phiTexels, int(i)).x; }
+float rhsAt(uint i) { return imageLoad(rhsTexels, int(i)).x; }
 
 bool isSolid(uint v) { return (imageLoad(flagTexels, int(v)).x & STEPMAP_FLAG_SOLID) != 0u; }
 bool isSurface(uint v) { return (imageLoad(flagTexels, int(v)).x & STEPMAP_FLAG_SURFACE) != 0u; }
@@ -49,16 +58,16 @@ ivec3 cellOf(int l, uint cell) {
 // r_i = b_i - (A phi)_i at level l (0 where the cell is not in the system).
 float residualAt(int l, int c, ivec3 p) {
     uint i = levelIndex(l, c, p);
-    vec4 row = matrix[i];
+    vec4 row = matrixAt(i);
     if (row.x == 0.0) return 0.0;
     ivec3 d = params.levelDims[l].xyz;
     uint sy = uint(d.x), sz = uint(d.x * d.y);
-    float r = rhs[i] - row.x * phi[i];
-    if (p.x + 1 < d.x) r -= row.y * phi[i + 1u];
-    if (p.x > 0) r -= matrix[i - 1u].y * phi[i - 1u];
-    if (p.y + 1 < d.y) r -= row.z * phi[i + sy];
-    if (p.y > 0) r -= matrix[i - sy].z * phi[i - sy];
-    if (p.z + 1 < d.z) r -= row.w * phi[i + sz];
-    if (p.z > 0) r -= matrix[i - sz].w * phi[i - sz];
+    float r = rhsAt(i) - row.x * phiAt(i);
+    if (p.x + 1 < d.x) r -= row.y * phiAt(i + 1u);
+    if (p.x > 0) r -= matrixAt(i - 1u).y * phiAt(i - 1u);
+    if (p.y + 1 < d.y) r -= row.z * phiAt(i + sy);
+    if (p.y > 0) r -= matrixAt(i - sy).z * phiAt(i - sy);
+    if (p.z + 1 < d.z) r -= row.w * phiAt(i + sz);
+    if (p.z > 0) r -= matrixAt(i - sz).w * phiAt(i - sz);
     return r;
 }

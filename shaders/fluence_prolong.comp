@@ -14,6 +14,6 @@ void main() {
     int c = int(item / uint(fd.w));
     ivec3 p = cellOf(fine, item % uint(fd.w));
     uint i = levelIndex(fine, c, p);
-    if (matrix[i].x == 0.0) return;
-    phi[i] += phi[levelIndex(fine + 1, c, p / 2)];
+    if (matrixAt(i).x == 0.0) return;
+    phi[i] = phiAt(i) + phiAt(levelIndex(fine + 1, c, p / 2));
 }

@@ -20,15 +20,15 @@ void main() {
     if (x >= d.x) return;
     ivec3 p = ivec3(x, y, z);
     uint i = levelIndex(l, c, p);
-    vec4 row = matrix[i];
+    vec4 row = matrixAt(i);
     if (row.x == 0.0) return;
     uint sy = uint(d.x), sz = uint(d.x * d.y);
-    float sum = rhs[i];
-    if (x + 1 < d.x) sum -= row.y * phi[i + 1u];
-    if (x > 0) sum -= matrix[i - 1u].y * phi[i - 1u];
-    if (y + 1 < d.y) sum -= row.z * phi[i + sy];
-    if (y > 0) sum -= matrix[i - sy].z * phi[i - sy];
-    if (z + 1 < d.z) sum -= row.w * phi[i + sz];
-    if (z > 0) sum -= matrix[i - sz].w * phi[i - sz];
+    float sum = rhsAt(i);
+    if (x + 1 < d.x) sum -= row.y * phiAt(i + 1u);
+    if (x > 0) sum -= matrixAt(i - 1u).y * phiAt(i - 1u);
+    if (y + 1 < d.y) sum -= row.z * phiAt(i + sy);
+    if (y > 0) sum -= matrixAt(i - sy).z * phiAt(i - sy);
+    if (z + 1 < d.z) sum -= row.w * phiAt(i + sz);
+    if (z > 0) sum -= matrixAt(i - sz).w * phiAt(i - sz);
     phi[i] = sum / row.x;
 }

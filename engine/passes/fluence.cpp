@@ -16,7 +16,7 @@ uint32_t groupsFor(uint64_t threads) { return uint32_t((threads + STEPMAP_WG_LIN
 Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channels, bool heterogeneous) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
                TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
-    const std::vector<VkDescriptorType> bindings{UB, UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, TB, TB, UB, TB, SB, TB};
+    const std::vector<VkDescriptorType> bindings{UB, UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, TB, TB, UB, TB, SB, TB, TB, TB, TB};
     FluencePass pass;
     struct Entry {
         gpu::ComputePipeline* pipeline;
@@ -103,7 +103,8 @@ void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeli
     gpu::bindCompute(ctx, cmd, pipeline,
                      {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
                       &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
-                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels},
+                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels, r.fluenceMatrixTexels, r.fluencePhiTexels,
+                      r.fluenceRhsTexels},
                      &push);
 }
 

@@ -53,6 +53,9 @@ struct FrameResources {
     VkBufferView positionTexels = VK_NULL_HANDLE; // weldedPositions as an rgba32f texel buffer (voxelize and light read through it)
     VkBufferView indexTexels = VK_NULL_HANDLE;    // weldedIndices as an r32ui texel buffer
     VkBufferView surfaceBitTexels = VK_NULL_HANDLE; // surfaceBits as an r32ui texel buffer (light reads through it)
+    VkBufferView fluenceMatrixTexels = VK_NULL_HANDLE; // fluenceMatrix as an rgba32f texel buffer (the fluence steps read through it)
+    VkBufferView fluencePhiTexels = VK_NULL_HANDLE;    // fluencePhi as an r32f texel buffer
+    VkBufferView fluenceRhsTexels = VK_NULL_HANDLE;    // fluenceRhs as an r32f texel buffer
     gpu::Buffer softStepMap;      // soft-min propagation only: s per voxel and channel (else a dummy)
     gpu::Buffer softminControl;   // soft-min propagation only: SoftminControl (host-visible)
     bool softmin = false;         // the radiance pass reads softStepMap instead of stepMap

@@ -55,11 +55,16 @@ Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
     r.costTexels = gpu::createTexelView(ctx, r.cost, VK_FORMAT_R32_SFLOAT, "stepCostTexels");
     r.flagTexels = gpu::createTexelView(ctx, r.flags, VK_FORMAT_R32_UINT, "voxelFlagTexels");
     r.radianceTexels = gpu::createTexelView(ctx, r.radiance, VK_FORMAT_R32_SFLOAT, "voxelRadianceTexels");
+    r.fluenceMatrixTexels = gpu::createTexelView(ctx, r.fluenceMatrix, VK_FORMAT_R32G32B32A32_SFLOAT, "fluenceMatrixTexels");
+    r.fluencePhiTexels = gpu::createTexelView(ctx, r.fluencePhi, VK_FORMAT_R32_SFLOAT, "fluencePhiTexels");
+    r.fluenceRhsTexels = gpu::createTexelView(ctx, r.fluenceRhs, VK_FORMAT_R32_SFLOAT, "fluenceRhsTexels");
     return {};
 }
 
 void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
-    for (VkBufferView* view : {&r.stepMapTexels, &r.costTexels, &r.flagTexels, &r.radianceTexels}) gpu::destroyTexelView(ctx, *view);
+    for (VkBufferView* view : {&r.stepMapTexels, &r.costTexels, &r.flagTexels, &r.radianceTexels, &r.fluenceMatrixTexels, &r.fluencePhiTexels,
+                               &r.fluenceRhsTexels})
+        gpu::destroyTexelView(ctx, *view);
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
