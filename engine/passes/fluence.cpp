@@ -72,7 +72,7 @@ FluenceLevels fluenceLevels(glm::ivec3 gridDims) {
 }
 
 shader::FluenceParams fluenceParams(const Material& objectMaterial, const PropagationSettings& settings, glm::ivec3 gridDims,
-                                    uint32_t channels, bool heterogeneous) {
+                                    uint32_t channels) {
     const reference::FluenceMedium m = reference::fluenceMedium(objectMaterial);
     shader::FluenceParams p{};
     p.reducedExtinction = glm::vec4(m.reducedExtinction, m.robinA);
@@ -80,7 +80,7 @@ shader::FluenceParams fluenceParams(const Material& objectMaterial, const Propag
     p.extinction = glm::vec4(m.extinction, settings.tolerance);
     const FluenceLevels L = fluenceLevels(gridDims);
     const uint64_t voxels = uint64_t(gridDims.x) * gridDims.y * gridDims.z;
-    p.levels = glm::ivec4(int(L.count), settings.maxCycles, int(groupsFor(voxels * channels)), heterogeneous ? 1 : 0);
+    p.levels = glm::ivec4(int(L.count), settings.maxCycles, int(groupsFor(voxels * channels)), 0);
     for (uint32_t l = 0; l < L.count; ++l) {
         p.levelDims[l] = glm::ivec4(L.dims[l], L.dims[l].x * L.dims[l].y * L.dims[l].z);
         p.levelFirst[l] = glm::uvec4(uint32_t(L.first[l]), 0, 0, 0);

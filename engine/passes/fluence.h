@@ -39,7 +39,7 @@ FluenceLevels fluenceLevels(glm::ivec3 gridDims);
 // The uniform block for a medium (the object's coefficients, reference::fluenceMedium's values) on
 // a grid.
 shader::FluenceParams fluenceParams(const Material& objectMaterial, const PropagationSettings& settings, glm::ivec3 gridDims,
-                                    uint32_t channels, bool heterogeneous);
+                                    uint32_t channels);
 
 // Buffer sizes, bytes.
 uint64_t fluenceSourceBytes(uint64_t voxels, uint32_t channels);

@@ -153,7 +153,7 @@ void Renderer::Impl::writeGridParams() {
     lightTypes = passes::lightTypesOf(lights, lightPairs());
     if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
     if (res.fluence) {
-        res.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.channels, res.heterogeneous);
+        res.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.channels);
         std::memcpy(res.fluenceParams.mapped, &res.fluenceHost, sizeof(res.fluenceHost));
     }
 }

@@ -60,7 +60,7 @@ struct FluenceParams {
     vec4 reducedExtinction; // xyz = sigma_t' = sigma_s (1 - g) + sigma_a; w = A, the Robin boundary's (1 + F_dr) / (1 - F_dr)
     vec4 absorption;        // xyz = sigma_a; w = T, the share of the light that enters the object
     vec4 extinction;        // xyz = sigma_s + sigma_a (the unscattered light's, for the self-shadow); w = tolerance (relative residual)
-    ivec4 levels;           // x = multigrid levels, y = hard cap on V-cycles, z = partial sums of the norm, w = 1 if the cost buffer holds densities
+    ivec4 levels;           // x = multigrid levels, y = hard cap on V-cycles, z = partial sums of the norm, w unused
     ivec4 levelDims[STEPMAP_FLUENCE_MAX_LEVELS]; // xyz = cells per axis, w = cells
     uvec4 levelFirst[STEPMAP_FLUENCE_MAX_LEVELS]; // x = the level's first cell in the all-levels arrays (times channels: first * channels), yzw unused
 };
