@@ -1,5 +1,5 @@
 #version 450
-// propagate, before the first round: one thread per 4x4x4 brick. Records which of the brick's
+// propagate, before the first propagation round: one thread per 4x4x4 brick. Records which of the brick's
 // voxels are solid, and puts every brick with a surface voxel (where the sources are) on work list
 // 0 for each channel. Bricks without solid voxels are never visited.
 #extension GL_GOOGLE_include_directive : require
@@ -48,7 +48,7 @@ void initBrick(uint brick) {
 
 void main() {
     if (gl_GlobalInvocationID.x < brickCount()) initBrick(gl_GlobalInvocationID.x);
-    // The last workgroup sizes the first round's dispatch.
+    // The last workgroup sizes the first propagation round's dispatch.
     memoryBarrierBuffer();
     barrier();
     if (gl_LocalInvocationIndex == 0u && atomicAdd(control.state.y, 1u) + 1u == gl_NumWorkGroups.x) {

@@ -1,4 +1,4 @@
-// GPU stage vs CPU reference (STYLE.md, tests in layers): every scene is rendered twice, once by
+// GPU stage vs CPU reference (the middle layer of tests): every scene is rendered twice, once by
 // the GPU passes and once with RenderOptions::cpuReference (engine/reference), and every grid
 // field and the per-vertex radiance are compared with the tolerances of reference.h:
 //   solid, surface         equal

@@ -1,4 +1,4 @@
-// The voxel grid: one voxel = one step-map cell (PAPER.md, Pipeline 1).
+// The voxel grid: one voxel = one step-map cell (the paper's Section 4, step 1).
 #pragma once
 
 #include <cmath>

@@ -145,7 +145,7 @@ void VulkanExecutor::beginPass(const graph::PassInfo& pass) {
     // All commands, not top of pipe: on lavapipe (Mesa 22.3) a top-of-pipe timestamp did not mark
     // the start of the pass's work. The radiance pass, then one dispatch, read about 0.03 ms
     // where it took 2.8 ms at N = 64 submitted alone, and that time was counted outside the
-    // passes (docs/benchmarks.md, eighteenth round).
+    // passes (docs/benchmarks.md: how the pass times are measured).
     if (timer_ && timer_->pool && pass.id.index < timer_->capacity)
         vkCmdWriteTimestamp2(cmd_, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timer_->pool, pass.id.index * 2);
 }

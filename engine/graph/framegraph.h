@@ -3,7 +3,8 @@
 // as readable errors; execute() derives every barrier from the declared usages and skips the passes
 // whose inputs did not change since they last ran. No Vulkan types: the backend maps a Usage to
 // stage, access and layout in one table and implements Executor. After skaarj1989/FrameGraph and
-// Granite's render graph (see STYLE.md), so it is unit-tested on the CPU with a mock executor.
+// Granite's render graph; without Vulkan types it is unit-tested on the CPU with a mock executor
+// (tests/graph_test.cpp).
 #pragma once
 
 #include "core/error.h"

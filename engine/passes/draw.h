@@ -96,7 +96,7 @@ VkRect2D unionOf(const VkRect2D& a, const VkRect2D& b);
 // origin because lavapipe clears in its rasterizer's threads, tile by tile, only a render area
 // that starts there (it then renders into a framebuffer of the area's size); any other area goes
 // through its generic clear, which made the draw of the scanned bunny slower, up to three times
-// for an object small on screen (docs/benchmarks.md, seventeenth round).
+// for an object small on screen (docs/benchmarks.md).
 VkRect2D chooseDrawArea(const VkRect2D& object, const VkRect2D& dirty);
 
 // The median over the mesh's triangles of their longest edge, in object units (welded rest

@@ -6,7 +6,7 @@
 // and the rasterizer shades 4x4 blocks of pixels for every triangle that touches them, so most of
 // its work for such small triangles is for pixels outside them. A copy of the mesh that strays
 // from its surface by at most a pixel on screen looks the same except along the silhouette and in
-// the highlights, by a few levels of 8-bit colour (docs/benchmarks.md, fifteenth round).
+// the highlights, by a few levels of 8-bit colour (docs/benchmarks.md).
 //
 // Each level is meshoptimizer's meshopt_simplify of the level before to about half its
 // triangles, over the welded vertices (so render vertices split along seams neither look like

@@ -1,5 +1,5 @@
-// voxelize: solid voxelization of the mesh on the GPU, every frame it changes (PAPER.md,
-// Pipeline 1). Ray parity along z (voxelize_columns.comp: the triangles that may cross a ray go
+// voxelize: solid voxelization of the mesh on the GPU, every frame it changes (the paper's
+// Section 4, step 1). Ray parity along z (voxelize_columns.comp: the triangles that may cross a ray go
 // on a list, then one thread per listed triangle flips the ray bits); for an open mesh
 // (FrameResources::robustVoxelization) also along x and y and a 2-of-3 vote
 // (voxelize_vote.comp); then solid/surface classification and, for heterogeneous media, the

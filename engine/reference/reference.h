@@ -100,7 +100,7 @@ float sampleDensity(const DensityField& field, glm::vec3 p);
 // channel c's with cost block c.
 void propagate(const PropagationSettings& settings, VoxelGrid& grid);
 
-// Soft-min propagation (issue 6, README "Where the paper had to be interpreted"): replaces the
+// Soft-min propagation (issue 6, docs/method.md, "Soft-min propagation"): replaces the
 // exact step map grid.w (from propagate) by its smooth minimum at temperature `temperature` (tau,
 // world-independent optical depth units), per channel. Every voxel v with w*(v) below the cutoff
 // depth gets s(v) = -tau ln(exp(-a(v)/tau) + sum_{u in F(v)} exp(-(s(u) + fl(cost(v) R)) / tau)),
@@ -119,7 +119,7 @@ glm::vec3 stepLengths(float voxelSize);
 // mapSources set), per channel the sum over the maps k of mapWeights[k] * that, in float, in order.
 void radiance(const PropagationSettings& settings, VoxelGrid& grid);
 
-// Per-vertex shading, eq. (6) in its normalised reading (PAPER.md): for a vertex x (grid frame),
+// Per-vertex shading, eq. (6) in its normalised reading (docs/method.md): for a vertex x (grid frame),
 // take the voxel containing it, ijk = floor((x - origin) * invVoxelSize) clamped into the grid,
 // where invVoxelSize = 1.0f / voxelSize. A(x) = the surface voxels in the 3x3x3 block around ijk;
 // if none, the 5x5x5 block; if still none, the vertex gets 0 and is counted in `unshaded`.

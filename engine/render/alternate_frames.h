@@ -8,7 +8,7 @@
 // threads wait for wake-ups). A second device (a second lavapipe context with its own threads)
 // rendering the next frame meanwhile fills that time: for the deforming bunny at 800x600 on this
 // project's 2-vCPU machine, about an eighth (N = 32) to a quarter (N = 64) more frames per second
-// over six runs, a third in some single runs (docs/benchmarks.md, sixteenth round). A real GPU
+// over six runs, a third in some single runs (docs/benchmarks.md). A real GPU
 // overlaps frames by itself, so there the renderers only cost memory.
 //
 // Each frame is exactly the frame its renderer would draw alone: nothing carries over from one

@@ -31,7 +31,7 @@ struct RenderOptions {
     int propagationSweepPairs = 0;
     // RGB materials: propagate the three colour channels as one vec3 step map per brick visit
     // (propagate_bricks_rgb.comp) instead of one work item per channel plane. Same result either
-    // way; off by default: on lavapipe it was not faster (README, docs/benchmarks.md) and its
+    // way; off by default: on lavapipe it was not faster (docs/benchmarks.md) and its
     // pipeline takes about twice as long to compile.
     bool propagateRgbTogether = false;
     // Draw with the fragment shader's general loop over any lights instead of one compiled for the
@@ -60,7 +60,7 @@ struct RenderOptions {
     // several times faster for the scanned meshes at N <= 64 but changes the image: eq. (2) weighs
     // every triangle touching a voxel by its whole area, so larger triangles average the light's
     // facing over more of the surface (the scanned bunny at N = 32 comes out about 5 % darker;
-    // docs/benchmarks.md, fourteenth round). Off by default for that reason.
+    // docs/benchmarks.md). Off by default for that reason.
     int litMesh = 0;
     // The triangles the draw rasterizes (passes/draw_levels.h): 0 (the default) the mesh's own; 1
     // a chain of simplified copies, drawing frame by frame the coarsest whose measured distance
@@ -68,13 +68,12 @@ struct RenderOptions {
     // whole mesh when the camera comes close enough); -1 that chain on a CPU device (lavapipe),
     // the mesh's own elsewhere. Deform and shade still move and shade every vertex. Making the
     // chain takes a few hundred milliseconds for the scanned meshes, once per renderer. The image
-    // differs along the silhouette and in the highlights by a few levels (docs/benchmarks.md,
-    // fifteenth round).
+    // differs along the silhouette and in the highlights by a few levels (docs/benchmarks.md).
     int drawMesh = 0;
     // GPU timestamps before and after every pass, for FrameStats::passes' gpuMs. They are not
     // free: lavapipe waits for all the work before each one. Timed frames of the deforming bunny
     // took 0.6 ms (N = 32) and 3.2 ms (N = 64) longer than the untimed frames run in turn with
-    // them (docs/benchmarks.md, twelfth round), so the bench and the viewer time only the frames
+    // them (docs/benchmarks.md), so the bench and the viewer time only the frames
     // whose pass times they use (Renderer::setPassTiming).
     bool timePasses = true;
 };
