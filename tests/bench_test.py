@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """End-to-end checks of stepmap-bench (the timing harness), run by CTest as `bench_cli`:
-- a small run writes JSON and CSV with one row per (model, N) and every field the README names
+- a small run writes JSON and CSV with one row per (model, N) and every field docs/benchmarks.md names
   (model, res, dims, fps, frame_ms, one <pass>_ms per pass, dijkstra_ms, ratio = propagate/dijkstra);
   the step map equals the CPU Dijkstra on that grid (w_max_rel_diff); progress lines go to stderr;
 - --deform makes the deform pass run (its column is filled) while static frames run only the readback;
