@@ -26,6 +26,7 @@ set(STEPMAP_SHADERS
   radiance.comp
   shade.comp
   shade_draw.comp
+  shade_fluence.comp
   draw.vert
   draw.frag
   draw_vertex_lit.vert

@@ -34,6 +34,10 @@ layout(binding = 16, r32ui) uniform readonly uimageBuffer flagTexels;   // the f
 layout(binding = 17, rgba32f) uniform readonly imageBuffer matrixTexels;
 layout(binding = 18, r32f) uniform readonly imageBuffer phiTexels;
 layout(binding = 19, r32f) uniform readonly imageBuffer rhsTexels;
+// The near-surface terms (fluence_shared.h): the light-depth volume, per light and voxel (written
+// at the solid voxels only), and after the lights' self-shadows in SurfaceShadow, STEPMAP_MAX_LIGHTS
+// planes on, each surface voxel's chord.
+layout(std430, binding = 20) buffer LightDepth { float lightDepth[]; };
 layout(push_constant) uniform Push { FluencePush push; };
 vec4 matrixAt(uint i) { return imageLoad(matrixTexels, int(i)); }
 float phiAt(uint i) { return imageLoad(phiTexels, int(i)).x; }

@@ -1,18 +1,27 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 // fluence, step 1: the light's power deposited in the solid voxels (reference/fluence.h:
-// fluenceSource). SHADOW (the first dispatch): one thread per (x, y) column and light marches from
-// each of the column's surface voxels towards the light (surfaceShadow). Then one thread per triangle: the triangle split into m x m sub-triangles, each
-// sub-triangle's centroid carrying its share of the power the lights bring through it (eq. 2's
-// s(t) max(0, -L.N) times T), dimmed by the object's own shadow (a march towards each light
-// through the solid voxels), and placed one reduced mean free path inside along the inward normal.
+// fluenceSource), in up to three dispatches by MODE:
+// - MODE_SHADOW: one thread per (x, y) column and light marches from each of the column's surface
+//   voxels towards the light (surfaceShadow) and, with the unscattered share on, along the light
+//   through the object (the chord, fluence_shared.h);
+// - MODE_DEPTH (single scattering on): one thread per voxel and light, the light-depth volume at
+//   the solid voxels (lightDepth, fluence_shared.h);
+// - MODE_SOURCE: one thread per triangle: the triangle split into m x m sub-triangles, each
+//   sub-triangle's centroid carrying its share of the power the lights bring through it (eq. 2's
+//   s(t) max(0, -L.N) times T), dimmed by the object's own shadow (a march towards each light
+//   through the solid voxels), less the share that crosses the object unscattered, and placed one
+//   reduced mean free path inside along the inward normal.
 // The sums are 64-bit fixed point, so they do not depend on the threads' order.
 #extension GL_EXT_shader_atomic_int64 : require
 #include "fluence_common.glsl"
 #include "geometry.h"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
-layout(constant_id = 2) const bool SHADOW = false;
+#define MODE_SOURCE 0
+#define MODE_SHADOW 1
+#define MODE_DEPTH 2
+layout(constant_id = 2) const int MODE = MODE_SOURCE;
 
 vec3 loadCorner(int k) { return imageLoad(positions, int(imageLoad(indices, k).x)).xyz; }
 
@@ -37,6 +46,58 @@ float shadowLength(vec3 p, vec3 toLight, float distance, float leastExtinction) 
         if (leastExtinction * len > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
     }
     return len;
+}
+
+// The chord from surface voxel v's centre along the way the light travels (fluence_shared.h).
+float chordLength(uint v, vec3 centre, vec3 travel, float leastExtinction) {
+    float h = grid.origin.w;
+    float len = densityAt(v) * h;
+    int gap = 0;
+    int maxSteps = grid.dims.x + grid.dims.y + grid.dims.z + 2;
+    for (int k = 0; k < maxSteps; ++k) {
+        ivec3 q = fluenceVoxelOf(fluenceMarchPoint(centre, travel, h, k), grid.origin.xyz, grid.steps.w);
+        if (!inGrid(q)) break;
+        uint i = voxelIndex(q, grid.dims.xyz);
+        if (!isSolid(i)) {
+            if (++gap == 2) break;
+            continue;
+        }
+        gap = 0;
+        len += densityAt(i) * h;
+        if (leastExtinction * len > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
+    }
+    return len;
+}
+
+// The light-depth volume at solid voxel v (fluence_shared.h).
+float lightDepthAt(uint v, vec3 centre, vec3 toLight, float distance, float leastExtinction) {
+    float h = grid.origin.w;
+    float len = 0.5 * densityAt(v) * h;
+    int maxSteps = grid.dims.x + grid.dims.y + grid.dims.z + 2;
+    for (int k = 0; k < maxSteps; ++k) {
+        if (h * float(k + 1) >= distance) break;
+        ivec3 q = fluenceVoxelOf(fluenceMarchPoint(centre, toLight, h, k), grid.origin.xyz, grid.steps.w);
+        if (!inGrid(q)) break;
+        uint i = voxelIndex(q, grid.dims.xyz);
+        if (!isSolid(i)) continue;
+        len += densityAt(i) * h;
+        if (leastExtinction * len > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
+    }
+    return len;
+}
+
+void depthVolume(float leastExtinction) {
+    uint voxels = uint(grid.dims.x * grid.dims.y * grid.dims.z);
+    uint item = gl_GlobalInvocationID.x;
+    if (item >= voxels * uint(lightList.count.x)) return;
+    uint v = item % voxels;
+    if (!isSolid(v)) return;
+    int l = int(item / voxels);
+    ivec3 p = ivec3(int(v) % grid.dims.x, (int(v) / grid.dims.x) % grid.dims.y, int(v) / (grid.dims.x * grid.dims.y));
+    vec3 centre = voxelCentre(p, grid);
+    float distance;
+    vec3 toLight = fluenceTowardLight(lightList.lights[l].place, centre, distance);
+    lightDepth[item] = lightDepthAt(v, centre, toLight, distance, leastExtinction);
 }
 
 // The shadow voxel of sample p (fluenceSource): the first surface voxel among the voxels of p,
@@ -66,7 +127,10 @@ void marchFromSurface(float leastExtinction) {
             vec3 centre = voxelCentre(ivec3(xy.x, xy.y, z), grid);
             float distance;
             vec3 toLight = fluenceTowardLight(lightList.lights[l].place, centre, distance);
-            surfaceShadow[uint(l) * voxels + column + slice * uint(z)] = shadowLength(centre, toLight, distance, leastExtinction);
+            uint v = column + slice * uint(z);
+            surfaceShadow[uint(l) * voxels + v] = shadowLength(centre, toLight, distance, leastExtinction);
+            if (params.terms.x != 0)
+                surfaceShadow[uint(STEPMAP_MAX_LIGHTS + l) * voxels + v] = chordLength(v, centre, -toLight, leastExtinction);
         }
     }
 }
@@ -101,8 +165,12 @@ int depositVoxel(vec3 p, vec3 unitNormal, int c) {
 void main() {
     vec3 extinction = params.extinction.xyz;
     float leastExtinction = CHANNELS == 1 ? extinction.x : min(extinction.x, min(extinction.y, extinction.z));
-    if (SHADOW) {
+    if (MODE == MODE_SHADOW) {
         marchFromSurface(leastExtinction);
+        return;
+    }
+    if (MODE == MODE_DEPTH) {
+        depthVolume(leastExtinction);
         return;
     }
     uint t = gl_GlobalInvocationID.x;
@@ -142,7 +210,11 @@ void main() {
                         vec3 toLight = fluenceTowardLight(lightList.lights[l].place, p, distance);
                         len = shadowLength(p, toLight, distance, leastExtinction);
                     }
-                    power += facing[l] * exp(-extinction * len);
+                    vec3 share = exp(-extinction * len);
+                    // The unscattered share crosses the object without feeding the diffusion.
+                    if (params.terms.x != 0 && sv >= 0)
+                        share *= vec3(1.0) - exp(-extinction * surfaceShadow[uint(STEPMAP_MAX_LIGHTS + l) * voxels + uint(sv)]);
+                    power += facing[l] * share;
                 }
                 power *= share;
                 for (int ch = 0; ch < CHANNELS; ++ch) {

@@ -1,7 +1,8 @@
 // The fluence method on the GPU (passes/fluence.h) against its CPU reference (reference/fluence.h,
 // solved with Eigen): the deposited light power, the fluence, the surface voxels' exitance and the
 // shaded vertices, on the shapes and media the step-map tests use (grey and RGB, homogeneous and
-// heterogeneous, one light and several); and the solve's convergence and warm start.
+// heterogeneous, one light and several), the light-depth volume and the near-surface terms of the
+// shaded vertices; and the solve's convergence and warm start.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -112,10 +113,20 @@ TEST_P(GpuFluence, MatchesTheEigenReference) {
     EXPECT_LT(phiError, 1e-3);
     EXPECT_LT(exitanceError, 1e-3);
     for (float phi : gg->fluence) ASSERT_GE(phi, -1e-6f * float(total));
+    // The light-depth volume (single scattering is on by default): the same marches in float.
+    ASSERT_FALSE(cg->fluenceLightDepth.empty());
+    ASSERT_EQ(gg->fluenceLightDepth.size(), cg->fluenceLightDepth.size());
+    const double depthError = worstRelativeToPeak(asDouble(gg->fluenceLightDepth), asDouble(cg->fluenceLightDepth));
+    std::printf("  light-depth volume within %.2e of the peak\n", depthError);
+    EXPECT_LT(depthError, 1e-5);
+    // The shaded vertices with the near-surface terms (all on by default): the gather, the
+    // directional exit and the marched single scattering.
     auto gv = gpu.readVertexRadiance();
     auto cv = cpu.readVertexRadiance();
     ASSERT_TRUE(gv && cv);
-    EXPECT_LT(worstRelativeToPeak(asDouble(*gv), asDouble(*cv)), 1e-3);
+    const double vertexError = worstRelativeToPeak(asDouble(*gv), asDouble(*cv));
+    std::printf("  shaded vertices within %.2e of the peak\n", vertexError);
+    EXPECT_LT(vertexError, 1e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, GpuFluence,

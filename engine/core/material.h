@@ -134,6 +134,12 @@ struct PropagationSettings {
     int clusters = 4;         // multi with one light: source clusters, 1 to kMaxSourceClusters (1 is the paper's map)
     float tolerance = 1e-3f;  // fluence: the solve stops at this relative residual |b - A phi| / |b|
     int maxCycles = 40;       // fluence: hard cap on multigrid V-cycles per frame
+    // fluence: the near-surface terms (shaders/shared/fluence_shared.h), each on by default.
+    bool unscattered = true;      // the light that crosses a part unscattered does not feed the diffusion
+    bool singleScattering = true; // single scattering marched along the view ray below each vertex
+    bool directionalExit = true;  // the diffusion's exitance leaves as (2 + 3 cos_o) / 4, not evenly
+    // fluence with single scattering or the directional exit: the vertices' radiance depends on the camera.
+    bool viewDependent() const { return fluence() && (singleScattering || directionalExit); }
     bool fluence() const { return method == PropagationMethod::Fluence; }
     bool softmin() const { return method == PropagationMethod::Softmin && temperature > 0.0f; }
     bool multi() const { return method == PropagationMethod::Multi; }

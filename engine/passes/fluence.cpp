@@ -16,16 +16,20 @@ uint32_t groupsFor(uint64_t threads) { return uint32_t((threads + STEPMAP_WG_LIN
 Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channels, bool heterogeneous) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
                TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
-    const std::vector<VkDescriptorType> bindings{UB, UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, TB, TB, UB, TB, SB, TB, TB, TB, TB};
+    const std::vector<VkDescriptorType> bindings{UB, UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, TB, TB, UB, TB, SB, TB, TB, TB, TB, SB};
+    // shade_fluence.comp's own: welded positions, vertex radiance, draw normals, normal refs, counters, radiance texels.
+    std::vector<VkDescriptorType> shadeBindings = bindings;
+    shadeBindings.insert(shadeBindings.end(), {SB, SB, SB, SB, SB, TB});
     FluencePass pass;
     struct Entry {
         gpu::ComputePipeline* pipeline;
         const char* shader;
         uint32_t workgroup;
-        bool flag; // fluence_exitance's SURFACE_ONLY, fluence_source's SHADOW
+        bool flag; // fluence_exitance's SURFACE_ONLY
     };
     const Entry entries[] = {
         {&pass.shadow, "fluence_source.comp", STEPMAP_WG_LINEAR, true},
+        {&pass.depth, "fluence_source.comp", STEPMAP_WG_LINEAR, true},
         {&pass.source, "fluence_source.comp", STEPMAP_WG_LINEAR, false},
         {&pass.operatorRows, "fluence_operator.comp", STEPMAP_WG_LINEAR, true},
         {&pass.coarsen, "fluence_coarsen.comp", STEPMAP_WG_LINEAR, true},
@@ -36,12 +40,17 @@ Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channe
         {&pass.check, "fluence_check.comp", STEPMAP_FLUENCE_WG_CHECK, true},
         {&pass.exitance, "fluence_exitance.comp", STEPMAP_WG_LINEAR, true},
         {&pass.exitanceWhole, "fluence_exitance.comp", STEPMAP_WG_LINEAR, false},
+        {&pass.shade, "shade_fluence.comp", STEPMAP_WG_LINEAR, true},
     };
     for (const Entry& e : entries) {
         std::vector<uint32_t> constants{/* CHANNELS = */ channels, /* HETEROGENEOUS = */ heterogeneous};
         if (e.pipeline == &pass.exitance || e.pipeline == &pass.exitanceWhole) constants.push_back(/* SURFACE_ONLY = */ e.flag);
-        if (e.pipeline == &pass.shadow || e.pipeline == &pass.source) constants.push_back(/* SHADOW = */ e.flag);
-        auto p = gpu::createComputePipeline(ctx, {e.shader, bindings, sizeof(shader::FluencePush), {e.workgroup, 1, 1}, constants});
+        // fluence_source.comp's MODE: 0 the source, 1 the surface voxels' marches, 2 the light-depth volume.
+        if (e.pipeline == &pass.source) constants.push_back(0);
+        if (e.pipeline == &pass.shadow) constants.push_back(1);
+        if (e.pipeline == &pass.depth) constants.push_back(2);
+        auto p = gpu::createComputePipeline(ctx, {e.shader, e.pipeline == &pass.shade ? shadeBindings : bindings, sizeof(shader::FluencePush),
+                                                  {e.workgroup, 1, 1}, constants});
         if (!p) {
             destroyFluencePass(ctx, pass);
             return p.error();
@@ -52,8 +61,8 @@ Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channe
 }
 
 void destroyFluencePass(const gpu::Context& ctx, FluencePass& p) {
-    for (gpu::ComputePipeline* q : {&p.shadow, &p.source, &p.operatorRows, &p.coarsen, &p.smooth, &p.restrictResidual, &p.prolong, &p.norm,
-                                    &p.check, &p.exitance, &p.exitanceWhole})
+    for (gpu::ComputePipeline* q : {&p.shadow, &p.depth, &p.source, &p.operatorRows, &p.coarsen, &p.smooth, &p.restrictResidual, &p.prolong,
+                                    &p.norm, &p.check, &p.exitance, &p.exitanceWhole, &p.shade})
         gpu::destroyComputePipeline(ctx, *q);
 }
 
@@ -81,6 +90,8 @@ shader::FluenceParams fluenceParams(const Material& objectMaterial, const Propag
     const FluenceLevels L = fluenceLevels(gridDims);
     const uint64_t voxels = uint64_t(gridDims.x) * gridDims.y * gridDims.z;
     p.levels = glm::ivec4(int(L.count), settings.maxCycles, int(groupsFor(voxels * channels)), 0);
+    p.terms = glm::ivec4(settings.unscattered ? 1 : 0, settings.singleScattering ? 1 : 0, settings.directionalExit ? 1 : 0, 0);
+    p.phase = glm::vec4(m.phaseG, 0.0f, 0.0f, 0.0f);
     for (uint32_t l = 0; l < L.count; ++l) {
         p.levelDims[l] = glm::ivec4(L.dims[l], L.dims[l].x * L.dims[l].y * L.dims[l].z);
         p.levelFirst[l] = glm::uvec4(uint32_t(L.first[l]), 0, 0, 0);
@@ -92,19 +103,31 @@ uint64_t fluenceSourceBytes(uint64_t voxels, uint32_t channels) { return voxels 
 uint64_t fluenceCellBytes(glm::ivec3 gridDims, uint32_t channels, uint32_t bytesPerCell) {
     return fluenceLevels(gridDims).totalCells * channels * bytesPerCell;
 }
-uint64_t fluenceShadowBytes(uint64_t voxels) { return voxels * STEPMAP_MAX_LIGHTS * 4; }
+uint64_t fluenceShadowBytes(uint64_t voxels) { return voxels * STEPMAP_MAX_LIGHTS * 4 * 2; }
+uint64_t fluenceLightDepthBytes(uint64_t voxels) { return voxels * STEPMAP_MAX_LIGHTS * 4; }
+
+std::vector<uint32_t> weldedNormalRefs(const std::vector<uint32_t>& weldIndex, size_t weldedCount) {
+    std::vector<uint32_t> refs(weldedCount + 1 + weldIndex.size(), 0);
+    for (uint32_t w : weldIndex)
+        if (w < weldedCount) ++refs[w + 1];
+    for (size_t w = 0; w < weldedCount; ++w) refs[w + 1] += refs[w];
+    std::vector<uint32_t> next(refs.begin(), refs.begin() + std::ptrdiff_t(weldedCount));
+    for (size_t r = 0; r < weldIndex.size(); ++r)
+        if (weldIndex[r] < weldedCount) refs[weldedCount + 1 + next[weldIndex[r]]++] = uint32_t(r);
+    return refs;
+}
 uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels) { return uint64_t(groupsFor(voxels * channels)) * 8; }
 
 namespace {
 
 void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r,
           uint32_t level = 0, uint32_t colour = 0, uint32_t afterCycle = 0) {
-    const shader::FluencePush push{{level, colour, afterCycle, 0}};
+    const shader::FluencePush push{{level, colour, afterCycle, 0}, glm::vec4(0.0f)};
     gpu::bindCompute(ctx, cmd, pipeline,
                      {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
                       &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
                       &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels, r.fluenceMatrixTexels, r.fluencePhiTexels,
-                      r.fluenceRhsTexels},
+                      r.fluenceRhsTexels, &r.fluenceLightDepth},
                      &push);
 }
 
@@ -182,6 +205,10 @@ void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePa
         gpu::transferToComputeBarrier(ctx, cmd);
         bind(ctx, cmd, p.shadow, r);
         gpu::dispatchThreads(cmd, p.shadow, {uint32_t(r.grid.dims.x * r.grid.dims.y) * uint32_t(lightCount), 1, 1});
+        if (r.fluenceHost.terms.y != 0) { // the light-depth volume, for shade's single scattering
+            bind(ctx, cmd, p.depth, r);
+            gpu::dispatchThreads(cmd, p.depth, {uint32_t(voxels) * uint32_t(lightCount), 1, 1});
+        }
         gpu::computeToComputeBarrier(ctx, cmd);
         bind(ctx, cmd, p.source, r);
         gpu::dispatchThreads(cmd, p.source, {r.triangleCount, 1, 1});
@@ -205,6 +232,20 @@ void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePa
     gpu::transferToComputeBarrier(ctx, cmd);
     bind(ctx, cmd, p.exitance, r);
     gpu::dispatchThreads(cmd, p.exitance, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
+}
+
+void recordFluenceShade(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, glm::vec3 eye) {
+    vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    gpu::transferToComputeBarrier(ctx, cmd);
+    const shader::FluencePush push{{0, 0, 0, 0}, glm::vec4(eye, 1.0f)};
+    gpu::bindCompute(ctx, cmd, p.shade,
+                     {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
+                      &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
+                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels, r.fluenceMatrixTexels, r.fluencePhiTexels,
+                      r.fluenceRhsTexels, &r.fluenceLightDepth, &r.weldedPositions, &r.vertexRadiance, &r.drawNormals,
+                      &r.weldedNormalRefs, &r.shadeCounters, r.radianceTexels},
+                     &push);
+    gpu::dispatchThreads(cmd, p.shade, {r.weldedVertexCount, 1, 1});
 }
 
 void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {

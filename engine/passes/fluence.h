@@ -7,9 +7,14 @@
 // test that empties every later dispatch once the relative residual reaches the tolerance or the
 // cycles reach the hard cap; last, the surface voxels' exitance into the radiance grid that shade
 // reads. A continuation (restart false) records more cycles without rebuilding the system.
+// With single scattering on, also the light-depth volume (fluence_source.comp's MODE_DEPTH), which
+// shade_fluence.comp reads (recordFluenceShade) with the directional exit.
 // Reads: gridParams, fluenceParams, lightList, welded mesh, flags, surfaceBits, cost.
-// Writes: fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials, radiance.
+// Writes: fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials,
+// fluenceShadow, fluenceLightDepth, radiance.
 #pragma once
+
+#include <vector>
 
 #include "core/error.h"
 #include "core/material.h"
@@ -20,7 +25,8 @@
 namespace stepmap::passes {
 
 struct FluencePass {
-    gpu::ComputePipeline shadow, source, operatorRows, coarsen, smooth, restrictResidual, prolong, norm, check, exitance, exitanceWhole;
+    gpu::ComputePipeline shadow, depth, source, operatorRows, coarsen, smooth, restrictResidual, prolong, norm, check, exitance,
+        exitanceWhole, shade;
 };
 
 Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channels, bool heterogeneous);
@@ -44,7 +50,10 @@ shader::FluenceParams fluenceParams(const Material& objectMaterial, const Propag
 // Buffer sizes, bytes.
 uint64_t fluenceSourceBytes(uint64_t voxels, uint32_t channels);
 uint64_t fluenceCellBytes(glm::ivec3 gridDims, uint32_t channels, uint32_t bytesPerCell);
-uint64_t fluenceShadowBytes(uint64_t voxels);
+uint64_t fluenceShadowBytes(uint64_t voxels);     // the self-shadows and the chords
+uint64_t fluenceLightDepthBytes(uint64_t voxels);
+// shade_fluence.comp's normalRefs: per welded vertex the render vertices whose normals it sums.
+std::vector<uint32_t> weldedNormalRefs(const std::vector<uint32_t>& weldIndex, size_t weldedCount);
 uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels);
 
 // Record the solve: with `restart` the source, the system and a first convergence test, then
@@ -52,6 +61,10 @@ uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels);
 // new (its content undefined): start it at 0 instead of last frame's.
 void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r,
                    uint32_t cycles, bool restart, bool clearFluence, int lightCount);
+
+// shade with the near-surface terms (shade_fluence.comp) into vertexRadiance; `eye` the camera in
+// the object's frame. (recordShadeToDraw then copies it to the draw's vertices.)
+void recordFluenceShade(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r, glm::vec3 eye);
 
 // The exitance at every voxel (sign bit set off the surface), for Renderer::readGrid.
 void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r);

@@ -76,7 +76,9 @@ struct FrameResources {
     gpu::Buffer fluenceRhs;       // float per cell of every level and channel
     gpu::Buffer fluenceControl;   // FluenceControl (host-visible)
     gpu::Buffer fluencePartials;  // vec2 per workgroup of the norm
-    gpu::Buffer fluenceShadow;    // float per light (up to STEPMAP_MAX_LIGHTS) and voxel: a surface voxel's self-shadow march
+    gpu::Buffer fluenceShadow;    // float per light (up to STEPMAP_MAX_LIGHTS) and voxel: a surface voxel's self-shadow march, then as many chords
+    gpu::Buffer fluenceLightDepth; // float per light (up to STEPMAP_MAX_LIGHTS) and voxel: the light-depth volume (single scattering)
+    gpu::Buffer weldedNormalRefs; // per welded vertex its render vertices (shade_fluence.comp's normalRefs)
     gpu::Buffer vertexRadiance;   // vec4 per welded vertex
     gpu::Buffer voxelCounters;    // GridCounters: x = solid, y = surface (voxelize)
     gpu::Buffer sourceCounters;   // GridCounters: z = sources (light)

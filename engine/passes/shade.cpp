@@ -28,6 +28,10 @@ void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& 
     gpu::bindCompute(ctx, cmd, p.pipeline,
                      {&r.gridParams, &r.weldedPositions, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
     gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
+    recordShadeToDraw(ctx, cmd, p, r);
+}
+
+void recordShadeToDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
     if (r.drawVerticesAreWelded) return; // the draw reads vertexRadiance itself
     gpu::computeToComputeBarrier(ctx, cmd);
     const shader::ShadeDrawPush push{{r.drawVertexCount, 0, 0, 0}};

@@ -22,5 +22,8 @@ struct ShadePass {
 Expected<ShadePass> createShadePass(const gpu::Context& ctx, bool rgb);
 void destroyShadePass(const gpu::Context& ctx, ShadePass& pass);
 void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& pass, const FrameResources& r);
+// The copy of vertexRadiance to the draw's vertices alone (after another shade, such as the fluence
+// method's recordFluenceShade, wrote vertexRadiance).
+void recordShadeToDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& pass, const FrameResources& r);
 
 } // namespace stepmap::passes

@@ -80,6 +80,13 @@ FluenceMedium fluenceMedium(const Material& material) {
     m.extinction = material.sigmaS + material.sigmaA;
     m.robinA = shader::fluenceRobinA(material.ior);
     m.transmittance = material.transmittance;
+    m.phaseG = material.g;
+    return m;
+}
+
+FluenceMedium fluenceMedium(const Material& material, const PropagationSettings& settings) {
+    FluenceMedium m = fluenceMedium(material);
+    m.unscattered = settings.unscattered;
     return m;
 }
 
@@ -107,6 +114,7 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
     checkDensity(density, grid);
     out.source.assign(size_t(channels) * count, 0.0);
     out.lostPower = 0.0;
+    out.unscatteredPower = 0.0;
 
     const float h = spec.voxelSize;
     const float invH = 1.0f / h;
@@ -148,14 +156,42 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
     };
 
     if (grid.surface.size() != count) throw std::invalid_argument("fluenceSource: grid.surface must hold every voxel's flag");
-    // The march from every surface voxel's centre, per light: the shadow of the samples near it.
+    // The chord from surface voxel v's centre along the way the light travels (fluence_shared.h).
+    auto chordLength = [&](size_t v0, glm::vec3 centre, glm::vec3 travel) {
+        float len = density[v0] * h;
+        int gap = 0;
+        for (int k = 0; k < maxSteps; ++k) {
+            glm::ivec3 ijk;
+            if (!voxelIn(shader::fluenceMarchPoint(centre, travel, h, k), spec, invH, ijk)) break;
+            const size_t v = spec.index(ijk.x, ijk.y, ijk.z);
+            if (!grid.solid[v]) {
+                if (++gap == 2) break;
+                continue;
+            }
+            gap = 0;
+            len += density[v] * h;
+            if (double(extinctionMin * len) > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
+        }
+        return len;
+    };
+
+    // The march from every surface voxel's centre, per light: the shadow of the samples near it,
+    // and its chord.
     std::vector<float> surfaceShadow(size_t(lightCount) * count, 0.0f);
+    std::vector<float> surfaceChord(medium.unscattered ? size_t(lightCount) * count : 0, 0.0f);
     for (int z = 0; z < spec.dims.z; ++z)
         for (int y = 0; y < spec.dims.y; ++y)
             for (int x = 0; x < spec.dims.x; ++x) {
                 const size_t v = spec.index(x, y, z);
                 if (!grid.surface[v]) continue;
-                for (int l = 0; l < lightCount; ++l) surfaceShadow[size_t(l) * count + v] = shadowLength(spec.center(x, y, z), lights.lights[l]);
+                for (int l = 0; l < lightCount; ++l) {
+                    const glm::vec3 centre = spec.center(x, y, z);
+                    surfaceShadow[size_t(l) * count + v] = shadowLength(centre, lights.lights[l]);
+                    if (!medium.unscattered) continue;
+                    float distance = 0.0f;
+                    const glm::vec3 toLight = shader::fluenceTowardLight(lights.lights[l].place, centre, distance);
+                    surfaceChord[size_t(l) * count + v] = chordLength(v, centre, -toLight);
+                }
             }
     // A sample's shadow voxel: the first surface voxel among fluenceShadowPoint's three candidates.
     auto shadowVoxel = [&](glm::vec3 p, glm::vec3 unitNormal, size_t& found) {
@@ -173,6 +209,7 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
 
     float facing[STEPMAP_MAX_LIGHTS] = {};
     float shadow[STEPMAP_MAX_LIGHTS] = {};
+    float chord[STEPMAP_MAX_LIGHTS] = {};
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         const glm::vec3 a = positions[indices[t]], b = positions[indices[t + 1]],
                         c = positions[indices[t + 2]];
@@ -194,17 +231,23 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
                 shadow[l] = !(facing[l] > 0.0f) ? 0.0f
                             : nearSurface       ? surfaceShadow[size_t(l) * count + sv]
                                                 : shadowLength(p, lights.lights[l]);
+            for (int l = 0; l < lightCount; ++l)
+                chord[l] = medium.unscattered && nearSurface && facing[l] > 0.0f ? surfaceChord[size_t(l) * count + sv] : -1.0f;
             size_t pv = 0;
             const bool pSolid = solidIndex(p, pv);
             const float dp = pSolid ? density[pv] : 1.0f;
             for (int ch = 0; ch < channels; ++ch) {
-                double power = 0.0;
+                double power = 0.0, crossing = 0.0;
                 for (int l = 0; l < lightCount; ++l) {
                     if (!(facing[l] > 0.0f)) continue;
                     const float attenuation = std::exp(-medium.extinction[ch] * shadow[l]);
-                    power += double(facing[l]) / 2.0 * double(attenuation);
+                    float share = attenuation;
+                    if (chord[l] >= 0.0f) share = attenuation * (1.0f - std::exp(-medium.extinction[ch] * chord[l]));
+                    power += double(facing[l]) / 2.0 * double(share);
+                    crossing += double(facing[l]) / 2.0 * (double(attenuation) - double(share));
                 }
                 power *= perSample;
+                out.unscatteredPower += crossing * perSample;
                 if (!(power > 0.0)) continue;
 
                 const float depth = 1.0f / (medium.reducedExtinction[ch] * dp);
@@ -367,8 +410,17 @@ FluenceBalance fluenceBalance(const FluenceMedium& medium, const std::vector<flo
 
 FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                     const shader::LightList& lights, const Material& material, VoxelGrid& grid) {
+    PropagationSettings diffusionAlone;
+    diffusionAlone.method = PropagationMethod::Fluence;
+    diffusionAlone.unscattered = diffusionAlone.singleScattering = diffusionAlone.directionalExit = false;
+    return fluence(positions, indices, lights, material, diffusionAlone, grid);
+}
+
+FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+                    const shader::LightList& lights, const Material& material, const PropagationSettings& settings,
+                    VoxelGrid& grid) {
     const int channels = channelCount(grid);
-    const FluenceMedium medium = fluenceMedium(material);
+    const FluenceMedium medium = fluenceMedium(material, settings);
     const std::vector<float> density = fluenceDensity(material, grid);
     FluenceGrid f;
     fluenceSource(positions, indices, lights, medium, density, grid, f);
@@ -385,7 +437,132 @@ FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<u
             const size_t at = size_t(c) * count + v;
             grid.radiance[at] = shader::fluenceExitance(float(f.phi[at]), h, k.diffusion, medium.robinA);
         }
+    if (settings.singleScattering) f.lightDepth = fluenceLightDepth(lights, medium, density, grid);
     return f;
+}
+
+std::vector<float> fluenceLightDepth(const shader::LightList& lights, const FluenceMedium& medium, const std::vector<float>& density,
+                                     const VoxelGrid& grid) {
+    const GridSpec& spec = grid.spec;
+    const size_t count = spec.voxelCount();
+    const int channels = channelCount(grid);
+    checkDensity(density, grid);
+    const float h = spec.voxelSize;
+    const float invH = 1.0f / h;
+    const int lightCount = std::clamp(lights.count.x, 0, STEPMAP_MAX_LIGHTS);
+    float extinctionMin = medium.extinction[0];
+    for (int c = 1; c < channels; ++c) extinctionMin = std::min(extinctionMin, medium.extinction[c]);
+    const int maxSteps = spec.dims.x + spec.dims.y + spec.dims.z + 2;
+    std::vector<float> depth(size_t(lightCount) * count, 0.0f);
+    for (int l = 0; l < lightCount; ++l)
+        for (int z = 0; z < spec.dims.z; ++z)
+            for (int y = 0; y < spec.dims.y; ++y)
+                for (int x = 0; x < spec.dims.x; ++x) {
+                    const size_t v0 = spec.index(x, y, z);
+                    if (!grid.solid[v0]) continue;
+                    const glm::vec3 centre = spec.center(x, y, z);
+                    float distance = 0.0f;
+                    const glm::vec3 toLight = shader::fluenceTowardLight(lights.lights[l].place, centre, distance);
+                    float len = 0.5f * density[v0] * h;
+                    for (int k = 0; k < maxSteps; ++k) {
+                        if (h * float(k + 1) >= distance) break;
+                        glm::ivec3 ijk;
+                        if (!voxelIn(shader::fluenceMarchPoint(centre, toLight, h, k), spec, invH, ijk)) break;
+                        const size_t v = spec.index(ijk.x, ijk.y, ijk.z);
+                        if (!grid.solid[v]) continue;
+                        len += density[v] * h;
+                        if (double(extinctionMin * len) > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
+                    }
+                    depth[size_t(l) * count + v0] = len;
+                }
+    return depth;
+}
+
+std::vector<glm::vec3> weldedNormalSums(const std::vector<uint32_t>& weldIndex, size_t weldedCount,
+                                        const std::vector<glm::vec3>& renderNormals) {
+    std::vector<glm::vec3> sums(weldedCount, glm::vec3(0.0f));
+    for (size_t r = 0; r < weldIndex.size() && r < renderNormals.size(); ++r)
+        if (weldIndex[r] < weldedCount) sums[weldIndex[r]] += renderNormals[r];
+    return sums;
+}
+
+std::vector<float> fluenceShade(const std::vector<glm::vec3>& vertices, const std::vector<glm::vec3>& normals, glm::vec3 eye,
+                                const shader::LightList& lights, const FluenceMedium& medium, const PropagationSettings& settings,
+                                const std::vector<float>& density, const VoxelGrid& grid, const std::vector<float>& lightDepth,
+                                uint32_t* unshaded) {
+    const int channels = channelCount(grid);
+    checkDensity(density, grid);
+    if (normals.size() != vertices.size()) throw std::invalid_argument("fluenceShade: one normal per vertex");
+    const GridSpec& spec = grid.spec;
+    const size_t count = spec.voxelCount();
+    const int lightCount = std::clamp(lights.count.x, 0, STEPMAP_MAX_LIGHTS);
+    if (settings.singleScattering && lightDepth.size() < size_t(lightCount) * count)
+        throw std::invalid_argument("fluenceShade: the light-depth volume has fewer entries than lights * voxels");
+    const float h = spec.voxelSize;
+    const float invH = 1.0f / h;
+    std::vector<uint8_t> shadedMask;
+    std::vector<float> out = shade(vertices, grid, unshaded, &shadedMask);
+    // Light l's depth at y: trilinear over the solid voxels among the 8 centres around y.
+    auto depthAt = [&](int l, glm::vec3 y, float& result) {
+        const glm::vec3 f = (y - spec.origin) * invH - 0.5f;
+        const glm::ivec3 base(int(std::floor(f.x)), int(std::floor(f.y)), int(std::floor(f.z)));
+        const glm::vec3 t = f - glm::vec3(base);
+        float sum = 0.0f, weight = 0.0f;
+        for (int corner = 0; corner < 8; ++corner) {
+            const glm::ivec3 o(corner & 1, (corner >> 1) & 1, corner >> 2);
+            const glm::ivec3 q = base + o;
+            if (!solidAt(grid, q.x, q.y, q.z)) continue;
+            const float w = (o.x ? t.x : 1.0f - t.x) * (o.y ? t.y : 1.0f - t.y) * (o.z ? t.z : 1.0f - t.z);
+            sum += w * lightDepth[size_t(l) * count + spec.index(q.x, q.y, q.z)];
+            weight += w;
+        }
+        result = weight > 0.0f ? sum / weight : 0.0f;
+        return weight > 0.0f;
+    };
+    auto solidPoint = [&](glm::vec3 q, size_t& v) {
+        glm::ivec3 ijk;
+        if (!voxelIn(q, spec, invH, ijk)) return false;
+        v = spec.index(ijk.x, ijk.y, ijk.z);
+        return grid.solid[v] != 0;
+    };
+    for (size_t i = 0; i < vertices.size(); ++i) {
+        if (!shadedMask[i]) continue; // unshaded: 0, as on the GPU
+        float* L = &out[i * size_t(channels)];
+        const glm::vec3 x = vertices[i];
+        const glm::vec3 toEye = glm::normalize(eye - x);
+        const float nLength = glm::length(normals[i]);
+        const float cosO = nLength > 0.0f ? glm::dot(normals[i] / nLength, toEye) : 1.0f;
+        if (settings.directionalExit)
+            for (int c = 0; c < channels; ++c) L[c] *= shader::fluenceExitFactor(cosO);
+        if (!settings.singleScattering || !(cosO > 0.0f)) continue;
+        size_t home = 0;
+        const float dx = solidPoint(x, home) ? density[home] : 1.0f;
+        float single[3] = {0.0f, 0.0f, 0.0f};
+        for (int l = 0; l < lightCount; ++l) {
+            glm::vec3 travel;
+            const float weight = shader::fluenceLightWeight(lights.lights[l], x, travel);
+            if (!(weight > 0.0f)) continue;
+            const float phase = shader::fluencePhase(medium.phaseG, glm::dot(travel, toEye));
+            for (int c = 0; c < channels; ++c) {
+                const float sigmaT = medium.extinction[c] * dx;
+                float sum = 0.0f;
+                for (int k = 0; k < STEPMAP_FLUENCE_SINGLE_SAMPLES; ++k) {
+                    const float s = shader::fluenceSingleDistance(k, sigmaT);
+                    const glm::vec3 y = x - toEye * s;
+                    size_t v = 0;
+                    if (!solidPoint(y, v) && s * cosO >= h) break;
+                    float depth = 0.0f;
+                    if (depthAt(l, y, depth)) sum += std::exp(-medium.extinction[c] * depth);
+                }
+                single[c] += weight * phase * sum / float(STEPMAP_FLUENCE_SINGLE_SAMPLES);
+            }
+        }
+        for (int c = 0; c < channels; ++c) {
+            const float albedo = (medium.extinction[c] - medium.absorption[c]) / medium.extinction[c];
+            L[c] += single[c] * albedo * medium.transmittance;
+        }
+    }
+    return out;
 }
 
 } // namespace stepmap::reference

@@ -18,7 +18,9 @@ namespace stepmap::reference {
 struct FluenceGrid {
     std::vector<double> source; // P_i: light power deposited in voxel i per unit irradiance (0 where not solid)
     std::vector<double> phi;    // the fluence rate solving the system (0 where not solid)
+    std::vector<float> lightDepth; // fluenceLightDepth, when single scattering is on (else empty)
     double lostPower = 0.0;     // power of samples no solid voxel near them could take (all channels)
+    double unscatteredPower = 0.0; // power of the lit samples that crosses the object unscattered (all channels; FluenceMedium::unscattered)
 };
 
 // The medium's coefficients at density 1 in the form the system takes them.
@@ -28,8 +30,13 @@ struct FluenceMedium {
     glm::vec3 extinction{0.0f};        // sigma_s + sigma_a
     float robinA = 1.0f;               // fluenceRobinA(material.ior)
     float transmittance = 1.0f;        // T
+    float phaseG = 0.0f;               // g, for the single-scattering phase function
+    bool unscattered = false;          // the source leaves out the share that crosses the object unscattered
 };
+// The diffusion alone (unscattered false).
 FluenceMedium fluenceMedium(const Material& material);
+// With the near-surface terms `settings` asks for (unscattered = settings.unscattered).
+FluenceMedium fluenceMedium(const Material& material, const PropagationSettings& settings);
 
 // Density multiplier per voxel: 1 for a homogeneous material, else grid.cost (channel 0) divided by
 // the paper calibration's cost at density 1, (sigma_s + sigma_a) / (4 pi) (grid.cost must have been
@@ -55,6 +62,9 @@ std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& gri
 // triangle's unit normal, d_p the density of p's voxel if solid, else 1), else the solid voxel of
 // the 3x3x3 block around p's voxel whose centre is nearest p (loop z, y, x from -1 to 1; the first of
 // equal distances), else it is lost (lostPower).
+// With medium.unscattered, light l's term is also multiplied by 1 - exp(-extinction_c * chord_l) of
+// the sample's shadow voxel (fluence_shared.h; a sample with no shadow voxel keeps its power), and
+// what that takes off is added to out.unscatteredPower.
 void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                    const shader::LightList& lights, const FluenceMedium& medium, const std::vector<float>& density,
                    const VoxelGrid& grid, FluenceGrid& out);
@@ -75,10 +85,33 @@ struct FluenceBalance {
 FluenceBalance fluenceBalance(const FluenceMedium& medium, const std::vector<float>& density, const VoxelGrid& grid,
                               const FluenceGrid& f);
 
+// The light-depth volume (fluence_shared.h), per light in use and voxel (light l's voxel v at
+// l * voxelCount() + v), at the solid voxels; 0 elsewhere.
+std::vector<float> fluenceLightDepth(const shader::LightList& lights, const FluenceMedium& medium, const std::vector<float>& density,
+                                     const VoxelGrid& grid);
+
+// Per welded vertex, the sum of its render vertices' normals (what shade_fluence.comp sums).
+std::vector<glm::vec3> weldedNormalSums(const std::vector<uint32_t>& weldIndex, size_t weldedCount,
+                                        const std::vector<glm::vec3>& renderNormals);
+
+// shade_fluence.comp on the CPU: per welded vertex (grid.channels floats each) the metaball gather
+// of grid.radiance (reference::shade), times fluenceExitFactor(cos_o) if settings.directionalExit,
+// plus, if settings.singleScattering, the marched single scattering of fluence_shared.h with
+// `lightDepth` (fluenceLightDepth). normals: weldedNormalSums; eye: the camera in the grid's frame.
+std::vector<float> fluenceShade(const std::vector<glm::vec3>& vertices, const std::vector<glm::vec3>& normals, glm::vec3 eye,
+                                const shader::LightList& lights, const FluenceMedium& medium, const PropagationSettings& settings,
+                                const std::vector<float>& density, const VoxelGrid& grid, const std::vector<float>& lightDepth,
+                                uint32_t* unshaded = nullptr);
+
 // The whole method: density, source, solve, then grid.radiance = the exitance fluenceExitance at the
 // surface voxels (0 elsewhere), per channel. grid.channels must be set (1 or 3; else
 // std::invalid_argument, as for the other functions here).
+// With `settings`, the source leaves out the unscattered share if settings.unscattered and
+// FluenceGrid::lightDepth is filled if settings.singleScattering; without, the diffusion alone.
 FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
                     const shader::LightList& lights, const Material& material, VoxelGrid& grid);
+FluenceGrid fluence(const std::vector<glm::vec3>& positions, const std::vector<uint32_t>& indices,
+                    const shader::LightList& lights, const Material& material, const PropagationSettings& settings,
+                    VoxelGrid& grid);
 
 } // namespace stepmap::reference

@@ -42,6 +42,8 @@ struct VoxelGrid {
     // holds the surface voxels' exitance. Empty for the step map.
     std::vector<double> fluenceSource;
     std::vector<float> fluence;
+    // With single scattering on: the light-depth volume, per light in use and voxel (solid voxels).
+    std::vector<float> fluenceLightDepth;
 };
 
 // Solid voxelization by ray parity along +z. For each column (x, y) the ray runs through the
@@ -125,6 +127,8 @@ void radiance(const PropagationSettings& settings, VoxelGrid& grid);
 // if none, the 5x5x5 block; if still none, the vertex gets 0 and is counted in `unshaded`.
 // I(x) = sum_u L(u) k(u, x) / sum_u k(u, x), k = exp(-2 |centre(u) - x| / (sqrt(3) * voxelSize)).
 // Returns `channels` values per vertex (vertex-major: vertex i channel c at i * channels + c).
-std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid& grid, uint32_t* unshaded = nullptr);
+// shadedMask (if given): 1 for each vertex that found a surface voxel, 0 for the unshaded ones.
+std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid& grid, uint32_t* unshaded = nullptr,
+                         std::vector<uint8_t>* shadedMask = nullptr);
 
 } // namespace stepmap::reference

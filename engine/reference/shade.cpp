@@ -47,9 +47,11 @@ float gather(const VoxelGrid& grid, glm::vec3 x, glm::ivec3 ijk, int radius, flo
 
 } // namespace
 
-std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid& grid, uint32_t* unshaded) {
+std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid& grid, uint32_t* unshaded,
+                         std::vector<uint8_t>* shadedMask) {
     const int channels = grid.channels;
     std::vector<float> result(vertices.size() * size_t(channels), 0.0f);
+    if (shadedMask) shadedMask->assign(vertices.size(), 0);
     uint32_t missing = 0;
     std::vector<float> weighted(size_t(channels), 0.0f);
     for (size_t i = 0; i < vertices.size(); ++i) {
@@ -63,6 +65,7 @@ std::vector<float> shade(const std::vector<glm::vec3>& vertices, const VoxelGrid
         }
         for (int c = 0; c < channels; ++c)
             result[i * size_t(channels) + size_t(c)] = weighted[c] / kernelSum;
+        if (shadedMask) (*shadedMask)[i] = 1;
     }
     if (unshaded) *unshaded = missing;
     return result;

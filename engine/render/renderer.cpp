@@ -109,7 +109,7 @@ std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
             &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
             &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
             &res.fluenceParams, &res.fluenceSource, &res.fluenceMatrix, &res.fluencePhi, &res.fluenceRhs,
-            &res.fluenceControl, &res.fluencePartials, &res.fluenceShadow,
+            &res.fluenceControl, &res.fluencePartials, &res.fluenceShadow, &res.fluenceLightDepth, &res.weldedNormalRefs,
             &res.vertexRadiance, &res.voxelCounters,
             &res.sourceCounters, &res.shadeCounters};
 }
@@ -264,7 +264,7 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     gpu::VulkanExecutor executor(ctx, cmd, graphResources, timed ? &timer : nullptr);
     Status s = graph.execute(executor);
     VK_CHECK(vkEndCommandBuffer(cmd));
-    if (!s) return makeError("frame graph: " + s.error().message);
+    if (!s) return s.error();
     VK_CHECK(vkResetFences(ctx.device, 1, &fence));
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
@@ -675,6 +675,15 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
         for (size_t i = 0; i < v; ++i)
             if (!(flags[i] & STEPMAP_FLAG_SOLID))
                 for (size_t ch = 0; ch < c; ++ch) g.fluence[ch * v + i] = 0.0f; // cells outside the system keep old values
+        if (m.scene.propagation.singleScattering) {
+            const size_t lights = size_t(m.lightFrame().list.count.x);
+            g.fluenceLightDepth.resize(lights * v);
+            if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluenceLightDepth, g.fluenceLightDepth.data(), g.fluenceLightDepth.size() * 4)))
+                return s.error();
+            for (size_t l = 0; l < lights; ++l)
+                for (size_t i = 0; i < v; ++i)
+                    if (!(flags[i] & STEPMAP_FLAG_SOLID)) g.fluenceLightDepth[l * v + i] = 0.0f; // written at the solid voxels only
+        }
     } else {
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
         if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
@@ -793,6 +802,7 @@ void Renderer::setCamera(const Camera& camera) {
     Impl& m = *impl_;
     m.scene.camera = camera;
     m.writeDrawParams();
+    if (m.scene.propagation.viewDependent()) m.cpuDirty = true; // the vertices' radiance depends on the camera
     (void)m.graph.touch(m.id.view);
 }
 

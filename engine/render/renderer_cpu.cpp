@@ -37,9 +37,11 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     if (scene.propagation.fluence()) {
         // The diffusion solve in place of light, the step map and eq. (5).
         reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
-        reference::FluenceGrid f = reference::fluence(positions, weldedIdx, lightFrame().list, objectMaterial(), cpuGrid);
+        reference::FluenceGrid f =
+            reference::fluence(positions, weldedIdx, lightFrame().list, objectMaterial(), scene.propagation, cpuGrid);
         cpuGrid.fluenceSource = std::move(f.source);
         cpuGrid.fluence.assign(f.phi.begin(), f.phi.end());
+        cpuGrid.fluenceLightDepth = std::move(f.lightDepth);
     } else {
         reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
         reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
@@ -50,7 +52,18 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
         reference::radiance(scene.propagation, cpuGrid);
     }
     uint32_t unshaded = 0;
-    std::vector<float> shaded = reference::shade(positions, cpuGrid, &unshaded);
+    std::vector<float> shaded;
+    if (scene.propagation.fluence() && scene.propagation.viewDependent()) {
+        // shade_fluence.comp: the near-surface terms, from the camera in the object's frame.
+        const glm::vec3 eye = glm::vec3(glm::inverse(scene.transform.matrix()) * glm::vec4(scene.camera.position, 1.0f));
+        const std::vector<glm::vec3>& renderNormals = animated ? cpuDeformed.normals : mesh.normals;
+        const Material material = objectMaterial();
+        shaded = reference::fluenceShade(positions, reference::weldedNormalSums(mesh.weldIndex, positions.size(), renderNormals), eye,
+                                         lightFrame().list, reference::fluenceMedium(material, scene.propagation), scene.propagation,
+                                         reference::fluenceDensity(material, cpuGrid), cpuGrid, cpuGrid.fluenceLightDepth, &unshaded);
+    } else {
+        shaded = reference::shade(positions, cpuGrid, &unshaded);
+    }
     stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     cpuUnshaded = unshaded;
     std::vector<glm::vec4> packed(mesh.weldedPositions.size());

@@ -39,7 +39,8 @@ Status Renderer::Impl::createBuffers() {
         {&res.weldedPositions, mesh.weldedPositions.size() * 16, SB | TB, MemoryKind::DeviceLocal, "weldedPositions"},
         {&res.weldedIndices, lit.indices.size() * 4, SB | TB, MemoryKind::DeviceLocal, "weldedIndices"},
         {&res.drawPositions, mesh.positions.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawPositions"},
-        {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed, MemoryKind::DeviceLocal, "drawNormals"},
+        {&res.drawNormals, mesh.normals.size() * 12, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | deformed | (nearSurfaceShade() ? SB : 0),
+         MemoryKind::DeviceLocal, "drawNormals"},
         {&res.drawWeldIds, mesh.weldIndex.size() * 4, SB, MemoryKind::DeviceLocal, "drawWeldIds"},
         {&res.drawIndices, drawLevels.indices.size() * 4, VK_BUFFER_USAGE_INDEX_BUFFER_BIT, MemoryKind::DeviceLocal, "drawIndices"},
         {&res.drawRadiance, res.drawVerticesAreWelded ? 16 : mesh.positions.size() * 16, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | SB,
@@ -80,6 +81,10 @@ Status Renderer::Impl::createBuffers() {
         {&res.fluenceControl, sizeof(shader::FluenceControl), SB | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
          MemoryKind::HostVisible, "fluenceControl"},
         {&res.fluenceShadow, res.fluence ? passes::fluenceShadowBytes(v) : 16, SB, MemoryKind::DeviceLocal, "fluenceShadow"},
+        {&res.fluenceLightDepth, res.fluence && scene.propagation.singleScattering ? passes::fluenceLightDepthBytes(v) : 16,
+         SB | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryKind::DeviceLocal, "fluenceLightDepth"},
+        {&res.weldedNormalRefs, nearSurfaceShade() ? (mesh.weldedPositions.size() + 1 + mesh.weldIndex.size()) * 4 : 16, SB,
+         MemoryKind::DeviceLocal, "weldedNormalRefs"},
         {&res.fluencePartials, res.fluence ? passes::fluencePartialsBytes(v, res.channels) : 16, SB, MemoryKind::DeviceLocal,
          "fluencePartials"},
         {&res.vertexRadiance, mesh.weldedPositions.size() * 16, SB | VK_BUFFER_USAGE_VERTEX_BUFFER_BIT, MemoryKind::DeviceLocal,
@@ -120,6 +125,10 @@ Status Renderer::Impl::createBuffers() {
     if (!(s = gpu::uploadBuffer(ctx, res.drawPositions, mesh.positions.data(), mesh.positions.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawNormals, mesh.normals.data(), mesh.normals.size() * 12))) return s;
     if (!(s = gpu::uploadBuffer(ctx, res.drawWeldIds, mesh.weldIndex.data(), mesh.weldIndex.size() * 4))) return s;
+    if (nearSurfaceShade()) {
+        const std::vector<uint32_t> refs = passes::weldedNormalRefs(mesh.weldIndex, mesh.weldedPositions.size());
+        if (!(s = gpu::uploadBuffer(ctx, res.weldedNormalRefs, refs.data(), refs.size() * 4))) return s;
+    }
     if (!(s = gpu::uploadBuffer(ctx, res.drawIndices, drawLevels.indices.data(), drawLevels.indices.size() * 4))) return s;
     if (res.heterogeneous &&
         !(s = gpu::uploadBuffer(ctx, res.density, scene.material.density.values.data(), scene.material.density.values.size() * 4)))
@@ -163,7 +172,9 @@ Status Renderer::Impl::buildGraph() {
     id.drawWeldIds = buffer("drawWeldIds", res.drawWeldIds);
     id.drawIndices = buffer("drawIndices", res.drawIndices);
     id.drawRadiance = buffer("drawRadiance", res.drawRadiance);
-    for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices})
+    id.weldedNormalRefs = buffer("weldedNormalRefs", res.weldedNormalRefs);
+    for (auto r : {id.weldedPositions, id.weldedIndices, id.density, id.drawPositions, id.drawNormals, id.drawWeldIds, id.drawIndices,
+                   id.weldedNormalRefs})
         graph.markImported(r, Usage::TransferDst);
     id.columnBits = buffer("columnBits", res.columnBits);
     id.flags = buffer("voxelFlags", res.flags);
@@ -192,6 +203,7 @@ Status Renderer::Impl::buildGraph() {
     id.fluenceControl = buffer("fluenceControl", res.fluenceControl);
     id.fluencePartials = buffer("fluencePartials", res.fluencePartials);
     id.fluenceShadow = buffer("fluenceShadow", res.fluenceShadow);
+    id.fluenceLightDepth = buffer("fluenceLightDepth", res.fluenceLightDepth);
     id.vertexRadiance = buffer("vertexRadiance", res.vertexRadiance);
     id.shadeCounters = buffer("shadeCounters", res.shadeCounters);
     id.colour = image("colour", targets.colour, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -301,14 +313,18 @@ Status Renderer::Impl::buildGraph() {
                 .write(id.radiance, Usage::StorageWrite);
             if (scene.propagation.multi()) radiancePass.read(id.multiShares, Usage::StorageRead); // the clusters' weights
         }
-        auto shadePass =
-            graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); });
-        shadePass.read(id.geometry, Usage::ParameterRead)
-            .read(id.weldedPositions, Usage::StorageRead)
-            .read(id.radiance, Usage::StorageRead)
-            .write(id.vertexRadiance, Usage::StorageWrite)
-            .write(id.shadeCounters, Usage::StorageWrite);
-        if (!res.drawVerticesAreWelded) shadePass.read(id.drawWeldIds, Usage::StorageRead).write(id.drawRadiance, Usage::StorageWrite);
+        if (nearSurfaceShade()) {
+            addFluenceShadePass();
+        } else {
+            auto shadePass =
+                graph.addPass("shade", [this](graph::PassContext& pc) { passes::recordShade(ctx, commandBuffer(pc), shade, res); });
+            shadePass.read(id.geometry, Usage::ParameterRead)
+                .read(id.weldedPositions, Usage::StorageRead)
+                .read(id.radiance, Usage::StorageRead)
+                .write(id.vertexRadiance, Usage::StorageWrite)
+                .write(id.shadeCounters, Usage::StorageWrite);
+            if (!res.drawVerticesAreWelded) shadePass.read(id.drawWeldIds, Usage::StorageRead).write(id.drawRadiance, Usage::StorageWrite);
+        }
     } else {
         // The CPU path uploads vertex radiance (and the draw mesh's copy) itself before the frame.
         graph.markImported(id.vertexRadiance, Usage::TransferDst);
@@ -354,7 +370,7 @@ Status Renderer::Impl::buildGraph() {
         .write(id.readback, Usage::TransferDst)
         .alwaysRun();
     Status s = graph.compile();
-    if (!s) return makeError("frame graph: " + s.error().message);
+    if (!s) return s.error();
     return {};
 }
 
@@ -383,8 +399,35 @@ void Renderer::Impl::addFluencePass() {
                       .write(id.fluenceControl, Usage::StorageReadWrite)
                       .write(id.fluencePartials, Usage::StorageReadWrite)
                       .write(id.fluenceShadow, Usage::StorageReadWrite)
+                      .write(id.fluenceLightDepth, Usage::StorageWrite)
                       .write(id.radiance, Usage::StorageWrite)
                       .id();
+}
+
+bool Renderer::Impl::nearSurfaceShade() const { return res.fluence && scene.propagation.viewDependent(); }
+
+// The fluence method's shade with its near-surface terms: it reads the camera (the way to the
+// eye), the draw's normals and the light-depth volume besides what shade reads.
+void Renderer::Impl::addFluenceShadePass() {
+    auto shadePass = graph.addPass("shade", [this](graph::PassContext& pc) {
+        const glm::vec3 eye = glm::vec3(glm::inverse(scene.transform.matrix()) * glm::vec4(scene.camera.position, 1.0f));
+        passes::recordFluenceShade(ctx, commandBuffer(pc), fluence, res, eye);
+        passes::recordShadeToDraw(ctx, commandBuffer(pc), shade, res);
+    });
+    shadePass.read(id.geometry, Usage::ParameterRead)
+        .read(id.view, Usage::ParameterRead)
+        .read(id.lightParam, Usage::ParameterRead)
+        .read(id.medium, Usage::ParameterRead)
+        .read(id.weldedPositions, Usage::StorageRead)
+        .read(id.drawNormals, Usage::StorageRead)
+        .read(id.weldedNormalRefs, Usage::StorageRead)
+        .read(id.flags, Usage::StorageRead)
+        .read(id.cost, Usage::StorageRead)
+        .read(id.fluenceLightDepth, Usage::StorageRead)
+        .read(id.radiance, Usage::StorageRead)
+        .write(id.vertexRadiance, Usage::StorageWrite)
+        .write(id.shadeCounters, Usage::StorageWrite);
+    if (!res.drawVerticesAreWelded) shadePass.read(id.drawWeldIds, Usage::StorageRead).write(id.drawRadiance, Usage::StorageWrite);
 }
 
 void Renderer::Impl::addDeformPass() {

@@ -64,7 +64,8 @@ struct Renderer::Impl {
         graph::ResourceId columnBits, raysX, raysY, rayTriangles, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
             sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
             radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
-        graph::ResourceId fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials, fluenceShadow;
+        graph::ResourceId fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials, fluenceShadow,
+            fluenceLightDepth, weldedNormalRefs;
     } id;
     graph::PassId propagatePass;
     graph::PassId softminPass;
@@ -185,6 +186,8 @@ struct Renderer::Impl {
     void addDeformPass();
     // The fluence method's pass (passes/fluence.h), in place of light, propagate and radiance.
     void addFluencePass();
+    void addFluenceShadePass();
+    bool nearSurfaceShade() const; // the fluence method with a term that depends on the camera: shade_fluence.comp
 
     // --- renderer_cpu.cpp ---
     // The CPU path's deformed frame: positions for the stages, the grid around them, and the draw

@@ -388,7 +388,8 @@ void readLight(const json& l, const std::string& path, Light& light) {
 
 // "propagation": which step map (docs/scene-format.md).
 void readPropagation(const json& p, PropagationSettings& settings) {
-    checkKeys(p, "propagation", {"method", "temperature", "clusters", "tolerance", "max_cycles"});
+    checkKeys(p, "propagation", {"method", "temperature", "clusters", "tolerance", "max_cycles", "unscattered", "single_scattering",
+                                 "directional_exit"});
     if (const json* v = find(p, "method")) {
         std::string method = stringValue(*v, "propagation.method");
         if (method == "exact") settings.method = PropagationMethod::Exact;
@@ -416,6 +417,15 @@ void readPropagation(const json& p, PropagationSettings& settings) {
         if (k < 1 || k > 1000) fail("propagation.max_cycles", "must be in [1, 1000], got " + std::to_string(k));
         settings.maxCycles = k;
     }
+    const std::pair<const char*, bool*> terms[] = {{"unscattered", &settings.unscattered},
+                                                   {"single_scattering", &settings.singleScattering},
+                                                   {"directional_exit", &settings.directionalExit}};
+    for (const auto& [key, flag] : terms)
+        if (const json* v = find(p, key)) {
+            const std::string path = std::string("propagation.") + key;
+            if (settings.method != PropagationMethod::Fluence) fail(path, "only for method \"fluence\"");
+            *flag = boolean(*v, path);
+        }
     const json* t = find(p, "temperature");
     if (settings.method == PropagationMethod::Softmin && !t)
         fail("propagation.temperature", "required for method \"softmin\" (0 is the exact method)");

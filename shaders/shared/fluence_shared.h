@@ -1,6 +1,6 @@
 // The fluence method (a diffusion solve on the voxel grid): its parameters and the rules both the
 // GPU passes (fluence_*.comp) and the CPU reference (engine/reference/fluence.cpp) follow, written
-// once. docs/fluence.md describes the discrete system.
+// once. docs/method.md describes the method.
 //
 // Per solid voxel i and channel, with density d_i (1 for a homogeneous medium):
 //   sigma_t'_i = (sigma_s (1 - g) + sigma_a) d_i, sigma_a_i = sigma_a d_i, D_i = 1 / (3 sigma_t'_i).
@@ -17,12 +17,16 @@
 #define STEPMAP_FLUENCE_SHARED_H
 
 #include "glsl_cpp.h"
+#include "light_shared.h"
 
 #ifdef __cplusplus
 namespace stepmap::shader {
 using glm::length;
 using std::ceil;
+using std::clamp;
+using std::exp;
 using std::floor;
+using std::log;
 using std::sqrt;
 } // namespace stepmap::shader
 #endif
@@ -43,6 +47,8 @@ SHADER_NS_BEGIN
 #define STEPMAP_FLUENCE_MIN_DENSITY 1e-3
 // Self-shadow: a march stops once the optical depth passes this (exp(-40) is 4e-18).
 #define STEPMAP_FLUENCE_SHADOW_LIMIT 40.0
+// Marched single scattering: samples along the view ray below each shaded vertex.
+#define STEPMAP_FLUENCE_SINGLE_SAMPLES 16
 // Workgroup of the check step (fluence_check.comp), which sums the norm's partial sums.
 #define STEPMAP_FLUENCE_WG_CHECK 256
 
@@ -61,6 +67,8 @@ struct FluenceParams {
     vec4 absorption;        // xyz = sigma_a; w = T, the share of the light that enters the object
     vec4 extinction;        // xyz = sigma_s + sigma_a (the unscattered light's, for the self-shadow); w = tolerance (relative residual)
     ivec4 levels;           // x = multigrid levels, y = hard cap on V-cycles, z = partial sums of the norm, w unused
+    ivec4 terms;            // the near-surface terms, 1 = on: x = unscattered share, y = single scattering, z = directional exit, w unused
+    vec4 phase;             // x = g (Henyey-Greenstein), yzw unused
     ivec4 levelDims[STEPMAP_FLUENCE_MAX_LEVELS]; // xyz = cells per axis, w = cells
     uvec4 levelFirst[STEPMAP_FLUENCE_MAX_LEVELS]; // x = the level's first cell in the all-levels arrays (times channels: first * channels), yzw unused
 };
@@ -74,7 +82,8 @@ struct FluenceControl {
 
 // Push constants of the per-level steps.
 struct FluencePush {
-    uvec4 value;    // x = level, y = red-black colour (smooth), zw unused
+    uvec4 value;    // x = level, y = red-black colour (smooth), z = after a cycle (check), w unused
+    vec4 eye;       // shade: the camera's position in the object's frame
 };
 
 // Sub-triangles per side for triangle (a, b, c) on a grid of voxel size h.
@@ -167,12 +176,70 @@ SHADER_INLINE float fluenceExitance(float phi, float h, float diffusion, float r
     return l;
 }
 
+// --- The near-surface terms ---------------------------------------------------------------------
+// lightDepth (per light and solid voxel): the density-weighted length of solid voxels between the
+// voxel's centre and the light, the voxel's own half (density * h / 2) included, then density * h
+// for every sample fluenceMarchPoint(centre, toward the light, h, k) whose voxel is solid; the march
+// stops as fluenceSource's does (outside the grid, at the light, past STEPMAP_FLUENCE_SHADOW_LIMIT).
+// chord (per light and surface voxel): the density-weighted length the light crosses from that
+// voxel on through the object: density * h for the voxel itself, then for every solid voxel of the
+// samples centre + travel * h (k + 1), until two samples in a row are not solid (a single one is
+// the voxel staircase), outside the grid or past STEPMAP_FLUENCE_SHADOW_LIMIT. A lit triangle's
+// power that feeds the diffusion is its power times 1 - exp(-sigma_t chord): the rest crosses the
+// object unscattered.
+
+// Distance of single-scattering sample k along the view ray: s_k = -ln(1 - (k + 1/2) / K) / sigma_t
+// (the quantiles of the exponential free path).
+SHADER_INLINE float fluenceSingleDistance(int k, float sigmaT) {
+    PRECISE float u = 1.0f - (float(k) + 0.5f) / float(STEPMAP_FLUENCE_SINGLE_SAMPLES);
+    PRECISE float s = -log(u) / sigmaT;
+    return s;
+}
+
+// The Henyey-Greenstein phase function (isotropic, 1 / (4 pi), at g = 0); cosTheta between the way
+// the light travels and the way it leaves.
+SHADER_INLINE float fluencePhase(float g, float cosTheta) {
+    PRECISE float d = (1.0f + g * g) - 2.0f * g * cosTheta;
+    PRECISE float p = (1.0f - g * g) / (4.0f * 3.14159265358979f * d * sqrt(d));
+    return p;
+}
+
+// The diffusion radiance leaving a Robin boundary is not isotropic: L (2 + 3 cos_o) / 4 for the
+// exitance L = J / pi, cos_o between the outward normal and the way to the camera (clamped to 0..1).
+SHADER_INLINE float fluenceExitFactor(float cosO) {
+    PRECISE float r = (2.0f + 3.0f * clamp(cosO, 0.0f, 1.0f)) * 0.25f;
+    return r;
+}
+
+// Light `light`'s irradiance at point p per unit irradiance of the lights together (its share,
+// its inverse-square falloff and its spot cone, as litFacing weighs a triangle), and through
+// `travel` the unit direction its light travels at p.
+SHADER_INLINE float fluenceLightWeight(LightParams light, vec3 p, OUT(vec3) travel) {
+    int type = int(light.place.w);
+    if (type == STEPMAP_LIGHT_DIRECTIONAL) {
+        travel = vec3(light.place);
+        return light.weights.x;
+    }
+    PRECISE vec3 d = p - vec3(light.place);
+    PRECISE float d2 = (d.x * d.x + d.y * d.y) + d.z * d.z;
+    travel = vec3(0.0f);
+    if (!(d2 > 0.0f)) return 0.0f;
+    PRECISE float dist = sqrt(d2);
+    travel = d / dist;
+    PRECISE float weight = light.weights.x * min(light.weights.y / d2, light.weights.z);
+    if (type == STEPMAP_LIGHT_SPOT) {
+        PRECISE float cosAngle = (travel.x * light.axis.x + travel.y * light.axis.y) + travel.z * light.axis.z;
+        weight = weight * spotCone(cosAngle, light.axis.w, light.weights.w);
+    }
+    return weight;
+}
+
 SHADER_NS_END
 
 #ifdef __cplusplus
-static_assert(sizeof(stepmap::shader::FluenceParams) == 4 * 16 + 2 * 16 * STEPMAP_FLUENCE_MAX_LEVELS);
+static_assert(sizeof(stepmap::shader::FluenceParams) == 6 * 16 + 2 * 16 * STEPMAP_FLUENCE_MAX_LEVELS);
 static_assert(sizeof(stepmap::shader::FluenceControl) == 16 * STEPMAP_FLUENCE_SLOTS + 32);
-static_assert(sizeof(stepmap::shader::FluencePush) == 16);
+static_assert(sizeof(stepmap::shader::FluencePush) == 32);
 #endif
 
 #endif

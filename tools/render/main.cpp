@@ -73,6 +73,11 @@ options:
                       several-map variants (temperature and count from --softmin / --multi, else
                       0.05 and 4), or the fluence method (a diffusion solve on the voxel grid, in
                       absolute units: no calibration); overrides the scene's "propagation"
+  --fluence-terms L   the fluence method's near-surface terms: all (the default), none (the
+                      diffusion solve alone) or a comma-separated list of unscattered (light that
+                      crosses a thin part unscattered does not feed the diffusion), single (single
+                      scattering marched below each vertex) and exit (the diffusion's directional
+                      exit, (2 + 3 cos) / 4); needs --propagation fluence or a fluence scene
   --softmin T         soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact
                       step map): near-shortest paths add up; overrides the scene's "propagation"
   --multi K           several step maps summed in radiance: one per light when the scene has
@@ -148,6 +153,7 @@ int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration, propagation;
+    bool termsGiven = false, termUnscattered = true, termSingle = true, termExit = true;
     int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0, drawMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
@@ -171,7 +177,8 @@ int main(int argc, char** argv) {
         } else if (a == "--out" || a == "--mesh" || a == "--dump-grid" || a == "--device" || a == "--res" || a == "--size" ||
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
-                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh" || a == "--propagation") {
+                   a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh" || a == "--propagation" ||
+                   a == "--fluence-terms") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -187,6 +194,12 @@ int main(int argc, char** argv) {
                 propagation = v;
                 if (propagation != "exact" && propagation != "softmin" && propagation != "multi" && propagation != "fluence")
                     return usageError("--propagation: expected exact, softmin, multi or fluence, got \"" + propagation + "\"");
+            }
+            else if (a == "--fluence-terms") {
+                if (!stepmap::cli::parseFluenceTerms(v, termUnscattered, termSingle, termExit))
+                    return usageError("--fluence-terms: expected all, none or a list of unscattered, single and exit, got \"" +
+                                      std::string(v) + "\"");
+                termsGiven = true;
             }
             else if (a == "--softmin") {
                 float t = 0.0f;
@@ -311,6 +324,12 @@ int main(int argc, char** argv) {
     if (multi > 0) {
         scene.propagation.method = stepmap::PropagationMethod::Multi;
         scene.propagation.clusters = multi;
+    }
+    if (termsGiven) {
+        if (!scene.propagation.fluence()) return usageError("--fluence-terms is only for the fluence method (--propagation fluence)");
+        scene.propagation.unscattered = termUnscattered;
+        scene.propagation.singleScattering = termSingle;
+        scene.propagation.directionalExit = termExit;
     }
     if (printKind) {
         std::printf("%s (light %.1f degrees from the view)\n", stepmap::sceneKindKey(stepmap::classifyScene(scene)).c_str(),
