@@ -70,6 +70,9 @@ options:
   --propagation M   exact (the paper's step map, the default) or fluence (the diffusion solve on
                     the voxel grid; its pass is the fluence column, the rounds column its V-cycles);
                     rows are named model/fluence
+  --fluence-terms L the fluence method's near-surface terms: all (the default), none or a
+                    comma-separated list of unscattered, single and exit (stepmap-render --help);
+                    with fluence only; rows are named model/fluence-L when not all
   --multi K         several step maps (propagation "multi"): one per light when the scene has
                     several lights, else K source clusters (1 to 8); rows are named model/multiK
   --rgb-together    RGB materials: propagate the three colour channels of a voxel together as a
@@ -275,6 +278,8 @@ struct Settings {
     std::string density = "none";
     int multi = 0; // --multi: 0 when not given
     bool fluence = false; // --propagation fluence
+    std::string fluenceTerms; // --fluence-terms, empty = all
+    bool termUnscattered = true, termSingle = true, termExit = true;
     bool rgbTogether = false;
     int vertexLighting = 0; // --vertex-lighting: RenderOptions::vertexLighting
     int litMesh = 0;        // --lit-mesh: RenderOptions::litMesh
@@ -311,7 +316,12 @@ Scene benchScene(const Model& model, int res, const Settings& set) {
         scene.propagation.method = PropagationMethod::Multi;
         scene.propagation.clusters = set.multi;
     }
-    if (set.fluence) scene.propagation.method = PropagationMethod::Fluence;
+    if (set.fluence) {
+        scene.propagation.method = PropagationMethod::Fluence;
+        scene.propagation.unscattered = set.termUnscattered;
+        scene.propagation.singleScattering = set.termSingle;
+        scene.propagation.directionalExit = set.termExit;
+    }
     if (set.deform) scene.deform = benchDeform(scene.mesh);
     if (set.density == "core") scene.material.density = bakeCoreDensity(scene.mesh.bounds(), 32, CoreDensity{});
     if (set.density == "veins") scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 32, VeinDensity{});
@@ -327,7 +337,7 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
     Row row;
     row.deform = deformKindName(scene.deform.kind);
     row.model = model.name + (set.density == "none" ? "" : "/" + set.density) +
-                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.fluence ? "/fluence" : "") + (set.rgbTogether ? "/vec3" : "") +
+                (set.multi > 0 ? "/multi" + std::to_string(set.multi) : "") + (set.fluence ? "/fluence" + (set.fluenceTerms.empty() ? std::string() : "-" + set.fluenceTerms) : "") + (set.rgbTogether ? "/vec3" : "") +
                 (set.vertexLighting == 1 ? "/vertex-lit" : set.vertexLighting == -1 ? "/auto-lit" : "") +
                 (set.litMesh == 1 ? "/simplified" : set.litMesh == -1 ? "/auto-mesh" : "") +
                 (set.drawMesh == 1 ? "/draw-simplified" : set.drawMesh == -1 ? "/draw-auto" : "");
@@ -745,7 +755,8 @@ int main(int argc, char** argv) {
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
-                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices" || a == "--propagation") {
+                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices" || a == "--propagation" ||
+                   a == "--fluence-terms") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--scene") {
@@ -805,6 +816,10 @@ int main(int argc, char** argv) {
             } else if (a == "--propagation") {
                 if (v != "exact" && v != "fluence") return usageError("--propagation: expected exact or fluence, got \"" + v + "\"");
                 set.fluence = v == "fluence";
+            } else if (a == "--fluence-terms") {
+                if (!cli::parseFluenceTerms(v, set.termUnscattered, set.termSingle, set.termExit))
+                    return usageError("--fluence-terms: expected all, none or a list of unscattered, single and exit, got \"" + v + "\"");
+                set.fluenceTerms = v == "all" ? "" : v;
             } else if (a == "--multi") {
                 if (!cli::parseInt(v, set.multi) || set.multi < 1 || set.multi > kMaxSourceClusters)
                     return fail("--multi " + v + ": must be a cluster count from 1 to 8");
@@ -838,6 +853,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> looked;
     fs::path assets = findAssets(looked);
     if (!sceneFiles.empty() && !modelNames.empty()) return usageError("--scene and --models cannot be combined");
+    if (!set.fluenceTerms.empty() && !set.fluence) return usageError("--fluence-terms is only for --propagation fluence");
     if (modelNames.empty() && sceneFiles.empty()) {
         modelNames = {"torus", "sphere"};
         if (!assets.empty() && fs::exists(assets / "bunny_lo.glb")) modelNames.push_back("bunny_lo");
