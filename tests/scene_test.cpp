@@ -686,7 +686,7 @@ TEST(Gltf, BadFilesGiveErrorsThatSayWhatAndWhere) {
         json d = g.doc;
         d["buffers"] = json::array({{{"byteLength", g.bin.size()}, {"uri", "missing.bin"}}});
         writeText(dir / "nobin.gltf", d.dump());
-        cases.push_back({"nobin.gltf", "File not found : missing.bin"});
+        cases.push_back({"nobin.gltf", "nobin.gltf: buffer 0: uri \"missing.bin\": no such file"});
     }
     {
         GltfBuilder g = tetrahedronGltf();
@@ -1052,7 +1052,7 @@ TEST(SceneFile, ErrorsNameTheSourceAndTheKey) {
         {R"({"mesh": "procedural:torus", "cutoff": 1})", "cutoff: must be in [0, 1)"},
         {R"({"mesh": "procedural:torus", "normalise": "yes"})",
          "normalise: expected true or false, got string"},
-        {R"({"mesh": "procedural:torus", "transform": {"scale": 0}})", "transform.scale: must be > 0"},
+        {R"({"mesh": "procedural:torus", "transform": {"scale": 0}})", "transform.scale: must be in [1e-06, 1e+06], got 0"},
         {R"({"mesh": "procedural:torus", "background": [0, 0]})",
          "background: expected an array of 3 numbers"},
     };

@@ -4,6 +4,7 @@
 
 #include <cassert>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -50,5 +51,15 @@ struct Status {
 };
 
 inline Error makeError(std::string message) { return Error{std::move(message)}; }
+
+// A value as an error message quotes it: in double quotes, control bytes as '?', and at most
+// `max` bytes of it ("\"aaaa...\" (110000000 bytes)") so that a huge value cannot make a huge line.
+inline std::string excerpt(std::string_view value, size_t max = 48) {
+    std::string out = "\"";
+    for (size_t i = 0; i < value.size() && i < max; ++i)
+        out += static_cast<unsigned char>(value[i]) < 0x20 || value[i] == 0x7f ? '?' : value[i];
+    out += value.size() > max ? "...\" (" + std::to_string(value.size()) + " bytes)" : std::string("\"");
+    return out;
+}
 
 } // namespace stepmap

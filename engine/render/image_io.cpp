@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <system_error>
 #include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
+
+#include "scene/output_files.h"
 
 namespace stepmap {
 
@@ -40,8 +45,18 @@ Status writeImage(const std::filesystem::path& path, const std::vector<float>& r
     Status s = checkImagePath(path);
     if (!s) return s;
     std::string ext = lowerExtension(path);
-    // Keep the real extension last so OpenImageIO picks the format from the temporary name.
-    std::filesystem::path temp = path.parent_path() / (".tmp-" + std::to_string(getpid()) + "-" + path.filename().string());
+    // Written under a private folder beside the target (a name no one can predict or plant), with
+    // the real file name so that OpenImageIO picks the format from it.
+    Expected<std::filesystem::path> stage = makeStagingFolder(path, "image");
+    if (!stage) return stage.error();
+    struct RemoveStage {
+        std::filesystem::path folder;
+        ~RemoveStage() {
+            std::error_code ec;
+            std::filesystem::remove_all(folder, ec);
+        }
+    } removeStage{*stage};
+    const std::filesystem::path temp = *stage / path.filename();
     auto out = OIIO::ImageOutput::create(temp.string());
     if (!out) return makeError(path.string() + ": cannot create an image writer: " + OIIO::geterror());
     bool ok;
@@ -64,12 +79,8 @@ Status writeImage(const std::filesystem::path& path, const std::vector<float>& r
         std::filesystem::remove(temp, ec);
         return makeError(path.string() + ": writing the image failed: " + (err.empty() ? std::string("disk full?") : err));
     }
-    std::error_code ec;
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-        std::filesystem::remove(temp, ec);
-        return makeError(path.string() + ": cannot move the finished image into place: " + ec.message());
-    }
+    if (std::rename(temp.c_str(), path.c_str()) != 0)
+        return makeError(path.string() + ": cannot move the finished image into place: " + std::strerror(errno));
     return {};
 }
 

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "scene/scene.h"
@@ -15,6 +17,9 @@ namespace stepmap {
 //   calibration, and the object-to-world matrix;
 // - density.npy (float32, shape (z, y, x)) when the medium is heterogeneous; scene.json then
 //   gives the object-space box its samples span (sample i at box_min + i * step, corner aligned).
+// The names dumpScene may write (density.npy only for a heterogeneous medium).
+inline const std::vector<std::string> kSceneDumpFiles = {"mesh.ply", "scene.json", "density.npy"};
+
 Status dumpScene(const std::filesystem::path& folder, const Scene& scene);
 
 } // namespace stepmap

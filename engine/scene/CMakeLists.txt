@@ -6,6 +6,9 @@ add_library(stepmap_scene STATIC
   procedural.cpp
   gltf.cpp
   gltf_animation.cpp
+  gltf_files.cpp
+  file_access.cpp
+  output_files.cpp
   density.cpp
   scene.cpp
   npy.cpp

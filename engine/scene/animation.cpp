@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
+#include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -124,17 +124,26 @@ Pose samplePose(const MeshAnimation& anim, int animation, double seconds) {
             }
         }
     }
-    // Global transforms, parents first (the loader rejects cycles).
+    // Global transforms, parents first, only for the nodes the joints need. A node's chain of
+    // ancestors is climbed with a list, not a recursion, so a chain of any depth is fine, and each
+    // node is computed once (the loader rejects cycles; a chain longer than the node count stops).
     std::vector<glm::mat4> global(nodes.size());
     std::vector<char> done(nodes.size(), 0);
-    std::function<const glm::mat4&(size_t)> globalOf = [&](size_t i) -> const glm::mat4& {
-        if (!done[i]) {
-            const AnimationNode& n = nodes[i];
+    std::vector<size_t> chain;
+    auto globalOf = [&](size_t i) -> const glm::mat4& {
+        chain.clear();
+        for (size_t k = i; !done[k] && chain.size() <= nodes.size();) {
+            chain.push_back(k);
+            if (nodes[k].parent < 0) break;
+            k = size_t(nodes[k].parent);
+        }
+        for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+            const AnimationNode& n = nodes[*it];
             glm::mat4 local = n.hasMatrix ? n.matrix
                                           : glm::translate(glm::mat4(1.0f), n.translation) * glm::mat4_cast(n.rotation) *
                                                 glm::scale(glm::mat4(1.0f), n.scale);
-            global[i] = n.parent >= 0 ? globalOf(size_t(n.parent)) * local : local;
-            done[i] = 1;
+            global[*it] = n.parent >= 0 ? global[size_t(n.parent)] * local : local;
+            done[*it] = 1;
         }
         return global[i];
     };
@@ -177,10 +186,26 @@ double deformPeriod(const DeformSettings& settings, const Mesh& mesh) {
     return 1.0 / std::fabs(double(settings.speed));
 }
 
+namespace {
+std::string shown(float v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", double(v));
+    return text;
+}
+} // namespace
+
+Status checkDeformRanges(const DeformSettings& settings) {
+    const float a = settings.amplitude, s = settings.speed;
+    if (!(std::fabs(a) <= 100.0f)) return makeError("amplitude: must be in [-100, 100], got " + shown(a));
+    if (settings.kind == DeformKind::Breathe && !(a > -1.0f && a < 1.0f))
+        return makeError("amplitude: a breathing pulse must stay in (-1, 1) (a relative change of size), got " + shown(a));
+    if (!(std::fabs(s) <= 1000.0f)) return makeError("speed: must be in [-1000, 1000], got " + shown(s));
+    if (settings.axis < 0 || settings.axis > 2) return makeError("axis: must be x, y or z");
+    return {};
+}
+
 Status checkDeform(const DeformSettings& settings, const Mesh& mesh) {
-    if (!std::isfinite(settings.amplitude)) return makeError("deform amplitude must be finite");
-    if (!std::isfinite(settings.speed)) return makeError("deform speed must be finite");
-    if (settings.axis < 0 || settings.axis > 2) return makeError("deform axis must be x, y or z");
+    if (Status ok = checkDeformRanges(settings); !ok) return ok;
     if (settings.kind != DeformKind::Animation) return {};
     if (!mesh.animation || mesh.animation->animations.empty())
         return makeError("the mesh has no glTF animation (only glTF files with animations can use \"animation\")");

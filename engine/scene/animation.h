@@ -124,7 +124,14 @@ ProceduralDeform proceduralDeform(const DeformSettings& settings, const Bounds& 
 // How long one loop of the deformation takes in seconds (0 for None or a zero speed).
 double deformPeriod(const DeformSettings& settings, const Mesh& mesh);
 
-// Whether `settings` can be applied to `mesh` (animation kind needs glTF animation data and a
+// The ranges of DeformSettings, the same wherever they come from (the scene file's "deform", the
+// programs' --amplitude and --speed): amplitude in [-100, 100], for breathe in (-1, 1) (a relative
+// change of size: -1 would shrink the object to a point, below it turns it inside out); speed in
+// [-1000, 1000]; axis x, y or z. The message starts with the scene file's key ("amplitude: must
+// be in ..."), for the caller to put "deform." or "--" before it.
+Status checkDeformRanges(const DeformSettings& settings);
+
+// Whether `settings` can be applied to `mesh` (checkDeformRanges first) (animation kind needs glTF animation data and a
 // valid index); the error names the problem.
 Status checkDeform(const DeformSettings& settings, const Mesh& mesh);
 

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <string>
 #include <system_error>
@@ -17,6 +16,8 @@
 
 #include "scene/animation.h"
 #include "scene/gltf_internal.h"
+#include "scene/file_access.h"
+#include "scene/limits.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap {
@@ -75,8 +76,7 @@ class GltfReader {
             int sceneIndex = model_.defaultScene >= 0 ? model_.defaultScene : 0;
             if (size_t(sceneIndex) >= model_.scenes.size())
                 fail("scene " + std::to_string(sceneIndex), "does not exist (the default scene)");
-            for (int node : model_.scenes[size_t(sceneIndex)].nodes)
-                addNode(node, glm::dmat4(1.0), 0);
+            addScene(model_.scenes[size_t(sceneIndex)].nodes, "scene " + std::to_string(sceneIndex));
         }
         if (trianglePrimitives_ == 0) {
             std::string found;
@@ -115,19 +115,35 @@ class GltfReader {
         return m;
     }
 
-    void addNode(int nodeIndex, const glm::dmat4& parent, size_t depth) {
-        const std::string element = "node " + std::to_string(nodeIndex);
-        if (nodeIndex < 0 || size_t(nodeIndex) >= model_.nodes.size()) fail(element, "does not exist");
-        if (depth > model_.nodes.size()) fail(element, "the node hierarchy has a cycle");
-        const tinygltf::Node& node = model_.nodes[size_t(nodeIndex)];
-        const glm::dmat4 world = parent * localMatrix(node, element);
-        if (node.mesh >= 0) {
-            if (size_t(node.mesh) >= model_.meshes.size())
-                fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
-            addMesh(node.mesh, world, nodeIndex, node.skin);
+    // The scene's root nodes and everything below them, parents before children and children in
+    // their listed order (a depth-first walk with its own stack: any depth is fine).
+    void addScene(const std::vector<int>& roots, const std::string& sceneElement) {
+        const std::vector<int> parents = gltf::nodeParents(model_);
+        std::vector<char> listed(model_.nodes.size(), 0);
+        for (int root : roots) {
+            const std::string element = "node " + std::to_string(root);
+            if (root < 0 || size_t(root) >= model_.nodes.size()) fail(element, "does not exist (a root of " + sceneElement + ")");
+            if (parents[size_t(root)] >= 0)
+                fail(element, "is a root of " + sceneElement + " but also a child of node " + std::to_string(parents[size_t(root)]));
+            if (listed[size_t(root)]) fail(sceneElement, "lists node " + std::to_string(root) + " twice");
+            listed[size_t(root)] = 1;
         }
-        for (int child : node.children)
-            addNode(child, world, depth + 1);
+        std::vector<glm::dmat4> world(model_.nodes.size());
+        std::vector<int> stack(roots.rbegin(), roots.rend());
+        while (!stack.empty()) {
+            const int nodeIndex = stack.back();
+            stack.pop_back();
+            const std::string element = "node " + std::to_string(nodeIndex);
+            const tinygltf::Node& node = model_.nodes[size_t(nodeIndex)];
+            const int parent = parents[size_t(nodeIndex)];
+            world[size_t(nodeIndex)] = (parent >= 0 ? world[size_t(parent)] : glm::dmat4(1.0)) * localMatrix(node, element);
+            if (node.mesh >= 0) {
+                if (size_t(node.mesh) >= model_.meshes.size())
+                    fail(element, "mesh " + std::to_string(node.mesh) + " does not exist");
+                addMesh(node.mesh, world[size_t(nodeIndex)], nodeIndex, node.skin);
+            }
+            stack.insert(stack.end(), node.children.rbegin(), node.children.rend());
+        }
     }
 
     CheckedAccessor checkAccessor(int index, const std::string& user) const {
@@ -198,6 +214,20 @@ class GltfReader {
         } else {
             allHaveNormals_ = false;
         }
+
+        // Every instance of a primitive adds its vertices and triangles: the limits hold for the sum.
+        if (positions.count > limits::kVertices - std::min(limits::kVertices, mesh_.positions.size()))
+            fail(element + " POSITION", "the model would have more than the " + std::to_string(limits::kVertices) +
+                                            " vertices a model may have (" + std::to_string(mesh_.positions.size()) + " before this primitive, " +
+                                            std::to_string(positions.count) + " in it)");
+        const size_t cornerCount = prim.indices >= 0 && size_t(prim.indices) < model_.accessors.size()
+                                       ? model_.accessors[size_t(prim.indices)].count
+                                       : positions.count;
+        const size_t newTriangles = mode == TINYGLTF_MODE_TRIANGLES ? cornerCount / 3 : (cornerCount > 2 ? cornerCount - 2 : 0);
+        if (newTriangles > limits::kTriangles - std::min(limits::kTriangles, mesh_.indices.size() / 3))
+            fail(element, "the model would have more than the " + std::to_string(limits::kTriangles) +
+                              " triangles a model may have (" + std::to_string(mesh_.indices.size() / 3) + " before this primitive, " +
+                              std::to_string(newTriangles) + " in it)");
 
         // Corner list of this primitive, as indices into its own vertices.
         std::vector<uint32_t> corners;
@@ -292,25 +322,19 @@ uint32_t littleEndian32(const unsigned char* p) {
 // The .glb container's header and chunk headers against the file's size, before tinygltf reads
 // it: tinygltf says only "Invalid glTF binary." for a cut-off file, and it copies a chunk of the
 // length its header gives without checking that the file holds that much (a heap overflow found
-// by fuzzing). A file that is not a binary glTF at all is left to tinygltf's own message.
-Status checkGlbChunks(const std::filesystem::path& path, const std::string& file) {
-    std::error_code ec;
-    const uint64_t size = std::filesystem::file_size(path, ec);
-    std::ifstream in(path, std::ios::binary);
-    unsigned char header[12] = {};
-    in.read(reinterpret_cast<char*>(header), sizeof header);
-    if (ec || in.gcount() != 12 || std::memcmp(header, "glTF", 4) != 0) return {};
-    const uint64_t declared = littleEndian32(header + 8);
+// by fuzzing). A file that is not a binary glTF at all is left to tinygltf's own message. `json`
+// is set to the JSON chunk's bytes when there is one.
+Status checkGlbChunks(const std::vector<unsigned char>& bytes, const std::string& file, std::string_view& json) {
+    const uint64_t size = bytes.size();
+    if (size < 12 || std::memcmp(bytes.data(), "glTF", 4) != 0) return {};
+    const uint64_t declared = littleEndian32(bytes.data() + 8);
     if (declared > size)
         return makeError(file + ": truncated: the .glb header says " + std::to_string(declared) + " bytes, the file has " +
                          std::to_string(size));
     // Chunks (length, type, data) follow the header and must end within the declared length.
     uint64_t at = 12;
     for (int chunk = 0; at + 8 <= declared; ++chunk) {
-        unsigned char chunkHeader[8] = {};
-        in.seekg(std::streamoff(at));
-        in.read(reinterpret_cast<char*>(chunkHeader), sizeof chunkHeader);
-        if (in.gcount() != 8) break;
+        const unsigned char* chunkHeader = bytes.data() + at;
         const uint64_t length = littleEndian32(chunkHeader);
         std::string type; // "JSON", "BIN"; other bytes shown as '?'
         for (int k = 4; k < 8 && chunkHeader[k] != 0; ++k)
@@ -319,47 +343,71 @@ Status checkGlbChunks(const std::filesystem::path& path, const std::string& file
             return makeError(file + ": truncated: .glb chunk " + std::to_string(chunk) + " (" + (type.empty() ? "?" : type) +
                              ") of " + std::to_string(length) + " bytes at byte " + std::to_string(at + 8) +
                              " runs past the " + std::to_string(declared) + " bytes the header gives");
+        if (chunk == 0 && type == "JSON") json = std::string_view(reinterpret_cast<const char*>(chunkHeader + 8), size_t(length));
         at += 8 + length;
     }
     return {};
 }
 
+// tinygltf's error text, trimmed and cut short: it quotes whole uris (a data uri can be 100 MB).
+std::string shortened(const std::string& text) {
+    const std::string t = trimmed(text);
+    return t.size() <= 400 ? t : t.substr(0, 400) + "... (" + std::to_string(t.size()) + " bytes of messages)";
+}
+
 } // namespace
 
-Expected<Mesh> loadGltf(const std::filesystem::path& path) {
-    const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return makeError(file + ": no such file");
-    if (std::filesystem::is_directory(path, ec)) return makeError(file + ": is a folder, not a glTF file");
-    if (std::filesystem::file_size(path, ec) == 0 && !ec) return makeError(file + ": file is empty");
-
+// loadGltf without its net for exceptions.
+static Expected<Mesh> loadGltfFile(const std::filesystem::path& path) {
+    const std::string file = path.native().size() <= 256 ? path.string() : excerpt(path.string(), 256);
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
-    if (ext != ".glb" && ext != ".gltf")
-        return makeError(file + ": unknown extension \"" + path.extension().string() +
-                         "\" (expected .glb or .gltf)");
-
-    if (ext == ".glb") {
-        if (Status s = checkGlbChunks(path, file); !s) return s.error();
+    // stat first: a folder, FIFO or device is refused before it is opened, an empty file or an
+    // unknown extension before it is read.
+    Expected<uint64_t> size = regularFileSize(path);
+    if (!size) {
+        std::error_code ec;
+        if (std::filesystem::is_directory(path, ec)) return makeError(file + ": is a folder, not a glTF file");
+        return size.error();
     }
+    if (*size == 0) return makeError(file + ": file is empty");
+    if (ext != ".glb" && ext != ".gltf")
+        return makeError(file + ": unknown extension " + excerpt(path.extension().string()) + " (expected .glb or .gltf)");
+    Expected<std::vector<unsigned char>> bytes = readRegularFile(path, limits::kModelFileBytes, "model file");
+    if (!bytes) return bytes.error();
+
+    std::string_view json;
+    if (ext == ".glb") {
+        if (Status s = checkGlbChunks(*bytes, file, json); !s) return s.error();
+    } else {
+        json = std::string_view(reinterpret_cast<const char*>(bytes->data()), bytes->size());
+    }
+    if (Status s = checkJsonNesting(json, limits::kJsonDepth); !s) return makeError(file + ": " + s.error().message);
+    const std::filesystem::path folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+    Expected<gltf::ExternalFiles> external = gltf::checkExternalFiles(json, folder);
+    if (!external) return makeError(file + ": " + external.error().message);
 
     tinygltf::Model model;
     tinygltf::TinyGLTF gltf;
     gltf.SetImageLoader(&skipImage, nullptr);
+    gltf.SetFsCallbacks(gltf::fsCallbacks(*external));
     std::string err, warn;
-    const bool loaded = ext == ".glb" ? gltf.LoadBinaryFromFile(&model, &err, &warn, file)
-                                      : gltf.LoadASCIIFromFile(&model, &err, &warn, file);
+    const bool loaded =
+        ext == ".glb" ? gltf.LoadBinaryFromMemory(&model, &err, &warn, bytes->data(), unsigned(bytes->size()), folder.string())
+                      : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes->data()),
+                                                 unsigned(bytes->size()), folder.string());
     if (!loaded) {
-        std::string problem = err.empty() ? std::string("tinygltf could not load it") : trimmed(err);
+        std::string problem = err.empty() ? std::string("tinygltf could not load it") : shortened(err);
         // tinygltf passes nlohmann's parse errors through: "[json.exception.parse_error.101] parse error at
         // ...".
         if (problem.rfind("[json.exception", 0) == 0 && problem.find("] ") != std::string::npos)
             problem = "not valid JSON: " + problem.substr(problem.find("] ") + 2);
         std::string message = file + ": " + problem;
-        if (!trimmed(warn).empty()) message += " (warnings: " + trimmed(warn) + ")";
+        if (!trimmed(warn).empty()) message += " (warnings: " + shortened(warn) + ")";
         return makeError(message);
     }
+    bytes = std::vector<unsigned char>(); // the model holds its own copy of every buffer
 
     Mesh mesh;
     GltfReader reader(model);
@@ -379,6 +427,16 @@ Expected<Mesh> loadGltf(const std::filesystem::path& path) {
         }
     }
     return finalized;
+}
+
+Expected<Mesh> loadGltf(const std::filesystem::path& path) {
+    try {
+        return loadGltfFile(path);
+    } catch (const std::bad_alloc&) {
+        return makeError(excerpt(path.string(), 256) + ": out of memory while loading the model");
+    } catch (const std::exception& e) { // tinygltf's JSON library, or a std:: container's length error
+        return makeError(excerpt(path.string(), 256) + ": cannot be loaded: " + excerpt(e.what(), 200));
+    }
 }
 
 } // namespace stepmap

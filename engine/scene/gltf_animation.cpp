@@ -8,6 +8,7 @@
 
 #include "reference/deform.h"
 #include "scene/gltf_internal.h"
+#include "scene/limits.h"
 
 namespace stepmap::gltf {
 
@@ -36,6 +37,37 @@ size_t componentCount(int type) {
     case TINYGLTF_TYPE_MAT4: return 16;
     default: return 0;
     }
+}
+
+std::vector<int> nodeParents(const tinygltf::Model& model) {
+    const size_t n = model.nodes.size();
+    std::vector<int> parent(n, -1);
+    for (size_t i = 0; i < n; ++i)
+        for (int child : model.nodes[i].children) {
+            if (child < 0 || size_t(child) >= n)
+                fail("node " + std::to_string(i), "child " + std::to_string(child) + " does not exist");
+            int& p = parent[size_t(child)];
+            if (p == int(i)) fail("node " + std::to_string(i), "lists child " + std::to_string(child) + " twice");
+            if (p >= 0)
+                fail("node " + std::to_string(child), "has two parents (nodes " + std::to_string(p) + " and " + std::to_string(i) + ")");
+            p = int(i);
+        }
+    // With one parent each, a cycle is a parent chain that comes back to itself. Each node is
+    // walked up from once: 1 = on the chain being walked, 2 = leads to a root.
+    std::vector<char> state(n, 0);
+    std::vector<int> chain;
+    for (size_t i = 0; i < n; ++i) {
+        int k = int(i);
+        chain.clear();
+        while (k >= 0 && state[size_t(k)] == 0) {
+            state[size_t(k)] = 1;
+            chain.push_back(k);
+            k = parent[size_t(k)];
+        }
+        if (k >= 0 && state[size_t(k)] == 1) fail("node " + std::to_string(k), "the node hierarchy has a cycle");
+        for (int c : chain) state[size_t(c)] = 2;
+    }
+    return parent;
 }
 
 CheckedAccessor checkAccessor(const tinygltf::Model& model, int index, const std::string& user) {
@@ -168,6 +200,7 @@ class AnimationReader {
         for (size_t i = 0; i < n; ++i) {
             const tinygltf::Node& node = model_.nodes[i];
             AnimationNode& a = anim_.nodes[i];
+            if (!node.matrix.empty() && node.matrix.size() != 16) fail("node " + std::to_string(i), "matrix must have 16 numbers");
             a.hasMatrix = !node.matrix.empty();
             a.matrix = localDefault(node);
             // gltf.cpp's mesh reader already checked the sizes of these.
@@ -179,23 +212,9 @@ class AnimationReader {
             const std::vector<double>* w = &node.weights;
             if (w->empty() && node.mesh >= 0 && size_t(node.mesh) < model_.meshes.size()) w = &model_.meshes[size_t(node.mesh)].weights;
             a.weights.assign(w->begin(), w->end());
-            for (int child : node.children) {
-                if (child < 0 || size_t(child) >= n)
-                    fail("node " + std::to_string(i), "child " + std::to_string(child) + " does not exist");
-                if (anim_.nodes[size_t(child)].parent >= 0 && anim_.nodes[size_t(child)].parent != int(i))
-                    fail("node " + std::to_string(child), "has two parents (nodes " +
-                                                              std::to_string(anim_.nodes[size_t(child)].parent) + " and " +
-                                                              std::to_string(i) + ")");
-                anim_.nodes[size_t(child)].parent = int(i);
-            }
         }
-        for (size_t i = 0; i < n; ++i) { // a parent chain longer than the node count is a cycle
-            int p = int(i);
-            for (size_t steps = 0; p >= 0; ++steps) {
-                if (steps > n) fail("node " + std::to_string(i), "the node hierarchy has a cycle");
-                p = anim_.nodes[size_t(p)].parent;
-            }
-        }
+        const std::vector<int> parents = nodeParents(model_);
+        for (size_t i = 0; i < n; ++i) anim_.nodes[i].parent = parents[i];
     }
 
     // The joint that moves a primitive without a skin rigidly with its node.
@@ -216,6 +235,12 @@ class AnimationReader {
         if (skinIndex < 0 || size_t(skinIndex) >= model_.skins.size()) fail(element, "does not exist");
         const tinygltf::Skin& skin = model_.skins[size_t(skinIndex)];
         if (skin.joints.empty()) fail(element, "has no joints");
+        if (skin.joints.size() > limits::kJointsPerSkin)
+            fail(element, "joints: " + std::to_string(skin.joints.size()) + " joints, more than the " +
+                              std::to_string(limits::kJointsPerSkin) + " a skin may have (JOINTS_0 counts them in 16 bits)");
+        if (anim_.jointNodes.size() + skin.joints.size() > limits::kJoints)
+            fail(element, "joints: the skins in use have more than the " + std::to_string(limits::kJoints) +
+                              " joints a model may have");
         uint32_t offset = uint32_t(anim_.jointNodes.size());
         CheckedAccessor ibm;
         if (skin.inverseBindMatrices >= 0) {
@@ -305,6 +330,10 @@ class AnimationReader {
 
         for (size_t t = 0; t < prim.targets.size(); ++t) {
             const std::string element = r.element + " target " + std::to_string(t);
+            morphDeltas_ += r.count;
+            if (morphDeltas_ > limits::kMorphDeltas)
+                fail(element, "the morph targets add up to more than the " + std::to_string(limits::kMorphDeltas) +
+                                  " vertex deltas a model may have (targets x vertices)");
             Target target{r.base, r.count, r.node, int(t), {}, {}};
             for (const auto& [semantic, index] : prim.targets[t]) {
                 if (semantic != "POSITION" && semantic != "NORMAL") continue; // TANGENT etc. are not used
@@ -385,6 +414,9 @@ class AnimationReader {
                 }
                 out.components = samplerComponents[si];
                 CheckedAccessor input = checkTyped(model_, s.input, sElement + " input", "animation input", TINYGLTF_TYPE_SCALAR, false, 0);
+                if (input.count > limits::kKeyframes)
+                    fail(accessorName(s.input), "animation input: " + std::to_string(input.count) + " keyframes, more than the " +
+                                                    std::to_string(limits::kKeyframes) + " a sampler may have");
                 out.times.resize(input.count);
                 for (size_t i = 0; i < input.count; ++i) {
                     out.times[i] = readComponent(input, i, 0, false);
@@ -404,6 +436,10 @@ class AnimationReader {
                                                      " keyframes" + (cubic ? " x 3 for CUBICSPLINE" : "") +
                                                      (isWeights ? " x " + std::to_string(out.components) + " morph targets" : "") + ")");
                 const size_t componentsPerElement = isWeights ? 1 : size_t(out.components);
+                animationValues_ += output.count * componentsPerElement;
+                if (animationValues_ > limits::kAnimationValues)
+                    fail(accessorName(s.output), "the animations add up to more than the " + std::to_string(limits::kAnimationValues) +
+                                                     " keyframe values a model may have");
                 out.values.resize(output.count * componentsPerElement);
                 for (size_t i = 0; i < output.count; ++i)
                     for (size_t c = 0; c < componentsPerElement; ++c) {
@@ -490,6 +526,8 @@ class AnimationReader {
     std::map<int, uint32_t> rigidJoints_;
     std::map<int, uint32_t> skinOffsets_;
     bool missingNormals_ = false;
+    size_t morphDeltas_ = 0;     // targets x vertices so far (limits::kMorphDeltas)
+    size_t animationValues_ = 0; // keyframe values so far (limits::kAnimationValues)
 };
 
 } // namespace

@@ -3,13 +3,18 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/glm.hpp>
 #include <tiny_gltf.h>
 
+#include "core/error.h"
 #include "core/mesh.h"
 #include "scene/animation.h"
 
@@ -24,6 +29,27 @@ struct Failure {
 [[noreturn]] inline void fail(const std::string& element, const std::string& problem) {
     throw Failure{element + ": " + problem};
 }
+
+// The external files tinygltf may read for one model: canonical path -> its byteLength.
+struct ExternalFiles {
+    std::map<std::string, uint64_t> allowed;
+};
+
+// Checks every buffer uri of the glTF JSON `json` before tinygltf sees it (gltf_files.cpp): a
+// file uri must, once percent-decoded and resolved (`..`, symlinks), name a regular file inside
+// `folder` whose size is the buffer's byteLength; a data uri must hold byteLength bytes; the
+// node count and the byteLengths stay within limits.h. Images are never read. The error names
+// the buffer and quotes the uri's start. JSON that does not parse is left to tinygltf.
+Expected<ExternalFiles> checkExternalFiles(std::string_view json, const std::filesystem::path& folder);
+
+// tinygltf file-system callbacks that read only the files of `files` (kept alive by the caller),
+// with the checks of readRegularFile, and expand nothing in a path.
+tinygltf::FsCallbacks fsCallbacks(const ExternalFiles& files);
+
+// Each node's parent (-1 for a root), after checking the hierarchy: every child exists, no node
+// is the child of two nodes (or listed twice), and there is no cycle. Linear in the node and
+// child counts; errors through fail().
+std::vector<int> nodeParents(const tinygltf::Model& model);
 
 size_t componentSize(int componentType);
 size_t componentCount(int type);

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "scene/npy.h"
@@ -38,9 +39,15 @@ Status writeChunksAtomically(const std::filesystem::path& path, std::initializer
     if (!fs::is_directory(folder, ec)) return makeError(name + ": " + folder.string() + " is not a folder");
     if (fs::is_directory(path, ec)) return makeError(name + ": is a folder");
 
-    fs::path temp = path;
-    temp += ".tmp-" + std::to_string(::getpid());
-    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    // mkstemp: a name no one can predict, created with O_EXCL (a symlink planted there is refused).
+    std::string tempName = path.string() + ".tmp-XXXXXX";
+    const int fd = ::mkostemp(tempName.data(), O_CLOEXEC);
+    const fs::path temp = tempName;
+    if (fd >= 0) {
+        const mode_t mask = ::umask(0);
+        ::umask(mask);
+        ::fchmod(fd, 0666 & ~mask); // mkstemp creates 0600; give the file the usual permissions
+    }
     if (fd < 0) {
         const int e = errno;
         std::string message = name + ": cannot create " + temp.string() + ": " + describe(e);

@@ -4,12 +4,12 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <system_error>
 #include <vector>
 
+#include "scene/file_access.h"
 #include "scene/npy.h"
 
 namespace stepmap {
@@ -295,19 +295,11 @@ Expected<NpyVolume> readNpyVolume(const std::filesystem::path& path) {
     namespace fs = std::filesystem;
     const std::string name = path.string();
     std::error_code ec;
-    if (!fs::exists(path, ec)) return makeError(name + ": no such file");
     if (fs::is_directory(path, ec)) return makeError(name + ": is a folder, not a .npy file");
-    const uintmax_t fileSize = fs::file_size(path, ec);
-    if (ec) return makeError(name + ": cannot read: " + ec.message());
-    const uintmax_t largest = (uintmax_t(1) << 20) + uintmax_t(kNpyMaxValues) * 8; // 1 MiB for the header
-    if (fileSize > largest)
-        return makeError(name + ": file is " + std::to_string(fileSize) +
-                         " bytes, larger than any volume accepted");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return makeError(name + ": cannot open for reading");
-    std::vector<uint8_t> bytes(static_cast<size_t>(fileSize));
-    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
-    if (!in || size_t(in.gcount()) != bytes.size()) return makeError(name + ": read failed");
+    const uint64_t largest = (uint64_t(1) << 20) + uint64_t(kNpyMaxValues) * 8; // 1 MiB for the header
+    Expected<std::vector<unsigned char>> read = readRegularFile(path, largest, ".npy volume");
+    if (!read) return read.error();
+    const std::vector<unsigned char>& bytes = *read;
     return parseNpyVolume(bytes.data(), bytes.size(), name);
 }
 

@@ -1,6 +1,5 @@
 // Camera and transform matrices, the default scene, and the scene file (docs/scene-format.md).
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <optional>
 #include <set>
@@ -11,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "scene/density.h"
+#include "scene/file_access.h"
+#include "scene/limits.h"
 #include "scene/mesh_io.h"
 #include "scene/scene.h"
 
@@ -91,10 +92,33 @@ Expected<Mesh> loadMeshSource(const std::string& source, const std::filesystem::
         if (name == "torus") return makeTorus();
         if (name == "box") return makeBox();
         if (name == "plate") return makePlate();
-        return makeError("\"" + source + "\": unknown procedural mesh (known: sphere, torus, box, plate)");
+        return makeError(excerpt(source) + ": unknown procedural mesh (known: sphere, torus, box, plate)");
     }
     if (source.empty()) return makeError("mesh source is empty");
     return loadGltf(resolveMeshPath(source, baseDir));
+}
+
+Status checkObjectInView(const Scene& scene) {
+    const Bounds b = scene.mesh.bounds();
+    const glm::mat4 model = scene.transform.matrix();
+    const Camera& c = scene.camera;
+    const glm::vec3 forward = glm::normalize(c.target - c.position);
+    float nearest = INFINITY, farthest = -INFINITY;
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::vec3 p(corner & 1 ? b.max.x : b.min.x, corner & 2 ? b.max.y : b.min.y, corner & 4 ? b.max.z : b.min.z);
+        const float depth = glm::dot(glm::vec3(model * glm::vec4(p, 1.0f)) - c.position, forward);
+        nearest = std::fmin(nearest, depth);
+        farthest = std::fmax(farthest, depth);
+    }
+    if (!std::isfinite(nearest) || !std::isfinite(farthest))
+        return makeError("the object's position in view is not finite (transform.scale or translation too large)");
+    if (farthest < c.nearPlane || nearest > c.farPlane) {
+        std::ostringstream m;
+        m << "the object (depth " << nearest << " to " << farthest << " along the view) lies outside camera.near " << c.nearPlane
+          << " to camera.far " << c.farPlane << ": the image would be empty";
+        return makeError(m.str());
+    }
+    return {};
 }
 
 namespace {
@@ -140,7 +164,8 @@ void checkKeys(const json& object, const std::string& path, std::initializer_lis
         std::string list;
         for (const char* k : known)
             list += (list.empty() ? "" : ", ") + std::string(k);
-        fail(child(path, it.key()), "unknown key (expected one of: " + list + ")");
+        fail(child(path, it.key().size() <= limits::kExcerptBytes ? it.key() : excerpt(it.key())),
+             "unknown key (expected one of: " + list + ")");
     }
 }
 
@@ -285,7 +310,7 @@ DensityRequest readDensity(const json& d, const std::string& path) {
             r.scale = float(atLeast(number(*v, child(path, "scale")), 0.0, child(path, "scale")));
     } else {
         fail(child(path, "kind"),
-             "unknown density kind \"" + kind + "\" (expected uniform, core, veins, shell or npy)");
+             "unknown density kind " + excerpt(kind) + " (expected uniform, core, veins, shell or npy)");
     }
     return r;
 }
@@ -326,7 +351,7 @@ void readMaterial(const json& m, Material& material, DensityRequest& density) {
         if (c == "paper") material.calibration = Calibration::Paper;
         else if (c == "paper_scaled") material.calibration = Calibration::PaperScaled;
         else if (c == "diffusion") material.calibration = Calibration::Diffusion;
-        else fail("material.calibration", "unknown calibration \"" + c + "\" (expected paper, paper_scaled or diffusion)");
+        else fail("material.calibration", "unknown calibration " + excerpt(c) + " (expected paper, paper_scaled or diffusion)");
     }
     if (const json* v = find(m, "radiance_scale")) {
         double k = number(*v, "material.radiance_scale");
@@ -344,7 +369,7 @@ void readLight(const json& l, const std::string& path, Light& light) {
         if (type == "directional") light.type = LightType::Directional;
         else if (type == "point") light.type = LightType::Point;
         else if (type == "spot") light.type = LightType::Spot;
-        else fail(child(path, "type"), "unknown light type \"" + type + "\" (expected directional, point or spot)");
+        else fail(child(path, "type"), "unknown light type " + excerpt(type) + " (expected directional, point or spot)");
     }
     const bool directional = light.type == LightType::Directional;
     if (const json* v = find(l, "direction")) {
@@ -396,7 +421,7 @@ void readPropagation(const json& p, PropagationSettings& settings) {
         else if (method == "softmin") settings.method = PropagationMethod::Softmin;
         else if (method == "multi") settings.method = PropagationMethod::Multi;
         else if (method == "fluence") settings.method = PropagationMethod::Fluence;
-        else fail("propagation.method", "unknown method \"" + method + "\" (expected exact, softmin, multi or fluence)");
+        else fail("propagation.method", "unknown method " + excerpt(method) + " (expected exact, softmin, multi or fluence)");
     }
     if (const json* c = find(p, "clusters")) {
         if (settings.method != PropagationMethod::Multi) fail("propagation.clusters", "only for method \"multi\"");
@@ -472,6 +497,10 @@ void readCamera(const json& c, Camera& camera) {
     if (!(camera.farPlane > camera.nearPlane))
         fail("camera.far", "must be greater than camera.near (" + show(camera.nearPlane) + "), got " +
                                show(camera.farPlane));
+    // A float depth buffer keeps no precision past this ratio: the whole object would sit at one depth.
+    if (!(double(camera.farPlane) <= double(camera.nearPlane) * kMaxFarOverNear))
+        fail("camera.far", "must be at most camera.near x " + show(kMaxFarOverNear) + " (" + show(double(camera.nearPlane) * kMaxFarOverNear) +
+                               "), got " + show(camera.farPlane));
 
     const glm::vec3 forward = camera.target - camera.position;
     if (glm::length(forward) <= 0.0f) fail("camera.target", "must differ from camera.position");
@@ -485,8 +514,12 @@ void readTransform(const json& t, Transform& transform) {
     if (const json* v = find(t, "translation")) transform.translation = vec3(*v, "transform.translation");
     if (const json* v = find(t, "rotation_degrees"))
         transform.rotationDegrees = vec3(*v, "transform.rotation_degrees");
-    if (const json* v = find(t, "scale"))
-        transform.scale = above(number(*v, "transform.scale"), 0.0, "transform.scale");
+    if (const json* v = find(t, "scale")) {
+        double scale = number(*v, "transform.scale");
+        if (!(scale >= kMinScale && scale <= kMaxScale))
+            fail("transform.scale", "must be in [" + show(kMinScale) + ", " + show(kMaxScale) + "], got " + show(scale));
+        transform.scale = float(scale);
+    }
 }
 
 // What the "deform" object asks for; an animation given by name is looked up once the mesh is loaded.
@@ -505,24 +538,20 @@ DeformRequest readDeform(const json& d) {
     DeformRequest r;
     const std::string kind = stringValue(*kindValue, child(path, "kind"));
     if (!parseDeformKind(kind, r.settings.kind))
-        fail(child(path, "kind"), "unknown deformer \"" + kind + "\" (expected none, twist, bend, breathe or animation)");
+        fail(child(path, "kind"), "unknown deformer " + excerpt(kind) + " (expected none, twist, bend, breathe or animation)");
     if (r.settings.kind == DeformKind::Animation)
         checkKeys(d, path, {"kind", "animation", "speed"});
     else
         checkKeys(d, path, {"kind", "amplitude", "speed", "axis"});
     if (const json* v = find(d, "amplitude")) {
         double a = number(*v, child(path, "amplitude"));
-        if (std::fabs(a) > 100.0) fail(child(path, "amplitude"), "must be in [-100, 100], got " + show(a));
-        if (r.settings.kind == DeformKind::Breathe && !(a > -1.0 && a < 1.0))
-            fail(child(path, "amplitude"), "a breathing pulse must stay in (-1, 1) (a relative change of size), got " + show(a));
-        r.settings.amplitude = float(a);
+        r.settings.amplitude = std::fabs(a) <= 1e30 ? float(a) : std::copysign(1e30f, float(a)); // checkDeformRanges says it is too large
     } else if (r.settings.kind == DeformKind::Breathe) {
         r.settings.amplitude = 0.05f;
     }
     if (const json* v = find(d, "speed")) {
         double sp = number(*v, child(path, "speed"));
-        if (std::fabs(sp) > 1000.0) fail(child(path, "speed"), "must be in [-1000, 1000], got " + show(sp));
-        r.settings.speed = float(sp);
+        r.settings.speed = std::fabs(sp) <= 1e30 ? float(sp) : std::copysign(1e30f, float(sp));
         r.speedGiven = true;
     }
     if (r.settings.kind == DeformKind::Animation && !r.speedGiven) r.settings.speed = 1.0f;
@@ -531,7 +560,7 @@ DeformRequest readDeform(const json& d) {
         if (axis == "x") r.settings.axis = 0;
         else if (axis == "y") r.settings.axis = 1;
         else if (axis == "z") r.settings.axis = 2;
-        else fail(child(path, "axis"), "expected \"x\", \"y\" or \"z\", got \"" + axis + "\"");
+        else fail(child(path, "axis"), "expected \"x\", \"y\" or \"z\", got " + excerpt(axis));
     }
     if (const json* v = find(d, "animation")) {
         if (v->is_string() && v->get<std::string>() == "all") {
@@ -545,6 +574,8 @@ DeformRequest readDeform(const json& d) {
             r.settings.animation = index;
         }
     }
+    // The ranges the command line checks too, with the same messages.
+    if (Status ok = checkDeformRanges(r.settings); !ok) throw SceneFailure{"deform." + ok.error().message};
     return r;
 }
 
@@ -572,7 +603,7 @@ struct DuplicateKeyFinder {
                 f.current = parsed.get<std::string>();
                 if (!f.keys.insert(f.current).second && duplicate.empty()) {
                     for (const Frame& outer : frames)
-                        duplicate = child(duplicate, outer.current);
+                        duplicate = child(duplicate, outer.current.size() <= limits::kExcerptBytes ? outer.current : excerpt(outer.current));
                 }
             }
             break;
@@ -650,16 +681,17 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
         std::string known;
         bool found = false;
         for (size_t i = 0; anim && i < anim->animations.size(); ++i) {
-            known += (known.empty() ? "" : ", ") + ("\"" + anim->animations[i].name + "\"");
+            known += (known.empty() ? "" : ", ") + excerpt(anim->animations[i].name);
             if (!found && anim->animations[i].name == deform.animationName) {
                 deform.settings.animation = int(i);
                 found = true;
             }
         }
         if (!found)
-            fail("deform.animation", "the mesh has no animation named \"" + deform.animationName + "\" (it has: " +
+            fail("deform.animation", "the mesh has no animation named " + excerpt(deform.animationName) + " (it has: " +
                                          (known.empty() ? std::string("none") : known) + ")");
     }
+    if (Status ok = checkObjectInView(scene); !ok) fail("camera", ok.error().message);
     if (Status ok = checkDeform(deform.settings, scene.mesh); !ok)
         fail(deform.settings.kind == DeformKind::Animation ? "deform.animation" : "deform", ok.error().message);
     scene.deform = deform.settings;
@@ -692,6 +724,7 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
 
 Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourceName,
                            const std::filesystem::path& baseDir) {
+    if (Status s = checkJsonNesting(jsonText, limits::kJsonDepth); !s) return makeError(sourceName + ": " + s.error().message);
     DuplicateKeyFinder duplicates;
     json root;
     try {
@@ -716,16 +749,14 @@ Expected<Scene> parseScene(const std::string& jsonText, const std::string& sourc
 }
 
 Expected<Scene> loadSceneFile(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return makeError(path.string() + ": no such file");
-    if (std::filesystem::is_directory(path, ec))
-        return makeError(path.string() + ": is a folder, not a scene file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return makeError(path.string() + ": cannot be read");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) return makeError(path.string() + ": read failed");
-    return parseScene(text.str(), path.string(), path.parent_path());
+    const std::string name = path.native().size() <= 256 ? path.string() : excerpt(path.string(), 256);
+    Expected<std::vector<unsigned char>> bytes = readRegularFile(path, limits::kSceneFileBytes, "scene file");
+    if (!bytes) {
+        std::error_code ec;
+        if (std::filesystem::is_directory(path, ec)) return makeError(name + ": is a folder, not a scene file");
+        return bytes.error();
+    }
+    return parseScene(std::string(bytes->begin(), bytes->end()), name, path.parent_path());
 }
 
 } // namespace stepmap

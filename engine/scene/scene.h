@@ -59,6 +59,16 @@ struct Scene {
     double time = 0.0;     // "time": seconds into the deformation of the frame rendered first
 };
 
+// Ranges shared by the scene file and the programs' options (docs/scene-format.md).
+inline constexpr double kMaxFarOverNear = 1e7; // camera.far / camera.near
+inline constexpr double kMinScale = 1e-6;      // transform.scale
+inline constexpr double kMaxScale = 1e6;
+
+// Whether some of the object's (transformed) bounding box lies between the camera's near and far
+// planes along the view direction, and every corner's depth is finite: otherwise the image would
+// be empty. The error says where the object lies.
+Status checkObjectInView(const Scene& scene);
+
 // The built-in default scene: a tilted, back-lit translucent torus whose rim glows where the
 // light's path through it is short. Needs no files.
 Scene defaultScene();

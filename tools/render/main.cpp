@@ -14,6 +14,7 @@
 #include "render/renderer.h"
 #include "render/scene_dump.h"
 #include "scene/mesh_io.h"
+#include "scene/output_files.h"
 #include "scene/scene.h"
 
 namespace {
@@ -267,6 +268,17 @@ int main(int argc, char** argv) {
     if (stepmap::Status ok = stepmap::cli::checkResolutionRequest(resRequest); !ok) return usageError(ok.error().message);
     stepmap::Status outOk = stepmap::checkImagePath(outPath);
     if (!outOk) return fail(outOk.error().message);
+    // Every output is checked and staged before anything is loaded or rendered, and moved into
+    // place only when all of them were written (scene/output_files.h).
+    std::vector<stepmap::OutputTarget> targets{{"--out", outPath, {}}};
+    if (!sceneDumpDir.empty()) targets.push_back({"--dump-scene", sceneDumpDir, stepmap::kSceneDumpFiles});
+    if (!dumpDir.empty()) targets.push_back({"--dump-grid", dumpDir, stepmap::kGridDumpFiles});
+    if (stepmap::Status ok = stepmap::checkDistinctOutputs(targets); !ok) return usageError(ok.error().message);
+    stepmap::OutputFiles outputs;
+    if (!printKind) {
+        if (stepmap::Status ok = outputs.prepare(targets); !ok) return fail(ok.error().message);
+    }
+    const size_t sceneDumpOutput = 1, gridDumpOutput = sceneDumpDir.empty() ? 1 : 2;
 
     stepmap::Scene scene;
     if (!scenePath.empty()) {
@@ -303,6 +315,8 @@ int main(int argc, char** argv) {
     if (amplitudeGiven) scene.deform.amplitude = amplitude;
     if (speedGiven) scene.deform.speed = speed;
     if (timeGiven) scene.time = time;
+    // The scene file's ranges and messages (deform.amplitude there, --amplitude here).
+    if (stepmap::Status ok = stepmap::checkDeformRanges(scene.deform); !ok) return usageError("--" + ok.error().message);
     if (stepmap::Status ok = stepmap::checkDeform(scene.deform, scene.mesh); !ok)
         return fail("--deform " + std::string(stepmap::deformKindName(scene.deform.kind)) + ": " + ok.error().message);
     if (!calibration.empty())
@@ -337,7 +351,7 @@ int main(int argc, char** argv) {
         return 0;
     }
     if (!sceneDumpDir.empty()) {
-        stepmap::Status dumped = stepmap::dumpScene(sceneDumpDir, scene);
+        stepmap::Status dumped = stepmap::dumpScene(outputs.staged(sceneDumpOutput), scene);
         if (!dumped) return fail(dumped.error().message);
     }
 
@@ -378,21 +392,23 @@ int main(int argc, char** argv) {
             stepmap::Status s = (*renderer)->renderFrame();
             std::vector<float> rgba;
             if (s) s = (*renderer)->readImage(rgba);
-            if (s) s = stepmap::writeImage(outPath, rgba, scene.imageSize.x, scene.imageSize.y);
+            if (s) s = stepmap::writeImage(outputs.staged(0), rgba, scene.imageSize.x, scene.imageSize.y);
             if (s && !dumpDir.empty()) {
                 auto grid = (*renderer)->readGrid();
-                s = grid ? stepmap::dumpGrid(dumpDir, *grid, scene.propagation) : stepmap::Status(grid.error());
+                s = grid ? stepmap::dumpGrid(outputs.staged(gridDumpOutput), *grid, scene.propagation) : stepmap::Status(grid.error());
             }
             if (!s) code = fail(s.error().message);
-            else {
-                if (stats) printStats(**renderer, scene.propagation.fluence());
-                std::fprintf(stderr, "stepmap-render: wrote %s (%dx%d, N=%d)\n", outPath.c_str(), scene.imageSize.x,
-                             scene.imageSize.y, scene.resolution);
-            }
+            else if (stats) printStats(**renderer, scene.propagation.fluence());
         }
     }
     if (code == 0 && stepmap::gpu::validationMessageCount() > 0)
         code = fail(std::to_string(stepmap::gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
+    if (code == 0) {
+        if (stepmap::Status ok = outputs.commit(); !ok) code = fail(ok.error().message);
+        else
+            std::fprintf(stderr, "stepmap-render: wrote %s (%dx%d, N=%d)\n", outPath.c_str(), scene.imageSize.x, scene.imageSize.y,
+                         scene.resolution);
+    }
     stepmap::gpu::destroyContext(*ctx);
     return code;
 }
