@@ -203,6 +203,22 @@ def main():
     check("--propagation fluence runs the fluence pass and reports its solve",
           r.returncode == 0 and os.path.exists(fluence) and "fluence " in r.stdout and "V-cycles" in r.stdout
           and "propagate" not in r.stdout, r.stdout + r.stderr)
+    # --fluence-terms: the near-surface terms on and off; a bad list and the step map are usage errors.
+    r = run(render, ["--propagation", "fluence", "--fluence-terms", "single,sometimes"])
+    check("--fluence-terms with an unknown term exits 2",
+          r.returncode == 2 and "--fluence-terms: expected all, none or a list of unscattered, single and exit" in r.stderr, r.stderr)
+    r = run(render, ["--fluence-terms", "none"])
+    check("--fluence-terms without the fluence method exits 2",
+          r.returncode == 2 and "--fluence-terms is only for the fluence method" in r.stderr, r.stderr)
+    terms = {}
+    for t in ("none", "all", "exit"):
+        terms[t] = os.path.join(tmp, "fluence_" + t + ".png")
+        r = run(render, ["--propagation", "fluence", "--fluence-terms", t, "--res", "12", "--out", terms[t]])
+        check("--fluence-terms " + t + " renders", r.returncode == 0 and os.path.exists(terms[t]), r.stderr)
+    if all(os.path.exists(f) for f in terms.values()):
+        images = {t: open(f, "rb").read() for t, f in terms.items()}
+        check("--fluence-terms changes the image (none, exit and all differ)",
+              images["none"] != images["all"] and images["exit"] != images["none"] and images["exit"] != images["all"])
     r = run(render, ["--multi", "9"])
     check("--multi out of range exits 2", r.returncode == 2 and "--multi: expected a cluster count from 1 to 8" in r.stderr, r.stderr)
     several = os.path.join(tmp, "multi.png")
