@@ -22,7 +22,9 @@ const char* kTable = R"({
   "methods": [
     {"name": "paper", "calibration": "paper", "propagation": "exact", "temperature": 0},
     {"name": "diffusion", "calibration": "diffusion", "propagation": "exact", "temperature": 0},
-    {"name": "softmin_0.05", "calibration": "paper", "propagation": "softmin", "temperature": 0.05}
+    {"name": "softmin_0.05", "calibration": "paper", "propagation": "softmin", "temperature": 0.05},
+    {"name": "fluence", "calibration": "paper", "propagation": "fluence", "temperature": 0, "fluence_terms": "all"},
+    {"name": "fluence_diffusion", "calibration": "paper", "propagation": "fluence", "temperature": 0, "fluence_terms": "none"}
   ],
   "rows": [
     {"method": "diffusion", "kind": "back/bulky/homogeneous", "scenes": ["a", "b"], "basis": "exact",
@@ -31,6 +33,10 @@ const char* kTable = R"({
      "resolutions": [16, 32, 64], "mean_flip": [0.30, 0.30, 0.30]},
     {"method": "softmin_0.05", "kind": "back/bulky/homogeneous", "scenes": ["a"], "basis": "exact",
      "resolutions": [16, 32, 64], "mean_flip": [0.60, 0.20, 0.10]},
+    {"method": "fluence", "kind": "back/bulky/homogeneous", "scenes": ["a"], "basis": "exact",
+     "resolutions": [16, 32, 64], "mean_flip": [0.35, 0.30, 0.31]},
+    {"method": "fluence_diffusion", "kind": "back/bulky/homogeneous", "scenes": ["a"], "basis": "exact",
+     "resolutions": [16, 32, 64], "mean_flip": [0.40, 0.39, 0.30]},
     {"method": "diffusion", "kind": "side/thin/heterogeneous", "scenes": ["c"], "basis": "no side-lit reference; widened",
      "resolutions": [16, 32, 64], "mean_flip": [0.10, 0.30, 0.20]}
   ]
@@ -101,6 +107,29 @@ TEST(AutoResAccuracy, MethodsFollowCalibrationAndPropagation) {
     ASSERT_FALSE(noRow);
     EXPECT_NE(noRow.error().message.find("front-lit, bulky, homogeneous"), std::string::npos)
         << noRow.error().message;
+    // The fluence method: its own rows whatever the calibration, by its near-surface terms; terms the
+    // table lacks take the row with all of them, said so.
+    PropagationSettings fluence;
+    fluence.method = PropagationMethod::Fluence;
+    c = chooseByAccuracy(t, kBackBulky, Calibration::Paper, fluence);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->method, "fluence");
+    EXPECT_EQ(c->resolution, 32);
+    EXPECT_TRUE(c->methodNote.empty());
+    fluence.unscattered = fluence.singleScattering = fluence.directionalExit = false;
+    c = chooseByAccuracy(t, kBackBulky, Calibration::Diffusion, fluence);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->method, "fluence_diffusion");
+    EXPECT_EQ(c->resolution, 64);
+    fluence.directionalExit = true;
+    c = chooseByAccuracy(t, kBackBulky, Calibration::Paper, fluence);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->method, "fluence");
+    EXPECT_NE(c->methodNote.find("terms exit"), std::string::npos) << c->methodNote;
+    // The step map never takes the fluence method's figures.
+    c = chooseByAccuracy(t, kBackBulky, Calibration::Paper, {});
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->method, "paper");
     // A widened row says how it was widened.
     auto widened = chooseByAccuracy(t, SceneKind{LightSide::Side, true, true}, Calibration::Diffusion, {});
     ASSERT_TRUE(widened);
@@ -271,6 +300,7 @@ TEST(AutoResTable, EveryRowChoosesWhatTheToolRecorded) {
         PropagationSettings p;
         p.method = method->propagation;
         p.temperature = method->temperature;
+        ASSERT_TRUE(parseFluenceTerms(method->fluenceTerms, p));
         auto c = chooseByAccuracy(t, row.kind, method->calibration, p);
         ASSERT_TRUE(c) << c.error().message;
         EXPECT_EQ(c->row, &row);

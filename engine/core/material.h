@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -147,6 +149,41 @@ struct PropagationSettings {
         return cutoffRadiance > 0.0f ? -std::log(cutoffRadiance) : std::numeric_limits<float>::infinity();
     }
 };
+
+// The fluence method's near-surface terms by name: "all", "none", or the comma-separated list of
+// those that are on, in the order "unscattered,single,exit" (stepmap-render --fluence-terms, the
+// accuracy table's methods).
+inline std::string fluenceTermsName(const PropagationSettings& p) {
+    if (p.unscattered && p.singleScattering && p.directionalExit) return "all";
+    if (!p.unscattered && !p.singleScattering && !p.directionalExit) return "none";
+    std::string name;
+    for (const auto& [on, term] : {std::pair{p.unscattered, "unscattered"}, std::pair{p.singleScattering, "single"},
+                                   std::pair{p.directionalExit, "exit"}})
+        if (on) name += (name.empty() ? "" : ",") + std::string(term);
+    return name;
+}
+// Parses "all", "none" or a comma-separated list of unscattered, single and exit (any order) into
+// p's three flags; false (p unchanged) for anything else.
+inline bool parseFluenceTerms(const std::string& s, PropagationSettings& p) {
+    bool on[3] = {s == "all", s == "all", s == "all"};
+    if (s != "all" && s != "none") {
+        size_t start = 0;
+        for (;;) {
+            const size_t comma = s.find(',', start);
+            const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+            if (item == "unscattered") on[0] = true;
+            else if (item == "single") on[1] = true;
+            else if (item == "exit") on[2] = true;
+            else return false;
+            if (comma == std::string::npos) break;
+            start = comma + 1;
+        }
+    }
+    p.unscattered = on[0];
+    p.singleScattering = on[1];
+    p.directionalExit = on[2];
+    return true;
+}
 
 // What the draw multiplies the voxel radiance by (with the material's colour and the lights'):
 // the calibration's radiance scale for a step map, 1 for the fluence method, whose exitance is

@@ -159,8 +159,16 @@ Expected<AccuracyTable> parseAccuracyTable(const std::string& text, const std::s
             am.propagation = PropagationMethod::Softmin;
         else if (prop == "multi")
             am.propagation = PropagationMethod::Multi;
+        else if (prop == "fluence")
+            am.propagation = PropagationMethod::Fluence;
         else if (prop != "exact")
-            return bad(at + ".propagation", "must be exact, softmin or multi");
+            return bad(at + ".propagation", "must be exact, softmin, multi or fluence");
+        if (m.contains("fluence_terms")) {
+            PropagationSettings check;
+            if (!m["fluence_terms"].is_string() || !parseFluenceTerms(m["fluence_terms"].get<std::string>(), check))
+                return bad(at + ".fluence_terms", "must be all, none or a list of unscattered, single and exit");
+            am.fluenceTerms = fluenceTermsName(check);
+        }
         if (m.contains("temperature")) {
             if (!m["temperature"].is_number()) return bad(at + ".temperature", "must be a number");
             am.temperature = m["temperature"].get<float>();
@@ -223,7 +231,20 @@ Expected<AccuracyChoice> chooseByAccuracy(const AccuracyTable& table, const Scen
     c.tolerance = table.tolerance;
     const AccuracyMethod* method = nullptr;
     const bool soft = propagation.softmin();
+    if (propagation.fluence()) {
+        const std::string terms = fluenceTermsName(propagation);
+        for (const AccuracyMethod& m : table.methods)
+            if (m.propagation == PropagationMethod::Fluence && m.fluenceTerms == terms && !method) method = &m;
+        for (const AccuracyMethod& m : table.methods)
+            if (m.propagation == PropagationMethod::Fluence && m.fluenceTerms == "all" && !method) {
+                method = &m;
+                c.methodNote = "no accuracy figures for the fluence method with terms " + terms + "; using " + m.name + "'s";
+            }
+        if (!method) return makeError("--res auto: the accuracy table has no figures for the fluence method");
+    }
     for (const AccuracyMethod& m : table.methods) {
+        if (method) break;
+        if (m.propagation == PropagationMethod::Fluence) continue;
         bool mSoft = m.propagation == PropagationMethod::Softmin && m.temperature > 0.0f;
         if (m.calibration != calibration || mSoft != soft) continue;
         if ((m.propagation == PropagationMethod::Multi) != propagation.multi()) continue; // several step maps: their own figures
@@ -233,7 +254,7 @@ Expected<AccuracyChoice> chooseByAccuracy(const AccuracyTable& table, const Scen
     }
     if (!method && (soft || propagation.multi())) {
         for (const AccuracyMethod& m : table.methods)
-            if (m.calibration == calibration && m.propagation != PropagationMethod::Multi &&
+            if (m.calibration == calibration && m.propagation != PropagationMethod::Multi && m.propagation != PropagationMethod::Fluence &&
                 !(m.propagation == PropagationMethod::Softmin && m.temperature > 0.0f)) {
                 method = &m;
                 break;

@@ -57,6 +57,7 @@ struct AccuracyMethod {
     Calibration calibration = Calibration::Paper;
     PropagationMethod propagation = PropagationMethod::Exact;
     float temperature = 0.0f;
+    std::string fluenceTerms = "all"; // the fluence method: its near-surface terms (fluenceTermsName)
 };
 
 // One (method, kind) row of the table: the mean FLIP per N over `scenes`, the reference scenes of
@@ -97,7 +98,9 @@ struct AccuracyChoice {
 // The smallest N of the row for (method of `material`/`propagation`, `kind`) whose mean FLIP is at
 // most (1 + tolerance) x the row's best, among N <= maxResolution (0: no limit). The scene's
 // method is the table's method with its calibration and propagation; a soft-min temperature the
-// table lacks falls back to the exact step map of the same calibration (methodNote says so).
+// table lacks falls back to the exact step map of the same calibration (methodNote says so). The
+// fluence method (no calibration) takes the table's fluence method with the same near-surface terms,
+// else the one with all of them (methodNote says so).
 // An error when the table has no row for that method and kind, or no N fits maxResolution.
 Expected<AccuracyChoice> chooseByAccuracy(const AccuracyTable& table, const SceneKind& kind,
                                           Calibration calibration, const PropagationSettings& propagation,

@@ -40,8 +40,14 @@ def method_definition(m):
     """calibration / propagation / temperature a method's scene overrides ask for."""
     scene = m.get("scene", {})
     prop = scene.get("propagation", {})
-    return {"name": m["name"], "calibration": scene.get("material", {}).get("calibration", "paper"),
-            "propagation": prop.get("method", "exact"), "temperature": float(prop.get("temperature", 0.0))}
+    d = {"name": m["name"], "calibration": scene.get("material", {}).get("calibration", "paper"),
+         "propagation": prop.get("method", "exact"), "temperature": float(prop.get("temperature", 0.0))}
+    if d["propagation"] == "fluence":
+        # The near-surface terms, named as stepmap's fluenceTermsName names them.
+        on = [name for key, name in (("unscattered", "unscattered"), ("single_scattering", "single"),
+                                     ("directional_exit", "exit")) if prop.get(key, True)]
+        d["fluence_terms"] = "all" if len(on) == 3 else ("none" if not on else ",".join(on))
+    return d
 
 
 def scene_kind(render, name):

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "core/material.h"
+
 namespace stepmap::cli {
 
 // The whole of `s` as a base-10 integer in [-1e9, 1e9]. False when `s` is empty, has anything after
@@ -62,28 +64,14 @@ inline bool parseVertexLighting(const std::string& s, int& out) { return parseCh
 inline bool parseMeshChoice(const std::string& s, int& out) { return parseChoice(s, "full", "simplified", out); }
 
 // --fluence-terms: "all", "none" or a comma-separated list of "unscattered", "single" and "exit"
-// (the fluence method's near-surface terms, PropagationSettings). False for anything else; the
-// flags are then unchanged.
+// (the fluence method's near-surface terms, stepmap::parseFluenceTerms). False for anything else;
+// the flags are then unchanged.
 inline bool parseFluenceTerms(const std::string& s, bool& unscattered, bool& single, bool& exit) {
-    if (s == "all" || s == "none") {
-        unscattered = single = exit = s == "all";
-        return true;
-    }
-    bool u = false, g = false, e = false;
-    size_t start = 0;
-    for (;;) {
-        const size_t comma = s.find(',', start);
-        const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-        if (item == "unscattered") u = true;
-        else if (item == "single") g = true;
-        else if (item == "exit") e = true;
-        else return false;
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    unscattered = u;
-    single = g;
-    exit = e;
+    PropagationSettings p;
+    if (!stepmap::parseFluenceTerms(s, p)) return false;
+    unscattered = p.unscattered;
+    single = p.singleScattering;
+    exit = p.directionalExit;
     return true;
 }
 
