@@ -16,7 +16,8 @@ std::string describe(const Barrier& b) {
 }
 
 // Records the call sequence as text ("barrier x:StorageWrite->StorageRead", "begin a", "record a",
-// "end a") and, per pass of the last frame, the barriers emitted right before it.
+// "end a") and, per pass of the last frame, the barriers emitted right before it; barriers inside a
+// pass (its steps') and after the last pass (the host's reads) are in `calls` only.
 class RecordingExecutor : public Executor {
   public:
     std::vector<std::string> calls;
@@ -26,12 +27,13 @@ class RecordingExecutor : public Executor {
 
     void barrier(const std::vector<Barrier>& barriers) override {
         EXPECT_FALSE(barriers.empty()) << "barrier() must not be called with nothing to do";
-        EXPECT_TRUE(pending_.empty()) << "a pass's barriers must come in one barrier() call";
-        pending_ = barriers;
         std::string line = "barrier";
         for (const Barrier& b : barriers)
             line += " " + describe(b);
         calls.push_back(line);
+        if (inPass_) return;
+        EXPECT_TRUE(pending_.empty()) << "a pass's barriers must come in one barrier() call";
+        pending_ = barriers;
     }
     void beginPass(const PassInfo& pass) override {
         const std::string name(pass.name);
@@ -39,8 +41,12 @@ class RecordingExecutor : public Executor {
         passOrder.push_back(name);
         barriersBefore[name] = pending_;
         pending_.clear();
+        inPass_ = true;
     }
-    void endPass(const PassInfo& pass) override { calls.push_back("end " + std::string(pass.name)); }
+    void endPass(const PassInfo& pass) override {
+        calls.push_back("end " + std::string(pass.name));
+        inPass_ = false;
+    }
     void* userData() override { return &userToken; }
 
     // Forget the previous frame.
@@ -48,6 +54,7 @@ class RecordingExecutor : public Executor {
         calls.clear();
         passOrder.clear();
         barriersBefore.clear();
+        pending_.clear();
     }
     std::vector<std::string> barriersOf(const std::string& pass) const {
         std::vector<std::string> out;
@@ -60,6 +67,7 @@ class RecordingExecutor : public Executor {
 
   private:
     std::vector<Barrier> pending_;
+    bool inPass_ = false;
 };
 
 using Names = std::vector<std::string>;
@@ -443,6 +451,203 @@ TEST(GraphBarrier, ImportedBufferWaitsForTheHostUpload) {
     runFrame(graph, executor);
     EXPECT_EQ(executor.barriersOf("draw"),
               (Names{"vertices:TransferDst->VertexInput", "image:ColorAttachment->ColorAttachment"}));
+}
+
+// A pass of several dependent dispatches declares its steps; the graph places the barriers between
+// them, and before the first from the earlier passes, when the record code begins each step.
+TEST(GraphSteps, BarriersBetweenStepsComeFromTheirDeclarations) {
+    FrameGraph graph;
+    ResourceId input = graph.addBuffer("input"), sums = graph.addBuffer("sums"), out = graph.addBuffer("out");
+    graph.markOutput(out);
+    graph.addPass("produce", {}).write(input, Usage::StorageWrite);
+    StepId clear, accumulate, finish;
+    RecordingExecutor executor;
+    auto pass = graph.addPass("reduce", [&](PassContext& context) {
+        context.step(clear);
+        executor.calls.push_back("fill sums");
+        context.step(accumulate);
+        executor.calls.push_back("accumulate");
+        context.step(finish);
+        executor.calls.push_back("finish");
+    });
+    pass.read(input, Usage::StorageRead).write(sums, Usage::StorageWrite).write(out, Usage::StorageWrite);
+    clear = pass.step("clear").write(sums, Usage::TransferDst);
+    accumulate = pass.step("accumulate").read(input, Usage::StorageRead).write(sums, Usage::StorageReadWrite);
+    finish = pass.step("finish").read(sums, Usage::StorageRead).write(out, Usage::StorageWrite);
+    ASSERT_TRUE(graph.compile().ok());
+    runFrame(graph, executor);
+    EXPECT_EQ(executor.calls, (Names{"begin produce", "end produce", "begin reduce", "fill sums",
+                                     "barrier input:StorageWrite->StorageRead sums:TransferDst->StorageReadWrite",
+                                     "accumulate", "barrier sums:StorageReadWrite->StorageRead", "finish",
+                                     "end reduce"}));
+    EXPECT_TRUE(executor.barriersOf("reduce").empty()) << "a pass with steps gets its barriers at each step";
+}
+
+// What a pass only reads may be left out of its steps: an input of every step, ready before the
+// pass. What it writes must be named by its steps.
+TEST(GraphSteps, AnInputNoStepNamesIsReadyBeforeThePass) {
+    FrameGraph graph;
+    ResourceId params = graph.addBuffer("params"), input = graph.addBuffer("input"), out = graph.addBuffer("out");
+    graph.markImported(params);
+    graph.markOutput(out);
+    graph.addPass("produce", {}).write(input, Usage::StorageWrite);
+    StepId clear, compute;
+    std::vector<bool> results;
+    auto pass = graph.addPass("consume", [&](PassContext& context) {
+        context.step(clear);
+        context.step(compute);
+        results.push_back(context.use(params));
+        results.push_back(context.use(input));
+        results.push_back(context.use(out));
+    });
+    pass.read(params, Usage::UniformRead).read(input, Usage::StorageRead).write(out, Usage::StorageWrite);
+    clear = pass.step("clear").write(out, Usage::TransferDst);
+    compute = pass.step("compute").write(out, Usage::StorageWrite);
+    ASSERT_TRUE(graph.compile().ok());
+    RecordingExecutor executor;
+    runFrame(graph, executor);
+    EXPECT_EQ(results, (std::vector<bool>{true, true, true}));
+    EXPECT_EQ(executor.barriersOf("consume"), (Names{"input:StorageWrite->StorageRead"}));
+    EXPECT_EQ(executor.calls, (Names{"begin produce", "end produce", "barrier input:StorageWrite->StorageRead",
+                                     "begin consume", "barrier out:TransferDst->StorageWrite", "end consume"}));
+
+    FrameGraph wrong;
+    ResourceId x = wrong.addBuffer("x"), y = wrong.addBuffer("y");
+    wrong.markOutput(x);
+    wrong.markOutput(y);
+    auto p = wrong.addPass("p", {});
+    p.write(x, Usage::StorageWrite).write(y, Usage::StorageWrite);
+    p.step("only").write(x, Usage::StorageWrite);
+    expectContains(compileError(wrong), "pass 'p' writes 'y', but none of its steps does");
+}
+
+// A step that begins again (a loop of rounds) waits for its own last round.
+TEST(GraphSteps, ARepeatedStepWaitsForItsPreviousRound) {
+    FrameGraph graph;
+    ResourceId control = graph.addBuffer("control"), map = graph.addBuffer("map");
+    graph.markOutput(map);
+    StepId round;
+    RecordingExecutor executor;
+    auto pass = graph.addPass("propagate", [&](PassContext& context) {
+        for (int k = 0; k < 3; ++k) context.step(round);
+    });
+    pass.write(control, Usage::StorageReadWrite).write(map, Usage::StorageReadWrite);
+    // The round's indirect dispatch reads its arguments, which the round before wrote.
+    round = pass.step("round")
+                .read(control, Usage::IndirectRead)
+                .write(control, Usage::StorageReadWrite)
+                .write(map, Usage::StorageReadWrite);
+    ASSERT_TRUE(graph.compile().ok());
+    runFrame(graph, executor);
+    const std::string between = "barrier control:StorageReadWrite->IndirectRead control:StorageReadWrite->StorageReadWrite "
+                                "map:StorageReadWrite->StorageReadWrite";
+    EXPECT_EQ(executor.calls, (Names{"begin propagate", between, between, "end propagate"}));
+}
+
+// The record code gets only what its pass declared: anything else fails the frame with a message
+// that names the pass (and the step) and the resource.
+TEST(GraphSteps, UsingAnUndeclaredResourceFailsTheFrame) {
+    FrameGraph graph;
+    ResourceId declared = graph.addBuffer("declared"), other = graph.addBuffer("other");
+    graph.markOutput(declared);
+    graph.markImported(other);
+    bool declaredOk = false, otherOk = true, misbehave = true;
+    graph
+        .addPass("plain",
+                 [&](PassContext& context) {
+                     declaredOk = context.use(declared);
+                     if (misbehave) otherOk = context.use(other);
+                 })
+        .write(declared, Usage::StorageWrite)
+        .alwaysRun();
+    ASSERT_TRUE(graph.compile().ok());
+    RecordingExecutor executor;
+    Status status = graph.execute(executor);
+    EXPECT_TRUE(declaredOk);
+    EXPECT_FALSE(otherOk);
+    ASSERT_FALSE(status.ok());
+    expectContains(status.error().message, "pass 'plain' uses 'other', which it does not declare");
+    // The next frame, with nothing wrong, succeeds: the problem is not kept.
+    misbehave = false;
+    EXPECT_TRUE(graph.execute(executor).ok());
+}
+
+TEST(GraphSteps, AStepHandsOutOnlyWhatTheStepDeclares) {
+    FrameGraph graph;
+    ResourceId a = graph.addBuffer("a"), b = graph.addBuffer("b");
+    graph.markOutput(b);
+    StepId first, second;
+    std::vector<bool> results;
+    auto pass = graph.addPass("twoSteps", [&](PassContext& context) {
+        results.push_back(context.use(a)); // before any step
+        context.step(first);
+        results.push_back(context.use(a));
+        results.push_back(context.use(b)); // b belongs to the second step
+        context.step(second);
+        results.push_back(context.use(b));
+    });
+    pass.write(a, Usage::StorageWrite).write(b, Usage::StorageWrite);
+    first = pass.step("first").write(a, Usage::StorageWrite);
+    second = pass.step("second").read(a, Usage::StorageRead).write(b, Usage::StorageWrite);
+    ASSERT_TRUE(graph.compile().ok());
+    RecordingExecutor executor;
+    Status status = graph.execute(executor);
+    EXPECT_EQ(results, (std::vector<bool>{false, true, false, true}));
+    ASSERT_FALSE(status.ok());
+    expectContains(status.error().message, "pass 'twoSteps' uses 'a' before its first step");
+    expectContains(status.error().message, "pass 'twoSteps' uses 'b' in step 'first', which the step does not declare");
+}
+
+TEST(GraphSteps, StepDeclarationsMustFitThePass) {
+    FrameGraph graph;
+    ResourceId in = graph.addBuffer("in"), out = graph.addBuffer("out"), stray = graph.addBuffer("stray");
+    ResourceId light = graph.addParameter("light");
+    graph.markImported(in);
+    graph.markImported(stray);
+    graph.markOutput(out);
+    auto pass = graph.addPass("p", {});
+    pass.read(in, Usage::StorageRead).read(light, Usage::ParameterRead).write(out, Usage::StorageWrite);
+    pass.step("s").write(in, Usage::StorageWrite).read(stray, Usage::StorageRead).write(out, Usage::StorageWrite);
+    const std::string message = compileError(graph);
+    expectContains(message, "pass 'p' step 's' writes 'in', which the pass declares as read only (StorageRead)");
+    expectContains(message, "pass 'p' step 's' uses 'stray', which the pass does not declare");
+
+    FrameGraph second;
+    ResourceId x = second.addBuffer("x"), param = second.addParameter("param");
+    second.markOutput(x);
+    auto q = second.addPass("q", {});
+    q.read(param, Usage::ParameterRead).write(x, Usage::StorageReadWrite);
+    q.step("t").read(param, Usage::ParameterRead).write(x, Usage::TransferDst).write(x, Usage::StorageWrite);
+    const std::string more = compileError(second);
+    expectContains(more, "pass 'q' step 't' declares parameter 'param'");
+    expectContains(more, "pass 'q' step 't' writes 'x' twice with different usages (TransferDst, then StorageWrite)");
+}
+
+// What the host reads after the frame gets one barrier at its end, only when a pass wrote it since
+// the host last read it; a later GPU write waits for the last GPU access, not for the host.
+TEST(GraphHostRead, TheFrameEndsWithTheBarriersTheHostNeeds) {
+    FrameGraph graph;
+    ResourceId seed = graph.addParameter("seed");
+    ResourceId counters = graph.addBuffer("counters"), image = graph.addBuffer("image");
+    graph.markOutput(image);
+    graph.markHostRead(counters);
+    graph.markHostRead(image);
+    graph.addPass("count", {}).read(seed, Usage::ParameterRead).write(counters, Usage::StorageReadWrite);
+    graph.addPass("copy", {}).read(counters, Usage::StorageRead).write(image, Usage::TransferDst).alwaysRun();
+    ASSERT_TRUE(graph.compile().ok());
+    RecordingExecutor executor;
+    runFrame(graph, executor);
+    EXPECT_EQ(executor.calls.back(), "barrier counters:StorageReadWrite->HostRead image:TransferDst->HostRead");
+    runFrame(graph, executor); // only the copy runs: the counters did not change
+    EXPECT_EQ(executor.calls.back(), "barrier image:TransferDst->HostRead");
+    ASSERT_TRUE(graph.touch(seed).ok());
+    runFrame(graph, executor);
+    EXPECT_EQ(executor.barriersOf("count"), (Names{"counters:StorageRead->StorageReadWrite"}));
+
+    FrameGraph wrong;
+    ResourceId picture = wrong.addImage("picture");
+    wrong.markHostRead(picture);
+    expectContains(compileError(wrong), "markHostRead: 'picture' is an image; the host reads buffers only");
 }
 
 TEST(GraphErrors, CycleNamesPassesAndResources) {

@@ -113,6 +113,66 @@ PassBuilder& PassBuilder::alwaysRun(bool enabled) {
     return *this;
 }
 
+StepBuilder PassBuilder::step(std::string name) {
+    std::vector<FrameGraph::Step>& steps = graph_->passes_[id_.index].steps;
+    for (const FrameGraph::Step& existing : steps)
+        if (existing.name == name)
+            graph_->declarationProblems_.push_back("pass " + quoted(graph_->passes_[id_.index].name) +
+                                                   " has two steps named " + quoted(name));
+    steps.push_back(FrameGraph::Step{std::move(name), {}});
+    graph_->compiled_ = false;
+    return StepBuilder(*graph_, id_, StepId{uint32_t(steps.size() - 1)});
+}
+
+StepBuilder& StepBuilder::read(ResourceId resource, Usage usage) {
+    graph_->declareStep(pass_, id_, resource, usage, /*viaWrite=*/false);
+    return *this;
+}
+
+StepBuilder& StepBuilder::write(ResourceId resource, Usage usage) {
+    graph_->declareStep(pass_, id_, resource, usage, /*viaWrite=*/true);
+    return *this;
+}
+
+void PassContext::step(StepId step) {
+    FrameGraph::Pass& p = graph_->passes_[pass.id.index];
+    if (step.index >= p.steps.size()) {
+        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " begins step #" + std::to_string(step.index) +
+                                          ", which it does not declare");
+        return;
+    }
+    current_ = step;
+    std::vector<Barrier> barriers;
+    graph_->stepBarriers(p.steps[step.index], barriers);
+    if (!barriers.empty()) executor_->barrier(barriers);
+}
+
+bool PassContext::use(ResourceId resource) {
+    const FrameGraph::Pass& p = graph_->passes_[pass.id.index];
+    const std::string name = quoted(graph_->resourceName(resource));
+    auto declares = [&](const std::vector<Access>& accesses) {
+        return std::any_of(accesses.begin(), accesses.end(), [&](const Access& a) { return a.resource == resource; });
+    };
+    if (p.steps.empty()) {
+        if (declares(p.accesses)) return true;
+        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name +
+                                          ", which it does not declare; add read() or write() to its declaration");
+        return false;
+    }
+    for (size_t k = 0; k < p.accesses.size(); ++k)
+        if (p.accesses[k].resource == resource && p.inputOfEveryStep[k]) return true;
+    if (current_.index >= p.steps.size()) {
+        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name +
+                                          " before its first step; begin a step first");
+        return false;
+    }
+    const FrameGraph::Step& s = p.steps[current_.index];
+    if (declares(s.accesses)) return true;
+    graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name + " in step " + quoted(s.name) +
+                                      ", which the step does not declare");
+    return false;
+}
+
 ResourceId FrameGraph::addResource(std::string name, ResourceKind kind) {
     for (const Resource& r : resources_)
         if (r.name == name) declarationProblems_.push_back("two resources are named " + quoted(name));
@@ -181,6 +241,19 @@ Status FrameGraph::touch(ResourceId resource) {
     return {};
 }
 
+void FrameGraph::markHostRead(ResourceId resource) {
+    compiled_ = false;
+    if (!validResource(resource)) {
+        declarationProblems_.push_back("markHostRead: unknown resource #" + std::to_string(resource.index));
+    } else if (resources_[resource.index].kind != ResourceKind::Buffer) {
+        declarationProblems_.push_back("markHostRead: " + quoted(resources_[resource.index].name) + " is " +
+                                       (resources_[resource.index].kind == ResourceKind::Image ? "an image" : "a parameter") +
+                                       "; the host reads buffers only");
+    } else {
+        resources_[resource.index].hostRead = true;
+    }
+}
+
 PassBuilder FrameGraph::addPass(std::string name, RecordFn record) {
     for (const Pass& p : passes_)
         if (p.name == name) declarationProblems_.push_back("two passes are named " + quoted(name));
@@ -190,6 +263,22 @@ PassBuilder FrameGraph::addPass(std::string name, RecordFn record) {
     passes_.push_back(std::move(pass));
     compiled_ = false;
     return PassBuilder(*this, PassId{uint32_t(passes_.size() - 1)});
+}
+
+// The checks every declaration shares; the problem, or "" if the usage fits.
+std::string FrameGraph::checkUsage(const Resource& r, Usage usage, bool viaWrite, const std::string& call) const {
+    if (&traits(usage) == &kUsageTraits[0]) // Undefined, or not a Usage at all
+        return "declares " + quoted(r.name) + " with no usage (Undefined)";
+    if (r.kind == ResourceKind::Parameter && viaWrite)
+        return "writes parameter " + quoted(r.name) + "; parameters change only through touch()";
+    if (viaWrite && !usageWrites(usage))
+        return "declares " + call + " of " + quoted(r.name) + ", but " + usageName(usage) + " does not write; use read()";
+    if (!viaWrite && usageWrites(usage))
+        return "declares " + call + " of " + quoted(r.name) + ", but " + usageName(usage) + " writes; use write()";
+    if (!usageFits(usage, r.kind))
+        return "uses " + quoted(r.name) + " as " + usageName(usage) + ", which does not apply to " +
+               resourceKindName(r.kind) + "s";
+    return {};
 }
 
 void FrameGraph::declare(PassId passId, ResourceId resource, Usage usage, bool viaWrite) {
@@ -202,19 +291,7 @@ void FrameGraph::declare(PassId passId, ResourceId resource, Usage usage, bool v
     if (!validResource(resource))
         return problem("declares unknown resource #" + std::to_string(resource.index));
     const Resource& r = resources_[resource.index];
-    if (&traits(usage) == &kUsageTraits[0]) // Undefined, or not a Usage at all
-        return problem("declares " + quoted(r.name) + " with no usage (Undefined)");
-    if (r.kind == ResourceKind::Parameter && viaWrite)
-        return problem("writes parameter " + quoted(r.name) + "; parameters change only through touch()");
-    if (viaWrite && !usageWrites(usage))
-        return problem("declares " + call + " of " + quoted(r.name) + ", but " + usageName(usage) +
-                       " does not write; use read()");
-    if (!viaWrite && usageWrites(usage))
-        return problem("declares " + call + " of " + quoted(r.name) + ", but " + usageName(usage) +
-                       " writes; use write()");
-    if (!usageFits(usage, r.kind))
-        return problem("uses " + quoted(r.name) + " as " + usageName(usage) + ", which does not apply to " +
-                       resourceKindName(r.kind) + "s");
+    if (std::string bad = checkUsage(r, usage, viaWrite, call); !bad.empty()) return problem(bad);
     for (const Access& existing : pass.accesses) {
         if (existing.resource != resource) continue;
         if (existing.usage == usage) return; // a harmless repeat
@@ -223,6 +300,60 @@ void FrameGraph::declare(PassId passId, ResourceId resource, Usage usage, bool v
                        "); declare it once with the usage covering both, e.g. StorageReadWrite");
     }
     pass.accesses.push_back(Access{resource, usage});
+}
+
+void FrameGraph::declareStep(PassId passId, StepId stepId, ResourceId resource, Usage usage, bool viaWrite) {
+    compiled_ = false;
+    Pass& pass = passes_[passId.index];
+    Step& step = pass.steps[stepId.index];
+    const std::string call = std::string(viaWrite ? "write(" : "read(") + usageName(usage) + ")";
+    auto problem = [&](const std::string& what) {
+        declarationProblems_.push_back("pass " + quoted(pass.name) + " step " + quoted(step.name) + " " + what);
+    };
+    if (!validResource(resource))
+        return problem("declares unknown resource #" + std::to_string(resource.index));
+    const Resource& r = resources_[resource.index];
+    if (std::string bad = checkUsage(r, usage, viaWrite, call); !bad.empty()) return problem(bad);
+    if (r.kind == ResourceKind::Parameter)
+        return problem("declares parameter " + quoted(r.name) + "; parameters need no barriers: the pass reads them");
+    for (const Access& existing : step.accesses) {
+        if (existing.resource != resource) continue;
+        if (existing.usage == usage) return; // a harmless repeat
+        if (viaWrite && usageWrites(existing.usage))
+            return problem("writes " + quoted(r.name) + " twice with different usages (" + usageName(existing.usage) +
+                           ", then " + usageName(usage) + "); a step writes a resource one way");
+        if (r.kind == ResourceKind::Image)
+            return problem("uses image " + quoted(r.name) + " with two usages (" + usageName(existing.usage) + ", then " +
+                           usageName(usage) + "); an image has one layout in a step");
+    }
+    step.accesses.push_back(Access{resource, usage});
+}
+
+// A step names only resources its pass declares, and writes only what the pass writes; what the
+// pass writes, some step names.
+void FrameGraph::checkSteps(const Pass& pass, std::vector<std::string>& problems) const {
+    if (!pass.steps.empty())
+        for (const Access& a : pass.accesses) {
+            bool named = false;
+            for (const Step& step : pass.steps)
+                for (const Access& b : step.accesses)
+                    named |= b.resource == a.resource;
+            if (!named && usageWrites(a.usage))
+                problems.push_back("pass " + quoted(pass.name) + " writes " + quoted(resources_[a.resource.index].name) +
+                                   ", but none of its steps does; name it in the steps that access it");
+        }
+    for (const Step& step : pass.steps) {
+        for (const Access& a : step.accesses) {
+            const Usage declared = usageIn(pass, a.resource);
+            const std::string where = "pass " + quoted(pass.name) + " step " + quoted(step.name) + " ";
+            const std::string name = quoted(resources_[a.resource.index].name);
+            if (declared == Usage::Undefined)
+                problems.push_back(where + "uses " + name + ", which the pass does not declare");
+            else if (usageWrites(a.usage) && !usageWrites(declared))
+                problems.push_back(where + "writes " + name + ", which the pass declares as read only (" +
+                                   usageName(declared) + ")");
+        }
+    }
 }
 
 Usage FrameGraph::usageIn(const Pass& pass, ResourceId resource) const {
@@ -292,6 +423,9 @@ Status FrameGraph::compile() {
     order_.clear();
     culled_.clear();
     std::vector<std::string> problems = declarationProblems_;
+    if (!problems.empty()) return failWith(problems);
+    for (const Pass& pass : passes_)
+        checkSteps(pass, problems);
     if (!problems.empty()) return failWith(problems);
 
     std::vector<std::vector<uint32_t>> writers(resources_.size());
@@ -367,8 +501,17 @@ Status FrameGraph::compile() {
     for (uint32_t p = 0; p < passes_.size(); ++p)
         if (!needed[p]) culled_.push_back(passes_[p].name);
 
-    for (Pass& pass : passes_)
+    for (Pass& pass : passes_) {
         pass.seenVersions.resize(pass.accesses.size(), 0);
+        pass.inputOfEveryStep.assign(pass.accesses.size(), pass.steps.empty() ? 1 : 0);
+        for (size_t k = 0; k < pass.accesses.size() && !pass.steps.empty(); ++k) {
+            bool named = false;
+            for (const Step& step : pass.steps)
+                for (const Access& b : step.accesses)
+                    named |= b.resource == pass.accesses[k].resource;
+            pass.inputOfEveryStep[k] = !named;
+        }
+    }
     compiled_ = true;
     invalidated_ = true;
     return {};
@@ -438,33 +581,71 @@ std::vector<char> FrameGraph::passesToRun() const {
     return runs;
 }
 
-// Compares one access with the resource's last ones. Writes wait for every read since the last
-// write (or for that write); a buffer read waits for the last write unless a read with the same usage
-// already did; an image read needs a barrier whenever the usage (so the layout) changes.
-void FrameGraph::appendBarriers(const Access& access, std::vector<Barrier>& barriers) {
-    Resource& r = resources_[access.resource.index];
-    if (r.kind == ResourceKind::Parameter) return;
+// Compares a pass's (or a step's) accesses of one resource with the resource's last ones. Writes
+// wait for every read since the last write (or for that write); a buffer read waits for the last
+// write unless a read with the same usage already did; an image read needs a barrier whenever the
+// usage (so the layout) changes. The host's reads (markHostRead) come after the fence, before the
+// next submit, so no GPU access waits for them. A step may name a buffer with several reads and a
+// write: each waits as if it came first.
+void FrameGraph::appendBarriers(ResourceId resource, std::span<const Usage> usages, std::vector<Barrier>& barriers) {
+    Resource& r = resources_[resource.index];
+    if (r.kind == ResourceKind::Parameter || usages.empty()) return;
     AccessState& s = r.state;
-    const Usage usage = access.usage;
     const bool image = r.kind == ResourceKind::Image;
-    std::vector<Usage> waitFor;
-    if (usageWrites(usage)) {
-        if (!s.readsSinceWrite.empty())
-            waitFor = s.readsSinceWrite;
-        else if (s.last != Usage::Undefined || image)
-            waitFor = {s.last}; // an image's first use: from Undefined
-        s.lastWrite = usage;
-        s.readsSinceWrite.clear();
-    } else if (image) {
-        if (usage != s.last) waitFor = {s.last};
-        s.readsSinceWrite = {usage};
-    } else if (!contains(s.readsSinceWrite, usage)) {
-        if (s.lastWrite != Usage::Undefined) waitFor = {s.lastWrite};
-        s.readsSinceWrite.push_back(usage);
+    std::vector<Usage> gpuReads;
+    for (Usage read : s.readsSinceWrite)
+        if (read != Usage::HostRead) gpuReads.push_back(read);
+    auto wait = [&](Usage before, Usage after) {
+        barriers.push_back(Barrier{resource, r.name, r.kind, before, after});
+    };
+    Usage written = Usage::Undefined;
+    for (Usage usage : usages) {
+        if (usageWrites(usage)) {
+            written = usage;
+            if (!gpuReads.empty())
+                for (Usage before : gpuReads)
+                    wait(before, usage);
+            else if (image)
+                wait(s.last, usage); // an image's first use: from Undefined
+            else if (s.lastWrite != Usage::Undefined)
+                wait(s.lastWrite, usage);
+        } else if (image) {
+            if (usage != s.last) wait(s.last, usage);
+        } else if (!contains(s.readsSinceWrite, usage) && s.lastWrite != Usage::Undefined) {
+            wait(s.lastWrite, usage);
+        }
     }
-    s.last = usage;
-    for (Usage before : waitFor)
-        barriers.push_back(Barrier{access.resource, r.name, r.kind, before, usage});
+    if (written != Usage::Undefined) {
+        s.lastWrite = written;
+        s.readsSinceWrite.clear();
+        s.last = written;
+        return;
+    }
+    for (Usage usage : usages) {
+        if (image)
+            s.readsSinceWrite = {usage};
+        else if (!contains(s.readsSinceWrite, usage))
+            s.readsSinceWrite.push_back(usage);
+        s.last = usage;
+    }
+}
+
+void FrameGraph::stepBarriers(const Step& step, std::vector<Barrier>& barriers) {
+    std::vector<ResourceId> seen;
+    for (const Access& a : step.accesses) {
+        if (std::find(seen.begin(), seen.end(), a.resource) != seen.end()) continue;
+        seen.push_back(a.resource);
+        std::vector<Usage> usages;
+        for (const Access& b : step.accesses)
+            if (b.resource == a.resource) usages.push_back(b.usage);
+        appendBarriers(a.resource, usages, barriers);
+    }
+}
+
+void FrameGraph::hostReadBarriers(std::vector<Barrier>& barriers) {
+    const Usage hostRead[] = {Usage::HostRead};
+    for (uint32_t i = 0; i < resources_.size(); ++i)
+        if (resources_[i].hostRead) appendBarriers(ResourceId{i}, hostRead, barriers);
 }
 
 Status FrameGraph::execute(Executor& executor) {
@@ -482,13 +663,15 @@ Status FrameGraph::execute(Executor& executor) {
             continue;
         }
         barriers.clear();
-        for (const Access& a : pass.accesses)
-            appendBarriers(a, barriers);
+        // A pass with steps: here only the inputs no step names; each step's come when it begins.
+        for (size_t k = 0; k < pass.accesses.size(); ++k)
+            if (pass.inputOfEveryStep[k])
+                appendBarriers(pass.accesses[k].resource, std::span<const Usage>(&pass.accesses[k].usage, 1), barriers);
         if (!barriers.empty()) executor.barrier(barriers);
         const PassInfo info{order_[i], pass.name, pass.accesses};
         executor.beginPass(info);
         if (pass.record) {
-            PassContext context{info, user};
+            PassContext context(info, user, *this, executor);
             pass.record(context);
         }
         executor.endPass(info);
@@ -504,11 +687,19 @@ Status FrameGraph::execute(Executor& executor) {
         pass.hasRun = true;
         report.ran.push_back(pass.name);
     }
+    barriers.clear();
+    hostReadBarriers(barriers);
+    if (!barriers.empty()) executor.barrier(barriers);
     for (Pass& pass : passes_)
         pass.forced = false;
     invalidated_ = false;
     report.culled = culled_;
     lastReport_ = std::move(report);
+    if (!recordProblems_.empty()) {
+        Status failed = failWith(recordProblems_);
+        recordProblems_.clear();
+        return failed;
+    }
     return {};
 }
 

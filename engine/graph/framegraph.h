@@ -1,10 +1,12 @@
-// A compact frame graph. Passes declare which resources they read and write and with which usage;
-// compile() orders them by their data dependencies, culls the ones no output needs and reports misuse
-// as readable errors; execute() derives every barrier from the declared usages and skips the passes
-// whose inputs did not change since they last ran. No Vulkan types: the backend maps a Usage to
-// stage, access and layout in one table and implements Executor. After skaarj1989/FrameGraph and
-// Granite's render graph; without Vulkan types it is unit-tested on the CPU with a mock executor
-// (tests/graph_test.cpp).
+// A compact frame graph. Passes declare which resources they read and write and with which usage,
+// and a pass of several dependent commands declares its steps; compile() orders the passes by their
+// data dependencies, culls the ones no output needs and reports misuse as readable errors;
+// execute() derives every barrier from the declared usages (between passes, between the steps of a
+// pass, and before the host reads a result), hands each pass only the resources it declared, and
+// skips the passes whose inputs did not change since they last ran. No Vulkan types: the backend
+// maps a Usage to stage, access and layout in one table and implements Executor. After
+// skaarj1989/FrameGraph and Granite's render graph; without Vulkan types it is unit-tested on the
+// CPU with a mock executor (tests/graph_test.cpp).
 #pragma once
 
 #include "core/error.h"
@@ -29,6 +31,11 @@ struct ResourceId {
 struct PassId {
     uint32_t index = kInvalidIndex;
     bool operator==(const PassId&) const = default;
+};
+// A step of a pass: its index among the pass's steps, in declaration order.
+struct StepId {
+    uint32_t index = kInvalidIndex;
+    bool operator==(const StepId&) const = default;
 };
 
 // Parameters are host-side inputs (light, material, time, mesh): no GPU usage and no barriers, but
@@ -83,19 +90,42 @@ struct PassInfo {
     std::span<const Access> accesses; // one per resource, as declared
 };
 
-// What a pass's record callback receives. `user` is Executor::userData(), e.g. the backend's
-// command buffer wrapper; the graph never looks at it.
-struct PassContext {
+class Executor;
+class FrameGraph;
+
+// What a pass's record callback receives: the pass, `user` (Executor::userData(), e.g. the
+// backend's command buffer; the graph never looks at it), the pass's steps and the check that it
+// uses only what it declared. Valid during the callback only.
+class PassContext {
+  public:
     const PassInfo& pass;
     void* user = nullptr;
     template <class T> T& userAs() const {
         assert(user != nullptr);
         return *static_cast<T*>(user);
     }
+    // Begins `step` (one of this pass's, from PassBuilder::step): the executor receives, in one
+    // barrier() call, the barriers its accesses need against the pass's earlier steps and earlier
+    // passes (none if nothing conflicts). A step may begin again (a loop of rounds).
+    void step(StepId step);
+    // Whether the pass declared `resource` (a pass with steps: whether the current step did, or it
+    // is an input no step names). If not, the access is a bug: execute() fails, naming the pass, the
+    // step and the resource. Backends call it wherever they hand a resource to the record code.
+    bool use(ResourceId resource);
+
+  private:
+    friend class FrameGraph;
+    PassContext(const PassInfo& info, void* userData, FrameGraph& graph, Executor& executor)
+        : pass(info), user(userData), graph_(&graph), executor_(&executor) {}
+    FrameGraph* graph_;
+    Executor* executor_;
+    StepId current_;
 };
 
 // The backend side of execute(): for each pass that runs, barrier() (only if it needs any, all of
-// its barriers in one call), then beginPass(), the pass's record callback, endPass().
+// its barriers in one call; for a pass with steps, none here but one per step inside the pass),
+// then beginPass(), the pass's record callback (during which a step's barriers come), endPass();
+// after the last pass, barrier() once more with what the host reads (markHostRead) if it needs it.
 class Executor {
   public:
     virtual ~Executor() = default;
@@ -115,7 +145,24 @@ struct FrameReport {
 
 using RecordFn = std::function<void(PassContext&)>;
 
-class FrameGraph;
+// Declares a step's accesses; returned by PassBuilder::step. Each must be of a resource the pass
+// declares, and a step writes only what the pass writes (a step may read what the pass only
+// writes: its own earlier output). A step may name a resource with several reading usages (an
+// indirect dispatch reading its arguments and its list) and at most one writing usage.
+class StepBuilder {
+  public:
+    StepBuilder& read(ResourceId resource, Usage usage);
+    StepBuilder& write(ResourceId resource, Usage usage);
+    StepId id() const { return id_; }
+    operator StepId() const { return id_; }
+
+  private:
+    friend class PassBuilder;
+    StepBuilder(FrameGraph& graph, PassId pass, StepId id) : graph_(&graph), pass_(pass), id_(id) {}
+    FrameGraph* graph_;
+    PassId pass_;
+    StepId id_;
+};
 
 // Declares a pass's accesses; returned by FrameGraph::addPass and valid while the graph lives and
 // is not moved. Mistakes (unknown id, wrong usage, conflicting duplicate) are reported by compile().
@@ -127,6 +174,14 @@ class PassBuilder {
     PassBuilder& write(ResourceId resource, Usage usage);
     // The pass runs every frame and is never culled (presentation, readback).
     PassBuilder& alwaysRun(bool enabled = true);
+    // Declares a step of the pass: commands with no dependency between them (one dispatch, or
+    // several independent ones, or the fills and copies that start a pass) and the accesses they
+    // make. Each PassContext::step() gets the barriers its step needs, so those between a pass's own
+    // dispatches come from the graph too. A resource the pass only reads may be left out of its
+    // steps: it is then an input of every step, with its barriers before the pass; everything the
+    // pass writes must be named by the steps that access it. The pass's own declaration (read,
+    // write) still decides order, culling and skipping.
+    StepBuilder step(std::string name);
     PassId id() const { return id_; }
     operator PassId() const { return id_; }
 
@@ -156,6 +211,9 @@ class FrameGraph {
     // pass reading it (and everything downstream) runs next frame. For an imported resource whose
     // hostUsage is not Undefined, the last access becomes hostUsage again.
     Status touch(ResourceId resource);
+    // The host reads this buffer after the frame (a mapped control block, counters, the image's
+    // readback): execute() ends with the barriers that make the passes' last writes visible to it.
+    void markHostRead(ResourceId resource);
 
     // Adds a pass; `record` (may be empty) is called between Executor::beginPass and endPass.
     // Declaration order breaks ties between independent passes. Pass names must be unique.
@@ -189,9 +247,13 @@ class FrameGraph {
     std::string_view passName(PassId pass) const;
     // Increments each time a pass writes the resource or the host touches it.
     uint64_t resourceVersion(ResourceId resource) const;
+    // Whether `pass` has recorded at least once since the graph was made.
+    bool hasRun(PassId pass) const { return validPass(pass) && passes_[pass.index].hasRun; }
 
   private:
     friend class PassBuilder;
+    friend class StepBuilder;
+    friend class PassContext;
 
     // What barriers need to know about past accesses of a buffer or image.
     struct AccessState {
@@ -205,15 +267,22 @@ class FrameGraph {
         ResourceKind kind = ResourceKind::Buffer;
         bool output = false;
         bool imported = false;
+        bool hostRead = false;
         Usage hostUsage = Usage::Undefined;
         uint64_t version = 0;
         PassId lastWriter; // invalid until a pass writes it
         AccessState state;
     };
+    struct Step {
+        std::string name;
+        std::vector<Access> accesses; // a resource may appear with several reading usages
+    };
     struct Pass {
         std::string name;
         RecordFn record;
         std::vector<Access> accesses;
+        std::vector<Step> steps;
+        std::vector<char> inputOfEveryStep; // per access: barriers before the pass (no steps, or a read no step names)
         bool alwaysRun = false;
         bool forced = false;
         bool hasRun = false;
@@ -226,17 +295,23 @@ class FrameGraph {
 
     ResourceId addResource(std::string name, ResourceKind kind);
     void declare(PassId pass, ResourceId resource, Usage usage, bool viaWrite);
+    void declareStep(PassId pass, StepId step, ResourceId resource, Usage usage, bool viaWrite);
+    std::string checkUsage(const Resource& r, Usage usage, bool viaWrite, const std::string& call) const;
+    void checkSteps(const Pass& pass, std::vector<std::string>& problems) const;
     bool validResource(ResourceId resource) const { return resource.index < resources_.size(); }
     bool validPass(PassId pass) const { return pass.index < passes_.size(); }
     Usage usageIn(const Pass& pass, ResourceId resource) const;
     void buildEdges();
     std::string describeCycle(const std::vector<uint32_t>& inDegree) const;
     std::vector<char> passesToRun() const;
-    void appendBarriers(const Access& access, std::vector<Barrier>& barriers);
+    void appendBarriers(ResourceId resource, std::span<const Usage> usages, std::vector<Barrier>& barriers);
+    void stepBarriers(const Step& step, std::vector<Barrier>& barriers);
+    void hostReadBarriers(std::vector<Barrier>& barriers);
 
     std::vector<Resource> resources_;
     std::vector<Pass> passes_;
     std::vector<std::string> declarationProblems_; // found while declaring, reported by compile()
+    std::vector<std::string> recordProblems_;      // found while recording, reported by execute()
     std::vector<std::vector<Edge>> successors_;    // per pass: passes reading what it writes
     std::vector<PassId> order_;
     std::vector<std::string> culled_;
