@@ -6,7 +6,7 @@ file(READ ${stepmap_auto_res_json} STEPMAP_AUTO_RES_JSON)
 configure_file(auto_res_table.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/auto_res_table.cpp @ONLY)
 
 add_library(stepmap_render STATIC renderer.cpp renderer_graph.cpp alternate_frames.cpp renderer_cpu.cpp light_list.cpp deform_frame.cpp
-            density_warp.cpp image_io.cpp grid_dump.cpp scene_dump.cpp auto_res.cpp ${CMAKE_CURRENT_BINARY_DIR}/auto_res_table.cpp)
+            density_warp.cpp image_io.cpp image_look.cpp grid_dump.cpp scene_dump.cpp auto_res.cpp ${CMAKE_CURRENT_BINARY_DIR}/auto_res_table.cpp)
 target_link_libraries(stepmap_render PUBLIC stepmap_passes stepmap_scene stepmap_reference Threads::Threads
                       PRIVATE PkgConfig::OIIO nlohmann_json::nlohmann_json)
 target_link_libraries(stepmap_engine INTERFACE stepmap_render)

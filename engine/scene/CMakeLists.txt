@@ -1,6 +1,8 @@
 # Scene: meshes (glTF loading, checking, welding, procedural shapes), materials and their density
 # fields, the scene file, and .npy input and output. CPU only; no Vulkan.
 add_library(stepmap_scene STATIC
+  framing.cpp
+  material_presets.cpp
   mesh.cpp
   animation.cpp
   procedural.cpp

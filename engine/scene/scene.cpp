@@ -12,6 +12,7 @@
 #include "scene/density.h"
 #include "scene/file_access.h"
 #include "scene/limits.h"
+#include "scene/material_presets.h"
 #include "scene/mesh_io.h"
 #include "scene/scene.h"
 
@@ -315,11 +316,32 @@ DensityRequest readDensity(const json& d, const std::string& path) {
     return r;
 }
 
-void readMaterial(const json& m, Material& material, DensityRequest& density) {
+// What "preset" / "size_mm" ask for; applied once the mesh (and so its size) is known.
+struct PresetRequest {
+    const MaterialPreset* preset = nullptr;
+    double sizeMm = kDefaultPresetSizeMm;
+};
+
+void readMaterial(const json& m, Material& material, DensityRequest& density, PresetRequest& preset) {
     const std::string path = "material";
     checkKeys(m, path,
               {"sigma_s", "sigma_a", "transmittance", "g", "ior", "colour", "specular", "shininess", "density", "calibration",
-               "radiance_scale"});
+               "radiance_scale", "preset", "size_mm"});
+    if (const json* v = find(m, "preset")) {
+        const std::string name = stringValue(*v, "material.preset");
+        preset.preset = findMaterialPreset(name);
+        if (!preset.preset)
+            fail("material.preset", "unknown preset " + excerpt(name) + " (known: " + materialPresetNames() + ")");
+        for (const char* key : {"sigma_s", "sigma_a", "g"})
+            if (find(m, key)) fail(child(path, key), "cannot be combined with material.preset (the preset sets it)");
+    }
+    if (const json* v = find(m, "size_mm")) {
+        if (!preset.preset) fail("material.size_mm", "only with material.preset");
+        double size = number(*v, "material.size_mm");
+        if (!(size >= kMinPresetSizeMm && size <= kMaxPresetSizeMm))
+            fail("material.size_mm", "must be in [0.01, 1e6] millimetres, got " + show(size));
+        preset.sizeMm = size;
+    }
     if (const json* v = find(m, "sigma_s")) material.sigmaS = nonNegativeRgb(*v, "material.sigma_s");
     if (const json* v = find(m, "sigma_a")) material.sigmaA = nonNegativeRgb(*v, "material.sigma_a");
     if (const json* v = find(m, "transmittance")) {
@@ -631,7 +653,8 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     Scene scene = sceneFileDefaults();
     DensityRequest density;
     if (const json* v = find(root, "transform")) readTransform(*v, scene.transform);
-    if (const json* v = find(root, "material")) readMaterial(*v, scene.material, density);
+    PresetRequest preset;
+    if (const json* v = find(root, "material")) readMaterial(*v, scene.material, density, preset);
     if (find(root, "light") && find(root, "lights"))
         fail("lights", "give either \"light\" (one light) or \"lights\" (a list), not both");
     if (const json* v = find(root, "light")) readLight(*v, "light", scene.light);
@@ -670,6 +693,9 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     if (!mesh) fail("mesh", mesh.error().message);
     scene.mesh = std::move(mesh).value();
     if (normalise.value_or(!procedural)) normaliseMesh(scene.mesh);
+    if (preset.preset)
+        if (Status ok = applyMaterialPreset(*preset.preset, preset.sizeMm, scene.mesh, scene.transform.scale, scene.material); !ok)
+            fail("material.preset", ok.error().message);
     if (procedural) {
         scene.meshSource = source;
     } else {

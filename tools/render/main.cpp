@@ -1,8 +1,11 @@
 // stepmap-render: render a scene headless to PNG or EXR.
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 
 #include "cli.h"
@@ -11,8 +14,11 @@
 #include "render/auto_res.h"
 #include "render/grid_dump.h"
 #include "render/image_io.h"
+#include "render/image_look.h"
 #include "render/renderer.h"
 #include "render/scene_dump.h"
+#include "scene/framing.h"
+#include "scene/material_presets.h"
 #include "scene/mesh_io.h"
 #include "scene/output_files.h"
 #include "scene/scene.h"
@@ -27,8 +33,20 @@ With no scene file it renders the built-in default scene: a back-lit translucent
 options:
   --out FILE          output image, .png (8-bit sRGB) or .exr (linear half float);
                       default stepmap.png
-  --mesh FILE         render this glTF mesh (.glb/.gltf), normalised to a longest side of 1, in the
-                      default scene's setup (camera, light, material); replaces the scene's mesh
+  --mesh FILE         render this glTF mesh (.glb/.gltf), normalised to a longest side of 1, in its
+                      own orientation, framed: the camera fitted to it from a three-quarter view,
+                      the light behind it and to the side (the default scene's material and
+                      method); replaces the scene's mesh, transform, camera and lights
+  --material NAME     a measured material by name (Jensen et al. 2001): apple, chicken1, chicken2,
+                      cream, ketchup, marble, potato, skimmilk, skin1, skin2 or wholemilk, for an
+                      object --size-mm long; "--material list" prints them with their values
+  --size-mm S         the object's real size (its longest side) in millimetres for --material
+                      (default 50)
+  --exposure EV       PNG output: multiply the image by 2^EV (-20 to 20, default 0), or auto: the
+                      largest exposure that leaves at most 1.5 % of the object's pixels at full scale
+                      and their mean level at most 55 % (printed on stderr). EXR stays linear
+  --tonemap T         PNG output: none (clip; the default), neutral (Khronos PBR Neutral; the
+                      default with --exposure auto) or aces (ACES filmic), after the exposure
   --res N             voxels across the object's longest side (N >= 2; the grid adds 1 voxel of
                       padding on each side)
   --res auto          choose N from the accuracy table (docs/accuracy/auto_res.md): the smallest N
@@ -98,6 +116,23 @@ int fail(const std::string& message) {
     return 1;
 }
 
+// --exposure / --tonemap: PNG output only (EXR stays linear); auto exposure says what it chose.
+stepmap::Status applyLook(std::vector<float>& rgba, glm::vec3 background, const stepmap::ImageLook& look, const std::string& outPath) {
+    std::string ext = std::filesystem::path(outPath).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".png") {
+        std::fprintf(stderr, "stepmap-render: note: --exposure and --tonemap apply to PNG output; %s stays linear\n", outPath.c_str());
+        return {};
+    }
+    stepmap::AutoExposure chosen;
+    stepmap::applyImageLook(rgba, background, look, &chosen);
+    if (look.autoExposure)
+        std::fprintf(stderr, "stepmap-render: exposure auto: %+.3g EV (tonemap %s): %.1f %% of the object's %zu pixels at full scale, mean level %.0f %%\n",
+                     chosen.exposureEv, stepmap::tonemapName(look.tonemap), 100.0 * chosen.clippedShare, chosen.objectPixels,
+                     100.0 * chosen.meanLevel);
+    return {};
+}
+
 int usageError(const std::string& message) {
     std::fprintf(stderr, "stepmap-render: %s (see --help)\n", message.c_str());
     return 2;
@@ -155,6 +190,10 @@ int main(int argc, char** argv) {
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration, propagation;
     bool termsGiven = false, termUnscattered = true, termSingle = true, termExit = true;
+    std::string materialName;
+    double sizeMm = -1.0;
+    stepmap::ImageLook look;
+    bool tonemapGiven = false;
     int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0, drawMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
@@ -179,7 +218,7 @@ int main(int argc, char** argv) {
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
                    a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh" || a == "--propagation" ||
-                   a == "--fluence-terms") {
+                   a == "--fluence-terms" || a == "--material" || a == "--size-mm" || a == "--exposure" || a == "--tonemap") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -201,6 +240,30 @@ int main(int argc, char** argv) {
                     return usageError("--fluence-terms: expected all, none or a list of unscattered, single and exit, got \"" +
                                       std::string(v) + "\"");
                 termsGiven = true;
+            }
+            else if (a == "--material") {
+                materialName = v;
+                if (materialName != "list" && !stepmap::findMaterialPreset(materialName))
+                    return usageError("--material: unknown material \"" + materialName + "\" (known: " + stepmap::materialPresetNames() +
+                                      "; --material list prints them)");
+            }
+            else if (a == "--size-mm") {
+                float mm = 0.0f;
+                if (!stepmap::cli::parseFloat(v, mm) || !(mm >= stepmap::kMinPresetSizeMm && mm <= stepmap::kMaxPresetSizeMm))
+                    return usageError("--size-mm: expected a size in [0.01, 1e6] millimetres, got \"" + std::string(v) + "\"");
+                sizeMm = mm;
+            }
+            else if (a == "--exposure") {
+                float ev = 0.0f;
+                if (std::string(v) == "auto") look.autoExposure = true;
+                else if (!stepmap::cli::parseFloat(v, ev) || !(std::fabs(ev) <= stepmap::kMaxExposureEv))
+                    return usageError("--exposure: expected auto or a number of stops in [-20, 20], got \"" + std::string(v) + "\"");
+                else look.exposureEv = ev;
+            }
+            else if (a == "--tonemap") {
+                if (!stepmap::parseTonemap(v, look.tonemap))
+                    return usageError("--tonemap: expected none, neutral or aces, got \"" + std::string(v) + "\"");
+                tonemapGiven = true;
             }
             else if (a == "--softmin") {
                 float t = 0.0f;
@@ -265,6 +328,15 @@ int main(int argc, char** argv) {
         else return usageError("more than one scene file given (" + scenePath + ", " + a + ")");
     }
 
+    if (materialName == "list") {
+        std::printf("measured materials (Jensen et al. 2001, Table 1): reduced scattering and absorption per mm, R G B\n");
+        for (const stepmap::MaterialPreset& p : stepmap::materialPresets())
+            std::printf("  %-10s %-20s sigma_s' %.2f %.2f %.2f  sigma_a %.4f %.4f %.4f\n", p.name, p.description, p.reducedScattering.r,
+                        p.reducedScattering.g, p.reducedScattering.b, p.absorption.r, p.absorption.g, p.absorption.b);
+        return 0;
+    }
+    if (sizeMm > 0.0 && materialName.empty()) return usageError("--size-mm is only for --material");
+    if (look.autoExposure && !tonemapGiven) look.tonemap = stepmap::Tonemap::Neutral; // auto exposure implies a display transform
     if (stepmap::Status ok = stepmap::cli::checkResolutionRequest(resRequest); !ok) return usageError(ok.error().message);
     stepmap::Status outOk = stepmap::checkImagePath(outPath);
     if (!outOk) return fail(outOk.error().message);
@@ -304,6 +376,14 @@ int main(int argc, char** argv) {
                      scene.meshSource.c_str(), scene.mesh.boundaryEdges);
     if (resRequest.fixed > 0) scene.resolution = resRequest.fixed;
     if (width > 0) scene.imageSize = {width, height};
+    if (!meshPath.empty()) stepmap::frameMesh(scene);
+    if (!materialName.empty()) {
+        const double mm = sizeMm > 0.0 ? sizeMm : stepmap::kDefaultPresetSizeMm;
+        if (stepmap::Status ok = stepmap::applyMaterialPreset(*stepmap::findMaterialPreset(materialName), mm, scene.mesh,
+                                                              scene.transform.scale, scene.material);
+            !ok)
+            return fail("--material " + materialName + ": " + ok.error().message);
+    }
     if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
     if (!deformKind.empty()) {
         stepmap::DeformSettings d;
@@ -392,6 +472,7 @@ int main(int argc, char** argv) {
             stepmap::Status s = (*renderer)->renderFrame();
             std::vector<float> rgba;
             if (s) s = (*renderer)->readImage(rgba);
+            if (s && look.changesImage()) s = applyLook(rgba, scene.background, look, outPath);
             if (s) s = stepmap::writeImage(outputs.staged(0), rgba, scene.imageSize.x, scene.imageSize.y);
             if (s && !dumpDir.empty()) {
                 auto grid = (*renderer)->readGrid();
