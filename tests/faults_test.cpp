@@ -5,7 +5,6 @@
 
 #include "gpu/context.h"
 #include "passes/frame_resources.h"
-#include "passes/voxelize.h"
 
 namespace stepmap {
 namespace {
@@ -25,20 +24,21 @@ TEST(Faults, AFenceThatNeverSignalsTimesOutWithAMessage) {
     EXPECT_EQ(gpu::validationMessageCount(), 0u) << gpu::validationMessages();
 }
 
-// createMeshViews checks its counts before it creates anything, so a context with only a lowered
-// limit (no device) is enough. Each of the three views names itself and its count.
+// createFrameBuffers checks every texel view's count before it creates anything, so a context with
+// only a lowered limit (no device) is enough. Each view names itself and its count.
 TEST(Faults, TooManyElementsForTheMeshViewsNameWhichView) {
     gpu::Context ctx;
     ctx.properties.limits.maxTexelBufferElements = 1000;
     auto refuse = [&](uint64_t indices, uint64_t vertices, uint64_t renderVertices, uint64_t words) {
+        passes::BufferSizes sizes;
+        sizes.litIndices = indices;
+        sizes.weldedVertices = vertices;
+        sizes.renderVertices = renderVertices;
+        sizes.columnWords = words;
         passes::FrameResources r;
-        r.weldedIndices.size = indices * 4;
-        r.weldedPositions.size = vertices * 16;
-        r.drawPositions.size = renderVertices * 12;
-        r.surfaceBits.size = words * 4;
-        Status s = passes::createMeshViews(ctx, r);
-        EXPECT_EQ(r.positionTexels, VkBufferView(VK_NULL_HANDLE));
-        return s ? std::string("(accepted)") : s.error().message;
+        auto made = passes::createFrameBuffers(ctx, sizes, r);
+        EXPECT_EQ(r.buffer(passes::Res::weldedPositions).buffer, VkBuffer(VK_NULL_HANDLE));
+        return made ? std::string("(accepted)") : made.error().message;
     };
     std::string m = refuse(1001, 10, 10, 10);
     EXPECT_NE(m.find("triangle corners (indices), 1001 elements"), std::string::npos) << m;

@@ -18,27 +18,6 @@
 
 namespace stepmap::passes {
 
-// The deform pass's own buffers. Those only one mode uses are 16-byte placeholders in the other.
-struct DeformResources {
-    bool animated = false;        // glTF skin/morph (true) or a procedural deformer (false)
-    gpu::Buffer params;           // DeformParams (uniform, host-visible, written per frame)
-    gpu::Buffer restPositions;    // vec4 per welded vertex: rest (procedural) or bind (animated) positions
-    gpu::Buffer restNormals;      // vec4 per render vertex: rest (procedural) or bind (animated) normals
-    gpu::Buffer skins;            // {uvec4 joints, vec4 weights} per welded vertex (animated)
-    gpu::Buffer jointMatrices;    // mat4 per joint (animated, host-visible, written per frame)
-    gpu::Buffer morphWeights;     // float per morph target (animated, host-visible, written per frame)
-    gpu::Buffer positionDeltas;   // vec4 per target and welded vertex (animated)
-    gpu::Buffer normalDeltas;     // vec4 per target and render vertex (animated)
-    gpu::Buffer bounds;           // DeformBounds (host-visible: the host reads the chosen origin after the frame)
-    // Texel-buffer views deform.comp reads through (lavapipe gathers a texel load for all lanes at
-    // once, where a storage-buffer read is one load per lane).
-    VkBufferView restPositionTexels = VK_NULL_HANDLE;
-    VkBufferView restNormalTexels = VK_NULL_HANDLE;
-    uint32_t renderVertexCount = 0;
-    uint32_t jointCount = 0;
-    uint32_t morphTargets = 0;
-};
-
 struct DeformPass {
     bool animated = false;
     // Procedural deformer on a mesh whose render vertices are its welded vertices, in order
@@ -57,19 +36,17 @@ bool weldIsIdentity(const Mesh& mesh);
 Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bool drawFromWelded = false);
 void destroyDeformPass(const gpu::Context& ctx, DeformPass& pass);
 
-// Creates and fills the rest data for `mesh`: its MeshAnimation when `animated`, else its welded
-// rest positions and its render vertices' rest normals. After passes::createMeshViews, which
-// checks the mesh's welded and render vertex counts against the device's texel-buffer limit.
-Expected<DeformResources> createDeformResources(const gpu::Context& ctx, const Mesh& mesh, bool animated);
-void destroyDeformResources(const gpu::Context& ctx, DeformResources& resources);
+// Fills the deform pass's rest data (frame_resources.h: deformRestPositions ... deformNormalDeltas)
+// for `mesh`: its MeshAnimation when `skinned`, else its welded rest positions and its render
+// vertices' rest normals.
+Status uploadDeformRest(const gpu::Context& ctx, FrameResources& r, const Mesh& mesh, bool skinned);
 
-// Writes this frame's parameters (and, when animated, the pose) into the host-visible buffers.
-void writeDeformFrame(DeformResources& resources, const shader::DeformParams& params, const Pose* pose);
+// Writes this frame's parameters (and, when skinned, the pose) into the host-visible buffers.
+void writeDeformFrame(FrameResources& r, const shader::DeformParams& params, const Pose* pose);
 
 // The result of the GPU's fit in the last finished frame.
-shader::DeformBounds readDeformBounds(const DeformResources& resources);
+shader::DeformBounds readDeformBounds(const FrameResources& r);
 
-void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass& pass, const DeformResources& d,
-                  const FrameResources& r);
+void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass& pass, const FrameResources& r);
 
 } // namespace stepmap::passes

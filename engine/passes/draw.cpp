@@ -357,12 +357,12 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
     write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     write.pBufferInfo = &info;
     ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &write);
-    VkBuffer vbs[3] = {r.drawPositions.buffer, r.drawNormals.buffer,
-                       r.drawVerticesAreWelded ? r.vertexRadiance.buffer : r.drawRadiance.buffer};
+    VkBuffer vbs[3] = {r.buffer(Res::drawPositions).buffer, r.buffer(Res::drawNormals).buffer,
+                       r.info.drawVerticesAreWelded ? r.buffer(Res::vertexRadiance).buffer : r.buffer(Res::drawRadiance).buffer};
     VkDeviceSize offsets[3] = {0, 0, 0};
     vkCmdBindVertexBuffers(cmd, 0, 3, vbs, offsets);
-    vkCmdBindIndexBuffer(cmd, r.drawIndices.buffer, 0, VK_INDEX_TYPE_UINT32);
-    vkCmdDrawIndexed(cmd, r.drawIndexCount, 1, r.drawFirstIndex, 0, 0);
+    vkCmdBindIndexBuffer(cmd, r.buffer(Res::drawIndices).buffer, 0, VK_INDEX_TYPE_UINT32);
+    vkCmdDrawIndexed(cmd, r.info.drawIndexCount, 1, r.info.drawFirstIndex, 0, 0);
     vkCmdEndRendering(cmd);
 }
 

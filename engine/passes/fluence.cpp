@@ -124,22 +124,22 @@ void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeli
           uint32_t level = 0, uint32_t colour = 0, uint32_t afterCycle = 0) {
     const shader::FluencePush push{{level, colour, afterCycle, 0}, glm::vec4(0.0f)};
     gpu::bindCompute(ctx, cmd, pipeline,
-                     {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
-                      &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
-                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels, r.fluenceMatrixTexels, r.fluencePhiTexels,
-                      r.fluenceRhsTexels, &r.fluenceLightDepth},
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix), &r.buffer(Res::fluencePhi),
+                      &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl), &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
+                      &r.buffer(Res::lightList), r.texels(Res::surfaceBits), &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix), r.texels(Res::fluencePhi),
+                      r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth)},
                      &push);
 }
 
 void dispatchSlot(VkCommandBuffer cmd, const FrameResources& r, int slot) {
-    vkCmdDispatchIndirect(cmd, r.fluenceControl.buffer, offsetof(shader::FluenceControl, args) + sizeof(glm::uvec4) * size_t(slot));
+    vkCmdDispatchIndirect(cmd, r.buffer(Res::fluenceControl).buffer, offsetof(shader::FluenceControl, args) + sizeof(glm::uvec4) * size_t(slot));
 }
 
 // The indirect dispatches of every step of the solve, for the grid's levels.
 shader::FluenceControl initialControl(const FrameResources& r) {
     shader::FluenceControl c{};
-    const shader::FluenceParams& p = r.fluenceHost;
-    const uint64_t ch = r.channels;
+    const shader::FluenceParams& p = r.info.fluenceHost;
+    const uint64_t ch = r.info.channels;
     for (int l = 0; l < p.levels.x; ++l) {
         const glm::ivec4 d = p.levelDims[l];
         c.args[STEPMAP_FLUENCE_SLOT_SMOOTH(l)] = glm::uvec4(groupsFor(uint64_t((d.x + 1) / 2) * d.y * d.z * ch), 1, 1, 0);
@@ -174,7 +174,7 @@ void convergenceTest(const gpu::Context& ctx, VkCommandBuffer cmd, const Fluence
 // One V(1,1) cycle: a sweep down each level, the residual restricted to the next; several sweeps on
 // the coarsest; back up, each level corrected from the coarser one and swept again.
 void vCycle(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
-    const uint32_t levels = uint32_t(r.fluenceHost.levels.x);
+    const uint32_t levels = uint32_t(r.info.fluenceHost.levels.x);
     for (uint32_t l = 0; l + 1 < levels; ++l) {
         smoothSweep(ctx, cmd, p, r, l, true);
         bind(ctx, cmd, p.restrictResidual, r, l);
@@ -194,31 +194,31 @@ void vCycle(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, 
 
 void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, uint32_t cycles,
                    bool restart, bool clearFluence, int lightCount) {
-    const uint64_t voxels = r.voxelCount();
+    const uint64_t voxels = r.info.voxelCount();
     if (restart) {
         // The last frame's steps and shade read what the fills and the update below overwrite.
         gpu::computeToTransferBarrier(ctx, cmd);
-        vkCmdFillBuffer(cmd, r.fluenceSource.buffer, 0, VK_WHOLE_SIZE, 0);
-        if (clearFluence) vkCmdFillBuffer(cmd, r.fluencePhi.buffer, 0, VK_WHOLE_SIZE, 0);
+        vkCmdFillBuffer(cmd, r.buffer(Res::fluenceSource).buffer, 0, VK_WHOLE_SIZE, 0);
+        if (clearFluence) vkCmdFillBuffer(cmd, r.buffer(Res::fluencePhi).buffer, 0, VK_WHOLE_SIZE, 0);
         const shader::FluenceControl init = initialControl(r);
-        vkCmdUpdateBuffer(cmd, r.fluenceControl.buffer, 0, sizeof init, &init);
+        vkCmdUpdateBuffer(cmd, r.buffer(Res::fluenceControl).buffer, 0, sizeof init, &init);
         gpu::transferToComputeBarrier(ctx, cmd);
         bind(ctx, cmd, p.shadow, r);
-        gpu::dispatchThreads(cmd, p.shadow, {uint32_t(r.grid.dims.x * r.grid.dims.y) * uint32_t(lightCount), 1, 1});
-        if (r.fluenceHost.terms.y != 0) { // the light-depth volume, for shade's single scattering
+        gpu::dispatchThreads(cmd, p.shadow, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * uint32_t(lightCount), 1, 1});
+        if (r.info.fluenceHost.terms.y != 0) { // the light-depth volume, for shade's single scattering
             bind(ctx, cmd, p.depth, r);
             gpu::dispatchThreads(cmd, p.depth, {uint32_t(voxels) * uint32_t(lightCount), 1, 1});
         }
         gpu::computeToComputeBarrier(ctx, cmd);
         bind(ctx, cmd, p.source, r);
-        gpu::dispatchThreads(cmd, p.source, {r.triangleCount, 1, 1});
+        gpu::dispatchThreads(cmd, p.source, {r.info.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
         bind(ctx, cmd, p.operatorRows, r);
-        gpu::dispatchThreads(cmd, p.operatorRows, {uint32_t(voxels * r.channels), 1, 1});
+        gpu::dispatchThreads(cmd, p.operatorRows, {uint32_t(voxels * r.info.channels), 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
-        for (int l = 0; l + 1 < r.fluenceHost.levels.x; ++l) {
+        for (int l = 0; l + 1 < r.info.fluenceHost.levels.x; ++l) {
             bind(ctx, cmd, p.coarsen, r, uint32_t(l));
-            gpu::dispatchThreads(cmd, p.coarsen, {uint32_t(r.fluenceHost.levelDims[l + 1].w) * r.channels, 1, 1});
+            gpu::dispatchThreads(cmd, p.coarsen, {uint32_t(r.info.fluenceHost.levelDims[l + 1].w) * r.info.channels, 1, 1});
             gpu::computeToComputeBarrier(ctx, cmd);
         }
         convergenceTest(ctx, cmd, p, r, false);
@@ -228,29 +228,29 @@ void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePa
         convergenceTest(ctx, cmd, p, r, true);
     }
     gpu::computeToTransferBarrier(ctx, cmd);
-    vkCmdFillBuffer(cmd, r.radiance.buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    vkCmdFillBuffer(cmd, r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
     gpu::transferToComputeBarrier(ctx, cmd);
     bind(ctx, cmd, p.exitance, r);
-    gpu::dispatchThreads(cmd, p.exitance, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
+    gpu::dispatchThreads(cmd, p.exitance, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * r.info.channels, 1, 1});
 }
 
 void recordFluenceShade(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, glm::vec3 eye) {
-    vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, r.buffer(Res::shadeCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     gpu::transferToComputeBarrier(ctx, cmd);
     const shader::FluencePush push{{0, 0, 0, 0}, glm::vec4(eye, 1.0f)};
     gpu::bindCompute(ctx, cmd, p.shade,
-                     {&r.gridParams, &r.fluenceParams, &r.flags, &r.cost, &r.fluenceSource, &r.fluenceMatrix, &r.fluencePhi,
-                      &r.fluenceRhs, &r.fluenceControl, &r.fluencePartials, &r.radiance, r.positionTexels, r.indexTexels,
-                      &r.lightList, r.surfaceBitTexels, &r.fluenceShadow, r.flagTexels, r.fluenceMatrixTexels, r.fluencePhiTexels,
-                      r.fluenceRhsTexels, &r.fluenceLightDepth, &r.weldedPositions, &r.vertexRadiance, &r.drawNormals,
-                      &r.weldedNormalRefs, &r.shadeCounters, r.radianceTexels},
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix), &r.buffer(Res::fluencePhi),
+                      &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl), &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
+                      &r.buffer(Res::lightList), r.texels(Res::surfaceBits), &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix), r.texels(Res::fluencePhi),
+                      r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth), &r.buffer(Res::weldedPositions), &r.buffer(Res::vertexRadiance), &r.buffer(Res::drawNormals),
+                      &r.buffer(Res::weldedNormalRefs), &r.buffer(Res::shadeCounters), r.texels(Res::voxelRadiance)},
                      &push);
-    gpu::dispatchThreads(cmd, p.shade, {r.weldedVertexCount, 1, 1});
+    gpu::dispatchThreads(cmd, p.shade, {r.info.weldedVertexCount, 1, 1});
 }
 
 void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
     bind(ctx, cmd, p.exitanceWhole, r);
-    gpu::dispatchThreads(cmd, p.exitanceWhole, {r.voxelCount() * r.channels, 1, 1});
+    gpu::dispatchThreads(cmd, p.exitanceWhole, {r.info.voxelCount() * r.info.channels, 1, 1});
 }
 
 } // namespace stepmap::passes

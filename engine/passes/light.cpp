@@ -114,19 +114,19 @@ void destroyLightPass(const gpu::Context& ctx, LightPass& p) {
 }
 
 void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& p, const FrameResources& r) {
-    vkCmdFillBuffer(cmd, r.accum.buffer, 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(cmd, r.sourceCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, r.buffer(Res::lightSums).buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, r.buffer(Res::sourceCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     // a and w start at +inf (not a source); light_sources.comp writes only the sources.
     const uint32_t infinity = 0x7f800000u;
-    const VkDeviceSize plane = VkDeviceSize(r.voxelCount()) * 4;
-    vkCmdFillBuffer(cmd, r.sourceDepth.buffer, 0, plane, infinity);
-    vkCmdFillBuffer(cmd, r.stepMap.buffer, 0, plane * r.channels, infinity);
+    const VkDeviceSize plane = VkDeviceSize(r.info.voxelCount()) * 4;
+    vkCmdFillBuffer(cmd, r.buffer(Res::sourceDepth).buffer, 0, plane, infinity);
+    vkCmdFillBuffer(cmd, r.buffer(Res::stepMap).buffer, 0, plane * r.info.channels, infinity);
     gpu::transferToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.accumulate, {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.accum, &r.lightList});
-    gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.triangleCount + 1) / 2 : r.triangleCount, 1, 1});
+    gpu::bindCompute(ctx, cmd, p.accumulate, {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices), r.texels(Res::surfaceBits), &r.buffer(Res::lightSums), &r.buffer(Res::lightList)});
+    gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.info.triangleCount + 1) / 2 : r.info.triangleCount, 1, 1});
     gpu::computeToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.sources, {&r.gridParams, r.surfaceBitTexels, &r.accum, &r.sourceDepth, &r.stepMap, &r.sourceCounters});
-    gpu::dispatchThreads(cmd, p.sources, {uint32_t(r.grid.dims.x) * uint32_t(r.grid.dims.y), 1, 1});
+    gpu::bindCompute(ctx, cmd, p.sources, {&r.buffer(Res::gridParams), r.texels(Res::surfaceBits), &r.buffer(Res::lightSums), &r.buffer(Res::sourceDepth), &r.buffer(Res::stepMap), &r.buffer(Res::sourceCounters)});
+    gpu::dispatchThreads(cmd, p.sources, {uint32_t(r.info.grid.dims.x) * uint32_t(r.info.grid.dims.y), 1, 1});
 }
 
 } // namespace stepmap::passes

@@ -42,66 +42,66 @@ VkDeviceSize multiLightStride(const gpu::Context& ctx) {
 }
 
 void writeMultiLights(const gpu::Context& ctx, FrameResources& r, const shader::LightList& lights) {
-    if (!r.mapLights.mapped) return;
+    if (!r.buffer(Res::mapLights).mapped) return;
     const VkDeviceSize stride = multiLightStride(ctx);
-    for (int k = 0; k < lights.count.x && k < int(r.stepMaps); ++k) {
+    for (int k = 0; k < lights.count.x && k < int(r.info.stepMaps); ++k) {
         shader::LightList one{};
         one.count = glm::ivec4(1, 0, 0, 0);
         one.lights[0] = lights.lights[k];
-        std::memcpy(static_cast<char*>(r.mapLights.mapped) + VkDeviceSize(k) * stride, &one, sizeof one);
+        std::memcpy(static_cast<char*>(r.buffer(Res::mapLights).mapped) + VkDeviceSize(k) * stride, &one, sizeof one);
     }
 }
 
 void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& p,
                         const FrameResources& r, glm::vec3 tangent, glm::vec3 bitangent) {
-    const uint32_t planes = r.stepMaps;
+    const uint32_t planes = r.info.stepMaps;
     shader::MultiPush push{};
-    push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, r.channels);
+    push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, r.info.channels);
     push.tangent = glm::vec4(tangent, 0.0f);
     push.bitangent = glm::vec4(bitangent, 0.0f);
-    if (!r.perLightMaps) {
-        vkCmdFillBuffer(cmd, r.multiShares.buffer, 0, VK_WHOLE_SIZE, 0);
+    if (!r.info.perLightMaps) {
+        vkCmdFillBuffer(cmd, r.buffer(Res::multiShares).buffer, 0, VK_WHOLE_SIZE, 0);
         gpu::transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(
             ctx, cmd, p.sources,
-            {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources},
+            {&r.buffer(Res::gridParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::sourceDepth), &r.buffer(Res::mapLightSums), &r.buffer(Res::stepMap), &r.buffer(Res::multiShares), &r.buffer(Res::mapSources)},
             &push);
-        gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
+        gpu::dispatchThreads(cmd, p.sources, {r.info.voxelCount(), 1, 1});
         return;
     }
     const VkDeviceSize stride = multiLightStride(ctx);
     for (uint32_t k = 0; k < planes; ++k) {
         if (k > 0) gpu::computeToTransferBarrier(ctx, cmd); // the previous light's sources read mapAccum; the fill overwrites it
-        vkCmdFillBuffer(cmd, r.mapAccum.buffer, 0, VK_WHOLE_SIZE, 0);
+        vkCmdFillBuffer(cmd, r.buffer(Res::mapLightSums).buffer, 0, VK_WHOLE_SIZE, 0);
         gpu::transferToComputeBarrier(ctx, cmd);
         gpu::bindCompute(
             ctx, cmd, p.accumulate,
-            {&r.gridParams, r.positionTexels, r.indexTexels, r.surfaceBitTexels, &r.mapAccum,
-             gpu::BufferBinding(r.mapLights, VkDeviceSize(k) * stride, sizeof(shader::LightList))});
-        gpu::dispatchThreads(cmd, p.accumulate, {r.triangleCount, 1, 1});
+            {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices), r.texels(Res::surfaceBits), &r.buffer(Res::mapLightSums),
+             gpu::BufferBinding(r.buffer(Res::mapLights), VkDeviceSize(k) * stride, sizeof(shader::LightList))});
+        gpu::dispatchThreads(cmd, p.accumulate, {r.info.triangleCount, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
-        push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, r.channels);
+        push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, r.info.channels);
         gpu::bindCompute(
             ctx, cmd, p.sources,
-            {&r.gridParams, &r.flags, &r.sourceDepth, &r.mapAccum, &r.stepMap, &r.multiShares, &r.mapSources},
+            {&r.buffer(Res::gridParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::sourceDepth), &r.buffer(Res::mapLightSums), &r.buffer(Res::stepMap), &r.buffer(Res::multiShares), &r.buffer(Res::mapSources)},
             &push);
-        gpu::dispatchThreads(cmd, p.sources, {r.voxelCount(), 1, 1});
+        gpu::dispatchThreads(cmd, p.sources, {r.info.voxelCount(), 1, 1});
     }
 }
 
 std::vector<float> multiWeights(const FrameResources& r) {
-    std::vector<float> weights(r.stepMaps, 1.0f);
-    if (r.perLightMaps || !r.multiShares.mapped) return weights;
-    const auto* shares = static_cast<const shader::MultiShares*>(r.multiShares.mapped);
-    std::vector<uint64_t> sums(r.stepMaps);
+    std::vector<float> weights(r.info.stepMaps, 1.0f);
+    if (r.info.perLightMaps || !r.buffer(Res::multiShares).mapped) return weights;
+    const auto* shares = static_cast<const shader::MultiShares*>(r.buffer(Res::multiShares).mapped);
+    std::vector<uint64_t> sums(r.info.stepMaps);
     uint64_t total = 0;
-    for (uint32_t k = 0; k < r.stepMaps; ++k) {
+    for (uint32_t k = 0; k < r.info.stepMaps; ++k) {
         glm::uvec4 pair = shares->sums[k / 2];
         sums[k] = k % 2 == 0 ? (uint64_t(pair.y) << 32 | pair.x) : (uint64_t(pair.w) << 32 | pair.z);
         total += sums[k];
     }
     const float all = fixedToFloat(uint32_t(total), uint32_t(total >> 32));
-    for (uint32_t k = 0; k < r.stepMaps; ++k)
+    for (uint32_t k = 0; k < r.info.stepMaps; ++k)
         if (all > 0.0f) weights[k] = fixedToFloat(uint32_t(sums[k]), uint32_t(sums[k] >> 32)) / all;
     return weights;
 }

@@ -42,50 +42,28 @@ uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
 }
 
 uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether) {
-    return rgbTogether && r.channels == 3 ? r.stepMaps : r.stepMapPlanes();
-}
-
-Status createPropagateViews(const gpu::Context& ctx, FrameResources& r) {
-    // The step map is the largest of the four views (every map, every channel), so it alone is checked.
-    const uint64_t values = uint64_t(r.stepMap.size / 4);
-    if (values > ctx.properties.limits.maxTexelBufferElements)
-        return makeError("the grid's step map values, " + std::to_string(values) + " elements, exceed this device's texel buffer limit of " +
-                         std::to_string(ctx.properties.limits.maxTexelBufferElements) + " (lower the resolution)");
-    r.stepMapTexels = gpu::createTexelView(ctx, r.stepMap, VK_FORMAT_R32_SFLOAT, "stepMapTexels");
-    r.costTexels = gpu::createTexelView(ctx, r.cost, VK_FORMAT_R32_SFLOAT, "stepCostTexels");
-    r.flagTexels = gpu::createTexelView(ctx, r.flags, VK_FORMAT_R32_UINT, "voxelFlagTexels");
-    r.radianceTexels = gpu::createTexelView(ctx, r.radiance, VK_FORMAT_R32_SFLOAT, "voxelRadianceTexels");
-    r.fluenceMatrixTexels = gpu::createTexelView(ctx, r.fluenceMatrix, VK_FORMAT_R32G32B32A32_SFLOAT, "fluenceMatrixTexels");
-    r.fluencePhiTexels = gpu::createTexelView(ctx, r.fluencePhi, VK_FORMAT_R32_SFLOAT, "fluencePhiTexels");
-    r.fluenceRhsTexels = gpu::createTexelView(ctx, r.fluenceRhs, VK_FORMAT_R32_SFLOAT, "fluenceRhsTexels");
-    return {};
-}
-
-void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r) {
-    for (VkBufferView* view : {&r.stepMapTexels, &r.costTexels, &r.flagTexels, &r.radianceTexels, &r.fluenceMatrixTexels, &r.fluencePhiTexels,
-                               &r.fluenceRhsTexels})
-        gpu::destroyTexelView(ctx, *view);
+    return rgbTogether && r.info.channels == 3 ? r.info.stepMaps : r.info.stepMapPlanes();
 }
 
 void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
                      uint32_t firstRound, uint32_t rounds, bool restart) {
-    const uint32_t bricks = propagateBrickCount(glm::ivec3(r.grid.dims));
+    const uint32_t bricks = propagateBrickCount(glm::ivec3(r.info.grid.dims));
     const uint32_t channels = propagateWorkChannels(r, p.rgbTogether);
     if (restart) {
         shader::PropagateControl init{};
         init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
-        vkCmdUpdateBuffer(cmd, r.control.buffer, 0, sizeof init, &init);
+        vkCmdUpdateBuffer(cmd, r.buffer(Res::propagateControl).buffer, 0, sizeof init, &init);
         gpu::transferToComputeBarrier(ctx, cmd);
-        shader::PropagatePush push{{0, r.voxelCount(), bricks, channels}};
-        gpu::bindCompute(ctx, cmd, p.init, {&r.gridParams, r.flagTexels, &r.propagateWork, &r.control}, &push);
+        shader::PropagatePush push{{0, r.info.voxelCount(), bricks, channels}};
+        gpu::bindCompute(ctx, cmd, p.init, {&r.buffer(Res::gridParams), r.texels(Res::voxelFlags), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl)}, &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
         gpu::computeToComputeBarrier(ctx, cmd);
     }
     for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
-        shader::PropagatePush push{{round, r.voxelCount(), bricks, channels}};
-        gpu::bindCompute(ctx, cmd, p.bricks, {&r.gridParams, &r.propagateWork, &r.control, r.stepMapTexels, r.costTexels}, &push);
+        shader::PropagatePush push{{round, r.info.voxelCount(), bricks, channels}};
+        gpu::bindCompute(ctx, cmd, p.bricks, {&r.buffer(Res::gridParams), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl), r.texels(Res::stepMap), r.texels(Res::stepCost)}, &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
-        vkCmdDispatchIndirect(cmd, r.control.buffer, args);
+        vkCmdDispatchIndirect(cmd, r.buffer(Res::propagateControl).buffer, args);
         gpu::computeToComputeBarrier(ctx, cmd);
     }
 }

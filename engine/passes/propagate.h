@@ -35,13 +35,6 @@ uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
 // The "channels" the work lists hold per brick: every step-map plane, or with rgbTogether one per map.
 uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether);
 
-// The texel-buffer views of r.stepMap, r.cost (r32f) and r.flags (r32ui) that propagate reads
-// through (on lavapipe a texel fetch is a vector gather, an SSBO read a loop over the lanes).
-// Create after those buffers (with VK_BUFFER_USAGE_STORAGE_TEXEL_BUFFER_BIT), destroy before them. Fails if the grid has more
-// values than the device's texel buffers can hold.
-Status createPropagateViews(const gpu::Context& ctx, FrameResources& r);
-void destroyPropagateViews(const gpu::Context& ctx, FrameResources& r);
-
 // Record rounds firstRound .. firstRound + rounds - 1. With `restart` (firstRound must be 0) the
 // control block is reset and the first work list built first (a new step map); without, the
 // rounds continue from the lists the previous recording left.

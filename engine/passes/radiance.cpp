@@ -27,21 +27,21 @@ namespace {
 
 void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r) {
     gpu::bindCompute(ctx, cmd, pipeline,
-                     {&r.gridParams, r.softmin ? &r.softStepMap : &r.stepMap, &r.radiance, &r.multiShares, &r.flags, r.surfaceBitTexels});
+                     {&r.buffer(Res::gridParams), r.info.softmin ? &r.buffer(Res::softStepMap) : &r.buffer(Res::stepMap), &r.buffer(Res::voxelRadiance), &r.buffer(Res::multiShares), &r.buffer(Res::voxelFlags), r.texels(Res::surfaceBits)});
 }
 
 } // namespace
 
 void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
-    vkCmdFillBuffer(cmd, r.radiance.buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    vkCmdFillBuffer(cmd, r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
     gpu::transferToComputeBarrier(ctx, cmd);
     bind(ctx, cmd, p.surface, r);
-    gpu::dispatchThreads(cmd, p.surface, {uint32_t(r.grid.dims.x * r.grid.dims.y) * r.channels, 1, 1});
+    gpu::dispatchThreads(cmd, p.surface, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * r.info.channels, 1, 1});
 }
 
 void recordRadianceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
     bind(ctx, cmd, p.whole, r);
-    gpu::dispatchThreads(cmd, p.whole, {r.voxelCount() * r.channels, 1, 1});
+    gpu::dispatchThreads(cmd, p.whole, {r.info.voxelCount() * r.info.channels, 1, 1});
 }
 
 } // namespace stepmap::passes

@@ -23,20 +23,20 @@ void destroyShadePass(const gpu::Context& ctx, ShadePass& p) {
 }
 
 void recordShade(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
-    vkCmdFillBuffer(cmd, r.shadeCounters.buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(cmd, r.buffer(Res::shadeCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     gpu::transferToComputeBarrier(ctx, cmd);
     gpu::bindCompute(ctx, cmd, p.pipeline,
-                     {&r.gridParams, &r.weldedPositions, r.radianceTexels, &r.vertexRadiance, &r.shadeCounters});
-    gpu::dispatchThreads(cmd, p.pipeline, {r.weldedVertexCount, 1, 1});
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::weldedPositions), r.texels(Res::voxelRadiance), &r.buffer(Res::vertexRadiance), &r.buffer(Res::shadeCounters)});
+    gpu::dispatchThreads(cmd, p.pipeline, {r.info.weldedVertexCount, 1, 1});
     recordShadeToDraw(ctx, cmd, p, r);
 }
 
 void recordShadeToDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const ShadePass& p, const FrameResources& r) {
-    if (r.drawVerticesAreWelded) return; // the draw reads vertexRadiance itself
+    if (r.info.drawVerticesAreWelded) return; // the draw reads vertexRadiance itself
     gpu::computeToComputeBarrier(ctx, cmd);
-    const shader::ShadeDrawPush push{{r.drawVertexCount, 0, 0, 0}};
-    gpu::bindCompute(ctx, cmd, p.toDraw, {&r.vertexRadiance, &r.drawWeldIds, &r.drawRadiance}, &push);
-    gpu::dispatchThreads(cmd, p.toDraw, {r.drawVertexCount, 1, 1});
+    const shader::ShadeDrawPush push{{r.info.drawVertexCount, 0, 0, 0}};
+    gpu::bindCompute(ctx, cmd, p.toDraw, {&r.buffer(Res::vertexRadiance), &r.buffer(Res::drawWeldIds), &r.buffer(Res::drawRadiance)}, &push);
+    gpu::dispatchThreads(cmd, p.toDraw, {r.info.drawVertexCount, 1, 1});
 }
 
 } // namespace stepmap::passes

@@ -21,12 +21,6 @@ struct VoxelizePass {
     gpu::ComputePipeline vote;
 };
 
-// FrameResources::positionTexels, indexTexels and surfaceBitTexels (the welded mesh and the
-// surface bits as storage texel buffers, for voxelize and light: lavapipe reads a texel load as one
-// vector gather instead of a loop over the lanes).
-Status createMeshViews(const gpu::Context& ctx, FrameResources& r);
-void destroyMeshViews(const gpu::Context& ctx, FrameResources& r);
-
 // Bytes of FrameResources::rayTriangles per ray axis (one axis for a closed mesh, three for an
 // open one): a header (the indirect dispatch's counts and the list's length) and a list with room
 // for every triangle, rounded up to the device's storage-buffer offset alignment.

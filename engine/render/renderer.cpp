@@ -91,27 +91,10 @@ Renderer::Impl::~Impl() {
     passes::destroyDrawPass(ctx, draw);
     passes::destroyDrawTargets(ctx, targets);
     if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
-    passes::destroyDeformResources(ctx, deformRes);
-    passes::destroyPropagateViews(ctx, res);
-    passes::destroyMeshViews(ctx, res);
-    for (gpu::Buffer* b : allBuffers()) gpu::destroyBuffer(ctx, *b);
-    gpu::destroyBuffer(ctx, drawParams);
-    gpu::destroyBuffer(ctx, readback);
+    passes::destroyFrameBuffers(ctx, res);
     gpu::destroyPassTimer(ctx, timer);
     if (fence) vkDestroyFence(ctx.device, fence, nullptr);
     if (cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
-}
-
-std::vector<gpu::Buffer*> Renderer::Impl::allBuffers() {
-    return {&res.gridParams, &res.lightList, &res.weldedPositions, &res.weldedIndices, &res.drawPositions,
-            &res.drawNormals, &res.drawWeldIds, &res.drawIndices, &res.drawRadiance, &res.columnBits, &res.raysX, &res.raysY, &res.rayTriangles,
-            &res.surfaceBits, &res.flags, &res.density, &res.cost, &res.accum, &res.sourceDepth, &res.stepMap,
-            &res.radiance, &res.control, &res.propagateWork, &res.softStepMap, &res.softminControl,
-            &res.mapSources, &res.mapAccum, &res.mapLights, &res.multiShares,
-            &res.fluenceParams, &res.fluenceSource, &res.fluenceMatrix, &res.fluencePhi, &res.fluenceRhs,
-            &res.fluenceControl, &res.fluencePartials, &res.fluenceShadow, &res.fluenceLightDepth, &res.weldedNormalRefs,
-            &res.vertexRadiance, &res.voxelCounters,
-            &res.sourceCounters, &res.shadeCounters};
 }
 
 Material Renderer::Impl::objectMaterial() const {
@@ -133,7 +116,7 @@ LightFrame Renderer::Impl::lightFrame() const {
 
 void Renderer::Impl::writeGridParams() {
     const GridSpec& g = gridSpecOf();
-    shader::GridParams& p = res.grid;
+    shader::GridParams& p = res.info.grid;
     p.dims = glm::ivec4(g.dims, (g.dims.z + 31) / 32);
     p.origin = glm::vec4(g.origin, g.voxelSize);
     glm::vec3 steps = reference::stepLengths(g.voxelSize);
@@ -141,20 +124,20 @@ void Renderer::Impl::writeGridParams() {
     p.light = glm::vec4(glm::vec3(lightFrame().list.lights[0].place), scene.material.transmittance); // xyz: the first light
     Material m = objectMaterial();
     p.medium = glm::vec4(scene.propagation.cutoffDepth(), stepCostPerUnit(m, 0), stepCostPerUnit(m, 1), stepCostPerUnit(m, 2));
-    p.counts = glm::ivec4(int(res.triangleCount), int(res.weldedVertexCount), int(res.channels), res.heterogeneous ? 1 : 0);
+    p.counts = glm::ivec4(int(res.info.triangleCount), int(res.info.weldedVertexCount), int(res.info.channels), res.info.heterogeneous ? 1 : 0);
     const DensityField& d = scene.material.density;
     p.densityMin = glm::vec4(d.boxMin, 0.0f);
     p.densityMax = glm::vec4(d.boxMax, 0.0f);
     p.densityDims = glm::ivec4(d.dims, 0);
     p.densityWarp = densityWarp();
-    std::memcpy(res.gridParams.mapped, &p, sizeof(p));
+    std::memcpy(res.buffer(Res::gridParams).mapped, &p, sizeof(p));
     shader::LightList lights = lightFrame().list;
-    std::memcpy(res.lightList.mapped, &lights, sizeof(lights));
+    std::memcpy(res.buffer(Res::lightList).mapped, &lights, sizeof(lights));
     lightTypes = passes::lightTypesOf(lights, lightPairs());
-    if (res.perLightMaps) passes::writeMultiLights(ctx, res, lights);
-    if (res.fluence) {
-        res.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.channels);
-        std::memcpy(res.fluenceParams.mapped, &res.fluenceHost, sizeof(res.fluenceHost));
+    if (res.info.perLightMaps) passes::writeMultiLights(ctx, res, lights);
+    if (res.info.fluence) {
+        res.info.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.info.channels);
+        std::memcpy(res.buffer(Res::fluenceParams).mapped, &res.info.fluenceHost, sizeof(res.info.fluenceHost));
     }
 }
 
@@ -195,7 +178,7 @@ void Renderer::Impl::writeDrawParams() {
         d.albedo = glm::vec4(glm::vec3(scale), 0.0f);
     }
     d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
-    std::memcpy(drawParams.mapped, &d, sizeof(d));
+    std::memcpy(res.buffer(Res::drawParams).mapped, &d, sizeof(d));
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
     // The CPU path deforms on the host and keeps the whole image; a deformed frame that left
     // meshBounds (the reach of the sampled poses) switches to it for good (renderFrame).
@@ -205,8 +188,8 @@ void Renderer::Impl::writeDrawParams() {
     drawLevel = passes::chooseDrawLevel(drawLevels, d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
                                         scene.imageSize.y);
     if (drawLevel < drawLevels.levels.size()) {
-        res.drawFirstIndex = drawLevels.levels[drawLevel].firstIndex;
-        res.drawIndexCount = drawLevels.levels[drawLevel].indexCount;
+        res.info.drawFirstIndex = drawLevels.levels[drawLevel].firstIndex;
+        res.info.drawIndexCount = drawLevels.levels[drawLevel].indexCount;
         const float pixel = passes::pixelSizeAtBounds(d.model, meshBounds, scene.camera.position, scene.camera.fovYDegrees,
                                                       scene.imageSize.y);
         drawErrorPixels = pixel > 0.0f ? drawLevels.levels[drawLevel].error * passes::maxScaleOf(d.model) / pixel : 0.0f;
@@ -223,7 +206,7 @@ void Renderer::Impl::writeDrawParams() {
 }
 
 shader::DensityWarp Renderer::Impl::densityWarp() const {
-    if (!animated || !res.heterogeneous) return shader::DensityWarp{};
+    if (!animated || !res.info.heterogeneous) return shader::DensityWarp{};
     return densityWarpAt(deformFrame, scene.mesh, scene.time);
 }
 
@@ -231,23 +214,23 @@ void Renderer::Impl::prepareDeform() {
     if (!animated || !deformDirty || options.cpuReference) return;
     Pose pose;
     shader::DeformParams params = deformParamsAt(deformFrame, scene.mesh, scene.time, &pose);
-    passes::writeDeformFrame(deformRes, params, deformFrame.animated ? &pose : nullptr);
-    if (res.heterogeneous) { // only the warp: the deform pass writes the grid's origin on the GPU
-        res.grid.densityWarp = densityWarp();
-        std::memcpy(static_cast<char*>(res.gridParams.mapped) + offsetof(shader::GridParams, densityWarp),
-                    &res.grid.densityWarp, sizeof(shader::DensityWarp));
+    passes::writeDeformFrame(res, params, deformFrame.animated ? &pose : nullptr);
+    if (res.info.heterogeneous) { // only the warp: the deform pass writes the grid's origin on the GPU
+        res.info.grid.densityWarp = densityWarp();
+        std::memcpy(static_cast<char*>(res.buffer(Res::gridParams).mapped) + offsetof(shader::GridParams, densityWarp),
+                    &res.info.grid.densityWarp, sizeof(shader::DensityWarp));
     }
-    (void)graph.touch(deformInput);
+    (void)graph.touch(passes::graphId(Res::deform));
     deformDirty = false;
 }
 
 bool Renderer::Impl::collectDeform(bool& leftDrawBounds) {
     leftDrawBounds = false;
     if (!animated || options.cpuReference) return true;
-    shader::DeformBounds b = passes::readDeformBounds(deformRes);
+    shader::DeformBounds b = passes::readDeformBounds(res);
     if (b.status.x != 0) return false;
     spec.origin = glm::vec3(b.origin);
-    res.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
+    res.info.grid.origin = glm::vec4(spec.origin, spec.voxelSize);
     const glm::vec3 lo(shader::orderedFloat(b.minBits.x), shader::orderedFloat(b.minBits.y), shader::orderedFloat(b.minBits.z));
     const glm::vec3 hi(shader::orderedFloat(b.maxBits.x), shader::orderedFloat(b.maxBits.y), shader::orderedFloat(b.maxBits.z));
     leftDrawBounds = !(glm::all(glm::greaterThanEqual(lo, meshBounds.min)) && glm::all(glm::lessThanEqual(hi, meshBounds.max)));
@@ -293,11 +276,11 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
 }
 
 Expected<bool> Renderer::Impl::continueSoftmin() {
-    if (!res.softmin) return false;
+    if (!res.info.softmin) return false;
     bool ran = false;
     for (const std::string& name : graph.lastReport().ran) ran |= name == "softmin";
     if (!ran) return false;
-    const auto* control = static_cast<const shader::SoftminControl*>(res.softminControl.mapped);
+    const auto* control = static_cast<const shader::SoftminControl*>(res.buffer(Res::softminControl).mapped);
     if (passes::softminConverged(*control)) {
         // Next frame: a little more than this one needed, so it usually converges in one submit.
         softminSweepsPerSubmit = std::max<uint32_t>(4, control->state.x + 2);
@@ -306,7 +289,7 @@ Expected<bool> Renderer::Impl::continueSoftmin() {
     // s only decreases and every sweep that changes something finalises at least one more
     // level of the DAG, so no solution needs more sweeps than voxels (plus one that finds
     // nothing to do). More means a bug: stop rather than hang.
-    const uint64_t cap = uint64_t(spec.voxelCount()) * res.channels + 2;
+    const uint64_t cap = uint64_t(spec.voxelCount()) * res.info.channels + 2;
     if (softminSweepsRecorded > cap)
         return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
     softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
@@ -316,11 +299,11 @@ Expected<bool> Renderer::Impl::continueSoftmin() {
 }
 
 Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
-    if (!res.fluence) return false;
+    if (!res.info.fluence) return false;
     bool ran = false;
     for (const std::string& name : graph.lastReport().ran) ran |= name == "fluence";
     if (!ran) return false;
-    const auto* control = static_cast<const shader::FluenceControl*>(res.fluenceControl.mapped);
+    const auto* control = static_cast<const shader::FluenceControl*>(res.buffer(Res::fluenceControl).mapped);
     stats.fluenceCycles = control->state.x;
     stats.fluenceResidual = control->residual.x;
     stats.fluenceStartResidual = control->residual.w;
@@ -350,7 +333,7 @@ Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::~Renderer() = default;
 
-int Renderer::channels() const { return int(impl_->res.channels); }
+int Renderer::channels() const { return int(impl_->res.info.channels); }
 
 Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Scene& scene, const RenderOptions& options) {
     if (scene.mesh.triangleCount() == 0) return makeError("the mesh has no triangles to draw");
@@ -372,19 +355,19 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     Impl& m = *impl;
     m.scene = scene;
     m.options = options;
-    m.res.channels = scene.material.isGrey() ? 1 : 3;
-    m.res.heterogeneous = scene.material.isHeterogeneous();
-    m.res.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
-    m.res.softmin = scene.propagation.softmin();
-    m.res.fluence = scene.propagation.fluence();
+    m.res.info.channels = scene.material.isGrey() ? 1 : 3;
+    m.res.info.heterogeneous = scene.material.isHeterogeneous();
+    m.res.info.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
+    m.res.info.softmin = scene.propagation.softmin();
+    m.res.info.fluence = scene.propagation.fluence();
     const reference::StepMapPlan plan = reference::planStepMaps(scene.propagation, int(scene.lights().size()));
-    m.res.stepMaps = uint32_t(plan.maps);
-    m.res.perLightMaps = plan.perLight;
-    m.res.triangleCount = uint32_t(scene.mesh.triangleCount());
-    m.res.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
-    m.res.drawIndexCount = uint32_t(scene.mesh.indices.size());
-    m.res.drawVertexCount = uint32_t(scene.mesh.positions.size());
-    m.res.drawVerticesAreWelded = passes::weldIsIdentity(scene.mesh);
+    m.res.info.stepMaps = uint32_t(plan.maps);
+    m.res.info.perLightMaps = plan.perLight;
+    m.res.info.triangleCount = uint32_t(scene.mesh.triangleCount());
+    m.res.info.weldedVertexCount = uint32_t(scene.mesh.weldedPositions.size());
+    m.res.info.drawIndexCount = uint32_t(scene.mesh.indices.size());
+    m.res.info.drawVertexCount = uint32_t(scene.mesh.positions.size());
+    m.res.info.drawVerticesAreWelded = passes::weldIsIdentity(scene.mesh);
     Bounds bounds = scene.mesh.bounds();
     if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
         return makeError("the mesh has no extent: all vertices are at one point");
@@ -396,6 +379,11 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         if (!frame) return frame.error();
         m.deformFrame = *frame;
         m.spec = m.deformFrame.window; // the capacity; the origin follows the mesh every frame
+        m.res.info.skinned = m.deformFrame.animated;
+        if (const MeshAnimation* anim = m.res.info.skinned ? scene.mesh.animation.get() : nullptr) {
+            m.res.info.jointCount = uint32_t(anim->jointNodes.size());
+            m.res.info.morphTargets = uint32_t(anim->morphTargets);
+        }
         // Back-face culling asks whether the camera is outside the mesh: for a moving mesh, outside
         // every place the deformation takes it.
         m.meshBounds = m.deformFrame.reach;
@@ -403,9 +391,9 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         m.spec = fitGrid(bounds, scene.resolution);
     }
     // Several step maps multiply the per-channel buffers' size (counted as more channels: an upper bound).
-    if (!gridFits(ctx, m.spec, int(m.res.stepMapPlanes()), m.res.heterogeneous)) {
-        int best = largestFittingResolution(ctx, bounds, int(m.res.stepMapPlanes()), m.res.heterogeneous);
-        GridFootprint f = gridFootprint(m.spec, int(m.res.stepMapPlanes()), m.res.heterogeneous);
+    if (!gridFits(ctx, m.spec, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous)) {
+        int best = largestFittingResolution(ctx, bounds, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous);
+        GridFootprint f = gridFootprint(m.spec, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous);
         return makeError("resolution " + std::to_string(scene.resolution) + " needs a " + std::to_string(m.spec.dims.x) + "x" +
                          std::to_string(m.spec.dims.y) + "x" + std::to_string(m.spec.dims.z) + " grid (" +
                          std::to_string(f.total >> 20) + " MiB) which does not fit this device (" +
@@ -415,7 +403,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (!(ctx.properties.limits.framebufferColorSampleCounts & samples)) return makeError("this device does not support that MSAA sample count");
 
     m.lit = passes::makeLitMesh(scene.mesh, m.spec.voxelSize, options.litMesh);
-    m.res.triangleCount = uint32_t(m.lit.indices.size() / 3);
+    m.res.info.triangleCount = uint32_t(m.lit.indices.size() / 3);
     const bool cpuDevice = ctx.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     m.drawLevels = passes::makeDrawLevels(scene.mesh, options.drawMesh == 1 || (options.drawMesh == -1 && cpuDevice));
     Status s = m.createBuffers();
@@ -425,36 +413,36 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.writeGridParams();
     m.writeDrawParams();
     if (!options.cpuReference) {
-        auto v = passes::createVoxelizePass(ctx, m.res.heterogeneous);
+        auto v = passes::createVoxelizePass(ctx, m.res.info.heterogeneous);
         if (!v) return v.error();
         m.voxelize = *v;
         auto l = passes::createLightPass(ctx, m.lightTypes);
         if (!l) return l.error();
         m.light = *l;
-        auto p = passes::createPropagatePass(ctx, m.res.heterogeneous,
+        auto p = passes::createPropagatePass(ctx, m.res.info.heterogeneous,
                                              m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u,
-                                             m.options.propagateRgbTogether && m.res.channels == 3);
+                                             m.options.propagateRgbTogether && m.res.info.channels == 3);
         if (!p) return p.error();
         m.propagate = *p;
-        if (m.res.softmin) {
-            auto sm = passes::createSoftminPass(ctx, m.res.heterogeneous);
+        if (m.res.info.softmin) {
+            auto sm = passes::createSoftminPass(ctx, m.res.info.heterogeneous);
             if (!sm) return sm.error();
             m.softmin = *sm;
         }
         if (scene.propagation.multi()) {
-            auto mp = passes::createMultiPass(ctx, m.res.perLightMaps);
+            auto mp = passes::createMultiPass(ctx, m.res.info.perLightMaps);
             if (!mp) return mp.error();
             m.multi = *mp;
         }
-        auto r = passes::createRadiancePass(ctx, m.res.stepMaps, scene.propagation.multi() && !m.res.perLightMaps);
+        auto r = passes::createRadiancePass(ctx, m.res.info.stepMaps, scene.propagation.multi() && !m.res.info.perLightMaps);
         if (!r) return r.error();
         m.radiance = *r;
-        if (m.res.fluence) {
-            auto f = passes::createFluencePass(ctx, m.res.channels, m.res.heterogeneous);
+        if (m.res.info.fluence) {
+            auto f = passes::createFluencePass(ctx, m.res.info.channels, m.res.info.heterogeneous);
             if (!f) return f.error();
             m.fluence = *f;
         }
-        auto sh = passes::createShadePass(ctx, m.res.channels == 3);
+        auto sh = passes::createShadePass(ctx, m.res.info.channels == 3);
         if (!sh) return sh.error();
         m.shade = *sh;
     }
@@ -462,9 +450,6 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         auto dp = passes::createDeformPass(ctx, m.deformFrame.animated, passes::weldIsIdentity(scene.mesh));
         if (!dp) return dp.error();
         m.deformPass = *dp;
-        auto dr = passes::createDeformResources(ctx, scene.mesh, m.deformFrame.animated);
-        if (!dr) return dr.error();
-        m.deformRes = *dr;
     }
     auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples, m.drawLights);
     if (!d) return d.error();
@@ -498,17 +483,17 @@ Status Renderer::renderFrame() {
     m.drawPixels = 0; // set when the draw is recorded
     stats.grid = m.spec;
     stats.triangles = uint32_t(m.scene.mesh.triangleCount());
-    stats.litTriangles = m.res.triangleCount;
+    stats.litTriangles = m.res.info.triangleCount;
     stats.litMeshError = m.lit.error;
-    stats.drawTriangles = m.res.drawIndexCount / 3;
+    stats.drawTriangles = m.res.info.drawIndexCount / 3;
     stats.drawErrorPixels = m.drawErrorPixels;
-    stats.weldedVertices = m.res.weldedVertexCount;
+    stats.weldedVertices = m.res.info.weldedVertexCount;
     stats.degenerateTriangles = m.scene.mesh.degenerateTriangles;
     stats.boundaryEdges = m.scene.mesh.boundaryEdges;
     stats.bufferBytes = m.bufferBytes;
     stats.vertexLighting = m.drawLights.perVertex;
-    stats.densityBytes = m.res.heterogeneous ? m.scene.material.density.values.size() * 4 : 0;
-    stats.stepCostBytes = m.res.heterogeneous ? m.spec.voxelCount() * 4 * m.res.channels : 0;
+    stats.densityBytes = m.res.info.heterogeneous ? m.scene.material.density.values.size() * 4 : 0;
+    stats.stepCostBytes = m.res.info.heterogeneous ? m.spec.voxelCount() * 4 * m.res.info.channels : 0;
     for (graph::PassId pid : m.graph.executionOrder()) stats.passes.push_back({std::string(m.graph.passName(pid)), 0.0, false});
     // The lights may have changed number or types since the last frame (setLights, setRadianceOnly).
     if (Status s = passes::useDrawLights(m.ctx, m.draw, m.drawLights); !s) return s;
@@ -565,7 +550,7 @@ Status Renderer::renderFrame() {
             if (*moreFluence) continue;
             break;
         }
-        const auto* control = static_cast<const shader::PropagateControl*>(m.res.control.mapped);
+        const auto* control = static_cast<const shader::PropagateControl*>(m.res.buffer(Res::propagateControl).mapped);
         const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
         totalRounds = control->state.x;
         stats.propagationBrickVisits = control->state.z;
@@ -582,7 +567,7 @@ Status Renderer::renderFrame() {
         // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
         // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
         // stop rather than hang.
-        const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
+        const auto* vc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::voxelCounters).mapped);
         uint32_t cap = vc->voxels.x + 2;
         if (m.propagationRoundsRecorded > cap)
             return makeError("propagation did not converge within " + std::to_string(cap) + " rounds (this is a bug)");
@@ -615,12 +600,12 @@ Status Renderer::renderFrame() {
     stats.grid = m.spec;
     gridSpec_ = m.spec;
 
-    const auto* vc = static_cast<const shader::GridCounters*>(m.res.voxelCounters.mapped);
-    const auto* sc = static_cast<const shader::GridCounters*>(m.res.sourceCounters.mapped);
-    const auto* hc = static_cast<const shader::GridCounters*>(m.res.shadeCounters.mapped);
+    const auto* vc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::voxelCounters).mapped);
+    const auto* sc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::sourceCounters).mapped);
+    const auto* hc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::shadeCounters).mapped);
     stats.solidVoxels = vc->voxels.x;
     stats.surfaceVoxels = vc->voxels.y;
-    stats.sourceVoxels = m.res.fluence ? 0 : sc->voxels.z; // the fluence method has no step-map sources
+    stats.sourceVoxels = m.res.info.fluence ? 0 : sc->voxels.z; // the fluence method has no step-map sources
     stats.unshadedVertices = hc->voxels.w;
     stats.propagationRounds = totalRounds ? totalRounds : stats_.propagationRounds;
     if (!totalRounds) stats.propagationBrickVisits = stats_.propagationBrickVisits;
@@ -632,7 +617,7 @@ Status Renderer::readImage(std::vector<float>& rgba) const {
     const Impl& m = *impl_;
     size_t n = size_t(m.scene.imageSize.x) * m.scene.imageSize.y * 4;
     rgba.resize(n);
-    const uint16_t* half = static_cast<const uint16_t*>(m.readback.mapped);
+    const uint16_t* half = static_cast<const uint16_t*>(m.res.buffer(Res::readback).mapped);
     for (size_t i = 0; i < n; ++i) rgba[i] = glm::unpackHalf1x16(half[i]);
     return {};
 }
@@ -643,7 +628,7 @@ Status Renderer::readImageHalf(uint16_t* rgbaHalf, size_t count) const {
     if (count != n)
         return makeError("readImageHalf: room for " + std::to_string(count) + " half floats, the image has " +
                          std::to_string(n));
-    std::memcpy(rgbaHalf, m.readback.mapped, n * sizeof(uint16_t));
+    std::memcpy(rgbaHalf, m.res.buffer(Res::readback).mapped, n * sizeof(uint16_t));
     return {};
 }
 
@@ -652,66 +637,66 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
     if (m.options.cpuReference) return m.cpuGrid;
     reference::VoxelGrid g;
     g.spec = m.spec;
-    g.channels = int(m.res.channels);
-    size_t v = m.spec.voxelCount(), c = m.res.channels;
+    g.channels = int(m.res.info.channels);
+    size_t v = m.spec.voxelCount(), c = m.res.info.channels;
     std::vector<uint32_t> flags(v);
     std::vector<glm::uvec4> accum(v);
     g.a.resize(v);
     g.w.resize(v * c);
     g.radiance.resize(v * c);
     Status s;
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.flags, flags.data(), v * 4))) return s.error();
-    if (m.res.fluence) {
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::voxelFlags), flags.data(), v * 4))) return s.error();
+    if (m.res.info.fluence) {
         // No step map: the light's power per voxel and the fluence instead (a and w stay +inf).
         std::fill(g.a.begin(), g.a.end(), std::numeric_limits<float>::infinity());
         std::fill(g.w.begin(), g.w.end(), std::numeric_limits<float>::infinity());
         std::vector<uint64_t> fixed(v * c);
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluenceSource, fixed.data(), fixed.size() * 8))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::fluenceSource), fixed.data(), fixed.size() * 8))) return s.error();
         const double unit = double(m.spec.voxelSize) * double(m.spec.voxelSize) / STEPMAP_FLUENCE_FIXED_SCALE;
         g.fluenceSource.resize(fixed.size());
         for (size_t i = 0; i < fixed.size(); ++i) g.fluenceSource[i] = double(fixed[i]) * unit;
         g.fluence.resize(v * c);
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluencePhi, g.fluence.data(), g.fluence.size() * 4))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::fluencePhi), g.fluence.data(), g.fluence.size() * 4))) return s.error();
         for (size_t i = 0; i < v; ++i)
             if (!(flags[i] & STEPMAP_FLAG_SOLID))
                 for (size_t ch = 0; ch < c; ++ch) g.fluence[ch * v + i] = 0.0f; // cells outside the system keep old values
         if (m.scene.propagation.singleScattering) {
             const size_t lights = size_t(m.lightFrame().list.count.x);
             g.fluenceLightDepth.resize(lights * v);
-            if (!(s = gpu::downloadBuffer(m.ctx, m.res.fluenceLightDepth, g.fluenceLightDepth.data(), g.fluenceLightDepth.size() * 4)))
+            if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::fluenceLightDepth), g.fluenceLightDepth.data(), g.fluenceLightDepth.size() * 4)))
                 return s.error();
             for (size_t l = 0; l < lights; ++l)
                 for (size_t i = 0; i < v; ++i)
                     if (!(flags[i] & STEPMAP_FLAG_SOLID)) g.fluenceLightDepth[l * v + i] = 0.0f; // written at the solid voxels only
         }
     } else {
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.accum, accum.data(), v * 16))) return s.error();
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.sourceDepth, g.a.data(), v * 4))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::lightSums), accum.data(), v * 16))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::sourceDepth), g.a.data(), v * 4))) return s.error();
     }
     if (m.scene.propagation.multi()) {
-        g.maps = int(m.res.stepMaps);
-        g.w.resize(v * c * m.res.stepMaps);
-        g.mapSources.resize(v * m.res.stepMaps);
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.mapSources, g.mapSources.data(), g.mapSources.size() * 4))) return s.error();
+        g.maps = int(m.res.info.stepMaps);
+        g.w.resize(v * c * m.res.info.stepMaps);
+        g.mapSources.resize(v * m.res.info.stepMaps);
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::mapSources), g.mapSources.data(), g.mapSources.size() * 4))) return s.error();
         g.mapWeights = passes::multiWeights(m.res);
     }
-    if (!m.res.fluence &&
-        !(s = gpu::downloadBuffer(m.ctx, m.res.softmin ? m.res.softStepMap : m.res.stepMap, g.w.data(), g.w.size() * 4)))
+    if (!m.res.info.fluence &&
+        !(s = gpu::downloadBuffer(m.ctx, m.res.info.softmin ? m.res.buffer(Res::softStepMap) : m.res.buffer(Res::stepMap), g.w.data(), g.w.size() * 4)))
         return s.error();
-    if (m.res.softmin) {
+    if (m.res.info.softmin) {
         g.exactW.resize(v * c);
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.stepMap, g.exactW.data(), v * 4 * c))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::stepMap), g.exactW.data(), v * 4 * c))) return s.error();
     }
     // A frame computes the radiance of the surface voxels only (all that shade reads); the grid
     // returned has every voxel's, from the same shader run over the whole grid.
     s = gpu::submitAndWait(m.ctx, [&](VkCommandBuffer cmd) {
         gpu::computeToComputeBarrier(m.ctx, cmd);
-        if (m.res.fluence) passes::recordFluenceExitanceWholeGrid(m.ctx, cmd, m.fluence, m.res);
+        if (m.res.info.fluence) passes::recordFluenceExitanceWholeGrid(m.ctx, cmd, m.fluence, m.res);
         else passes::recordRadianceWholeGrid(m.ctx, cmd, m.radiance, m.res);
         gpu::computeToTransferBarrier(m.ctx, cmd);
     });
     if (!s) return s.error();
-    if (!(s = gpu::downloadBuffer(m.ctx, m.res.radiance, g.radiance.data(), v * 4 * c))) return s.error();
+    if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::voxelRadiance), g.radiance.data(), v * 4 * c))) return s.error();
     for (float& r : g.radiance) r = std::fabs(r); // the sign bit marks voxels that are not surface voxels
     g.solid.resize(v);
     g.surface.resize(v);
@@ -724,13 +709,13 @@ Expected<reference::VoxelGrid> Renderer::readGrid() const {
         g.lambertSum[i] = (double(accum[i].y) * 4294967296.0 + double(accum[i].x)) / scale;
         g.areaSum[i] = (double(accum[i].w) * 4294967296.0 + double(accum[i].z)) / scale;
     }
-    if (m.res.heterogeneous) {
+    if (m.res.info.heterogeneous) {
         g.cost.resize(v * c);
-        if (!(s = gpu::downloadBuffer(m.ctx, m.res.cost, g.cost.data(), v * 4 * c))) return s.error();
+        if (!(s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::stepCost), g.cost.data(), v * 4 * c))) return s.error();
     } else {
         g.cost.assign(v * c, 0.0f);
         for (size_t ch = 0; ch < c; ++ch)
-            for (size_t i = 0; i < v; ++i) g.cost[ch * v + i] = g.solid[i] ? m.res.grid.medium[1 + int(ch)] : 0.0f;
+            for (size_t i = 0; i < v; ++i) g.cost[ch * v + i] = g.solid[i] ? m.res.info.grid.medium[1 + int(ch)] : 0.0f;
     }
     return g;
 }
@@ -753,20 +738,20 @@ Expected<std::vector<float>> readPackedRadiance(const gpu::Context& ctx, const g
 Expected<std::vector<float>> Renderer::readFrameRadiance() const {
     const Impl& m = *impl_;
     if (m.options.cpuReference) return makeError("readFrameRadiance: the CPU path keeps no radiance buffer");
-    std::vector<float> out(m.spec.voxelCount() * m.res.channels);
-    if (Status s = gpu::downloadBuffer(m.ctx, m.res.radiance, out.data(), out.size() * 4); !s) return s.error();
+    std::vector<float> out(m.spec.voxelCount() * m.res.info.channels);
+    if (Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::voxelRadiance), out.data(), out.size() * 4); !s) return s.error();
     return out;
 }
 
 Expected<std::vector<float>> Renderer::readDrawRadiance() const {
     const Impl& m = *impl_;
-    if (m.res.drawVerticesAreWelded) return readVertexRadiance(); // the draw reads vertexRadiance itself
-    return readPackedRadiance(m.ctx, m.res.drawRadiance, m.res.drawVertexCount, m.res.channels);
+    if (m.res.info.drawVerticesAreWelded) return readVertexRadiance(); // the draw reads vertexRadiance itself
+    return readPackedRadiance(m.ctx, m.res.buffer(Res::drawRadiance), m.res.info.drawVertexCount, m.res.info.channels);
 }
 
 Expected<std::vector<float>> Renderer::readVertexRadiance() const {
     const Impl& m = *impl_;
-    return readPackedRadiance(m.ctx, m.res.vertexRadiance, m.res.weldedVertexCount, m.res.channels);
+    return readPackedRadiance(m.ctx, m.res.buffer(Res::vertexRadiance), m.res.info.weldedVertexCount, m.res.info.channels);
 }
 
 void Renderer::setLight(const Light& light) {
@@ -775,7 +760,7 @@ void Renderer::setLight(const Light& light) {
     m.writeGridParams();
     m.writeDrawParams();
     m.cpuDirty = true;
-    (void)m.graph.touch(m.id.lightParam);
+    (void)m.graph.touch(passes::graphId(Res::light));
 }
 
 Status Renderer::setLights(const std::vector<Light>& lights) {
@@ -785,14 +770,14 @@ Status Renderer::setLights(const std::vector<Light>& lights) {
         return makeError("setLights: " + std::to_string(lights.size()) + " lights; at most " + std::to_string(STEPMAP_MAX_LIGHTS) +
                          " are supported");
     const reference::StepMapPlan plan = reference::planStepMaps(m.scene.propagation, int(lights.size()));
-    if (uint32_t(plan.maps) != m.res.stepMaps || plan.perLight != m.res.perLightMaps)
+    if (uint32_t(plan.maps) != m.res.info.stepMaps || plan.perLight != m.res.info.perLightMaps)
         return makeError("setLights: with several step maps (one per light) a change of the light count needs a new Renderer");
     m.scene.light = lights[0];
     m.scene.moreLights.assign(lights.begin() + 1, lights.end());
     m.writeGridParams();
     m.writeDrawParams();
     m.cpuDirty = true;
-    (void)m.graph.touch(m.id.lightParam);
+    (void)m.graph.touch(passes::graphId(Res::light));
     return {};
 }
 
@@ -803,7 +788,7 @@ void Renderer::setCamera(const Camera& camera) {
     m.scene.camera = camera;
     m.writeDrawParams();
     if (m.scene.propagation.viewDependent()) m.cpuDirty = true; // the vertices' radiance depends on the camera
-    (void)m.graph.touch(m.id.view);
+    (void)m.graph.touch(passes::graphId(Res::view));
 }
 
 VkImage Renderer::colourImage() const { return impl_->targets.colour.image; }
@@ -821,9 +806,9 @@ Status Renderer::setMaterial(const Material& material) {
         if (material.density.values.size() != old.density.values.size())
             return makeError("setMaterial: a density field of " + std::to_string(material.density.values.size()) +
                              " samples (the renderer holds " + std::to_string(old.density.values.size()) + ") needs a new Renderer");
-        Status up = gpu::uploadBuffer(m.ctx, m.res.density, material.density.values.data(), material.density.values.size() * 4);
+        Status up = gpu::uploadBuffer(m.ctx, m.res.buffer(Res::density), material.density.values.data(), material.density.values.size() * 4);
         if (!up) return up;
-        (void)m.graph.touch(m.id.density);
+        (void)m.graph.touch(passes::graphId(Res::density));
     }
     bool medium = newField || material.sigmaS != old.sigmaS || material.sigmaA != old.sigmaA || material.g != old.g ||
                   material.calibration != old.calibration; // the calibration sets the step cost and the radiance scale
@@ -834,9 +819,9 @@ Status Renderer::setMaterial(const Material& material) {
     m.writeGridParams();
     m.writeDrawParams();
     if (medium || lightInput) m.cpuDirty = true;
-    if (medium) (void)m.graph.touch(m.id.medium);
-    if (lightInput) (void)m.graph.touch(m.id.lightParam);
-    if (look) (void)m.graph.touch(m.id.look);
+    if (medium) (void)m.graph.touch(passes::graphId(Res::medium));
+    if (lightInput) (void)m.graph.touch(passes::graphId(Res::light));
+    if (look) (void)m.graph.touch(passes::graphId(Res::look));
     return {};
 }
 
@@ -845,7 +830,7 @@ void Renderer::setRadianceOnly(bool radianceOnly) {
     if (m.radianceOnly == radianceOnly) return;
     m.radianceOnly = radianceOnly;
     m.writeDrawParams();
-    (void)m.graph.touch(m.id.look);
+    (void)m.graph.touch(passes::graphId(Res::look));
 }
 
 void Renderer::setTransform(const Transform& transform) {
@@ -854,9 +839,9 @@ void Renderer::setTransform(const Transform& transform) {
     m.writeGridParams();
     m.writeDrawParams();
     m.cpuDirty = true;
-    (void)m.graph.touch(m.id.view);
-    (void)m.graph.touch(m.id.lightParam); // the light's direction in the object's frame changed
-    (void)m.graph.touch(m.id.medium);     // the scale changes the step cost
+    (void)m.graph.touch(passes::graphId(Res::view));
+    (void)m.graph.touch(passes::graphId(Res::light)); // the light's direction in the object's frame changed
+    (void)m.graph.touch(passes::graphId(Res::medium));     // the scale changes the step cost
 }
 
 // --- Deformation ---------------------------------------------------------------------------
@@ -950,8 +935,8 @@ Expected<std::vector<glm::vec3>> Renderer::readDeformedPositions() const {
     const Impl& m = *impl_;
     if (!m.animated) return m.scene.mesh.weldedPositions;
     if (m.options.cpuReference) return m.cpuDeformed.weldedPositions;
-    std::vector<glm::vec4> packed(m.res.weldedVertexCount);
-    Status s = gpu::downloadBuffer(m.ctx, m.res.weldedPositions, packed.data(), packed.size() * 16);
+    std::vector<glm::vec4> packed(m.res.info.weldedVertexCount);
+    Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::weldedPositions), packed.data(), packed.size() * 16);
     if (!s) return s.error();
     std::vector<glm::vec3> out(packed.size());
     for (size_t i = 0; i < out.size(); ++i) out[i] = glm::vec3(packed[i]);
@@ -963,7 +948,7 @@ Expected<std::vector<glm::vec3>> Renderer::readDrawPositions() const {
     if (!m.animated) return m.scene.mesh.positions;
     // The deform pass writes it on the GPU path; deformOnCpuPath uploads it on the CPU path.
     std::vector<glm::vec3> out(m.scene.mesh.positions.size());
-    Status s = gpu::downloadBuffer(m.ctx, m.res.drawPositions, out.data(), out.size() * 12);
+    Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::drawPositions), out.data(), out.size() * 12);
     if (!s) return s.error();
     return out;
 }
@@ -973,7 +958,7 @@ Expected<std::vector<glm::vec3>> Renderer::readDeformedNormals() const {
     if (!m.animated) return m.scene.mesh.normals;
     if (m.options.cpuReference) return m.cpuDeformed.normals;
     std::vector<glm::vec3> out(m.scene.mesh.positions.size());
-    Status s = gpu::downloadBuffer(m.ctx, m.res.drawNormals, out.data(), out.size() * 12);
+    Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::drawNormals), out.data(), out.size() * 12);
     if (!s) return s.error();
     return out;
 }

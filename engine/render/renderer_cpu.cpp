@@ -19,10 +19,10 @@ Expected<bool> Renderer::Impl::deformOnCpuPath() {
     const Mesh& mesh = scene.mesh;
     std::vector<glm::vec3> drawn(mesh.positions.size());
     for (size_t v = 0; v < drawn.size(); ++v) drawn[v] = cpuDeformed.weldedPositions[mesh.weldIndex[v]];
-    Status s = gpu::uploadBuffer(ctx, res.drawPositions, drawn.data(), drawn.size() * 12);
-    if (s) s = gpu::uploadBuffer(ctx, res.drawNormals, cpuDeformed.normals.data(), cpuDeformed.normals.size() * 12);
-    if (s) s = graph.touch(id.drawPositions);
-    if (s) s = graph.touch(id.drawNormals);
+    Status s = gpu::uploadBuffer(ctx, res.buffer(Res::drawPositions), drawn.data(), drawn.size() * 12);
+    if (s) s = gpu::uploadBuffer(ctx, res.buffer(Res::drawNormals), cpuDeformed.normals.data(), cpuDeformed.normals.size() * 12);
+    if (s) s = graph.touch(passes::graphId(Res::drawPositions));
+    if (s) s = graph.touch(passes::graphId(Res::drawNormals));
     if (!s) return s.error();
     return true;
 }
@@ -32,11 +32,11 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     const Mesh& mesh = scene.mesh;
     const std::vector<uint32_t>& weldedIdx = lit.indices; // the triangles voxelize and light read
     const std::vector<glm::vec3>& positions = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
-    cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.robustVoxelization);
-    cpuGrid.channels = int(res.channels);
+    cpuGrid = reference::voxelize(positions, weldedIdx, spec, res.info.robustVoxelization);
+    cpuGrid.channels = int(res.info.channels);
     if (scene.propagation.fluence()) {
         // The diffusion solve in place of light, the step map and eq. (5).
-        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
+        reference::cost(objectMaterial(), res.info.grid.densityWarp, cpuGrid);
         reference::FluenceGrid f =
             reference::fluence(positions, weldedIdx, lightFrame().list, objectMaterial(), scene.propagation, cpuGrid);
         cpuGrid.fluenceSource = std::move(f.source);
@@ -44,7 +44,7 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
         cpuGrid.fluenceLightDepth = std::move(f.lightDepth);
     } else {
         reference::light(positions, weldedIdx, lightFrame().list, scene.material.transmittance, cpuGrid);
-        reference::cost(objectMaterial(), res.grid.densityWarp, cpuGrid);
+        reference::cost(objectMaterial(), res.info.grid.densityWarp, cpuGrid);
         if (scene.propagation.multi())
             reference::multiSources(positions, weldedIdx, lightFrame().list, scene.material.transmittance, scene.propagation, cpuGrid);
         reference::propagate(scene.propagation, cpuGrid);
@@ -68,21 +68,21 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
     cpuUnshaded = unshaded;
     std::vector<glm::vec4> packed(mesh.weldedPositions.size());
     for (size_t i = 0; i < packed.size(); ++i) {
-        const float* v = &shaded[i * res.channels];
-        packed[i] = res.channels == 3 ? glm::vec4(v[0], v[1], v[2], 1.0f) : glm::vec4(v[0], v[0], v[0], 1.0f);
+        const float* v = &shaded[i * res.info.channels];
+        packed[i] = res.info.channels == 3 ? glm::vec4(v[0], v[1], v[2], 1.0f) : glm::vec4(v[0], v[0], v[0], 1.0f);
     }
-    Status s = gpu::uploadBuffer(ctx, res.vertexRadiance, packed.data(), packed.size() * 16);
+    Status s = gpu::uploadBuffer(ctx, res.buffer(Res::vertexRadiance), packed.data(), packed.size() * 16);
     if (!s) return s;
-    s = graph.touch(id.vertexRadiance);
+    s = graph.touch(passes::graphId(Res::vertexRadiance));
     if (!s) return s;
     // A mesh with seams: the draw reads the radiance per render vertex, as the GPU path's
     // shade_draw.comp writes it (otherwise it reads vertexRadiance itself).
-    if (!res.drawVerticesAreWelded) {
+    if (!res.info.drawVerticesAreWelded) {
         std::vector<glm::vec4> perDrawVertex(mesh.weldIndex.size());
         for (size_t i = 0; i < perDrawVertex.size(); ++i) perDrawVertex[i] = packed[mesh.weldIndex[i]];
-        s = gpu::uploadBuffer(ctx, res.drawRadiance, perDrawVertex.data(), perDrawVertex.size() * 16);
+        s = gpu::uploadBuffer(ctx, res.buffer(Res::drawRadiance), perDrawVertex.data(), perDrawVertex.size() * 16);
         if (!s) return s;
-        s = graph.touch(id.drawRadiance);
+        s = graph.touch(passes::graphId(Res::drawRadiance));
         if (!s) return s;
     }
     cpuDirty = false;

@@ -23,6 +23,7 @@
 #include "passes/light.h"
 #include "passes/lit_mesh.h"
 #include "passes/multi.h"
+#include "passes/pass_graph.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
 #include "passes/shade.h"
@@ -34,6 +35,8 @@
 #include "render/renderer.h"
 
 namespace stepmap {
+
+using passes::Res;
 
 struct Renderer::Impl {
     gpu::Context& ctx;
@@ -50,23 +53,12 @@ struct Renderer::Impl {
     passes::ShadePass shade;
     passes::DrawPass draw;
     passes::DrawTargets targets;
-    gpu::Buffer drawParams;
-    gpu::Buffer readback;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     VkFence fence = VK_NULL_HANDLE;
     gpu::PassTimer timer;
 
     graph::FrameGraph graph;
     std::vector<gpu::GraphResource> graphResources;
-    struct {
-        graph::ResourceId geometry, lightParam, medium, cutoff, view, look;
-        graph::ResourceId weldedPositions, weldedIndices, density, drawPositions, drawNormals, drawWeldIds, drawIndices, drawRadiance;
-        graph::ResourceId columnBits, raysX, raysY, rayTriangles, surfaceBits, flags, cost, voxelCounters, accum, sourceDepth, stepMap,
-            sourceCounters, control, propagateWork, softStepMap, softminControl, mapSources, mapAccum, multiShares,
-            radiance, vertexRadiance, shadeCounters, colour, colourMsaa, depth, readback;
-        graph::ResourceId fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials, fluenceShadow,
-            fluenceLightDepth, weldedNormalRefs;
-    } id;
     graph::PassId propagatePass;
     graph::PassId softminPass;
     uint32_t softminSweepsPerSubmit = 16;
@@ -96,8 +88,6 @@ struct Renderer::Impl {
     bool animated = false;
     DeformFrame deformFrame;
     passes::DeformPass deformPass;
-    passes::DeformResources deformRes;
-    graph::ResourceId deformInput;
     bool deformDirty = true;
     reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
     bool radianceOnly = false; // debug view: the draw shows vertex radiance alone
@@ -142,7 +132,6 @@ struct Renderer::Impl {
     ~Impl(); // waits for the device, then destroys every GPU object
 
     const GridSpec& gridSpecOf() const { return spec; }
-    std::vector<gpu::Buffer*> allBuffers();
     // Cost per object-space unit: the coefficients are per world unit and the object is scaled.
     Material objectMaterial() const;
     // The scene's lights for this frame (checked in create: at least one, at most STEPMAP_MAX_LIGHTS).
@@ -172,12 +161,10 @@ struct Renderer::Impl {
     Expected<bool> continueFluence(FrameStats& stats);
 
     // --- renderer_graph.cpp ---
-    // Every buffer of the grid and the mesh (sized for spec), the mesh data uploaded.
+    // What the buffers' sizes depend on, for spec, the mesh and the options.
+    passes::BufferSizes bufferSizes() const;
+    // Every buffer of the resource table (passes/frame_resources.h) sized for spec, the mesh data uploaded.
     Status createBuffers();
-    // The frame graph's resources, each bound to its Vulkan object.
-    graph::ResourceId buffer(const char* name, const gpu::Buffer& b);
-    graph::ResourceId image(const char* name, const gpu::Image& img, VkImageAspectFlags aspect);
-    graph::ResourceId parameter(const char* name);
     // Declares every resource and pass (the GPU passes only without cpuReference) and compiles the graph.
     Status buildGraph();
     // The deform pass, first in the frame. It also writes GridParams.origin, which every pass reads
