@@ -7,6 +7,7 @@
 #include <imgui_stdlib.h>
 
 #include "options.h"
+#include "scene/material_presets.h"
 
 namespace stepmap::viewer {
 
@@ -139,6 +140,26 @@ PanelSpan drawPanel(ViewerState& state, Session& session, const PanelInfo& info)
         ImGui::Text("time %.2f s", session.time());
     }
     if (ImGui::CollapsingHeader("Material", ImGuiTreeNodeFlags_DefaultOpen)) {
+        // Measured materials (Jensen et al. 2001): the coefficients for the model at its real size.
+        static float sizeMm = float(kDefaultPresetSizeMm);
+        ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.45f);
+        if (ImGui::BeginCombo("##preset", "measured material")) {
+            for (const MaterialPreset& p : materialPresets())
+                if (ImGui::Selectable(p.description)) {
+                    Material m;
+                    const Scene& shown = session.scene();
+                    if (applyMaterialPreset(p, double(sizeMm), shown.mesh, shown.transform.scale, m)) {
+                        s.rgb = true;
+                        s.sigmaS = m.sigmaS;
+                        s.sigmaA = m.sigmaA;
+                        s.colour = m.colour;
+                    }
+                }
+            ImGui::EndCombo();
+        }
+        ImGui::SameLine();
+        ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x * 0.6f);
+        ImGui::SliderFloat("size (mm)", &sizeMm, 1.0f, 2000.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
         ImGui::Checkbox("RGB coefficients", &s.rgb);
         if (s.rgb) {
             ImGui::DragFloat3("sigma_s", &s.sigmaS.x, 1.0f, 0.0f, 2000.0f, "%.1f");
