@@ -32,34 +32,41 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(Threads REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
-# Python 3 runs a shader generator at build time, and the command-line and viewer tests, which read
-# images with NumPy. When the first python3 on PATH (a pyenv or other private interpreter, say)
-# lacks NumPy and Debian's /usr/bin/python3 has it (python3-numpy), the build uses Debian's.
-# -DPython3_EXECUTABLE=... chooses another.
-function(stepmap_has_numpy python result)
-  execute_process(COMMAND ${python} -c "import numpy" RESULT_VARIABLE failed OUTPUT_QUIET ERROR_QUIET)
-  if(failed EQUAL 0)
-    set(${result} TRUE PARENT_SCOPE)
-  else()
-    set(${result} FALSE PARENT_SCOPE)
+# Python 3 runs a shader generator at build time, and the end-to-end tests of the programs: pytest,
+# reading images with Pillow and arrays with NumPy (Debian's python3-pytest, python3-pil and
+# python3-numpy, which scripts/setup.sh installs). When the first python3 on PATH (a pyenv or other
+# private interpreter, say) lacks them and Debian's /usr/bin/python3 has them, the build uses
+# Debian's. -DPython3_EXECUTABLE=... chooses another.
+set(STEPMAP_TEST_PYTHON_MODULES pytest PIL numpy)
+# The modules of STEPMAP_TEST_PYTHON_MODULES that `python` cannot import, in `missing`.
+function(stepmap_missing_test_modules python missing)
+  string(REPLACE ";" "', '" names "${STEPMAP_TEST_PYTHON_MODULES}")
+  execute_process(COMMAND ${python} -c "import importlib.util; print(' '.join(m for m in ['${names}'] if importlib.util.find_spec(m) is None))"
+                  RESULT_VARIABLE failed OUTPUT_VARIABLE absent OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT failed EQUAL 0)
+    set(absent "${STEPMAP_TEST_PYTHON_MODULES}")
   endif()
+  separate_arguments(absent)
+  set(${missing} "${absent}" PARENT_SCOPE)
 endfunction()
 if(STEPMAP_BUILD_TESTS AND NOT DEFINED CACHE{Python3_EXECUTABLE})
   find_program(STEPMAP_PATH_PYTHON3 python3)
   foreach(candidate ${STEPMAP_PATH_PYTHON3} /usr/bin/python3)
-    stepmap_has_numpy(${candidate} has_numpy)
-    if(has_numpy)
-      set(Python3_EXECUTABLE ${candidate} CACHE FILEPATH "Python 3 for the shader generator and the tests (with NumPy)")
+    stepmap_missing_test_modules(${candidate} missing)
+    if(NOT missing)
+      set(Python3_EXECUTABLE ${candidate} CACHE FILEPATH "Python 3 for the shader generator and the tests (with pytest, Pillow and NumPy)")
       break()
     endif()
   endforeach()
 endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 if(STEPMAP_BUILD_TESTS)
-  stepmap_has_numpy(${Python3_EXECUTABLE} has_numpy)
-  if(NOT has_numpy)
-    message(FATAL_ERROR "The tests need NumPy for ${Python3_EXECUTABLE}: install python3-numpy (scripts/setup.sh does), "
-                        "choose another interpreter with -DPython3_EXECUTABLE=..., or configure with -DSTEPMAP_BUILD_TESTS=OFF")
+  stepmap_missing_test_modules(${Python3_EXECUTABLE} missing)
+  if(missing)
+    string(REPLACE ";" ", " missing "${missing}")
+    message(FATAL_ERROR "The tests need pytest, Pillow (PIL) and NumPy; ${Python3_EXECUTABLE} cannot import ${missing}. "
+                        "Install python3-pytest, python3-pil and python3-numpy (scripts/setup.sh does), choose another "
+                        "interpreter with -DPython3_EXECUTABLE=..., or configure with -DSTEPMAP_BUILD_TESTS=OFF")
   endif()
 endif()
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Install everything stepmap needs on Debian 12 (bookworm): compilers, Vulkan (loader, headers,
 # Mesa's lavapipe CPU driver, validation layers), glslang, GLFW, GLM, tinygltf, OpenImageIO,
-# nlohmann-json, meshoptimizer, GoogleTest, Dear ImGui, Eigen (the fluence reference's solver), Xvfb, NumPy for the Python tests; libllvm19 for Mitsuba's fast CPU backend (the
-# path-traced references). Safe to run again; skips what is installed.
+# nlohmann-json, meshoptimizer, GoogleTest, Dear ImGui, Eigen (the fluence reference's solver), Xvfb, pytest, Pillow and
+# NumPy for the Python tests; libllvm19 for Mitsuba's fast CPU backend (the path-traced references). Safe to run again; skips what is installed.
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
@@ -11,7 +11,7 @@ packages=(
   libgtest-dev googletest libimgui-dev libstb-dev libeigen3-dev
   xvfb xauth
   clang libclang-rt-14-dev
-  python3 python3-venv python3-numpy
+  python3 python3-venv python3-numpy python3-pil python3-pytest
   libllvm19
 )
 missing=()
