@@ -40,6 +40,28 @@ if(STEPMAP_TEST_PRELOAD)
   list(APPEND STEPMAP_SCRIPT_TEST_ENV "STEPMAP_TEST_PRELOAD=${STEPMAP_TEST_PRELOAD}")
 endif()
 
+# stepmap_add_pytest(name FILE tests/x_test.py [ARGS ...] [LABELS l1 l2] [TIMEOUT s]
+#                    [ENVIRONMENT VAR=value ...] [SKIP_REGULAR_EXPRESSION re]):
+# one file of end-to-end tests run by pytest (`python3 -m pytest -q FILE ARGS`) from the source
+# root, with the script tests' environment (STEPMAP_SCRIPT_TEST_ENV) unless ENVIRONMENT is given.
+# ARGS name the programs under test (--render $<TARGET_FILE:stepmap-render>, ...) and may select
+# tests (-m window).
+function(stepmap_add_pytest name)
+  cmake_parse_arguments(T "" "FILE;TIMEOUT;SKIP_REGULAR_EXPRESSION" "ARGS;LABELS;ENVIRONMENT" ${ARGN})
+  if(NOT T_ENVIRONMENT)
+    set(T_ENVIRONMENT ${STEPMAP_SCRIPT_TEST_ENV})
+  endif()
+  # -B: no __pycache__ written into the source tree.
+  add_test(NAME ${name} COMMAND ${Python3_EXECUTABLE} -B -m pytest -q ${T_FILE} ${T_ARGS} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "${T_ENVIRONMENT}")
+  if(T_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endif()
+  if(T_SKIP_REGULAR_EXPRESSION)
+    set_tests_properties(${name} PROPERTIES SKIP_REGULAR_EXPRESSION "${T_SKIP_REGULAR_EXPRESSION}")
+  endif()
+endfunction()
+
 # stepmap_add_test(name SOURCES a.cpp b.cpp [LABELS l1 l2]): one GoogleTest executable, registered with CTest.
 function(stepmap_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})

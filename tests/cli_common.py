@@ -1,16 +1,17 @@
-"""What the end-to-end tests of the programs share (cli_test.py, bench_test.py, viewer_test.py):
-running a program as a user does, counting checks, reading its error lines, and the table of bad
-inputs in tests/data/bad/README.md.
+"""What the end-to-end tests of the programs share (cli_test.py, bench_test.py, viewer_test.py,
+hostile_test.py): running a program as a user does, reading its error lines and its PNGs, and the
+table of bad inputs in tests/data/bad/README.md. The fixtures are in conftest.py.
 
-The test scripts import it from their own folder: Python puts a script's folder first on sys.path,
-so `import cli_common` works whatever the working directory (CTest runs them from the source root).
+pytest puts the test files' folder first on sys.path (there is no __init__.py here), so
+`import cli_common` works whatever the working directory (CTest runs them from the source root).
 """
 import json
 import os
 import re
 import subprocess
 
-from png_read import read_png  # noqa: F401  (re-exported for the scripts that read PNGs)
+import numpy as np
+from PIL import Image
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BAD = os.path.join(ROOT, "tests", "data", "bad")
@@ -21,9 +22,6 @@ child_env = dict(os.environ)
 if os.environ.get("STEPMAP_TEST_PRELOAD"):
     child_env["LD_PRELOAD"] = os.environ["STEPMAP_TEST_PRELOAD"]
 
-failures = []  # the names of the checks that failed
-_counts = {"passed": 0}
-
 
 def run(program, args, env=None, timeout=300, cwd=None, wrap=None):
     """Runs `program args` (after `wrap`, e.g. xvfb-run) with the test environment plus `env`,
@@ -31,33 +29,46 @@ def run(program, args, env=None, timeout=300, cwd=None, wrap=None):
     e = dict(child_env)
     if env:
         e.update(env)
-    return subprocess.run((wrap or []) + [program] + args, capture_output=True, text=True, timeout=timeout, cwd=cwd,
-                          env=e)
+    return subprocess.run((wrap or []) + [program] + list(args), capture_output=True, text=True, timeout=timeout,
+                          cwd=cwd, env=e)
 
 
-def check(name, ok, detail=""):
-    """One check: prints `ok   name` or `FAIL name: detail` and counts it."""
-    if ok:
-        _counts["passed"] += 1
-        print(f"ok   {name}")
-    else:
-        failures.append(name)
-        print(f"FAIL {name}: {detail}")
+class Runs:
+    """Runs each distinct command once: the tests that look at one run from different sides (its
+    exit status, its output, the files it wrote) share it, and any one of them alone still works.
+    `runs(args)` is `run(program, args)`, remembered by the arguments."""
+
+    def __init__(self, program, **run_options):
+        self.program, self.run_options, self.done = program, run_options, {}
+
+    def __call__(self, args, **run_options):
+        key = (tuple(args), repr(sorted(run_options.items())))
+        if key not in self.done:
+            self.done[key] = run(self.program, args, **{**self.run_options, **run_options})
+        return self.done[key]
 
 
-def passed():
-    return _counts["passed"]
-
-
-def summary():
-    """Prints the counts; the exit status for the script: 1 if any check failed."""
-    print(f"{passed()} passed, {len(failures)} failed")
-    return 1 if failures else 0
+def detail(r):
+    """A run's exit status and output, for an assertion's message."""
+    return f"exit {r.returncode}, stderr {r.stderr.strip()!r}, stdout {r.stdout.strip()[:2000]!r}"
 
 
 def error_lines(stderr):
     """The lines of a program's stderr that report an error."""
     return [line for line in stderr.splitlines() if "error:" in line]
+
+
+def read_png(path):
+    """A PNG as a numpy array (height, width, channels) of uint8: RGB or RGBA as the file has it."""
+    with Image.open(path) as image:
+        if image.mode not in ("RGB", "RGBA"):
+            image = image.convert("RGBA" if "A" in image.getbands() else "RGB")
+        return np.array(image)
+
+
+def read_bytes(path):
+    with open(path, "rb") as f:
+        return f.read()
 
 
 def bad_input_cases(folder=BAD):

@@ -1,20 +1,20 @@
-#!/usr/bin/env python3
 """Hostile files and outputs (issue 31): stepmap-render given a glTF or scene from anywhere exits
 with one short line, within seconds, under a memory bound, reading nothing outside the model's
-folder and writing nothing but complete outputs.
+folder and writing nothing but complete outputs (CTest: hostile_files).
 
-- Every case of hostile_files.py (made here, in a temporary folder, large files sparse): the exit
-  status, the one `error:` line (at most 300 characters), the time (a hang is killed after 30 s
-  and fails), the peak resident memory where the case is about memory, no file changed or added
-  anywhere in the case folder, and no output.
+- Every case of hostile_files.py (made once per run, in a temporary folder, large files sparse): the
+  exit status, the one `error:` line (at most 300 characters), the time (a hang is killed after
+  30 s and fails), the peak resident memory where the case is about memory; and no file changed or
+  added anywhere in the case folder, and no output.
 - Outputs: a symlink at the target or inside a dump folder is replaced, its target left alone;
   --out X --dump-scene X is a usage error; --out naming a folder, and a folder where --dump-grid
   writes a file, fail before the render; nothing is left behind by a failure; a run that succeeds
   leaves its outputs and nothing else.
-Usage: hostile_test.py <path to stepmap-render>
+Usage: python3 -m pytest -q tests/hostile_test.py --render PATH/stepmap-render
 """
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -22,10 +22,14 @@ import tempfile
 import threading
 import time
 
-from cli_common import check, child_env, error_lines, summary
+import pytest
+
+from cli_common import child_env, error_lines
 from hostile_files import Case
 
 TIMEOUT_S = 30
+SMALL = ["--size", "16x16", "--res", "4"]
+CASES_KEY = pytest.StashKey()
 
 
 def run_measured(program, args, cwd):
@@ -57,103 +61,139 @@ def snapshot(folder):
     return seen
 
 
-def hostile_inputs(render, tmp):
-    root = os.path.join(tmp, "cases")
-    t0 = time.monotonic()
-    made = subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "hostile_files.py"), root],
-                          capture_output=True, text=True, check=True)
-    cases = {name: Case(**fields) for name, fields in json.loads(made.stdout).items()}
-    print(f"made {len(cases)} hostile cases in {time.monotonic() - t0:.1f} s")
+def made_cases(config):
+    """(folder, {name: Case}): every case of hostile_files.py, made once per run. A child process makes
+    them, to keep this one's memory small: a child's peak resident memory counts the parent's at the fork."""
+    if CASES_KEY not in config.stash:
+        tmp = tempfile.mkdtemp(prefix="stepmap-hostile-")
+        config.add_cleanup(lambda: shutil.rmtree(tmp, ignore_errors=True))
+        root = os.path.join(tmp, "cases")
+        made = subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "hostile_files.py"), root],
+                              capture_output=True, text=True, check=True)
+        config.stash[CASES_KEY] = (root, {name: Case(**fields) for name, fields in json.loads(made.stdout).items()})
+    return config.stash[CASES_KEY]
+
+
+def pytest_generate_tests(metafunc):
+    # The cases are named by hostile_files.py, so they are made before the tests are collected.
+    if "case_name" in metafunc.fixturenames:
+        metafunc.parametrize("case_name", list(made_cases(metafunc.config)[1]))
+
+
+@pytest.fixture(scope="module")
+def hostile_runs(render, request, tmp_path_factory):
+    """run(name) -> what running case `name` did, run once: exit status, stderr, seconds, peak MiB,
+    what it left in the output folder and what changed in the case folder or outside it."""
+    root, cases = made_cases(request.config)
     before = snapshot(root)
     # Under relatime the first read of a file written just now moves its atime: secret.bin lies
     # outside the model folder, and a case that read it would show.
     secret = os.path.join(root, "secret.bin")
     secret_atime = os.stat(secret).st_atime_ns
-    out_dir = os.path.join(tmp, "out")
-    os.makedirs(out_dir)
-    for name, c in cases.items():
-        out = os.path.join(out_dir, "image.png")
-        code, stderr, seconds, rss = run_measured(render, c.args + ["--out", out, "--size", "16x16", "--res", "4"],
-                                                  cwd=os.path.join(root, "model"))
-        lines = [line for line in stderr.splitlines() if line.strip()]
-        errors = error_lines(stderr) if c.exit == 1 else lines
-        fine = code == c.exit and seconds < TIMEOUT_S
-        if c.exit != 0:
-            fine = fine and len(errors) == 1 and c.message in errors[0] and len(errors[0]) <= 300 and len(lines) == 1
-        if c.max_rss_mib:
-            fine = fine and rss <= c.max_rss_mib
-        check(f"{name}: exit {c.exit} in {seconds:.2f} s, {rss:.0f} MiB resident" + (f" (bound {c.max_rss_mib})" if c.max_rss_mib else ""),
-              fine, f"exit {code}, {seconds:.1f} s, {rss:.0f} MiB, stderr {stderr[:600]!r}, expected {c.message!r}")
-        check(f"{name}: nothing written, nothing outside read",
-              os.listdir(out_dir) == [] and snapshot(root) == before and os.stat(secret).st_atime_ns == secret_atime,
-              f"out: {os.listdir(out_dir)}, changed: {set(snapshot(root).items()) ^ set(before.items())}")
-        for leftover in os.listdir(out_dir):
-            os.remove(os.path.join(out_dir, leftover))
+    out_dir = str(tmp_path_factory.mktemp("out"))
+    done = {}
+
+    def run(name):
+        if name not in done:
+            c = cases[name]
+            code, stderr, seconds, rss = run_measured(render, c.args + ["--out", os.path.join(out_dir, "image.png")] + SMALL,
+                                                      cwd=os.path.join(root, "model"))
+            after = snapshot(root)
+            done[name] = {"case": c, "code": code, "stderr": stderr, "seconds": seconds, "rss": rss,
+                          "written": os.listdir(out_dir), "changed": set(after.items()) ^ set(before.items()),
+                          "secret_read": os.stat(secret).st_atime_ns != secret_atime}
+            for leftover in os.listdir(out_dir):
+                os.remove(os.path.join(out_dir, leftover))
+        return done[name]
+
+    return run
 
 
-def outputs(render, tmp):
-    base = os.path.join(tmp, "outputs")
-    os.makedirs(base)
-    small = ["--size", "16x16", "--res", "4"]
-    victim = os.path.join(tmp, "victim.txt")
-    with open(victim, "w") as f:
+def test_hostile_input_exit_status_error_line_time_and_memory(hostile_runs, case_name):
+    d = hostile_runs(case_name)
+    c, stderr = d["case"], d["stderr"]
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    errors = error_lines(stderr) if c.exit == 1 else lines
+    what = f"exit {d['code']} in {d['seconds']:.1f} s, {d['rss']:.0f} MiB, stderr {stderr[:600]!r}"
+    assert d["code"] == c.exit and d["seconds"] < TIMEOUT_S, f"{what}; expected exit {c.exit} within {TIMEOUT_S} s"
+    if c.exit != 0:
+        assert len(errors) == 1 and c.message in errors[0] and len(errors[0]) <= 300 and len(lines) == 1, \
+            f"{what}; expected one line of at most 300 characters with {c.message!r}"
+    if c.max_rss_mib:
+        assert d["rss"] <= c.max_rss_mib, f"{what}; bound {c.max_rss_mib} MiB"
+
+
+def test_hostile_input_writes_nothing_and_reads_nothing_outside(hostile_runs, case_name):
+    d = hostile_runs(case_name)
+    assert d["written"] == [], f"written: {d['written']}"
+    assert not d["changed"], f"changed in the case folder: {d['changed']}"
+    assert not d["secret_read"], "secret.bin, outside the model's folder, was read"
+
+
+@pytest.fixture
+def victim(tmp_path):
+    """A file that symlinks at outputs point to: it must keep its contents."""
+    path = str(tmp_path / "victim.txt")
+    with open(path, "w") as f:
         f.write("keep me")
+    return path
 
-    # A symlink at the target is replaced by the image; the file it pointed to is untouched.
+
+@pytest.fixture
+def base(tmp_path):
+    """The folder the outputs of an outputs test go into (empty)."""
+    folder = tmp_path / "outputs"
+    folder.mkdir()
+    return str(folder)
+
+
+def test_a_symlink_at_out_and_inside_dump_grid_is_replaced_never_written_through(render, base, victim):
     out = os.path.join(base, "out.png")
     os.symlink(victim, out)
     grid = os.path.join(base, "grid")
     os.makedirs(grid)
     os.symlink(victim, os.path.join(grid, "grid.json"))
-    code, stderr, _, _ = run_measured(render, small + ["--out", out, "--dump-grid", grid], cwd=base)
-    check("a symlink at --out and inside --dump-grid is replaced, never written through",
-          code == 0 and open(victim).read() == "keep me" and not os.path.islink(out) and os.path.isfile(out)
-          and not os.path.islink(os.path.join(grid, "grid.json")) and os.path.isfile(os.path.join(grid, "cost.npy"))
-          and sorted(os.listdir(base)) == ["grid", "out.png"], f"exit {code}: {stderr} {os.listdir(base)}")
+    code, stderr, _, _ = run_measured(render, SMALL + ["--out", out, "--dump-grid", grid], cwd=base)
+    assert code == 0, f"exit {code}: {stderr}"
+    with open(victim) as f:
+        assert f.read() == "keep me", "the symlinks' target was written"
+    assert not os.path.islink(out) and os.path.isfile(out), "--out is still a symlink"
+    assert not os.path.islink(os.path.join(grid, "grid.json")) and os.path.isfile(os.path.join(grid, "cost.npy")), \
+        os.listdir(grid)
+    assert sorted(os.listdir(base)) == ["grid", "out.png"], os.listdir(base)
 
-    # --out X --dump-scene X: a usage error, nothing created.
-    same = os.path.join(base, "same")
-    code, stderr, _, _ = run_measured(render, small + ["--out", same + ".png", "--dump-scene", same + ".png"], cwd=base)
-    check("--out X --dump-scene X is a usage error and creates nothing",
-          code == 2 and "writes the same file as" in stderr or "is the folder of" in stderr and code == 2
-          and sorted(os.listdir(base)) == ["grid", "out.png"], f"exit {code}: {stderr} {os.listdir(base)}")
 
-    # --out naming a folder: refused before rendering (no Vulkan device is even opened: fast).
+def test_out_and_dump_scene_naming_one_file_is_a_usage_error_and_creates_nothing(render, base):
+    same = os.path.join(base, "same.png")
+    code, stderr, _, _ = run_measured(render, SMALL + ["--out", same, "--dump-scene", same], cwd=base)
+    assert code == 2 and ("writes the same file as" in stderr or "is the folder of" in stderr), f"exit {code}: {stderr}"
+    assert os.listdir(base) == [], os.listdir(base)
+
+
+def test_out_naming_a_folder_fails_before_the_render(render, base):
+    # Refused before rendering (no Vulkan device is even opened: fast).
     folder = os.path.join(base, "folder.png")
     os.makedirs(folder)
-    code, stderr, seconds, _ = run_measured(render, small + ["--out", folder], cwd=base)
+    code, stderr, seconds, _ = run_measured(render, SMALL + ["--out", folder], cwd=base)
     errors = error_lines(stderr)
-    check(f"--out naming a folder fails before the render ({seconds:.2f} s)",
-          code == 1 and len(errors) == 1 and "--out " + folder + ": is a folder" in errors[0] and os.listdir(folder) == [],
-          f"exit {code}: {stderr}")
-    os.rmdir(folder)
+    assert code == 1 and len(errors) == 1 and "--out " + folder + ": is a folder" in errors[0], \
+        f"exit {code} in {seconds:.2f} s: {stderr}"
+    assert os.listdir(folder) == [], os.listdir(folder)
 
-    # A folder where --dump-grid writes a file: refused before the render; the image is not written either.
-    grid2 = os.path.join(base, "grid2")
-    os.makedirs(os.path.join(grid2, "solid.npy"))
-    out2 = os.path.join(base, "out2.png")
-    code, stderr, _, _ = run_measured(render, small + ["--out", out2, "--dump-grid", grid2], cwd=base)
+
+def test_a_folder_where_dump_grid_writes_a_file_is_one_error_and_nothing_is_written(render, base):
+    grid = os.path.join(base, "grid")
+    os.makedirs(os.path.join(grid, "solid.npy"))
+    out = os.path.join(base, "out.png")
+    code, stderr, _, _ = run_measured(render, SMALL + ["--out", out, "--dump-grid", grid], cwd=base)
     errors = error_lines(stderr)
-    check("a folder where --dump-grid writes a file: one error, no image, nothing left behind",
-          code == 1 and len(errors) == 1 and "is a folder, where the run writes a file" in errors[0]
-          and sorted(os.listdir(base)) == ["grid", "grid2", "out.png"] and os.listdir(grid2) == ["solid.npy"],
-          f"exit {code}: {stderr} {os.listdir(base)}")
+    assert code == 1 and len(errors) == 1 and "is a folder, where the run writes a file" in errors[0], f"exit {code}: {stderr}"
+    assert sorted(os.listdir(base)) == ["grid"] and os.listdir(grid) == ["solid.npy"], os.listdir(base)
 
-    # A failure after the outputs were staged (a bad mesh) leaves no staging folder behind.
+
+def test_a_failed_run_leaves_no_staging_folder_and_no_partial_dump(render, base):
+    # The outputs are staged before the mesh is read; the bad mesh fails after that.
     missing = os.path.join(base, "absent.glb")
-    code, stderr, _, _ = run_measured(render, small + ["--mesh", missing, "--out", os.path.join(base, "x.png"),
+    code, stderr, _, _ = run_measured(render, SMALL + ["--mesh", missing, "--out", os.path.join(base, "x.png"),
                                                        "--dump-scene", os.path.join(base, "dump")], cwd=base)
-    check("a failed run leaves no staging folder and no partial dump",
-          code == 1 and sorted(os.listdir(base)) == ["grid", "grid2", "out.png"], f"exit {code}: {stderr} {os.listdir(base)}")
-
-
-def main():
-    render = os.path.abspath(sys.argv[1])
-    with tempfile.TemporaryDirectory(prefix="stepmap-hostile-") as tmp:
-        hostile_inputs(render, tmp)
-        outputs(render, tmp)
-    return summary()
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    assert code == 1 and os.listdir(base) == [], f"exit {code}: {stderr} {os.listdir(base)}"

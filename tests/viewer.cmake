@@ -1,13 +1,12 @@
 # stepmap-viewer end to end: headless frames, scripted input and bad input; the window under Xvfb.
 if(TARGET stepmap-viewer)
-  find_package(Python3 REQUIRED COMPONENTS Interpreter)
-  add_test(NAME viewer_headless COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/viewer_test.py
-           $<TARGET_FILE:stepmap-viewer> headless $<TARGET_FILE:stepmap-render> WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(viewer_headless PROPERTIES LABELS "gpu;cli;viewer" ENVIRONMENT "STEPMAP_VALIDATION=1" TIMEOUT 600)
-  add_test(NAME viewer_window COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/viewer_test.py
-           $<TARGET_FILE:stepmap-viewer> window WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(viewer_window PROPERTIES LABELS "gpu;viewer;xvfb" ENVIRONMENT "STEPMAP_VALIDATION=1" TIMEOUT 600
-                       SKIP_RETURN_CODE 77)
+  stepmap_add_pytest(viewer_headless FILE tests/viewer_test.py
+                     ARGS --viewer $<TARGET_FILE:stepmap-viewer> --render $<TARGET_FILE:stepmap-render> -m "not window"
+                     LABELS gpu cli viewer ENVIRONMENT STEPMAP_VALIDATION=1 TIMEOUT 600)
+  # Without xvfb-run every window test skips, and says so (tests/pytest.ini has -rs).
+  stepmap_add_pytest(viewer_window FILE tests/viewer_test.py ARGS --viewer $<TARGET_FILE:stepmap-viewer> -m window
+                     LABELS gpu viewer xvfb ENVIRONMENT STEPMAP_VALIDATION=1 TIMEOUT 600
+                     SKIP_REGULAR_EXPRESSION "xvfb-run is not installed")
 endif()
 
 # The Renderer's live changes the viewer relies on (setMaterial, the radiance-only view).
