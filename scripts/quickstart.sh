@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Install what is missing, build, and render the built-in default scene to stepmap-default.png.
+# Install what is missing, build, and render the default scene to stepmap-default.png.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"

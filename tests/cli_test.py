@@ -30,6 +30,7 @@ import re
 import shutil
 
 import numpy as np
+from PIL import Image
 import pytest
 
 from cli_common import ROOT, bad_input_args, bad_input_cases, detail, error_lines, read_bytes, run
@@ -84,8 +85,14 @@ USAGE_ERRORS = [
     ("--propagation fluence with --softmin", ["--propagation", "fluence", "--softmin", "0.1"], "cannot be combined"),
     ("--fluence-terms with an unknown term", ["--propagation", "fluence", "--fluence-terms", "single,sometimes"],
      "--fluence-terms: expected all, none or a list of unscattered, single and exit"),
-    ("--fluence-terms without the fluence method", ["--fluence-terms", "none"],
+    ("--fluence-terms with the step map", ["--propagation", "exact", "--fluence-terms", "none"],
      "--fluence-terms is only for the fluence method"),
+    ("--material with an unknown name", ["--material", "jade"], "--material: unknown material \"jade\""),
+    ("--size-mm without --material", ["--size-mm", "40"], "--size-mm is only for --material"),
+    ("--size-mm out of range", ["--material", "marble", "--size-mm", "0"], "--size-mm: expected a size in [0.01, 1e6]"),
+    ("--exposure not a number", ["--exposure", "bright"], "--exposure: expected auto or a number of stops in [-20, 20]"),
+    ("--exposure out of range", ["--exposure", "40"], "--exposure: expected auto or a number of stops in [-20, 20]"),
+    ("--tonemap with an unknown curve", ["--tonemap", "filmic"], "--tonemap: expected none, neutral or aces"),
     ("--multi out of range", ["--multi", "9"], "--multi: expected a cluster count from 1 to 8"),
     ("--vertex-lighting with a bad mode", ["--vertex-lighting", "sometimes"], "--vertex-lighting: expected off, on or auto"),
     ("--lit-mesh with a bad mode", ["--lit-mesh", "coarse"], "--lit-mesh: expected full, simplified or auto"),
@@ -261,9 +268,54 @@ def test_mesh_choice_simplified_gives_another_image_and_the_default_is_full(rend
 # The default scene, its grid dump and its stats.
 @pytest.fixture(scope="module")
 def default_scene(render_once, tmp):
-    """(run, image, grid dump folder) of the default scene at N = 16 with --dump-grid and --stats."""
+    """(run, image, grid dump folder) of the default scene by the step map at N = 16 with --dump-grid and --stats."""
     out, dump = os.path.join(tmp, "out.png"), os.path.join(tmp, "grid")
-    return render_once(["--out", out, "--dump-grid", dump, "--stats", "--res", "16"]), out, dump
+    return render_once(["--out", out, "--dump-grid", dump, "--stats", "--res", "16", "--propagation", "exact"]), out, dump
+
+
+def test_the_default_scene_is_the_framed_marble_bunny_by_the_fluence_method(render, tmp_path):
+    # With no scene file: the assets' bunny in marble, framed, by the fluence method, auto-exposed.
+    out = str(tmp_path / "default.png")
+    r = run(render, ["--res", "16", "--stats", "--out", out])
+    assert r.returncode == 0 and os.path.getsize(out) > 1000, detail(r)
+    assert "fluence " in r.stdout and "V-cycles" in r.stdout and "propagate" not in r.stdout, detail(r)
+    assert re.search(r"mesh \d+ triangles", r.stdout) and "mesh 4096 triangles" not in r.stdout, detail(r)
+    m = re.search(r"exposure auto: ([-+0-9.]+) EV \(tonemap neutral\): ([0-9.]+) % of the object's (\d+) pixels at full scale, "
+                  r"mean level (\d+) %", r.stderr)
+    assert m and float(m.group(2)) <= 2.0 and 20 <= int(m.group(4)) <= 70, detail(r)
+    # The image as written: the object's pixels (those not the background's colour) match what was said.
+    img = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64) / 255.0
+    background = img[0, 0]
+    obj = np.any(np.abs(img - background) > 1.5 / 255.0, axis=2)
+    assert abs(int(obj.sum()) - int(m.group(3))) <= 0.02 * int(m.group(3)), (int(obj.sum()), m.group(3))
+    assert (img[obj].max(axis=1) >= 254.5 / 255.0).mean() <= 0.02
+    assert 0.2 <= img[obj].mean() <= 0.7, img[obj].mean()
+    # Asking for a method or an exposure keeps the step map or the linear image.
+    r = run(render, ["--res", "16", "--propagation", "exact", "--exposure", "0", "--stats", "--out", out])
+    assert r.returncode == 0 and "propagate" in r.stdout and "exposure auto" not in r.stderr, detail(r)
+
+
+def test_material_list_prints_every_preset(render):
+    r = run(render, ["--material", "list"])
+    assert r.returncode == 0, detail(r)
+    names = [line.split()[0] for line in r.stdout.splitlines()[1:]]
+    assert names == ["apple", "chicken1", "chicken2", "cream", "ketchup", "marble", "potato", "skimmilk", "skin1", "skin2",
+                     "wholemilk"], r.stdout
+    assert "sigma_s' 2.19 2.62 3.00  sigma_a 0.0021 0.0041 0.0071" in r.stdout, r.stdout
+
+
+def test_mesh_is_framed_and_takes_a_material(render, tmp_path):
+    dump = str(tmp_path / "dump")
+    r = run(render, ["--mesh", os.path.join(ROOT, "assets", "dragon.glb"), "--material", "skin1", "--size-mm", "120", "--res", "16",
+                     "--dump-scene", dump, "--out", str(tmp_path / "dragon.png")])
+    assert r.returncode == 0, detail(r)
+    with open(os.path.join(dump, "scene.json")) as f:
+        scene = json.load(f)
+    # The dragon's own orientation (no rotation), and skin1's coefficients for a 120 mm dragon.
+    rows = scene["object_to_world"]
+    assert all(abs(rows[i][j] - (1.0 if i == j else 0.0)) < 1e-6 for i in range(3) for j in range(3)), rows
+    assert abs(scene["sigma_a"][2] - 0.48 * 120.0) < 1e-2 * 0.48 * 120.0, scene["sigma_a"]
+    assert "exposure auto" in r.stderr, detail(r)
 
 
 def test_default_scene_renders(default_scene):
@@ -391,7 +443,7 @@ def test_a_budget_nothing_fits_is_one_error_naming_the_smallest_n_time(render, t
 
 
 # (test id, scene file, options, method): --res auto takes the table's N for the scene's kind and method.
-RES_AUTO = [("default scene", None, [], "paper"),
+RES_AUTO = [("default scene", None, [], "fluence"),
             ("side-lit sphere, diffusion", "sphere_side.json", ["--calibration", "diffusion"], "diffusion"),
             ("thin plate, diffusion", "plate_back.json", ["--calibration", "diffusion"], "diffusion"),
             ("dense-core sphere, paper_scaled", "sphere_core.json", ["--calibration", "paper_scaled"], "paper_scaled")]

@@ -28,7 +28,11 @@ namespace {
 const char* kUsage = R"(usage: stepmap-render [scene.json] [options]
 
 Renders a translucent object with the voxel step map (Ozawa et al.) headless, to PNG or EXR.
-With no scene file it renders the built-in default scene: a back-lit translucent torus.
+With no scene file it renders the default scene: the Stanford bunny (from the assets folder,
+$STEPMAP_ASSETS or the source tree's assets/) in marble, 60 mm tall, framed and back-lit, by the
+fluence method with --exposure auto; the built-in torus where there is no assets folder. The
+default scene and --mesh use the fluence method and --exposure auto unless the command line picks
+a method (--propagation, --softmin, --multi, --calibration) or an exposure or tone map.
 
 options:
   --out FILE          output image, .png (8-bit sRGB) or .exr (linear half float);
@@ -116,6 +120,23 @@ int fail(const std::string& message) {
     return 1;
 }
 
+// The default scene of a first run: the Stanford bunny from the assets folder ($STEPMAP_ASSETS,
+// else the source tree's assets/), framed, in marble; false (the built-in torus stays) without it.
+constexpr double kShowcaseSizeMm = 60.0;
+bool loadShowcase(stepmap::Scene& scene) {
+    const char* env = std::getenv("STEPMAP_ASSETS");
+    const std::filesystem::path folder = env && *env ? std::filesystem::path(env) : std::filesystem::path(STEPMAP_ASSETS_DIR);
+    const std::filesystem::path file = folder / "bunny.glb";
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) return false;
+    auto mesh = stepmap::loadGltf(file);
+    if (!mesh) return false;
+    stepmap::normaliseMesh(*mesh);
+    scene.mesh = std::move(*mesh);
+    scene.meshSource = file.string();
+    return true;
+}
+
 // --exposure / --tonemap: PNG output only (EXR stays linear); auto exposure says what it chose.
 stepmap::Status applyLook(std::vector<float>& rgba, glm::vec3 background, const stepmap::ImageLook& look, const std::string& outPath) {
     std::string ext = std::filesystem::path(outPath).extension().string();
@@ -193,7 +214,7 @@ int main(int argc, char** argv) {
     std::string materialName;
     double sizeMm = -1.0;
     stepmap::ImageLook look;
-    bool tonemapGiven = false;
+    bool tonemapGiven = false, exposureGiven = false, showcase = false;
     int msaa = 1, width = -1, height = -1, vertexLighting = 0, litMesh = 0, drawMesh = 0;
     stepmap::ResolutionRequest resRequest;
     bool printKind = false;
@@ -255,6 +276,7 @@ int main(int argc, char** argv) {
             }
             else if (a == "--exposure") {
                 float ev = 0.0f;
+                exposureGiven = true;
                 if (std::string(v) == "auto") look.autoExposure = true;
                 else if (!stepmap::cli::parseFloat(v, ev) || !(std::fabs(ev) <= stepmap::kMaxExposureEv))
                     return usageError("--exposure: expected auto or a number of stops in [-20, 20], got \"" + std::string(v) + "\"");
@@ -359,6 +381,7 @@ int main(int argc, char** argv) {
         scene = std::move(*loaded);
     } else {
         scene = stepmap::defaultScene();
+        if (meshPath.empty()) showcase = loadShowcase(scene);
     }
     if (!meshPath.empty()) {
         auto mesh = stepmap::loadGltf(meshPath);
@@ -376,7 +399,20 @@ int main(int argc, char** argv) {
                      scene.meshSource.c_str(), scene.mesh.boundaryEdges);
     if (resRequest.fixed > 0) scene.resolution = resRequest.fixed;
     if (width > 0) scene.imageSize = {width, height};
-    if (!meshPath.empty()) stepmap::frameMesh(scene);
+    if (!meshPath.empty() || showcase) stepmap::frameMesh(scene);
+    if (materialName.empty() && showcase) {
+        materialName = "marble";
+        if (sizeMm <= 0.0) sizeMm = kShowcaseSizeMm;
+    }
+    if (scenePath.empty()) {
+        // The default scene and --mesh: the most accurate method, in absolute units, auto-exposed,
+        // unless the command line asks for a step map or an exposure.
+        if (propagation.empty() && softmin < 0.0f && multi == 0 && calibration.empty()) propagation = "fluence";
+        if (!exposureGiven && !tonemapGiven) {
+            look.autoExposure = true;
+            look.tonemap = stepmap::Tonemap::Neutral;
+        }
+    }
     if (!materialName.empty()) {
         const double mm = sizeMm > 0.0 ? sizeMm : stepmap::kDefaultPresetSizeMm;
         if (stepmap::Status ok = stepmap::applyMaterialPreset(*stepmap::findMaterialPreset(materialName), mm, scene.mesh,
