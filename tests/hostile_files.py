@@ -159,6 +159,50 @@ def make(root):
     doc["meshes"] = [{"primitives": [{"attributes": {"POSITION": 0}}]}]
     case("vertices_too_many", doc, exit=1, message="the model would have more than the 16777216 vertices", max_rss_mib=900)
 
+    # The other limits, each just past its bound, failing before the data they bound is read.
+    # Triangles: 17 instances of a primitive of 2^20 triangles (a sparse index buffer of zeros).
+    sparse(os.path.join(model, "tris.bin"), (12 << 20) + 12)
+    doc = gltf_doc("tris.bin", byte_length=(12 << 20) + 12, nodes=[{"mesh": 0}] * 17, scene_nodes=list(range(17)))
+    doc["bufferViews"] = [{"buffer": 0, "byteOffset": 0, "byteLength": 12}, {"buffer": 0, "byteOffset": 12, "byteLength": 12 << 20}]
+    doc["accessors"] = [{"bufferView": 0, "componentType": 5126, "count": 1, "type": "VEC3", "min": [0, 0, 0], "max": [0, 0, 0]},
+                        {"bufferView": 1, "componentType": 5125, "count": 3 << 20, "type": "SCALAR"}]
+    case("triangles_too_many", doc, exit=1, message="the model would have more than the 16777216 triangles a model may have",
+         max_rss_mib=900)
+    # Keyframes: one sampler of 2^20 + 1 keyframes moving the mesh's node.
+    keys = (1 << 20) + 1
+    sparse(os.path.join(model, "keys.bin"), 96 + 16 * keys, BIN)
+    doc = gltf_doc("keys.bin", byte_length=96 + 16 * keys)
+    doc["bufferViews"] += [{"buffer": 0, "byteOffset": 96, "byteLength": 4 * keys},
+                           {"buffer": 0, "byteOffset": 96 + 4 * keys, "byteLength": 12 * keys}]
+    doc["accessors"] += [{"bufferView": 2, "componentType": 5126, "count": keys, "type": "SCALAR", "min": [0], "max": [0]},
+                         {"bufferView": 3, "componentType": 5126, "count": keys, "type": "VEC3"}]
+    doc["animations"] = [{"samplers": [{"input": 2, "output": 3}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]
+    case("keyframes_too_many", doc, exit=1, message="animation input: 1048577 keyframes, more than the 1048576 a sampler may have",
+         max_rss_mib=400)
+    # Morph deltas: 33 targets on 1048578 vertices (a multiple of 3; every target the same sparse accessor).
+    verts = 3 * 349526
+    sparse(os.path.join(model, "morph.bin"), 12 * verts, BIN[:48])  # a tetrahedron's corners first: the mesh is drawable
+    doc = gltf_doc("morph.bin", byte_length=12 * verts)
+    doc["bufferViews"] = [{"buffer": 0, "byteLength": 12 * verts}]
+    doc["accessors"] = [{"bufferView": 0, "componentType": 5126, "count": verts, "type": "VEC3", "min": [0, 0, 0], "max": [0, 0, 0]}]
+    doc["meshes"] = [{"primitives": [{"attributes": {"POSITION": 0}, "targets": [{"POSITION": 0}] * 33}], "weights": [0.0] * 33}]
+    case("morph_deltas_too_many", doc, exit=1, message="the morph targets add up to more than the 33554432 vertex deltas a model may have",
+         max_rss_mib=900)
+    # Joints: 17 skins of 65536 joints each (the same chained nodes), every skin used by a node.
+    chain = skinned_chain(65536)
+    skin = chain["skins"][0]
+    chain["skins"] = [dict(skin) for _ in range(17)]
+    chain["nodes"] += [{"mesh": 0, "skin": k} for k in range(1, 17)]
+    chain["scenes"][0]["nodes"] += list(range(len(chain["nodes"]) - 16, len(chain["nodes"])))
+    case("joints_too_many", chain, exit=1, message="joints: the skins in use have more than the 1048576 joints a model may have")
+    # Buffers: three of 1 GiB each (sparse files; the limit is 2 GiB together), none read.
+    for k in range(3):
+        sparse(os.path.join(model, f"gig{k}.bin"), 1 << 30, BIN)
+    doc = gltf_doc("gig0.bin", byte_length=1 << 30)
+    doc["buffers"] += [{"byteLength": 1 << 30, "uri": "gig1.bin"}, {"byteLength": 1 << 30, "uri": "gig2.bin"}]
+    case("buffers_too_large", doc, exit=1, message="buffer 2: the buffers add up to more than the 2147483648 bytes a model may have",
+         max_rss_mib=200)
+
     # Reading outside the model's folder.
     case("uri_dotdot", gltf_doc("../secret.bin"), exit=1, message='buffer 0: uri "../secret.bin": resolves outside the model\'s folder')
     case("uri_percent_dotdot", gltf_doc("%2e%2e/secret.bin"), exit=1,
