@@ -7,6 +7,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
@@ -296,6 +297,15 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
 
     std::vector<const char*> deviceExts = {VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME};
     if (needSwapchain) deviceExts.push_back(VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+    {
+        uint32_t n = 0;
+        vkEnumerateDeviceExtensionProperties(pick.device, nullptr, &n, nullptr);
+        std::vector<VkExtensionProperties> available(n);
+        vkEnumerateDeviceExtensionProperties(pick.device, nullptr, &n, available.data());
+        for (const VkExtensionProperties& e : available)
+            if (std::strcmp(e.extensionName, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME) == 0) ctx->memoryBudget = true;
+        if (ctx->memoryBudget) deviceExts.push_back(VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+    }
 
     VkPhysicalDeviceVulkan13Features v13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
     v13.synchronization2 = VK_TRUE;
@@ -369,6 +379,7 @@ Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer,
     ai.commandBufferCount = 1;
     VkCommandBuffer cmd;
     VK_CHECK(vkAllocateCommandBuffers(context.device, &ai, &cmd));
+    countCreated(ObjectKind::CommandBuffer);
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
@@ -377,6 +388,7 @@ Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer,
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VkFence fence;
     VK_CHECK(vkCreateFence(context.device, &fci, nullptr, &fence));
+    countCreated(ObjectKind::Fence);
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
@@ -386,7 +398,12 @@ Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer,
     else if (r != VK_SUCCESS) status = makeError(std::string("submitting GPU work failed with ") + resultName(r));
     else status = waitForFence(context, fence, timeoutSeconds, "GPU work");
     vkDestroyFence(context.device, fence, nullptr);
-    if (status.ok()) vkFreeCommandBuffers(context.device, context.commandPool, 1, &cmd);
+    countDestroyed(ObjectKind::Fence);
+    // After a failure the command buffer may still be pending; destroying the pool frees it.
+    if (status.ok()) {
+        vkFreeCommandBuffers(context.device, context.commandPool, 1, &cmd);
+        countDestroyed(ObjectKind::CommandBuffer);
+    }
     return status;
 }
 

@@ -45,6 +45,7 @@ struct Context {
     bool validation = false;
     bool debugUtils = false;
     bool hasTimestamps = false;
+    bool memoryBudget = false; // VK_EXT_memory_budget is enabled (gpu/live_objects.h: memoryBudget)
     PFN_vkCmdPushDescriptorSetKHR cmdPushDescriptorSet = nullptr;
     PFN_vkCmdPipelineBarrier2 cmdPipelineBarrier2 = nullptr;
     PFN_vkSetDebugUtilsObjectNameEXT setObjectName = nullptr;

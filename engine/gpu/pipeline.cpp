@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "gpu/shaders.h"
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
@@ -42,6 +43,7 @@ Expected<ComputePipeline> createComputePipeline(const Context& ctx, const Comput
     sli.bindingCount = uint32_t(b.size());
     sli.pBindings = b.data();
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
+    countCreated(ObjectKind::DescriptorSetLayout);
 
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.pushConstantSize};
     VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -50,6 +52,7 @@ Expected<ComputePipeline> createComputePipeline(const Context& ctx, const Comput
     pli.pushConstantRangeCount = desc.pushConstantSize ? 1 : 0;
     pli.pPushConstantRanges = &range;
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+    countCreated(ObjectKind::PipelineLayout);
 
     std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
     for (size_t i = 0; i < entries.size(); ++i) entries[i] = {uint32_t(i), uint32_t(i * 4), 4};
@@ -66,16 +69,29 @@ Expected<ComputePipeline> createComputePipeline(const Context& ctx, const Comput
     ci.layout = p.layout;
     VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p.pipeline);
     vkDestroyShaderModule(ctx.device, module, nullptr);
-    if (r != VK_SUCCESS) return makeError(std::string("cannot create compute pipeline ") + desc.shader + ": " + resultName(r));
+    if (r != VK_SUCCESS) {
+        destroyComputePipeline(ctx, p); // the layouts
+        return makeError(std::string("cannot create compute pipeline ") + desc.shader + ": " + resultName(r));
+    }
+    countCreated(ObjectKind::Pipeline);
     setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(p.pipeline), desc.shader);
     setName(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, uint64_t(p.layout), desc.shader);
     return p;
 }
 
 void destroyComputePipeline(const Context& ctx, ComputePipeline& p) {
-    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
-    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
-    if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+    if (p.pipeline) {
+        vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+        countDestroyed(ObjectKind::Pipeline);
+    }
+    if (p.layout) {
+        vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+        countDestroyed(ObjectKind::PipelineLayout);
+    }
+    if (p.setLayout) {
+        vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+        countDestroyed(ObjectKind::DescriptorSetLayout);
+    }
     p = ComputePipeline{};
 }
 

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
@@ -28,6 +29,7 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
     bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
     VkResult r = vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer);
     if (r != VK_SUCCESS) return makeError("cannot create buffer " + name + " (" + mib(size) + "): " + resultName(r));
+    countCreated(ObjectKind::Buffer);
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
     VkMemoryPropertyFlags want = kind == MemoryKind::HostVisible
@@ -41,8 +43,10 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
     r = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
     if (r != VK_SUCCESS) {
         vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+        countDestroyed(ObjectKind::Buffer);
         return makeError("out of GPU memory: buffer " + name + " needs " + mib(req.size) + " (" + resultName(r) + ")");
     }
+    countAllocated(b.memory, req.size);
     VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
     if (ctx.memoryProperties.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
         VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
@@ -57,8 +61,14 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
 }
 
 void destroyBuffer(const Context& ctx, Buffer& b) {
-    if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-    if (b.memory) vkFreeMemory(ctx.device, b.memory, nullptr);
+    if (b.buffer) {
+        vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+        countDestroyed(ObjectKind::Buffer);
+    }
+    if (b.memory) {
+        vkFreeMemory(ctx.device, b.memory, nullptr);
+        countFreed(b.memory);
+    }
     b = Buffer{};
 }
 
@@ -70,12 +80,16 @@ VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat 
     ci.range = VK_WHOLE_SIZE;
     VkBufferView view = VK_NULL_HANDLE;
     VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &view));
+    countCreated(ObjectKind::BufferView);
     setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(view), name);
     return view;
 }
 
 void destroyTexelView(const Context& ctx, VkBufferView& view) {
-    if (view) vkDestroyBufferView(ctx.device, view, nullptr);
+    if (view) {
+        vkDestroyBufferView(ctx.device, view, nullptr);
+        countDestroyed(ObjectKind::BufferView);
+    }
     view = VK_NULL_HANDLE;
 }
 
@@ -133,6 +147,7 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     if (r != VK_SUCCESS)
         return makeError("cannot create image " + name + " (" + std::to_string(extent.width) + "x" +
                          std::to_string(extent.height) + "): " + resultName(r));
+    countCreated(ObjectKind::Image);
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(ctx.device, img.image, &req);
     int type = findMemoryType(ctx, req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -143,8 +158,10 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     r = vkAllocateMemory(ctx.device, &mai, nullptr, &img.memory);
     if (r != VK_SUCCESS) {
         vkDestroyImage(ctx.device, img.image, nullptr);
+        countDestroyed(ObjectKind::Image);
         return makeError("out of GPU memory: image " + name + " needs " + mib(req.size));
     }
+    countAllocated(img.memory, req.size);
     VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
     VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     vci.image = img.image;
@@ -152,15 +169,25 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     vci.format = format;
     vci.subresourceRange = {aspect, 0, 1, 0, 1};
     VK_CHECK(vkCreateImageView(ctx.device, &vci, nullptr, &img.view));
+    countCreated(ObjectKind::ImageView);
     setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(img.image), name);
     setName(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, uint64_t(img.view), name + ".view");
     return img;
 }
 
 void destroyImage(const Context& ctx, Image& img) {
-    if (img.view) vkDestroyImageView(ctx.device, img.view, nullptr);
-    if (img.image) vkDestroyImage(ctx.device, img.image, nullptr);
-    if (img.memory) vkFreeMemory(ctx.device, img.memory, nullptr);
+    if (img.view) {
+        vkDestroyImageView(ctx.device, img.view, nullptr);
+        countDestroyed(ObjectKind::ImageView);
+    }
+    if (img.image) {
+        vkDestroyImage(ctx.device, img.image, nullptr);
+        countDestroyed(ObjectKind::Image);
+    }
+    if (img.memory) {
+        vkFreeMemory(ctx.device, img.memory, nullptr);
+        countFreed(img.memory);
+    }
     img = Image{};
 }
 
