@@ -163,6 +163,10 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         std::find(r.deformKinds.begin(), r.deformKinds.end(), DeformKind::Animation) == r.deformKinds.end())
         s.motion.deform.kind = DeformKind::None; // the D key cycles past the animation of a mesh without one
     bool rebuild = !r.renderer || !r.applied || needsNewRenderer(*r.applied, s) || imageSize != r.imageSize;
+    // A renderer propagates one channel or three as its coefficients are grey or not, whatever the
+    // rgb setting: RGB with equal channels is grey, so the first unequal one (or equal ones again)
+    // is a new renderer, not a setMaterial (which refuses the switch).
+    if (!rebuild && materialOf(s, r.scene.material).isGrey() != r.scene.material.isGrey()) rebuild = true;
     // A new density field with as many samples as the renderer's goes to it live
     // (Renderer::setMaterial); to or from uniform, or another sample count, is a new renderer.
     std::optional<DensityField> liveField, baked;
