@@ -36,6 +36,8 @@ void vkCheckFailed(const char* call, const char* file, int line, VkResult result
 namespace {
 
 std::atomic<uint32_t> gValidationCount{0};
+std::atomic<uint64_t> gWaitsUntilLost{0}; // the fault hook: 0 off, else waits left until the lost one
+std::once_flag gFaultFromEnvironment;
 std::mutex gValidationMutex;
 std::string gValidationLog;
 
@@ -176,8 +178,15 @@ void setName(const Context& context, VkObjectType type, uint64_t handle, const s
     context.setObjectName(context.device, &info);
 }
 
+void injectDeviceLost(uint64_t nth) { gWaitsUntilLost.store(nth); }
+
+bool deviceLost(const Context& context) { return context.lost; }
+
 Expected<Context*> createContext(const ContextOptions& options, const std::vector<const char*>& instanceExtensions,
                                  bool needSwapchain) {
+    std::call_once(gFaultFromEnvironment, [] {
+        if (const char* n = std::getenv("STEPMAP_FAULT_DEVICE_LOST"); n && *n) injectDeviceLost(std::strtoull(n, nullptr, 10));
+    });
     auto* ctx = new Context();
     bool wantValidation = options.validation || envFlag("STEPMAP_VALIDATION");
     bool wantSync = options.syncValidation || envFlag("STEPMAP_SYNC_VALIDATION");
@@ -362,6 +371,15 @@ void destroyContext(Context* ctx) {
 
 Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds, const char* what) {
     VkResult r = vkWaitForFences(context.device, 1, &fence, VK_TRUE, uint64_t(timeoutSeconds * 1e9));
+    // The fault hook, after the real wait (so that nothing the faked loss abandons is still in use
+    // when it is destroyed): count this wait down, and the one that reaches zero is a lost device.
+    if (context.lost) r = VK_ERROR_DEVICE_LOST;
+    for (uint64_t left = gWaitsUntilLost.load(); left > 0 && r != VK_ERROR_DEVICE_LOST;)
+        if (gWaitsUntilLost.compare_exchange_weak(left, left - 1)) {
+            if (left == 1) r = VK_ERROR_DEVICE_LOST;
+            break;
+        }
+    if (r == VK_ERROR_DEVICE_LOST) context.lost = true;
     if (r == VK_TIMEOUT) {
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%g", timeoutSeconds);

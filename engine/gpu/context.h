@@ -46,6 +46,9 @@ struct Context {
     bool debugUtils = false;
     bool hasTimestamps = false;
     bool memoryBudget = false; // VK_EXT_memory_budget is enabled (gpu/live_objects.h: memoryBudget)
+    // A wait saw VK_ERROR_DEVICE_LOST (or the fault hook made one): every later wait fails at once,
+    // and the only way on is a new context (deviceLost).
+    mutable bool lost = false;
     PFN_vkCmdPushDescriptorSetKHR cmdPushDescriptorSet = nullptr;
     PFN_vkCmdPipelineBarrier2 cmdPipelineBarrier2 = nullptr;
     PFN_vkSetDebugUtilsObjectNameEXT setObjectName = nullptr;
@@ -83,5 +86,15 @@ template <class F> Status submitAndWait(const Context& context, F&& record, doub
 
 // Wait for a fence; a lost device or a timeout becomes an Error naming `what`.
 Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds, const char* what);
+
+// Whether the context's device was lost (a wait returned VK_ERROR_DEVICE_LOST, or the fault hook
+// said so). Its objects may still be destroyed; a program that goes on makes a new context.
+bool deviceLost(const Context& context);
+
+// The fault hook for tests: the `nth` fence wait from now on (1-based, every context's counted
+// together) reports VK_ERROR_DEVICE_LOST, and so does every later wait on that context; contexts
+// made afterwards are healthy. 0 turns it off. $STEPMAP_FAULT_DEVICE_LOST=N sets it when the
+// first context is created. The GPU work itself still runs, so everything stays valid to destroy.
+void injectDeviceLost(uint64_t nth);
 
 } // namespace stepmap::gpu

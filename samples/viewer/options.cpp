@@ -1,6 +1,8 @@
 #include "options.h"
 
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "cli.h"
@@ -52,6 +54,7 @@ options:
                       frame as the camera moves (simplified: a faster draw for a fine mesh on
                       lavapipe), or that chain on a CPU device only (auto); also in the panel
   --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
+                      --script @FILE reads them from FILE, separated by ';' or new lines;
                       actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
                       settings by name: light add point|spot|directional, light remove,
                       light select I, light type T, light intensity X, light colour R G B,
@@ -73,6 +76,10 @@ options:
                       memory); a real GPU overlaps frames by itself. The frames are the ones one
                       device would draw (headless: the same files)
   --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
+  --soak-report FILE  headless: write one JSON line a frame to FILE: the frame's time, the scene,
+                      the live Vulkan objects by kind and the device memory the engine allocated,
+                      VK_EXT_memory_budget's usage where the device has it, resident memory, open
+                      file descriptors and validation messages (tools/soak/soak.py reads it)
   -h, --help          show this help
 
 The Stanford meshes and the deforming glTF samples are listed when the assets folder is found:
@@ -137,7 +144,7 @@ int parseOptions(int argc, char** argv, Options& o) {
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
                  a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh" ||
-                 a == "--draw-mesh" || a == "--devices") {
+                 a == "--draw-mesh" || a == "--devices" || a == "--soak-report") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -167,8 +174,19 @@ int parseOptions(int argc, char** argv, Options& o) {
                 o.model = v;
             else if (a == "--device")
                 o.device = v;
-            else if (a == "--script")
+            else if (a == "--script" && !v.empty() && v[0] == '@') {
+                // A long script (tools/soak/soak.py's) from a file: actions separated by ';' or lines.
+                std::ifstream file(v.substr(1));
+                std::stringstream text;
+                if (!(file && text << file.rdbuf()))
+                    return fail("--script " + v + ": cannot read the file, or it is empty");
+                o.script = text.str();
+                for (char& c : o.script)
+                    if (c == '\n') c = ';';
+            } else if (a == "--script")
                 o.script = v;
+            else if (a == "--soak-report")
+                o.soakReport = v;
             else if (a == "--frames") {
                 if (!cli::parseInt(v, o.frames))
                     return usageError("--frames: \"" + v + "\" is not an integer");
@@ -207,6 +225,8 @@ int parseOptions(int argc, char** argv, Options& o) {
             return usageError("--screenshot is for the window; --headless writes every frame to --out");
     } else if (!o.outDir.empty()) {
         return usageError("--out is for --headless; in a window use --screenshot FILE");
+    } else if (!o.soakReport.empty()) {
+        return usageError("--soak-report is for --headless");
     }
     return -1;
 }

@@ -35,6 +35,7 @@ struct Options {
     int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
     int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)
     int devices = 1;        // --devices: renderers on devices of their own, taking the frames in turn
+    std::string soakReport; // headless: one JSON line a frame of live objects and memory (--soak-report)
 };
 
 // Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,

@@ -1,0 +1,234 @@
+#!/usr/bin/env python3
+"""Soak stepmap-viewer: hundreds to thousands of live scene changes in one headless run, and what
+is alive sampled every frame, to show that nothing grows.
+
+    python3 tools/soak/soak.py --viewer build/samples/viewer/stepmap-viewer --cycles 6
+    python3 tools/soak/soak.py --viewer ... --cycles 200 --frames-between 3 --size 160x120
+
+One cycle starts and ends on the first scene (the torus at N = 16, exact propagation, paper
+calibration, uniform density, one directional light, the twist deformer, grey) and in between
+goes through every model the viewer lists (torus, sphere, box, plate and, with the assets, the
+Stanford bunny, dragon and buddha, CesiumMan, the morph sphere) and, spread over the models,
+every live change: N (16 to 64 and auto), propagation (exact, softmin, multi, fluence),
+calibration, density kind, lights added and removed, deformers, rgb on and off, with frames
+rendered between changes. stepmap-viewer --soak-report writes one JSON line a frame (the live
+Vulkan objects by kind, the device memory the engine allocated, VK_EXT_memory_budget's usage where
+the device has it, resident memory, open file descriptors, validation messages, frame times).
+
+Cycle 0 is the warm-up (every model loaded and cached once); from cycle 1 on, at each cycle's end,
+back on the first scene:
+  - the live Vulkan objects, kind by kind, and the engine's device memory equal cycle 1's exactly
+    (the same scene makes the same objects: any difference is a leak or a stale object);
+  - open file descriptors equal cycle 1's;
+  - resident memory is within --rss-bound-mib of cycle 1's (the allocator may keep freed pages);
+  - no validation message at any frame (the viewer also exits 1 on one);
+  - the first scene's median frame time at the last cycle is within --time-ratio of cycle 1's (a
+    gross-slowdown check only: the machine may be shared; the figures are reported).
+Exit 0 when all hold, 1 with one line per failed bound otherwise, 2 on bad usage.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+# The first scene's settings, as the viewer starts with --model torus --res 16.
+BASE_RES = 16
+SETTLE_FRAMES = 6  # frames of the first scene at each cycle's end (the frame-time sample)
+
+# The live changes: groups of script actions (--frames-between frames after each), each group
+# ending where it began ("key R" puts the camera and the lights back). Spread over the models
+# round robin, so every model sees each group over the cycles.
+CHANGES = [
+    ["res 24", "res 32", "res 64", f"res {BASE_RES}"],
+    ["light add point", "light intensity 2", "light colour 1 0.8 0.6", "light add spot", "light cone 40 10",
+     "light remove", "light remove", "key L", "key R"],
+    ["propagation softmin 0.05", "propagation multi 2", "propagation fluence", "propagation exact"],
+    ["calibration paper_scaled", "transmittance 0.3", "calibration diffusion", "colour 0.8 0.9 1",
+     "calibration paper", "transmittance 0.5", "colour 1 0.9 0.75", "drag 40 0", "key R"],
+    ["density core", "density veins", "density shell", "density uniform"],
+    ["res auto", f"res {BASE_RES}", "key L", "scroll 1", "key R"],
+    ["rgb on", "sigma_s 120 140 160", "sigma_a 3 4 5", "sigma_a 4", "rgb off", "sigma_s 140"],
+    ["key D", "key D", "key D", "key D", "key D"],  # deformers round; the checker sees where it ends
+    ["light angles 120 30", "light intensity 0.5", "light orbit on", "light orbit off", "key L", "key R"],
+]
+# Models whose renderers are slow to rebuild on lavapipe (a million triangles): one change each.
+HEAVY = {"dragon", "buddha"}
+
+
+def model_names(viewer):
+    """The models the viewer lists, in its M-key order (its error for an unknown --model names them)."""
+    out = subprocess.run([viewer, "--headless", "--model", "no-such-model", "--frames", "1"],
+                         capture_output=True, text=True)
+    marker = "available: "
+    line = out.stderr.strip().splitlines()[-1] if out.stderr.strip() else ""
+    if marker not in line:
+        sys.exit(f"soak: cannot list the viewer's models: {out.stderr.strip()}")
+    return line.split(marker, 1)[1].split(", ")
+
+
+def make_script(models, cycles, between):
+    """The script ("FRAME:ACTION" per line), the total frame count and each cycle's settle frames."""
+    usable = [m for m in models if m not in ("mesh", "scene")]
+    if usable[0] != "torus":
+        sys.exit(f"soak: expected the torus first among the models, got {usable}")
+    lines, frame, settles, change = [], 0, [], 0
+
+    def act(action):
+        nonlocal frame
+        lines.append(f"{frame}:{action}")
+        frame += between
+
+    for _ in range(cycles):
+        for i, model in enumerate(usable):
+            if i > 0:
+                act("key M")
+            for _ in range(1 if model in HEAVY else 2 if i > 0 else 3):
+                steps = CHANGES[change % len(CHANGES)]
+                change += 1
+                # A deformer round on a mesh without an animation comes back in four presses
+                # (the fifth kind is skipped): keep the fifth only for the glTF animations.
+                if steps[0] == "key D" and model not in ("cesium_man", "morph_sphere"):
+                    steps = steps[:4]
+                for a in steps:
+                    act(a)
+        # Back to the torus and the first scene.
+        act("key M")
+        settles.append(list(range(frame, frame + SETTLE_FRAMES)))
+        frame += SETTLE_FRAMES
+    return "\n".join(lines) + "\n", frame, settles, len(lines)
+
+
+def figures(sample):
+    u = sample["usage"]
+    return {"objects": u["objects"], "device_bytes": u["device_bytes"], "rss_bytes": u["rss_bytes"],
+            "fds": u["fds"], "budget_usage_bytes": u.get("budget_usage_bytes")}
+
+
+def mib(b):
+    return f"{b / 2**20:.1f} MiB"
+
+
+def check(samples, settles, args):
+    """The failed bounds (empty when all hold) and a summary of the figures."""
+    by_frame = {s["frame"]: s for s in samples}
+    failures = []
+    validation = max((s["validation"] for s in samples), default=0)
+    if validation:
+        failures.append(f"{validation} validation message(s)")
+    ends = []
+    for c, frames in enumerate(settles):
+        last = by_frame.get(frames[-1])
+        if last is None:
+            failures.append(f"cycle {c}: no sample at frame {frames[-1]}")
+            return failures, {}
+        ends.append(last)
+        base = (last["model"], last["n"], last["propagation"], last["calibration"], last["density"], last["lights"],
+                last["rgb"])
+        if base != ("torus", BASE_RES, "exact", "paper", "uniform", 1, False):
+            failures.append(f"cycle {c}: the script did not come back to the first scene: {base}")
+    peak = max(samples, key=lambda s: s["usage"]["objects_total"])
+    summary = {"frames": len(samples), "cycles": len(settles), "peak_objects_total": peak["usage"]["objects_total"],
+               "peak_objects_frame": peak["frame"], "peak_device_bytes": max(s["usage"]["device_bytes"] for s in samples),
+               "peak_rss_bytes": max(s["usage"]["rss_bytes"] for s in samples)}
+    summary["cycle_ends"] = [figures(e) for e in ends]
+    if len(ends) < 3:
+        failures.append(f"{len(ends)} cycles: at least 3 are needed (a warm-up, a reference, a last)")
+        return failures, summary
+    ref = ends[1]
+    for c, e in enumerate(ends[2:], start=2):
+        ro, eo = ref["usage"]["objects"], e["usage"]["objects"]
+        grown = {k: (ro[k], eo[k]) for k in ro if eo.get(k) != ro[k]}
+        if grown:
+            failures.append(f"cycle {c}: live objects differ from cycle 1's: " +
+                            ", ".join(f"{k} {a} -> {b}" for k, (a, b) in grown.items()))
+        if e["usage"]["device_bytes"] != ref["usage"]["device_bytes"]:
+            failures.append(f"cycle {c}: engine device memory {ref['usage']['device_bytes']} -> "
+                            f"{e['usage']['device_bytes']} bytes")
+        if e["usage"]["fds"] != ref["usage"]["fds"]:
+            failures.append(f"cycle {c}: open file descriptors {ref['usage']['fds']} -> {e['usage']['fds']}")
+    rss_growth = ends[-1]["usage"]["rss_bytes"] - ref["usage"]["rss_bytes"]
+    summary["rss_growth_bytes"] = rss_growth
+    if rss_growth > args.rss_bound_mib * 2**20:
+        failures.append(f"resident memory grew {mib(rss_growth)} from cycle 1 to the last "
+                        f"(bound {args.rss_bound_mib} MiB)")
+    if ref["usage"].get("budget_usage_bytes") is not None:
+        budget_growth = ends[-1]["usage"]["budget_usage_bytes"] - ref["usage"]["budget_usage_bytes"]
+        summary["budget_usage_growth_bytes"] = budget_growth
+        if budget_growth > args.rss_bound_mib * 2**20:
+            failures.append(f"VK_EXT_memory_budget usage grew {mib(budget_growth)} (bound {args.rss_bound_mib} MiB)")
+
+    def median_ms(c):
+        return statistics.median(by_frame[f]["frame_ms"] for f in settles[c] if f in by_frame)
+
+    start_ms, end_ms = median_ms(1), median_ms(len(settles) - 1)
+    summary["first_scene_ms"] = {"cycle_1": start_ms, "last": end_ms, "ratio": end_ms / start_ms}
+    if end_ms > args.time_ratio * start_ms:
+        failures.append(f"the first scene's median frame time went from {start_ms:.1f} to {end_ms:.1f} ms "
+                        f"(more than {args.time_ratio}x)")
+    return failures, summary
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--viewer", required=True, help="the stepmap-viewer to soak")
+    p.add_argument("--cycles", type=int, default=6, help="cycles through the models and changes (>= 3)")
+    p.add_argument("--frames-between", type=int, default=2, help="frames rendered after each change")
+    p.add_argument("--size", default="96x64", help="image size, WxH")
+    p.add_argument("--rss-bound-mib", type=float, default=32.0,
+                   help="most resident memory may grow from cycle 1's end to the last cycle's")
+    p.add_argument("--time-ratio", type=float, default=3.0,
+                   help="most the first scene's median frame time may grow (last cycle over cycle 1)")
+    p.add_argument("--report", help="keep the viewer's JSON lines here (default: a temporary file)")
+    p.add_argument("--summary", help="write the figures as JSON here")
+    args = p.parse_args()
+    if args.cycles < 3 or args.frames_between < 1:
+        p.error("--cycles must be >= 3 and --frames-between >= 1")
+
+    models = model_names(args.viewer)
+    script, frames, settles, changes = make_script(models, args.cycles, args.frames_between)
+    with tempfile.TemporaryDirectory(prefix="stepmap-soak-") as tmp:
+        script_path = os.path.join(tmp, "soak.txt")
+        with open(script_path, "w") as f:
+            f.write(script)
+        report = args.report or os.path.join(tmp, "soak.jsonl")
+        cmd = [args.viewer, "--headless", "--model", "torus", "--res", str(BASE_RES), "--size", args.size,
+               "--frames", str(frames), "--out", os.path.join(tmp, "frames"), "--script", "@" + script_path,
+               "--soak-report", report, "--validation"]
+        print(f"soak: {len(models)} models, {args.cycles} cycles, {changes} changes, {frames} frames", flush=True)
+        t0 = time.monotonic()
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        seconds = time.monotonic() - t0
+        if run.returncode != 0:
+            print(run.stderr, file=sys.stderr)
+            print(f"soak: stepmap-viewer exited {run.returncode}", file=sys.stderr)
+            return 1
+        with open(report) as f:
+            samples = [json.loads(line) for line in f if line.strip()]
+    failures, summary = check(samples, settles, args)
+    summary.update({"changes": changes, "seconds": round(seconds, 1), "models": models, "size": args.size})
+    if args.summary:
+        with open(args.summary, "w") as f:
+            json.dump(summary, f, indent=1)
+    if summary.get("cycle_ends"):
+        first, ref, last = summary["cycle_ends"][0], summary["cycle_ends"][min(1, len(settles) - 1)], summary["cycle_ends"][-1]
+        total = lambda e: sum(e["objects"].values())
+        print(f"soak: {seconds:.0f} s; live objects at the first scene: warm-up {total(first)}, cycle 1 {total(ref)}, "
+              f"last {total(last)} (peak {summary['peak_objects_total']}); engine device memory "
+              f"{mib(ref['device_bytes'])} -> {mib(last['device_bytes'])} (peak {mib(summary['peak_device_bytes'])}); "
+              f"resident {mib(first['rss_bytes'])} / {mib(ref['rss_bytes'])} -> {mib(last['rss_bytes'])}; "
+              f"fds {ref['fds']} -> {last['fds']}")
+        if "first_scene_ms" in summary:
+            t = summary["first_scene_ms"]
+            print(f"soak: first scene median frame {t['cycle_1']:.1f} ms at cycle 1, {t['last']:.1f} ms at the last "
+                  f"({t['ratio']:.2f}x)")
+    for line in failures:
+        print(f"soak: FAILED: {line}", file=sys.stderr)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
