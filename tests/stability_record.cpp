@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "gpu/context.h"
-#include "scene/npy.h"
+#include "scene/json_output.h"
 #include "stability.h"
 
 using namespace stepmap;
@@ -58,8 +58,7 @@ int main(int argc, char** argv) {
         {"device", device},
         {"margin", {{"rel_mse", 0.05}, {"rel_mse_abs", 1e-6}, {"ratio", 0.02}}},
         {"cases", cases}};
-    std::string text = doc.dump(2) + "\n";
-    Status s = writeFileAtomically(argv[1], text.data(), text.size());
+    Status s = writeJsonFile(argv[1], doc);
     if (!s) return fail(s.error().message);
     std::fprintf(stderr, "stability_record: wrote %s (%zu cases)\n", argv[1], cases.size());
     return 0;

@@ -1,21 +1,9 @@
 #include "render/grid_dump.h"
 
-#include <cmath>
-#include <sstream>
-
+#include "scene/json_output.h"
 #include "scene/npy.h"
 
 namespace stepmap {
-
-namespace {
-std::string jsonNumber(double v) {
-    if (!std::isfinite(v)) return "null";
-    std::ostringstream s;
-    s.precision(9);
-    s << v;
-    return s.str();
-}
-} // namespace
 
 Status dumpGrid(const std::filesystem::path& folder, const reference::VoxelGrid& grid, const PropagationSettings& settings) {
     std::error_code ec;
@@ -29,19 +17,18 @@ Status dumpGrid(const std::filesystem::path& folder, const reference::VoxelGrid&
     if (!(s = writeNpy(folder / "a.npy", grid.a, grid.spec.dims))) return s;
     if (!(s = writeNpy(folder / "w.npy", first(grid.w), grid.spec.dims))) return s;
     if (!(s = writeNpy(folder / "cost.npy", first(grid.cost), grid.spec.dims))) return s;
-    std::ostringstream j;
     const GridSpec& g = grid.spec;
-    j << "{\n  \"dims\": [" << g.dims.x << ", " << g.dims.y << ", " << g.dims.z << "],\n"
-      << "  \"array_shape\": [" << g.dims.z << ", " << g.dims.y << ", " << g.dims.x << "],\n"
-      << "  \"origin\": [" << jsonNumber(g.origin.x) << ", " << jsonNumber(g.origin.y) << ", " << jsonNumber(g.origin.z) << "],\n"
-      << "  \"voxel_size\": " << jsonNumber(g.voxelSize) << ",\n"
-      << "  \"cutoff\": " << jsonNumber(settings.cutoffRadiance) << ",\n"
-      << "  \"cutoff_depth\": " << jsonNumber(settings.cutoffDepth()) << ",\n"
-      << "  \"channels\": " << grid.channels << ",\n"
-      << "  \"note\": \"arrays are indexed [z, y, x]; voxel centre = origin + (index + 0.5) * voxel_size; "
-         "w beyond the cutoff holds any value >= cutoff_depth, or inf; cost is per world unit of step length\"\n}\n";
-    std::string text = j.str();
-    return writeFileAtomically(folder / "grid.json", text.data(), text.size());
+    const nlohmann::ordered_json doc = {
+        {"dims", {g.dims.x, g.dims.y, g.dims.z}},
+        {"array_shape", {g.dims.z, g.dims.y, g.dims.x}},
+        {"origin", jsonNumbers(g.origin)},
+        {"voxel_size", jsonNumber(g.voxelSize)},
+        {"cutoff", jsonNumber(settings.cutoffRadiance)},
+        {"cutoff_depth", jsonNumber(settings.cutoffDepth())},
+        {"channels", grid.channels},
+        {"note", "arrays are indexed [z, y, x]; voxel centre = origin + (index + 0.5) * voxel_size; "
+                 "w beyond the cutoff holds any value >= cutoff_depth, or inf; cost is per world unit of step length"}};
+    return writeJsonFile(folder / "grid.json", doc);
 }
 
 } // namespace stepmap

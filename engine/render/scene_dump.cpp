@@ -1,24 +1,13 @@
 #include "render/scene_dump.h"
 
-#include <cmath>
 #include <cstring>
-#include <sstream>
 
+#include "scene/json_output.h"
 #include "scene/npy.h"
 
 namespace stepmap {
 
 namespace {
-
-std::string num(double v) {
-    if (!std::isfinite(v)) return "null";
-    std::ostringstream s;
-    s.precision(9);
-    s << v;
-    return s.str();
-}
-
-std::string vec(glm::vec3 v) { return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]"; }
 
 template <typename T> void append(std::string& out, const T& value) {
     char bytes[sizeof(T)];
@@ -53,53 +42,50 @@ Status dumpScene(const std::filesystem::path& folder, const Scene& scene) {
     if (!s) return s;
 
     const Material& m = scene.material;
-    std::ostringstream j;
-    std::string source;
-    for (char c : scene.meshSource) {
-        if (c == '"' || c == '\\') source += '\\';
-        if (static_cast<unsigned char>(c) >= 0x20) source += c;
-    }
-    j << "{\n  \"mesh\": \"mesh.ply\",\n  \"mesh_source\": \"" << source << "\",\n"
-      << "  \"triangles\": " << mesh.triangleCount() << ",\n"
-      << "  \"object_to_world\": [";
+    nlohmann::ordered_json objectToWorld = nlohmann::ordered_json::array();
     for (int r = 0; r < 4; ++r)
-        j << (r ? ", " : "") << "[" << num(model[0][r]) << ", " << num(model[1][r]) << ", " << num(model[2][r]) << ", "
-          << num(model[3][r]) << "]";
-    j << "],\n  \"sigma_s\": " << vec(m.sigmaS) << ",\n  \"sigma_a\": " << vec(m.sigmaA) << ",\n"
-      << "  \"g\": " << num(m.g) << ",\n  \"transmittance\": " << num(m.transmittance) << ",\n"
-      << "  \"colour\": " << vec(m.colour) << ",\n  \"specular\": " << num(m.specular) << ",\n"
-      << "  \"calibration\": \"" << calibrationName(m.calibration) << "\",\n"
-      << "  \"radiance_scale\": " << num(radianceScale(m)) << ",\n"
-      << "  \"light\": {\"direction\": " << vec(scene.light.direction) << ", \"colour\": " << vec(scene.light.colour)
-      << ", \"intensity\": " << num(scene.light.intensity) << "},\n"
-      << "  \"lights\": [";
-    // Every light (the first is "light" above), as the scene file writes them.
-    const std::vector<Light> lights = scene.lights();
-    for (size_t i = 0; i < lights.size(); ++i) {
-        const Light& l = lights[i];
-        j << (i ? ", " : "") << "{\"type\": \"" << lightTypeName(l.type) << "\", \"direction\": " << vec(l.direction)
-          << ", \"position\": " << vec(l.position) << ", \"colour\": " << vec(l.colour) << ", \"intensity\": " << num(l.intensity)
-          << ", \"angle_degrees\": " << num(l.spotAngleDegrees) << ", \"soft_degrees\": " << num(l.spotSoftDegrees) << "}";
-    }
-    j << "],\n"
-      << "  \"camera\": {\"position\": " << vec(scene.camera.position) << ", \"target\": " << vec(scene.camera.target)
-      << ", \"up\": " << vec(scene.camera.up) << ", \"fov_y_degrees\": " << num(scene.camera.fovYDegrees) << "},\n"
-      << "  \"image\": {\"width\": " << scene.imageSize.x << ", \"height\": " << scene.imageSize.y << "},\n"
-      << "  \"background\": " << vec(scene.background) << ",\n";
+        objectToWorld.push_back({jsonNumber(model[0][r]), jsonNumber(model[1][r]), jsonNumber(model[2][r]), jsonNumber(model[3][r])});
+    // Every light (the first is "light" too), as the scene file writes them.
+    nlohmann::ordered_json lights = nlohmann::ordered_json::array();
+    for (const Light& l : scene.lights())
+        lights.push_back({{"type", lightTypeName(l.type)}, {"direction", jsonNumbers(l.direction)},
+                          {"position", jsonNumbers(l.position)}, {"colour", jsonNumbers(l.colour)},
+                          {"intensity", jsonNumber(l.intensity)}, {"angle_degrees", jsonNumber(l.spotAngleDegrees)},
+                          {"soft_degrees", jsonNumber(l.spotSoftDegrees)}});
+    nlohmann::ordered_json density = nullptr;
     if (m.isHeterogeneous()) {
         const DensityField& d = m.density;
         s = writeNpy(folder / "density.npy", d.values, d.dims);
         if (!s) return s;
-        j << "  \"density\": {\"file\": \"density.npy\", \"dims\": [" << d.dims.x << ", " << d.dims.y << ", " << d.dims.z
-          << "], \"box_min\": " << vec(d.boxMin) << ", \"box_max\": " << vec(d.boxMax)
-          << ", \"note\": \"object space; array [z, y, x]; sample i at box_min + i * (box_max - box_min) / (dims - 1); "
-             "trilinear; sigma_t = (sigma_s + sigma_a) * density\"}\n";
-    } else {
-        j << "  \"density\": null\n";
+        density = {{"file", "density.npy"},
+                   {"dims", {d.dims.x, d.dims.y, d.dims.z}},
+                   {"box_min", jsonNumbers(d.boxMin)},
+                   {"box_max", jsonNumbers(d.boxMax)},
+                   {"note", "object space; array [z, y, x]; sample i at box_min + i * (box_max - box_min) / (dims - 1); "
+                            "trilinear; sigma_t = (sigma_s + sigma_a) * density"}};
     }
-    j << "}\n";
-    std::string text = j.str();
-    return writeFileAtomically(folder / "scene.json", text.data(), text.size());
+    const nlohmann::ordered_json doc = {
+        {"mesh", "mesh.ply"},
+        {"mesh_source", scene.meshSource},
+        {"triangles", mesh.triangleCount()},
+        {"object_to_world", objectToWorld},
+        {"sigma_s", jsonNumbers(m.sigmaS)},
+        {"sigma_a", jsonNumbers(m.sigmaA)},
+        {"g", jsonNumber(m.g)},
+        {"transmittance", jsonNumber(m.transmittance)},
+        {"colour", jsonNumbers(m.colour)},
+        {"specular", jsonNumber(m.specular)},
+        {"calibration", calibrationName(m.calibration)},
+        {"radiance_scale", jsonNumber(radianceScale(m))},
+        {"light", {{"direction", jsonNumbers(scene.light.direction)}, {"colour", jsonNumbers(scene.light.colour)},
+                   {"intensity", jsonNumber(scene.light.intensity)}}},
+        {"lights", lights},
+        {"camera", {{"position", jsonNumbers(scene.camera.position)}, {"target", jsonNumbers(scene.camera.target)},
+                    {"up", jsonNumbers(scene.camera.up)}, {"fov_y_degrees", jsonNumber(scene.camera.fovYDegrees)}}},
+        {"image", {{"width", scene.imageSize.x}, {"height", scene.imageSize.y}}},
+        {"background", jsonNumbers(scene.background)},
+        {"density", density}};
+    return writeJsonFile(folder / "scene.json", doc);
 }
 
 } // namespace stepmap

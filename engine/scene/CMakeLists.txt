@@ -15,12 +15,14 @@ add_library(stepmap_scene STATIC
   scene.cpp
   npy.cpp
   npy_read.cpp
+  json_output.cpp
   surface_distance.cpp)
 # Debian's libtinygltf.so already holds the tinygltf implementation, so no .cpp here defines
 # TINYGLTF_IMPLEMENTATION; the header is only included.
+# nlohmann_json is public: scene/json_output.h, which the dumps and stepmap-bench write with, takes its types.
 target_link_libraries(stepmap_scene
-  PUBLIC stepmap_core
+  PUBLIC stepmap_core nlohmann_json::nlohmann_json
   PRIVATE stepmap_reference
-  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PRIVATE TinyGLTF::TinyGLTF)
 
 target_link_libraries(stepmap_engine INTERFACE stepmap_scene)

@@ -24,6 +24,7 @@
 #include "reference/reference.h"
 #include "render/renderer.h"
 #include "scene/density.h"
+#include "scene/json_output.h"
 #include "scene/mesh_io.h"
 #include "scene/npy.h"
 #include "scene/scene.h"
@@ -647,9 +648,7 @@ void printTables(const std::vector<Row>& rows, const Settings& set) {
 }
 
 nlohmann::json toJson(const Row& r) {
-    auto opt = [](const std::optional<double>& v) {
-        return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-    };
+    auto opt = [](const std::optional<double>& v) { return nlohmann::json(jsonNumber(v)); };
     nlohmann::json j = {
         {"model", r.model},
         {"source", r.source},
@@ -690,8 +689,7 @@ nlohmann::json toJson(const Row& r) {
         {"afr_devices", r.afrDevices},
         {"afr_frame_ms", opt(r.afrFrameMs)},
         {"afr_fps", opt(r.afrFps)},
-        {"w_max_rel_diff",
-         std::isfinite(r.wMaxRelDiff) ? nlohmann::json(r.wMaxRelDiff) : nlohmann::json(nullptr)},
+        {"w_max_rel_diff", nlohmann::json(jsonNumber(r.wMaxRelDiff))},
     };
     for (int c = 0; c < kPassCount; ++c) {
         j[std::string(kPasses[c]) + "_ms"] = opt(r.passMs[c]);
@@ -950,8 +948,7 @@ int main(int argc, char** argv) {
         nlohmann::json list = nlohmann::json::array();
         for (const Row& r : rows)
             list.push_back(toJson(r));
-        std::string text = list.dump(2) + "\n";
-        Status s = writeFileAtomically(jsonPath, text.data(), text.size());
+        Status s = writeJsonFile(jsonPath, list);
         if (!s) return fail(s.error().message);
     }
     if (!csvPath.empty()) {
