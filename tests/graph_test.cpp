@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "passes/pass_graph.h"
+
 #include <map>
 #include <string>
 #include <vector>
@@ -483,9 +485,9 @@ TEST(GraphSteps, BarriersBetweenStepsComeFromTheirDeclarations) {
     EXPECT_TRUE(executor.barriersOf("reduce").empty()) << "a pass with steps gets its barriers at each step";
 }
 
-// What a pass only reads may be left out of its steps: an input of every step, ready before the
-// pass. What it writes must be named by its steps.
-TEST(GraphSteps, AnInputNoStepNamesIsReadyBeforeThePass) {
+// What a pass only reads may be left out of its steps: an input of every step, ready with the first
+// step. What it writes must be named by its steps.
+TEST(GraphSteps, AnInputNoStepNamesIsReadyAtTheFirstStep) {
     FrameGraph graph;
     ResourceId params = graph.addBuffer("params"), input = graph.addBuffer("input"), out = graph.addBuffer("out");
     graph.markImported(params);
@@ -507,9 +509,9 @@ TEST(GraphSteps, AnInputNoStepNamesIsReadyBeforeThePass) {
     RecordingExecutor executor;
     runFrame(graph, executor);
     EXPECT_EQ(results, (std::vector<bool>{true, true, true}));
-    EXPECT_EQ(executor.barriersOf("consume"), (Names{"input:StorageWrite->StorageRead"}));
-    EXPECT_EQ(executor.calls, (Names{"begin produce", "end produce", "barrier input:StorageWrite->StorageRead",
-                                     "begin consume", "barrier out:TransferDst->StorageWrite", "end consume"}));
+    EXPECT_EQ(executor.calls, (Names{"begin produce", "end produce", "begin consume",
+                                     "barrier input:StorageWrite->StorageRead", // with the first step
+                                     "barrier out:TransferDst->StorageWrite", "end consume"}));
 
     FrameGraph wrong;
     ResourceId x = wrong.addBuffer("x"), y = wrong.addBuffer("y");
@@ -648,6 +650,35 @@ TEST(GraphHostRead, TheFrameEndsWithTheBarriersTheHostNeeds) {
     ResourceId picture = wrong.addImage("picture");
     wrong.markHostRead(picture);
     expectContains(compileError(wrong), "markHostRead: 'picture' is an image; the host reads buffers only");
+}
+
+// The engine's passes ask for their resources through passes::RecordContext, which goes through
+// the same check: with the real resource table registered, a pass that declared the step map and
+// asks for the step cost fails the frame, and the message names both by the table's names. No
+// device: the context only hands out handles.
+TEST(GraphSteps, ThePassesRecordContextRefusesWhatThePassDidNotDeclare) {
+    FrameGraph graph;
+    gpu::Context ctx;
+    passes::FrameResources resources;
+    passes::registerFrameResources(graph, resources, /*cpuPath=*/false);
+    passes::PassGraph passes(graph, ctx, resources);
+    std::vector<std::string> asked;
+    passes
+        .addPass("propagateLike",
+                 [&](passes::RecordContext& r) {
+                     (void)r.buffer(passes::Res::stepMap);
+                     (void)r.texels(passes::Res::stepCost);
+                     asked.push_back("done");
+                 })
+        .write(passes::Res::stepMap, Usage::StorageReadWrite);
+    graph.addPass("keep", {}).read(passes::graphId(passes::Res::stepMap), Usage::StorageRead)
+        .write(passes::graphId(passes::Res::readback), Usage::TransferDst);
+    ASSERT_TRUE(graph.compile().ok());
+    RecordingExecutor executor;
+    Status status = graph.execute(executor);
+    EXPECT_EQ(asked, (Names{"done"}));
+    ASSERT_FALSE(status.ok());
+    expectContains(status.error().message, "pass 'propagateLike' uses 'stepCost', which it does not declare");
 }
 
 TEST(GraphErrors, CycleNamesPassesAndResources) {

@@ -105,7 +105,7 @@ void VulkanExecutor::barrier(const std::vector<graph::Barrier>& barriers) {
             ib.dstStageMask = dst.stages;
             ib.dstAccessMask = dst.access;
             // Depth is cleared at load wherever it is used. The colour attachment keeps its content:
-            // the draw clears only the area it draws (passes::recordDraw), the rest stays.
+            // the draw clears only the area it draws (passes/draw.cpp), the rest stays.
             bool discard = b.before == Usage::Undefined || b.after == Usage::DepthAttachment;
             ib.oldLayout = discard ? VK_IMAGE_LAYOUT_UNDEFINED : src.layout;
             ib.newLayout = dst.layout;

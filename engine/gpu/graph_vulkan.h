@@ -1,6 +1,7 @@
 // The Vulkan side of the frame graph: maps each graph::Usage to pipeline stage, access and image
-// layout in one table, turns the graph's barriers into one vkCmdPipelineBarrier2 per pass, and
-// wraps every pass in a debug label and a GPU timestamp pair.
+// layout in one table, turns each batch of the graph's barriers (before a pass, at each of its
+// steps, at the frame's end for the host) into one vkCmdPipelineBarrier2, and wraps every pass in
+// a debug label and a GPU timestamp pair.
 #pragma once
 
 #include <string>

@@ -152,10 +152,6 @@ constexpr VkAccessFlags2 kDispatchAccess =
 
 } // namespace
 
-void transferToComputeBarrier(const Context& ctx, VkCommandBuffer cmd) {
-    memoryBarrier(ctx, cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, kDispatchStages, kDispatchAccess);
-}
-
 void computeToTransferBarrier(const Context& ctx, VkCommandBuffer cmd) {
     memoryBarrier(ctx, cmd, kDispatchStages, VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);

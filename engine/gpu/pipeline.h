@@ -60,11 +60,10 @@ void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline&
 // Dispatch enough workgroups to cover `threads` invocations (rounded up per axis).
 void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& pipeline, glm::uvec3 threads);
 
-// One compute-to-compute memory barrier, for passes that run several dependent dispatches of their
-// own (the graph derives every barrier between passes).
+// For work recorded outside the frame graph (Renderer::readGrid's whole-grid readout); a frame's
+// passes get every barrier from the graph, between their steps too (graph/framegraph.h).
+// One compute-to-compute memory barrier.
 void computeToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
-// Transfers (a fill or update at a pass's start) before the pass's compute dispatches.
-void transferToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
 // Compute shader reads and writes, and indirect dispatches' reads of their arguments, before later
 // transfers (a download of what a dispatch wrote, a fill or copy over what one read).
 void computeToTransferBarrier(const Context& ctx, VkCommandBuffer cmd);

@@ -142,7 +142,8 @@ void PassContext::step(StepId step) {
         return;
     }
     current_ = step;
-    std::vector<Barrier> barriers;
+    std::vector<Barrier> barriers = std::move(pendingInputs_);
+    pendingInputs_.clear();
     graph_->stepBarriers(p.steps[step.index], barriers);
     if (!barriers.empty()) executor_->barrier(barriers);
 }
@@ -663,17 +664,18 @@ Status FrameGraph::execute(Executor& executor) {
             continue;
         }
         barriers.clear();
-        // A pass with steps: here only the inputs no step names; each step's come when it begins.
+        // A pass with steps: the inputs no step names, whose barriers come with the first step.
         for (size_t k = 0; k < pass.accesses.size(); ++k)
             if (pass.inputOfEveryStep[k])
                 appendBarriers(pass.accesses[k].resource, std::span<const Usage>(&pass.accesses[k].usage, 1), barriers);
-        if (!barriers.empty()) executor.barrier(barriers);
         const PassInfo info{order_[i], pass.name, pass.accesses};
+        PassContext context(info, user, *this, executor);
+        if (!pass.steps.empty()) context.pendingInputs_ = std::move(barriers);
+        else if (!barriers.empty()) executor.barrier(barriers);
         executor.beginPass(info);
-        if (pass.record) {
-            PassContext context(info, user, *this, executor);
-            pass.record(context);
-        }
+        if (pass.record) pass.record(context);
+        // No step began: the inputs' barriers still order what comes after the pass.
+        if (!context.pendingInputs_.empty()) executor.barrier(context.pendingInputs_);
         executor.endPass(info);
 
         for (const Access& a : pass.accesses)
@@ -701,6 +703,14 @@ Status FrameGraph::execute(Executor& executor) {
         return failed;
     }
     return {};
+}
+
+bool FrameGraph::rewrittenBefore(PassId pass, ResourceId resource) const {
+    if (!compiled_ || !validPass(pass) || !validResource(resource)) return false;
+    const std::vector<char> runs = passesToRun();
+    for (size_t i = 0; i < order_.size() && order_[i] != pass; ++i)
+        if (runs[i] && usageWrites(usageIn(passes_[order_[i].index], resource))) return true;
+    return false;
 }
 
 std::string_view FrameGraph::resourceName(ResourceId resource) const {

@@ -120,12 +120,14 @@ class PassContext {
     FrameGraph* graph_;
     Executor* executor_;
     StepId current_;
+    std::vector<Barrier> pendingInputs_; // the inputs' barriers, which come with the first step
 };
 
 // The backend side of execute(): for each pass that runs, barrier() (only if it needs any, all of
-// its barriers in one call; for a pass with steps, none here but one per step inside the pass),
-// then beginPass(), the pass's record callback (during which a step's barriers come), endPass();
-// after the last pass, barrier() once more with what the host reads (markHostRead) if it needs it.
+// its barriers in one call; for a pass with steps, none here but one per step inside the pass, the
+// first with the barriers of the inputs no step names), then beginPass(), the pass's record
+// callback (during which a step's barriers come), endPass(); after the last pass, barrier() once
+// more with what the host reads (markHostRead) if it needs it.
 class Executor {
   public:
     virtual ~Executor() = default;
@@ -178,8 +180,8 @@ class PassBuilder {
     // several independent ones, or the fills and copies that start a pass) and the accesses they
     // make. Each PassContext::step() gets the barriers its step needs, so those between a pass's own
     // dispatches come from the graph too. A resource the pass only reads may be left out of its
-    // steps: it is then an input of every step, with its barriers before the pass; everything the
-    // pass writes must be named by the steps that access it. The pass's own declaration (read,
+    // steps: it is then an input of every step, with its barriers before the first step; everything
+    // the pass writes must be named by the steps that access it. The pass's own declaration (read,
     // write) still decides order, culling and skipping.
     StepBuilder step(std::string name);
     PassId id() const { return id_; }
@@ -249,6 +251,10 @@ class FrameGraph {
     uint64_t resourceVersion(ResourceId resource) const;
     // Whether `pass` has recorded at least once since the graph was made.
     bool hasRun(PassId pass) const { return validPass(pass) && passes_[pass.index].hasRun; }
+    // Whether, in the next execute() as things stand (what changed, what is forced), a pass that runs
+    // before `pass` writes `resource`. For the host's choices before a frame: a forced continuation
+    // of an iterative pass starts afresh when its input is written again.
+    bool rewrittenBefore(PassId pass, ResourceId resource) const;
 
   private:
     friend class PassBuilder;

@@ -98,46 +98,62 @@ shader::DeformBounds readDeformBounds(const FrameResources& r) {
     return b;
 }
 
-void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass& p, const FrameResources& r) {
+namespace {
+
+void recordDeform(RecordContext& r, const DeformPass& p) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    r.step(p.steps.clear);
     const gpu::Buffer& bounds = r.buffer(Res::deformBounds);
     vkCmdFillBuffer(cmd, bounds.buffer, 0, 16, STEPMAP_BOUNDS_MIN_INIT);
     vkCmdFillBuffer(cmd, bounds.buffer, 16, 16, STEPMAP_BOUNDS_MAX_INIT);
-    gpu::transferToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.vertices,
+    r.step(p.steps.vertices);
+    gpu::bindCompute(r.ctx(), cmd, p.vertices,
                      {&r.buffer(Res::deformParams), r.texels(Res::deformRestPositions), &r.buffer(Res::deformSkins),
-                      &r.buffer(Res::deformJointMatrices), &r.buffer(Res::deformMorphWeights), &r.buffer(Res::deformPositionDeltas),
-                      &r.buffer(Res::weldedPositions), &bounds, &r.buffer(Res::drawPositions), r.texels(Res::deformRestNormals),
-                      &r.buffer(Res::drawNormals)});
+                      &r.buffer(Res::deformJointMatrices), &r.buffer(Res::deformMorphWeights),
+                      &r.buffer(Res::deformPositionDeltas), &r.buffer(Res::weldedPositions), &r.buffer(Res::deformBounds),
+                      &r.buffer(Res::drawPositions), r.texels(Res::deformRestNormals), &r.buffer(Res::drawNormals)});
     const uint32_t perThread = STEPMAP_DEFORM_VERTICES_PER_THREAD;
-    gpu::dispatchThreads(cmd, p.vertices, {(r.info.weldedVertexCount + perThread - 1) / perThread, 1, 1});
-    gpu::computeToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.fit, {&r.buffer(Res::deformParams), &bounds, &r.buffer(Res::gridParams)});
+    gpu::dispatchThreads(cmd, p.vertices, {(f.weldedVertexCount + perThread - 1) / perThread, 1, 1});
+    // The fit and the draw's vertices, independent of each other, both after the vertices.
+    r.step(p.steps.fitAndDraw);
+    gpu::bindCompute(r.ctx(), cmd, p.fit, {&r.buffer(Res::deformParams), &r.buffer(Res::deformBounds), &r.buffer(Res::gridParams)});
     vkCmdDispatch(cmd, 1, 1, 1);
     if (!p.drawFromWelded) {
-        gpu::bindCompute(ctx, cmd, p.draw,
+        gpu::bindCompute(r.ctx(), cmd, p.draw,
                          {&r.buffer(Res::deformParams), &r.buffer(Res::weldedPositions), &r.buffer(Res::drawWeldIds),
                           &r.buffer(Res::deformRestPositions), &r.buffer(Res::deformRestNormals), &r.buffer(Res::deformSkins),
-                          &r.buffer(Res::deformJointMatrices), &r.buffer(Res::deformMorphWeights), &r.buffer(Res::deformNormalDeltas),
-                          &r.buffer(Res::drawPositions), &r.buffer(Res::drawNormals)});
-        gpu::dispatchThreads(cmd, p.draw, {r.info.drawVertexCount, 1, 1});
+                          &r.buffer(Res::deformJointMatrices), &r.buffer(Res::deformMorphWeights),
+                          &r.buffer(Res::deformNormalDeltas), &r.buffer(Res::drawPositions), &r.buffer(Res::drawNormals)});
+        gpu::dispatchThreads(cmd, p.draw, {f.drawVertexCount, 1, 1});
     }
+}
 
-    // The fit's write of GridParams.origin is read as a uniform by every later pass. The graph
-    // treats GridParams as a host parameter, so this one barrier lives here.
-    VkBufferMemoryBarrier2 bb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
-    bb.srcStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
-    bb.srcAccessMask = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-    bb.dstStageMask = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT |
-                      VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-    bb.dstAccessMask = VK_ACCESS_2_UNIFORM_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
-    bb.srcQueueFamilyIndex = bb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    bb.buffer = r.buffer(Res::gridParams).buffer;
-    bb.offset = 0;
-    bb.size = VK_WHOLE_SIZE;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.bufferMemoryBarrierCount = 1;
-    dep.pBufferMemoryBarriers = &bb;
-    ctx.cmdPipelineBarrier2(cmd, &dep);
+} // namespace
+
+graph::PassId addDeformPass(PassGraph& graph, DeformPass& p) {
+    PassDeclaration pass = graph.addPass("deform", [&p](RecordContext& r) { recordDeform(r, p); });
+    const std::initializer_list<Res> drawn = {Res::drawPositions, Res::drawNormals};
+    pass.read({Res::deform, Res::geometry}, Usage::ParameterRead)
+        .read(Res::deformParams, Usage::UniformRead)
+        .read({Res::deformRestPositions, Res::deformRestNormals, Res::deformSkins, Res::deformJointMatrices,
+               Res::deformMorphWeights, Res::deformPositionDeltas, Res::deformNormalDeltas, Res::drawWeldIds},
+              Usage::StorageRead)
+        .write(Res::weldedPositions, Usage::StorageWrite)
+        .write(drawn, Usage::StorageWrite)
+        .write(Res::deformBounds, Usage::StorageWrite)
+        // The fit writes the grid's origin, which every later pass reads as a uniform: the graph
+        // places that barrier too.
+        .write(Res::gridParams, Usage::StorageReadWrite);
+    p.steps.clear = pass.step("clear").write(Res::deformBounds, Usage::TransferDst);
+    p.steps.vertices = pass.step("vertices")
+                           .write({Res::weldedPositions, Res::drawPositions, Res::drawNormals}, Usage::StorageWrite)
+                           .write(Res::deformBounds, Usage::StorageReadWrite);
+    p.steps.fitAndDraw = pass.step("fitAndDraw")
+                             .read(Res::weldedPositions, Usage::StorageRead)
+                             .write({Res::deformBounds, Res::gridParams}, Usage::StorageReadWrite)
+                             .write(drawn, Usage::StorageWrite);
+    return pass;
 }
 
 } // namespace stepmap::passes

@@ -5,8 +5,8 @@
 // the skinning matrices. The pass also reduces the deformed bounds and places the grid around
 // them on the GPU (GridParams.origin), so the frame needs no host round trip. Exists only for a
 // deforming scene: a static mesh has neither these buffers nor this pass.
-// Reads: deformParams, the rest data below, drawWeldIds. Writes: weldedPositions,
-// drawPositions, drawNormals, gridParams (origin), deformBounds.
+// Reads: deformParams, the rest data (deformRestPositions ... deformNormalDeltas), drawWeldIds.
+// Writes: weldedPositions, drawPositions, drawNormals, gridParams (origin), deformBounds.
 #pragma once
 
 #include "core/error.h"
@@ -14,6 +14,7 @@
 #include "deform_shared.h"
 #include "gpu/pipeline.h"
 #include "passes/frame_resources.h"
+#include "passes/pass_graph.h"
 #include "scene/animation.h"
 
 namespace stepmap::passes {
@@ -27,6 +28,9 @@ struct DeformPass {
     gpu::ComputePipeline vertices;
     gpu::ComputePipeline draw;    // deform_draw.comp; not created when drawFromWelded
     gpu::ComputePipeline fit;
+    struct {
+        graph::StepId clear, vertices, fitAndDraw;
+    } steps; // addDeformPass
 };
 
 // Whether every render vertex of `mesh` is its own welded vertex (no split seams, same order).
@@ -47,6 +51,7 @@ void writeDeformFrame(FrameResources& r, const shader::DeformParams& params, con
 // The result of the GPU's fit in the last finished frame.
 shader::DeformBounds readDeformBounds(const FrameResources& r);
 
-void recordDeform(const gpu::Context& ctx, VkCommandBuffer cmd, const DeformPass& pass, const FrameResources& r);
+// Declares the pass (steps: clear, vertices, fitAndDraw) and records it with `pass`'s pipelines.
+graph::PassId addDeformPass(PassGraph& graph, DeformPass& pass);
 
 } // namespace stepmap::passes

@@ -166,7 +166,7 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main",
          lights.perVertex ? nullptr : &specialization},
     };
-    // Position, normal and the subsurface radiance from shade (FrameResources::drawRadiance, vec4s).
+    // Position, normal and the subsurface radiance from shade (drawRadiance, vec4s).
     VkVertexInputBindingDescription vb[3] = {{0, 12, VK_VERTEX_INPUT_RATE_VERTEX},
                                              {1, 12, VK_VERTEX_INPUT_RATE_VERTEX},
                                              {2, 16, VK_VERTEX_INPUT_RATE_VERTEX}};
@@ -306,22 +306,33 @@ Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D exte
     return t;
 }
 
+void setDrawTargets(FrameResources& r, const DrawTargets& t) {
+    for (Res image : {Res::colour, Res::colourMsaa, Res::depth}) {
+        r.images[size_t(image)] = image == Res::colour ? t.colour : image == Res::colourMsaa ? t.colourMsaa : t.depth;
+        r.imageAspects[size_t(image)] = image == Res::depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT;
+    }
+}
+
 void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& t) {
     gpu::destroyImage(ctx, t.colour);
     gpu::destroyImage(ctx, t.colourMsaa);
     gpu::destroyImage(ctx, t.depth);
 }
 
-void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p, const FrameResources& r,
-                const gpu::Buffer& drawParams, const DrawTargets& t, VkImageView colourView, VkExtent2D extent,
-                VkRect2D area, glm::vec3 background, DrawCulling culling) {
+namespace {
+
+void recordDraw(RecordContext& r, const DrawPass& p, const DrawFrame& in) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    const VkImageView colourView = r.image(Res::colour).view;
+    const VkExtent2D extent = r.image(Res::colour).extent;
     VkRenderingAttachmentInfo colour{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
     colour.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     colour.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
     colour.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    colour.clearValue.color = {{background.r, background.g, background.b, 1.0f}};
-    if (t.samples != VK_SAMPLE_COUNT_1_BIT) {
-        colour.imageView = t.colourMsaa.view;
+    colour.clearValue.color = {{in.background.r, in.background.g, in.background.b, 1.0f}};
+    if (p.samples != VK_SAMPLE_COUNT_1_BIT) {
+        colour.imageView = r.image(Res::colourMsaa).view;
         colour.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;
         colour.resolveImageView = colourView;
         colour.resolveImageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
@@ -330,40 +341,56 @@ void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& p,
         colour.imageView = colourView;
     }
     VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-    depth.imageView = t.depth.view;
+    depth.imageView = r.image(Res::depth).view;
     depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
     depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
     depth.storeOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
     depth.clearValue.depthStencil = {1.0f, 0};
     VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
     // An object small on screen need not pay for clearing and binning every 64x64 tile of the image.
-    ri.renderArea = area;
+    ri.renderArea = in.area;
     ri.layerCount = 1;
     ri.colorAttachmentCount = 1;
     ri.pColorAttachments = &colour;
     ri.pDepthAttachment = &depth;
     vkCmdBeginRendering(cmd, &ri);
     VkViewport viewport{0, 0, float(extent.width), float(extent.height), 0, 1};
-    VkRect2D scissor = area; // no fragment outside the render area (the viewport is the whole image)
+    VkRect2D scissor = in.area; // no fragment outside the render area (the viewport is the whole image)
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline);
-    vkCmdSetCullMode(cmd, culling.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
-    vkCmdSetFrontFace(cmd, culling.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
-    VkDescriptorBufferInfo info{drawParams.buffer, 0, VK_WHOLE_SIZE};
+    vkCmdSetCullMode(cmd, in.culling.cullBackFaces ? VK_CULL_MODE_BACK_BIT : VK_CULL_MODE_NONE);
+    vkCmdSetFrontFace(cmd, in.culling.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE);
+    VkDescriptorBufferInfo info{r.buffer(Res::drawParams).buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     write.dstBinding = 0;
     write.descriptorCount = 1;
     write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     write.pBufferInfo = &info;
-    ctx.cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &write);
+    r.ctx().cmdPushDescriptorSet(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1, &write);
     VkBuffer vbs[3] = {r.buffer(Res::drawPositions).buffer, r.buffer(Res::drawNormals).buffer,
-                       r.info.drawVerticesAreWelded ? r.buffer(Res::vertexRadiance).buffer : r.buffer(Res::drawRadiance).buffer};
+                       r.buffer(f.drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance).buffer};
     VkDeviceSize offsets[3] = {0, 0, 0};
     vkCmdBindVertexBuffers(cmd, 0, 3, vbs, offsets);
     vkCmdBindIndexBuffer(cmd, r.buffer(Res::drawIndices).buffer, 0, VK_INDEX_TYPE_UINT32);
-    vkCmdDrawIndexed(cmd, r.info.drawIndexCount, 1, r.info.drawFirstIndex, 0, 0);
+    vkCmdDrawIndexed(cmd, f.drawIndexCount, 1, f.drawFirstIndex, 0, 0);
     vkCmdEndRendering(cmd);
+}
+
+
+} // namespace
+
+graph::PassId addDrawPass(PassGraph& graph, DrawPass& p, const DrawFrame& frame) {
+    PassDeclaration pass = graph.addPass("draw", [&p, &frame](RecordContext& r) { recordDraw(r, p, frame); });
+    pass.read({Res::view, Res::light, Res::look}, Usage::ParameterRead)
+        .read(Res::drawParams, Usage::UniformRead)
+        .read({graph.info().drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance, Res::drawPositions, Res::drawNormals},
+              Usage::VertexInput)
+        .read(Res::drawIndices, Usage::IndexInput)
+        .write(Res::colour, Usage::ColorAttachment)
+        .write(Res::depth, Usage::DepthAttachment);
+    if (p.samples != VK_SAMPLE_COUNT_1_BIT) pass.write(Res::colourMsaa, Usage::ColorAttachment);
+    return pass;
 }
 
 } // namespace stepmap::passes

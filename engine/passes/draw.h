@@ -14,6 +14,7 @@
 #include "gpu/context.h"
 #include "gpu/resources.h"
 #include "passes/frame_resources.h"
+#include "passes/pass_graph.h"
 #include "draw_shared.h"
 
 namespace stepmap::passes {
@@ -152,13 +153,22 @@ void destroyDrawPass(const gpu::Context& ctx, DrawPass& pass);
 Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D extent, VkFormat colourFormat,
                                         VkSampleCountFlagBits samples, VkImageUsageFlags extraUsage);
 void destroyDrawTargets(const gpu::Context& ctx, DrawTargets& targets);
+// The targets' images as the frame's colour, colourMsaa and depth (frame_resources.h), which
+// the draw and the readback get through their RecordContext.
+void setDrawTargets(FrameResources& r, const DrawTargets& targets);
 
-// Record the draw into `colourView` (a target image or a swapchain image) with `targets`' depth
-// and MSAA images. The images must already be in attachment layouts (the graph's barriers), the
-// colour image's content kept. Only `area` (within `extent`) is cleared to `background` and
-// drawn: it must hold every pixel the mesh covers this frame and every pixel not background yet.
-void recordDraw(const gpu::Context& ctx, VkCommandBuffer cmd, const DrawPass& pass, const FrameResources& r,
-                const gpu::Buffer& drawParams, const DrawTargets& targets, VkImageView colourView, VkExtent2D extent,
-                VkRect2D area, glm::vec3 background, DrawCulling culling);
+// What the next draw takes, which the renderer sets before each submit: `area` (within the colour
+// image) is cleared to `background` and drawn, so it must hold every pixel the mesh covers this
+// frame and every pixel not background yet (chooseDrawArea); the face culling.
+struct DrawFrame {
+    VkRect2D area{};
+    glm::vec3 background{0.0f};
+    DrawCulling culling;
+};
+
+// Declares the draw (no steps: one render pass into colour and depth, and colourMsaa with MSAA,
+// resolved into colour) and records it with `pass`'s pipeline and `frame`. The colour image keeps
+// its content outside the area: the graph's barrier keeps the layout's content.
+graph::PassId addDrawPass(PassGraph& graph, DrawPass& pass, const DrawFrame& frame);
 
 } // namespace stepmap::passes

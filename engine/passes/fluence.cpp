@@ -120,26 +120,53 @@ uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels) { return uint6
 
 namespace {
 
-void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r,
-          uint32_t level = 0, uint32_t colour = 0, uint32_t afterCycle = 0) {
+// Every fluence step binds the same 21 buffers (fluence_common.glsl). `Resources`: a RecordContext
+// (a pass's record code) or the FrameResources (readGrid, outside the graph).
+template <class Resources>
+void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, Resources& r, uint32_t level = 0,
+          uint32_t colour = 0, uint32_t afterCycle = 0) {
     const shader::FluencePush push{{level, colour, afterCycle, 0}, glm::vec4(0.0f)};
     gpu::bindCompute(ctx, cmd, pipeline,
-                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix), &r.buffer(Res::fluencePhi),
-                      &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl), &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
-                      &r.buffer(Res::lightList), r.texels(Res::surfaceBits), &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix), r.texels(Res::fluencePhi),
-                      r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth)},
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags),
+                      &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix),
+                      &r.buffer(Res::fluencePhi), &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl),
+                      &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions),
+                      r.texels(Res::weldedIndices), &r.buffer(Res::lightList), r.texels(Res::surfaceBits),
+                      &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix),
+                      r.texels(Res::fluencePhi), r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth)},
                      &push);
 }
 
-void dispatchSlot(VkCommandBuffer cmd, const FrameResources& r, int slot) {
-    vkCmdDispatchIndirect(cmd, r.buffer(Res::fluenceControl).buffer, offsetof(shader::FluenceControl, args) + sizeof(glm::uvec4) * size_t(slot));
+// The solve's own buffers, which every step binds: each step declares how it uses each of them.
+constexpr Res kSolveBuffers[] = {Res::fluenceSource, Res::fluenceMatrix,  Res::fluencePhi,    Res::fluenceRhs,
+                                 Res::fluenceControl, Res::fluencePartials, Res::voxelRadiance, Res::fluenceShadow,
+                                 Res::fluenceLightDepth};
+
+// A step of the solve: it writes `written` (StorageReadWrite), reads its indirect dispatch's
+// arguments from fluenceControl when `indirect`, and binds the rest of the solve's buffers as reads.
+// `written` is what the step's shader can write in any of its variants, as the validation layer's
+// synchronization checks see a pipeline (fluence_source.comp's modes share their code).
+graph::StepId solveStep(PassDeclaration& pass, const char* name, std::initializer_list<Res> written, bool indirect) {
+    StepDeclaration step = pass.step(name);
+    for (Res r : kSolveBuffers) {
+        const bool writes = std::find(written.begin(), written.end(), r) != written.end();
+        if (writes) step.write(r, Usage::StorageReadWrite);
+        else step.read(r, Usage::StorageRead);
+    }
+    if (indirect) step.read(Res::fluenceControl, Usage::IndirectRead);
+    return step;
+}
+
+void dispatchSlot(RecordContext& r, int slot) {
+    vkCmdDispatchIndirect(r.cmd(), r.buffer(Res::fluenceControl).buffer,
+                          offsetof(shader::FluenceControl, args) + sizeof(glm::uvec4) * size_t(slot));
 }
 
 // The indirect dispatches of every step of the solve, for the grid's levels.
-shader::FluenceControl initialControl(const FrameResources& r) {
+shader::FluenceControl initialControl(const FrameInfo& f) {
     shader::FluenceControl c{};
-    const shader::FluenceParams& p = r.info.fluenceHost;
-    const uint64_t ch = r.info.channels;
+    const shader::FluenceParams& p = f.fluenceHost;
+    const uint64_t ch = f.channels;
     for (int l = 0; l < p.levels.x; ++l) {
         const glm::ivec4 d = p.levelDims[l];
         c.args[STEPMAP_FLUENCE_SLOT_SMOOTH(l)] = glm::uvec4(groupsFor(uint64_t((d.x + 1) / 2) * d.y * d.z * ch), 1, 1, 0);
@@ -153,99 +180,158 @@ shader::FluenceControl initialControl(const FrameResources& r) {
     return c;
 }
 
-void smoothSweep(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, uint32_t level,
-                 bool redFirst) {
+void smoothSweep(RecordContext& r, const FluencePass& p, uint32_t level, bool redFirst) {
     for (uint32_t k = 0; k < 2; ++k) {
-        bind(ctx, cmd, p.smooth, r, level, redFirst ? k : 1 - k);
-        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_SMOOTH(int(level)));
-        gpu::computeToComputeBarrier(ctx, cmd);
+        r.step(p.steps.smooth);
+        bind(r.ctx(), r.cmd(), p.smooth, r, level, redFirst ? k : 1 - k);
+        dispatchSlot(r, STEPMAP_FLUENCE_SLOT_SMOOTH(int(level)));
     }
 }
 
-void convergenceTest(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, bool afterCycle) {
-    bind(ctx, cmd, p.norm, r);
-    dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_NORM);
-    gpu::computeToComputeBarrier(ctx, cmd);
-    bind(ctx, cmd, p.check, r, 0, 0, afterCycle ? 1 : 0);
-    dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_CHECK);
-    gpu::computeToComputeBarrier(ctx, cmd);
+void convergenceTest(RecordContext& r, const FluencePass& p, bool afterCycle) {
+    r.step(p.steps.norm);
+    bind(r.ctx(), r.cmd(), p.norm, r);
+    dispatchSlot(r, STEPMAP_FLUENCE_SLOT_NORM);
+    r.step(p.steps.check);
+    bind(r.ctx(), r.cmd(), p.check, r, 0, 0, afterCycle ? 1 : 0);
+    dispatchSlot(r, STEPMAP_FLUENCE_SLOT_CHECK);
 }
 
 // One V(1,1) cycle: a sweep down each level, the residual restricted to the next; several sweeps on
 // the coarsest; back up, each level corrected from the coarser one and swept again.
-void vCycle(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
-    const uint32_t levels = uint32_t(r.info.fluenceHost.levels.x);
+void vCycle(RecordContext& r, const FluencePass& p) {
+    const uint32_t levels = uint32_t(r.info().fluenceHost.levels.x);
     for (uint32_t l = 0; l + 1 < levels; ++l) {
-        smoothSweep(ctx, cmd, p, r, l, true);
-        bind(ctx, cmd, p.restrictResidual, r, l);
-        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_RESTRICT(int(l)));
-        gpu::computeToComputeBarrier(ctx, cmd);
+        smoothSweep(r, p, l, true);
+        r.step(p.steps.restrictResidual);
+        bind(r.ctx(), r.cmd(), p.restrictResidual, r, l);
+        dispatchSlot(r, STEPMAP_FLUENCE_SLOT_RESTRICT(int(l)));
     }
-    for (uint32_t s = 0; s < STEPMAP_FLUENCE_COARSEST_SWEEPS; ++s) smoothSweep(ctx, cmd, p, r, levels - 1, true);
+    for (uint32_t s = 0; s < STEPMAP_FLUENCE_COARSEST_SWEEPS; ++s) smoothSweep(r, p, levels - 1, true);
     for (uint32_t l = levels - 1; l-- > 0;) {
-        bind(ctx, cmd, p.prolong, r, l);
-        dispatchSlot(cmd, r, STEPMAP_FLUENCE_SLOT_PROLONG(int(l)));
-        gpu::computeToComputeBarrier(ctx, cmd);
-        smoothSweep(ctx, cmd, p, r, l, false);
+        r.step(p.steps.prolong);
+        bind(r.ctx(), r.cmd(), p.prolong, r, l);
+        dispatchSlot(r, STEPMAP_FLUENCE_SLOT_PROLONG(int(l)));
+        smoothSweep(r, p, l, false);
     }
+}
+
+// The source (the light's power in the solid voxels), the finest level's system and the coarser
+// levels' operators, then a first convergence test.
+void recordSystem(RecordContext& r, const FluencePass& p, const FluenceSolve& solve) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    const uint64_t voxels = f.voxelCount();
+    r.step(p.steps.clear);
+    vkCmdFillBuffer(cmd, r.buffer(Res::fluenceSource).buffer, 0, VK_WHOLE_SIZE, 0);
+    if (solve.clearFluence) vkCmdFillBuffer(cmd, r.buffer(Res::fluencePhi).buffer, 0, VK_WHOLE_SIZE, 0);
+    const shader::FluenceControl init = initialControl(f);
+    vkCmdUpdateBuffer(cmd, r.buffer(Res::fluenceControl).buffer, 0, sizeof init, &init);
+    r.step(p.steps.shadow);
+    bind(r.ctx(), cmd, p.shadow, r);
+    gpu::dispatchThreads(cmd, p.shadow, {uint32_t(f.grid.dims.x * f.grid.dims.y) * uint32_t(solve.lightCount), 1, 1});
+    if (f.fluenceHost.terms.y != 0) { // the light-depth volume, for shade's single scattering
+        bind(r.ctx(), cmd, p.depth, r);
+        gpu::dispatchThreads(cmd, p.depth, {uint32_t(voxels) * uint32_t(solve.lightCount), 1, 1});
+    }
+    r.step(p.steps.source);
+    bind(r.ctx(), cmd, p.source, r);
+    gpu::dispatchThreads(cmd, p.source, {f.triangleCount, 1, 1});
+    r.step(p.steps.operatorRows);
+    bind(r.ctx(), cmd, p.operatorRows, r);
+    gpu::dispatchThreads(cmd, p.operatorRows, {uint32_t(voxels * f.channels), 1, 1});
+    for (int l = 0; l + 1 < f.fluenceHost.levels.x; ++l) {
+        r.step(p.steps.coarsen);
+        bind(r.ctx(), cmd, p.coarsen, r, uint32_t(l));
+        gpu::dispatchThreads(cmd, p.coarsen, {uint32_t(f.fluenceHost.levelDims[l + 1].w) * f.channels, 1, 1});
+    }
+    convergenceTest(r, p, false);
+}
+
+void recordFluence(RecordContext& r, const FluencePass& p, const FluenceSolve& solve) {
+    const FrameInfo& f = r.info();
+    if (solve.restart) recordSystem(r, p, solve);
+    for (uint32_t k = 0; k < solve.cycles; ++k) {
+        vCycle(r, p);
+        convergenceTest(r, p, true);
+    }
+    r.step(p.steps.clearRadiance);
+    vkCmdFillBuffer(r.cmd(), r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    r.step(p.steps.exitance);
+    bind(r.ctx(), r.cmd(), p.exitance, r);
+    gpu::dispatchThreads(r.cmd(), p.exitance, {uint32_t(f.grid.dims.x * f.grid.dims.y) * f.channels, 1, 1});
+}
+
+void declareSolveSteps(PassDeclaration& pass, FluencePass& p) {
+    p.steps.clear = pass.step("clear").write({Res::fluenceSource, Res::fluencePhi, Res::fluenceControl}, Usage::TransferDst);
+    // fluence_source.comp: the surface voxels' marches and the light-depth volume, then the source
+    // (which counts the samples it lost in the control block).
+    const std::initializer_list<Res> sourceShader = {Res::fluenceSource, Res::fluenceShadow, Res::fluenceLightDepth,
+                                                     Res::fluenceControl};
+    p.steps.shadow = solveStep(pass, "shadow", sourceShader, false);
+    p.steps.source = solveStep(pass, "source", sourceShader, false);
+    p.steps.operatorRows = solveStep(pass, "operator", {Res::fluenceMatrix, Res::fluenceRhs}, false);
+    p.steps.coarsen = solveStep(pass, "coarsen", {Res::fluenceMatrix}, false);
+    p.steps.norm = solveStep(pass, "norm", {Res::fluencePartials}, true);
+    p.steps.check = solveStep(pass, "check", {Res::fluenceControl}, true);
+    p.steps.smooth = solveStep(pass, "smooth", {Res::fluencePhi}, true);
+    p.steps.restrictResidual = solveStep(pass, "restrict", {Res::fluencePhi, Res::fluenceRhs}, true);
+    p.steps.prolong = solveStep(pass, "prolong", {Res::fluencePhi}, true);
+    p.steps.clearRadiance = pass.step("clearRadiance").write(Res::voxelRadiance, Usage::TransferDst);
+    p.steps.exitance = solveStep(pass, "exitance", {Res::voxelRadiance}, false);
+}
+
+void recordFluenceShade(RecordContext& r, const FluencePass& p, const ShadePass& shade, const FluenceView& view) {
+    r.step(p.steps.shadeClear);
+    vkCmdFillBuffer(r.cmd(), r.buffer(Res::shadeCounters).buffer, 0, VK_WHOLE_SIZE, 0);
+    r.step(p.steps.shade);
+    const shader::FluencePush push{{0, 0, 0, 0}, glm::vec4(view.eye, 1.0f)};
+    gpu::bindCompute(r.ctx(), r.cmd(), p.shade,
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags),
+                      &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix),
+                      &r.buffer(Res::fluencePhi), &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl),
+                      &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions),
+                      r.texels(Res::weldedIndices), &r.buffer(Res::lightList), r.texels(Res::surfaceBits),
+                      &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix),
+                      r.texels(Res::fluencePhi), r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth),
+                      &r.buffer(Res::weldedPositions), &r.buffer(Res::vertexRadiance), &r.buffer(Res::drawNormals),
+                      &r.buffer(Res::weldedNormalRefs), &r.buffer(Res::shadeCounters), r.texels(Res::voxelRadiance)},
+                     &push);
+    gpu::dispatchThreads(r.cmd(), p.shade, {r.info().weldedVertexCount, 1, 1});
+    recordShadeToDraw(r, shade, p.steps.shadeToDraw);
 }
 
 } // namespace
 
-void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, uint32_t cycles,
-                   bool restart, bool clearFluence, int lightCount) {
-    const uint64_t voxels = r.info.voxelCount();
-    if (restart) {
-        // The last frame's steps and shade read what the fills and the update below overwrite.
-        gpu::computeToTransferBarrier(ctx, cmd);
-        vkCmdFillBuffer(cmd, r.buffer(Res::fluenceSource).buffer, 0, VK_WHOLE_SIZE, 0);
-        if (clearFluence) vkCmdFillBuffer(cmd, r.buffer(Res::fluencePhi).buffer, 0, VK_WHOLE_SIZE, 0);
-        const shader::FluenceControl init = initialControl(r);
-        vkCmdUpdateBuffer(cmd, r.buffer(Res::fluenceControl).buffer, 0, sizeof init, &init);
-        gpu::transferToComputeBarrier(ctx, cmd);
-        bind(ctx, cmd, p.shadow, r);
-        gpu::dispatchThreads(cmd, p.shadow, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * uint32_t(lightCount), 1, 1});
-        if (r.info.fluenceHost.terms.y != 0) { // the light-depth volume, for shade's single scattering
-            bind(ctx, cmd, p.depth, r);
-            gpu::dispatchThreads(cmd, p.depth, {uint32_t(voxels) * uint32_t(lightCount), 1, 1});
-        }
-        gpu::computeToComputeBarrier(ctx, cmd);
-        bind(ctx, cmd, p.source, r);
-        gpu::dispatchThreads(cmd, p.source, {r.info.triangleCount, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
-        bind(ctx, cmd, p.operatorRows, r);
-        gpu::dispatchThreads(cmd, p.operatorRows, {uint32_t(voxels * r.info.channels), 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
-        for (int l = 0; l + 1 < r.info.fluenceHost.levels.x; ++l) {
-            bind(ctx, cmd, p.coarsen, r, uint32_t(l));
-            gpu::dispatchThreads(cmd, p.coarsen, {uint32_t(r.info.fluenceHost.levelDims[l + 1].w) * r.info.channels, 1, 1});
-            gpu::computeToComputeBarrier(ctx, cmd);
-        }
-        convergenceTest(ctx, cmd, p, r, false);
-    }
-    for (uint32_t k = 0; k < cycles; ++k) {
-        vCycle(ctx, cmd, p, r);
-        convergenceTest(ctx, cmd, p, r, true);
-    }
-    gpu::computeToTransferBarrier(ctx, cmd);
-    vkCmdFillBuffer(cmd, r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
-    gpu::transferToComputeBarrier(ctx, cmd);
-    bind(ctx, cmd, p.exitance, r);
-    gpu::dispatchThreads(cmd, p.exitance, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * r.info.channels, 1, 1});
+graph::PassId addFluencePass(PassGraph& graph, FluencePass& p, const FluenceSolve& solve) {
+    PassDeclaration pass = graph.addPass("fluence", [&p, &solve](RecordContext& r) { recordFluence(r, p, solve); });
+    pass.read({Res::geometry, Res::light, Res::medium}, Usage::ParameterRead)
+        .read({Res::gridParams, Res::fluenceParams, Res::lightList}, Usage::UniformRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::stepCost}, Usage::StorageRead)
+        .write({Res::fluenceSource, Res::fluenceMatrix, Res::fluencePhi, Res::fluenceRhs, Res::fluenceControl,
+                Res::fluencePartials, Res::fluenceShadow},
+               Usage::StorageReadWrite)
+        .write({Res::fluenceLightDepth, Res::voxelRadiance}, Usage::StorageWrite);
+    declareSolveSteps(pass, p);
+    return pass;
 }
 
-void recordFluenceShade(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r, glm::vec3 eye) {
-    vkCmdFillBuffer(cmd, r.buffer(Res::shadeCounters).buffer, 0, VK_WHOLE_SIZE, 0);
-    gpu::transferToComputeBarrier(ctx, cmd);
-    const shader::FluencePush push{{0, 0, 0, 0}, glm::vec4(eye, 1.0f)};
-    gpu::bindCompute(ctx, cmd, p.shade,
-                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix), &r.buffer(Res::fluencePhi),
-                      &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl), &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
-                      &r.buffer(Res::lightList), r.texels(Res::surfaceBits), &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix), r.texels(Res::fluencePhi),
-                      r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth), &r.buffer(Res::weldedPositions), &r.buffer(Res::vertexRadiance), &r.buffer(Res::drawNormals),
-                      &r.buffer(Res::weldedNormalRefs), &r.buffer(Res::shadeCounters), r.texels(Res::voxelRadiance)},
-                     &push);
-    gpu::dispatchThreads(cmd, p.shade, {r.info.weldedVertexCount, 1, 1});
+graph::PassId addFluenceShadePass(PassGraph& graph, FluencePass& p, ShadePass& shade, const FluenceView& view) {
+    PassDeclaration pass =
+        graph.addPass("shade", [&p, &shade, &view](RecordContext& r) { recordFluenceShade(r, p, shade, view); });
+    // It reads the camera (the way to the eye), the draw's normals and the light-depth volume
+    // besides what shade reads, and binds the rest of the solve's buffers.
+    pass.read({Res::geometry, Res::view, Res::light, Res::medium}, Usage::ParameterRead)
+        .read({Res::gridParams, Res::fluenceParams, Res::lightList}, Usage::UniformRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::drawNormals, Res::weldedNormalRefs, Res::voxelFlags,
+               Res::surfaceBits, Res::stepCost, Res::voxelRadiance},
+              Usage::StorageRead)
+        .write({Res::vertexRadiance, Res::shadeCounters}, Usage::StorageWrite);
+    for (Res r : kSolveBuffers) pass.read(r, Usage::StorageRead);
+    p.steps.shadeClear = pass.step("clear").write(Res::shadeCounters, Usage::TransferDst);
+    p.steps.shade = pass.step("shade").write(Res::vertexRadiance, Usage::StorageWrite).write(Res::shadeCounters, Usage::StorageReadWrite);
+    p.steps.shadeToDraw = declareShadeToDraw(graph, pass);
+    return pass;
 }
 
 void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {

@@ -9,9 +9,9 @@
 // reads. A continuation (restart false) records more cycles without rebuilding the system.
 // With single scattering on, also the light-depth volume (fluence_source.comp's MODE_DEPTH), which
 // shade_fluence.comp reads (recordFluenceShade) with the directional exit.
-// Reads: gridParams, fluenceParams, lightList, welded mesh, flags, surfaceBits, cost.
-// Writes: fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs, fluenceControl, fluencePartials,
-// fluenceShadow, fluenceLightDepth, radiance.
+// Reads: gridParams, fluenceParams, lightList, weldedPositions, weldedIndices, voxelFlags,
+// surfaceBits, stepCost. Writes: fluenceSource, fluenceMatrix, fluencePhi, fluenceRhs,
+// fluenceControl, fluencePartials, fluenceShadow, fluenceLightDepth, voxelRadiance.
 #pragma once
 
 #include <vector>
@@ -21,12 +21,36 @@
 #include "fluence_shared.h"
 #include "gpu/pipeline.h"
 #include "passes/frame_resources.h"
+#include "passes/pass_graph.h"
+#include "passes/shade.h"
 
 namespace stepmap::passes {
 
 struct FluencePass {
     gpu::ComputePipeline shadow, depth, source, operatorRows, coarsen, smooth, restrictResidual, prolong, norm, check, exitance,
         exitanceWhole, shade;
+    struct {
+        graph::StepId clear, shadow, source, operatorRows, coarsen, norm, check, smooth, restrictResidual, prolong,
+            clearRadiance, exitance;    // addFluencePass
+        graph::StepId shadeClear, shade, shadeToDraw; // addFluenceShadePass
+    } steps;
+};
+
+// What the next recording of the solve holds, which the renderer chooses before each submit: with
+// `restart`, the source, the system and a first convergence test, then `cycles` V-cycles (each
+// with its test), then the exitance; without, a continuation of the last submit's solve.
+// `clearFluence`: the fluence buffer is new (its content undefined), so the solve starts at 0
+// instead of the last frame's fluence. `lightCount`: the scene's lights.
+struct FluenceSolve {
+    uint32_t cycles = 8;
+    bool restart = true;
+    bool clearFluence = true;
+    int lightCount = 1;
+};
+
+// The camera in the object's frame, for the near-surface shade; the renderer sets it before each submit.
+struct FluenceView {
+    glm::vec3 eye{0.0f};
 };
 
 Expected<FluencePass> createFluencePass(const gpu::Context& ctx, uint32_t channels, bool heterogeneous);
@@ -56,17 +80,18 @@ uint64_t fluenceLightDepthBytes(uint64_t voxels);
 std::vector<uint32_t> weldedNormalRefs(const std::vector<uint32_t>& weldIndex, size_t weldedCount);
 uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels);
 
-// Record the solve: with `restart` the source, the system and a first convergence test, then
-// `cycles` V-cycles (each with its test), then the exitance. `lightCount`: the scene's lights. `clearFluence`: the fluence buffer is
-// new (its content undefined): start it at 0 instead of last frame's.
-void recordFluence(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r,
-                   uint32_t cycles, bool restart, bool clearFluence, int lightCount);
+// Declares the solve's pass and records `solve` (read when the pass records). Steps: clear,
+// shadow, source, operator, coarsen, norm, check, smooth, restrict, prolong, clearRadiance,
+// exitance; each binds every buffer of the solve and declares how it uses each.
+graph::PassId addFluencePass(PassGraph& graph, FluencePass& pass, const FluenceSolve& solve);
 
-// shade with the near-surface terms (shade_fluence.comp) into vertexRadiance; `eye` the camera in
-// the object's frame. (recordShadeToDraw then copies it to the draw's vertices.)
-void recordFluenceShade(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r, glm::vec3 eye);
+// The shade pass of the fluence method with its near-surface terms (shade_fluence.comp) into
+// vertexRadiance, then shade's copy to the draw's vertices; `view` is read when the pass records.
+// In place of passes::addShadePass when the terms depend on the camera.
+graph::PassId addFluenceShadePass(PassGraph& graph, FluencePass& pass, ShadePass& shade, const FluenceView& view);
 
-// The exitance at every voxel (sign bit set off the surface), for Renderer::readGrid.
+// The exitance at every voxel (sign bit set off the surface), for Renderer::readGrid. Outside the
+// frame graph: the caller places the barriers.
 void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& pass, const FrameResources& r);
 
 // After the GPU ran the recorded cycles: converged (or stopped by the cap).

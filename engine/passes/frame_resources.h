@@ -34,6 +34,7 @@ namespace stepmap::passes {
 // The grid's and the mesh's buffers, in creation order; FrameStats::bufferBytes is their total.
 // Columns: name, bytes (from BufferSizes `s`), Vulkan usage, memory, texel view, host access.
 // Buffers a scene does not use are 16-byte placeholders. The shorthands are frame_resources.cpp's.
+// multiShares: the host zeroes it when it is made, as radiance binds it with a single map too.
 #define STEPMAP_BUFFERS(X)                                                                                               \
     X(gridParams, sizeof(shader::GridParams), UB | (s.deforming ? SB : 0), HostVisible, NoTexels, HostWritesAndReads)  \
     X(lightList, sizeof(shader::LightList), UB, HostVisible, NoTexels, HostWrites)                                     \
@@ -66,7 +67,7 @@ namespace stepmap::passes {
     X(mapSources, s.multiMaps ? s.voxels * 4 * s.stepMaps : 16, SB, DeviceLocal, NoTexels, GpuOnly)                    \
     X(mapLightSums, s.perLightMaps ? s.voxels * 16 : 16, SB | TD, DeviceLocal, NoTexels, GpuOnly)                      \
     X(mapLights, s.perLightMaps ? s.mapLightStride * s.stepMaps : 16, UB, HostVisible, NoTexels, HostWrites)           \
-    X(multiShares, sizeof(shader::MultiShares), SB | TD, HostVisible, NoTexels, HostReads)                             \
+    X(multiShares, sizeof(shader::MultiShares), SB | TD, HostVisible, NoTexels, HostWritesAndReads)                    \
     X(fluenceParams, sizeof(shader::FluenceParams), UB, HostVisible, NoTexels, HostWrites)                             \
     X(fluenceSource, s.fluence ? fluenceSourceBytes(s.voxels, s.channels) : 16, SB | TD, DeviceLocal, NoTexels,        \
       GpuOnly)                                                                                                         \

@@ -113,20 +113,47 @@ void destroyLightPass(const gpu::Context& ctx, LightPass& p) {
     p = LightPass{};
 }
 
-void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& p, const FrameResources& r) {
+namespace {
+
+void recordLight(RecordContext& r, const LightPass& p) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    r.step(p.steps.clear);
     vkCmdFillBuffer(cmd, r.buffer(Res::lightSums).buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.buffer(Res::sourceCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     // a and w start at +inf (not a source); light_sources.comp writes only the sources.
     const uint32_t infinity = 0x7f800000u;
-    const VkDeviceSize plane = VkDeviceSize(r.info.voxelCount()) * 4;
+    const VkDeviceSize plane = VkDeviceSize(f.voxelCount()) * 4;
     vkCmdFillBuffer(cmd, r.buffer(Res::sourceDepth).buffer, 0, plane, infinity);
-    vkCmdFillBuffer(cmd, r.buffer(Res::stepMap).buffer, 0, plane * r.info.channels, infinity);
-    gpu::transferToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.accumulate, {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices), r.texels(Res::surfaceBits), &r.buffer(Res::lightSums), &r.buffer(Res::lightList)});
-    gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (r.info.triangleCount + 1) / 2 : r.info.triangleCount, 1, 1});
-    gpu::computeToComputeBarrier(ctx, cmd);
-    gpu::bindCompute(ctx, cmd, p.sources, {&r.buffer(Res::gridParams), r.texels(Res::surfaceBits), &r.buffer(Res::lightSums), &r.buffer(Res::sourceDepth), &r.buffer(Res::stepMap), &r.buffer(Res::sourceCounters)});
-    gpu::dispatchThreads(cmd, p.sources, {uint32_t(r.info.grid.dims.x) * uint32_t(r.info.grid.dims.y), 1, 1});
+    vkCmdFillBuffer(cmd, r.buffer(Res::stepMap).buffer, 0, plane * f.channels, infinity);
+    r.step(p.steps.accumulate);
+    gpu::bindCompute(r.ctx(), cmd, p.accumulate,
+                     {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
+                      r.texels(Res::surfaceBits), &r.buffer(Res::lightSums), &r.buffer(Res::lightList)});
+    gpu::dispatchThreads(cmd, p.accumulate, {p.current.pairs ? (f.triangleCount + 1) / 2 : f.triangleCount, 1, 1});
+    r.step(p.steps.sources);
+    gpu::bindCompute(r.ctx(), cmd, p.sources,
+                     {&r.buffer(Res::gridParams), r.texels(Res::surfaceBits), &r.buffer(Res::lightSums),
+                      &r.buffer(Res::sourceDepth), &r.buffer(Res::stepMap), &r.buffer(Res::sourceCounters)});
+    gpu::dispatchThreads(cmd, p.sources, {uint32_t(f.grid.dims.x) * uint32_t(f.grid.dims.y), 1, 1});
+}
+
+} // namespace
+
+graph::PassId addLightPass(PassGraph& graph, LightPass& p) {
+    PassDeclaration pass = graph.addPass("light", [&p](RecordContext& r) { recordLight(r, p); });
+    pass.read({Res::geometry, Res::light}, Usage::ParameterRead)
+        .read({Res::gridParams, Res::lightList}, Usage::UniformRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::surfaceBits}, Usage::StorageRead)
+        .write({Res::lightSums, Res::sourceDepth, Res::stepMap, Res::sourceCounters}, Usage::StorageWrite);
+    p.steps.clear = pass.step("clear").write({Res::lightSums, Res::sourceCounters, Res::sourceDepth, Res::stepMap},
+                                             Usage::TransferDst);
+    p.steps.accumulate = pass.step("accumulate").write(Res::lightSums, Usage::StorageReadWrite);
+    p.steps.sources = pass.step("sources")
+                          .read(Res::lightSums, Usage::StorageRead)
+                          .write({Res::sourceDepth, Res::stepMap}, Usage::StorageWrite)
+                          .write(Res::sourceCounters, Usage::StorageReadWrite);
+    return pass;
 }
 
 } // namespace stepmap::passes

@@ -3,8 +3,8 @@
 // LightTypes::pairs), then turns it into the
 // source depth a = -ln(e T) and starts the step map at w = a (light_sources.comp).
 // Reads: gridParams, lightList, weldedPositions, weldedIndices, surfaceBits (these three through their
-// texel views, passes/voxelize.h createMeshViews). Writes: accum, sourceDepth, stepMap (filled with
-// +inf, then the sources), sourceCounters.
+// texel views). Writes: lightSums, sourceDepth, stepMap (filled with +inf, then the sources),
+// sourceCounters. Steps: clear (the fills), accumulate, sources (addLightPass).
 #pragma once
 
 #include <vector>
@@ -13,6 +13,7 @@
 #include "gpu/pipeline.h"
 #include "core/mesh.h"
 #include "passes/frame_resources.h"
+#include "passes/pass_graph.h"
 #include "light_shared.h"
 
 namespace stepmap::passes {
@@ -57,12 +58,16 @@ struct LightPass {
     gpu::ComputePipeline sources;
     // One accumulate pipeline per light setup met so far, kept until destroyLightPass.
     std::vector<std::pair<LightTypes, gpu::ComputePipeline>> variants;
+    struct {
+        graph::StepId clear, accumulate, sources;
+    } steps; // addLightPass
 };
 
 Expected<LightPass> createLightPass(const gpu::Context& ctx, LightTypes lights);
 void destroyLightPass(const gpu::Context& ctx, LightPass& pass);
-// Makes `lights`' accumulate pipeline the one recordLight binds, compiling it the first time.
+// Makes `lights`' accumulate pipeline the one the pass binds, compiling it the first time.
 Status useLightTypes(const gpu::Context& ctx, LightPass& pass, LightTypes lights);
-void recordLight(const gpu::Context& ctx, VkCommandBuffer cmd, const LightPass& pass, const FrameResources& r);
+// Declares the pass (its reads, writes and steps) and records it with `pass`'s pipelines.
+graph::PassId addLightPass(PassGraph& graph, LightPass& pass);
 
 } // namespace stepmap::passes

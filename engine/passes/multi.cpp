@@ -52,41 +52,63 @@ void writeMultiLights(const gpu::Context& ctx, FrameResources& r, const shader::
     }
 }
 
-void recordMultiSources(const gpu::Context& ctx, VkCommandBuffer cmd, const MultiPass& p,
-                        const FrameResources& r, glm::vec3 tangent, glm::vec3 bitangent) {
-    const uint32_t planes = r.info.stepMaps;
+namespace {
+
+void recordMultiSources(RecordContext& r, const MultiPass& p, const MultiClusters& clusters) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    const uint32_t planes = f.stepMaps;
     shader::MultiPush push{};
-    push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, r.info.channels);
-    push.tangent = glm::vec4(tangent, 0.0f);
-    push.bitangent = glm::vec4(bitangent, 0.0f);
-    if (!r.info.perLightMaps) {
+    push.mode = glm::uvec4(STEPMAP_MULTI_CLUSTERS, 0, planes, f.channels);
+    push.tangent = glm::vec4(clusters.tangent, 0.0f);
+    push.bitangent = glm::vec4(clusters.bitangent, 0.0f);
+    auto sources = [&] {
+        r.step(p.steps.sources);
+        gpu::bindCompute(r.ctx(), cmd, p.sources,
+                         {&r.buffer(Res::gridParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::sourceDepth),
+                          &r.buffer(Res::mapLightSums), &r.buffer(Res::stepMap), &r.buffer(Res::multiShares),
+                          &r.buffer(Res::mapSources)},
+                         &push);
+        gpu::dispatchThreads(cmd, p.sources, {f.voxelCount(), 1, 1});
+    };
+    if (!f.perLightMaps) {
+        r.step(p.steps.clearShares);
         vkCmdFillBuffer(cmd, r.buffer(Res::multiShares).buffer, 0, VK_WHOLE_SIZE, 0);
-        gpu::transferToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(
-            ctx, cmd, p.sources,
-            {&r.buffer(Res::gridParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::sourceDepth), &r.buffer(Res::mapLightSums), &r.buffer(Res::stepMap), &r.buffer(Res::multiShares), &r.buffer(Res::mapSources)},
-            &push);
-        gpu::dispatchThreads(cmd, p.sources, {r.info.voxelCount(), 1, 1});
+        sources();
         return;
     }
-    const VkDeviceSize stride = multiLightStride(ctx);
+    const VkDeviceSize stride = multiLightStride(r.ctx());
     for (uint32_t k = 0; k < planes; ++k) {
-        if (k > 0) gpu::computeToTransferBarrier(ctx, cmd); // the previous light's sources read mapAccum; the fill overwrites it
+        r.step(p.steps.clearSums); // after the previous light's sources read them
         vkCmdFillBuffer(cmd, r.buffer(Res::mapLightSums).buffer, 0, VK_WHOLE_SIZE, 0);
-        gpu::transferToComputeBarrier(ctx, cmd);
-        gpu::bindCompute(
-            ctx, cmd, p.accumulate,
-            {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices), r.texels(Res::surfaceBits), &r.buffer(Res::mapLightSums),
-             gpu::BufferBinding(r.buffer(Res::mapLights), VkDeviceSize(k) * stride, sizeof(shader::LightList))});
-        gpu::dispatchThreads(cmd, p.accumulate, {r.info.triangleCount, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
-        push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, r.info.channels);
-        gpu::bindCompute(
-            ctx, cmd, p.sources,
-            {&r.buffer(Res::gridParams), &r.buffer(Res::voxelFlags), &r.buffer(Res::sourceDepth), &r.buffer(Res::mapLightSums), &r.buffer(Res::stepMap), &r.buffer(Res::multiShares), &r.buffer(Res::mapSources)},
-            &push);
-        gpu::dispatchThreads(cmd, p.sources, {r.info.voxelCount(), 1, 1});
+        r.step(p.steps.accumulate);
+        gpu::bindCompute(r.ctx(), cmd, p.accumulate,
+                         {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
+                          r.texels(Res::surfaceBits), &r.buffer(Res::mapLightSums),
+                          gpu::BufferBinding(r.buffer(Res::mapLights), VkDeviceSize(k) * stride, sizeof(shader::LightList))});
+        gpu::dispatchThreads(cmd, p.accumulate, {f.triangleCount, 1, 1});
+        push.mode = glm::uvec4(STEPMAP_MULTI_LIGHT, k, planes, f.channels);
+        sources();
     }
+}
+
+} // namespace
+
+graph::PassId addMultiSourcesPass(PassGraph& graph, MultiPass& p, const MultiClusters& clusters) {
+    PassDeclaration pass = graph.addPass("multisources", [&p, &clusters](RecordContext& r) { recordMultiSources(r, p, clusters); });
+    pass.read({Res::geometry, Res::light}, Usage::ParameterRead)
+        .read({Res::gridParams, Res::mapLights}, Usage::UniformRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::sourceDepth}, Usage::StorageRead)
+        .write({Res::stepMap, Res::mapSources}, Usage::StorageWrite) // every plane of stepMap, so propagate follows
+        .write({Res::mapLightSums, Res::multiShares}, Usage::StorageReadWrite);
+    p.steps.clearShares = pass.step("clearShares").write(Res::multiShares, Usage::TransferDst);
+    p.steps.clearSums = pass.step("clearSums").write(Res::mapLightSums, Usage::TransferDst);
+    p.steps.accumulate = pass.step("accumulate").write(Res::mapLightSums, Usage::StorageReadWrite);
+    p.steps.sources = pass.step("sources")
+                          .read(Res::mapLightSums, Usage::StorageRead)
+                          .write({Res::stepMap, Res::mapSources}, Usage::StorageWrite)
+                          .write(Res::multiShares, Usage::StorageReadWrite);
+    return pass;
 }
 
 std::vector<float> multiWeights(const FrameResources& r) {

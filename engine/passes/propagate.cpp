@@ -41,31 +41,57 @@ uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels) {
     return uint64_t(brickCount) * (3u * channels + 2u);
 }
 
-uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether) {
-    return rgbTogether && r.info.channels == 3 ? r.info.stepMaps : r.info.stepMapPlanes();
+uint32_t propagateWorkChannels(const FrameInfo& f, bool rgbTogether) {
+    return rgbTogether && f.channels == 3 ? f.stepMaps : f.stepMapPlanes();
 }
 
-void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& p, const FrameResources& r,
-                     uint32_t firstRound, uint32_t rounds, bool restart) {
-    const uint32_t bricks = propagateBrickCount(glm::ivec3(r.info.grid.dims));
-    const uint32_t channels = propagateWorkChannels(r, p.rgbTogether);
-    if (restart) {
+namespace {
+
+void recordPropagate(RecordContext& r, const PropagatePass& p, const PropagateRounds& rounds) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    const uint32_t bricks = propagateBrickCount(glm::ivec3(f.grid.dims));
+    const uint32_t channels = propagateWorkChannels(f, p.rgbTogether);
+    if (rounds.restart) {
+        r.step(p.steps.reset);
         shader::PropagateControl init{};
         init.list0 = init.list1 = glm::uvec4(0, 1, 1, 0);
         vkCmdUpdateBuffer(cmd, r.buffer(Res::propagateControl).buffer, 0, sizeof init, &init);
-        gpu::transferToComputeBarrier(ctx, cmd);
-        shader::PropagatePush push{{0, r.info.voxelCount(), bricks, channels}};
-        gpu::bindCompute(ctx, cmd, p.init, {&r.buffer(Res::gridParams), r.texels(Res::voxelFlags), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl)}, &push);
+        r.step(p.steps.init);
+        shader::PropagatePush push{{0, f.voxelCount(), bricks, channels}};
+        gpu::bindCompute(r.ctx(), cmd, p.init,
+                         {&r.buffer(Res::gridParams), r.texels(Res::voxelFlags), &r.buffer(Res::propagateWork),
+                          &r.buffer(Res::propagateControl)},
+                         &push);
         gpu::dispatchThreads(cmd, p.init, {bricks, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
     }
-    for (uint32_t round = firstRound; round < firstRound + rounds; ++round) {
-        shader::PropagatePush push{{round, r.info.voxelCount(), bricks, channels}};
-        gpu::bindCompute(ctx, cmd, p.bricks, {&r.buffer(Res::gridParams), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl), r.texels(Res::stepMap), r.texels(Res::stepCost)}, &push);
+    for (uint32_t round = rounds.first; round < rounds.first + rounds.count; ++round) {
+        r.step(p.steps.round);
+        shader::PropagatePush push{{round, f.voxelCount(), bricks, channels}};
+        gpu::bindCompute(r.ctx(), cmd, p.bricks,
+                         {&r.buffer(Res::gridParams), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl),
+                          r.texels(Res::stepMap), r.texels(Res::stepCost)},
+                         &push);
         VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.buffer(Res::propagateControl).buffer, args);
-        gpu::computeToComputeBarrier(ctx, cmd);
     }
+}
+
+} // namespace
+
+graph::PassId addPropagatePass(PassGraph& graph, PropagatePass& p, const PropagateRounds& rounds) {
+    PassDeclaration pass = graph.addPass("propagate", [&p, &rounds](RecordContext& r) { recordPropagate(r, p, rounds); });
+    pass.read({Res::medium, Res::cutoff}, Usage::ParameterRead)
+        .read(Res::gridParams, Usage::UniformRead)
+        .read({Res::voxelFlags, Res::stepCost}, Usage::StorageRead)
+        .write({Res::stepMap, Res::propagateWork, Res::propagateControl}, Usage::StorageReadWrite);
+    p.steps.reset = pass.step("reset").write(Res::propagateControl, Usage::TransferDst);
+    p.steps.init = pass.step("init").write({Res::propagateWork, Res::propagateControl}, Usage::StorageReadWrite);
+    // A round's indirect dispatch reads the workgroup count the round before wrote.
+    p.steps.round = pass.step("round")
+                        .read(Res::propagateControl, Usage::IndirectRead)
+                        .write({Res::propagateControl, Res::propagateWork, Res::stepMap}, Usage::StorageReadWrite);
+    return pass;
 }
 
 bool propagateConverged(const shader::PropagateControl& control, uint32_t nextRound) {

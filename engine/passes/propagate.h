@@ -7,12 +7,13 @@
 // themselves, so finished rounds cost almost nothing and no host round trip happens inside a
 // frame. If the recorded rounds were not enough, the renderer records more (continuing from the
 // current lists) until the control block reports an empty list.
-// Reads: gridParams, flags, cost. Reads and writes: stepMap. Writes: propagateWork, control.
+// Reads: gridParams, voxelFlags, stepCost. Reads and writes: stepMap, propagateWork, propagateControl.
 #pragma once
 
 #include "core/error.h"
 #include "gpu/pipeline.h"
 #include "passes/frame_resources.h"
+#include "passes/pass_graph.h"
 
 namespace stepmap::passes {
 
@@ -20,6 +21,19 @@ struct PropagatePass {
     gpu::ComputePipeline init;   // per-brick solid masks and the first work list
     gpu::ComputePipeline bricks; // one round over a work list
     bool rgbTogether = false;    // propagate_bricks_rgb.comp: one work item per (map, brick) relaxes all three colours
+    struct {
+        graph::StepId reset, init, round;
+    } steps; // addPropagatePass
+};
+
+// The rounds the next recording holds, which the renderer chooses before each submit: rounds
+// first .. first + count - 1. With `restart` (first must be 0) the control block is reset and the
+// first work list built first (a new step map); without, the rounds continue from the lists the
+// previous recording left (a continuation within a frame).
+struct PropagateRounds {
+    uint32_t first = 0;
+    uint32_t count = 8;
+    bool restart = true;
 };
 
 // `sweepPairs`: forward + backward sweeps per brick visit before the brick is re-queued (>= 1).
@@ -33,13 +47,10 @@ void destroyPropagatePass(const gpu::Context& ctx, PropagatePass& pass);
 uint32_t propagateBrickCount(glm::ivec3 dims);
 uint64_t propagateWorkWords(uint32_t brickCount, uint32_t channels);
 // The "channels" the work lists hold per brick: every step-map plane, or with rgbTogether one per map.
-uint32_t propagateWorkChannels(const FrameResources& r, bool rgbTogether);
+uint32_t propagateWorkChannels(const FrameInfo& f, bool rgbTogether);
 
-// Record rounds firstRound .. firstRound + rounds - 1. With `restart` (firstRound must be 0) the
-// control block is reset and the first work list built first (a new step map); without, the
-// rounds continue from the lists the previous recording left.
-void recordPropagate(const gpu::Context& ctx, VkCommandBuffer cmd, const PropagatePass& pass, const FrameResources& r,
-                     uint32_t firstRound, uint32_t rounds, bool restart);
+// Declares the pass (steps: reset, init, round) and records `rounds` (read when the pass records).
+graph::PassId addPropagatePass(PassGraph& graph, PropagatePass& pass, const PropagateRounds& rounds);
 
 // After the GPU finished the recorded rounds up to `nextRound`: true when propagation converged
 // (the list that round would read is empty).

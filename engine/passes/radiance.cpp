@@ -25,22 +25,38 @@ void destroyRadiancePass(const gpu::Context& ctx, RadiancePass& p) {
 
 namespace {
 
-void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, const FrameResources& r) {
-    gpu::bindCompute(ctx, cmd, pipeline,
-                     {&r.buffer(Res::gridParams), r.info.softmin ? &r.buffer(Res::softStepMap) : &r.buffer(Res::stepMap), &r.buffer(Res::voxelRadiance), &r.buffer(Res::multiShares), &r.buffer(Res::voxelFlags), r.texels(Res::surfaceBits)});
+void recordRadiance(RecordContext& r, const RadiancePass& p) {
+    const FrameInfo& f = r.info();
+    r.step(p.steps.clear);
+    vkCmdFillBuffer(r.cmd(), r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
+    r.step(p.steps.surface);
+    gpu::bindCompute(r.ctx(), r.cmd(), p.surface,
+                     {&r.buffer(Res::gridParams), &r.buffer(f.softmin ? Res::softStepMap : Res::stepMap),
+                      &r.buffer(Res::voxelRadiance), &r.buffer(Res::multiShares), &r.buffer(Res::voxelFlags),
+                      r.texels(Res::surfaceBits)});
+    gpu::dispatchThreads(r.cmd(), p.surface, {uint32_t(f.grid.dims.x * f.grid.dims.y) * f.channels, 1, 1});
 }
 
 } // namespace
 
-void recordRadiance(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
-    vkCmdFillBuffer(cmd, r.buffer(Res::voxelRadiance).buffer, 0, VK_WHOLE_SIZE, STEPMAP_RADIANCE_NOT_SURFACE);
-    gpu::transferToComputeBarrier(ctx, cmd);
-    bind(ctx, cmd, p.surface, r);
-    gpu::dispatchThreads(cmd, p.surface, {uint32_t(r.info.grid.dims.x * r.info.grid.dims.y) * r.info.channels, 1, 1});
+graph::PassId addRadiancePass(PassGraph& graph, RadiancePass& p) {
+    PassDeclaration pass = graph.addPass("radiance", [&p](RecordContext& r) { recordRadiance(r, p); });
+    // multiShares: the clusters' weights with several maps, else a binding the shader does not read.
+    pass.read(Res::cutoff, Usage::ParameterRead)
+        .read(Res::gridParams, Usage::UniformRead)
+        .read({graph.info().softmin ? Res::softStepMap : Res::stepMap, Res::voxelFlags, Res::surfaceBits, Res::multiShares},
+              Usage::StorageRead)
+        .write(Res::voxelRadiance, Usage::StorageWrite);
+    p.steps.clear = pass.step("clear").write(Res::voxelRadiance, Usage::TransferDst);
+    p.steps.surface = pass.step("surface").write(Res::voxelRadiance, Usage::StorageWrite);
+    return pass;
 }
 
 void recordRadianceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const RadiancePass& p, const FrameResources& r) {
-    bind(ctx, cmd, p.whole, r);
+    gpu::bindCompute(ctx, cmd, p.whole,
+                     {&r.buffer(Res::gridParams), &r.buffer(r.info.softmin ? Res::softStepMap : Res::stepMap),
+                      &r.buffer(Res::voxelRadiance), &r.buffer(Res::multiShares), &r.buffer(Res::voxelFlags),
+                      r.texels(Res::surfaceBits)});
     gpu::dispatchThreads(cmd, p.whole, {r.info.voxelCount() * r.info.channels, 1, 1});
 }
 

@@ -43,57 +43,105 @@ VkDeviceSize rayTriangleAxisBytes(const gpu::Context& ctx, uint32_t triangleCoun
     return (bytes + align - 1) / align * align;
 }
 
-void recordVoxelize(const gpu::Context& ctx, VkCommandBuffer cmd, const VoxelizePass& p, const FrameResources& r) {
-    const glm::ivec3 dims = glm::ivec3(r.info.grid.dims);
-    const int axes = int(rayAxisCount(r));
+namespace {
+
+void clearGrid(RecordContext& r, const FrameInfo& f, VkDeviceSize axisBytes, int axes) {
+    VkCommandBuffer cmd = r.cmd();
     // Each axis's list header: no workgroups yet (y = z = 1 for the indirect dispatch), no triangles.
-    const VkDeviceSize axisBytes = rayTriangleAxisBytes(ctx, r.info.triangleCount);
     const shader::RayTriangleHeader header{{0, 1, 1, 0}};
-    for (int i = 0; i < axes; ++i) vkCmdUpdateBuffer(cmd, r.buffer(Res::rayTriangles).buffer, VkDeviceSize(i) * axisBytes, sizeof header, &header);
+    for (int i = 0; i < axes; ++i)
+        vkCmdUpdateBuffer(cmd, r.buffer(Res::rayTriangles).buffer, VkDeviceSize(i) * axisBytes, sizeof header, &header);
     vkCmdFillBuffer(cmd, r.buffer(Res::columnBits).buffer, 0, VK_WHOLE_SIZE, 0);
     vkCmdFillBuffer(cmd, r.buffer(Res::voxelCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     // voxelize_classify.comp writes the solid voxels only; every other voxel is 0 (not solid, no cost).
-    const VkDeviceSize plane = VkDeviceSize(r.info.voxelCount()) * 4;
+    const VkDeviceSize plane = VkDeviceSize(f.voxelCount()) * 4;
     vkCmdFillBuffer(cmd, r.buffer(Res::voxelFlags).buffer, 0, plane, 0);
-    if (r.info.heterogeneous) vkCmdFillBuffer(cmd, r.buffer(Res::stepCost).buffer, 0, plane * r.info.channels, 0);
-    if (r.info.robustVoxelization) {
+    if (f.heterogeneous) vkCmdFillBuffer(cmd, r.buffer(Res::stepCost).buffer, 0, plane * f.channels, 0);
+    if (f.robustVoxelization) {
         vkCmdFillBuffer(cmd, r.buffer(Res::raysX).buffer, 0, VK_WHOLE_SIZE, 0);
         vkCmdFillBuffer(cmd, r.buffer(Res::raysY).buffer, 0, VK_WHOLE_SIZE, 0);
     }
-    gpu::transferToComputeBarrier(ctx, cmd);
+}
+
+void recordVoxelize(RecordContext& r, const VoxelizePass& p) {
+    const FrameInfo& f = r.info();
+    VkCommandBuffer cmd = r.cmd();
+    const glm::ivec3 dims = glm::ivec3(f.grid.dims);
+    const int axes = f.robustVoxelization ? 3 : 1;
+    const VkDeviceSize axisBytes = rayTriangleAxisBytes(r.ctx(), f.triangleCount);
+    r.step(p.steps.clear);
+    clearGrid(r, f, axisBytes, axes);
     // Rays along z always; along x and y too for an open mesh (rays: (u, v) count, bits per ray).
     struct Rays {
-        const gpu::Buffer* bits;
+        Res bits;
         uint32_t axis, count, length;
     };
-    const Rays rays[3] = {{&r.buffer(Res::columnBits), 2, uint32_t(dims.x * dims.y), uint32_t(dims.z)},
-                          {&r.buffer(Res::raysX), 0, uint32_t(dims.y * dims.z), uint32_t(dims.x)},
-                          {&r.buffer(Res::raysY), 1, uint32_t(dims.z * dims.x), uint32_t(dims.y)}};
+    const Rays rays[3] = {{Res::columnBits, 2, uint32_t(dims.x * dims.y), uint32_t(dims.z)},
+                          {Res::raysX, 0, uint32_t(dims.y * dims.z), uint32_t(dims.x)},
+                          {Res::raysY, 1, uint32_t(dims.z * dims.x), uint32_t(dims.y)}};
     // First the triangles that may cross a ray go on their axis's list, then one thread per listed
     // triangle flips the bits (voxelize_columns.comp, LISTED false and true). Each axis has its
     // own part of rayTriangles: its header, then its list.
     for (int pipeline = 0; pipeline < 2; ++pipeline) {
+        r.step(pipeline == 0 ? p.steps.list : p.steps.flip);
         for (int i = 0; i < axes; ++i) {
             const shader::VoxelizePush push{{rays[i].axis, (rays[i].length + 31) / 32, 0, 0}};
             const gpu::ComputePipeline& pass = pipeline == 0 ? p.columns : p.columnsListed;
             const gpu::BufferBinding list(r.buffer(Res::rayTriangles), VkDeviceSize(i) * axisBytes, axisBytes);
-            gpu::bindCompute(ctx, cmd, pass, {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices), rays[i].bits, list}, &push);
+            gpu::bindCompute(r.ctx(), cmd, pass,
+                             {&r.buffer(Res::gridParams), r.texels(Res::weldedPositions), r.texels(Res::weldedIndices),
+                              &r.buffer(rays[i].bits), list},
+                             &push);
             const uint32_t perThread = STEPMAP_VOXELIZE_TRIANGLES_PER_THREAD;
             if (pipeline == 0)
-                gpu::dispatchThreads(cmd, pass, {(r.info.triangleCount + perThread - 1) / perThread, 1, 1});
+                gpu::dispatchThreads(cmd, pass, {(f.triangleCount + perThread - 1) / perThread, 1, 1});
             else
                 vkCmdDispatchIndirect(cmd, r.buffer(Res::rayTriangles).buffer, VkDeviceSize(i) * axisBytes);
         }
-        gpu::computeToComputeBarrier(ctx, cmd);
     }
     const uint32_t columns = uint32_t(dims.x) * uint32_t(dims.y);
-    if (r.info.robustVoxelization) {
-        gpu::bindCompute(ctx, cmd, p.vote, {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::raysX), &r.buffer(Res::raysY)});
+    if (f.robustVoxelization) {
+        r.step(p.steps.vote);
+        gpu::bindCompute(r.ctx(), cmd, p.vote, {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::raysX), &r.buffer(Res::raysY)});
         gpu::dispatchThreads(cmd, p.vote, {columns, 1, 1});
-        gpu::computeToComputeBarrier(ctx, cmd);
     }
-    gpu::bindCompute(ctx, cmd, p.classify, {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::voxelFlags), &r.buffer(Res::voxelCounters), &r.buffer(Res::density), &r.buffer(Res::stepCost), &r.buffer(Res::surfaceBits)});
+    r.step(p.steps.classify);
+    gpu::bindCompute(r.ctx(), cmd, p.classify,
+                     {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::voxelFlags),
+                      &r.buffer(Res::voxelCounters), &r.buffer(Res::density), &r.buffer(Res::stepCost),
+                      &r.buffer(Res::surfaceBits)});
     gpu::dispatchThreads(cmd, p.classify, {columns, 1, 1});
+}
+
+} // namespace
+
+graph::PassId addVoxelizePass(PassGraph& graph, VoxelizePass& p) {
+    PassDeclaration pass = graph.addPass("voxelize", [&p](RecordContext& r) { recordVoxelize(r, p); });
+    const std::initializer_list<Res> bits = {Res::columnBits, Res::raysX, Res::raysY};
+    pass.read({Res::geometry, Res::medium}, Usage::ParameterRead)
+        .read(Res::gridParams, Usage::UniformRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::density}, Usage::StorageRead)
+        .write(bits, Usage::StorageWrite)
+        .write({Res::rayTriangles, Res::voxelFlags, Res::surfaceBits, Res::stepCost, Res::voxelCounters}, Usage::StorageWrite);
+    p.steps.clear = pass.step("clear")
+                        .write(bits, Usage::TransferDst)
+                        .write({Res::rayTriangles, Res::voxelCounters, Res::voxelFlags, Res::stepCost}, Usage::TransferDst);
+    // voxelize_columns.comp lists the triangles (LISTED false), then flips the ray bits for the
+    // listed ones (LISTED true, an indirect dispatch): each step declares what either variant can
+    // write, as the validation layer's synchronization checks see the shader.
+    p.steps.list = pass.step("list").write(bits, Usage::StorageReadWrite).write(Res::rayTriangles, Usage::StorageReadWrite);
+    p.steps.flip = pass.step("flip")
+                       .read(Res::rayTriangles, Usage::IndirectRead)
+                       .write(Res::rayTriangles, Usage::StorageReadWrite)
+                       .write(bits, Usage::StorageReadWrite);
+    p.steps.vote = pass.step("vote")
+                       .read({Res::raysX, Res::raysY}, Usage::StorageRead)
+                       .write(Res::columnBits, Usage::StorageReadWrite);
+    p.steps.classify = pass.step("classify")
+                           .read(Res::columnBits, Usage::StorageRead)
+                           .write({Res::voxelFlags, Res::stepCost, Res::surfaceBits}, Usage::StorageWrite)
+                           .write(Res::voxelCounters, Usage::StorageReadWrite);
+    return pass;
 }
 
 } // namespace stepmap::passes

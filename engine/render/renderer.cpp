@@ -237,7 +237,43 @@ bool Renderer::Impl::collectDeform(bool& leftDrawBounds) {
     return true;
 }
 
+void Renderer::Impl::prepareSubmit() {
+    // A continuation goes on from what the last submit left, unless a pass before it writes the step
+    // map again in this submit: the light pass reruns with a forced propagate (it cleared what
+    // propagate overwrote), and soft-min starts again from every new exact step map.
+    const graph::ResourceId stepMap = passes::graphId(Res::stepMap);
+    const bool propagateRestarts = !continuing.propagate || graph.rewrittenBefore(propagatePass, stepMap);
+    propagateRounds = {propagateRestarts ? 0 : propagationRoundsRecorded, roundsPerSubmit, propagateRestarts};
+    const bool softminRestarts = !continuing.softmin || graph.rewrittenBefore(softminPass, stepMap);
+    softminSweeps = {softminSweepsPerSubmit, scene.propagation.temperature, softminRestarts};
+    // A fluence buffer the solve has never run on holds no fluence yet: start it at 0.
+    fluenceSolve = {fluenceCyclesPerSubmit, !continuing.fluence, !graph.hasRun(fluencePass), lightFrame().list.count.x};
+    if (scene.propagation.multi()) {
+        const glm::vec3 centre = spec.origin + glm::vec3(spec.dims) * (spec.voxelSize * 0.5f);
+        reference::clusterFrame(lightFrame().list, centre, multiClusters.tangent, multiClusters.bitangent);
+    }
+    if (nearSurfaceShade())
+        fluenceView.eye = glm::vec3(glm::inverse(scene.transform.matrix()) * glm::vec4(scene.camera.position, 1.0f));
+    drawFrame = {passes::chooseDrawArea(drawObjectArea, drawDirtyArea), scene.background, culling};
+}
+
+void Renderer::Impl::noteWhatRan() {
+    auto ran = [&](const char* pass) {
+        const std::vector<std::string>& names = graph.lastReport().ran;
+        return std::find(names.begin(), names.end(), pass) != names.end();
+    };
+    if (ran("propagate")) propagationRoundsRecorded = propagateRounds.first + propagateRounds.count;
+    if (ran("softmin")) softminSweepsRecorded = (softminSweeps.restart ? 0 : softminSweepsRecorded) + softminSweeps.count;
+    if (ran("fluence")) fluenceCyclesRecorded = (fluenceSolve.restart ? 0 : fluenceCyclesRecorded) + fluenceSolve.cycles;
+    if (ran("draw")) {
+        drawPixels = uint64_t(drawFrame.area.extent.width) * drawFrame.area.extent.height;
+        drawDirtyArea = drawObjectArea;
+    }
+    continuing = {};
+}
+
 Status Renderer::Impl::submitOnce(FrameStats& stats) {
+    prepareSubmit();
     VK_CHECK(vkResetCommandBuffer(cmd, 0));
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -256,6 +292,7 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
     if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
     if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;
+    noteWhatRan();
     stats.passesTimed = timed;
     const graph::FrameReport& report = graph.lastReport();
     for (PassTiming& p : stats.passes) {
@@ -293,6 +330,7 @@ Expected<bool> Renderer::Impl::continueSoftmin() {
     if (softminSweepsRecorded > cap)
         return makeError("soft-min propagation did not converge within " + std::to_string(cap) + " sweeps (this is a bug)");
     softminSweepsPerSubmit = std::min<uint32_t>(softminSweepsPerSubmit * 2, 1024);
+    continuing.softmin = true;
     Status f = graph.forceRun(softminPass);
     if (!f) return f.error();
     return true;
@@ -324,10 +362,119 @@ Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
                          " V-cycles (" + std::to_string(control->state.x) + " run, " + std::to_string(fluenceCyclesRecorded) +
                          " recorded; this is a bug)");
     fluenceCyclesPerSubmit = std::min<uint32_t>(fluenceCyclesPerSubmit * 2, uint32_t(scene.propagation.maxCycles));
-    restartFluence = false;
+    continuing.fluence = true;
     Status f = graph.forceRun(fluencePass);
     if (!f) return f.error();
     return true;
+}
+
+// The compute passes' pipelines for the scene (the GPU path only).
+Status Renderer::Impl::createComputePasses() {
+    auto v = passes::createVoxelizePass(ctx, res.info.heterogeneous);
+    if (!v) return v.error();
+    voxelize = *v;
+    auto l = passes::createLightPass(ctx, lightTypes);
+    if (!l) return l.error();
+    light = *l;
+    auto p = passes::createPropagatePass(ctx, res.info.heterogeneous,
+                                         options.propagationSweepPairs > 0 ? uint32_t(options.propagationSweepPairs) : 4u,
+                                         options.propagateRgbTogether && res.info.channels == 3);
+    if (!p) return p.error();
+    propagate = *p;
+    if (res.info.softmin) {
+        auto sm = passes::createSoftminPass(ctx, res.info.heterogeneous);
+        if (!sm) return sm.error();
+        softmin = *sm;
+    }
+    if (scene.propagation.multi()) {
+        auto mp = passes::createMultiPass(ctx, res.info.perLightMaps);
+        if (!mp) return mp.error();
+        multi = *mp;
+    }
+    auto r = passes::createRadiancePass(ctx, res.info.stepMaps, scene.propagation.multi() && !res.info.perLightMaps);
+    if (!r) return r.error();
+    radiance = *r;
+    if (res.info.fluence) {
+        auto f = passes::createFluencePass(ctx, res.info.channels, res.info.heterogeneous);
+        if (!f) return f.error();
+        fluence = *f;
+    }
+    auto sh = passes::createShadePass(ctx, res.info.channels == 3);
+    if (!sh) return sh.error();
+    shade = *sh;
+    if (animated) {
+        auto dp = passes::createDeformPass(ctx, deformFrame.animated, passes::weldIsIdentity(scene.mesh));
+        if (!dp) return dp.error();
+        deformPass = *dp;
+    }
+    return {};
+}
+
+// The frame's submits on the GPU path: one, and a continuation for as long as the propagation,
+// the soft-min sweeps or the fluence solve needs more than was recorded. Returns the propagation
+// rounds that ran (0 if propagate did not run).
+Expected<uint32_t> Renderer::Impl::submitUntilDone(FrameStats& stats) {
+    if (recentRounds[0] == 0) {
+        // No frame has propagated yet: record about as many rounds as the scanned meshes need
+        // across their grid (half its bricks on the longest axis, plus four: 8 at N = 32, 20 at
+        // N = 128, where the bunny needs 16), so that a first frame seldom needs a second submit.
+        const glm::ivec3 dims(spec.dims);
+        const uint32_t bricks = uint32_t(std::max({dims.x, dims.y, dims.z}) + STEPMAP_BRICK - 1) / STEPMAP_BRICK;
+        roundsPerSubmit = std::max(roundsPerSubmit, bricks / 2 + 4);
+    }
+    uint32_t totalRounds = 0;
+    for (;;) {
+        Status s = submitOnce(stats);
+        if (!s) return s.error();
+        bool propagated = false;
+        for (const std::string& ran : graph.lastReport().ran) propagated |= ran == "propagate";
+        if (!propagated) {
+            Expected<bool> more = continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            Expected<bool> moreFluence = continueFluence(stats);
+            if (!moreFluence) return moreFluence.error();
+            if (*moreFluence) continue;
+            break;
+        }
+        const auto* control = static_cast<const shader::PropagateControl*>(res.buffer(Res::propagateControl).mapped);
+        const bool converged = passes::propagateConverged(*control, propagationRoundsRecorded);
+        totalRounds = control->state.x;
+        stats.propagationBrickVisits = control->state.z;
+        if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
+            std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
+                         propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
+        if (converged) {
+            Expected<bool> more = continueSoftmin();
+            if (!more) return more.error();
+            if (*more) continue;
+            break;
+        }
+        // The hard cap: in round r every voxel whose shortest path has r steps is final (its
+        // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
+        // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
+        // stop rather than hang.
+        const auto* vc = static_cast<const shader::GridCounters*>(res.buffer(Res::voxelCounters).mapped);
+        uint32_t cap = vc->voxels.x + 2;
+        if (propagationRoundsRecorded > cap)
+            return makeError("propagation did not converge within " + std::to_string(cap) + " rounds (this is a bug)");
+        roundsPerSubmit = std::min<uint32_t>(roundsPerSubmit * 2, 1024);
+        continuing.propagate = true; // the next submit goes on from the work lists this one left
+        Status f = graph.forceRun(propagatePass);
+        if (!f) return f.error();
+    }
+    // Next frame: record a little more than the most any of the last frames needed, so it
+    // usually converges in one submit. A deforming mesh's rounds move by a few from frame to frame
+    // (14-19 for the bunny at N = 128), and a frame that needs more than were recorded runs its
+    // radiance, shade and draw again after the continuation; an empty round costs one indirect
+    // dispatch of no workgroups and a barrier.
+    if (totalRounds > 0) {
+        recentRounds[recentRoundsNext++ % recentRounds.size()] = totalRounds;
+        const uint32_t most = *std::max_element(recentRounds.begin(), recentRounds.end());
+        roundsPerSubmit = std::max<uint32_t>(4, most + 2);
+    }
+
+    return totalRounds;
 }
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -412,45 +559,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.allocatedColumnWords = uint64_t(m.spec.dims.x) * m.spec.dims.y * ((m.spec.dims.z + 31) / 32);
     m.writeGridParams();
     m.writeDrawParams();
-    if (!options.cpuReference) {
-        auto v = passes::createVoxelizePass(ctx, m.res.info.heterogeneous);
-        if (!v) return v.error();
-        m.voxelize = *v;
-        auto l = passes::createLightPass(ctx, m.lightTypes);
-        if (!l) return l.error();
-        m.light = *l;
-        auto p = passes::createPropagatePass(ctx, m.res.info.heterogeneous,
-                                             m.options.propagationSweepPairs > 0 ? uint32_t(m.options.propagationSweepPairs) : 4u,
-                                             m.options.propagateRgbTogether && m.res.info.channels == 3);
-        if (!p) return p.error();
-        m.propagate = *p;
-        if (m.res.info.softmin) {
-            auto sm = passes::createSoftminPass(ctx, m.res.info.heterogeneous);
-            if (!sm) return sm.error();
-            m.softmin = *sm;
-        }
-        if (scene.propagation.multi()) {
-            auto mp = passes::createMultiPass(ctx, m.res.info.perLightMaps);
-            if (!mp) return mp.error();
-            m.multi = *mp;
-        }
-        auto r = passes::createRadiancePass(ctx, m.res.info.stepMaps, scene.propagation.multi() && !m.res.info.perLightMaps);
-        if (!r) return r.error();
-        m.radiance = *r;
-        if (m.res.info.fluence) {
-            auto f = passes::createFluencePass(ctx, m.res.info.channels, m.res.info.heterogeneous);
-            if (!f) return f.error();
-            m.fluence = *f;
-        }
-        auto sh = passes::createShadePass(ctx, m.res.info.channels == 3);
-        if (!sh) return sh.error();
-        m.shade = *sh;
-    }
-    if (m.animated && !options.cpuReference) {
-        auto dp = passes::createDeformPass(ctx, m.deformFrame.animated, passes::weldIsIdentity(scene.mesh));
-        if (!dp) return dp.error();
-        m.deformPass = *dp;
-    }
+    if (!options.cpuReference)
+        if (Status made = m.createComputePasses(); !made) return made.error();
     auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples, m.drawLights);
     if (!d) return d.error();
     m.draw = *d;
@@ -480,7 +590,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
 Status Renderer::renderFrame() {
     Impl& m = *impl_;
     FrameStats stats;
-    m.drawPixels = 0; // set when the draw is recorded
+    m.drawPixels = 0; // set when the draw runs (noteWhatRan)
     stats.grid = m.spec;
     stats.triangles = uint32_t(m.scene.mesh.triangleCount());
     stats.litTriangles = m.res.info.triangleCount;
@@ -526,65 +636,9 @@ Status Renderer::renderFrame() {
     }
 
     m.prepareDeform();
-    m.restartPropagation = true;
-    if (m.recentRounds[0] == 0) {
-        // No frame has propagated yet: record about as many rounds as the scanned meshes need
-        // across their grid (half its bricks on the longest axis, plus four: 8 at N = 32, 20 at
-        // N = 128, where the bunny needs 16), so that a first frame seldom needs a second submit.
-        const glm::ivec3 dims(m.spec.dims);
-        const uint32_t bricks = uint32_t(std::max({dims.x, dims.y, dims.z}) + STEPMAP_BRICK - 1) / STEPMAP_BRICK;
-        m.roundsPerSubmit = std::max(m.roundsPerSubmit, bricks / 2 + 4);
-    }
-    uint32_t totalRounds = 0;
-    for (;;) {
-        Status s = m.submitOnce(stats);
-        if (!s) return s;
-        bool propagated = false;
-        for (const std::string& ran : m.graph.lastReport().ran) propagated |= ran == "propagate";
-        if (!propagated) {
-            Expected<bool> more = m.continueSoftmin();
-            if (!more) return more.error();
-            if (*more) continue;
-            Expected<bool> moreFluence = m.continueFluence(stats);
-            if (!moreFluence) return moreFluence.error();
-            if (*moreFluence) continue;
-            break;
-        }
-        const auto* control = static_cast<const shader::PropagateControl*>(m.res.buffer(Res::propagateControl).mapped);
-        const bool converged = passes::propagateConverged(*control, m.propagationRoundsRecorded);
-        totalRounds = control->state.x;
-        stats.propagationBrickVisits = control->state.z;
-        if (std::getenv("STEPMAP_DEBUG_PROPAGATE"))
-            std::fprintf(stderr, "propagate: %u rounds recorded, %u run, %u brick visits; lists %u %u\n",
-                         m.propagationRoundsRecorded, control->state.x, control->state.z, control->list0.w, control->list1.w);
-        if (converged) {
-            Expected<bool> more = m.continueSoftmin();
-            if (!more) return more.error();
-            if (*more) continue;
-            break;
-        }
-        // The hard cap: in round r every voxel whose shortest path has r steps is final (its
-        // predecessor's brick queued it, or relaxed it locally), so no exact step map needs more
-        // rounds than there are solid voxels, plus one that finds nothing to do. More means a bug:
-        // stop rather than hang.
-        const auto* vc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::voxelCounters).mapped);
-        uint32_t cap = vc->voxels.x + 2;
-        if (m.propagationRoundsRecorded > cap)
-            return makeError("propagation did not converge within " + std::to_string(cap) + " rounds (this is a bug)");
-        m.roundsPerSubmit = std::min<uint32_t>(m.roundsPerSubmit * 2, 1024);
-        Status f = m.graph.forceRun(m.propagatePass);
-        if (!f) return f;
-    }
-    // Next frame: record a little more than the most any of the last frames needed, so it
-    // usually converges in one submit. A deforming mesh's rounds move by a few from frame to frame
-    // (14-19 for the bunny at N = 128), and a frame that needs more than were recorded runs its
-    // radiance, shade and draw again after the continuation; an empty round costs one indirect
-    // dispatch of no workgroups and a barrier.
-    if (totalRounds > 0) {
-        m.recentRounds[m.recentRoundsNext++ % m.recentRounds.size()] = totalRounds;
-        const uint32_t most = *std::max_element(m.recentRounds.begin(), m.recentRounds.end());
-        m.roundsPerSubmit = std::max<uint32_t>(4, most + 2);
-    }
+    Expected<uint32_t> rounds = m.submitUntilDone(stats);
+    if (!rounds) return rounds.error();
+    const uint32_t totalRounds = *rounds;
 
     bool leftDrawBounds = false;
     if (!m.collectDeform(leftDrawBounds)) return growGrid();

@@ -2,7 +2,8 @@
 // reference path's grid), shared by the files that implement it:
 //   renderer.cpp        the public Renderer: create, renderFrame, the reads and the live setters,
 //                       and the per-frame host work (parameters, submits, continuations);
-//   renderer_graph.cpp  the GPU buffers and the frame graph: every pass with what it reads and writes;
+//   renderer_graph.cpp  the GPU buffers (sized from passes/frame_resources.h) and the frame graph:
+//                       one line per pass, each declared by its unit in engine/passes;
 //   renderer_cpu.cpp    the CPU reference path (RenderOptions::cpuReference): the stages in
 //                       engine/reference, and the deformed frame they see.
 // Include only from those files.
@@ -26,6 +27,7 @@
 #include "passes/pass_graph.h"
 #include "passes/propagate.h"
 #include "passes/radiance.h"
+#include "passes/readback.h"
 #include "passes/shade.h"
 #include "passes/softmin.h"
 #include "passes/voxelize.h"
@@ -59,27 +61,34 @@ struct Renderer::Impl {
 
     graph::FrameGraph graph;
     std::vector<gpu::GraphResource> graphResources;
-    graph::PassId propagatePass;
-    graph::PassId softminPass;
+    graph::PassId propagatePass, softminPass, fluencePass, drawPass;
+    // What the next submit's passes record, chosen by prepareSubmit() before each submit (never
+    // inside a record callback); the pass units read them when they record.
+    passes::PropagateRounds propagateRounds;
+    passes::SoftminSweeps softminSweeps;
+    passes::FluenceSolve fluenceSolve;
+    passes::FluenceView fluenceView;
+    passes::MultiClusters multiClusters;
+    passes::DrawFrame drawFrame;
+    // Which solves the next submit continues (set by renderFrame's continuations when a solve needs
+    // more, cleared after each submit); any other run of those passes starts afresh.
+    struct {
+        bool propagate = false, softmin = false, fluence = false;
+    } continuing;
+    // The soft-min sweeps recorded per submit, and since the last restart.
     uint32_t softminSweepsPerSubmit = 16;
-    bool restartSoftmin = true;
     uint32_t softminSweepsRecorded = 0;
     // The fluence method: V-cycles recorded per submit (a little more than the last frames needed),
-    // whether the next recording rebuilds the system (else it continues the solve), and whether
-    // the fluence buffer is new (its content undefined) so the solve starts from 0.
-    graph::PassId fluencePass;
+    // and since the last restart.
     uint32_t fluenceCyclesPerSubmit = 8;
     std::array<uint32_t, 8> recentFluenceCycles{};
     uint32_t recentFluenceCyclesNext = 0;
-    bool restartFluence = true;
-    uint32_t fluenceCyclesRecorded = 0; // V-cycles recorded since the last restart
-    bool clearFluence = true;
+    uint32_t fluenceCyclesRecorded = 0;
 
     uint32_t roundsPerSubmit = 8;
     // The propagation rounds the last frames needed (0: no frame yet), for roundsPerSubmit.
     std::array<uint32_t, 8> recentRounds{};
     uint32_t recentRoundsNext = 0;
-    bool restartPropagation = true;
     uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
     bool cpuDirty = true;
@@ -125,7 +134,6 @@ struct Renderer::Impl {
     VkRect2D drawDirtyArea{};
     bool drawWholeImage = false;
     uint64_t drawPixels = 0; // the last draw's area, FrameStats::drawPixels
-    graph::PassId drawPass;
     uint64_t bufferBytes = 0; // createBuffers' total, for the stats
 
     explicit Impl(gpu::Context& c) : ctx(c) {}
@@ -152,6 +160,14 @@ struct Renderer::Impl {
     bool collectDeform(bool& leftDrawBounds);
     // Records the frame graph's passes that need to run, submits and waits; adds to `stats`.
     Status submitOnce(FrameStats& stats);
+    // The frame's submits on the GPU path, continuations included; the propagation rounds that ran.
+    Expected<uint32_t> submitUntilDone(FrameStats& stats);
+    // Before a submit: what each iterative pass records (a restart or a continuation, how many
+    // rounds, sweeps or cycles), the cluster frame, the eye, the draw's area.
+    void prepareSubmit();
+    // After a submit: the rounds, sweeps and cycles now recorded and the area drawn, from the
+    // passes that ran; the continuations are done.
+    void noteWhatRan();
     // After a submit: if the soft-min pass ran and its recorded sweeps were not enough, force it
     // to run again (continuing, with twice the sweeps) and return true: the caller submits again.
     Expected<bool> continueSoftmin();
@@ -160,20 +176,17 @@ struct Renderer::Impl {
     // Fills the frame's fluence figures in `stats` either way.
     Expected<bool> continueFluence(FrameStats& stats);
 
+    // The compute passes' pipelines (the GPU path), the deform pass's too for a deforming scene.
+    Status createComputePasses();
+
     // --- renderer_graph.cpp ---
     // What the buffers' sizes depend on, for spec, the mesh and the options.
     passes::BufferSizes bufferSizes() const;
     // Every buffer of the resource table (passes/frame_resources.h) sized for spec, the mesh data uploaded.
     Status createBuffers();
-    // Declares every resource and pass (the GPU passes only without cpuReference) and compiles the graph.
+    // Registers every resource, adds every pass (the GPU passes only without cpuReference) and
+    // compiles the graph.
     Status buildGraph();
-    // The deform pass, first in the frame. It also writes GridParams.origin, which every pass reads
-    // as a uniform: recordDeform ends with the barrier that makes it visible (see deform.cpp), as
-    // the graph treats GridParams as a host parameter.
-    void addDeformPass();
-    // The fluence method's pass (passes/fluence.h), in place of light, propagate and radiance.
-    void addFluencePass();
-    void addFluenceShadePass();
     bool nearSurfaceShade() const; // the fluence method with a term that depends on the camera: shade_fluence.comp
 
     // --- renderer_cpu.cpp ---
