@@ -150,26 +150,26 @@ void PassContext::step(StepId step) {
 
 bool PassContext::use(ResourceId resource) {
     const FrameGraph::Pass& p = graph_->passes_[pass.id.index];
-    const std::string name = quoted(graph_->resourceName(resource));
+    auto name = [&] { return quoted(graph_->resourceName(resource)); }; // for the messages only
     auto declares = [&](const std::vector<Access>& accesses) {
         return std::any_of(accesses.begin(), accesses.end(), [&](const Access& a) { return a.resource == resource; });
     };
     if (p.steps.empty()) {
         if (declares(p.accesses)) return true;
-        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name +
+        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name() +
                                           ", which it does not declare; add read() or write() to its declaration");
         return false;
     }
     for (size_t k = 0; k < p.accesses.size(); ++k)
         if (p.accesses[k].resource == resource && p.inputOfEveryStep[k]) return true;
     if (current_.index >= p.steps.size()) {
-        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name +
+        graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name() +
                                           " before its first step; begin a step first");
         return false;
     }
     const FrameGraph::Step& s = p.steps[current_.index];
     if (declares(s.accesses)) return true;
-    graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name + " in step " + quoted(s.name) +
+    graph_->recordProblems_.push_back("pass " + quoted(p.name) + " uses " + name() + " in step " + quoted(s.name) +
                                       ", which the step does not declare");
     return false;
 }
@@ -246,9 +246,9 @@ void FrameGraph::markHostRead(ResourceId resource) {
     compiled_ = false;
     if (!validResource(resource)) {
         declarationProblems_.push_back("markHostRead: unknown resource #" + std::to_string(resource.index));
-    } else if (resources_[resource.index].kind != ResourceKind::Buffer) {
-        declarationProblems_.push_back("markHostRead: " + quoted(resources_[resource.index].name) + " is " +
-                                       (resources_[resource.index].kind == ResourceKind::Image ? "an image" : "a parameter") +
+    } else if (const Resource& r = resources_[resource.index]; r.kind != ResourceKind::Buffer) {
+        declarationProblems_.push_back("markHostRead: " + quoted(r.name) + " is " +
+                                       (r.kind == ResourceKind::Image ? "an image" : "a parameter") +
                                        "; the host reads buffers only");
     } else {
         resources_[resource.index].hostRead = true;

@@ -117,14 +117,16 @@ void recordDeform(RecordContext& r, const DeformPass& p) {
     gpu::dispatchThreads(cmd, p.vertices, {(f.weldedVertexCount + perThread - 1) / perThread, 1, 1});
     // The fit and the draw's vertices, independent of each other, both after the vertices.
     r.step(p.steps.fitAndDraw);
-    gpu::bindCompute(r.ctx(), cmd, p.fit, {&r.buffer(Res::deformParams), &r.buffer(Res::deformBounds), &r.buffer(Res::gridParams)});
+    gpu::bindCompute(r.ctx(), cmd, p.fit,
+                     {&r.buffer(Res::deformParams), &r.buffer(Res::deformBounds), &r.buffer(Res::gridParams)});
     vkCmdDispatch(cmd, 1, 1, 1);
     if (!p.drawFromWelded) {
         gpu::bindCompute(r.ctx(), cmd, p.draw,
                          {&r.buffer(Res::deformParams), &r.buffer(Res::weldedPositions), &r.buffer(Res::drawWeldIds),
-                          &r.buffer(Res::deformRestPositions), &r.buffer(Res::deformRestNormals), &r.buffer(Res::deformSkins),
-                          &r.buffer(Res::deformJointMatrices), &r.buffer(Res::deformMorphWeights),
-                          &r.buffer(Res::deformNormalDeltas), &r.buffer(Res::drawPositions), &r.buffer(Res::drawNormals)});
+                          &r.buffer(Res::deformRestPositions), &r.buffer(Res::deformRestNormals),
+                          &r.buffer(Res::deformSkins), &r.buffer(Res::deformJointMatrices),
+                          &r.buffer(Res::deformMorphWeights), &r.buffer(Res::deformNormalDeltas),
+                          &r.buffer(Res::drawPositions), &r.buffer(Res::drawNormals)});
         gpu::dispatchThreads(cmd, p.draw, {f.drawVertexCount, 1, 1});
     }
 }

@@ -384,7 +384,8 @@ graph::PassId addDrawPass(PassGraph& graph, DrawPass& p, const DrawFrame& frame)
     PassDeclaration pass = graph.addPass("draw", [&p, &frame](RecordContext& r) { recordDraw(r, p, frame); });
     pass.read({Res::view, Res::light, Res::look}, Usage::ParameterRead)
         .read(Res::drawParams, Usage::UniformRead)
-        .read({graph.info().drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance, Res::drawPositions, Res::drawNormals},
+        .read({graph.info().drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance, Res::drawPositions,
+               Res::drawNormals},
               Usage::VertexInput)
         .read(Res::drawIndices, Usage::IndexInput)
         .write(Res::colour, Usage::ColorAttachment)

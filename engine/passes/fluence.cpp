@@ -307,7 +307,8 @@ graph::PassId addFluencePass(PassGraph& graph, FluencePass& p, const FluenceSolv
     PassDeclaration pass = graph.addPass("fluence", [&p, &solve](RecordContext& r) { recordFluence(r, p, solve); });
     pass.read({Res::geometry, Res::light, Res::medium}, Usage::ParameterRead)
         .read({Res::gridParams, Res::fluenceParams, Res::lightList}, Usage::UniformRead)
-        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::stepCost}, Usage::StorageRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::stepCost},
+              Usage::StorageRead)
         .write({Res::fluenceSource, Res::fluenceMatrix, Res::fluencePhi, Res::fluenceRhs, Res::fluenceControl,
                 Res::fluencePartials, Res::fluenceShadow},
                Usage::StorageReadWrite)
@@ -329,12 +330,15 @@ graph::PassId addFluenceShadePass(PassGraph& graph, FluencePass& p, ShadePass& s
         .write({Res::vertexRadiance, Res::shadeCounters}, Usage::StorageWrite);
     for (Res r : kSolveBuffers) pass.read(r, Usage::StorageRead);
     p.steps.shadeClear = pass.step("clear").write(Res::shadeCounters, Usage::TransferDst);
-    p.steps.shade = pass.step("shade").write(Res::vertexRadiance, Usage::StorageWrite).write(Res::shadeCounters, Usage::StorageReadWrite);
+    p.steps.shade = pass.step("shade")
+                        .write(Res::vertexRadiance, Usage::StorageWrite)
+                        .write(Res::shadeCounters, Usage::StorageReadWrite);
     p.steps.shadeToDraw = declareShadeToDraw(graph, pass);
     return pass;
 }
 
-void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p, const FrameResources& r) {
+void recordFluenceExitanceWholeGrid(const gpu::Context& ctx, VkCommandBuffer cmd, const FluencePass& p,
+                                    const FrameResources& r) {
     bind(ctx, cmd, p.exitanceWhole, r);
     gpu::dispatchThreads(cmd, p.exitanceWhole, {r.info.voxelCount() * r.info.channels, 1, 1});
 }

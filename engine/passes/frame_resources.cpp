@@ -110,8 +110,10 @@ Expected<uint64_t> createFrameBuffers(const gpu::Context& ctx, const BufferSizes
         if (rule.memory == gpu::MemoryKind::HostVisible && !b->mapped)
             return makeError(std::string("buffer ") + resourceName(res) +
                              " needs host-visible coherent memory, which this device lacks");
-        if (rule.texelFormat != VK_FORMAT_UNDEFINED)
-            r.texelViews[i] = gpu::createTexelView(ctx, r.buffers[i], rule.texelFormat, (std::string(resourceName(res)) + "Texels").c_str());
+        if (rule.texelFormat != VK_FORMAT_UNDEFINED) {
+            const std::string view = std::string(resourceName(res)) + "Texels";
+            r.texelViews[i] = gpu::createTexelView(ctx, r.buffers[i], rule.texelFormat, view.c_str());
+        }
     }
     return counted;
 }

@@ -179,7 +179,8 @@ struct FrameInfo {
     // the draw then reads vertexRadiance itself, and drawRadiance is neither filled nor used.
     bool drawVerticesAreWelded = false;
     bool softmin = false;            // the radiance pass reads softStepMap instead of stepMap
-    uint32_t stepMaps = 1;           // several step maps (passes/multi.h): stepMap holds stepMaps * channels planes, map-major
+    // Several step maps (passes/multi.h): stepMap holds stepMaps * channels planes, map-major.
+    uint32_t stepMaps = 1;
     bool perLightMaps = false;       // one map per light (else clusters of one light's sources)
     bool fluence = false;            // the fluence method (passes/fluence.h)
     bool heterogeneous = false;

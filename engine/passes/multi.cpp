@@ -95,10 +95,12 @@ void recordMultiSources(RecordContext& r, const MultiPass& p, const MultiCluster
 } // namespace
 
 graph::PassId addMultiSourcesPass(PassGraph& graph, MultiPass& p, const MultiClusters& clusters) {
-    PassDeclaration pass = graph.addPass("multisources", [&p, &clusters](RecordContext& r) { recordMultiSources(r, p, clusters); });
+    PassDeclaration pass =
+        graph.addPass("multisources", [&p, &clusters](RecordContext& r) { recordMultiSources(r, p, clusters); });
     pass.read({Res::geometry, Res::light}, Usage::ParameterRead)
         .read({Res::gridParams, Res::mapLights}, Usage::UniformRead)
-        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::sourceDepth}, Usage::StorageRead)
+        .read({Res::weldedPositions, Res::weldedIndices, Res::voxelFlags, Res::surfaceBits, Res::sourceDepth},
+              Usage::StorageRead)
         .write({Res::stepMap, Res::mapSources}, Usage::StorageWrite) // every plane of stepMap, so propagate follows
         .write({Res::mapLightSums, Res::multiShares}, Usage::StorageReadWrite);
     p.steps.clearShares = pass.step("clearShares").write(Res::multiShares, Usage::TransferDst);

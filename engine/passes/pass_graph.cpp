@@ -65,10 +65,11 @@ PassDeclaration& PassDeclaration::alwaysRun() {
 PassDeclaration PassGraph::addPass(std::string name, RecordFn record) {
     const gpu::Context* ctx = &ctx_;
     const FrameResources* resources = &resources_;
-    return PassDeclaration(graph_.addPass(std::move(name), [ctx, resources, record = std::move(record)](graph::PassContext& pc) {
+    auto adapt = [ctx, resources, record = std::move(record)](graph::PassContext& pc) {
         RecordContext context(pc, *ctx, *resources);
         record(context);
-    }));
+    };
+    return PassDeclaration(graph_.addPass(std::move(name), std::move(adapt)));
 }
 
 std::vector<gpu::GraphResource> registerFrameResources(graph::FrameGraph& graph, const FrameResources& resources,

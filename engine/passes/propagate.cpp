@@ -72,7 +72,8 @@ void recordPropagate(RecordContext& r, const PropagatePass& p, const PropagateRo
                          {&r.buffer(Res::gridParams), &r.buffer(Res::propagateWork), &r.buffer(Res::propagateControl),
                           r.texels(Res::stepMap), r.texels(Res::stepCost)},
                          &push);
-        VkDeviceSize args = (round % 2 == 0) ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
+        const VkDeviceSize args =
+            round % 2 == 0 ? offsetof(shader::PropagateControl, list0) : offsetof(shader::PropagateControl, list1);
         vkCmdDispatchIndirect(cmd, r.buffer(Res::propagateControl).buffer, args);
     }
 }

@@ -60,7 +60,9 @@ graph::PassId addShadePass(PassGraph& graph, ShadePass& p) {
         .read({Res::weldedPositions, Res::voxelRadiance}, Usage::StorageRead)
         .write({Res::vertexRadiance, Res::shadeCounters}, Usage::StorageWrite);
     p.steps.clear = pass.step("clear").write(Res::shadeCounters, Usage::TransferDst);
-    p.steps.shade = pass.step("shade").write(Res::vertexRadiance, Usage::StorageWrite).write(Res::shadeCounters, Usage::StorageReadWrite);
+    p.steps.shade = pass.step("shade")
+                        .write(Res::vertexRadiance, Usage::StorageWrite)
+                        .write(Res::shadeCounters, Usage::StorageReadWrite);
     p.steps.toDraw = declareShadeToDraw(graph, pass);
     return pass;
 }

@@ -102,7 +102,9 @@ void recordVoxelize(RecordContext& r, const VoxelizePass& p) {
     const uint32_t columns = uint32_t(dims.x) * uint32_t(dims.y);
     if (f.robustVoxelization) {
         r.step(p.steps.vote);
-        gpu::bindCompute(r.ctx(), cmd, p.vote, {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::raysX), &r.buffer(Res::raysY)});
+        gpu::bindCompute(r.ctx(), cmd, p.vote,
+                         {&r.buffer(Res::gridParams), &r.buffer(Res::columnBits), &r.buffer(Res::raysX),
+                          &r.buffer(Res::raysY)});
         gpu::dispatchThreads(cmd, p.vote, {columns, 1, 1});
     }
     r.step(p.steps.classify);
@@ -122,7 +124,8 @@ graph::PassId addVoxelizePass(PassGraph& graph, VoxelizePass& p) {
         .read(Res::gridParams, Usage::UniformRead)
         .read({Res::weldedPositions, Res::weldedIndices, Res::density}, Usage::StorageRead)
         .write(bits, Usage::StorageWrite)
-        .write({Res::rayTriangles, Res::voxelFlags, Res::surfaceBits, Res::stepCost, Res::voxelCounters}, Usage::StorageWrite);
+        .write({Res::rayTriangles, Res::voxelFlags, Res::surfaceBits, Res::stepCost, Res::voxelCounters},
+               Usage::StorageWrite);
     p.steps.clear = pass.step("clear")
                         .write(bits, Usage::TransferDst)
                         .write({Res::rayTriangles, Res::voxelCounters, Res::voxelFlags, Res::stepCost}, Usage::TransferDst);
