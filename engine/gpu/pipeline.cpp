@@ -96,7 +96,7 @@ void destroyComputePipeline(const Context& ctx, ComputePipeline& p) {
 }
 
 void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline& p,
-                 std::initializer_list<BufferBinding> buffers, const void* pushConstants) {
+                 std::span<const BufferBinding> buffers, const void* pushConstants) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
     std::vector<VkDescriptorBufferInfo> infos;
     std::vector<VkBufferView> views;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <initializer_list>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,7 +56,11 @@ struct BufferBinding {
 // Bind `pipeline`, push all its buffers (in binding order) and push constants. All bindings are
 // pushed in one call: a later push replaces the whole set.
 void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline& pipeline,
-                 std::initializer_list<BufferBinding> buffers, const void* pushConstants = nullptr);
+                 std::span<const BufferBinding> buffers, const void* pushConstants = nullptr);
+inline void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline& pipeline,
+                        std::initializer_list<BufferBinding> buffers, const void* pushConstants = nullptr) {
+    bindCompute(ctx, cmd, pipeline, std::span<const BufferBinding>(buffers.begin(), buffers.size()), pushConstants);
+}
 
 // Dispatch enough workgroups to cover `threads` invocations (rounded up per axis).
 void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& pipeline, glm::uvec3 threads);

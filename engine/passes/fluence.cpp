@@ -1,7 +1,9 @@
 #include "passes/fluence.h"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
+#include <vector>
 
 #include "reference/fluence.h"
 
@@ -120,21 +122,24 @@ uint64_t fluencePartialsBytes(uint64_t voxels, uint32_t channels) { return uint6
 
 namespace {
 
-// Every fluence step binds the same 21 buffers (fluence_common.glsl). `Resources`: a RecordContext
-// (a pass's record code) or the FrameResources (readGrid, outside the graph).
+// The 21 buffers every fluence step binds, in fluence_common.glsl's order. `Resources`: a
+// RecordContext (a pass's record code) or the FrameResources (readGrid, outside the graph).
+template <class Resources> std::array<gpu::BufferBinding, 21> solveBindings(Resources& r) {
+    return {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags),
+            &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix),
+            &r.buffer(Res::fluencePhi), &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl),
+            &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions),
+            r.texels(Res::weldedIndices), &r.buffer(Res::lightList), r.texels(Res::surfaceBits),
+            &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix),
+            r.texels(Res::fluencePhi), r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth)};
+}
+
 template <class Resources>
 void bind(const gpu::Context& ctx, VkCommandBuffer cmd, const gpu::ComputePipeline& pipeline, Resources& r, uint32_t level = 0,
           uint32_t colour = 0, uint32_t afterCycle = 0) {
     const shader::FluencePush push{{level, colour, afterCycle, 0}, glm::vec4(0.0f)};
-    gpu::bindCompute(ctx, cmd, pipeline,
-                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags),
-                      &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix),
-                      &r.buffer(Res::fluencePhi), &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl),
-                      &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions),
-                      r.texels(Res::weldedIndices), &r.buffer(Res::lightList), r.texels(Res::surfaceBits),
-                      &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix),
-                      r.texels(Res::fluencePhi), r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth)},
-                     &push);
+    const auto bindings = solveBindings(r);
+    gpu::bindCompute(ctx, cmd, pipeline, bindings, &push);
 }
 
 // The solve's own buffers, which every step binds: each step declares how it uses each of them.
@@ -286,17 +291,14 @@ void recordFluenceShade(RecordContext& r, const FluencePass& p, const ShadePass&
     vkCmdFillBuffer(r.cmd(), r.buffer(Res::shadeCounters).buffer, 0, VK_WHOLE_SIZE, 0);
     r.step(p.steps.shade);
     const shader::FluencePush push{{0, 0, 0, 0}, glm::vec4(view.eye, 1.0f)};
-    gpu::bindCompute(r.ctx(), r.cmd(), p.shade,
-                     {&r.buffer(Res::gridParams), &r.buffer(Res::fluenceParams), &r.buffer(Res::voxelFlags),
-                      &r.buffer(Res::stepCost), &r.buffer(Res::fluenceSource), &r.buffer(Res::fluenceMatrix),
-                      &r.buffer(Res::fluencePhi), &r.buffer(Res::fluenceRhs), &r.buffer(Res::fluenceControl),
-                      &r.buffer(Res::fluencePartials), &r.buffer(Res::voxelRadiance), r.texels(Res::weldedPositions),
-                      r.texels(Res::weldedIndices), &r.buffer(Res::lightList), r.texels(Res::surfaceBits),
-                      &r.buffer(Res::fluenceShadow), r.texels(Res::voxelFlags), r.texels(Res::fluenceMatrix),
-                      r.texels(Res::fluencePhi), r.texels(Res::fluenceRhs), &r.buffer(Res::fluenceLightDepth),
-                      &r.buffer(Res::weldedPositions), &r.buffer(Res::vertexRadiance), &r.buffer(Res::drawNormals),
-                      &r.buffer(Res::weldedNormalRefs), &r.buffer(Res::shadeCounters), r.texels(Res::voxelRadiance)},
-                     &push);
+    // The solve's buffers, then shade_fluence.comp's own (bindings 21-26).
+    std::vector<gpu::BufferBinding> bindings;
+    for (const gpu::BufferBinding& b : solveBindings(r)) bindings.push_back(b);
+    for (gpu::BufferBinding b : {gpu::BufferBinding(&r.buffer(Res::weldedPositions)), gpu::BufferBinding(&r.buffer(Res::vertexRadiance)),
+                                 gpu::BufferBinding(&r.buffer(Res::drawNormals)), gpu::BufferBinding(&r.buffer(Res::weldedNormalRefs)),
+                                 gpu::BufferBinding(&r.buffer(Res::shadeCounters)), gpu::BufferBinding(r.texels(Res::voxelRadiance))})
+        bindings.push_back(b);
+    gpu::bindCompute(r.ctx(), r.cmd(), p.shade, bindings, &push);
     gpu::dispatchThreads(r.cmd(), p.shade, {r.info().weldedVertexCount, 1, 1});
     recordShadeToDraw(r, shade, p.steps.shadeToDraw);
 }
