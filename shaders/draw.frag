@@ -4,6 +4,7 @@
 #extension GL_GOOGLE_include_directive : require
 #include "stepmap_shared.h"
 #include "draw_shared.h"
+#include "tonemap_shared.h"
 
 layout(std140, binding = 0) uniform DrawBlock { DrawParams draw; };
 
@@ -14,4 +15,7 @@ layout(location = 0) out vec4 outColour;
 
 #include "draw_lighting.glsl"
 
-void main() { outColour = vec4(litColour(inRadiance, inNormal, inWorld), 1.0); }
+void main() {
+    vec3 c = litColour(inRadiance, inNormal, inWorld);
+    outColour = vec4(displayColour(c, draw.material.x, int(draw.material.y)), 1.0);
+}

@@ -206,5 +206,43 @@ TEST_F(FirstMinute, DefaultSceneWithAutoExposureForEveryMethod) {
     }
 }
 
+// The look the draw applies for a display (Renderer::setDisplayLook, the viewer's) against the CPU
+// look of the PNG writer (applyImageLook) on the linear frame: the same colours, background kept;
+// the linear frame comes back when the look is reset.
+TEST_F(FirstMinute, DisplayLookInTheDrawMatchesTheImageLook) {
+    Scene scene = defaultScene();
+    scene.resolution = 16;
+    scene.imageSize = {96, 72};
+    auto r = Renderer::create(ctx(), scene, RenderOptions{});
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_TRUE((*r)->renderFrame());
+    std::vector<float> linear;
+    ASSERT_TRUE((*r)->readImage(linear));
+    for (Tonemap t : {Tonemap::None, Tonemap::Neutral, Tonemap::Aces}) {
+        for (float ev : {-1.5f, 0.0f, 2.25f}) {
+            (*r)->setDisplayLook(ev, t);
+            ASSERT_TRUE((*r)->renderFrame());
+            std::vector<float> drawn;
+            ASSERT_TRUE((*r)->readImage(drawn));
+            std::vector<float> expected = linear;
+            ImageLook look;
+            look.exposureEv = ev;
+            look.tonemap = t;
+            applyImageLook(expected, scene.background, look);
+            ASSERT_EQ(drawn.size(), expected.size());
+            float worst = 0.0f;
+            for (size_t i = 0; i < drawn.size(); ++i)
+                worst = std::max(worst, std::abs(drawn[i] - expected[i]) / std::max(1.0f, std::abs(expected[i])));
+            // The colour image is half float: 2^-10 relative.
+            EXPECT_LE(worst, 1.0f / 1024.0f) << tonemapName(t) << " " << ev << " EV";
+        }
+    }
+    (*r)->setDisplayLook(0.0f, Tonemap::None);
+    ASSERT_TRUE((*r)->renderFrame());
+    std::vector<float> again;
+    ASSERT_TRUE((*r)->readImage(again));
+    EXPECT_EQ(again, linear);
+}
+
 } // namespace
 } // namespace stepmap

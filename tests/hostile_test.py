@@ -4,7 +4,9 @@ folder and writing nothing but complete outputs (CTest: hostile_files).
 
 - Every case of hostile_files.py (made once per run, in a temporary folder, large files sparse): the
   exit status, the one `error:` line (at most 300 characters), the time (a hang is killed after
-  30 s and fails), the peak resident memory where the case is about memory; and no file changed or
+  30 s and fails), the peak resident memory where the case is about memory (not in a sanitizer
+  build: ASan's shadow memory, redzones and quarantine say nothing about the program's own peak, so
+  the regular build's run of this file asserts it); and no file changed or
   added anywhere in the case folder, and no output.
 - Outputs: a symlink at the target or inside a dump folder is replaced, its target left alone;
   --out X --dump-scene X is a usage error; --out naming a folder, and a folder where --dump-grid
@@ -30,6 +32,8 @@ from hostile_files import Case
 TIMEOUT_S = 30
 SMALL = ["--size", "16x16", "--res", "4"]
 CASES_KEY = pytest.StashKey()
+# The sanitizer build hands its programs the ASan runtime to preload (cmake/StepmapHelpers.cmake).
+SANITIZED = bool(os.environ.get("STEPMAP_TEST_PRELOAD"))
 
 
 def run_measured(program, args, cwd):
@@ -119,7 +123,7 @@ def test_hostile_input_exit_status_error_line_time_and_memory(hostile_runs, case
     if c.exit != 0:
         assert len(errors) == 1 and c.message in errors[0] and len(errors[0]) <= 300 and len(lines) == 1, \
             f"{what}; expected one line of at most 300 characters with {c.message!r}"
-    if c.max_rss_mib:
+    if c.max_rss_mib and not SANITIZED:
         assert d["rss"] <= c.max_rss_mib, f"{what}; bound {c.max_rss_mib} MiB"
 
 

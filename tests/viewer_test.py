@@ -325,7 +325,9 @@ SCRIPTED += [(name, script, least, script.startswith("0:")) for name, script, le
     ("transmittance", "1:transmittance 0.95", 0.3),
     ("material colour", "1:colour 0.2 0.6 1", 0.5),
     ("resolution N", "1:res 12", 0.1),
-    ("resolution auto (key A)", "1:key A", 0.1)]]
+    ("resolution auto (key A)", "1:key A", 0.1),
+    ("exposure", "1:exposure 1", 1.0),
+    ("tone map", "1:tonemap aces", 0.5)]]
 
 
 @pytest.mark.parametrize("name, script, first_may_differ", [(c[0], c[1], c[3]) for c in SCRIPTED], ids=[c[0] for c in SCRIPTED])
@@ -711,3 +713,61 @@ def test_window_two_devices_screenshot_shows_the_object_beside_the_panel(window_
 @pytest.mark.window
 def test_window_two_devices_frames_are_centred_beside_the_panel(window_shot):
     assert_framed_beside_panel(screenshot(window_shot, *TWO_DEVICES))
+
+
+# The display look (the panel's exposure controls, --script exposure / tonemap): the draw applies
+# it, so the frames show it. Paused at frame 0, so frame 1 differs by the look alone.
+def srgb_to_linear(img):
+    c = img[..., :3].astype(float) / 255.0
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def paused_pair(frames, name, change):
+    r, imgs = frames(name, BASE_ARGS + ["--script", "0:key space;" + change])
+    assert r.returncode == 0 and len(imgs) == 2, detail(r)
+    return r, imgs
+
+
+def test_exposure_plus_one_ev_doubles_the_linear_level(frames):
+    _, (before, after) = paused_pair(frames, "exposure +1 EV", "1:exposure 1")
+    a, b = srgb_to_linear(before), srgb_to_linear(after)
+    # Pixels well above the 8-bit steps and below full scale after the change.
+    usable = (a > 0.05) & (b < 0.9)
+    ratio = b[usable] / a[usable]
+    assert usable.sum() > 1000 and abs(np.median(ratio) - 2.0) < 0.05, \
+        f"{usable.sum()} pixels, median ratio {np.median(ratio) if usable.any() else float('nan'):.3f}"
+
+
+def test_neutral_tone_map_compresses_what_would_clip(frames):
+    _, (_, plain) = paused_pair(frames, "exposure +3 EV", "1:exposure 3")
+    _, (_, mapped) = paused_pair(frames, "exposure +3 EV, neutral", "1:exposure 3;1:tonemap neutral")
+    m = object_mask(plain)
+    clipped = lambda img: float((img[..., :3][m] >= 254).any(axis=1).mean())
+    assert clipped(plain) > 0.05 and clipped(mapped) < 0.5 * clipped(plain), (clipped(plain), clipped(mapped))
+    assert (mapped[..., :3].astype(int) <= plain[..., :3].astype(int) + 1).all(), "the tone map brightened a pixel"
+
+
+def test_auto_exposure_says_what_it_chose_and_keeps_the_object_in_range(frames):
+    r, (_, img) = paused_pair(frames, "exposure auto", "1:exposure auto")
+    lines = [line for line in r.stderr.splitlines() if "exposure auto:" in line]
+    assert len(lines) == 1 and " EV " in lines[0], detail(r)
+    m = object_mask(img)
+    clipped = float((img[..., :3][m] >= 254).any(axis=1).mean())
+    level = float(img[..., :3][m].mean()) / 255.0
+    assert clipped <= 0.02 and 0.2 <= level <= 0.7, f"{clipped:.3f} clipped, mean level {level:.2f}: {lines[0]}"
+
+
+# A model chosen live is framed as stepmap-render --mesh frames it: upright, centred, its screen box
+# 40-90 % of the image's shorter side; the next model (M) too.
+def test_a_model_switch_frames_the_model(frames):
+    r, imgs = frames("bunny then dragon", ["--frames", "2", "--dt", "0", "--model", "bunny", "--script", "1:key M"])
+    assert r.returncode == 0 and len(imgs) == 2, detail(r)
+    for name, img in zip(["bunny", "dragon"], imgs):
+        m = object_mask(img)
+        ys, xs = np.nonzero(m)
+        assert xs.size > 0, f"{name}: no object pixels"
+        short = min(img.shape[0], img.shape[1])
+        cover = max(xs.max() - xs.min() + 1, ys.max() - ys.min() + 1) / short
+        centre = ((xs.min() + xs.max()) / 2 / img.shape[1], (ys.min() + ys.max()) / 2 / img.shape[0])
+        assert 0.4 <= cover <= 0.9 and all(abs(c - 0.5) < 0.12 for c in centre), \
+            f"{name}: box covers {cover:.2f} of the shorter side, centred at {centre}"

@@ -177,7 +177,7 @@ void Renderer::Impl::writeDrawParams() {
         d.lightCount = glm::ivec4(0);
         d.albedo = glm::vec4(glm::vec3(scale), 0.0f);
     }
-    d.material = glm::vec4(0.0f, 0.0f, 0.0f, scene.material.shininess);
+    d.material = glm::vec4(displayGain, float(displayTonemap), 0.0f, scene.material.shininess);
     std::memcpy(res.buffer(Res::drawParams).mapped, &d, sizeof(d));
     drawLights = options.generalDrawShader ? passes::DrawLights{} : passes::drawLightsOf(d);
     // The CPU path deforms on the host and keeps the whole image; a deformed frame that left
@@ -883,6 +883,16 @@ void Renderer::setRadianceOnly(bool radianceOnly) {
     Impl& m = *impl_;
     if (m.radianceOnly == radianceOnly) return;
     m.radianceOnly = radianceOnly;
+    m.writeDrawParams();
+    (void)m.graph.touch(passes::graphId(Res::look));
+}
+
+void Renderer::setDisplayLook(float exposureEv, Tonemap tonemap) {
+    Impl& m = *impl_;
+    const float gain = std::exp2(exposureEv);
+    if (m.displayGain == gain && m.displayTonemap == int(tonemap)) return;
+    m.displayGain = gain;
+    m.displayTonemap = int(tonemap);
     m.writeDrawParams();
     (void)m.graph.touch(passes::graphId(Res::look));
 }

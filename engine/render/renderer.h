@@ -13,6 +13,7 @@
 #include "core/grid.h"
 #include "gpu/context.h"
 #include "reference/reference.h"
+#include "render/image_look.h"
 #include "scene/scene.h"
 
 namespace stepmap {
@@ -189,6 +190,11 @@ class Renderer {
     // Debug view: draw the per-vertex subsurface radiance alone (no material colour, light colour or
     // specular reflection). Only the draw pass reruns.
     void setRadianceOnly(bool radianceOnly);
+    // Exposure (the colour times 2^exposureEv) and tone map applied by the draw, for a display that
+    // shows the colour image as it is (the viewer's window and frames). The default, 0 EV and
+    // Tonemap::None, leaves the image linear, as readImage's callers (PNG and EXR writers, which
+    // apply their own look to PNG) expect. Only the draw reruns.
+    void setDisplayLook(float exposureEv, Tonemap tonemap);
 
     // --- Deformation (engine/passes/deform.*) ---
     // The time (seconds) the next frame shows; the deformation loops. Marks the deform pass (and

@@ -100,6 +100,8 @@ struct Renderer::Impl {
     bool deformDirty = true;
     reference::DeformedMesh cpuDeformed; // the CPU path's last deformed frame
     bool radianceOnly = false; // debug view: the draw shows vertex radiance alone
+    float displayGain = 1.0f;  // setDisplayLook: 2^EV and the STEPMAP_TONEMAP_* the draw applies
+    int displayTonemap = STEPMAP_TONEMAP_NONE;
     uint64_t allocatedVoxels = 0, allocatedColumnWords = 0; // what the grid buffers were made for
 
     GridSpec spec;

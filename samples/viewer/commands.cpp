@@ -199,11 +199,20 @@ Expected<Command> parseCommand(const std::string& text) {
                 return bad("takes auto or an integer N in 2..1024");
             c.numbers.push_back(float(n));
         }
+    } else if (c.verb == "exposure") {
+        if (args.size() == 1 && args[0] == "auto")
+            c.word = "auto";
+        else
+            st = numbers(0, 1, {-kMaxExposureEv, kMaxExposureEv}, "number (EV) or auto");
+    } else if (c.verb == "tonemap") {
+        Tonemap t;
+        if (args.size() != 1 || !parseTonemap(args[0], t)) return bad("takes none, neutral or aces");
+        c.word = args[0];
     } else {
         return makeError("unknown action \"" + c.verb +
                          "\" (drag, lightdrag, scroll, key, resize, light, orbit-speed, propagation, "
                          "calibration, density, "
-                         "rgb, sigma_s, sigma_a, transmittance, colour, res)");
+                         "rgb, sigma_s, sigma_a, transmittance, colour, res, exposure, tonemap)");
     }
     if (!st) return st.error();
     return c;
@@ -329,6 +338,15 @@ Status applyCommand(ViewerState& state, const Command& c) {
         s.transmittance = n[0];
     } else if (c.verb == "colour") {
         s.colour = {n[0], n[1], n[2]};
+    } else if (c.verb == "exposure") {
+        s.autoExposure = c.word == "auto";
+        if (s.autoExposure)
+            state.measureExposure = true;
+        else
+            s.exposureEv = n[0];
+    } else if (c.verb == "tonemap") {
+        parseTonemap(c.word, s.tonemap);
+        if (s.autoExposure) state.measureExposure = true;
     } else if (c.verb == "res") {
         if (c.word == "auto")
             state.chooseResolution = true;

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "motion.h"
 #include "render/auto_res.h"
+#include "render/image_look.h"
 #include "scene/density.h"
 #include "scene/scene.h"
 
@@ -123,6 +124,12 @@ struct Settings {
     float slicePosition = 0.5f; // 0..1 across the grid
     bool vsync = true;
     bool showPanel = true;
+    // The display look the draw applies (Renderer::setDisplayLook): exposure in EV and the tone map.
+    float exposureEv = 0.0f;
+    Tonemap tonemap = Tonemap::None;
+    // Auto exposure: exposureEv is chosen from the object's pixels at the start and whenever the
+    // model changes (and when the panel asks again).
+    bool autoExposure = false;
 };
 
 struct ViewerState {
@@ -139,6 +146,7 @@ struct ViewerState {
     bool quit = false;
     bool screenshot = false;
     bool step = false;
+    bool measureExposure = false; // choose settings.exposureEv from the next frame (auto exposure)
     glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
     // The panel's .npy path field and the last load's error ("" when it loaded).
     std::string npyInput, npyError;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "scene/framing.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap::viewer {
@@ -43,6 +44,27 @@ RenderOptions renderOptionsOf(const Settings& s) {
     options.litMesh = s.litMesh;
     options.drawMesh = s.drawMesh;
     return options;
+}
+
+// A model chosen live is framed as stepmap-render --mesh frames it (scene/framing.h): the camera
+// fitted to its bounding sphere from the three-quarter view, the first light moved behind it and to
+// the side (its type, colour and intensity kept, the other lights left as they are); R returns
+// there. The torus gets the default scene's view back; a scene file keeps its own.
+void frameModel(ViewerState& state, const ModelEntry& entry, const Mesh& mesh, glm::ivec2 imageSize) {
+    if (entry.scene) return;
+    Scene scene = defaultScene();
+    scene.imageSize = imageSize;
+    scene.camera.fovYDegrees = state.camera.fovYDegrees;
+    if (entry.source != "procedural:torus") {
+        scene.mesh = mesh;
+        frameMesh(scene);
+    }
+    state.camera = state.homeCamera = OrbitCamera::fromCamera(scene.camera);
+    const glm::vec3 centre = glm::vec3(scene.transform.matrix() * glm::vec4(mesh.bounds().center(), 1.0f));
+    std::vector<LightEdit>& lights = state.settings.lights;
+    if (lights.empty()) lights.push_back(LightEdit{});
+    lights.front().angles = LightEdit::fromLight(scene.light, centre).angles;
+    state.homeLights = lights;
 }
 
 } // namespace
@@ -186,7 +208,12 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         // (A scene file's own deformation is already in the settings when it is the first model.)
         // Once per model change, not once per renderer: the second device's first renderer must
         // not undo a deformer chosen since the first one's.
-        if ((fittedModel_ && *fittedModel_ != s.model) || (!fittedModel_ && !entry.scene)) {
+        const bool modelChanged = fittedModel_ && *fittedModel_ != s.model;
+        if (modelChanged || (!fittedModel_ && !entry.scene && entry.source != "procedural:torus")) {
+            frameModel(state, entry, *mesh, imageSize);
+            if (s.autoExposure) state.measureExposure = true;
+        }
+        if (modelChanged || (!fittedModel_ && !entry.scene)) {
             // A glTF file's own animation is what it is for; other meshes keep the chosen deformer.
             if (hasAnimation)
                 s.motion.deform.kind = DeformKind::Animation;
@@ -265,6 +292,10 @@ Status Session::frame(ViewerState& state, double dt) {
         r.renderer->setTransform(r.transform);
         r.appliedSpin = spinDegrees_;
     }
+    if (state.measureExposure) {
+        if (Status st = measureExposure(r, state); !st) return st;
+    }
+    r.renderer->setDisplayLook(state.settings.exposureEv, state.settings.tonemap);
     r.renderer->setPassTiming(r.framesSinceRenderer++ % kTimedFrameEvery == 0);
     const size_t index = size_t(started_) % replicas_.size();
     r.frameNumber = started_++;
@@ -274,6 +305,23 @@ Status Session::frame(ViewerState& state, double dt) {
     if (shownFrame_ < 0) return show(index, s, {}); // the first frame: one to show
     if (inFlight() < replicas_.size()) return {};
     return showOldest(s);
+}
+
+Status Session::measureExposure(Replica& r, ViewerState& state) {
+    state.measureExposure = false;
+    // The frame as it is, linear (the look off); the frame shown after it draws again with the look.
+    r.renderer->setDisplayLook(0.0f, Tonemap::None);
+    if (Status st = r.renderer->renderFrame(); !st) return st;
+    std::vector<float> rgba;
+    if (Status st = r.renderer->readImage(rgba); !st) return st;
+    Settings& s = state.settings;
+    const AutoExposure chosen = autoExposureEv(rgba, r.scene.background, s.tonemap);
+    s.exposureEv = chosen.exposureEv;
+    std::fprintf(stderr,
+                 "stepmap-viewer: exposure auto: %+.3g EV (tonemap %s): %.1f %% of the object's %zu pixels at full scale, mean level %.0f %%\n",
+                 chosen.exposureEv, tonemapName(s.tonemap), 100.0 * chosen.clippedShare, chosen.objectPixels,
+                 100.0 * chosen.meanLevel);
+    return {};
 }
 
 Status Session::showOldest(const Settings& settings) {

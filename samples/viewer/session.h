@@ -101,6 +101,9 @@ class Session {
         int64_t frameNumber = -1;         // the frame it renders or rendered last
     };
 
+    // Auto exposure: renders r's frame without the look, reads it back and sets
+    // state.settings.exposureEv from its object pixels (autoExposureEv); says what it chose.
+    Status measureExposure(Replica& r, ViewerState& state);
     Replica& next() { return replicas_[size_t(started_) % replicas_.size()]; }
     const Replica& shown() const { return replicas_[shownReplica_]; }
     Expected<Mesh> meshFor(int model);

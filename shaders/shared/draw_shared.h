@@ -27,7 +27,7 @@ struct DrawParams {
     ivec4 lightCount;      // x = lights for the specular reflection (0 to STEPMAP_MAX_LIGHTS)
     vec4 lightColour;      // rgb = what the subsurface radiance is lit by: sum of irradiance x colour (render/light_list.h)
     vec4 albedo;           // rgb = material colour, w = specular strength
-    vec4 material;         // x unused, y unused, z unused, w = shininess
+    vec4 material;         // x = display gain (2^EV), y = STEPMAP_TONEMAP_* (Renderer::setDisplayLook), z unused, w = shininess
     // Per light, world space: xyz = the way a directional light travels (unit) or a point/spot
     // light's position, w = STEPMAP_LIGHT_* type.
     vec4 lightPlace[STEPMAP_MAX_LIGHTS];
