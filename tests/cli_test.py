@@ -273,8 +273,8 @@ def default_scene(render_once, tmp):
     return render_once(["--out", out, "--dump-grid", dump, "--stats", "--res", "16", "--propagation", "exact"]), out, dump
 
 
-def test_the_default_scene_is_the_framed_marble_bunny_by_the_fluence_method(render, tmp_path):
-    # With no scene file: the assets' bunny in marble, framed, by the fluence method, auto-exposed.
+def test_the_default_scene_is_the_framed_skin_bunny_by_the_fluence_method(render, tmp_path):
+    # With no scene file: the assets' bunny in skin (skin1), framed, by the fluence method, auto-exposed.
     out = str(tmp_path / "default.png")
     r = run(render, ["--res", "16", "--stats", "--out", out])
     assert r.returncode == 0 and os.path.getsize(out) > 1000, detail(r)

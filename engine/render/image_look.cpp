@@ -49,7 +49,7 @@ AutoExposure measureLook(const std::vector<float>& rgba, glm::vec3 background, f
         ++m.objectPixels;
         const glm::vec3 c = looked(&rgba[i], gain, tonemap);
         const float peak = std::max(c.r, std::max(c.g, c.b));
-        if (peak >= 254.5f / 255.0f) ++clipped; // encodes to 255
+        if (linearToSrgb(peak) >= 254.5 / 255.0) ++clipped; // encodes to 255
         level += (linearToSrgb(c.r) + linearToSrgb(c.g) + linearToSrgb(c.b)) / 3.0;
     }
     if (m.objectPixels > 0) {

@@ -29,7 +29,7 @@ const char* kUsage = R"(usage: stepmap-render [scene.json] [options]
 
 Renders a translucent object with the voxel step map (Ozawa et al.) headless, to PNG or EXR.
 With no scene file it renders the default scene: the Stanford bunny (from the assets folder,
-$STEPMAP_ASSETS or the source tree's assets/) in marble, 60 mm tall, framed and back-lit, by the
+$STEPMAP_ASSETS or the source tree's assets/) in skin (skin1), 60 mm tall, framed and back-lit, by the
 fluence method with --exposure auto; the built-in torus where there is no assets folder. The
 default scene and --mesh use the fluence method and --exposure auto unless the command line picks
 a method (--propagation, --softmin, --multi, --calibration) or an exposure or tone map.
@@ -121,7 +121,7 @@ int fail(const std::string& message) {
 }
 
 // The default scene of a first run: the Stanford bunny from the assets folder ($STEPMAP_ASSETS,
-// else the source tree's assets/), framed, in marble; false (the built-in torus stays) without it.
+// else the source tree's assets/), framed, in skin (the skin1 preset); false (the built-in torus stays) without it.
 constexpr double kShowcaseSizeMm = 60.0;
 bool loadShowcase(stepmap::Scene& scene) {
     const char* env = std::getenv("STEPMAP_ASSETS");
@@ -401,7 +401,7 @@ int main(int argc, char** argv) {
     if (width > 0) scene.imageSize = {width, height};
     if (!meshPath.empty() || showcase) stepmap::frameMesh(scene);
     if (materialName.empty() && showcase) {
-        materialName = "marble";
+        materialName = "skin1";
         if (sizeMm <= 0.0) sizeMm = kShowcaseSizeMm;
     }
     if (scenePath.empty()) {
