@@ -295,6 +295,20 @@ def test_the_default_scene_is_the_framed_skin_bunny_by_the_fluence_method(render
     assert r.returncode == 0 and "propagate" in r.stdout and "exposure auto" not in r.stderr, detail(r)
 
 
+@pytest.mark.parametrize("method", [["--propagation", "exact"], ["--softmin", "0.05"], ["--multi", "4"],
+                                    ["--propagation", "fluence"]], ids=["exact", "softmin", "multi", "fluence"])
+def test_the_default_scene_with_auto_exposure_is_in_range_for_every_method(render, tmp_path, method):
+    # The PNG of the default scene with --exposure auto: at most 2 % of the object's pixels at full
+    # scale, the object's mean between 20 % and 70 % of full scale, whatever the method.
+    out = str(tmp_path / "default.png")
+    r = run(render, ["--res", "16", "--exposure", "auto", "--out", out] + method)
+    assert r.returncode == 0 and "exposure auto:" in r.stderr, detail(r)
+    img = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64) / 255.0
+    obj = np.any(np.abs(img - img[0, 0]) > 1.5 / 255.0, axis=2)
+    clipped = float((img[obj].max(axis=1) >= 254.5 / 255.0).mean())
+    assert obj.sum() > 1000 and clipped <= 0.02 and 0.2 <= img[obj].mean() <= 0.7, (int(obj.sum()), clipped, img[obj].mean())
+
+
 def test_material_list_prints_every_preset(render):
     r = run(render, ["--material", "list"])
     assert r.returncode == 0, detail(r)
