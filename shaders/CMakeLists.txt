@@ -27,6 +27,8 @@ set(STEPMAP_SHADERS
   shade.comp
   shade_draw.comp
   shade_fluence.comp
+  thickness_map.comp
+  thickness_shade.comp
   draw.vert
   draw.frag
   draw_vertex_lit.vert

@@ -13,10 +13,12 @@
 #include <glm/glm.hpp>
 
 #include "core/error.h"
+#include "core/technique.h"
 #include "gpu/context.h"
 #include "gpu/resources.h"
 #include "fluence_shared.h"
 #include "stepmap_shared.h"
+#include "thickness_shared.h"
 
 namespace stepmap::passes {
 
@@ -40,9 +42,10 @@ namespace stepmap::passes {
     X(lightList, sizeof(shader::LightList), UB, HostVisible, NoTexels, HostWrites)                                     \
     X(weldedPositions, s.weldedVertices * 16, SB | TB, DeviceLocal, RGBA32F, Uploaded)                                 \
     X(weldedIndices, s.litIndices * 4, SB | TB, DeviceLocal, R32UI, Uploaded)                                          \
-    X(drawPositions, s.renderVertices * 12, VB | (s.deforming ? SB : 0), DeviceLocal, NoTexels, Uploaded)              \
-    X(drawNormals, s.renderVertices * 12, VB | (s.deforming || s.nearSurfaceShade ? SB : 0), DeviceLocal, NoTexels,    \
+    X(drawPositions, s.renderVertices * 12, VB | (s.deforming || s.thickness ? SB : 0), DeviceLocal, NoTexels,         \
       Uploaded)                                                                                                        \
+    X(drawNormals, s.renderVertices * 12, VB | (s.deforming || s.nearSurfaceShade || s.thickness ? SB : 0),            \
+      DeviceLocal, NoTexels, Uploaded)                                                                                 \
     X(drawWeldIds, s.renderVertices * 4, SB, DeviceLocal, NoTexels, Uploaded)                                          \
     X(drawIndices, s.drawIndices * 4, IB, DeviceLocal, NoTexels, Uploaded)                                             \
     X(drawRadiance, s.drawVerticesAreWelded ? 16 : s.renderVertices * 16, VB | SB, DeviceLocal, NoTexels, GpuOnly)     \
@@ -88,7 +91,8 @@ namespace stepmap::passes {
     X(shadeCounters, 16, SB, HostVisible, NoTexels, HostReads)
 
 // The other buffers, not in FrameStats::bufferBytes: the draw's parameters, the image's readback
-// and the deform pass's own (0 bytes: not made, for a mesh that does not deform).
+// the deform pass's own (0 bytes: not made, for a mesh that does not deform) and the thickness
+// technique's (not made for the other techniques).
 #define STEPMAP_OTHER_BUFFERS(X)                                                                                        \
     X(drawParams, sizeof(shader::DrawParams), UB, HostVisible, NoTexels, HostWrites)                                  \
     X(readback, s.imagePixels * 8, 0, HostVisible, NoTexels, HostReads)                                               \
@@ -105,7 +109,9 @@ namespace stepmap::passes {
       DeviceLocal, NoTexels, Uploaded)                                                                                \
     X(deformNormalDeltas, s.deforming ? std::max<uint64_t>(s.morphTargets * s.renderVertices * 16, 16) : 0, SB,       \
       DeviceLocal, NoTexels, Uploaded)                                                                                \
-    X(deformBounds, s.deforming ? sizeof(shader::DeformBounds) : 0, SB, HostVisible, NoTexels, HostReads)
+    X(deformBounds, s.deforming ? sizeof(shader::DeformBounds) : 0, SB, HostVisible, NoTexels, HostReads)            \
+    X(thicknessParams, s.thickness ? sizeof(shader::ThicknessParams) : 0, UB, HostVisible, NoTexels, HostWrites)      \
+    X(lightDepthMaps, s.thickness ? s.lightDepthMapBytes : 0, SB | TD | TS, DeviceLocal, NoTexels, GpuOnly)
 
 // The draw's targets (passes::createDrawTargets makes them; colourMsaa only with MSAA).
 #define STEPMAP_IMAGES(X)                                                                                             \
@@ -152,6 +158,8 @@ struct BufferSizes {
     bool heterogeneous = false, robust = false, softmin = false, multiMaps = false, perLightMaps = false;
     bool fluence = false, singleScattering = false, nearSurfaceShade = false, drawVerticesAreWelded = false;
     bool deforming = false, skinned = false; // a deform pass; its mesh a glTF skin or morph (else procedural)
+    bool thickness = false;                  // the thickness technique (passes/thickness.h)
+    uint64_t lightDepthMapBytes = 0;         // its maps (lightDepthMapBytes in passes/thickness.h)
     uint64_t perChannel() const { return voxels * 4 * channels; }
 };
 
@@ -188,6 +196,8 @@ struct FrameInfo {
     uint32_t channels = 1;
     bool skinned = false;            // the deform pass: a glTF skin or morph (else a procedural deformer)
     uint32_t jointCount = 0, morphTargets = 0;
+    Technique technique = Technique::Voxel; // which passes the graph has (core/technique.h)
+    uint32_t thicknessLights = 0;           // the thickness technique: the lights, one depth map each
 
     uint32_t stepMapPlanes() const { return channels * stepMaps; }
     uint32_t voxelCount() const { return uint32_t(grid.dims.x) * uint32_t(grid.dims.y) * uint32_t(grid.dims.z); }

@@ -29,6 +29,7 @@
 #include "render/density_warp.h"
 #include "render/renderer_impl.h"
 #include "reference/multi.h"
+#include "reference/thickness.h"
 
 namespace stepmap {
 
@@ -88,6 +89,7 @@ Renderer::Impl::~Impl() {
     passes::destroyRadiancePass(ctx, radiance);
     passes::destroyFluencePass(ctx, fluence);
     passes::destroyShadePass(ctx, shade);
+    passes::destroyThicknessPass(ctx, thickness);
     passes::destroyDrawPass(ctx, draw);
     passes::destroyDrawTargets(ctx, targets);
     if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
@@ -139,6 +141,16 @@ void Renderer::Impl::writeGridParams() {
         res.info.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.info.channels);
         std::memcpy(res.buffer(Res::fluenceParams).mapped, &res.info.fluenceHost, sizeof(res.info.fluenceHost));
     }
+    if (scene.technique.thickness()) {
+        const shader::ThicknessParams t = thicknessParams();
+        res.info.thicknessLights = uint32_t(t.counts.y);
+        std::memcpy(res.buffer(Res::thicknessParams).mapped, &t, sizeof(t));
+    }
+}
+
+shader::ThicknessParams Renderer::Impl::thicknessParams() const {
+    return reference::thicknessParams(objectMaterial(), lightFrame().list, meshBounds, scene.technique.mapSize, res.info.triangleCount,
+                                      res.info.drawVertexCount);
 }
 
 bool Renderer::Impl::lightPairs() {
@@ -370,6 +382,19 @@ Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
 
 // The compute passes' pipelines for the scene (the GPU path only).
 Status Renderer::Impl::createComputePasses() {
+    if (!voxelTechnique()) { // the baselines' own, and the deform pass
+        if (scene.technique.thickness()) {
+            auto t = passes::createThicknessPass(ctx);
+            if (!t) return t.error();
+            thickness = *t;
+        }
+        if (animated) {
+            auto dp = passes::createDeformPass(ctx, deformFrame.animated, passes::weldIsIdentity(scene.mesh));
+            if (!dp) return dp.error();
+            deformPass = *dp;
+        }
+        return {};
+    }
     auto v = passes::createVoxelizePass(ctx, res.info.heterogeneous);
     if (!v) return v.error();
     voxelize = *v;
@@ -498,16 +523,26 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (scene.lights().size() > STEPMAP_MAX_LIGHTS)
         return makeError("the scene has " + std::to_string(scene.lights().size()) + " lights; at most " +
                          std::to_string(STEPMAP_MAX_LIGHTS) + " are supported");
+    if (scene.technique.thickness() && (scene.technique.mapSize < kMinThicknessMap || scene.technique.mapSize > kMaxThicknessMap))
+        return makeError("thickness map size " + std::to_string(scene.technique.mapSize) + " is out of range [" +
+                         std::to_string(kMinThicknessMap) + ", " + std::to_string(kMaxThicknessMap) + "]");
     auto impl = std::make_unique<Impl>(ctx);
     Impl& m = *impl;
     m.scene = scene;
+    if (!scene.technique.voxel()) {
+        // A baseline has no voxel grid and no propagation: its placeholder grid is coarse (N = 16;
+        // the deform pass still places it, and a deforming mesh's reach, which sizes the light
+        // depth maps, has a margin of two of its voxels), and the voxel methods' settings are left out.
+        m.scene.resolution = 16;
+        m.scene.propagation = PropagationSettings{};
+    }
     m.options = options;
     m.res.info.channels = scene.material.isGrey() ? 1 : 3;
     m.res.info.heterogeneous = scene.material.isHeterogeneous();
     m.res.info.robustVoxelization = scene.mesh.boundaryEdges > 0; // a watertight mesh does not pay for it
-    m.res.info.softmin = scene.propagation.softmin();
-    m.res.info.fluence = scene.propagation.fluence();
-    const reference::StepMapPlan plan = reference::planStepMaps(scene.propagation, int(scene.lights().size()));
+    m.res.info.softmin = m.scene.propagation.softmin();
+    m.res.info.fluence = m.scene.propagation.fluence();
+    const reference::StepMapPlan plan = reference::planStepMaps(m.scene.propagation, int(scene.lights().size()));
     m.res.info.stepMaps = uint32_t(plan.maps);
     m.res.info.perLightMaps = plan.perLight;
     m.res.info.triangleCount = uint32_t(scene.mesh.triangleCount());
@@ -515,6 +550,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.res.info.drawIndexCount = uint32_t(scene.mesh.indices.size());
     m.res.info.drawVertexCount = uint32_t(scene.mesh.positions.size());
     m.res.info.drawVerticesAreWelded = passes::weldIsIdentity(scene.mesh);
+    m.res.info.technique = scene.technique.kind;
     Bounds bounds = scene.mesh.bounds();
     if (!(glm::max(bounds.extent().x, glm::max(bounds.extent().y, bounds.extent().z)) > 0.0f))
         return makeError("the mesh has no extent: all vertices are at one point");
@@ -522,7 +558,7 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.meshBounds = bounds;
     m.medianEdge = passes::medianLongestEdge(scene.mesh);
     if (m.animated) {
-        auto frame = makeDeformFrame(scene.mesh, scene.deform, scene.resolution, std::max(0, options.deformMarginVoxels));
+        auto frame = makeDeformFrame(scene.mesh, scene.deform, m.scene.resolution, std::max(0, options.deformMarginVoxels));
         if (!frame) return frame.error();
         m.deformFrame = *frame;
         m.spec = m.deformFrame.window; // the capacity; the origin follows the mesh every frame
@@ -535,13 +571,13 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
         // every place the deformation takes it.
         m.meshBounds = m.deformFrame.reach;
     } else {
-        m.spec = fitGrid(bounds, scene.resolution);
+        m.spec = fitGrid(bounds, m.scene.resolution);
     }
     // Several step maps multiply the per-channel buffers' size (counted as more channels: an upper bound).
     if (!gridFits(ctx, m.spec, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous)) {
         int best = largestFittingResolution(ctx, bounds, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous);
         GridFootprint f = gridFootprint(m.spec, int(m.res.info.stepMapPlanes()), m.res.info.heterogeneous);
-        return makeError("resolution " + std::to_string(scene.resolution) + " needs a " + std::to_string(m.spec.dims.x) + "x" +
+        return makeError("resolution " + std::to_string(m.scene.resolution) + " needs a " + std::to_string(m.spec.dims.x) + "x" +
                          std::to_string(m.spec.dims.y) + "x" + std::to_string(m.spec.dims.z) + " grid (" +
                          std::to_string(f.total >> 20) + " MiB) which does not fit this device (" +
                          ctx.properties.deviceName + "); the largest resolution that fits is " + std::to_string(best));
@@ -619,7 +655,7 @@ Status Renderer::renderFrame() {
             stats.grid = m.spec;
         }
         if (m.cpuDirty) {
-            Status s = m.runCpuStages(stats);
+            Status s = m.voxelTechnique() ? m.runCpuStages(stats) : m.runCpuBaseline(stats);
             if (!s) return s;
         }
         Status s = m.submitOnce(stats);
@@ -654,6 +690,10 @@ Status Renderer::renderFrame() {
     stats.grid = m.spec;
     gridSpec_ = m.spec;
 
+    if (!m.voxelTechnique()) { // no voxel pass wrote the counters
+        stats_ = stats;
+        return {};
+    }
     const auto* vc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::voxelCounters).mapped);
     const auto* sc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::sourceCounters).mapped);
     const auto* hc = static_cast<const shader::GridCounters*>(m.res.buffer(Res::shadeCounters).mapped);
@@ -688,6 +728,8 @@ Status Renderer::readImageHalf(uint16_t* rgbaHalf, size_t count) const {
 
 Expected<reference::VoxelGrid> Renderer::readGrid() const {
     const Impl& m = *impl_;
+    if (!m.voxelTechnique())
+        return makeError(std::string("readGrid: the ") + techniqueName(m.scene.technique.kind) + " technique has no voxel grid");
     if (m.options.cpuReference) return m.cpuGrid;
     reference::VoxelGrid g;
     g.spec = m.spec;
@@ -789,8 +831,20 @@ Expected<std::vector<float>> readPackedRadiance(const gpu::Context& ctx, const g
 
 } // namespace
 
+Expected<std::vector<uint32_t>> Renderer::readLightDepthMaps() const {
+    const Impl& m = *impl_;
+    if (!m.scene.technique.thickness()) return makeError("readLightDepthMaps: only the thickness technique has light depth maps");
+    if (m.options.cpuReference) return m.cpuLightDepthMaps;
+    const size_t texels = size_t(m.scene.technique.mapSize) * size_t(m.scene.technique.mapSize) * m.res.info.thicknessLights;
+    std::vector<uint32_t> out(texels);
+    if (Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::lightDepthMaps), out.data(), out.size() * 4); !s) return s.error();
+    return out;
+}
+
 Expected<std::vector<float>> Renderer::readFrameRadiance() const {
     const Impl& m = *impl_;
+    if (!m.voxelTechnique())
+        return makeError(std::string("readFrameRadiance: the ") + techniqueName(m.scene.technique.kind) + " technique has no voxel radiance");
     if (m.options.cpuReference) return makeError("readFrameRadiance: the CPU path keeps no radiance buffer");
     std::vector<float> out(m.spec.voxelCount() * m.res.info.channels);
     if (Status s = gpu::downloadBuffer(m.ctx, m.res.buffer(Res::voxelRadiance), out.data(), out.size() * 4); !s) return s.error();

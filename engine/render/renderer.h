@@ -1,4 +1,4 @@
-// The renderer: wires the six passes into the frame graph for one scene and runs frames.
+// The renderer: wires the passes of the scene's technique into the frame graph for one scene and runs frames.
 // Headless first: a frame ends in an offscreen colour image that can be read back; the app draws
 // the same image into its window.
 #pragma once
@@ -156,6 +156,10 @@ class Renderer {
     // Read it before readGrid(), which overwrites the buffer with every voxel's value. Not for the
     // CPU path (an error there).
     Expected<std::vector<float>> readFrameRadiance() const;
+    // The thickness technique: the last frame's light depth maps, mapSize^2 texels per light, light
+    // after light, each the bits of the nearest face's depth or STEPMAP_THICKNESS_EMPTY
+    // (reference::thicknessMaps). An error for the other techniques.
+    Expected<std::vector<uint32_t>> readLightDepthMaps() const;
     // Per welded vertex radiance of the last frame, `channels` floats each (1 grey, 3 RGB).
     Expected<std::vector<float>> readVertexRadiance() const;
 

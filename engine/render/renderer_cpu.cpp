@@ -4,6 +4,7 @@
 
 #include "reference/fluence.h"
 #include "reference/multi.h"
+#include "reference/thickness.h"
 
 namespace stepmap {
 
@@ -85,6 +86,29 @@ Status Renderer::Impl::runCpuStages(FrameStats& stats) {
         s = graph.touch(passes::graphId(Res::drawRadiance));
         if (!s) return s;
     }
+    cpuDirty = false;
+    return {};
+}
+
+Status Renderer::Impl::runCpuBaseline(FrameStats& stats) {
+    auto t0 = std::chrono::steady_clock::now();
+    const Mesh& mesh = scene.mesh;
+    const std::vector<glm::vec3>& welded = animated ? cpuDeformed.weldedPositions : mesh.weldedPositions;
+    std::vector<glm::vec3> positions(mesh.positions.size());
+    for (size_t v = 0; v < positions.size(); ++v) positions[v] = welded[mesh.weldIndex[v]];
+    const std::vector<glm::vec3>& normals = animated ? cpuDeformed.normals : mesh.normals;
+    std::vector<glm::vec4> shaded;
+    if (scene.technique.thickness()) {
+        const shader::ThicknessParams params = thicknessParams();
+        cpuLightDepthMaps = reference::thicknessMaps(welded, lit.indices, params);
+        shaded = reference::thicknessShade(positions, normals, cpuLightDepthMaps, params, lightFrame().list);
+    }
+    stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // The draw's radiance per render vertex (vertexRadiance when those are the welded vertices).
+    const Res drawn = res.info.drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance;
+    Status s = gpu::uploadBuffer(ctx, res.buffer(drawn), shaded.data(), shaded.size() * 16);
+    if (s) s = graph.touch(passes::graphId(drawn));
+    if (!s) return s;
     cpuDirty = false;
     return {};
 }

@@ -40,6 +40,9 @@ passes::BufferSizes Renderer::Impl::bufferSizes() const {
     s.skinned = res.info.skinned;
     s.joints = res.info.jointCount;
     s.morphTargets = res.info.morphTargets;
+    s.thickness = scene.technique.thickness();
+    // One map per light, for as many lights as setLights may give.
+    s.lightDepthMapBytes = passes::lightDepthMapBytes(uint64_t(scene.technique.mapSize), STEPMAP_MAX_LIGHTS);
     return s;
 }
 
@@ -84,6 +87,13 @@ Status Renderer::Impl::buildGraph() {
     passes::PassGraph g(graph, ctx, res);
     if (!options.cpuReference) { // the CPU path runs these stages on the host (renderer_cpu.cpp)
         if (animated) passes::addDeformPass(g, deformPass);
+        if (scene.technique.thickness()) { // no voxel pass: the light depth maps and the shading from them
+            passes::addLightDepthPass(g, thickness);
+            passes::addThicknessShadePass(g, thickness);
+            drawPass = passes::addDrawPass(g, draw, drawFrame);
+            passes::addReadbackPass(g);
+            return graph.compile();
+        }
         passes::addVoxelizePass(g, voxelize);
         if (res.info.fluence) {
             fluencePass = passes::addFluencePass(g, fluence, fluenceSolve);

@@ -30,6 +30,7 @@
 #include "passes/readback.h"
 #include "passes/shade.h"
 #include "passes/softmin.h"
+#include "passes/thickness.h"
 #include "passes/voxelize.h"
 #include "reference/reference.h"
 #include "render/deform_frame.h"
@@ -53,6 +54,7 @@ struct Renderer::Impl {
     passes::RadiancePass radiance;
     passes::FluencePass fluence; // the fluence method only
     passes::ShadePass shade;
+    passes::ThicknessPass thickness; // the thickness technique only
     passes::DrawPass draw;
     passes::DrawTargets targets;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -91,6 +93,7 @@ struct Renderer::Impl {
     uint32_t recentRoundsNext = 0;
     uint32_t propagationRoundsRecorded = 0; // rounds recorded since the restart (the next one's index)
     reference::VoxelGrid cpuGrid; // the CPU path's grid (cpuReference)
+    std::vector<uint32_t> cpuLightDepthMaps; // the CPU path's light depth maps (the thickness technique)
     bool cpuDirty = true;
     uint32_t cpuUnshaded = 0;
     // Deformation: only for a deforming scene (a static mesh has no deform pass or buffers).
@@ -160,6 +163,9 @@ struct Renderer::Impl {
     // the stats). False if the deformed mesh did not fit the grid's capacity. `leftDrawBounds`:
     // whether the deformed vertices went past meshBounds, which the draw's area came from.
     bool collectDeform(bool& leftDrawBounds);
+    bool voxelTechnique() const { return scene.technique.voxel(); }
+    // The thickness technique's parameters for this frame (reference::thicknessParams).
+    shader::ThicknessParams thicknessParams() const;
     // Records the frame graph's passes that need to run, submits and waits; adds to `stats`.
     Status submitOnce(FrameStats& stats);
     // The frame's submits on the GPU path, continuations included; the propagation rounds that ran.
@@ -197,6 +203,8 @@ struct Renderer::Impl {
     Expected<bool> deformOnCpuPath();
     // The CPU reference stages for this frame; uploads their vertex radiance for the draw.
     Status runCpuStages(FrameStats& stats);
+    // The baseline techniques' stages on the CPU path (reference/thickness.h); uploads the radiance the draw reads.
+    Status runCpuBaseline(FrameStats& stats);
 };
 
 } // namespace stepmap

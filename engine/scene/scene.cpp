@@ -486,6 +486,28 @@ void readPropagation(const json& p, PropagationSettings& settings) {
     }
 }
 
+// "technique": a name, or an object with the name and the technique's options (docs/scene-format.md).
+void readTechnique(const json& v, TechniqueSettings& settings) {
+    const json* name = &v;
+    if (v.is_object()) {
+        checkKeys(v, "technique", {"name", "map_size"});
+        name = find(v, "name");
+        if (!name) fail("technique.name", std::string("required key is missing (") + kTechniqueNames + ")");
+    }
+    const std::string path = v.is_object() ? "technique.name" : "technique";
+    const std::string s = stringValue(*name, path);
+    if (!parseTechnique(s, settings.kind))
+        fail(path, "unknown technique " + excerpt(s) + " (expected " + kTechniqueNames + ")");
+    if (const json* m = v.is_object() ? find(v, "map_size") : nullptr) {
+        if (!settings.thickness()) fail("technique.map_size", "only for technique \"thickness\"");
+        const int size = integer(*m, "technique.map_size");
+        if (size < kMinThicknessMap || size > kMaxThicknessMap)
+            fail("technique.map_size", "must be in [" + std::to_string(kMinThicknessMap) + ", " + std::to_string(kMaxThicknessMap) +
+                                           "], got " + std::to_string(size));
+        settings.mapSize = size;
+    }
+}
+
 // "lights": a list of 1 to STEPMAP_MAX_LIGHTS light objects, each starting from the defaults.
 void readLights(const json& list, Scene& scene) {
     if (!list.is_array()) fail("lights", std::string("expected a list of lights, got ") + list.type_name());
@@ -639,7 +661,7 @@ struct DuplicateKeyFinder {
 Scene readScene(const json& root, const std::filesystem::path& baseDir) {
     checkKeys(root, "",
               {"mesh", "normalise", "transform", "material", "light", "lights", "propagation", "camera", "resolution", "image",
-               "cutoff", "background", "deform", "time"});
+               "cutoff", "background", "deform", "time", "technique"});
     const json* meshValue = find(root, "mesh");
     if (!meshValue)
         fail("mesh", "required key is missing (\"procedural:torus\" or a path to a .glb/.gltf file)");
@@ -683,6 +705,7 @@ Scene readScene(const json& root, const std::filesystem::path& baseDir) {
         scene.propagation.cutoffRadiance = float(c);
     }
     if (const json* v = find(root, "propagation")) readPropagation(*v, scene.propagation);
+    if (const json* v = find(root, "technique")) readTechnique(*v, scene.technique);
     if (const json* v = find(root, "background")) scene.background = nonNegativeVec3(*v, "background");
     DeformRequest deform;
     if (const json* v = find(root, "deform")) deform = readDeform(*v);

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/material.h"
 #include "core/mesh.h"
+#include "core/technique.h"
 #include "scene/animation.h"
 
 namespace stepmap {
@@ -54,6 +55,7 @@ struct Scene {
     int resolution = 32; // N: voxels across the object's longest side
     glm::ivec2 imageSize{256, 256};
     PropagationSettings propagation;
+    TechniqueSettings technique; // "technique": the voxel methods (default) or a baseline
     glm::vec3 background{0.02f, 0.02f, 0.025f};
     DeformSettings deform; // "deform" / "animation" keys: what moves the mesh (none: static)
     double time = 0.0;     // "time": seconds into the deformation of the frame rendered first
