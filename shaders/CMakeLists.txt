@@ -29,6 +29,7 @@ set(STEPMAP_SHADERS
   shade_fluence.comp
   thickness_map.comp
   thickness_shade.comp
+  screen_space_blur.comp
   draw.vert
   draw.frag
   draw_vertex_lit.vert

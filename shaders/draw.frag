@@ -15,7 +15,12 @@ layout(location = 0) out vec4 outColour;
 
 #include "draw_lighting.glsl"
 
+layout(constant_id = STEPMAP_DRAW_SPEC_DEPTH_ALPHA) const bool kDepthInAlpha = false;
+
 void main() {
     vec3 c = litColour(inRadiance, inNormal, inWorld);
-    outColour = vec4(displayColour(c, draw.material.x, int(draw.material.y)), 1.0);
+    if (kDepthInAlpha)
+        outColour = vec4(c, length(inWorld - draw.eye.xyz));
+    else
+        outColour = vec4(displayColour(c, draw.material.x, int(draw.material.y)), 1.0);
 }

@@ -8,6 +8,8 @@
 #include "thickness_shared.h"
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
+// false: the lit face's reflectance alone (the screen-space technique's irradiance pass).
+layout(constant_id = 0) const bool TRANSMIT = true;
 
 layout(std140, binding = 0) uniform ThicknessBlock { ThicknessParams params; };
 layout(std140, binding = 1) uniform LightBlock { LightList lights; };
@@ -50,7 +52,7 @@ void main() {
         }
         float texelSize = thicknessTexelSize(params.mapOrigin[l], params.mapU[l], params.mapW[l], size, p);
         sum += thicknessRadiance(lights.lights[l], p, n, m.z, front, texelSize, params.absorption.xyz, params.reducedExtinction.xyz,
-                                 params.reducedExtinction.w, params.absorption.w);
+                                 params.reducedExtinction.w, params.absorption.w, TRANSMIT);
     }
     radiance[i] = vec4(sum, 1.0);
 }

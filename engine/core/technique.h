@@ -15,7 +15,11 @@ enum class Technique {
 
 struct TechniqueSettings {
     Technique kind = Technique::Voxel;
-    int mapSize = 256; // thickness: texels per side of each light's depth map (STEPMAP_THICKNESS_MIN_MAP .. MAX_MAP)
+    int mapSize = 256; // thickness, screen-space: texels per side of each light's depth map (kMinThicknessMap .. kMaxThicknessMap)
+    int taps = 25;     // screen-space: taps of the separable kernel, odd (kMinScreenSpaceTaps .. kMaxScreenSpaceTaps)
+    // screen-space: add the thin parts' transmittance through the light depth map (the engines'
+    // usual extra term, the thickness technique's) to the irradiance before the blur.
+    bool transmittance = false;
     bool voxel() const { return kind == Technique::Voxel; }
     bool thickness() const { return kind == Technique::Thickness; }
     bool screenSpace() const { return kind == Technique::ScreenSpace; }
@@ -42,6 +46,9 @@ inline bool parseTechnique(const std::string& s, Technique& t) {
 // The thickness technique's map sizes (STEPMAP_THICKNESS_MIN_MAP, _MAX_MAP in thickness_shared.h).
 inline constexpr int kMinThicknessMap = 16;
 inline constexpr int kMaxThicknessMap = 2048;
+// The screen-space kernel's taps (STEPMAP_SS_MIN_TAPS, _MAX_TAPS in screen_space_shared.h).
+inline constexpr int kMinScreenSpaceTaps = 3;
+inline constexpr int kMaxScreenSpaceTaps = 63;
 
 inline constexpr const char* kTechniqueNames = "voxel, thickness or screen-space";
 

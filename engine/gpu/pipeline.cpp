@@ -100,11 +100,14 @@ void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline&
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
     std::vector<VkDescriptorBufferInfo> infos;
     std::vector<VkBufferView> views;
+    std::vector<VkDescriptorImageInfo> images;
     infos.reserve(buffers.size());
     views.reserve(buffers.size());
+    images.reserve(buffers.size());
     for (const BufferBinding& b : buffers) {
         infos.push_back({b.buffer, b.offset, b.range});
         views.push_back(b.view);
+        images.push_back({VK_NULL_HANDLE, b.imageView, VK_IMAGE_LAYOUT_GENERAL});
     }
     std::vector<VkWriteDescriptorSet> writes(infos.size());
     for (size_t i = 0; i < writes.size(); ++i) {
@@ -114,7 +117,9 @@ void bindCompute(const Context& ctx, VkCommandBuffer cmd, const ComputePipeline&
         writes[i].descriptorType = p.bindings.at(i);
         const bool texels = writes[i].descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER ||
                             writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-        if (texels)
+        if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE)
+            writes[i].pImageInfo = &images[i];
+        else if (texels)
             writes[i].pTexelBufferView = &views[i];
         else
             writes[i].pBufferInfo = &infos[i];

@@ -41,16 +41,23 @@ void destroyComputePipeline(const Context& ctx, ComputePipeline& pipeline);
 VkShaderModule createShaderModule(const Context& ctx, const char* shader);
 
 // A buffer, or a range of one, for a descriptor binding.
-// A texel buffer binding takes a buffer view instead.
+// A texel buffer binding takes a buffer view instead, a storage image binding an image view.
 struct BufferBinding {
     BufferBinding(const Buffer* b) : buffer(b->buffer) {}
     BufferBinding(const Buffer& b, VkDeviceSize rangeOffset, VkDeviceSize rangeSize)
         : buffer(b.buffer), offset(rangeOffset), range(rangeSize) {}
     BufferBinding(VkBufferView texels) : view(texels) {}
+    // A storage image (VK_DESCRIPTOR_TYPE_STORAGE_IMAGE binding) in VK_IMAGE_LAYOUT_GENERAL.
+    static BufferBinding storageImage(VkImageView image) {
+        BufferBinding b(VkBufferView(VK_NULL_HANDLE));
+        b.imageView = image;
+        return b;
+    }
     VkBuffer buffer = VK_NULL_HANDLE;
     VkDeviceSize offset = 0;
     VkDeviceSize range = VK_WHOLE_SIZE;
     VkBufferView view = VK_NULL_HANDLE;
+    VkImageView imageView = VK_NULL_HANDLE;
 };
 
 // Bind `pipeline`, push all its buffers (in binding order) and push constants. All bindings are

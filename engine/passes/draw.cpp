@@ -154,11 +154,13 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
     const char* fsName = lights.perVertex ? "draw_vertex_lit.frag" : "draw.frag";
     VkShaderModule vs = gpu::createShaderModule(ctx, vsName);
     VkShaderModule fs = gpu::createShaderModule(ctx, fsName);
-    const int32_t constants[3] = {lights.count, int32_t(lights.types), lights.shininess};
-    const VkSpecializationMapEntry entries[3] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4},
+    const int32_t constants[4] = {lights.count, int32_t(lights.types), lights.shininess, lights.depthInAlpha ? 1 : 0};
+    const VkSpecializationMapEntry entries[4] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4},
                                                  {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4},
-                                                 {STEPMAP_DRAW_SPEC_SHININESS, 8, 4}};
-    const VkSpecializationInfo specialization{3, entries, sizeof(constants), constants};
+                                                 {STEPMAP_DRAW_SPEC_SHININESS, 8, 4},
+                                                 {STEPMAP_DRAW_SPEC_DEPTH_ALPHA, 12, 4}};
+    // The vertex-lit shaders have no depth-in-alpha constant: it goes to draw.frag only.
+    const VkSpecializationInfo specialization{lights.perVertex ? 3u : 4u, entries, sizeof(constants), constants};
     VkPipelineShaderStageCreateInfo stages[2] = {
         // The stage that runs draw_lighting.glsl gets the lights' constants.
         {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, nullptr, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main",
@@ -231,6 +233,7 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
     std::string name = std::string(vsName) + "+" + fsName;
     if (lights.count >= 0) name += " (" + std::to_string(lights.count) + " lights, types " + std::to_string(lights.types) + ")";
     if (lights.shininess > 0) name += " (shininess " + std::to_string(lights.shininess) + ")";
+    if (lights.depthInAlpha) name += " (depth in alpha)";
     gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);
     return pipeline;
 }
@@ -330,7 +333,7 @@ void recordDraw(RecordContext& r, const DrawPass& p, const DrawFrame& in) {
     colour.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
     colour.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
     colour.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    colour.clearValue.color = {{in.background.r, in.background.g, in.background.b, 1.0f}};
+    colour.clearValue.color = {{in.background.r, in.background.g, in.background.b, in.clearAlpha}};
     if (p.samples != VK_SAMPLE_COUNT_1_BIT) {
         colour.imageView = r.image(Res::colourMsaa).view;
         colour.resolveMode = VK_RESOLVE_MODE_AVERAGE_BIT;

@@ -42,6 +42,9 @@ struct DrawLights {
     // .frag, the colour interpolated, as the paper draws its per-vertex colours: faster on
     // lavapipe, softer highlights on a coarse mesh). RenderOptions::vertexLighting.
     bool perVertex = false;
+    // The screen-space technique's draw (STEPMAP_DRAW_SPEC_DEPTH_ALPHA): linear colour and the
+    // eye distance in alpha, lit per pixel (perVertex must be false).
+    bool depthInAlpha = false;
     bool operator==(const DrawLights&) const = default;
 };
 
@@ -164,6 +167,7 @@ struct DrawFrame {
     VkRect2D area{};
     glm::vec3 background{0.0f};
     DrawCulling culling;
+    float clearAlpha = 1.0f; // 0 for the screen-space technique's draw (DrawLights::depthInAlpha)
 };
 
 // Declares the draw (no steps: one render pass into colour and depth, and colourMsaa with MSAA,

@@ -18,6 +18,7 @@
 #include "gpu/resources.h"
 #include "fluence_shared.h"
 #include "stepmap_shared.h"
+#include "screen_space_shared.h"
 #include "thickness_shared.h"
 
 namespace stepmap::passes {
@@ -111,7 +112,9 @@ namespace stepmap::passes {
       DeviceLocal, NoTexels, Uploaded)                                                                                \
     X(deformBounds, s.deforming ? sizeof(shader::DeformBounds) : 0, SB, HostVisible, NoTexels, HostReads)            \
     X(thicknessParams, s.thickness ? sizeof(shader::ThicknessParams) : 0, UB, HostVisible, NoTexels, HostWrites)      \
-    X(lightDepthMaps, s.thickness ? s.lightDepthMapBytes : 0, SB | TD | TS, DeviceLocal, NoTexels, GpuOnly)
+    X(lightDepthMaps, s.thickness ? s.lightDepthMapBytes : 0, SB | TD | TS, DeviceLocal, NoTexels, GpuOnly)           \
+    X(screenSpaceParams, s.screenSpace ? sizeof(shader::ScreenSpaceParams) : 0, UB, HostVisible, NoTexels, HostWrites) \
+    X(screenSpaceRows, s.screenSpace ? s.imagePixels * 16 : 0, SB, DeviceLocal, NoTexels, GpuOnly)
 
 // The draw's targets (passes::createDrawTargets makes them; colourMsaa only with MSAA).
 #define STEPMAP_IMAGES(X)                                                                                             \
@@ -158,7 +161,8 @@ struct BufferSizes {
     bool heterogeneous = false, robust = false, softmin = false, multiMaps = false, perLightMaps = false;
     bool fluence = false, singleScattering = false, nearSurfaceShade = false, drawVerticesAreWelded = false;
     bool deforming = false, skinned = false; // a deform pass; its mesh a glTF skin or morph (else procedural)
-    bool thickness = false;                  // the thickness technique (passes/thickness.h)
+    bool thickness = false;                  // the light depth maps: the thickness and screen-space techniques (passes/thickness.h)
+    bool screenSpace = false;                // the screen-space technique's blur (passes/screen_space.h)
     uint64_t lightDepthMapBytes = 0;         // its maps (lightDepthMapBytes in passes/thickness.h)
     uint64_t perChannel() const { return voxels * 4 * channels; }
 };

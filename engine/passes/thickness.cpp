@@ -4,13 +4,13 @@
 
 namespace stepmap::passes {
 
-Expected<ThicknessPass> createThicknessPass(const gpu::Context& ctx) {
+Expected<ThicknessPass> createThicknessPass(const gpu::Context& ctx, bool transmit) {
     const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
     ThicknessPass pass;
     auto map = gpu::createComputePipeline(ctx, {"thickness_map.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
     if (!map) return map.error();
     pass.map = *map;
-    auto shade = gpu::createComputePipeline(ctx, {"thickness_shade.comp", {UB, UB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}});
+    auto shade = gpu::createComputePipeline(ctx, {"thickness_shade.comp", {UB, UB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* TRANSMIT = */ transmit}});
     if (!shade) {
         destroyThicknessPass(ctx, pass);
         return shade.error();
@@ -59,8 +59,8 @@ graph::PassId addLightDepthPass(PassGraph& graph, ThicknessPass& p) {
     return pass;
 }
 
-graph::PassId addThicknessShadePass(PassGraph& graph, ThicknessPass& p) {
-    PassDeclaration pass = graph.addPass("thickness", [&p](RecordContext& r) { recordThicknessShade(r, p); });
+graph::PassId addThicknessShadePass(PassGraph& graph, ThicknessPass& p, const char* name) {
+    PassDeclaration pass = graph.addPass(name, [&p](RecordContext& r) { recordThicknessShade(r, p); });
     pass.read({Res::geometry, Res::light, Res::medium}, Usage::ParameterRead)
         .read({Res::thicknessParams, Res::lightList}, Usage::UniformRead)
         .read({Res::drawPositions, Res::drawNormals, Res::lightDepthMaps}, Usage::StorageRead)

@@ -27,15 +27,17 @@ struct ThicknessPass {
     } steps; // addLightDepthPass
 };
 
-Expected<ThicknessPass> createThicknessPass(const gpu::Context& ctx);
+// `transmit` false: the shading pass gives the lit faces' reflectance alone (the screen-space
+// technique's irradiance, passes/screen_space.h).
+Expected<ThicknessPass> createThicknessPass(const gpu::Context& ctx, bool transmit = true);
 void destroyThicknessPass(const gpu::Context& ctx, ThicknessPass& pass);
 
 // The maps' bytes: `lights` maps of mapSize^2 texels, 4 bytes each.
 inline uint64_t lightDepthMapBytes(uint64_t mapSize, uint64_t lights) { return mapSize * mapSize * lights * 4; }
 
-// Declares the light depth maps' pass (steps: clear, rasterize) and the shading pass, and records
-// them with `pass`'s pipelines.
+// Declares the light depth maps' pass (steps: clear, rasterize) and the shading pass (named `name`:
+// "thickness", or "irradiance" for the screen-space technique), and records them with `pass`'s pipelines.
 graph::PassId addLightDepthPass(PassGraph& graph, ThicknessPass& pass);
-graph::PassId addThicknessShadePass(PassGraph& graph, ThicknessPass& pass);
+graph::PassId addThicknessShadePass(PassGraph& graph, ThicknessPass& pass, const char* name = "thickness");
 
 } // namespace stepmap::passes

@@ -10,6 +10,7 @@ add_library(stepmap_reference STATIC
   deform.cpp
   fluence.cpp
   thickness.cpp
+  screen_space.cpp
 )
 # The fluence method's reference solves its diffusion system with Eigen's sparse conjugate gradient.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

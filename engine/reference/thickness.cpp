@@ -82,7 +82,7 @@ std::vector<uint32_t> thicknessMaps(const std::vector<glm::vec3>& positions, con
 
 std::vector<glm::vec4> thicknessShade(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                                       const std::vector<uint32_t>& maps, const shader::ThicknessParams& p,
-                                      const shader::LightList& lights) {
+                                      const shader::LightList& lights, bool transmit) {
     const int size = p.counts.x;
     auto mapDepth = [&](int l, int ix, int iy) {
         if (ix < 0 || iy < 0 || ix >= size || iy >= size) return -1.0f;
@@ -110,7 +110,7 @@ std::vector<glm::vec4> thicknessShade(const std::vector<glm::vec3>& positions, c
             }
             const float texelSize = shader::thicknessTexelSize(p.mapOrigin[l], p.mapU[l], p.mapW[l], float(size), pos);
             sum += shader::thicknessRadiance(lights.lights[l], pos, n, m.z, front, texelSize, glm::vec3(p.absorption),
-                                             glm::vec3(p.reducedExtinction), p.reducedExtinction.w, p.absorption.w);
+                                             glm::vec3(p.reducedExtinction), p.reducedExtinction.w, p.absorption.w, transmit);
         }
         radiance[i] = glm::vec4(sum, 1.0f);
     }

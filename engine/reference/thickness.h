@@ -36,8 +36,9 @@ std::vector<uint32_t> thicknessMaps(const std::vector<glm::vec3>& positions, con
 // frame), per unit irradiance of the lights together, rgb (grey media: three equal values) and
 // w = 1: thicknessRadiance summed over the lights, with each vertex's nearest front face from its
 // texel of the map, or the nearest of the 3x3 texels around it when its own holds none.
+// `transmit` false: the lit faces' reflectance alone (the screen-space technique's irradiance).
 std::vector<glm::vec4> thicknessShade(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                                       const std::vector<uint32_t>& maps, const shader::ThicknessParams& params,
-                                      const shader::LightList& lights);
+                                      const shader::LightList& lights, bool transmit = true);
 
 } // namespace stepmap::reference

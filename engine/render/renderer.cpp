@@ -29,6 +29,7 @@
 #include "render/density_warp.h"
 #include "render/renderer_impl.h"
 #include "reference/multi.h"
+#include "reference/screen_space.h"
 #include "reference/thickness.h"
 
 namespace stepmap {
@@ -90,6 +91,7 @@ Renderer::Impl::~Impl() {
     passes::destroyFluencePass(ctx, fluence);
     passes::destroyShadePass(ctx, shade);
     passes::destroyThicknessPass(ctx, thickness);
+    passes::destroyScreenSpacePass(ctx, screenSpace);
     passes::destroyDrawPass(ctx, draw);
     passes::destroyDrawTargets(ctx, targets);
     if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
@@ -141,10 +143,14 @@ void Renderer::Impl::writeGridParams() {
         res.info.fluenceHost = passes::fluenceParams(m, scene.propagation, g.dims, res.info.channels);
         std::memcpy(res.buffer(Res::fluenceParams).mapped, &res.info.fluenceHost, sizeof(res.info.fluenceHost));
     }
-    if (scene.technique.thickness()) {
+    if (!voxelTechnique()) {
         const shader::ThicknessParams t = thicknessParams();
         res.info.thicknessLights = uint32_t(t.counts.y);
         std::memcpy(res.buffer(Res::thicknessParams).mapped, &t, sizeof(t));
+    }
+    if (scene.technique.screenSpace()) {
+        Material world = scene.material; // the blur's offsets are in world units
+        reference::screenSpaceKernel(world, scene.technique.taps, screenSpaceKernel);
     }
 }
 
@@ -215,6 +221,22 @@ void Renderer::Impl::writeDrawParams() {
                                                            scene.camera.fovYDegrees, scene.imageSize.y);
     culling = passes::chooseCulling(scene.mesh.outwardClosed, d.model, meshBounds, scene.camera.position,
                                     scene.camera.nearPlane, scene.camera.fovYDegrees, aspect, scene.camera.imageShift);
+    if (scene.technique.screenSpace()) {
+        // The blur takes the draw's linear diffuse colour with the eye distance in alpha, over the
+        // whole image (alpha 0 marks the background, which an area drawn last frame would not clear);
+        // no specular reflection (it would be blurred), the display look after the blur.
+        d.albedo.w = 0.0f;
+        std::memcpy(res.buffer(Res::drawParams).mapped, &d, sizeof(d));
+        drawLights.depthInAlpha = true;
+        drawLights.perVertex = false;
+        drawObjectArea = passes::wholeImageArea(scene.imageSize);
+        shader::ScreenSpaceParams ss = screenSpaceKernel;
+        ss.size = glm::ivec4(scene.imageSize.x, scene.imageSize.y, ss.size.z, 0);
+        ss.projection.x = float(scene.imageSize.y) / (2.0f * std::tan(glm::radians(scene.camera.fovYDegrees) * 0.5f));
+        ss.projection.z = d.material.x;
+        ss.projection.w = d.material.y;
+        std::memcpy(res.buffer(Res::screenSpaceParams).mapped, &ss, sizeof(ss));
+    }
 }
 
 shader::DensityWarp Renderer::Impl::densityWarp() const {
@@ -266,7 +288,7 @@ void Renderer::Impl::prepareSubmit() {
     }
     if (nearSurfaceShade())
         fluenceView.eye = glm::vec3(glm::inverse(scene.transform.matrix()) * glm::vec4(scene.camera.position, 1.0f));
-    drawFrame = {passes::chooseDrawArea(drawObjectArea, drawDirtyArea), scene.background, culling};
+    drawFrame = {passes::chooseDrawArea(drawObjectArea, drawDirtyArea), scene.background, culling, drawLights.depthInAlpha ? 0.0f : 1.0f};
 }
 
 void Renderer::Impl::noteWhatRan() {
@@ -383,11 +405,14 @@ Expected<bool> Renderer::Impl::continueFluence(FrameStats& stats) {
 // The compute passes' pipelines for the scene (the GPU path only).
 Status Renderer::Impl::createComputePasses() {
     if (!voxelTechnique()) { // the baselines' own, and the deform pass
-        if (scene.technique.thickness()) {
-            auto t = passes::createThicknessPass(ctx);
-            if (!t) return t.error();
-            thickness = *t;
+        if (scene.technique.screenSpace()) {
+            auto ss = passes::createScreenSpacePass(ctx);
+            if (!ss) return ss.error();
+            screenSpace = *ss;
         }
+        auto t = passes::createThicknessPass(ctx, scene.technique.thickness() || scene.technique.transmittance);
+        if (!t) return t.error();
+        thickness = *t;
         if (animated) {
             auto dp = passes::createDeformPass(ctx, deformFrame.animated, passes::weldIsIdentity(scene.mesh));
             if (!dp) return dp.error();
@@ -601,7 +626,8 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     if (!d) return d.error();
     m.draw = *d;
     auto t = passes::createDrawTargets(ctx, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, passes::kColourFormat,
-                                       samples, VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+                                       samples,
+                                       VK_IMAGE_USAGE_TRANSFER_SRC_BIT | (scene.technique.screenSpace() ? VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT) : VkImageUsageFlags(0)));
     if (!t) return t.error();
     m.targets = *t;
     m.drawDirtyArea = passes::wholeImageArea(scene.imageSize); // nothing cleared yet
@@ -833,7 +859,7 @@ Expected<std::vector<float>> readPackedRadiance(const gpu::Context& ctx, const g
 
 Expected<std::vector<uint32_t>> Renderer::readLightDepthMaps() const {
     const Impl& m = *impl_;
-    if (!m.scene.technique.thickness()) return makeError("readLightDepthMaps: only the thickness technique has light depth maps");
+    if (m.voxelTechnique()) return makeError("readLightDepthMaps: only the thickness and screen-space techniques have light depth maps");
     if (m.options.cpuReference) return m.cpuLightDepthMaps;
     const size_t texels = size_t(m.scene.technique.mapSize) * size_t(m.scene.technique.mapSize) * m.res.info.thicknessLights;
     std::vector<uint32_t> out(texels);

@@ -77,6 +77,10 @@ struct RenderOptions {
     // them (docs/benchmarks.md), so the bench and the viewer time only the frames
     // whose pass times they use (Renderer::setPassTiming).
     bool timePasses = true;
+    // The screen-space technique: false leaves out its blur pass, so the image read back is the
+    // draw's input to it (linear colour, the eye distance in alpha, 0 on the background). The tests
+    // compare the blur with its CPU reference on that image.
+    bool screenSpaceBlur = true;
 };
 
 struct PassTiming {

@@ -98,11 +98,12 @@ Status Renderer::Impl::runCpuBaseline(FrameStats& stats) {
     for (size_t v = 0; v < positions.size(); ++v) positions[v] = welded[mesh.weldIndex[v]];
     const std::vector<glm::vec3>& normals = animated ? cpuDeformed.normals : mesh.normals;
     std::vector<glm::vec4> shaded;
-    if (scene.technique.thickness()) {
-        const shader::ThicknessParams params = thicknessParams();
-        cpuLightDepthMaps = reference::thicknessMaps(welded, lit.indices, params);
-        shaded = reference::thicknessShade(positions, normals, cpuLightDepthMaps, params, lightFrame().list);
-    }
+    // Both baselines shade from the light depth maps; the screen-space technique's irradiance
+    // leaves the transmittance out unless asked, and its blur runs on the GPU after the draw.
+    const shader::ThicknessParams params = thicknessParams();
+    cpuLightDepthMaps = reference::thicknessMaps(welded, lit.indices, params);
+    shaded = reference::thicknessShade(positions, normals, cpuLightDepthMaps, params, lightFrame().list,
+                                       scene.technique.thickness() || scene.technique.transmittance);
     stats.cpuReferenceMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     // The draw's radiance per render vertex (vertexRadiance when those are the welded vertices).
     const Res drawn = res.info.drawVerticesAreWelded ? Res::vertexRadiance : Res::drawRadiance;

@@ -40,7 +40,8 @@ passes::BufferSizes Renderer::Impl::bufferSizes() const {
     s.skinned = res.info.skinned;
     s.joints = res.info.jointCount;
     s.morphTargets = res.info.morphTargets;
-    s.thickness = scene.technique.thickness();
+    s.thickness = !scene.technique.voxel(); // both baselines use the light depth maps
+    s.screenSpace = scene.technique.screenSpace();
     // One map per light, for as many lights as setLights may give.
     s.lightDepthMapBytes = passes::lightDepthMapBytes(uint64_t(scene.technique.mapSize), STEPMAP_MAX_LIGHTS);
     return s;
@@ -87,13 +88,12 @@ Status Renderer::Impl::buildGraph() {
     passes::PassGraph g(graph, ctx, res);
     if (!options.cpuReference) { // the CPU path runs these stages on the host (renderer_cpu.cpp)
         if (animated) passes::addDeformPass(g, deformPass);
-        if (scene.technique.thickness()) { // no voxel pass: the light depth maps and the shading from them
+        if (!voxelTechnique()) { // no voxel pass: the light depth maps and the shading from them
             passes::addLightDepthPass(g, thickness);
-            passes::addThicknessShadePass(g, thickness);
-            drawPass = passes::addDrawPass(g, draw, drawFrame);
-            passes::addReadbackPass(g);
-            return graph.compile();
+            passes::addThicknessShadePass(g, thickness, scene.technique.screenSpace() ? "irradiance" : "thickness");
         }
+    }
+    if (!options.cpuReference && voxelTechnique()) {
         passes::addVoxelizePass(g, voxelize);
         if (res.info.fluence) {
             fluencePass = passes::addFluencePass(g, fluence, fluenceSolve);
@@ -110,6 +110,7 @@ Status Renderer::Impl::buildGraph() {
             passes::addShadePass(g, shade);
     }
     drawPass = passes::addDrawPass(g, draw, drawFrame);
+    if (scene.technique.screenSpace() && options.screenSpaceBlur) passes::addScreenSpaceBlurPass(g, screenSpace);
     passes::addReadbackPass(g);
     return graph.compile();
 }

@@ -30,6 +30,7 @@
 #include "passes/readback.h"
 #include "passes/shade.h"
 #include "passes/softmin.h"
+#include "passes/screen_space.h"
 #include "passes/thickness.h"
 #include "passes/voxelize.h"
 #include "reference/reference.h"
@@ -54,7 +55,9 @@ struct Renderer::Impl {
     passes::RadiancePass radiance;
     passes::FluencePass fluence; // the fluence method only
     passes::ShadePass shade;
-    passes::ThicknessPass thickness; // the thickness technique only
+    passes::ThicknessPass thickness; // the thickness and screen-space techniques
+    passes::ScreenSpacePass screenSpace; // the screen-space technique's blur
+    shader::ScreenSpaceParams screenSpaceKernel{}; // its taps for the material (writeGridParams); writeDrawParams adds the view
     passes::DrawPass draw;
     passes::DrawTargets targets;
     VkCommandBuffer cmd = VK_NULL_HANDLE;

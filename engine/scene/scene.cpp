@@ -490,7 +490,7 @@ void readPropagation(const json& p, PropagationSettings& settings) {
 void readTechnique(const json& v, TechniqueSettings& settings) {
     const json* name = &v;
     if (v.is_object()) {
-        checkKeys(v, "technique", {"name", "map_size"});
+        checkKeys(v, "technique", {"name", "map_size", "taps", "transmittance"});
         name = find(v, "name");
         if (!name) fail("technique.name", std::string("required key is missing (") + kTechniqueNames + ")");
     }
@@ -499,12 +499,24 @@ void readTechnique(const json& v, TechniqueSettings& settings) {
     if (!parseTechnique(s, settings.kind))
         fail(path, "unknown technique " + excerpt(s) + " (expected " + kTechniqueNames + ")");
     if (const json* m = v.is_object() ? find(v, "map_size") : nullptr) {
-        if (!settings.thickness()) fail("technique.map_size", "only for technique \"thickness\"");
+        if (settings.voxel()) fail("technique.map_size", "only for technique \"thickness\" or \"screen-space\"");
         const int size = integer(*m, "technique.map_size");
         if (size < kMinThicknessMap || size > kMaxThicknessMap)
             fail("technique.map_size", "must be in [" + std::to_string(kMinThicknessMap) + ", " + std::to_string(kMaxThicknessMap) +
                                            "], got " + std::to_string(size));
         settings.mapSize = size;
+    }
+    if (const json* t = v.is_object() ? find(v, "taps") : nullptr) {
+        if (!settings.screenSpace()) fail("technique.taps", "only for technique \"screen-space\"");
+        const int taps = integer(*t, "technique.taps");
+        if (taps < kMinScreenSpaceTaps || taps > kMaxScreenSpaceTaps || taps % 2 == 0)
+            fail("technique.taps", "must be odd and in [" + std::to_string(kMinScreenSpaceTaps) + ", " +
+                                       std::to_string(kMaxScreenSpaceTaps) + "], got " + std::to_string(taps));
+        settings.taps = taps;
+    }
+    if (const json* t = v.is_object() ? find(v, "transmittance") : nullptr) {
+        if (!settings.screenSpace()) fail("technique.transmittance", "only for technique \"screen-space\"");
+        settings.transmittance = boolean(*t, "technique.transmittance");
     }
 }
 

@@ -18,6 +18,10 @@ SHADER_NS_BEGIN
 // pixel); 0 reads DrawParams.material.w and calls pow.
 #define STEPMAP_DRAW_SPEC_SHININESS 2
 #define STEPMAP_DRAW_MAX_SPEC_SHININESS 511
+// The screen-space technique (passes/screen_space.h): 1 makes draw.frag write the linear colour
+// without the display look and, in alpha, the fragment's distance from the eye (world units); the
+// draw then clears alpha to 0, so the blur tells the object's pixels from the background's.
+#define STEPMAP_DRAW_SPEC_DEPTH_ALPHA 3
 
 struct DrawParams {
     mat4 model;

@@ -141,9 +141,10 @@ SHADER_INLINE float slabReflectance(float sigmaA, float sigmaTPrime, float robin
 // texel's size at p. Within the bias of the front face, p is on the lit face and gets its diffuse
 // reflectance: facing x R_d (slabReflectance); farther, it is behind d = depth - front of the object
 // along the light and gets the slab's transmittance through d. Both times T / pi (the light that
-// enters, leaving evenly) and the light's share, falloff and cone (light_shared.h).
+// enters, leaving evenly) and the light's share, falloff and cone (light_shared.h). `transmit`
+// false leaves out the transmittance: the screen-space technique's irradiance, the lit face alone.
 SHADER_INLINE vec3 thicknessRadiance(LightParams light, vec3 p, vec3 n, float depth, float front, float texel, vec3 sigmaA,
-                                     vec3 sigmaTPrime, float robinA, float transmittance) {
+                                     vec3 sigmaTPrime, float robinA, float transmittance, bool transmit) {
     int type = int(light.place.w);
     vec3 travel = vec3(light.place);
     float weight = light.weights.x;
@@ -166,7 +167,7 @@ SHADER_INLINE vec3 thicknessRadiance(LightParams light, vec3 p, vec3 n, float de
     if (thickness <= bias) {
         r = facing * vec3(slabReflectance(sigmaA.x, sigmaTPrime.x, robinA), slabReflectance(sigmaA.y, sigmaTPrime.y, robinA),
                           slabReflectance(sigmaA.z, sigmaTPrime.z, robinA));
-    } else {
+    } else if (transmit) {
         r = vec3(slabTransmittance(thickness, sigmaA.x, sigmaTPrime.x, robinA),
                  slabTransmittance(thickness, sigmaA.y, sigmaTPrime.y, robinA),
                  slabTransmittance(thickness, sigmaA.z, sigmaTPrime.z, robinA));

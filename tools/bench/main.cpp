@@ -457,34 +457,37 @@ Expected<Row> measure(gpu::Context& ctx, const std::vector<gpu::Context*>& moreD
     }
 
     // The CPU reference on this very grid (same solid, cost and sources), before the static
-    // frames so the GPU's step map is the one the full frames computed.
-    auto grid = r.readGrid();
-    if (!grid)
-        return makeError(model.name + " N=" + std::to_string(res) +
-                         ": reading the grid: " + grid.error().message);
-    std::vector<float> gpuW = grid->w;
-    std::vector<double> dijkstraMs;
-    for (int i = 0; i < set.dijkstraRuns; ++i) {
-        t0 = std::chrono::steady_clock::now();
-        reference::propagate(scene.propagation, *grid);
-        dijkstraMs.push_back(msSince(t0));
+    // frames so the GPU's step map is the one the full frames computed. The baseline techniques
+    // have no grid.
+    if (scene.technique.voxel()) {
+        auto grid = r.readGrid();
+        if (!grid)
+            return makeError(model.name + " N=" + std::to_string(res) +
+                             ": reading the grid: " + grid.error().message);
+        std::vector<float> gpuW = grid->w;
+        std::vector<double> dijkstraMs;
+        for (int i = 0; i < set.dijkstraRuns; ++i) {
+            t0 = std::chrono::steady_clock::now();
+            reference::propagate(scene.propagation, *grid);
+            dijkstraMs.push_back(msSince(t0));
+        }
+        row.dijkstraMs = median(dijkstraMs);
+        int propagateColumn = 3;
+        if (row.passMs[propagateColumn] && row.dijkstraMs > 0)
+            row.ratio = *row.passMs[propagateColumn] / row.dijkstraMs;
+        const float cutoffDepth = scene.propagation.cutoffDepth();
+        for (size_t i = 0; i < gpuW.size(); ++i) {
+            float cpu = grid->w[i], gpu = gpuW[i];
+            double d = cpu < cutoffDepth ? std::fabs(double(gpu) - cpu) / std::max(std::fabs(double(cpu)), 1e-6)
+                                         : (gpu < cutoffDepth ? std::numeric_limits<double>::infinity() : 0.0);
+            row.wMaxRelDiff = std::max(row.wMaxRelDiff, d);
+        }
+        if (row.wMaxRelDiff > 1e-4)
+            std::fprintf(
+                stderr,
+                "stepmap-bench: warning: %s N=%d: GPU step map differs from Dijkstra's (max relative %.3g)\n",
+                model.name.c_str(), res, row.wMaxRelDiff);
     }
-    row.dijkstraMs = median(dijkstraMs);
-    int propagateColumn = 3;
-    if (row.passMs[propagateColumn] && row.dijkstraMs > 0)
-        row.ratio = *row.passMs[propagateColumn] / row.dijkstraMs;
-    const float cutoffDepth = scene.propagation.cutoffDepth();
-    for (size_t i = 0; i < gpuW.size(); ++i) {
-        float cpu = grid->w[i], gpu = gpuW[i];
-        double d = cpu < cutoffDepth ? std::fabs(double(gpu) - cpu) / std::max(std::fabs(double(cpu)), 1e-6)
-                                     : (gpu < cutoffDepth ? std::numeric_limits<double>::infinity() : 0.0);
-        row.wMaxRelDiff = std::max(row.wMaxRelDiff, d);
-    }
-    if (row.wMaxRelDiff > 1e-4)
-        std::fprintf(
-            stderr,
-            "stepmap-bench: warning: %s N=%d: GPU step map differs from Dijkstra's (max relative %.3g)\n",
-            model.name.c_str(), res, row.wMaxRelDiff);
 
     // (b) The static steady state: nothing changes, the frame graph skips what it can.
     auto steady = runFrames([] {}, false);

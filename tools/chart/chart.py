@@ -31,6 +31,15 @@ STRIP_RES = [16, 32, 64, 128]
 plt.rcParams.update({"svg.hashsalt": "stepmap", "font.size": 9})  # reproducible SVG ids
 
 
+def style(i):
+    """Method i's colour and marker: matplotlib's ten default colours with circles, then (from the
+    eleventh method on, the baselines) other colours with squares, so no two curves look alike."""
+    if i < 10:
+        return f"C{i}", "o"
+    extra = ["#000000", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"]
+    return extra[(i - 10) % len(extra)], "s"
+
+
 def pareto(points):
     """Indices of the points (x = ms, y = error) that no other point beats in both."""
     keep = []
@@ -65,9 +74,10 @@ def error_chart(doc, scenes, path_base, title):
             if not pts:
                 continue
             xs, ys = [p[1] for p in pts], [p[2] for p in pts]
-            ax.plot(xs, ys, "o-", color=f"C{i}", label=m["label"], ms=4)
+            colour, marker = style(i)
+            ax.plot(xs, ys, marker + "-", color=colour, label=m["label"], ms=4)
             for n, x, y in pts:
-                ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7, color=f"C{i}")
+                ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7, color=colour)
             allpts += [(x, y) for _, x, y in pts]
         if allpts:
             front = [allpts[i] for i in pareto(allpts)]
@@ -99,9 +109,10 @@ def scene_grid(doc, path_base):
         for i, m in enumerate(methods):
             pts = aggregate(rows, m["name"], "mean_flip", {scene})
             if pts:
-                ax.plot([p[1] for p in pts], [p[2] for p in pts], "o-", color=f"C{i}", ms=3, label=m["label"])
+                colour, marker = style(i)
+                ax.plot([p[1] for p in pts], [p[2] for p in pts], marker + "-", color=colour, ms=3, label=m["label"])
                 for n, x, y in pts:
-                    ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(2, 2), fontsize=6, color=f"C{i}")
+                    ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(2, 2), fontsize=6, color=colour)
         train = any(r["training"] for r in rows if r["scene"] == scene)
         ax.set_title(scene + (" (training)" if train else ""), fontsize=9)
         ax.set_xscale("log")
