@@ -52,7 +52,11 @@ graph::PassId addScreenSpaceBlurPass(PassGraph& graph, ScreenSpacePass& p) {
         // as both passes read and write it (an attachment and a storage image).
         .read(Res::depth, Usage::StorageRead)
         .write({Res::screenSpaceRows, Res::colour}, Usage::StorageReadWrite);
-    p.steps.horizontal = pass.step("horizontal").read(Res::colour, Usage::StorageRead).write(Res::screenSpaceRows, Usage::StorageWrite);
+    // The horizontal step only reads the colour image, but declares it read and written: the
+    // barrier into it (the layout transition from the draw's attachment) must make the image visible
+    // to the vertical step's writes too, which a read-only access would not.
+    p.steps.horizontal =
+        pass.step("horizontal").write(Res::colour, Usage::StorageReadWrite).write(Res::screenSpaceRows, Usage::StorageWrite);
     p.steps.vertical = pass.step("vertical").read(Res::screenSpaceRows, Usage::StorageRead).write(Res::colour, Usage::StorageWrite);
     return pass;
 }
