@@ -299,6 +299,21 @@ def test_propagation_fluence_times_the_fluence_pass_instead_of_the_step_map(benc
     assert all(row.get(p + "_ms") is None for p in ["light", "propagate", "radiance"]) and "propagation_rounds" in row, str(row)
 
 
+def test_technique_thickness_times_a_frame_without_voxel_passes(bench, tmp_path):
+    out = str(tmp_path / "thickness.json")
+    r = run(bench, ["--models", "sphere", "--res", "12", "--frames", "2", "--warmup", "1", "--size", "64x48", "--devices", "1",
+                    "--technique", "thickness", "--json", out])
+    rows = json_rows(r, out)
+    row = rows[0] if rows else {}
+    assert r.returncode == 0 and (row.get("frame_ms") or 0) > 0, detail(r) + str(row)
+    assert all(row.get(p + "_ms") is None for p in ["voxelize", "light", "propagate", "radiance", "shade"]), str(row)
+
+
+def test_technique_unknown_is_a_usage_error(bench):
+    r = run(bench, ["--models", "sphere", "--technique", "raytraced"])
+    assert r.returncode == 2 and "--technique: expected voxel, thickness or screen-space" in r.stderr, detail(r)
+
+
 # (test id, arguments, the error line's text): exit 1, one error line, no output written.
 # "{tmp}" in an argument is the test's own temporary folder.
 BAD = [

@@ -97,6 +97,7 @@ USAGE_ERRORS = [
     ("--vertex-lighting with a bad mode", ["--vertex-lighting", "sometimes"], "--vertex-lighting: expected off, on or auto"),
     ("--lit-mesh with a bad mode", ["--lit-mesh", "coarse"], "--lit-mesh: expected full, simplified or auto"),
     ("--draw-mesh with a bad mode", ["--draw-mesh", "coarse"], "--draw-mesh: expected full, simplified or auto"),
+    ("--technique with an unknown name", ["--technique", "raytraced"], "--technique: expected voxel, thickness or screen-space"),
     ("unknown option", ["--frobnicate"], "unknown option"),
     ("--budget-ms with a fixed N", ["--res", "32", "--budget-ms", "10"], "cannot be combined with --res 32"),
 ]
@@ -171,6 +172,18 @@ def test_propagation_fluence_runs_the_fluence_pass_and_reports_its_solve(render_
     r = render_once(["--propagation", "fluence", "--res", "12", "--stats", "--out", fluence])
     assert r.returncode == 0 and os.path.exists(fluence), detail(r)
     assert "fluence " in r.stdout and "V-cycles" in r.stdout and "propagate" not in r.stdout, detail(r)
+
+
+@pytest.mark.parametrize("technique, passes", [("thickness", ["lightdepth", "thickness"]),
+                                               ("screen-space", ["lightdepth", "irradiance", "ssblur"])])
+def test_technique_runs_its_passes_and_no_voxel_pass(render_once, tmp, technique, passes):
+    out = os.path.join(tmp, f"technique_{technique}.png")
+    r = render_once(["--technique", technique, "--size", "96x80", "--stats", "--out", out])
+    assert r.returncode == 0 and os.path.exists(out), detail(r)
+    for p in passes + ["draw", "readback"]:
+        assert re.search(rf"^  {p} ", r.stdout, re.M), f"no {p} pass: {detail(r)}"
+    for p in ["voxelize", "light", "propagate", "fluence", "radiance", "shade"]:
+        assert not re.search(rf"^  {p} ", r.stdout, re.M), f"voxel pass {p} ran: {detail(r)}"
 
 
 # --fluence-terms: the near-surface terms on and off.

@@ -107,6 +107,7 @@ struct Settings {
     Calibration calibration = Calibration::Paper;
     DensityEdit density;
     PropagationMethod propagation = PropagationMethod::Exact;
+    Technique technique = Technique::Voxel; // --technique, or the scene file's (a baseline runs no voxel pass)
     float temperature = 0.05f; // soft-min tau
     int clusters = 4;          // several step maps: source clusters of one light (1 to kMaxSourceClusters)
     std::vector<LightEdit> lights = {LightEdit{}};

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
     state.modelCount = int(models.size());
     st.resolution = options.resolution;
     st.cpuReference = options.cpuReference;
+    if (options.technique) st.technique = *options.technique;
     st.vertexLighting = options.vertexLighting;
     st.litMesh = options.litMesh;
     st.drawMesh = options.drawMesh;
@@ -73,6 +74,7 @@ int main(int argc, char** argv) {
                          : start.propagation.fluence() ? PropagationMethod::Fluence
                                                        : PropagationMethod::Exact;
         if (start.propagation.softmin()) st.temperature = start.propagation.temperature;
+        if (!options.technique) st.technique = start.technique.kind;
     }
     state.camera = state.homeCamera = OrbitCamera::fromCamera(start.camera);
     glm::vec3 centre = glm::vec3(start.transform.matrix() * glm::vec4(start.mesh.bounds().center(), 1.0f));

@@ -42,6 +42,9 @@ options:
   --size WxH          window or image size in pixels (default 960x640; headless: or the scene's)
   --no-vsync          present without waiting for the display (mailbox or immediate)
   --reference-cpu     start on the CPU reference path (key C toggles it)
+  --technique T       voxel (the default: the voxel methods), thickness or screen-space: the
+                      baselines engines ship, with no voxel pass (docs/method.md); overrides the
+                      scene file's "technique"
   --vertex-lighting M light the mesh per pixel (off, the default), per vertex (on: faster on
                       lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
                       device while the triangles are at most 8 pixels on screen); also in the panel
@@ -144,7 +147,7 @@ int parseOptions(int argc, char** argv, Options& o) {
         else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
                  a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
                  a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh" ||
-                 a == "--draw-mesh" || a == "--devices" || a == "--soak-report") {
+                 a == "--draw-mesh" || a == "--devices" || a == "--soak-report" || a == "--technique") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
             if (a == "--out")
@@ -152,6 +155,11 @@ int parseOptions(int argc, char** argv, Options& o) {
             else if (a == "--vertex-lighting") {
                 if (!cli::parseVertexLighting(v, o.vertexLighting))
                     return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
+            }
+            else if (a == "--technique") {
+                Technique t;
+                if (!parseTechnique(v, t)) return usageError("--technique: expected " + std::string(kTechniqueNames) + ", got \"" + v + "\"");
+                o.technique = t;
             }
             else if (a == "--lit-mesh") {
                 if (!cli::parseMeshChoice(v, o.litMesh))

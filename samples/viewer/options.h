@@ -1,10 +1,12 @@
 // stepmap-viewer's command line.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <glm/glm.hpp>
 
+#include "core/technique.h"
 #include "render/auto_res.h"
 
 namespace stepmap::viewer {
@@ -31,6 +33,7 @@ struct Options {
     bool vsync = true;
     bool validation = false;
     bool cpuReference = false;
+    std::optional<Technique> technique; // --technique: overrides the scene file's
     int vertexLighting = 0; // --vertex-lighting (RenderOptions::vertexLighting)
     int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
     int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)

@@ -126,6 +126,7 @@ Expected<Scene> Session::sceneFor(Replica& r, ViewerState& state, glm::ivec2 ima
     scene.light = lights.front();
     scene.moreLights.assign(lights.begin() + 1, lights.end());
     scene.propagation.method = s.propagation;
+    scene.technique.kind = s.technique;
     scene.propagation.temperature = s.propagation == PropagationMethod::Softmin ? s.temperature : 0.0f;
     scene.propagation.clusters = s.clusters;
     scene.deform = s.motion.deform;

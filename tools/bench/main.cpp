@@ -68,6 +68,9 @@ options:
   --cutoff X        stop propagating where exp(-w) < X (default 1/1024; 0 = off)
   --density KIND    material density: none (homogeneous, the default), core or veins
                     (heterogeneous, 32^3 samples over the mesh's box; rows are named model/KIND)
+  --technique T     voxel (the default: the voxel methods), thickness or screen-space (the
+                    baselines engines ship: no voxel pass; docs/method.md); overrides the scene's
+                    "technique"
   --propagation M   exact (the paper's step map, the default) or fluence (the diffusion solve on
                     the voxel grid; its pass is the fluence column, the rounds column its V-cycles);
                     rows are named model/fluence
@@ -279,6 +282,7 @@ struct Settings {
     std::string density = "none";
     int multi = 0; // --multi: 0 when not given
     bool fluence = false; // --propagation fluence
+    std::string technique; // --technique: empty keeps the scene's (voxel for the built-in models)
     std::string fluenceTerms; // --fluence-terms, empty = all
     bool termUnscattered = true, termSingle = true, termExit = true;
     bool rgbTogether = false;
@@ -323,6 +327,7 @@ Scene benchScene(const Model& model, int res, const Settings& set) {
         scene.propagation.singleScattering = set.termSingle;
         scene.propagation.directionalExit = set.termExit;
     }
+    if (!set.technique.empty()) parseTechnique(set.technique, scene.technique.kind);
     if (set.deform) scene.deform = benchDeform(scene.mesh);
     if (set.density == "core") scene.material.density = bakeCoreDensity(scene.mesh.bounds(), 32, CoreDensity{});
     if (set.density == "veins") scene.material.density = bakeVeinDensity(scene.mesh.bounds(), 32, VeinDensity{});
@@ -756,7 +761,7 @@ int main(int argc, char** argv) {
         } else if (a == "--models" || a == "--res" || a == "--frames" || a == "--warmup" || a == "--size" ||
                    a == "--cutoff" || a == "--density" || a == "--json" || a == "--csv" || a == "--device" ||
                    a == "--scene" || a == "--budget-ms" || a == "--multi" || a == "--vertex-lighting" ||
-                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices" || a == "--propagation" ||
+                   a == "--lit-mesh" || a == "--draw-mesh" || a == "--devices" || a == "--propagation" || a == "--technique" ||
                    a == "--fluence-terms") {
             if (i + 1 >= argc) return usageError(a + " needs a value");
             std::string v = argv[++i];
@@ -814,6 +819,10 @@ int main(int argc, char** argv) {
                 if (set.devices < 1 || set.devices > kMaxDevices)
                     return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
                 set.devicesGiven = true;
+            } else if (a == "--technique") {
+                Technique t;
+                if (!parseTechnique(v, t)) return usageError("--technique: expected " + std::string(kTechniqueNames) + ", got \"" + v + "\"");
+                set.technique = v;
             } else if (a == "--propagation") {
                 if (v != "exact" && v != "fluence") return usageError("--propagation: expected exact or fluence, got \"" + v + "\"");
                 set.fluence = v == "fluence";

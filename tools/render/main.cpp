@@ -92,6 +92,9 @@ options:
                       (tools/reference renders it with Mitsuba)
   --calibration NAME  paper, paper_scaled or diffusion: how sigma_s, sigma_a become step cost and
                       exp(-w) becomes radiance (docs/accuracy.md); overrides material.calibration
+  --technique T       voxel (the default: the voxel methods below), thickness or screen-space: the
+                      baselines real-time engines ship, with no voxel pass (docs/method.md,
+                      "Baseline techniques"); overrides the scene's "technique"
   --propagation M     exact, softmin, multi or fluence: the paper's step map, its soft-min or
                       several-map variants (temperature and count from --softmin / --multi, else
                       0.05 and 4), or the fluence method (a diffusion solve on the voxel grid, in
@@ -210,6 +213,8 @@ int main(int argc, char** argv) {
     float softmin = -1.0f; // --softmin: < 0 when not given
     int multi = 0;         // --multi: 0 when not given
     std::string scenePath, outPath = "stepmap.png", meshPath, dumpDir, sceneDumpDir, device, calibration, propagation;
+    stepmap::Technique technique = stepmap::Technique::Voxel;
+    bool techniqueGiven = false; // --technique overrides the scene's
     bool termsGiven = false, termUnscattered = true, termSingle = true, termExit = true;
     std::string materialName;
     double sizeMm = -1.0;
@@ -239,7 +244,7 @@ int main(int argc, char** argv) {
                    a == "--msaa" || a == "--cutoff" || a == "--time" || a == "--deform" || a == "--amplitude" ||
                    a == "--speed" || a == "--dump-scene" || a == "--calibration" || a == "--softmin" || a == "--budget-ms" ||
                    a == "--multi" || a == "--vertex-lighting" || a == "--lit-mesh" || a == "--draw-mesh" || a == "--propagation" ||
-                   a == "--fluence-terms" || a == "--material" || a == "--size-mm" || a == "--exposure" || a == "--tonemap") {
+                   a == "--fluence-terms" || a == "--material" || a == "--size-mm" || a == "--exposure" || a == "--tonemap" || a == "--technique") {
             const char* v = value(a.c_str());
             if (!v) return usageError(a + " needs a value");
             if (a == "--out") outPath = v;
@@ -250,6 +255,11 @@ int main(int argc, char** argv) {
                 calibration = v;
                 if (calibration != "paper" && calibration != "paper_scaled" && calibration != "diffusion")
                     return usageError("--calibration: expected paper, paper_scaled or diffusion, got \"" + calibration + "\"");
+            }
+            else if (a == "--technique") {
+                if (!stepmap::parseTechnique(v, technique))
+                    return usageError("--technique: expected " + std::string(stepmap::kTechniqueNames) + ", got \"" + v + "\"");
+                techniqueGiven = true;
             }
             else if (a == "--propagation") {
                 propagation = v;
@@ -421,6 +431,7 @@ int main(int argc, char** argv) {
             return fail("--material " + materialName + ": " + ok.error().message);
     }
     if (cutoff >= 0.0f) scene.propagation.cutoffRadiance = cutoff;
+    if (techniqueGiven) scene.technique.kind = technique;
     if (!deformKind.empty()) {
         stepmap::DeformSettings d;
         stepmap::parseDeformKind(deformKind, d.kind);
