@@ -23,7 +23,9 @@ TEST_F(LiveObjects, ABufferAndItsViewCountWhileTheyLive) {
     auto b = gpu::createBuffer(ctx(), 1000, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
                                gpu::MemoryKind::DeviceLocal, "live_objects.buffer");
     ASSERT_TRUE(b.ok()) << b.error().message;
-    VkBufferView view = gpu::createTexelView(ctx(), *b, VK_FORMAT_R32_UINT, "live_objects.view");
+    auto made = gpu::createTexelView(ctx(), *b, VK_FORMAT_R32_UINT, "live_objects.view");
+    ASSERT_TRUE(made.ok()) << made.error().message;
+    VkBufferView view = *made;
     const gpu::LiveObjects alive = gpu::liveObjects();
     EXPECT_EQ(alive.of(ObjectKind::Buffer), before.of(ObjectKind::Buffer) + 1);
     EXPECT_EQ(alive.of(ObjectKind::BufferView), before.of(ObjectKind::BufferView) + 1);

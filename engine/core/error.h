@@ -10,8 +10,17 @@
 
 namespace stepmap {
 
+// What kind of failure an Error is, for a caller that handles one kind differently.
+enum class ErrorKind : unsigned char {
+    Other,
+    // An allocation failed (gpu/allocation.h): device or host memory, or a Vulkan object. What the
+    // caller had before the failed call is intact, so it may keep that and go on.
+    OutOfMemory,
+};
+
 struct Error {
     std::string message; // what went wrong and where: "scene.json: material.sigma_s: must be >= 0"
+    ErrorKind kind = ErrorKind::Other;
 };
 
 // A value or an Error. Minimal stand-in for C++23 std::expected.
@@ -40,17 +49,22 @@ template <class T> class Expected {
 // Expected<void>: success or an Error.
 struct Status {
     Status() = default;
-    Status(Error e) : error_(std::move(e.message)), failed_(true) {}
+    Status(Error e) : error_(std::move(e)), failed_(true) {}
     bool ok() const { return !failed_; }
     explicit operator bool() const { return ok(); }
-    Error error() const { return Error{error_}; }
+    Error error() const { return error_; }
 
   private:
-    std::string error_;
+    Error error_;
     bool failed_ = false;
 };
 
 inline Error makeError(std::string message) { return Error{std::move(message)}; }
+// `error` with `prefix` before its message ("frame 3: "), of the same kind.
+inline Error prefixError(std::string prefix, Error error) {
+    error.message = std::move(prefix) + error.message;
+    return error;
+}
 
 // A value as an error message quotes it: in double quotes, control bytes as '?', and at most
 // `max` bytes of it ("\"aaaa...\" (110000000 bytes)") so that a huge value cannot make a huge line.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <mutex>
 
+#include "gpu/allocation.h"
 #include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
@@ -186,6 +187,7 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
                                  bool needSwapchain) {
     std::call_once(gFaultFromEnvironment, [] {
         if (const char* n = std::getenv("STEPMAP_FAULT_DEVICE_LOST"); n && *n) injectDeviceLost(std::strtoull(n, nullptr, 10));
+        if (const char* n = std::getenv("STEPMAP_FAULT_OOM"); n && *n) injectOutOfMemory(std::strtoull(n, nullptr, 10));
     });
     auto* ctx = new Context();
     bool wantValidation = options.validation || envFlag("STEPMAP_VALIDATION");
@@ -390,23 +392,63 @@ Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds
     return {};
 }
 
-Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer, void*), void* user, double timeoutSeconds) {
+Expected<VkCommandBuffer> allocateCommandBuffer(const Context& context, const std::string& name) {
     VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     ai.commandPool = context.commandPool;
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     ai.commandBufferCount = 1;
-    VkCommandBuffer cmd;
-    VK_CHECK(vkAllocateCommandBuffers(context.device, &ai, &cmd));
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    VkResult r = allocationFault("vkAllocateCommandBuffers", "command buffer " + name);
+    if (r == VK_SUCCESS) r = vkAllocateCommandBuffers(context.device, &ai, &cmd);
+    if (r != VK_SUCCESS) return allocationError("command buffer " + name, r);
     countCreated(ObjectKind::CommandBuffer);
+    setName(context, VK_OBJECT_TYPE_COMMAND_BUFFER, uint64_t(cmd), name);
+    return cmd;
+}
+
+void freeCommandBuffer(const Context& context, VkCommandBuffer& cmd) {
+    if (cmd) {
+        vkFreeCommandBuffers(context.device, context.commandPool, 1, &cmd);
+        countDestroyed(ObjectKind::CommandBuffer);
+    }
+    cmd = VK_NULL_HANDLE;
+}
+
+Expected<VkFence> createFence(const Context& context, const std::string& name, bool signalled) {
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    if (signalled) fci.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+    VkFence fence = VK_NULL_HANDLE;
+    VkResult r = allocationFault("vkCreateFence", "fence " + name);
+    if (r == VK_SUCCESS) r = vkCreateFence(context.device, &fci, nullptr, &fence);
+    if (r != VK_SUCCESS) return allocationError("fence " + name, r);
+    countCreated(ObjectKind::Fence);
+    setName(context, VK_OBJECT_TYPE_FENCE, uint64_t(fence), name);
+    return fence;
+}
+
+void destroyFence(const Context& context, VkFence& fence) {
+    if (fence) {
+        vkDestroyFence(context.device, fence, nullptr);
+        countDestroyed(ObjectKind::Fence);
+    }
+    fence = VK_NULL_HANDLE;
+}
+
+Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer, void*), void* user, double timeoutSeconds) {
+    auto allocated = allocateCommandBuffer(context, "one-off submit");
+    if (!allocated) return allocated.error();
+    VkCommandBuffer cmd = *allocated;
+    auto created = createFence(context, "one-off submit");
+    if (!created) {
+        freeCommandBuffer(context, cmd);
+        return created.error();
+    }
+    VkFence fence = *created;
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
     record(cmd, user);
     VK_CHECK(vkEndCommandBuffer(cmd));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VkFence fence;
-    VK_CHECK(vkCreateFence(context.device, &fci, nullptr, &fence));
-    countCreated(ObjectKind::Fence);
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
@@ -415,13 +457,9 @@ Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer,
     if (r == VK_ERROR_DEVICE_LOST) status = makeError("submitting GPU work: the Vulkan device was lost");
     else if (r != VK_SUCCESS) status = makeError(std::string("submitting GPU work failed with ") + resultName(r));
     else status = waitForFence(context, fence, timeoutSeconds, "GPU work");
-    vkDestroyFence(context.device, fence, nullptr);
-    countDestroyed(ObjectKind::Fence);
+    destroyFence(context, fence);
     // After a failure the command buffer may still be pending; destroying the pool frees it.
-    if (status.ok()) {
-        vkFreeCommandBuffers(context.device, context.commandPool, 1, &cmd);
-        countDestroyed(ObjectKind::CommandBuffer);
-    }
+    if (status.ok()) freeCommandBuffer(context, cmd);
     return status;
 }
 

@@ -84,6 +84,14 @@ template <class F> Status submitAndWait(const Context& context, F&& record, doub
         static_cast<void*>(&record), timeoutSeconds);
 }
 
+// A primary command buffer from the context's pool, and a fence (unsignalled unless `signalled`),
+// named `name` and counted (gpu/live_objects.h); an Error naming them when they cannot be had
+// (gpu/allocation.h). The free and destroy functions do nothing for null and set it to null.
+Expected<VkCommandBuffer> allocateCommandBuffer(const Context& context, const std::string& name);
+void freeCommandBuffer(const Context& context, VkCommandBuffer& cmd);
+Expected<VkFence> createFence(const Context& context, const std::string& name, bool signalled = false);
+void destroyFence(const Context& context, VkFence& fence);
+
 // Wait for a fence; a lost device or a timeout becomes an Error naming `what`.
 Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds, const char* what);
 

@@ -1,5 +1,7 @@
 #include "gpu/graph_vulkan.h"
 
+#include "gpu/allocation.h"
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
@@ -49,13 +51,16 @@ UsageScope usageScope(Usage usage) {
             VK_IMAGE_LAYOUT_GENERAL};
 }
 
-PassTimer createPassTimer(const Context& ctx, uint32_t passCount) {
+Expected<PassTimer> createPassTimer(const Context& ctx, uint32_t passCount) {
     PassTimer t;
     if (!ctx.hasTimestamps) return t;
     VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
     qi.queryCount = passCount * 2;
-    VK_CHECK(vkCreateQueryPool(ctx.device, &qi, nullptr, &t.pool));
+    VkResult r = allocationFault("vkCreateQueryPool", "query pool pass timestamps");
+    if (r == VK_SUCCESS) r = vkCreateQueryPool(ctx.device, &qi, nullptr, &t.pool);
+    if (r != VK_SUCCESS) return allocationError("query pool pass timestamps", r, uint64_t(qi.queryCount) * 8);
+    countCreated(ObjectKind::QueryPool);
     setName(ctx, VK_OBJECT_TYPE_QUERY_POOL, uint64_t(t.pool), "pass timestamps");
     t.capacity = passCount;
     t.written.assign(passCount, 0);
@@ -64,7 +69,10 @@ PassTimer createPassTimer(const Context& ctx, uint32_t passCount) {
 }
 
 void destroyPassTimer(const Context& ctx, PassTimer& t) {
-    if (t.pool) vkDestroyQueryPool(ctx.device, t.pool, nullptr);
+    if (t.pool) {
+        vkDestroyQueryPool(ctx.device, t.pool, nullptr);
+        countDestroyed(ObjectKind::QueryPool);
+    }
     t = PassTimer{};
 }
 

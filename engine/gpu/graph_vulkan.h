@@ -38,7 +38,9 @@ struct PassTimer {
     double nanosecondsPerTick = 1.0;
 };
 
-PassTimer createPassTimer(const Context& ctx, uint32_t passCount);
+// Room for `passCount` passes' timestamps; an empty timer (no pool) on a device without
+// timestamps. The query pool is counted (gpu/live_objects.h); an Error when it cannot be made.
+Expected<PassTimer> createPassTimer(const Context& ctx, uint32_t passCount);
 void destroyPassTimer(const Context& ctx, PassTimer& timer);
 void resetPassTimer(VkCommandBuffer cmd, PassTimer& timer);
 // Milliseconds per pass slot for this submit; 0 for passes that did not run.

@@ -3,13 +3,14 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "gpu/shaders.h"
+#include "gpu/allocation.h"
 #include "gpu/live_objects.h"
+#include "gpu/shaders.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
 
-VkShaderModule createShaderModule(const Context& ctx, const char* shader) {
+Expected<VkShaderModule> createShaderModule(const Context& ctx, const char* shader) {
     auto code = shaderCode(shader);
     if (code.empty()) {
         std::fprintf(stderr, "stepmap: shader %s is not compiled into this binary\n", shader);
@@ -18,10 +19,73 @@ VkShaderModule createShaderModule(const Context& ctx, const char* shader) {
     VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     ci.codeSize = code.size() * sizeof(uint32_t);
     ci.pCode = code.data();
-    VkShaderModule module;
-    VK_CHECK(vkCreateShaderModule(ctx.device, &ci, nullptr, &module));
+    VkShaderModule module = VK_NULL_HANDLE;
+    const std::string what = std::string("shader module ") + shader;
+    VkResult r = allocationFault("vkCreateShaderModule", what);
+    if (r == VK_SUCCESS) r = vkCreateShaderModule(ctx.device, &ci, nullptr, &module);
+    if (r != VK_SUCCESS) return allocationError(what, r, ci.codeSize);
     setName(ctx, VK_OBJECT_TYPE_SHADER_MODULE, uint64_t(module), shader);
     return module;
+}
+
+Expected<PipelineLayout> createPipelineLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                              const VkPushConstantRange* pushConstants, const std::string& name) {
+    PipelineLayout l;
+    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
+    sli.bindingCount = uint32_t(bindings.size());
+    sli.pBindings = bindings.data();
+    VkResult r = allocationFault("vkCreateDescriptorSetLayout", "descriptor set layout of " + name);
+    if (r == VK_SUCCESS) r = vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &l.setLayout);
+    if (r != VK_SUCCESS) return allocationError("descriptor set layout of " + name, r);
+    countCreated(ObjectKind::DescriptorSetLayout);
+
+    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pli.setLayoutCount = 1;
+    pli.pSetLayouts = &l.setLayout;
+    pli.pushConstantRangeCount = pushConstants ? 1 : 0;
+    pli.pPushConstantRanges = pushConstants;
+    r = allocationFault("vkCreatePipelineLayout", "pipeline layout of " + name);
+    if (r == VK_SUCCESS) r = vkCreatePipelineLayout(ctx.device, &pli, nullptr, &l.layout);
+    if (r != VK_SUCCESS) {
+        l.layout = VK_NULL_HANDLE;
+        destroyPipelineLayout(ctx, l);
+        return allocationError("pipeline layout of " + name, r);
+    }
+    countCreated(ObjectKind::PipelineLayout);
+    setName(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, uint64_t(l.layout), name);
+    return l;
+}
+
+void destroyPipelineLayout(const Context& ctx, PipelineLayout& l) {
+    if (l.layout) {
+        vkDestroyPipelineLayout(ctx.device, l.layout, nullptr);
+        countDestroyed(ObjectKind::PipelineLayout);
+    }
+    if (l.setLayout) {
+        vkDestroyDescriptorSetLayout(ctx.device, l.setLayout, nullptr);
+        countDestroyed(ObjectKind::DescriptorSetLayout);
+    }
+    l = PipelineLayout{};
+}
+
+Expected<VkPipeline> createGraphicsPipeline(const Context& ctx, const VkGraphicsPipelineCreateInfo& info,
+                                            const std::string& name) {
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkResult r = allocationFault("vkCreateGraphicsPipelines", "graphics pipeline " + name);
+    if (r == VK_SUCCESS) r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    if (r != VK_SUCCESS) return allocationError("graphics pipeline " + name, r);
+    countCreated(ObjectKind::Pipeline);
+    setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);
+    return pipeline;
+}
+
+void destroyPipeline(const Context& ctx, VkPipeline& pipeline) {
+    if (pipeline) {
+        vkDestroyPipeline(ctx.device, pipeline, nullptr);
+        countDestroyed(ObjectKind::Pipeline);
+    }
+    pipeline = VK_NULL_HANDLE;
 }
 
 Expected<ComputePipeline> createComputePipeline(const Context& ctx, const ComputePipelineDesc& desc) {
@@ -38,60 +102,47 @@ Expected<ComputePipeline> createComputePipeline(const Context& ctx, const Comput
         b[i].descriptorCount = 1;
         b[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
     }
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    sli.bindingCount = uint32_t(b.size());
-    sli.pBindings = b.data();
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
-    countCreated(ObjectKind::DescriptorSetLayout);
-
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.pushConstantSize};
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = &p.setLayout;
-    pli.pushConstantRangeCount = desc.pushConstantSize ? 1 : 0;
-    pli.pPushConstantRanges = &range;
-    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
-    countCreated(ObjectKind::PipelineLayout);
+    auto layout = createPipelineLayout(ctx, b, desc.pushConstantSize ? &range : nullptr, desc.shader);
+    if (!layout) return layout.error();
+    p.setLayout = layout->setLayout;
+    p.layout = layout->layout;
 
     std::vector<VkSpecializationMapEntry> entries(desc.specialization.size());
     for (size_t i = 0; i < entries.size(); ++i) entries[i] = {uint32_t(i), uint32_t(i * 4), 4};
     VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), desc.specialization.size() * 4,
                               desc.specialization.data()};
 
-    VkShaderModule module = createShaderModule(ctx, desc.shader);
+    auto module = createShaderModule(ctx, desc.shader);
+    if (!module) {
+        destroyComputePipeline(ctx, p); // the layouts
+        return module.error();
+    }
     VkComputePipelineCreateInfo ci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     ci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    ci.stage.module = module;
+    ci.stage.module = *module;
     ci.stage.pName = "main";
     ci.stage.pSpecializationInfo = entries.empty() ? nullptr : &spec;
     ci.layout = p.layout;
-    VkResult r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p.pipeline);
-    vkDestroyShaderModule(ctx.device, module, nullptr);
+    const std::string what = std::string("compute pipeline ") + desc.shader;
+    VkResult r = allocationFault("vkCreateComputePipelines", what);
+    if (r == VK_SUCCESS) r = vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &ci, nullptr, &p.pipeline);
+    vkDestroyShaderModule(ctx.device, *module, nullptr);
     if (r != VK_SUCCESS) {
+        p.pipeline = VK_NULL_HANDLE;
         destroyComputePipeline(ctx, p); // the layouts
-        return makeError(std::string("cannot create compute pipeline ") + desc.shader + ": " + resultName(r));
+        return allocationError(what, r);
     }
     countCreated(ObjectKind::Pipeline);
     setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(p.pipeline), desc.shader);
-    setName(ctx, VK_OBJECT_TYPE_PIPELINE_LAYOUT, uint64_t(p.layout), desc.shader);
     return p;
 }
 
 void destroyComputePipeline(const Context& ctx, ComputePipeline& p) {
-    if (p.pipeline) {
-        vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
-        countDestroyed(ObjectKind::Pipeline);
-    }
-    if (p.layout) {
-        vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
-        countDestroyed(ObjectKind::PipelineLayout);
-    }
-    if (p.setLayout) {
-        vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
-        countDestroyed(ObjectKind::DescriptorSetLayout);
-    }
+    destroyPipeline(ctx, p.pipeline);
+    PipelineLayout layout{p.setLayout, p.layout};
+    destroyPipelineLayout(ctx, layout);
     p = ComputePipeline{};
 }
 

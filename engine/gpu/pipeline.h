@@ -34,11 +34,31 @@ struct ComputePipelineDesc {
     std::vector<uint32_t> specialization;    // constant_id i = specialization[i]
 };
 
+// The pipeline, its layout and its set layout (push descriptors), named after the shader. When one
+// of them cannot be made, nothing is left behind and the Error (gpu/allocation.h) names it.
 Expected<ComputePipeline> createComputePipeline(const Context& ctx, const ComputePipelineDesc& desc);
 void destroyComputePipeline(const Context& ctx, ComputePipeline& pipeline);
 
-// Shader module from embedded SPIR-V; aborts with a message if the shader is not compiled in.
-VkShaderModule createShaderModule(const Context& ctx, const char* shader);
+// Shader module from embedded SPIR-V; aborts with a message if the shader is not compiled in (a
+// build error), an Error when the module cannot be allocated. The caller destroys it
+// (vkDestroyShaderModule) once its pipelines are made.
+Expected<VkShaderModule> createShaderModule(const Context& ctx, const char* shader);
+
+// A push-descriptor set layout of `bindings` and a pipeline layout with it (and one push-constant
+// range when given), named `name`; both counted in gpu/live_objects.h. For pipelines made outside
+// createComputePipeline (the draw pass's graphics pipelines).
+struct PipelineLayout {
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+};
+Expected<PipelineLayout> createPipelineLayout(const Context& ctx, std::span<const VkDescriptorSetLayoutBinding> bindings,
+                                              const VkPushConstantRange* pushConstants, const std::string& name);
+void destroyPipelineLayout(const Context& ctx, PipelineLayout& layout);
+// One graphics pipeline from `info`, named `name` and counted; destroyPipeline frees it (nothing
+// if null) and sets it to null.
+Expected<VkPipeline> createGraphicsPipeline(const Context& ctx, const VkGraphicsPipelineCreateInfo& info,
+                                            const std::string& name);
+void destroyPipeline(const Context& ctx, VkPipeline& pipeline);
 
 // A buffer, or a range of one, for a descriptor binding.
 // A texel buffer binding takes a buffer view instead, a storage image binding an image view.

@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "gpu/allocation.h"
 #include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
@@ -14,8 +15,6 @@ int findMemoryType(const Context& ctx, uint32_t typeBits, VkMemoryPropertyFlags 
     return -1;
 }
 
-std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; }
-
 } // namespace
 
 Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind,
@@ -27,8 +26,9 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
     bci.size = b.size;
     bci.usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
     bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VkResult r = vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer);
-    if (r != VK_SUCCESS) return makeError("cannot create buffer " + name + " (" + mib(size) + "): " + resultName(r));
+    VkResult r = allocationFault("vkCreateBuffer", "buffer " + name);
+    if (r == VK_SUCCESS) r = vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer);
+    if (r != VK_SUCCESS) return allocationError("buffer " + name, r, b.size);
     countCreated(ObjectKind::Buffer);
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
@@ -40,20 +40,25 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     mai.allocationSize = req.size;
     mai.memoryTypeIndex = uint32_t(type);
-    r = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
+    r = allocationFault("vkAllocateMemory (buffer)", "memory for buffer " + name);
+    if (r == VK_SUCCESS) r = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
     if (r != VK_SUCCESS) {
-        vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-        countDestroyed(ObjectKind::Buffer);
-        return makeError("out of GPU memory: buffer " + name + " needs " + mib(req.size) + " (" + resultName(r) + ")");
+        b.memory = VK_NULL_HANDLE;
+        destroyBuffer(ctx, b);
+        return allocationError("memory for buffer " + name, r, req.size);
     }
     countAllocated(b.memory, req.size);
     VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
-    if (ctx.memoryProperties.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
-        VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    const VkMemoryPropertyFlags flags = ctx.memoryProperties.memoryTypes[type].propertyFlags;
     // Host-visible but not coherent memory would need flushes; treat it as device memory then.
-    if (b.mapped && !(ctx.memoryProperties.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
-        vkUnmapMemory(ctx.device, b.memory);
-        b.mapped = nullptr;
+    if ((flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
+        r = allocationFault("vkMapMemory", "mapping of buffer " + name);
+        if (r == VK_SUCCESS) r = vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped);
+        if (r != VK_SUCCESS) {
+            b.mapped = nullptr;
+            destroyBuffer(ctx, b);
+            return allocationError("mapping of buffer " + name, r, req.size);
+        }
     }
     setName(ctx, VK_OBJECT_TYPE_BUFFER, uint64_t(b.buffer), name);
     setName(ctx, VK_OBJECT_TYPE_DEVICE_MEMORY, uint64_t(b.memory), name + ".memory");
@@ -72,14 +77,16 @@ void destroyBuffer(const Context& ctx, Buffer& b) {
     b = Buffer{};
 }
 
-VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const char* name) {
+Expected<VkBufferView> createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const std::string& name) {
     VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     ci.buffer = buffer.buffer;
     ci.format = format;
     ci.offset = 0;
     ci.range = VK_WHOLE_SIZE;
     VkBufferView view = VK_NULL_HANDLE;
-    VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &view));
+    VkResult r = allocationFault("vkCreateBufferView", "texel view " + name);
+    if (r == VK_SUCCESS) r = vkCreateBufferView(ctx.device, &ci, nullptr, &view);
+    if (r != VK_SUCCESS) return allocationError("texel view " + name, r);
     countCreated(ObjectKind::BufferView);
     setName(ctx, VK_OBJECT_TYPE_BUFFER_VIEW, uint64_t(view), name);
     return view;
@@ -101,6 +108,10 @@ Status uploadBuffer(const Context& ctx, Buffer& buffer, const void* data, VkDevi
     }
     auto staging = createBuffer(ctx, size, 0, MemoryKind::HostVisible, "staging.upload");
     if (!staging) return staging.error();
+    if (!staging->mapped) {
+        destroyBuffer(ctx, *staging);
+        return makeError("uploading to the GPU needs host-visible coherent memory, which this device lacks");
+    }
     std::memcpy(staging->mapped, data, size);
     Status s = submitAndWait(ctx, [&](VkCommandBuffer cmd) {
         VkBufferCopy copy{0, offset, size};
@@ -118,6 +129,10 @@ Status downloadBuffer(const Context& ctx, const Buffer& buffer, void* data, VkDe
     }
     auto staging = createBuffer(ctx, size, 0, MemoryKind::HostVisible, "staging.download");
     if (!staging) return staging.error();
+    if (!staging->mapped) {
+        destroyBuffer(ctx, *staging);
+        return makeError("reading from the GPU needs host-visible coherent memory, which this device lacks");
+    }
     Status s = submitAndWait(ctx, [&](VkCommandBuffer cmd) {
         VkBufferCopy copy{offset, 0, size};
         vkCmdCopyBuffer(cmd, buffer.buffer, staging->buffer, 1, &copy);
@@ -143,10 +158,10 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     ici.tiling = VK_IMAGE_TILING_OPTIMAL;
     ici.usage = usage;
     ici.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VkResult r = vkCreateImage(ctx.device, &ici, nullptr, &img.image);
-    if (r != VK_SUCCESS)
-        return makeError("cannot create image " + name + " (" + std::to_string(extent.width) + "x" +
-                         std::to_string(extent.height) + "): " + resultName(r));
+    const std::string pixels = std::to_string(extent.width) + "x" + std::to_string(extent.height);
+    VkResult r = allocationFault("vkCreateImage", "image " + name);
+    if (r == VK_SUCCESS) r = vkCreateImage(ctx.device, &ici, nullptr, &img.image);
+    if (r != VK_SUCCESS) return allocationError("image " + name + " (" + pixels + ")", r);
     countCreated(ObjectKind::Image);
     VkMemoryRequirements req;
     vkGetImageMemoryRequirements(ctx.device, img.image, &req);
@@ -155,11 +170,12 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     mai.allocationSize = req.size;
     mai.memoryTypeIndex = uint32_t(type);
-    r = vkAllocateMemory(ctx.device, &mai, nullptr, &img.memory);
+    r = allocationFault("vkAllocateMemory (image)", "memory for image " + name);
+    if (r == VK_SUCCESS) r = vkAllocateMemory(ctx.device, &mai, nullptr, &img.memory);
     if (r != VK_SUCCESS) {
-        vkDestroyImage(ctx.device, img.image, nullptr);
-        countDestroyed(ObjectKind::Image);
-        return makeError("out of GPU memory: image " + name + " needs " + mib(req.size));
+        img.memory = VK_NULL_HANDLE;
+        destroyImage(ctx, img);
+        return allocationError("memory for image " + name + " (" + pixels + ")", r, req.size);
     }
     countAllocated(img.memory, req.size);
     VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
@@ -168,7 +184,13 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
     vci.format = format;
     vci.subresourceRange = {aspect, 0, 1, 0, 1};
-    VK_CHECK(vkCreateImageView(ctx.device, &vci, nullptr, &img.view));
+    r = allocationFault("vkCreateImageView", "view of image " + name);
+    if (r == VK_SUCCESS) r = vkCreateImageView(ctx.device, &vci, nullptr, &img.view);
+    if (r != VK_SUCCESS) {
+        img.view = VK_NULL_HANDLE;
+        destroyImage(ctx, img);
+        return allocationError("view of image " + name, r);
+    }
     countCreated(ObjectKind::ImageView);
     setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(img.image), name);
     setName(ctx, VK_OBJECT_TYPE_IMAGE_VIEW, uint64_t(img.view), name + ".view");

@@ -20,13 +20,15 @@ struct Buffer {
 enum class MemoryKind { DeviceLocal, HostVisible };
 
 // A buffer of `size` bytes (rounded up to 16) with the given usage, named `name`. Every buffer can
-// also be a transfer source and destination. Fails with a message when the memory is not there.
+// also be a transfer source and destination. Host-visible coherent memory is mapped (`mapped`).
+// When the buffer, its memory or the mapping cannot be had, nothing is left behind and the Error
+// (gpu/allocation.h) names the buffer and its bytes.
 Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsageFlags usage, MemoryKind kind,
                               const std::string& name);
 void destroyBuffer(const Context& ctx, Buffer& buffer);
 // A texel-buffer view of the whole of `buffer` (made with a texel-buffer usage bit) as `format`,
 // named `name` for debuggers and validation messages. Destroy with destroyTexelView.
-VkBufferView createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const char* name);
+Expected<VkBufferView> createTexelView(const Context& ctx, const Buffer& buffer, VkFormat format, const std::string& name);
 // Destroy a view made by createTexelView (nothing if it is null) and set it to null.
 void destroyTexelView(const Context& ctx, VkBufferView& view);
 
@@ -44,6 +46,8 @@ struct Image {
     VkSampleCountFlagBits samples = VK_SAMPLE_COUNT_1_BIT;
 };
 
+// A 2D image with its memory and a view of `aspect`; on failure nothing is left behind and the
+// Error names the image.
 Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat format, VkImageUsageFlags usage,
                             VkImageAspectFlags aspect, VkSampleCountFlagBits samples, const std::string& name);
 void destroyImage(const Context& ctx, Image& image);

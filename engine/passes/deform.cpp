@@ -30,11 +30,17 @@ Expected<DeformPass> createDeformPass(const gpu::Context& ctx, bool animated, bo
     if (!p.drawFromWelded) {
         auto draw = gpu::createComputePipeline(
             ctx, {"deform_draw.comp", {UB, SB, SB, SB, SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* ANIMATED = */ mode}});
-        if (!draw) return draw.error();
+        if (!draw) {
+            destroyDeformPass(ctx, p);
+            return draw.error();
+        }
         p.draw = *draw;
     }
     auto fit = gpu::createComputePipeline(ctx, {"deform_fit.comp", {UB, SB, SB}, 0, {1, 1, 1}, {}});
-    if (!fit) return fit.error();
+    if (!fit) {
+        destroyDeformPass(ctx, p);
+        return fit.error();
+    }
     p.fit = *fit;
     return p;
 }

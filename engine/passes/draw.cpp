@@ -152,8 +152,14 @@ namespace {
 Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass& p, DrawLights lights) {
     const char* vsName = lights.perVertex ? "draw_vertex_lit.vert" : "draw.vert";
     const char* fsName = lights.perVertex ? "draw_vertex_lit.frag" : "draw.frag";
-    VkShaderModule vs = gpu::createShaderModule(ctx, vsName);
-    VkShaderModule fs = gpu::createShaderModule(ctx, fsName);
+    auto vertexModule = gpu::createShaderModule(ctx, vsName);
+    if (!vertexModule) return vertexModule.error();
+    auto fragmentModule = gpu::createShaderModule(ctx, fsName);
+    if (!fragmentModule) {
+        vkDestroyShaderModule(ctx.device, *vertexModule, nullptr);
+        return fragmentModule.error();
+    }
+    const VkShaderModule vs = *vertexModule, fs = *fragmentModule;
     const int32_t constants[4] = {lights.count, int32_t(lights.types), lights.shininess, lights.depthInAlpha ? 1 : 0};
     const VkSpecializationMapEntry entries[4] = {{STEPMAP_DRAW_SPEC_LIGHT_COUNT, 0, 4},
                                                  {STEPMAP_DRAW_SPEC_LIGHT_TYPES, 4, 4},
@@ -225,16 +231,13 @@ Expected<VkPipeline> createDrawPipeline(const gpu::Context& ctx, const DrawPass&
     gci.pColorBlendState = &cb;
     gci.pDynamicState = &dy;
     gci.layout = p.layout;
-    VkPipeline pipeline = VK_NULL_HANDLE;
-    VkResult r = vkCreateGraphicsPipelines(ctx.device, VK_NULL_HANDLE, 1, &gci, nullptr, &pipeline);
-    vkDestroyShaderModule(ctx.device, vs, nullptr);
-    vkDestroyShaderModule(ctx.device, fs, nullptr);
-    if (r != VK_SUCCESS) return makeError(std::string("cannot create the draw pipeline: ") + gpu::resultName(r));
     std::string name = std::string(vsName) + "+" + fsName;
     if (lights.count >= 0) name += " (" + std::to_string(lights.count) + " lights, types " + std::to_string(lights.types) + ")";
     if (lights.shininess > 0) name += " (shininess " + std::to_string(lights.shininess) + ")";
     if (lights.depthInAlpha) name += " (depth in alpha)";
-    gpu::setName(ctx, VK_OBJECT_TYPE_PIPELINE, uint64_t(pipeline), name);
+    auto pipeline = gpu::createGraphicsPipeline(ctx, gci, name);
+    vkDestroyShaderModule(ctx.device, vs, nullptr);
+    vkDestroyShaderModule(ctx.device, fs, nullptr);
     return pipeline;
 }
 
@@ -249,15 +252,10 @@ Expected<DrawPass> createDrawPass(const gpu::Context& ctx, VkFormat colourFormat
     VkDescriptorSetLayoutBinding bindings[1] = {
         {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
     };
-    VkDescriptorSetLayoutCreateInfo sli{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sli.flags = VK_DESCRIPTOR_SET_LAYOUT_CREATE_PUSH_DESCRIPTOR_BIT_KHR;
-    sli.bindingCount = 1;
-    sli.pBindings = bindings;
-    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &sli, nullptr, &p.setLayout));
-    VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pli.setLayoutCount = 1;
-    pli.pSetLayouts = &p.setLayout;
-    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pli, nullptr, &p.layout));
+    auto layout = gpu::createPipelineLayout(ctx, bindings, nullptr, "draw");
+    if (!layout) return layout.error();
+    p.setLayout = layout->setLayout;
+    p.layout = layout->layout;
 
     Status s = useDrawLights(ctx, p, lights);
     if (!s) {
@@ -282,9 +280,9 @@ Status useDrawLights(const gpu::Context& ctx, DrawPass& p, DrawLights lights) {
 }
 
 void destroyDrawPass(const gpu::Context& ctx, DrawPass& p) {
-    for (const DrawPipelineVariant& v : p.variants) vkDestroyPipeline(ctx.device, v.pipeline, nullptr);
-    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
-    if (p.setLayout) vkDestroyDescriptorSetLayout(ctx.device, p.setLayout, nullptr);
+    for (DrawPipelineVariant& v : p.variants) gpu::destroyPipeline(ctx, v.pipeline);
+    gpu::PipelineLayout layout{p.setLayout, p.layout};
+    gpu::destroyPipelineLayout(ctx, layout);
     p = DrawPass{};
 }
 
@@ -299,12 +297,18 @@ Expected<DrawTargets> createDrawTargets(const gpu::Context& ctx, VkExtent2D exte
     if (samples != VK_SAMPLE_COUNT_1_BIT) {
         auto msaa = gpu::createImage(ctx, extent, colourFormat, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
                                      VK_IMAGE_ASPECT_COLOR_BIT, samples, "draw.colour.msaa");
-        if (!msaa) return msaa.error();
+        if (!msaa) {
+            destroyDrawTargets(ctx, t);
+            return msaa.error();
+        }
         t.colourMsaa = *msaa;
     }
     auto depth = gpu::createImage(ctx, extent, kDepthFormat, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                                   VK_IMAGE_ASPECT_DEPTH_BIT, samples, "draw.depth");
-    if (!depth) return depth.error();
+    if (!depth) {
+        destroyDrawTargets(ctx, t);
+        return depth.error();
+    }
     t.depth = *depth;
     return t;
 }

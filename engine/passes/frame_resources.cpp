@@ -105,14 +105,23 @@ Expected<uint64_t> createFrameBuffers(const gpu::Context& ctx, const BufferSizes
         if (rule.bytes == 0) continue;
         if (rule.countedInBufferBytes) counted += rule.bytes;
         auto b = gpu::createBuffer(ctx, rule.bytes, rule.usage, rule.memory, resourceName(res));
-        if (!b) return b.error();
+        if (!b) {
+            destroyFrameBuffers(ctx, r);
+            return b.error();
+        }
         r.buffers[i] = *b;
-        if (rule.memory == gpu::MemoryKind::HostVisible && !b->mapped)
+        if (rule.memory == gpu::MemoryKind::HostVisible && !b->mapped) {
+            destroyFrameBuffers(ctx, r);
             return makeError(std::string("buffer ") + resourceName(res) +
                              " needs host-visible coherent memory, which this device lacks");
+        }
         if (rule.texelFormat != VK_FORMAT_UNDEFINED) {
-            const std::string view = std::string(resourceName(res)) + "Texels";
-            r.texelViews[i] = gpu::createTexelView(ctx, r.buffers[i], rule.texelFormat, view.c_str());
+            auto view = gpu::createTexelView(ctx, r.buffers[i], rule.texelFormat, std::string(resourceName(res)) + "Texels");
+            if (!view) {
+                destroyFrameBuffers(ctx, r);
+                return view.error();
+            }
+            r.texelViews[i] = *view;
         }
     }
     return counted;

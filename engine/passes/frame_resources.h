@@ -223,8 +223,8 @@ struct FrameResources {
 
 // Makes every buffer of both tables for `sizes` (named after its row) and its texel view; returns
 // the total of the counted ones (FrameStats::bufferBytes). Checks first that every texel view fits
-// the device's limit, with a message that names what is too large. On failure some buffers may be
-// made: destroyFrameBuffers frees them.
+// the device's limit, with a message that names what is too large. On failure nothing is left:
+// the buffers made so far are freed, and the Error names the one that could not be made.
 Expected<uint64_t> createFrameBuffers(const gpu::Context& ctx, const BufferSizes& sizes, FrameResources& r);
 void destroyFrameBuffers(const gpu::Context& ctx, FrameResources& r);
 // The texel-view limit check alone: each view must hold no more elements than the device's texel

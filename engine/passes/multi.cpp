@@ -26,7 +26,10 @@ Expected<MultiPass> createMultiPass(const gpu::Context& ctx, bool perLight) {
                                                     sizeof(shader::MultiPush),
                                                     {STEPMAP_WG_LINEAR, 1, 1},
                                                     {}});
-    if (!sources) return sources.error();
+    if (!sources) {
+        destroyMultiPass(ctx, p);
+        return sources.error();
+    }
     p.sources = *sources;
     return p;
 }

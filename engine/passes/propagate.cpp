@@ -20,7 +20,10 @@ Expected<PropagatePass> createPropagatePass(const gpu::Context& ctx, bool hetero
     p.init = *init;
     auto bricks = gpu::createComputePipeline(ctx, {rgbTogether ? "propagate_bricks_rgb.comp" : "propagate_bricks.comp", {UB, SB, SB, TB, TB}, sizeof(shader::PropagatePush),
                                                    {STEPMAP_WG_BRICKS, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous, /* MAX_SWEEP_PAIRS = */ std::max(sweepPairs, 1u)}});
-    if (!bricks) return bricks.error();
+    if (!bricks) {
+        destroyPropagatePass(ctx, p);
+        return bricks.error();
+    }
     p.bricks = *bricks;
     return p;
 }

@@ -97,8 +97,8 @@ Renderer::Impl::~Impl() {
     if (deformPass.vertices.pipeline) passes::destroyDeformPass(ctx, deformPass);
     passes::destroyFrameBuffers(ctx, res);
     gpu::destroyPassTimer(ctx, timer);
-    if (fence) vkDestroyFence(ctx.device, fence, nullptr);
-    if (cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &cmd);
+    gpu::destroyFence(ctx, fence);
+    gpu::freeCommandBuffer(ctx, cmd);
 }
 
 Material Renderer::Impl::objectMaterial() const {
@@ -620,28 +620,31 @@ Expected<std::unique_ptr<Renderer>> Renderer::create(gpu::Context& ctx, const Sc
     m.allocatedColumnWords = uint64_t(m.spec.dims.x) * m.spec.dims.y * ((m.spec.dims.z + 31) / 32);
     m.writeGridParams();
     m.writeDrawParams();
-    if (!options.cpuReference)
-        if (Status made = m.createComputePasses(); !made) return made.error();
-    auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples, m.drawLights);
-    if (!d) return d.error();
-    m.draw = *d;
+    // The memory first, the pipelines (which take lavapipe longest) last: what cannot be had is
+    // found before any time goes into compiling. On any failure `impl` frees what was made.
     auto t = passes::createDrawTargets(ctx, {uint32_t(scene.imageSize.x), uint32_t(scene.imageSize.y)}, passes::kColourFormat,
                                        samples,
                                        VK_IMAGE_USAGE_TRANSFER_SRC_BIT | (scene.technique.screenSpace() ? VkImageUsageFlags(VK_IMAGE_USAGE_STORAGE_BIT) : VkImageUsageFlags(0)));
     if (!t) return t.error();
     m.targets = *t;
     m.drawDirtyArea = passes::wholeImageArea(scene.imageSize); // nothing cleared yet
+    auto cmd = gpu::allocateCommandBuffer(ctx, "renderer frame");
+    if (!cmd) return cmd.error();
+    m.cmd = *cmd;
+    auto fence = gpu::createFence(ctx, "renderer frame");
+    if (!fence) return fence.error();
+    m.fence = *fence;
+    auto d = passes::createDrawPass(ctx, passes::kColourFormat, samples, m.drawLights);
+    if (!d) return d.error();
+    m.draw = *d;
+    if (!options.cpuReference)
+        if (Status made = m.createComputePasses(); !made) return made.error();
 
-    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    ai.commandPool = ctx.commandPool;
-    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    ai.commandBufferCount = 1;
-    VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &m.cmd));
-    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    VK_CHECK(vkCreateFence(ctx.device, &fci, nullptr, &m.fence));
     s = m.buildGraph();
     if (!s) return s.error();
-    m.timer = gpu::createPassTimer(ctx, uint32_t(m.graph.executionOrder().size() + 8));
+    auto timer = gpu::createPassTimer(ctx, uint32_t(m.graph.executionOrder().size() + 8));
+    if (!timer) return timer.error();
+    m.timer = *timer;
 
     std::unique_ptr<Renderer> renderer(new Renderer(std::move(impl)));
     renderer->gridSpec_ = renderer->impl_->spec;
