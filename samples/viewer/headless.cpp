@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "app.h"
+#include "gpu/allocation.h"
 #include "gpu/live_objects.h"
 #include "render/image_io.h"
 #include "session.h"
@@ -36,11 +37,11 @@ void writeSoakSample(std::FILE* report, int frame, double syncMs, double frameMs
     std::fprintf(report,
                  "{\"frame\": %d, \"sync_ms\": %.3f, \"frame_ms\": %.3f, \"model\": \"%s\", \"n\": %d, "
                  "\"propagation\": \"%s\", \"calibration\": \"%s\", \"density\": \"%s\", \"lights\": %zu, "
-                 "\"deform\": \"%s\", \"rgb\": %s, \"validation\": %u, \"usage\": %s}\n",
+                 "\"deform\": \"%s\", \"rgb\": %s, \"validation\": %u, \"allocations\": %llu, \"usage\": %s}\n",
                  frame, syncMs, frameMs, session.models()[size_t(s.model)].name.c_str(), s.resolution,
                  propagationName(s.propagation), calibrationName(s.calibration), densityKindName(s.density.kind),
                  s.lights.size(), deformKindName(s.motion.deform.kind), s.rgb ? "true" : "false",
-                 gpu::validationMessageCount(),
+                 gpu::validationMessageCount(), static_cast<unsigned long long>(gpu::allocationCount()),
                  gpu::usageJson(gpu::liveObjects(), gpu::memoryBudget(session.rendererContext()), gpu::processUsage())
                      .c_str());
     std::fflush(report);
@@ -116,6 +117,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             return {};
         };
         int recoveries = 0;
+        Settings good = state.settings; // what the last frame was drawn with
         bool retry = false; // frame i again, on a new context: its script actions ran already
         for (int i = 0; code == 0 && i < o.frames; ++i) {
             Status applied = retry ? Status{} : applyScript(script, i, state);
@@ -129,6 +131,16 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             const double syncMs = msSince(syncStart);
             auto t0 = std::chrono::steady_clock::now();
             if (s) s = session->frame(state, i == 0 ? 0.0 : o.dt);
+            if (!s && s.error().kind == ErrorKind::OutOfMemory && o.devices == 1) {
+                // An allocation failed while the scene grew (a new renderer, a pipeline for more
+                // lights): the renderer that drew the last frame is intact. Back to the settings it
+                // drew, and this frame with them.
+                std::fprintf(stderr, "stepmap-viewer: frame %d: %s; keeping the previous scene\n", i,
+                             s.error().message.c_str());
+                state.settings = good;
+                s = session->sync(state, o.size);
+                if (s) s = session->frame(state, i == 0 ? 0.0 : o.dt);
+            }
             const double frameMs = msSince(t0);
             totalMs += frameMs;
             if (!s && anyLost(contexts) && recoveries < kMaxRecoveries && o.devices == 1) {
@@ -156,6 +168,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 break;
             }
             recoveries = 0;
+            good = state.settings;
             if (!(s = writeShown())) code = fail(s.error().message);
             if (code == 0 && report) writeSoakSample(report, i, syncMs, frameMs, state, *session);
         }

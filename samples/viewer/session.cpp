@@ -300,7 +300,11 @@ Status Session::frame(ViewerState& state, double dt) {
     r.renderer->setPassTiming(r.framesSinceRenderer++ % kTimedFrameEvery == 0);
     const size_t index = size_t(started_) % replicas_.size();
     r.frameNumber = started_++;
-    if (replicas_.size() == 1) return show(index, s, r.renderer->renderFrame());
+    if (replicas_.size() == 1) {
+        Status rendered = r.renderer->renderFrame();
+        if (!rendered) --started_; // not a frame shown: one made again after the failure takes its number
+        return show(index, s, rendered);
+    }
     Renderer* renderer = r.renderer.get();
     r.rendering = std::async(std::launch::async, [renderer] { return renderer->renderFrame(); });
     if (shownFrame_ < 0) return show(index, s, {}); // the first frame: one to show
