@@ -15,9 +15,11 @@
 
 namespace stepmap::gpu {
 
-// The kinds counted. Objects made outside engine/gpu by direct Vulkan calls (the draw pass's
-// graphics pipelines, the renderer's own command buffer and fence, the viewer's swapchain) count
-// only where they call countCreated / countDestroyed.
+// The kinds counted. engine/gpu's functions count what they make (buffers, images, views,
+// pipelines and layouts, command buffers, fences, query pools: gpu/resources.h, gpu/pipeline.h,
+// gpu/context.h, gpu/graph_vulkan.h); objects made elsewhere by direct Vulkan calls (the
+// viewer's swapchain and its frames' command buffers) count only where they call countCreated /
+// countDestroyed.
 enum class ObjectKind : uint8_t {
     Buffer,
     BufferView,
