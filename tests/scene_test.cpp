@@ -12,11 +12,14 @@
 #include <string>
 #include <vector>
 
+#include <linux/capability.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "scene/atomic_write.h"
 #include "scene/density.h"
 #include "scene/mesh_io.h"
 #include "scene/npy.h"
@@ -1171,13 +1174,40 @@ TEST(AtomicWrite, FolderInTheWayFailsAndLeavesNoTemporary) {
     EXPECT_EQ(files, 1);
 }
 
+// Holds the folder permission bits to this thread while it lives: the effective capabilities that
+// bypass them (CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, CAP_FOWNER) are dropped, and restored after.
+// For a process without them (not root) it changes nothing.
+class WithoutPermissionOverrides {
+  public:
+    WithoutPermissionOverrides() {
+        ok_ = ::syscall(SYS_capget, &header_, saved_) == 0;
+        __user_cap_data_struct lowered[2] = {saved_[0], saved_[1]};
+        for (int cap : {CAP_DAC_OVERRIDE, CAP_DAC_READ_SEARCH, CAP_FOWNER})
+            lowered[cap / 32].effective &= ~(1u << (cap % 32));
+        ok_ = ok_ && ::syscall(SYS_capset, &header_, lowered) == 0;
+    }
+    ~WithoutPermissionOverrides() { ::syscall(SYS_capset, &header_, saved_); }
+    bool ok() const { return ok_; }
+
+  private:
+    __user_cap_header_struct header_{_LINUX_CAPABILITY_VERSION_3, 0};
+    __user_cap_data_struct saved_[2] = {};
+    bool ok_ = false;
+};
+
+// A folder whose permissions refuse writing: also as root, whose capabilities to override them are
+// dropped for the write.
 TEST(AtomicWrite, ReadOnlyFolderFailsAndLeavesNothing) {
-    if (::geteuid() == 0) GTEST_SKIP() << "running as root: folder permissions do not apply";
     TempDir dir;
     fs::create_directories(dir / "ro");
     fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
     const std::string bytes = "x";
-    Status s = writeFileAtomically(dir / "ro" / "f.txt", bytes.data(), bytes.size());
+    Status s;
+    {
+        WithoutPermissionOverrides heldToPermissions;
+        ASSERT_TRUE(heldToPermissions.ok()) << "capget/capset: " << std::strerror(errno);
+        s = writeFileAtomically(dir / "ro" / "f.txt", bytes.data(), bytes.size());
+    }
     fs::permissions(dir / "ro", fs::perms::owner_all);
     ASSERT_FALSE(s.ok());
     EXPECT_NE(s.error().message.find("read-only"), std::string::npos) << s.error().message;

@@ -2,15 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <system_error>
 #include <unistd.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
-#include "scene/output_files.h"
+#include "scene/atomic_write.h"
 
 namespace stepmap {
 
@@ -29,10 +27,15 @@ float linearToSrgb(float v) {
 
 float srgbToLinear(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
 
-Status checkImagePath(const std::filesystem::path& path) {
+Status checkImageFormat(const std::filesystem::path& path) {
     std::string ext = lowerExtension(path);
     if (ext != ".png" && ext != ".exr")
         return makeError(path.string() + ": unsupported image format \"" + ext + "\" (use .png or .exr)");
+    return {};
+}
+
+Status checkImagePath(const std::filesystem::path& path) {
+    if (Status s = checkImageFormat(path); !s) return s;
     std::filesystem::path dir = path.parent_path();
     if (dir.empty()) dir = ".";
     std::error_code ec;
@@ -44,44 +47,30 @@ Status checkImagePath(const std::filesystem::path& path) {
 Status writeImage(const std::filesystem::path& path, const std::vector<float>& rgba, int width, int height) {
     Status s = checkImagePath(path);
     if (!s) return s;
-    std::string ext = lowerExtension(path);
-    // Written under a private folder beside the target (a name no one can predict or plant), with
-    // the real file name so that OpenImageIO picks the format from it.
-    Expected<std::filesystem::path> stage = makeStagingFolder(path, "image");
-    if (!stage) return stage.error();
-    struct RemoveStage {
-        std::filesystem::path folder;
-        ~RemoveStage() {
-            std::error_code ec;
-            std::filesystem::remove_all(folder, ec);
-        }
-    } removeStage{*stage};
-    const std::filesystem::path temp = *stage / path.filename();
-    auto out = OIIO::ImageOutput::create(temp.string());
+    // Encoded in memory (OpenImageIO picks the format from the name), then written atomically.
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput memory(encoded);
+    auto out = OIIO::ImageOutput::create(path.string(), &memory);
     if (!out) return makeError(path.string() + ": cannot create an image writer: " + OIIO::geterror());
     bool ok;
-    if (ext == ".png") {
+    if (lowerExtension(path) == ".png") {
         std::vector<unsigned char> pixels(size_t(width) * height * 3);
         for (size_t i = 0; i < size_t(width) * height; ++i)
             for (int c = 0; c < 3; ++c) pixels[i * 3 + c] = (unsigned char)std::lround(linearToSrgb(rgba[i * 4 + c]) * 255.0f);
         OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
         spec.attribute("oiio:ColorSpace", "sRGB");
-        ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, pixels.data());
+        ok = out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, pixels.data());
     } else {
         OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::HALF);
         spec.attribute("oiio:ColorSpace", "Linear");
-        ok = out->open(temp.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, rgba.data());
+        ok = out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, rgba.data());
     }
     std::string err = ok ? "" : out->geterror();
     ok = out->close() && ok;
-    if (!ok) {
-        std::error_code ec;
-        std::filesystem::remove(temp, ec);
-        return makeError(path.string() + ": writing the image failed: " + (err.empty() ? std::string("disk full?") : err));
-    }
-    if (std::rename(temp.c_str(), path.c_str()) != 0)
-        return makeError(path.string() + ": cannot move the finished image into place: " + std::strerror(errno));
-    return {};
+    if (!ok)
+        return makeError(path.string() + ": encoding the image failed" +
+                         (err.empty() ? std::string() : ": " + err));
+    return writeFileAtomically(path, encoded.data(), encoded.size());
 }
 
 Status readImage(const std::filesystem::path& path, std::vector<float>& rgba, int& width, int& height) {

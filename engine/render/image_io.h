@@ -8,11 +8,13 @@
 
 namespace stepmap {
 
-// Is `path`'s extension one we can write (.png, .exr)?
+// Whether `path`'s extension is one we can write (.png, .exr, in any case).
+Status checkImageFormat(const std::filesystem::path& path);
+// checkImageFormat, and whether `path`'s folder exists and is writable.
 Status checkImagePath(const std::filesystem::path& path);
 
 // Write linear RGBA floats (top row first). PNG is encoded to sRGB with alpha dropped; EXR keeps
-// linear RGBA. Written to a temporary name in the same folder, then renamed: never half-written.
+// linear RGBA. Encoded in memory and written atomically (scene/atomic_write.h): never half-written.
 Status writeImage(const std::filesystem::path& path, const std::vector<float>& rgba, int width, int height);
 
 // Read an image as linear RGBA floats (PNG decoded from sRGB). For tests and the accuracy tools.

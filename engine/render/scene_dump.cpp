@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "scene/atomic_write.h"
 #include "scene/json_output.h"
 #include "scene/npy.h"
 

@@ -10,6 +10,7 @@ add_library(stepmap_scene STATIC
   gltf_animation.cpp
   gltf_files.cpp
   file_access.cpp
+  atomic_write.cpp
   output_files.cpp
   density.cpp
   scene.cpp

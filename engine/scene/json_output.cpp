@@ -4,7 +4,7 @@
 #include <charconv>
 #include <cmath>
 
-#include "scene/npy.h"
+#include "scene/atomic_write.h"
 
 namespace stepmap {
 

@@ -29,7 +29,7 @@ nlohmann::ordered_json jsonNumbers(glm::vec3 v);
 std::string jsonText(const nlohmann::ordered_json& doc);
 std::string jsonText(const nlohmann::json& doc);
 
-// Writes jsonText(doc) to `path` atomically (writeFileAtomically, scene/npy.h: a temporary file
+// Writes jsonText(doc) to `path` atomically (scene/atomic_write.h: a temporary file
 // beside it, flushed to disk, renamed into place). Errors name the path.
 Status writeJsonFile(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
 Status writeJsonFile(const std::filesystem::path& path, const nlohmann::json& doc);

@@ -14,13 +14,9 @@
 namespace stepmap {
 
 // Writes a float32 / uint8 array of shape (dims.z, dims.y, dims.x), so that numpy's arr[z, y, x]
-// is voxel (x, y, z). Written to a temporary name, then renamed: never half-written.
+// is voxel (x, y, z). Written atomically (scene/atomic_write.h): never half-written.
 Status writeNpy(const std::filesystem::path& path, const std::vector<float>& data, glm::ivec3 dims);
 Status writeNpy(const std::filesystem::path& path, const std::vector<uint8_t>& data, glm::ivec3 dims);
-
-// Write `bytes` to `path` atomically (temporary file in the same folder, then rename). Errors
-// name the path: missing folder, read-only folder, disk full.
-Status writeFileAtomically(const std::filesystem::path& path, const void* bytes, size_t size);
 
 // A 3D array read from a .npy file: shape (z, y, x) on disk, so numpy's arr[z, y, x] is sample
 // (x, y, z); values x fastest, then y, then z (the DensityField layout).

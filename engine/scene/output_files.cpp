@@ -1,6 +1,8 @@
 // Outputs that are all or nothing (output_files.h).
 #include "scene/output_files.h"
 
+#include "scene/atomic_write.h"
+
 #include <cerrno>
 #include <cstdlib>
 #include <system_error>
@@ -127,12 +129,14 @@ Status OutputFiles::commit() {
         if (e.target.files.empty()) {
             if (::rename(staged(size_t(&e - entries_.data())).c_str(), e.target.path.c_str()) != 0)
                 return failed("rename", errno);
+            if (Status synced = syncFolder(parentOf(e.target.path)); !synced) return synced;
         } else {
             struct stat st {};
             if (::lstat(e.target.path.c_str(), &st) != 0) {
                 ::chmod(e.stage.c_str(), folderMode); // mkdtemp made it 0700
                 if (::rename(e.stage.c_str(), e.target.path.c_str()) != 0) return failed("rename", errno);
                 e.stage.clear();
+                if (Status synced = syncFolder(parentOf(e.target.path)); !synced) return synced;
                 continue;
             }
             for (const std::string& file : e.target.files) {
@@ -140,6 +144,7 @@ Status OutputFiles::commit() {
                 if (::access(from.c_str(), F_OK) != 0) continue; // an optional file (density.npy)
                 if (::rename(from.c_str(), (e.target.path / file).c_str()) != 0) return failed(file, errno);
             }
+            if (Status synced = syncFolder(e.target.path); !synced) return synced;
         }
         std::error_code ec;
         fs::remove_all(e.stage, ec);

@@ -1,6 +1,7 @@
 // The files a run writes, all or nothing: each output is checked before anything is rendered,
 // written under a private staging folder beside its target (mkdtemp: a name no one can predict or
-// plant, mode 0700), and moved into place by rename() only once every output has been written.
+// plant, mode 0700) by the writers, which write every file atomically (scene/atomic_write.h), and
+// moved into place by rename() only once every output has been written, the folders flushed after.
 // rename() replaces a symlink found at a target instead of writing through it.
 #pragma once
 
