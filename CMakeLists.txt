@@ -24,6 +24,8 @@ find_package(Vulkan REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# CLI11 (Debian libcli11-dev, header only; its CMake package gives CLI11::CLI11): the programs' command line.
+find_package(CLI11 CONFIG REQUIRED)
 # meshoptimizer (Debian libmeshoptimizer-dev): the draw's vertex-cache-friendly triangle order.
 find_package(meshoptimizer REQUIRED)
 # Debian's OpenImageIO CMake package references tools from other packages; pkg-config is reliable.

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Install everything stepmap needs on Debian 12 (bookworm): compilers, Vulkan (loader, headers,
 # Mesa's lavapipe CPU driver, validation layers), glslang, GLFW, GLM, tinygltf, OpenImageIO,
-# nlohmann-json, meshoptimizer, GoogleTest, Dear ImGui, Eigen (the fluence reference's solver), Xvfb, pytest, Pillow and
+# nlohmann-json, CLI11, meshoptimizer, GoogleTest, Dear ImGui, Eigen (the fluence reference's solver), Xvfb, pytest, Pillow and
 # NumPy for the Python tests; libllvm19 for Mitsuba's fast CPU backend (the path-traced references). Safe to run again; skips what is installed.
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools spirv-tools
-  libglfw3-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libopenimageio-dev libmeshoptimizer-dev
+  libglfw3-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libopenimageio-dev libmeshoptimizer-dev
   libgtest-dev googletest libimgui-dev libstb-dev libeigen3-dev
   xvfb xauth
   clang libclang-rt-14-dev

@@ -3,8 +3,9 @@
 - Every bad input in tests/data/bad/ (listed in its README with the message it must produce) makes
   stepmap-render exit with status 1, print that message in one `error:` line, and write no image
   (a bad .npy density volume through a scene file that names it).
-- Bad options (resolution below 2, unsupported output extension, missing output folder, a grid too
-  big for the device, which names the largest N that fits) do too; usage errors exit 2.
+- A missing output folder, a missing scene file, no matching device and a grid too big for the
+  device (which names the largest N that fits) do too; usage errors (a resolution below 2, an
+  unsupported output extension, a bad or missing value, options that conflict) exit 2 with one line.
 - The default scene renders to a PNG, and --dump-grid writes every field with grid.json; --stats
   says how many of the image's pixels the draw cleared and rasterized (all, in a first frame).
   --dump-scene writes scene.json with every field, the mesh's path as given.
@@ -59,15 +60,11 @@ def test_bad_input(render, tmp_path, fname, message):
 # (test id, arguments, the error line's text, the output's name): exit 1, nothing written.
 # "{tmp}" in an argument is the test's own temporary folder.
 RUNTIME_ERRORS = [
-    ("resolution below 2", ["--res", "1"], "at least 2", "out.png"),
-    ("unsupported extension", [], "unsupported image format", "out.bmp"),
     ("missing output folder", [], "does not exist", "nope/out.png"),
     ("missing scene file", ["{tmp}/absent.json"], "absent.json", "out.png"),
     ("no matching Vulkan device", ["--device", "no-such-gpu"], "no usable Vulkan device; found", "out.png"),
     ("--deform animation on a mesh without one", ["--deform", "animation"], "has no glTF animation", "out.png"),
-    ("--res neither N nor auto", ["--res", "fine"], 'expected an integer N >= 2 or "auto"', "auto.png"),
-] + [(f"--budget-ms {bad} refused", ["--budget-ms", bad], "--budget-ms: expected a frame time", "auto.png")
-     for bad in ["0", "-5", "soon", "inf"]]
+]
 
 
 @pytest.mark.parametrize("args, substring, out", [c[1:] for c in RUNTIME_ERRORS], ids=[c[0] for c in RUNTIME_ERRORS])
@@ -75,8 +72,16 @@ def test_runtime_error(render, tmp_path, args, substring, out):
     expect_error(render, [a.format(tmp=tmp_path) for a in args], substring, str(tmp_path / out))
 
 
-# (test id, arguments, the text stderr must hold): exit 2, nothing written.
+# (test id, arguments, the text of the one error line): exit 2, nothing written.
 USAGE_ERRORS = [
+    ("resolution below 2", ["--res", "1"], '--res: expected an integer N >= 2 or "auto", got "1"'),
+    ("--res neither N nor auto", ["--res", "fine"], '--res: expected an integer N >= 2 or "auto", got "fine"'),
+    ("unsupported extension", ["--out", "out.bmp"], "unsupported image format"),
+    ("size below 16", ["--size", "8x8"], "--size: expected WxH with width and height in 16..16384"),
+    ("--cutoff out of range", ["--cutoff", "1"], "--cutoff: expected a number in [0, 1)"),
+    ("--msaa not a sample count", ["--msaa", "3"], "--msaa: expected 1, 2, 4 or 8 samples"),
+    ("--out without a value", ["--out"], "--out needs a value"),
+    ("two scene files", ["a.json", "b.json"], "more than one scene file given (a.json, b.json)"),
     ("unknown deformer", ["--deform", "wobble"], "unknown deformer"),
     ("--time needs a number", ["--time", "soon"], "--time"),
     ("--softmin out of range", ["--softmin", "-1"], "--softmin: expected a temperature in [0, 10]"),
@@ -100,15 +105,17 @@ USAGE_ERRORS = [
     ("--technique with an unknown name", ["--technique", "raytraced"], "--technique: expected voxel, thickness or screen-space"),
     ("unknown option", ["--frobnicate"], "unknown option"),
     ("--budget-ms with a fixed N", ["--res", "32", "--budget-ms", "10"], "cannot be combined with --res 32"),
-]
+] + [(f"--budget-ms {bad} refused", ["--budget-ms", bad], "--budget-ms: expected a frame time") for bad in ["0", "-5", "soon", "inf"]]
 
 
 @pytest.mark.parametrize("args, substring", [c[1:] for c in USAGE_ERRORS], ids=[c[0] for c in USAGE_ERRORS])
 def test_usage_error_exits_2(render, tmp_path, args, substring):
     out = str(tmp_path / "out.png")
-    r = run(render, args + ["--out", out])
-    assert r.returncode == 2 and substring in r.stderr, f"{detail(r)}, expected {substring!r}"
-    assert not os.path.exists(out), f"{out} was written"
+    r = run(render, ["--out", out] + [a.format(tmp=tmp_path) for a in args], cwd=str(tmp_path))
+    lines = [line for line in r.stderr.splitlines() if line.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and lines[0].startswith("stepmap-render: error: ") \
+        and substring in lines[0], f"{detail(r)}, expected {substring!r}"
+    assert not os.path.exists(out) and os.listdir(tmp_path) == [], f"{os.listdir(tmp_path)} was written"
 
 
 def test_grid_too_big_for_the_device_names_the_largest_n_that_fits(render, tmp_path):

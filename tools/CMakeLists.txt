@@ -1,6 +1,8 @@
-# Value parsing shared by the tools and the viewer (tools/common/cli.h).
-add_library(stepmap_cli INTERFACE)
-target_include_directories(stepmap_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+# The command-line layer the three programs share (tools/common: CLI11, the shared options, the
+# value parsers of cli.h).
+add_library(stepmap_cli STATIC common/command_line.cpp)
+target_include_directories(stepmap_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(stepmap_cli PUBLIC stepmap_engine CLI11::CLI11)
 
 foreach(tool render bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)

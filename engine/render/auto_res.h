@@ -143,7 +143,7 @@ measureFrameTimes(gpu::Context& ctx, const Scene& scene, const RenderOptions& op
                   const std::vector<int>& candidates, double budgetMs, int frames = 3,
                   const std::function<void(const FrameTiming&)>& progress = {});
 
-// What a program was asked for: --res N, --res auto, --budget-ms MS (tools/common/res_option.h
+// What a program was asked for: --res N, --res auto, --budget-ms MS (tools/common/command_line.h
 // parses them the same way for every program).
 struct ResolutionRequest {
     int fixed = -1;         // --res N; -1: not given
