@@ -13,12 +13,13 @@
 - the second table's kinds of frame skip what did not change: a static frame runs only the
   readback, a camera-only frame no voxelize or propagate, a light-only frame no voxelize;
 - --res auto rows take the N docs/accuracy/auto_res.json gives and say why (res_choice);
-  --budget-ms with a fixed N, or a budget nothing fits, is an error;
+  --budget-ms with a fixed N is a usage error, a budget nothing fits a runtime error;
 - the full frames are also timed on two devices in turn (alternate-frame rendering: afr_devices,
-  afr_frame_ms, afr_fps, in the JSON and the CSV); --devices 1 turns that off, 3 uses three, 0 or a
-  word is an error;
-- bad input (a missing or broken mesh, N below 2, bad size, an output folder that does not exist)
-  gives exit status 1 and one `error:` line, and writes no output file.
+  afr_frame_ms, afr_fps, in the JSON and the CSV); --devices 1 turns that off, 3 uses three, 0, 9 or
+  a word is a usage error;
+- bad input (a missing or broken mesh, an output folder that does not exist) gives exit status 1
+  and one `error:` line, and writes no output file; a bad option (N below 2, a bad size or mode)
+  exit status 2 and one line.
 Timings are never asserted: speed stays out of the test suite.
 Usage: python3 -m pytest -q tests/bench_test.py --bench PATH/stepmap-bench
 """
@@ -181,16 +182,13 @@ def test_devices_n_times_the_frames_on_n_devices(bench, tmp_path, devices):
     assert len(rows) == 1 and rows[0].get("afr_devices") == devices and timed, detail(r) + str(rows)
 
 
-def test_devices_0_is_one_error_and_no_output(bench, tmp_path):
+@pytest.mark.parametrize("devices", ["0", "9", "two"])
+def test_devices_out_of_range_is_a_usage_error_and_no_output(bench, tmp_path, devices):
     out = str(tmp_path / "devices.json")
-    r = run(bench, ["--models", "torus", "--devices", "0", "--json", out])
-    assert r.returncode == 1 and len(error_lines(r.stderr)) == 1 and "device count from 1 to 8" in r.stderr, detail(r)
+    r = run(bench, ["--models", "torus", "--devices", devices, "--json", out])
+    assert r.returncode == 2 and len(error_lines(r.stderr)) == 1 and \
+        f'--devices: expected a device count from 1 to 8, got "{devices}"' in r.stderr, detail(r)
     assert not os.path.exists(out), f"{out} was written"
-
-
-def test_devices_not_a_number_exits_2(bench):
-    r = run(bench, ["--models", "torus", "--devices", "two"])
-    assert r.returncode == 2 and "is not an integer" in r.stderr, detail(r)
 
 
 @pytest.fixture(scope="module")
@@ -230,14 +228,23 @@ USAGE_ERRORS = [("--vertex-lighting with a bad mode", ["--vertex-lighting", "may
                 ("--lit-mesh with a bad mode", ["--lit-mesh", "half"], "expected full, simplified or auto"),
                 ("--draw-mesh with a bad mode", ["--draw-mesh", "half"], "expected full, simplified or auto"),
                 ("--budget-ms with a fixed N", ["--res", "16", "--budget-ms", "10"], "--budget-ms chooses N itself"),
-                ("--propagation with an unknown method", ["--propagation", "softmin"],
-                 "--propagation: expected exact or fluence")]
+                ("--propagation with an unknown method", ["--propagation", "dijkstra"],
+                 "--propagation: expected exact, softmin, multi or fluence"),
+                ("--budget-ms not a number", ["--budget-ms", "fast"], "--budget-ms: expected a frame time"),
+                ("N below 2", ["--res", "1"], '--res: expected an integer N >= 2 or "auto", got "1"'),
+                ("zero image size", ["--size", "0x5"], "--size: expected WxH with width and height in 16..16384"),
+                ("--frames 0", ["--frames", "0"], "--frames: expected an integer >= 1"),
+                ("--fluence-terms with the step map", ["--fluence-terms", "none"],
+                 "--fluence-terms is only for the fluence method")]
 
 
 @pytest.mark.parametrize("args, text", [c[1:] for c in USAGE_ERRORS], ids=[c[0] for c in USAGE_ERRORS])
-def test_usage_error_exits_2(bench, args, text):
-    r = run(bench, ["--models", "sphere"] + args)
-    assert r.returncode == 2 and text in r.stderr, detail(r)
+def test_usage_error_exits_2(bench, tmp_path, args, text):
+    out = str(tmp_path / "rows.json")
+    r = run(bench, ["--models", "sphere", "--json", out] + args)
+    errors = error_lines(r.stderr)
+    assert r.returncode == 2 and len(errors) == 1 and text in errors[0], detail(r)
+    assert not os.path.exists(out), f"{out} was written"
 
 
 def test_by_default_voxelize_and_light_read_every_triangle(bench_once, tmp):
@@ -284,11 +291,6 @@ def test_budget_ms_nothing_fits_is_one_error(bench):
     assert r.returncode == 1 and len(errors) == 1 and "no resolution fits" in errors[0], detail(r)
 
 
-def test_budget_ms_not_a_number_is_one_error(bench):
-    r = run(bench, ["--models", "sphere", "--budget-ms", "fast"])
-    assert r.returncode == 1 and "--budget-ms: expected a frame time" in r.stderr, detail(r)
-
-
 def test_propagation_fluence_times_the_fluence_pass_instead_of_the_step_map(bench, tmp_path):
     fl = str(tmp_path / "fluence.json")
     r = run(bench, ["--models", "sphere", "--res", "12", "--frames", "2", "--warmup", "1", "--size", "64x48", "--devices", "1",
@@ -319,8 +321,6 @@ def test_technique_unknown_is_a_usage_error(bench):
 BAD = [
     ("missing mesh", ["--models", "{tmp}/absent.glb"], "no such file"),
     ("broken mesh", ["--models", os.path.join(ROOT, "tests", "data", "bad", "nan_position.gltf")], "is not finite"),
-    ("N below 2", ["--models", "sphere", "--res", "1"], "at least 2"),
-    ("zero image size", ["--models", "sphere", "--size", "0x5"], "width and height"),
     ("missing output folder", ["--models", "sphere", "--res", "8", "--json", "{tmp}/no/x.json"], "does not exist"),
 ]
 
