@@ -52,6 +52,12 @@ int main(int argc, char** argv) {
     st.litMesh = options.litMesh;
     st.drawMesh = options.drawMesh;
     st.vsync = options.vsync;
+    // --exposure / --tonemap: the draw's look (Renderer::setDisplayLook), as the panel sets it.
+    const ImageLook look = cli::imageLook(options.exposure, options.tonemap);
+    st.exposureEv = look.exposureEv;
+    st.autoExposure = look.autoExposure;
+    st.tonemap = look.tonemap;
+    state.measureExposure = look.autoExposure;
     Scene start = defaultScene();
     if (sceneFile && startName == "scene") {
         // Start where the scene file is: its material, deformation, light, camera and N.

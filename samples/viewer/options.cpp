@@ -2,96 +2,36 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
-#include "cli.h"
-#include "res_option.h"
+#include "command_line.h"
+#include "render/image_io.h"
 #include "viewer_log.h"
 
 namespace stepmap::viewer {
 
 namespace {
 
-const char* kUsage = R"(usage: stepmap-viewer [scene.json] [options]
+const char* kAbout =
+    "Shows a translucent object lit by the voxel step map (Ozawa et al.) in a window, with a panel to change "
+    "the model, resolution, material, light, motion and debug views live. Starts on a back-lit translucent "
+    "torus that twists and slowly turns, or on the scene file given (docs/scene-format.md: its mesh, "
+    "material, light, camera, resolution and deformation). With --headless it renders frames offscreen to "
+    "PNG instead (no window).";
 
-Shows a translucent object lit by the voxel step map (Ozawa et al.) in a window, with a panel to change
-the model, resolution, material, light, motion and debug views live. Starts on a back-lit translucent
-torus that twists and slowly turns, or on the scene file given (docs/scene-format.md: its mesh,
-material, light, camera, resolution and deformation). With --headless it renders frames offscreen to
-PNG instead (no window).
-
-options:
-  --headless          no window: render --frames frames offscreen and write DIR/frame_0000.png ...
-  --out DIR           headless output folder (created if missing; default stepmap-viewer-frames)
-  --frames N          number of frames (headless: default 30; windowed: quit after N frames)
-  --dt S              headless: animation seconds per frame (default 1/30)
-  --screenshot FILE   windowed: write the window (with the panel) to FILE (.png) after a few frames
-                      (or at --frames) and quit; the P key writes it too, without quitting
-  --mesh FILE         add this glTF mesh (.glb/.gltf) to the models and start on it
-  --model NAME        start on NAME: sphere, torus, box, plate, bunny, dragon, buddha, cesium_man,
-                      morph_sphere (the last five need the assets folder), mesh (--mesh) or
-                      scene (the scene file)
-  --res N             voxels across the object's longest side (N >= 2, default 32 or the scene's)
-  --res auto          choose N from the accuracy table for this kind of scene (light from the back,
-                      side or front; thin or bulky; homogeneous or heterogeneous): the smallest N
-                      within 5 %% of the best N's mean FLIP; the panel shows the choice and why
-                      (key A chooses again for the scene as it is then)
-  --budget-ms MS      choose the largest N whose full frame takes at most MS ms, timed at the start
-                      on this device; with --res auto the smaller of the two
-  --size WxH          window or image size in pixels (default 960x640; headless: or the scene's)
-  --no-vsync          present without waiting for the display (mailbox or immediate)
-  --reference-cpu     start on the CPU reference path (key C toggles it)
-  --technique T       voxel (the default: the voxel methods), thickness or screen-space: the
-                      baselines engines ship, with no voxel pass (docs/method.md); overrides the
-                      scene file's "technique"
-  --vertex-lighting M light the mesh per pixel (off, the default), per vertex (on: faster on
-                      lavapipe, softer highlights on a coarse mesh) or auto (per vertex on a CPU
-                      device while the triangles are at most 8 pixels on screen); also in the panel
-  --lit-mesh M        build and light the voxel grid from the mesh's own triangles (full, the
-                      default), from a simplified copy within a fifth of a voxel of its surface
-                      (simplified: faster for a fine mesh, a few per cent darker) or from that copy
-                      when it halves the triangles (auto); also in the panel
-  --draw-mesh M       draw the mesh's own triangles (full, the default), the coarsest of a chain of
-                      simplified copies within a pixel of the surface on screen, chosen frame by
-                      frame as the camera moves (simplified: a faster draw for a fine mesh on
-                      lavapipe), or that chain on a CPU device only (auto); also in the panel
-  --script ACTIONS    replay input actions, e.g. "3:drag 40 0;5:key L;8:scroll 2" (frame:action;
-                      --script @FILE reads them from FILE, separated by ';' or new lines;
-                      actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, resize W H, and
-                      settings by name: light add point|spot|directional, light remove,
-                      light select I, light type T, light intensity X, light colour R G B,
-                      light angles AZ EL, light direction X Y Z, light position X Y Z,
-                      light distance D, light cone ANGLE SOFT, light orbit on|off,
-                      orbit-speed DEG, propagation exact | softmin TAU | multi K | fluence, calibration NAME,
-                      density uniform|core|veins|shell [KEY VALUE]... (the scene format's keys),
-                      density npy FILE [[scale] S] (a .npy volume over the object's box, its
-                      values times S; a file that cannot be read is refused with its name and
-                      what is wrong; without FILE the volume loaded last),
-                      rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T,
-                      colour R G B, res N | res auto)
-  --device NAME       use the Vulkan device whose name contains NAME (also $STEPMAP_DEVICE)
-  --devices N         render on N devices (1 to 4, default 1) taking the frames in turn
-                      (alternate-frame rendering): each device renders its frame while the others
-                      render theirs, and a frame reaches the screen N - 1 frames later. On
-                      lavapipe a device is a set of CPU threads, and a second one fills the time
-                      the first leaves the cores idle (more frames per second, N renderers'
-                      memory); a real GPU overlaps frames by itself. The frames are the ones one
-                      device would draw (headless: the same files)
-  --validation        enable the Vulkan validation layers (also $STEPMAP_VALIDATION=1)
-  --soak-report FILE  headless: write one JSON line a frame to FILE: the frame's time, the scene,
-                      the live Vulkan objects by kind and the device memory the engine allocated,
-                      VK_EXT_memory_budget's usage where the device has it, resident memory, open
-                      file descriptors and validation messages (tools/soak/soak.py reads it)
-  -h, --help          show this help
-
-The Stanford meshes and the deforming glTF samples are listed when the assets folder is found:
-$STEPMAP_ASSETS, else the source tree's assets/, else assets in a folder above the executable.
-
-controls:
-%s
-exit status: 0 on success, 1 on an error (one line on stderr saying what), 2 on bad usage.
-)";
+const char* kScriptHelp =
+    "replay input actions, e.g. \"3:drag 40 0;5:key L;8:scroll 2\" (frame:action; --script @FILE reads them "
+    "from FILE, separated by ';' or new lines; actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, "
+    "resize W H, and settings by name: light add point|spot|directional, light remove, light select I, light "
+    "type T, light intensity X, light colour R G B, light angles AZ EL, light direction X Y Z, light "
+    "position X Y Z, light distance D, light cone ANGLE SOFT, light orbit on|off, orbit-speed DEG, "
+    "propagation exact | softmin TAU | multi K | fluence, calibration NAME, density uniform|core|veins|shell "
+    "[KEY VALUE]... (the scene format's keys), density npy FILE [[scale] S] (a .npy volume over the object's "
+    "box, its values times S; a file that cannot be read is refused with its name and what is wrong; without "
+    "FILE the volume loaded last), rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G "
+    "B, res N | res auto). A refused action is a runtime error (exit status 1), as a bad scene file is";
 
 const char* kControls = R"(  left drag           orbit the camera
   shift + left drag   move the light (also right drag)
@@ -118,9 +58,111 @@ const char* kControls = R"(  left drag           orbit the camera
   esc, Q              quit
 )";
 
-int usageError(const std::string& message) {
-    std::fprintf(stderr, "stepmap-viewer: %s (see --help)\n", message.c_str());
-    return 2;
+// What the options are parsed into before they go into Options (the shared options' own types).
+struct Parsed {
+    cli::ImageSize size;
+    cli::DrawChoices draw;
+    cli::DeviceChoice device;
+    bool framesGiven = false, devicesGiven = false, noVsync = false;
+};
+
+void addRunOptions(CLI::App& app, Options& o, Parsed& p) {
+    cli::addFlag(app, "--headless", o.headless,
+                 "no window: render --frames frames offscreen and write DIR/frame_0000.png ...");
+    cli::addText(app, "--out", "DIR", o.outDir,
+                 "headless output folder (created if missing; default stepmap-viewer-frames)");
+    cli::addValue(
+        app, "--frames", "N",
+        [&o, &p](const std::string& v) {
+            o.frames = cli::readInt("--frames", v, 1, std::numeric_limits<int>::max(), "an integer >= 1");
+            p.framesGiven = true;
+        },
+        "number of frames (headless: default 30; windowed: quit after N frames)");
+    cli::addValue(
+        app, "--dt", "S",
+        [&o](const std::string& v) {
+            o.dt = cli::readFloat("--dt", v, 0.0f, 60.0f, "a number of seconds in [0, 60]");
+        },
+        "headless: animation seconds per frame (default 1/30)");
+    cli::addValue(
+        app, "--screenshot", "FILE",
+        [&o](const std::string& v) {
+            if (Status ok = checkImageFormat(v); !ok)
+                throw cli::UsageError("--screenshot " + ok.error().message);
+            o.screenshot = v;
+        },
+        "windowed: write the window (with the panel) to FILE (.png) after a few frames (or at --frames) and "
+        "quit; the P key writes it too, without quitting");
+    cli::addText(app, "--mesh", "FILE", o.mesh,
+                 "add this glTF mesh (.glb/.gltf) to the models and start on it");
+    cli::addText(
+        app, "--model", "NAME", o.model,
+        "start on NAME: sphere, torus, box, plate, bunny, dragon, buddha, cesium_man, morph_sphere (the last "
+        "five need the assets folder), mesh (--mesh) or scene (the scene file)");
+}
+
+void addViewOptions(CLI::App& app, Options& o, Parsed& p) {
+    cli::addResolutionOption(
+        app, o.resolutionRequest,
+        "voxels across the object's longest side (N >= 2, default 32 or the scene's), or auto: N from the "
+        "accuracy table for this kind of scene (light from the back, side or front; thin or bulky; "
+        "homogeneous or heterogeneous): the smallest N within 5 % of the best N's mean FLIP; the panel shows "
+        "the choice and why (key A chooses again for the scene as it is then)");
+    cli::addBudgetOption(
+        app, o.resolutionRequest,
+        "choose the largest N whose full frame takes at most MS ms, timed at the start on this device; with "
+        "--res auto the smaller of the two");
+    cli::addSizeOption(app, p.size,
+                       "window or image size in pixels (default 960x640; headless: or the scene's)");
+    cli::addFlag(app, "--no-vsync", p.noVsync,
+                 "present without waiting for the display (mailbox or immediate)");
+    cli::addReferenceCpuOption(app, o.cpuReference, "start on the CPU reference path (key C toggles it)");
+    cli::addTechniqueOption(app, o.technique);
+    cli::addDrawOptions(app, p.draw);
+    for (const char* name : {"--vertex-lighting", "--lit-mesh", "--draw-mesh"})
+        cli::appendHelp(app, name, "; also in the panel");
+    cli::addLookOptions(app, o.exposure, o.tonemap, "the displayed image");
+    cli::addText(app, "--script", "ACTIONS", o.script, kScriptHelp);
+}
+
+void addDeviceOptions(CLI::App& app, Options& o, Parsed& p) {
+    cli::addDeviceOptions(app, p.device);
+    cli::addDevicesOption(
+        app, o.devices, p.devicesGiven,
+        "render on N devices (1 to 8, default 1) taking the frames in turn (alternate-frame rendering): each "
+        "device renders its frame while the others render theirs, and a frame reaches the screen N - 1 "
+        "frames later. On lavapipe a device is a set of CPU threads, and a second one fills the time the "
+        "first leaves the cores idle (more frames per second, N renderers' memory); a real GPU overlaps "
+        "frames by itself. The frames are the ones one device would draw (headless: the same files)");
+    cli::addText(
+        app, "--soak-report", "FILE", o.soakReport,
+        "headless: write one JSON line a frame to FILE: the frame's time, the scene, the live Vulkan objects "
+        "by kind and the device memory the engine allocated, VK_EXT_memory_budget's usage where the device "
+        "has it, resident memory, open file descriptors and validation messages (tools/soak/soak.py reads "
+        "it)");
+}
+
+// --script @FILE: the actions from FILE (tools/soak/soak.py's scripts), separated by ';' or lines.
+Status readScriptFile(std::string& script) {
+    std::ifstream file(script.substr(1));
+    std::stringstream text;
+    if (!(file && text << file.rdbuf()))
+        return makeError("--script " + script + ": cannot read the file, or it is empty");
+    script = text.str();
+    for (char& c : script)
+        if (c == '\n') c = ';';
+    return {};
+}
+
+// The options that only make sense together; the message of a usage error.
+Status checkCombinations(const Options& o) {
+    if (Status ok = cli::checkResolutionRequest(o.resolutionRequest); !ok) return ok;
+    if (o.headless && !o.screenshot.empty())
+        return makeError("--screenshot is for the window; --headless writes every frame to --out");
+    if (!o.headless && !o.outDir.empty())
+        return makeError("--out is for --headless; in a window use --screenshot FILE");
+    if (!o.headless && !o.soakReport.empty()) return makeError("--soak-report is for --headless");
+    return {};
 }
 
 } // namespace
@@ -130,111 +172,40 @@ const char* controlsText() {
 }
 
 int parseOptions(int argc, char** argv, Options& o) {
-    bool framesGiven = false;
-    for (int i = 1; i < argc; ++i) {
-        std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
-            std::printf(kUsage, kControls);
-            return 0;
-        } else if (a == "--headless")
-            o.headless = true;
-        else if (a == "--no-vsync")
-            o.vsync = false;
-        else if (a == "--validation")
-            o.validation = true;
-        else if (a == "--reference-cpu")
-            o.cpuReference = true;
-        else if (a == "--out" || a == "--frames" || a == "--dt" || a == "--screenshot" || a == "--mesh" ||
-                 a == "--model" || a == "--res" || a == "--size" || a == "--device" || a == "--script" ||
-                 a == "--budget-ms" || a == "--vertex-lighting" || a == "--lit-mesh" ||
-                 a == "--draw-mesh" || a == "--devices" || a == "--soak-report" || a == "--technique") {
-            if (i + 1 >= argc) return usageError(a + " needs a value");
-            std::string v = argv[++i];
-            if (a == "--out")
-                o.outDir = v;
-            else if (a == "--vertex-lighting") {
-                if (!cli::parseVertexLighting(v, o.vertexLighting))
-                    return usageError("--vertex-lighting: expected off, on or auto, got \"" + v + "\"");
-            }
-            else if (a == "--technique") {
-                Technique t;
-                if (!parseTechnique(v, t)) return usageError("--technique: expected " + std::string(kTechniqueNames) + ", got \"" + v + "\"");
-                o.technique = t;
-            }
-            else if (a == "--lit-mesh") {
-                if (!cli::parseMeshChoice(v, o.litMesh))
-                    return usageError("--lit-mesh: expected full, simplified or auto, got \"" + v + "\"");
-            }
-            else if (a == "--draw-mesh") {
-                if (!cli::parseMeshChoice(v, o.drawMesh))
-                    return usageError("--draw-mesh: expected full, simplified or auto, got \"" + v + "\"");
-            }
-            else if (a == "--devices") {
-                if (!cli::parseInt(v, o.devices)) return usageError("--devices: \"" + v + "\" is not an integer");
-                if (o.devices < 1 || o.devices > kMaxDevices)
-                    return fail("--devices " + v + ": must be a device count from 1 to " + std::to_string(kMaxDevices));
-            }
-            else if (a == "--screenshot")
-                o.screenshot = v;
-            else if (a == "--mesh")
-                o.mesh = v;
-            else if (a == "--model")
-                o.model = v;
-            else if (a == "--device")
-                o.device = v;
-            else if (a == "--script" && !v.empty() && v[0] == '@') {
-                // A long script (tools/soak/soak.py's) from a file: actions separated by ';' or lines.
-                std::ifstream file(v.substr(1));
-                std::stringstream text;
-                if (!(file && text << file.rdbuf()))
-                    return fail("--script " + v + ": cannot read the file, or it is empty");
-                o.script = text.str();
-                for (char& c : o.script)
-                    if (c == '\n') c = ';';
-            } else if (a == "--script")
-                o.script = v;
-            else if (a == "--soak-report")
-                o.soakReport = v;
-            else if (a == "--frames") {
-                if (!cli::parseInt(v, o.frames))
-                    return usageError("--frames: \"" + v + "\" is not an integer");
-                if (o.frames < 1) return fail("--frames " + v + ": must be at least 1");
-                framesGiven = true;
-            } else if (a == "--dt") {
-                float dt = 0.0f;
-                if (!cli::parseFloat(v, dt)) return usageError("--dt: \"" + v + "\" is not a number");
-                if (!(dt >= 0.0f && dt <= 60.0f)) return fail("--dt " + v + ": must be in [0, 60] seconds");
-                o.dt = dt;
-            } else if (a == "--res") {
-                if (Status ok = cli::parseResolutionValue(v, o.resolutionRequest); !ok) return fail(ok.error().message);
-                if (o.resolutionRequest.fixed > 0) o.resolution = o.resolutionRequest.fixed;
-                o.resolutionGiven = o.resolutionRequest.fixed > 0;
-            } else if (a == "--budget-ms") {
-                if (Status ok = cli::parseBudgetValue(v, o.resolutionRequest); !ok) return fail(ok.error().message);
-            } else if (a == "--size") {
-                if (!cli::parseSize(v, o.size.x, o.size.y))
-                    return usageError("--size: expected WxH, got \"" + v + "\"");
-                if (o.size.x < 16 || o.size.y < 16 || o.size.x > 16384 || o.size.y > 16384)
-                    return fail("--size " + v + ": width and height must be in 16..16384");
-                o.sizeGiven = true;
-            }
-        } else if (!a.empty() && a[0] == '-')
-            return usageError("unknown option " + a);
-        else if (o.scenePath.empty())
-            o.scenePath = a;
-        else
-            return usageError("more than one scene file given (" + o.scenePath + ", " + a + ")");
-    }
-    if (Status ok = cli::checkResolutionRequest(o.resolutionRequest); !ok) return usageError(ok.error().message);
+    cli::CommandLine line("stepmap-viewer", "[scene.json] [options]", kAbout);
+    CLI::App& app = line.app();
+    Parsed p;
+    app.add_option("scene", o.scenePath, "the scene file (docs/scene-format.md)");
+    line.setExtraArgumentMessage([&o](const std::string& extra) {
+        return "more than one scene file given (" + o.scenePath + ", " + extra + ")";
+    });
+    addRunOptions(app, o, p);
+    addViewOptions(app, o, p);
+    addDeviceOptions(app, o, p);
+    line.setEpilogue(
+        "The Stanford meshes and the deforming glTF samples are listed when the assets folder is found: "
+        "$STEPMAP_ASSETS, else the source tree's assets/, else assets in a folder above the executable.\n\n"
+        "controls:\n" +
+        std::string(kControls));
+    if (int code = line.parse(argc, argv); code >= 0) return code;
+
+    if (o.resolutionRequest.fixed > 0) o.resolution = o.resolutionRequest.fixed;
+    o.resolutionGiven = o.resolutionRequest.fixed > 0;
+    if (p.size.given) o.size = p.size.size;
+    o.sizeGiven = p.size.given;
+    o.vertexLighting = p.draw.vertexLighting;
+    o.litMesh = p.draw.litMesh;
+    o.drawMesh = p.draw.drawMesh;
+    o.vsync = !p.noVsync;
+    o.device = p.device.name;
+    o.validation = p.device.validation;
+    if (Status ok = checkCombinations(o); !ok) return line.usageError(ok.error().message);
     if (o.headless) {
-        if (!framesGiven) o.frames = 30;
+        if (!p.framesGiven) o.frames = 30;
         if (o.outDir.empty()) o.outDir = "stepmap-viewer-frames";
-        if (!o.screenshot.empty())
-            return usageError("--screenshot is for the window; --headless writes every frame to --out");
-    } else if (!o.outDir.empty()) {
-        return usageError("--out is for --headless; in a window use --screenshot FILE");
-    } else if (!o.soakReport.empty()) {
-        return usageError("--soak-report is for --headless");
+    }
+    if (!o.script.empty() && o.script[0] == '@') {
+        if (Status ok = readScriptFile(o.script); !ok) return line.fail(ok.error().message);
     }
     return -1;
 }

@@ -6,13 +6,10 @@
 
 #include <glm/glm.hpp>
 
-#include "core/technique.h"
+#include "command_line.h"
 #include "render/auto_res.h"
 
 namespace stepmap::viewer {
-
-// The most devices --devices takes.
-inline constexpr int kMaxDevices = 4;
 
 struct Options {
     bool headless = false;
@@ -39,10 +36,14 @@ struct Options {
     int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)
     int devices = 1;        // --devices: renderers on devices of their own, taking the frames in turn
     std::string soakReport; // headless: one JSON line a frame of live objects and memory (--soak-report)
+    // --exposure EV|auto and --tonemap none|neutral|aces: the look of the displayed image, as in
+    // stepmap-render (cli::imageLook).
+    cli::ExposureChoice exposure;
+    cli::TonemapChoice tonemap;
 };
 
-// Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 1 for a bad value,
-// 2 for bad usage), having printed the message.
+// Parse argv. Returns -1 to go on, or the exit status to quit with (0 after --help, 2 after a usage
+// error: an unknown option, a bad or missing value, options that conflict), having printed the message.
 int parseOptions(int argc, char** argv, Options& options);
 
 // The keyboard and mouse controls, one per line (for --help and the on-screen list).
