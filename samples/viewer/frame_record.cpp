@@ -101,6 +101,114 @@ void imageBarrier(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage image, V
     ctx.cmdPipelineBarrier2(cmd, &dep);
 }
 
+// The swapchain image cleared to the background and the renderer's image (or the one uploaded from
+// another device) blitted into the view rectangle; `target` ends in TRANSFER_DST_OPTIMAL.
+void recordImage(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage target, const Renderer& renderer,
+                 const ImageUpload* upload, const ViewRect& view, glm::vec3 background) {
+    const auto T = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    // The acquire semaphore is waited at the transfer stage; the transition chains to it.
+    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T, 0, T,
+                 VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    // Linear background, like the renderer's own (the sRGB image encodes it).
+    VkClearColorValue clear{{background.x, background.y, background.z, 1.0f}};
+    VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &clear, 1, &range);
+    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                 T, VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    // The renderer left its colour image in TRANSFER_SRC_OPTIMAL after its own readback; the blit
+    // converts linear half floats to the sRGB swapchain format and scales to the view rectangle.
+    // A frame from another device comes through upload's buffer into its image first.
+    VkImage source = renderer.colourImage();
+    glm::ivec2 src = renderer.imageSize();
+    if (upload) {
+        source = upload->image.image;
+        src = upload->size;
+        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T, 0, T,
+                     VK_ACCESS_2_TRANSFER_WRITE_BIT);
+        VkBufferImageCopy region{};
+        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+        region.imageExtent = {uint32_t(src.x), uint32_t(src.y), 1};
+        vkCmdCopyBufferToImage(cmd, upload->staging.buffer, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, T,
+                     VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_READ_BIT);
+    }
+    VkImageBlit blit{};
+    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    blit.srcOffsets[1] = {src.x, src.y, 1};
+    blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    blit.dstOffsets[0] = {view.origin.x, view.origin.y, 0};
+    blit.dstOffsets[1] = {view.origin.x + view.size.x, view.origin.y + view.size.y, 1};
+    vkCmdBlitImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
+                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
+}
+
+// The presented image copied into the screenshot buffer, for the host to read after the fence.
+void recordScreenshotCopy(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage target, const Swapchain& sc,
+                          const FrameRecorder& r) {
+    const auto T = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
+    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                 VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, T,
+                 VK_ACCESS_2_TRANSFER_READ_BIT);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {sc.extent.width, sc.extent.height, 1};
+    vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r.screenshot.buffer, 1,
+                           &region);
+    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, T,
+                 0, VK_PIPELINE_STAGE_2_NONE, 0);
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = T;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &mb;
+    ctx.cmdPipelineBarrier2(cmd, &dep);
+}
+
+// Submits the recorded frame (after the acquire semaphore), presents image `index` and waits for
+// the frame's fence.
+void submitAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc, uint32_t index,
+                      FrameResult& result) {
+    VkCommandBuffer cmd = r.cmd;
+    VK_CHECK(vkResetFences(ctx.device, 1, &r.fence));
+    VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.waitSemaphoreCount = 1;
+    si.pWaitSemaphores = &r.imageAcquired;
+    si.pWaitDstStageMask = &waitStage;
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    si.signalSemaphoreCount = 1;
+    si.pSignalSemaphores = &sc.renderDone[index];
+    VkResult sr = vkQueueSubmit(ctx.queue, 1, &si, r.fence);
+    if (sr != VK_SUCCESS) {
+        result.status =
+            makeError(std::string("submitting the window's frame failed with ") + gpu::resultName(sr));
+        return;
+    }
+    VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
+    pi.waitSemaphoreCount = 1;
+    pi.pWaitSemaphores = &sc.renderDone[index];
+    pi.swapchainCount = 1;
+    pi.pSwapchains = &sc.swapchain;
+    pi.pImageIndices = &index;
+    VkResult pr = vkQueuePresentKHR(ctx.queue, &pi);
+    Status waited = gpu::waitForFence(ctx, r.fence, 120.0, "drawing the window");
+    if (!waited) {
+        result.status = waited;
+        return;
+    }
+    if (pr == VK_ERROR_OUT_OF_DATE_KHR || pr == VK_SUBOPTIMAL_KHR)
+        result.swapchainStale = true;
+    else if (pr != VK_SUCCESS) {
+        result.status = makeError(std::string("presenting failed with ") + gpu::resultName(pr));
+        return;
+    }
+    result.presented = pr != VK_ERROR_OUT_OF_DATE_KHR;
+}
+
 } // namespace
 
 FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc,
@@ -139,41 +247,7 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
     VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
     bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
     VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
-    const auto T = VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT;
-    // The acquire semaphore is waited at the transfer stage; the transition chains to it.
-    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T, 0, T,
-                 VK_ACCESS_2_TRANSFER_WRITE_BIT);
-    // Linear background, like the renderer's own (the sRGB image encodes it).
-    VkClearColorValue clear{{background.x, background.y, background.z, 1.0f}};
-    VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    vkCmdClearColorImage(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &clear, 1, &range);
-    imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                 T, VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_WRITE_BIT);
-    // The renderer left its colour image in TRANSFER_SRC_OPTIMAL after its own readback; the blit
-    // converts linear half floats to the sRGB swapchain format and scales to the view rectangle.
-    // A frame from another device comes through upload's buffer into its image first.
-    VkImage source = renderer.colourImage();
-    glm::ivec2 src = renderer.imageSize();
-    if (upload) {
-        source = upload->image.image;
-        src = upload->size;
-        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, T, 0, T,
-                     VK_ACCESS_2_TRANSFER_WRITE_BIT);
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {uint32_t(src.x), uint32_t(src.y), 1};
-        vkCmdCopyBufferToImage(cmd, upload->staging.buffer, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-        imageBarrier(ctx, cmd, source, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, T,
-                     VK_ACCESS_2_TRANSFER_WRITE_BIT, T, VK_ACCESS_2_TRANSFER_READ_BIT);
-    }
-    VkImageBlit blit{};
-    blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    blit.srcOffsets[1] = {src.x, src.y, 1};
-    blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-    blit.dstOffsets[0] = {view.origin.x, view.origin.y, 0};
-    blit.dstOffsets[1] = {view.origin.x + view.size.x, view.origin.y + view.size.y, 1};
-    vkCmdBlitImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target,
-                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
+    recordImage(ctx, cmd, target, renderer, upload, view, background);
 
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rp.renderPass = renderPass;
@@ -183,64 +257,10 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
     if (panel) ImGui_ImplVulkan_RenderDrawData(panel, cmd);
     vkCmdEndRenderPass(cmd);
 
-    if (screenshot) {
-        imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                     VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-                     T, VK_ACCESS_2_TRANSFER_READ_BIT);
-        VkBufferImageCopy region{};
-        region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-        region.imageExtent = {sc.extent.width, sc.extent.height, 1};
-        vkCmdCopyImageToBuffer(cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, r.screenshot.buffer, 1,
-                               &region);
-        imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                     T, 0, VK_PIPELINE_STAGE_2_NONE, 0);
-        VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-        mb.srcStageMask = T;
-        mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-        mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-        mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-        VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-        dep.memoryBarrierCount = 1;
-        dep.pMemoryBarriers = &mb;
-        ctx.cmdPipelineBarrier2(cmd, &dep);
-    }
+    if (screenshot) recordScreenshotCopy(ctx, cmd, target, sc, r);
     VK_CHECK(vkEndCommandBuffer(cmd));
 
-    VK_CHECK(vkResetFences(ctx.device, 1, &r.fence));
-    VkPipelineStageFlags waitStage = VK_PIPELINE_STAGE_TRANSFER_BIT;
-    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-    si.waitSemaphoreCount = 1;
-    si.pWaitSemaphores = &r.imageAcquired;
-    si.pWaitDstStageMask = &waitStage;
-    si.commandBufferCount = 1;
-    si.pCommandBuffers = &cmd;
-    si.signalSemaphoreCount = 1;
-    si.pSignalSemaphores = &sc.renderDone[index];
-    VkResult sr = vkQueueSubmit(ctx.queue, 1, &si, r.fence);
-    if (sr != VK_SUCCESS) {
-        result.status =
-            makeError(std::string("submitting the window's frame failed with ") + gpu::resultName(sr));
-        return result;
-    }
-    VkPresentInfoKHR pi{VK_STRUCTURE_TYPE_PRESENT_INFO_KHR};
-    pi.waitSemaphoreCount = 1;
-    pi.pWaitSemaphores = &sc.renderDone[index];
-    pi.swapchainCount = 1;
-    pi.pSwapchains = &sc.swapchain;
-    pi.pImageIndices = &index;
-    VkResult pr = vkQueuePresentKHR(ctx.queue, &pi);
-    Status waited = gpu::waitForFence(ctx, r.fence, 120.0, "drawing the window");
-    if (!waited) {
-        result.status = waited;
-        return result;
-    }
-    if (pr == VK_ERROR_OUT_OF_DATE_KHR || pr == VK_SUBOPTIMAL_KHR)
-        result.swapchainStale = true;
-    else if (pr != VK_SUCCESS) {
-        result.status = makeError(std::string("presenting failed with ") + gpu::resultName(pr));
-        return result;
-    }
-    result.presented = pr != VK_ERROR_OUT_OF_DATE_KHR;
+    submitAndPresent(ctx, r, sc, index, result);
     return result;
 }
 

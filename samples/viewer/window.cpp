@@ -94,14 +94,8 @@ std::string screenshotName(const Options& o, int& counter) {
     }
 }
 
-} // namespace
-
-int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
-                const std::vector<ScriptAction>& script) {
-    if (!o.screenshot.empty()) {
-        Status s = checkImagePath(o.screenshot);
-        if (!s) return fail("--screenshot: " + s.error().message);
-    }
+// Opens the window (o.size), or says in one line why there is none.
+int openWindow(const Options& o, GLFWwindow*& window) {
     glfwSetErrorCallback(glfwError);
     if (!glfwInit())
         return fail("cannot open a window: " + gGlfwError +
@@ -111,12 +105,253 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         return fail("cannot open a window: GLFW found no Vulkan loader with window-system support");
     }
     glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
-    GLFWwindow* window = glfwCreateWindow(o.size.x, o.size.y, "stepmap viewer", nullptr, nullptr);
+    window = glfwCreateWindow(o.size.x, o.size.y, "stepmap viewer", nullptr, nullptr);
     if (!window) {
         std::string why = gGlfwError;
         glfwTerminate();
         return fail("cannot open a window: " + why);
     }
+    return 0;
+}
+
+// Dear ImGui on the window and the swapchain's render pass, its fonts uploaded.
+Status setUpImGui(GLFWwindow* window, gpu::Context& ctx, const Swapchain& sc, VkRenderPass renderPass,
+                  VkDescriptorPool& pool) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr; // no imgui.ini in the user's folder
+    ImGui::StyleColorsDark();
+    ImGui_ImplGlfw_InitForVulkan(window, true); // chains to the callbacks set before
+    VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
+    pi.maxSets = 16;
+    pi.poolSizeCount = 1;
+    pi.pPoolSizes = &poolSize;
+    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
+    ImGui_ImplVulkan_InitInfo ii{};
+    ii.Instance = ctx.instance;
+    ii.PhysicalDevice = ctx.physicalDevice;
+    ii.Device = ctx.device;
+    ii.QueueFamily = ctx.queueFamily;
+    ii.Queue = ctx.queue;
+    ii.DescriptorPool = pool;
+    ii.MinImageCount = sc.minImageCount;
+    ii.ImageCount = uint32_t(sc.images.size());
+    ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+    ii.CheckVkResultFn = checkVk;
+    ImGui_ImplVulkan_Init(&ii, renderPass);
+    Status s = gpu::submitAndWait(ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+    ImGui_ImplVulkan_DestroyFontUploadObjects();
+    return s;
+}
+
+using Clock = std::chrono::steady_clock;
+
+// What the frame loop works with, and what it keeps from frame to frame.
+struct FrameLoop {
+    const Options& o;
+    ViewerState& state;
+    const std::vector<ScriptAction>& script;
+    GLFWwindow* window;
+    gpu::Context& ctx;
+    Session& session;
+    Swapchain& sc;
+    FrameRecorder& recorder;
+    ImageUpload& upload;
+    VkSurfaceFormatKHR format;
+    VkRenderPass renderPass;
+
+    Clock::time_point last = Clock::now(), lastResize = Clock::now();
+    int frame = 0, shotCounter = 0, timed = 0;
+    double emaMs = 0.0, sumMs = 0.0;
+    bool recreate = false;
+    std::string lastError;
+    Settings good = state.settings; // the last settings that worked
+    int autoShotFrame = o.screenshot.empty() ? -1 : (o.frames > 0 ? o.frames - 1 : 5);
+};
+
+// The swapchain to the window's size, the script's input for this frame, the session in line with
+// the settings (back to the last ones that worked when they fail), and the frame rendered.
+Status prepareFrame(FrameLoop& w, int fw, int fh) {
+    if (w.recreate || w.sc.extent.width != uint32_t(fw) || w.sc.extent.height != uint32_t(fh) ||
+        w.sc.vsync != w.state.settings.vsync) {
+        if (Status s = createSwapchain(w.ctx, w.sc, {uint32_t(fw), uint32_t(fh)}, w.state.settings.vsync,
+                                       w.format, w.renderPass);
+            !s)
+            return s;
+        ImGui_ImplVulkan_SetMinImageCount(w.sc.minImageCount);
+        w.recreate = false;
+        w.lastResize = Clock::now();
+    }
+    if (Status applied = applyScript(w.script, w.frame, w.state); !applied) return applied;
+    if (w.state.resize.x > 0) {
+        glfwSetWindowSize(w.window, w.state.resize.x, w.state.resize.y);
+        w.state.resize = glm::ivec2(0);
+    }
+    // A new renderer image size only once the window has stopped changing size for a moment; until
+    // then the old image is scaled into the window.
+    glm::ivec2 imageSize = w.session.renderer() ? w.session.renderer()->imageSize() : glm::ivec2(fw, fh);
+    if (glm::ivec2(w.sc.extent.width, w.sc.extent.height) != imageSize &&
+        std::chrono::duration<double>(Clock::now() - w.lastResize).count() > 0.3)
+        imageSize = {int(w.sc.extent.width), int(w.sc.extent.height)};
+    if (Status s = w.session.sync(w.state, imageSize); !s) {
+        w.lastError = s.error().message;
+        warn(w.lastError);
+        w.state.settings = w.good; // back to what worked
+        if (!(s = w.session.sync(w.state, imageSize))) return s;
+    } else {
+        w.good = w.state.settings;
+    }
+    auto now = Clock::now();
+    double dt = std::chrono::duration<double>(now - w.last).count();
+    w.last = now;
+    if (w.frame > 0) {
+        w.emaMs = w.emaMs == 0.0 ? dt * 1e3 : 0.9 * w.emaMs + 0.1 * dt * 1e3;
+        if (w.frame > 5) {
+            w.sumMs += dt * 1e3;
+            ++w.timed;
+        }
+    }
+    return w.session.frame(w.state, w.frame == 0 ? 0.0 : dt);
+}
+
+// The panel and the overlay drawn over the frame, the whole presented, and the screenshot written
+// when one was asked for.
+Status presentFrame(FrameLoop& w) {
+    ImGui_ImplVulkan_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    ViewRect view =
+        fitImage(w.session.renderer()->imageSize(), {int(w.sc.extent.width), int(w.sc.extent.height)});
+    drawDebugOverlay(ImGui::GetBackgroundDrawList(), w.session, w.state, view);
+    PanelInfo info;
+    info.fps = w.emaMs > 0.0 ? 1000.0 / w.emaMs : 0.0;
+    info.frameMs = w.emaMs;
+    info.presentMode = presentModeName(w.sc.presentMode);
+    info.device = w.ctx.properties.deviceName;
+    info.error = w.lastError;
+    const PanelSpan panel = drawPanel(w.state, w.session, info);
+    ImGui::Render();
+    // The next frames centre the object beside the panel where it is now.
+    w.state.imageShift.x = framingShift(panel.left, panel.right, float(view.origin.x), float(view.size.x));
+
+    bool shoot = w.state.screenshot || w.frame == w.autoShotFrame;
+    if (shoot && !w.sc.canReadBack) {
+        warn("this swapchain's images cannot be read back; no screenshot");
+        shoot = false;
+    }
+    // A frame from another device: its pixels to the window's device first.
+    const ImageUpload* fromElsewhere = nullptr;
+    if (&w.session.rendererContext() != &w.ctx) {
+        if (Status s = stageImage(w.ctx, w.upload, *w.session.renderer()); !s) return s;
+        fromElsewhere = &w.upload;
+    }
+    FrameResult fr =
+        recordAndPresent(w.ctx, w.recorder, w.sc, w.renderPass, *w.session.renderer(), fromElsewhere, view,
+                         w.session.scene().background, ImGui::GetDrawData(), shoot);
+    if (!fr.status) return fr.status;
+    w.recreate = fr.swapchainStale;
+    if (shoot && fr.presented) {
+        std::string name = screenshotName(w.o, w.shotCounter);
+        if (Status s = writeScreenshot(w.recorder, w.sc, name); !s) return s;
+        std::fprintf(stderr, "stepmap-viewer: wrote %s (%ux%u)\n", name.c_str(), w.sc.extent.width,
+                     w.sc.extent.height);
+        w.state.screenshot = false;
+        if (w.frame == w.autoShotFrame) w.state.quit = true;
+    } else if (shoot && w.frame == w.autoShotFrame) {
+        ++w.autoShotFrame; // the image was not presented (swapchain out of date): try the next frame
+    }
+    if (fr.presented) ++w.frame;
+    if (w.o.frames > 0 && w.frame >= w.o.frames && w.autoShotFrame < w.frame) w.state.quit = true;
+    return {};
+}
+
+// Frames until the window closes, Q / esc, or --frames; then the mean FPS on stderr.
+int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
+    while (!glfwWindowShouldClose(w.window) && !w.state.quit) {
+        glfwPollEvents();
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(w.window, &fw, &fh);
+        if (fw == 0 || fh == 0) { // minimised: nothing to present to
+            glfwWaitEventsTimeout(0.1);
+            continue;
+        }
+        Status s = prepareFrame(w, fw, fh);
+        if (s) s = presentFrame(w);
+        if (!s) return fail(s.error().message);
+    }
+    if (w.timed > 0)
+        std::fprintf(stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n",
+                     w.frame, 1000.0 * w.timed / w.sumMs, w.frame, w.state.settings.resolution,
+                     w.session.models()[size_t(w.state.settings.model)].name.c_str(), deviceLabel.c_str());
+    return 0;
+}
+
+// The window's swapchain, the session on `contexts`, the input callbacks and Dear ImGui, then the
+// frame loop; everything made here is destroyed before it returns.
+int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
+               const std::vector<ScriptAction>& script, GLFWwindow* window, gpu::Context& ctx,
+               const std::vector<gpu::Context*>& contexts) {
+    const std::string deviceLabel =
+        std::string(ctx.properties.deviceName) +
+        (o.devices > 1 ? ", " + std::to_string(o.devices) + " devices taking frames in turn" : "");
+    auto format = chooseSurfaceFormat(ctx);
+    if (!format) return fail(format.error().message);
+    FrameRecorder recorder;
+    ImageUpload upload;
+    Swapchain sc;
+    Session session(contexts, std::move(models));
+    WindowInput input;
+    input.state = &state;
+    VkRenderPass renderPass = createPanelRenderPass(ctx, format->format);
+    VkDescriptorPool imguiPool = VK_NULL_HANDLE;
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(window, &fw, &fh);
+    Status s = createSwapchain(ctx, sc, {uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))},
+                               state.settings.vsync, *format, renderPass);
+    if (s) s = createFrameRecorder(ctx, recorder);
+    if (s) s = session.sync(state, {int(sc.extent.width), int(sc.extent.height)});
+    int code = s ? 0 : fail(s.error().message);
+    bool imguiUp = false;
+    if (code == 0) {
+        glfwSetWindowUserPointer(window, &input);
+        glfwSetMouseButtonCallback(window, onMouseButton);
+        glfwSetCursorPosCallback(window, onCursor);
+        glfwSetScrollCallback(window, onScroll);
+        glfwSetKeyCallback(window, onKey);
+        imguiUp = true;
+        if (Status up = setUpImGui(window, ctx, sc, renderPass, imguiPool); !up)
+            code = fail(up.error().message);
+    }
+    if (code == 0) {
+        FrameLoop loop{o, state, script, window, ctx, session, sc, recorder, upload, *format, renderPass};
+        code = runFrameLoop(loop, deviceLabel);
+    }
+    vkDeviceWaitIdle(ctx.device);
+    if (imguiUp) {
+        ImGui_ImplVulkan_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+    if (imguiPool) vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
+    destroyFrameRecorder(ctx, recorder);
+    destroyImageUpload(ctx, upload);
+    destroySwapchain(ctx, sc);
+    vkDestroyRenderPass(ctx.device, renderPass, nullptr);
+    return code;
+}
+
+} // namespace
+
+int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
+                const std::vector<ScriptAction>& script) {
+    if (!o.screenshot.empty()) {
+        Status s = checkImagePath(o.screenshot);
+        if (!s) return fail("--screenshot: " + s.error().message);
+    }
+    GLFWwindow* window = nullptr;
+    if (int code = openWindow(o, window); code != 0) return code;
     uint32_t extCount = 0;
     const char** exts = glfwGetRequiredInstanceExtensions(&extCount);
     gpu::ContextOptions copt;
@@ -149,210 +384,7 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         else
             contexts.push_back(*more);
     }
-    const std::string deviceLabel =
-        std::string(ctx.properties.deviceName) +
-        (o.devices > 1 ? ", " + std::to_string(o.devices) + " devices taking frames in turn" : "");
-    if (code == 0) {
-        auto format = chooseSurfaceFormat(ctx);
-        FrameRecorder recorder;
-        ImageUpload upload;
-        Swapchain sc;
-        Session session(contexts, std::move(models));
-        WindowInput input;
-        input.state = &state;
-        if (!format) code = fail(format.error().message);
-        VkRenderPass renderPass = VK_NULL_HANDLE;
-        VkDescriptorPool imguiPool = VK_NULL_HANDLE;
-        bool imguiUp = false;
-        if (code == 0) {
-            renderPass = createPanelRenderPass(ctx, format->format);
-            int fw = 0, fh = 0;
-            glfwGetFramebufferSize(window, &fw, &fh);
-            Status s = createSwapchain(ctx, sc, {uint32_t(std::max(fw, 1)), uint32_t(std::max(fh, 1))},
-                                       state.settings.vsync, *format, renderPass);
-            if (s) s = createFrameRecorder(ctx, recorder);
-            if (s) s = session.sync(state, {int(sc.extent.width), int(sc.extent.height)});
-            if (!s) code = fail(s.error().message);
-        }
-        if (code == 0) {
-            glfwSetWindowUserPointer(window, &input);
-            glfwSetMouseButtonCallback(window, onMouseButton);
-            glfwSetCursorPosCallback(window, onCursor);
-            glfwSetScrollCallback(window, onScroll);
-            glfwSetKeyCallback(window, onKey);
-            IMGUI_CHECKVERSION();
-            ImGui::CreateContext();
-            ImGui::GetIO().IniFilename = nullptr; // no imgui.ini in the user's folder
-            ImGui::StyleColorsDark();
-            ImGui_ImplGlfw_InitForVulkan(window, true); // chains to the callbacks above
-            VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
-            VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-            pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
-            pi.maxSets = 16;
-            pi.poolSizeCount = 1;
-            pi.pPoolSizes = &poolSize;
-            VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &imguiPool));
-            ImGui_ImplVulkan_InitInfo ii{};
-            ii.Instance = ctx.instance;
-            ii.PhysicalDevice = ctx.physicalDevice;
-            ii.Device = ctx.device;
-            ii.QueueFamily = ctx.queueFamily;
-            ii.Queue = ctx.queue;
-            ii.DescriptorPool = imguiPool;
-            ii.MinImageCount = sc.minImageCount;
-            ii.ImageCount = uint32_t(sc.images.size());
-            ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
-            ii.CheckVkResultFn = checkVk;
-            ImGui_ImplVulkan_Init(&ii, renderPass);
-            imguiUp = true;
-            Status s = gpu::submitAndWait(
-                ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
-            ImGui_ImplVulkan_DestroyFontUploadObjects();
-            if (!s) code = fail(s.error().message);
-        }
-
-        // The frame loop.
-        using Clock = std::chrono::steady_clock;
-        auto last = Clock::now(), lastResize = Clock::now();
-        int frame = 0, shotCounter = 0;
-        double emaMs = 0.0, sumMs = 0.0;
-        int timed = 0;
-        bool recreate = false;
-        std::string lastError;
-        Settings good = state.settings;
-        int autoShotFrame = o.screenshot.empty() ? -1 : (o.frames > 0 ? o.frames - 1 : 5);
-        while (code == 0 && !glfwWindowShouldClose(window) && !state.quit) {
-            glfwPollEvents();
-            int fw = 0, fh = 0;
-            glfwGetFramebufferSize(window, &fw, &fh);
-            if (fw == 0 || fh == 0) { // minimised: nothing to present to
-                glfwWaitEventsTimeout(0.1);
-                continue;
-            }
-            if (recreate || sc.extent.width != uint32_t(fw) || sc.extent.height != uint32_t(fh) ||
-                sc.vsync != state.settings.vsync) {
-                Status s = createSwapchain(ctx, sc, {uint32_t(fw), uint32_t(fh)}, state.settings.vsync,
-                                           *format, renderPass);
-                if (!s) {
-                    code = fail(s.error().message);
-                    break;
-                }
-                ImGui_ImplVulkan_SetMinImageCount(sc.minImageCount);
-                recreate = false;
-                lastResize = Clock::now();
-            }
-            if (Status applied = applyScript(script, frame, state); !applied) {
-                code = fail(applied.error().message);
-                break;
-            }
-            if (state.resize.x > 0) {
-                glfwSetWindowSize(window, state.resize.x, state.resize.y);
-                state.resize = glm::ivec2(0);
-            }
-            // A new renderer image size only once the window has stopped changing size for a moment;
-            // until then the old image is scaled into the window.
-            glm::ivec2 imageSize = session.renderer() ? session.renderer()->imageSize() : glm::ivec2(fw, fh);
-            if (glm::ivec2(sc.extent.width, sc.extent.height) != imageSize &&
-                std::chrono::duration<double>(Clock::now() - lastResize).count() > 0.3)
-                imageSize = {int(sc.extent.width), int(sc.extent.height)};
-            if (Status s = session.sync(state, imageSize); !s) {
-                lastError = s.error().message;
-                warn(lastError);
-                state.settings = good; // back to what worked
-                if (!(s = session.sync(state, imageSize))) {
-                    code = fail(s.error().message);
-                    break;
-                }
-            } else {
-                good = state.settings;
-            }
-            auto now = Clock::now();
-            double dt = std::chrono::duration<double>(now - last).count();
-            last = now;
-            if (frame > 0) {
-                emaMs = emaMs == 0.0 ? dt * 1e3 : 0.9 * emaMs + 0.1 * dt * 1e3;
-                if (frame > 5) {
-                    sumMs += dt * 1e3;
-                    ++timed;
-                }
-            }
-            if (Status s = session.frame(state, frame == 0 ? 0.0 : dt); !s) {
-                code = fail(s.error().message);
-                break;
-            }
-
-            ImGui_ImplVulkan_NewFrame();
-            ImGui_ImplGlfw_NewFrame();
-            ImGui::NewFrame();
-            ViewRect view =
-                fitImage(session.renderer()->imageSize(), {int(sc.extent.width), int(sc.extent.height)});
-            drawDebugOverlay(ImGui::GetBackgroundDrawList(), session, state, view);
-            PanelInfo info;
-            info.fps = emaMs > 0.0 ? 1000.0 / emaMs : 0.0;
-            info.frameMs = emaMs;
-            info.presentMode = presentModeName(sc.presentMode);
-            info.device = ctx.properties.deviceName;
-            info.error = lastError;
-            const PanelSpan panel = drawPanel(state, session, info);
-            ImGui::Render();
-            // The next frames centre the object beside the panel where it is now.
-            state.imageShift.x = framingShift(panel.left, panel.right, float(view.origin.x), float(view.size.x));
-
-            bool shoot = state.screenshot || frame == autoShotFrame;
-            if (shoot && !sc.canReadBack) {
-                warn("this swapchain's images cannot be read back; no screenshot");
-                shoot = false;
-            }
-            // A frame from another device: its pixels to the window's device first.
-            const ImageUpload* fromElsewhere = nullptr;
-            if (&session.rendererContext() != &ctx) {
-                if (Status s = stageImage(ctx, upload, *session.renderer()); !s) {
-                    code = fail(s.error().message);
-                    break;
-                }
-                fromElsewhere = &upload;
-            }
-            FrameResult fr = recordAndPresent(ctx, recorder, sc, renderPass, *session.renderer(), fromElsewhere,
-                                              view, session.scene().background, ImGui::GetDrawData(), shoot);
-            if (!fr.status) {
-                code = fail(fr.status.error().message);
-                break;
-            }
-            recreate = fr.swapchainStale;
-            if (shoot && fr.presented) {
-                std::string name = screenshotName(o, shotCounter);
-                Status s = writeScreenshot(recorder, sc, name);
-                if (!s) {
-                    code = fail(s.error().message);
-                    break;
-                }
-                std::fprintf(stderr, "stepmap-viewer: wrote %s (%ux%u)\n", name.c_str(), sc.extent.width,
-                             sc.extent.height);
-                state.screenshot = false;
-                if (frame == autoShotFrame) state.quit = true;
-            } else if (shoot && frame == autoShotFrame) {
-                ++autoShotFrame; // the image was not presented (swapchain out of date): try the next frame
-            }
-            if (fr.presented) ++frame;
-            if (o.frames > 0 && frame >= o.frames && autoShotFrame < frame) state.quit = true;
-        }
-        if (code == 0 && timed > 0)
-            std::fprintf(
-                stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n", frame,
-                1000.0 * timed / sumMs, frame, state.settings.resolution,
-                session.models()[size_t(state.settings.model)].name.c_str(), deviceLabel.c_str());
-        vkDeviceWaitIdle(ctx.device);
-        if (imguiUp) {
-            ImGui_ImplVulkan_Shutdown();
-            ImGui_ImplGlfw_Shutdown();
-            ImGui::DestroyContext();
-        }
-        if (imguiPool) vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
-        destroyFrameRecorder(ctx, recorder);
-        destroyImageUpload(ctx, upload);
-        destroySwapchain(ctx, sc);
-        if (renderPass) vkDestroyRenderPass(ctx.device, renderPass, nullptr);
-    }
+    if (code == 0) code = showWindow(o, state, std::move(models), script, window, ctx, contexts);
     if (code == 0 && gpu::validationMessageCount() > 0)
         code =
             fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
