@@ -31,25 +31,17 @@ namespace {
 
 const char* kAbout =
     "Times the voxel step-map renderer (Ozawa et al.) per model and resolution N: setup, per-pass GPU "
-    "milliseconds "
-    "(from the passes' timestamps), frame wall time and FPS, the part of the frame outside every pass "
-    "(\"outside\": "
-    "host work, submission, waits, gaps between passes; median over the frames of frame minus the sum of its "
-    "passes, readback included), and the CPU Dijkstra reference on the same voxel grid. Timestamps cost time "
-    "too "
-    "(lavapipe waits for the work before each one), so the frame times and FPS come from frames run without "
-    "them, "
-    "and the pass times from as many frames again with them (\"timed\": the median of those frames). The "
-    "main table "
-    "shows \"full\" frames, where every pass is forced to run again each frame; the second shows the static "
-    "steady "
-    "state (the frame graph skips passes whose inputs did not change), frames where only the camera moves "
-    "and frames "
-    "where only the light moves (the passes that ran are listed); the third the ratio propagate (GPU) / "
-    "Dijkstra "
-    "(CPU). A progress line per row goes to stderr. The main table also times the full frames rendered by "
-    "two "
-    "devices in turn (--devices).";
+    "milliseconds (from the passes' timestamps), frame wall time and FPS, the part of the frame outside "
+    "every pass (\"outside\": host work, submission, waits, gaps between passes; median over the frames of "
+    "frame minus the sum of its passes, readback included), and the CPU Dijkstra reference on the same voxel "
+    "grid. Timestamps cost time too (lavapipe waits for the work before each one), so the frame times and "
+    "FPS come from frames run without them, and the pass times from as many frames again with them "
+    "(\"timed\": the median of those frames). The main table shows \"full\" frames, where every pass is "
+    "forced to run again each frame; the second shows the static steady state (the frame graph skips passes "
+    "whose inputs did not change), frames where only the camera moves and frames where only the light moves "
+    "(the passes that ran are listed); the third the ratio propagate (GPU) / Dijkstra (CPU). A progress line "
+    "per row goes to stderr. The main table also times the full frames rendered by two devices in turn "
+    "(--devices).";
 
 constexpr const char* kStanford[] = {"bunny", "bunny_lo", "dragon", "dragon_lo", "buddha", "buddha_lo"};
 constexpr const char* kProcedural[] = {"sphere", "torus", "plate", "box"};

@@ -25,10 +25,8 @@ void addWhatOptions(CLI::App& app, Command& c) {
             }
         },
         "comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon, dragon_lo, buddha, "
-        "buddha_lo "
-        "(Stanford meshes from the assets folder: $STEPMAP_ASSETS, else the source tree's assets/, else "
-        "./assets); or "
-        ".glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist");
+        "buddha_lo (Stanford meshes from the assets folder: $STEPMAP_ASSETS, else the source tree's assets/, "
+        "else ./assets); or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist");
     app.add_option(
            "--scene", c.sceneFiles,
            "time this scene file (mesh, material, light, camera and image size; --size overrides the size) "
@@ -38,14 +36,14 @@ void addWhatOptions(CLI::App& app, Command& c) {
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     cli::addResolutionListOption(
         app, c.resolutions, c.resGiven, c.autoRequest,
-        "comma list of resolutions N >= 2 (default 16,32,64); \"auto\" in the list is N chosen "
-        "per model from the accuracy table, as stepmap-render --res auto does (the choice and "
-        "its reason go to stderr and into the JSON's res_choice)");
+        "comma list of resolutions N >= 2 (default 16,32,64); \"auto\" in the list is N chosen per model "
+        "from the accuracy table, as stepmap-render --res auto does (the choice and its reason go to stderr "
+        "and into the JSON's res_choice)");
     cli::addBudgetOption(
         app, c.autoRequest,
-        "\"auto\" entries (or, without --res, the one row per model) take the largest N whose full "
-        "frame fits MS milliseconds, timed first on this device (with \"auto\" in --res: the smaller "
-        "of that and the accuracy table's N)");
+        "\"auto\" entries (or, without --res, the one row per model) take the largest N whose full frame "
+        "fits MS milliseconds, timed first on this device (with \"auto\" in --res: the smaller of that and "
+        "the accuracy table's N)");
 }
 
 void addFrameOptions(CLI::App& app, Settings& s) {
@@ -66,13 +64,12 @@ void addFrameOptions(CLI::App& app, Settings& s) {
             s.density = v;
         },
         "material density: none (homogeneous, the default), core or veins (heterogeneous, 32^3 samples over "
-        "the "
-        "mesh's box; rows are named model/KIND)");
+        "the mesh's box; rows are named model/KIND)");
     cli::addMethodOptions(app, s.method);
     cli::appendHelp(
         app, "--propagation",
-        "(default exact); rows are named model/multiK, model/softminT or model/fluence (the fluence "
-        "pass is the fluence column, the rounds column its V-cycles)");
+        "(default exact); rows are named model/multiK, model/softminT or model/fluence (the fluence pass is "
+        "the fluence column, the rounds column its V-cycles)");
     cli::appendHelp(app, "--fluence-terms", "(rows are named model/fluence-L unless all)");
     cli::appendHelp(app, "--calibration", "(rows are named model/NAME)");
     cli::addFlag(
@@ -96,13 +93,13 @@ void addFrameOptions(CLI::App& app, Settings& s) {
         "JSON's lit_triangles say how many triangles they read");
     cli::appendHelp(
         app, "--draw-mesh",
-        "; rows are named model/draw-simplified or model/draw-auto unless full, and the \"drawn\" column "
-        "and the JSON's draw_triangles say how many it drew");
+        "; rows are named model/draw-simplified or model/draw-auto unless full, and the \"drawn\" column and "
+        "the JSON's draw_triangles say how many it drew");
     cli::addLookOptions(app, s.exposure, s.tonemap, "a displayed image's look");
     cli::appendHelp(
         app, "--tonemap",
-        "; the bench writes no image, so the two change nothing it measures (taken so that a command "
-        "line means the same in every program)");
+        "; the bench writes no image, so the two change nothing it measures (taken so that a command line "
+        "means the same in every program)");
 }
 
 void addOutputOptions(CLI::App& app, Command& c) {
@@ -110,16 +107,12 @@ void addOutputOptions(CLI::App& app, Command& c) {
         app, c.set.devices, c.set.devicesGiven,
         "also time the full frames rendered by N devices in turn (alternate-frame rendering, "
         "render/alternate_frames.h: a renderer per device, each on a thread of its own, frame k on device k "
-        "mod N; on "
-        "lavapipe a device is a set of CPU threads, and a second one fills the time the first leaves its "
-        "cores "
-        "idle): columns \"afr ms\" and \"afr fps\", JSON afr_frame_ms and afr_fps (the median over the "
-        "frames of a "
-        "whole turn's time per frame). 1 to 8, default 2; 1 turns it off. Each frame is the one a single "
-        "device "
-        "draws; it is ready later. Without --devices, a second device or renderer that cannot be made (too "
-        "little "
-        "memory) drops the columns with a warning; with it, that is an error");
+        "mod N; on lavapipe a device is a set of CPU threads, and a second one fills the time the first "
+        "leaves its cores idle): columns \"afr ms\" and \"afr fps\", JSON afr_frame_ms and afr_fps (the "
+        "median over the frames of a whole turn's time per frame). 1 to 8, default 2; 1 turns it off. Each "
+        "frame is the one a single device draws; it is ready later. Without --devices, a second device or "
+        "renderer that cannot be made (too little memory) drops the columns with a warning; with it, that is "
+        "an error");
     cli::addText(
         app, "--json", "FILE", c.jsonPath,
         "also write the rows as a JSON list (written atomically); besides the medians (<pass>_ms) it holds "

@@ -42,10 +42,10 @@ std::string wrap(const std::string& text, size_t width, const std::string& inden
 }
 
 const char* kExitStatus =
-    "exit status: 0 on success; 1 on a runtime error (a file that cannot be read or written, no "
-    "usable Vulkan device, a failed render, a validation message), with one line on stderr saying "
-    "what and where; 2 on a usage error (an unknown option, a bad or missing value, options that "
-    "conflict), with one line on stderr ending \"(see --help)\".";
+    "exit status: 0 on success; 1 on a runtime error (a file that cannot be read or written, no usable "
+    "Vulkan device, a failed render, a validation message), with one line on stderr saying what and where; 2 "
+    "on a usage error (an unknown option, a bad or missing value, options that conflict), with one line on "
+    "stderr ending \"(see --help)\".";
 
 // The help's layout: usage, the paragraph about the program, the options in the order they were
 // added (descriptions wrapped beside the names), the epilogue and the exit statuses.
@@ -275,33 +275,26 @@ void addDrawOptions(CLI::App& app, DrawChoices& out) {
                 badValue("--vertex-lighting", "off, on or auto", v);
         },
         "the draw's lighting: off (every pixel, the default), on (every vertex: about half the draw's "
-        "rasterizer "
-        "work on lavapipe for a fine mesh, softer highlights on a coarse one) or auto (per vertex on a CPU "
-        "device "
-        "while the triangles are at most 8 pixels on screen)");
+        "rasterizer work on lavapipe for a fine mesh, softer highlights on a coarse one) or auto (per vertex "
+        "on a CPU device while the triangles are at most 8 pixels on screen)");
     addValue(
         app, "--lit-mesh", "M",
         [&out](const std::string& v) {
             if (!parseMeshChoice(v, out.litMesh)) badValue("--lit-mesh", "full, simplified or auto", v);
         },
         "the triangles the voxel grid is built and lit from: full (the mesh's own, the default), simplified "
-        "(a "
-        "copy within a fifth of a voxel of the surface: voxelize and light several times faster for a fine "
-        "mesh, "
-        "the image a few per cent darker) or auto (simplified when that keeps at most half the triangles); "
-        "the "
-        "draw always takes the whole mesh");
+        "(a copy within a fifth of a voxel of the surface: voxelize and light several times faster for a "
+        "fine mesh, the image a few per cent darker) or auto (simplified when that keeps at most half the "
+        "triangles); the draw always takes the whole mesh");
     addValue(
         app, "--draw-mesh", "M",
         [&out](const std::string& v) {
             if (!parseMeshChoice(v, out.drawMesh)) badValue("--draw-mesh", "full, simplified or auto", v);
         },
         "the triangles the draw rasterizes: full (the mesh's own, the default), simplified (the coarsest of "
-        "a "
-        "chain of simplified copies that stays within a pixel of the surface on screen, chosen as the camera "
-        "moves: a faster draw for a fine mesh on lavapipe, the silhouette and highlights a few levels apart) "
-        "or "
-        "auto (simplified on a CPU device such as lavapipe, full elsewhere)");
+        "a chain of simplified copies that stays within a pixel of the surface on screen, chosen as the "
+        "camera moves: a faster draw for a fine mesh on lavapipe, the silhouette and highlights a few levels "
+        "apart) or auto (simplified on a CPU device such as lavapipe, full elsewhere)");
 }
 
 gpu::ContextOptions DeviceChoice::contextOptions() const {
@@ -350,8 +343,8 @@ void addLookOptions(CLI::App& app, ExposureChoice& exposure, TonemapChoice& tone
             exposure.automatic = false;
         },
         appliesTo +
-            ": multiply the image by 2^EV (-20 to 20, default 0), or auto: the largest exposure that "
-            "leaves at most 1.5 % of the object's pixels at full scale and their mean level at most 55 %");
+            ": multiply the image by 2^EV (-20 to 20, default 0), or auto: the largest exposure that leaves "
+            "at most 1.5 % of the object's pixels at full scale and their mean level at most 55 %");
     addValue(
         app, "--tonemap", "T",
         [&tonemap](const std::string& v) {
@@ -359,8 +352,8 @@ void addLookOptions(CLI::App& app, ExposureChoice& exposure, TonemapChoice& tone
             tonemap.given = true;
         },
         appliesTo +
-            ": none (clip; the default), neutral (Khronos PBR Neutral; the default with --exposure auto) "
-            "or aces (ACES filmic), after the exposure");
+            ": none (clip; the default), neutral (Khronos PBR Neutral; the default with --exposure auto) or "
+            "aces (ACES filmic), after the exposure");
 }
 
 ImageLook imageLook(const ExposureChoice& exposure, const TonemapChoice& tonemap) {
@@ -433,8 +426,8 @@ void addMethodOptions(CLI::App& app, MethodChoice& out) {
         },
         "exact, softmin, multi or fluence: the paper's step map, its soft-min or several-map variants "
         "(temperature and count from --softmin / --multi, else 0.05 and 4), or the fluence method (a "
-        "diffusion "
-        "solve on the voxel grid, in absolute units: no calibration); overrides the scene's \"propagation\"");
+        "diffusion solve on the voxel grid, in absolute units: no calibration); overrides the scene's "
+        "\"propagation\"");
     addValue(
         app, "--softmin", "T",
         [&out](const std::string& v) {
@@ -442,8 +435,7 @@ void addMethodOptions(CLI::App& app, MethodChoice& out) {
                 readFloat("--softmin", v, 0.0f, float(kMaxSoftminTemperature), "a temperature in [0, 10]");
         },
         "soft-min propagation at temperature T (optical depth, 0 to 10; 0 = the exact step map): "
-        "near-shortest "
-        "paths add up; overrides the scene's \"propagation\"");
+        "near-shortest paths add up; overrides the scene's \"propagation\"");
     addValue(
         app, "--multi", "K",
         [&out](const std::string& v) {
@@ -451,8 +443,7 @@ void addMethodOptions(CLI::App& app, MethodChoice& out) {
         },
         "several step maps summed in radiance: one per light when the scene has several lights, else K "
         "clusters (1 to 8; 1 = the paper's step map) of the light's entry points, each weighted by its share "
-        "of "
-        "the entering light; overrides the scene's \"propagation\"");
+        "of the entering light; overrides the scene's \"propagation\"");
     addValue(
         app, "--fluence-terms", "L",
         [&out](const std::string& v) {
@@ -463,8 +454,7 @@ void addMethodOptions(CLI::App& app, MethodChoice& out) {
         "the fluence method's near-surface terms: all (the default), none (the diffusion solve alone) or a "
         "comma-separated list of unscattered (light that crosses a thin part unscattered does not feed the "
         "diffusion), single (single scattering marched below each vertex) and exit (the diffusion's "
-        "directional "
-        "exit, (2 + 3 cos) / 4); needs the fluence method");
+        "directional exit, (2 + 3 cos) / 4); needs the fluence method");
     addValue(
         app, "--calibration", "NAME",
         [&out](const std::string& v) {
@@ -473,8 +463,7 @@ void addMethodOptions(CLI::App& app, MethodChoice& out) {
             out.calibration = v;
         },
         "paper, paper_scaled or diffusion: how sigma_s, sigma_a become step cost and exp(-w) becomes "
-        "radiance "
-        "(docs/accuracy.md); overrides material.calibration");
+        "radiance (docs/accuracy.md); overrides material.calibration");
     addValue(
         app, "--cutoff", "X",
         [&out](const std::string& v) {

@@ -28,15 +28,11 @@ using stepmap::render::Command;
 
 const char* kAbout =
     "Renders a translucent object with the voxel step map (Ozawa et al.) headless, to PNG or EXR. With no "
-    "scene "
-    "file it renders the default scene: the Stanford bunny (from the assets folder, $STEPMAP_ASSETS or the "
-    "source "
-    "tree's assets/) in skin (skin1), 60 mm tall, framed and back-lit, by the fluence method with --exposure auto; "
-    "the "
-    "built-in torus where there is no assets folder. The default scene and --mesh use the fluence method and "
-    "--exposure auto unless the command line picks a method (--propagation, --softmin, --multi, "
-    "--calibration) or "
-    "an exposure or tone map.";
+    "scene file it renders the default scene: the Stanford bunny (from the assets folder, $STEPMAP_ASSETS or "
+    "the source tree's assets/) in skin (skin1), 60 mm tall, framed and back-lit, by the fluence method with "
+    "--exposure auto; the built-in torus where there is no assets folder. The default scene and --mesh use "
+    "the fluence method and --exposure auto unless the command line picks a method (--propagation, "
+    "--softmin, --multi, --calibration) or an exposure or tone map.";
 
 // The default scene of a first run: the Stanford bunny from the assets folder ($STEPMAP_ASSETS,
 // else the source tree's assets/), framed, in skin (the skin1 preset); false (the built-in torus
@@ -113,9 +109,8 @@ void printStats(const stepmap::Renderer& r, bool fluence) {
     if (s.drawPixels > 0)
         std::printf(
             "draw cleared and rasterized %llu of the image's %llu pixels (all of them in a first frame; "
-            "later "
-            "frames from the top-left corner to the far corner of the object's screen rectangle and the last "
-            "frame's)\n",
+            "later frames from the top-left corner to the far corner of the object's screen rectangle and "
+            "the last frame's)\n",
             static_cast<unsigned long long>(s.drawPixels),
             static_cast<unsigned long long>(r.imageSize().x) *
                 static_cast<unsigned long long>(r.imageSize().y));

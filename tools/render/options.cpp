@@ -31,10 +31,8 @@ void addOutputOptions(CLI::App& app, Command& c) {
             c.materialName = v;
         },
         "a measured material by name (Jensen et al. 2001): apple, chicken1, chicken2, cream, ketchup, "
-        "marble, "
-        "potato, skimmilk, skin1, skin2 or wholemilk, for an object --size-mm long; \"--material list\" "
-        "prints "
-        "them with their values");
+        "marble, potato, skimmilk, skin1, skin2 or wholemilk, for an object --size-mm long; \"--material "
+        "list\" prints them with their values");
     cli::addValue(
         app, "--size-mm", "S",
         [&c](const std::string& v) {
@@ -50,16 +48,14 @@ void addGridOptions(CLI::App& app, Command& c) {
     cli::addResolutionOption(
         app, c.resolution,
         "voxels across the object's longest side (N >= 2; the grid adds 1 voxel of padding on each side), or "
-        "auto: "
-        "N from the accuracy table (docs/accuracy/auto_res.md), the smallest N whose mean FLIP against "
-        "path-traced "
-        "references of this kind of scene (light from the back / side / front, thin or bulky, homogeneous or "
-        "heterogeneous) is within 5 % of the best N's; prints the kind and the figures");
+        "auto: N from the accuracy table (docs/accuracy/auto_res.md), the smallest N whose mean FLIP against "
+        "path-traced references of this kind of scene (light from the back / side / front, thin or bulky, "
+        "homogeneous or heterogeneous) is within 5 % of the best N's; prints the kind and the figures");
     cli::addBudgetOption(
         app, c.resolution,
-        "choose the largest N whose full frame (every pass run) takes at most MS milliseconds, timed "
-        "here on this device (a few frames per candidate N); with --res auto the smaller of the two "
-        "bounds; prints the measured times");
+        "choose the largest N whose full frame (every pass run) takes at most MS milliseconds, timed here on "
+        "this device (a few frames per candidate N); with --res auto the smaller of the two bounds; prints "
+        "the measured times");
     cli::addFlag(
         app, "--scene-kind", c.printKind,
         "print the kind of scene --res auto sees (e.g. back/bulky/homogeneous) and the light's angle from "
@@ -94,8 +90,7 @@ void addDeformOptions(CLI::App& app, Command& c) {
             c.deformKind = v;
         },
         "deform the mesh: none, twist, bend, breathe, or animation (the glTF file's own skins and morph "
-        "targets, all "
-        "its animations at once); overrides the scene's");
+        "targets, all its animations at once); overrides the scene's");
     cli::addValue(
         app, "--amplitude", "A",
         [&c](const std::string& v) {
@@ -115,8 +110,8 @@ void addDeformOptions(CLI::App& app, Command& c) {
 void addRunOptions(CLI::App& app, Command& c) {
     cli::addReferenceCpuOption(
         app, c.cpuReference,
-        "run voxelize, light, propagate, radiance and shade on the CPU reference path instead "
-        "of the GPU (the draw still uses Vulkan)");
+        "run voxelize, light, propagate, radiance and shade on the CPU reference path instead of the GPU "
+        "(the draw still uses Vulkan)");
     cli::addText(
         app, "--dump-grid", "DIR", c.gridDumpDir,
         "write the voxel grid as NumPy .npy files (solid, surface, a, w, cost) and grid.json into DIR");
