@@ -1,6 +1,7 @@
 #include "render/image_look.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "render/image_io.h"
 
@@ -37,6 +38,15 @@ glm::vec3 looked(const float* px, float gain, Tonemap tonemap) {
 }
 
 } // namespace
+
+std::string autoExposureSummary(const AutoExposure& chosen, Tonemap tonemap) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "exposure auto: %+.3g EV (tonemap %s): %.1f %% of the object's %zu pixels at full scale, mean level %.0f %%",
+                  chosen.exposureEv, tonemapName(tonemap), 100.0 * chosen.clippedShare, chosen.objectPixels,
+                  100.0 * chosen.meanLevel);
+    return line;
+}
 
 AutoExposure measureLook(const std::vector<float>& rgba, glm::vec3 background, float exposureEv, Tonemap tonemap) {
     AutoExposure m;

@@ -33,6 +33,10 @@ struct AutoExposure {
     double meanLevel = 0.0;    // the object's mean sRGB-encoded level (0..1) after the look
 };
 
+// The line the programs print after auto exposure chose: "exposure auto: +6.25 EV (tonemap
+// neutral): 1.5 % of the object's 12197 pixels at full scale, mean level 30 %".
+std::string autoExposureSummary(const AutoExposure& chosen, Tonemap tonemap);
+
 // Auto exposure's bounds: the share of the object's pixels at full scale, and their mean encoded level.
 inline constexpr double kAutoExposureClipped = 0.015;
 inline constexpr double kAutoExposureMeanLevel = 0.55;

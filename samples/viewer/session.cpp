@@ -322,10 +322,7 @@ Status Session::measureExposure(Replica& r, ViewerState& state) {
     Settings& s = state.settings;
     const AutoExposure chosen = autoExposureEv(rgba, r.scene.background, s.tonemap);
     s.exposureEv = chosen.exposureEv;
-    std::fprintf(stderr,
-                 "stepmap-viewer: exposure auto: %+.3g EV (tonemap %s): %.1f %% of the object's %zu pixels at full scale, mean level %.0f %%\n",
-                 chosen.exposureEv, tonemapName(s.tonemap), 100.0 * chosen.clippedShare, chosen.objectPixels,
-                 100.0 * chosen.meanLevel);
+    std::fprintf(stderr, "stepmap-viewer: %s\n", autoExposureSummary(chosen, s.tonemap).c_str());
     return {};
 }
 

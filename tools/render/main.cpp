@@ -68,11 +68,7 @@ stepmap::Status applyLook(std::vector<float>& rgba, glm::vec3 background, const 
     stepmap::AutoExposure chosen;
     stepmap::applyImageLook(rgba, background, look, &chosen);
     if (look.autoExposure)
-        std::fprintf(stderr,
-                     "stepmap-render: exposure auto: %+.3g EV (tonemap %s): %.1f %% of the object's %zu "
-                     "pixels at full scale, mean level %.0f %%\n",
-                     chosen.exposureEv, stepmap::tonemapName(look.tonemap), 100.0 * chosen.clippedShare,
-                     chosen.objectPixels, 100.0 * chosen.meanLevel);
+        std::fprintf(stderr, "stepmap-render: %s\n", stepmap::autoExposureSummary(chosen, look.tonemap).c_str());
     return {};
 }
 
