@@ -29,7 +29,10 @@ vec3 loadCorner(int k) { return imageLoad(positions, int(imageLoad(indices, k).x
 float shadowLength(vec3 p, vec3 toLight, float distance, float leastExtinction) {
     float h = grid.origin.w;
     float len = 0.0;
-    bool leftObject = false; // solid voxels before the march first leaves the object are the staircase around p
+        // The solid surface voxels before the march first leaves the object are the staircase around
+        // p; an interior voxel among them past the first sample means p is buried.
+        bool leftObject = false;
+    float staircase = 0.0;
     int maxSteps = grid.dims.x + grid.dims.y + grid.dims.z + 2;
     for (int k = 0; k < maxSteps; ++k) {
         float s = h * float(k + 1);
@@ -41,7 +44,13 @@ float shadowLength(vec3 p, vec3 toLight, float distance, float leastExtinction) 
             leftObject = true;
             continue;
         }
-        if (!leftObject) continue;
+        if (!leftObject) {
+            staircase += densityAt(i) * h;
+            if (isSurface(i) || k == 0) continue;
+            leftObject = true; // buried: the staircase's samples count too
+            len = staircase;
+            continue;
+        }
         len += densityAt(i) * h;
         if (leastExtinction * len > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
     }

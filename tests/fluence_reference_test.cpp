@@ -199,12 +199,13 @@ TEST(FluenceReference, PowerBalance) {
 // A convex body casts no shadow on itself. The march's first samples, one voxel and more from a
 // surface point, can land in solid voxels of the staircase around it wherever the surface is steep
 // to the light (a solid voxel's centre is inside the mesh but its box reaches past it); the march
-// counts solid voxels only once it has left the object, so they cast no false shadow. Along an
-// axis nothing is lost; at an oblique light a little, where the march from a surface voxel's centre
-// (the shadow of the samples near it) leaves through one staircase voxel and grazes the next: 0.6 %
-// (N = 32) and 0.75 % (N = 64) measured (0.25 % marching from each sample itself, which costs a
-// march per sample instead of one per surface voxel). Counting from the first sample instead loses
-// 2.5 % (N = 32) and 1.3 % (N = 64) along -y.
+// counts solid voxels only once it has left the object, so they cast no false shadow, as long as
+// they are surface voxels or the first sample (an interior one past the first means a buried start:
+// ShadowAcrossAGapTheGridFills).
+// Along an axis nothing is lost; at an oblique light a little, where the march from a surface
+// voxel's centre (the shadow of the samples near it) leaves through one staircase voxel and grazes
+// the next, or meets an interior voxel before it has left: 0.59 % (N = 32) and 0.73 % (N = 64)
+// measured. Counting from the first sample instead loses 2.5 % (N = 32) and 1.3 % (N = 64) along -y.
 TEST(FluenceReference, NoFalseShadowOnAConvexBody) {
     const TestMesh sphere = fromMesh(makeSphere(0.5f, 96, 64));
     const Material material = medium(glm::vec3(20.0f), glm::vec3(2.0f), 1.0f, 1.0f);
@@ -305,6 +306,30 @@ TEST(FluenceReference, ShadowOfOneBoxOnAnother) {
         EXPECT_LT(relative(injected, expected), 2e-6) << injected << " vs " << expected;
         EXPECT_EQ(f.lostPower, 0.0);
     }
+}
+
+// The same boxes with a gap thinner than half a voxel between them: the voxelization fills it, so
+// the march from the large box's top under the small box never leaves the object before it has
+// crossed the small box. Under the small box's inner 14 x 14 voxel columns it meets interior voxels:
+// it is buried, every solid sample counts (11 of them, from h above the top face to the small box's
+// top) and the shadow stays. In the ring of columns along the small box's walls every voxel is a
+// surface voxel, which a march cannot tell from the staircase of a surface it grazes: that ring,
+// 1 - (14/16)^2 of the footprint, stays lit.
+TEST(FluenceReference, ShadowAcrossAGapTheGridFills) {
+    TestMesh scene = tessellatedBox({-1.0f, -1.0f, -1.0f}, {1.0f, 1.0f, -0.5f}, {32, 32, 8});
+    append(scene, tessellatedBox({-0.5f, -0.5f, -0.48f}, {0.5f, 0.5f, 0.25f}, {16, 16, 4}));
+    const float sigmaT = 8.0f;
+    const Material material = medium(glm::vec3(0.9f * sigmaT), glm::vec3(0.1f * sigmaT), 1.0f, 0.7f);
+    VoxelGrid g = gridFor(scene, 32, material);
+    ASSERT_FLOAT_EQ(g.spec.voxelSize, 0.0625f);
+    FluenceGrid f;
+    fluenceSource(scene.positions, scene.indices, directional({0.0f, 0.0f, -1.0f}), fluenceMedium(material),
+                  fluenceDensity(material, g), g, f);
+    const double injected = std::accumulate(f.source.begin(), f.source.end(), 0.0);
+    const double ring = 1.0 - (14.0 / 16.0) * (14.0 / 16.0);
+    const double expected = 0.7 * (1.0 + 3.0 + ring + (1.0 - ring) * std::exp(-double(sigmaT) * 11.0 * 0.0625));
+    EXPECT_LT(relative(injected, expected), 2e-6) << injected << " vs " << expected;
+    EXPECT_EQ(f.lostPower, 0.0);
 }
 
 // A point light between the two boxes: the march stops at the light, so neither box shadows the

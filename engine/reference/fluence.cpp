@@ -137,7 +137,10 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
         float distance = 0.0f;
         glm::vec3 toLight = shader::fluenceTowardLight(light.place, p, distance);
         float len = 0.0f;
-        bool leftObject = false; // solid voxels before the march first leaves the object are the staircase around p
+        // The solid surface voxels before the march first leaves the object are the staircase around
+        // p; an interior voxel among them past the first sample means p is buried.
+        bool leftObject = false;
+        float staircase = 0.0f;
         for (int k = 0; k < maxSteps; ++k) {
             if (h * float(k + 1) >= distance) break; // at or beyond the light
             glm::vec3 q = shader::fluenceMarchPoint(p, toLight, h, k);
@@ -148,7 +151,13 @@ void fluenceSource(const std::vector<glm::vec3>& positions, const std::vector<ui
                 leftObject = true;
                 continue;
             }
-            if (!leftObject) continue;
+            if (!leftObject) {
+                staircase += density[v] * h;
+                if (grid.surface[v] || k == 0) continue;
+                leftObject = true; // buried: the staircase's samples count too
+                len = staircase;
+                continue;
+            }
             len += density[v] * h;
             if (double(extinctionMin * len) > STEPMAP_FLUENCE_SHADOW_LIMIT) break;
         }

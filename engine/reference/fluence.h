@@ -54,7 +54,10 @@ std::vector<float> fluenceDensity(const Material& material, const VoxelGrid& gri
 // march(x) is the density-weighted length of solid voxels between x and light l: the sum of
 // density(v) * h over the samples fluenceMarchPoint(x, toward light l, h, k), k = 0, 1, ..., whose
 // voxel (fluenceVoxelOf) is in the grid and solid, after the first sample that is not (the solid
-// samples before it are the voxel staircase around x, not a shadow); the march stops at the first
+// samples before it are the voxel staircase around x, not a shadow) as long as they are surface
+// voxels or the first sample; a solid sample past the first that is not a surface voxel, before the
+// march has left the object, means x is buried (a gap thinner than a voxel between it and the light, filled by the voxelization), and
+// every solid sample counts from the first; the march stops at the first
 // sample outside the grid, at the first sample at or beyond the light's distance (point and spot
 // lights), or once extinction_c * len passes STEPMAP_FLUENCE_SHADOW_LIMIT for every channel. The
 // power goes to the first
