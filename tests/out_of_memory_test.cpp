@@ -32,9 +32,10 @@ namespace {
 
 // Every site creating a renderer (with MSAA and the pass timer) reaches.
 const std::set<std::string> kCreationSites = {
-    "vkCreateBuffer",          "vkAllocateMemory (buffer)",   "vkMapMemory",
-    "vkCreateBufferView",      "vkCreateImage",               "vkAllocateMemory (image)",
-    "vkCreateImageView",       "vkCreateShaderModule",        "vkCreateDescriptorSetLayout",
+    "vkCreateBuffer",          "vkAllocateMemory (buffer)",   "vkBindBufferMemory",
+    "vkMapMemory",             "vkCreateBufferView",          "vkCreateImage",
+    "vkAllocateMemory (image)", "vkBindImageMemory",          "vkCreateImageView",
+    "vkCreateShaderModule",    "vkCreateDescriptorSetLayout",
     "vkCreatePipelineLayout",  "vkCreateComputePipelines",    "vkCreateGraphicsPipelines",
     "vkAllocateCommandBuffers", "vkCreateFence",              "vkCreateQueryPool",
 };

@@ -4,7 +4,6 @@
 
 #include "gpu/allocation.h"
 #include "gpu/live_objects.h"
-#include "gpu/vk_check.h"
 
 namespace stepmap::gpu {
 namespace {
@@ -48,7 +47,12 @@ Expected<Buffer> createBuffer(const Context& ctx, VkDeviceSize size, VkBufferUsa
         return allocationError("memory for buffer " + name, r, req.size);
     }
     countAllocated(b.memory, req.size);
-    VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+    r = allocationFault("vkBindBufferMemory", "binding of memory to buffer " + name);
+    if (r == VK_SUCCESS) r = vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0);
+    if (r != VK_SUCCESS) {
+        destroyBuffer(ctx, b);
+        return allocationError("binding of memory to buffer " + name, r, req.size);
+    }
     const VkMemoryPropertyFlags flags = ctx.memoryProperties.memoryTypes[type].propertyFlags;
     // Host-visible but not coherent memory would need flushes; treat it as device memory then.
     if ((flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
@@ -178,7 +182,12 @@ Expected<Image> createImage(const Context& ctx, VkExtent2D extent, VkFormat form
         return allocationError("memory for image " + name + " (" + pixels + ")", r, req.size);
     }
     countAllocated(img.memory, req.size);
-    VK_CHECK(vkBindImageMemory(ctx.device, img.image, img.memory, 0));
+    r = allocationFault("vkBindImageMemory", "binding of memory to image " + name);
+    if (r == VK_SUCCESS) r = vkBindImageMemory(ctx.device, img.image, img.memory, 0);
+    if (r != VK_SUCCESS) {
+        destroyImage(ctx, img);
+        return allocationError("binding of memory to image " + name + " (" + pixels + ")", r, req.size);
+    }
     VkImageViewCreateInfo vci{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     vci.image = img.image;
     vci.viewType = VK_IMAGE_VIEW_TYPE_2D;
