@@ -17,9 +17,10 @@ import subprocess
 
 import pytest
 
-# The Nth allocation: the first (a buffer) and one among the pipelines of the programs' scenes
-# below (about 250 allocations make their first renderer).
-FIRST_RENDERER = [1, 200]
+# The Nth allocation: the first (the context's command pool), the second (the first renderer's
+# first buffer) and one among the pipelines of the programs' scenes below (about 300 allocations
+# make their first renderer).
+FIRST_RENDERER = [1, 2, 200]
 
 
 def run(cmd, fail_at=None):
@@ -50,7 +51,9 @@ def test_render_exits_1_with_one_line_and_no_output(render, tmp_path, fail_at):
     assert os.listdir(tmp_path) == []
 
 
-@pytest.mark.parametrize("fail_at", FIRST_RENDERER)
+# stepmap-bench makes a second context for alternate-frame rendering first (its command pool is
+# allocation 2; test_bench_times_one_device_when_the_second_cannot_be_made).
+@pytest.mark.parametrize("fail_at", [1, 200])
 def test_bench_exits_1_with_one_line_and_no_output(bench, tmp_path, fail_at):
     json_out, csv_out = tmp_path / "rows.json", tmp_path / "rows.csv"
     r = run([bench, "--models", "sphere", "--res", "16", "--frames", "2", "--warmup", "1",
@@ -59,11 +62,25 @@ def test_bench_exits_1_with_one_line_and_no_output(bench, tmp_path, fail_at):
     assert os.listdir(tmp_path) == []
 
 
+def test_bench_times_one_device_when_the_second_cannot_be_made(bench, tmp_path):
+    # The second context is optional: its failure is a warning naming it, and the rows are timed on one device.
+    json_out = tmp_path / "rows.json"
+    r = run([bench, "--models", "sphere", "--res", "16", "--frames", "2", "--warmup", "1", "--json", str(json_out)], 2)
+    assert r.returncode == 0, r.stderr
+    warnings = [line for line in r.stderr.splitlines() if "warning" in line]
+    assert len(warnings) == 1 and "no second device" in warnings[0], r.stderr
+    assert "out of GPU memory: cannot allocate command pool" in warnings[0], warnings[0]
+    with open(json_out) as f:
+        rows = json.load(f)
+    assert len(rows) == 1 and rows[0]["afr_devices"] == 1 and rows[0]["afr_fps"] is None, rows
+
+
 VIEWER = ["--headless", "--model", "sphere", "--res", "16", "--size", "48x32", "--frames", "6"]
 
 
-def test_viewer_exits_1_when_its_first_renderer_cannot_be_made(viewer, tmp_path):
-    r = run([viewer, *VIEWER, "--out", str(tmp_path / "frames")], 1)
+@pytest.mark.parametrize("fail_at", [1, 2], ids=["context", "renderer"])
+def test_viewer_exits_1_when_its_context_or_first_renderer_cannot_be_made(viewer, tmp_path, fail_at):
+    r = run([viewer, *VIEWER, "--out", str(tmp_path / "frames")], fail_at)
     assert_one_error_line(r)
     assert os.listdir(tmp_path) == []
 

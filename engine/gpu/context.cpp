@@ -351,7 +351,13 @@ Expected<Context*> createContext(const ContextOptions& options, const std::vecto
     VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
     pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
     pci.queueFamilyIndex = pick.queueFamily;
-    VK_CHECK(vkCreateCommandPool(ctx->device, &pci, nullptr, &ctx->commandPool));
+    r = allocationFault("vkCreateCommandPool", "command pool");
+    if (r == VK_SUCCESS) r = vkCreateCommandPool(ctx->device, &pci, nullptr, &ctx->commandPool);
+    if (r != VK_SUCCESS) {
+        ctx->commandPool = VK_NULL_HANDLE;
+        destroyContext(ctx);
+        return allocationError("command pool", r);
+    }
     return ctx;
 }
 
