@@ -27,4 +27,3 @@ list(GET IMGUI_INCLUDE_DIRS 0 imgui_include)
 target_include_directories(stepmap-viewer PRIVATE ${imgui_include}/backends)
 target_link_libraries(stepmap-viewer PRIVATE stepmap_engine stepmap_cli glfw PkgConfig::IMGUI Vulkan::Vulkan)
 # The Stanford scans and the deforming glTF samples: the source tree's assets/ (also $STEPMAP_ASSETS).
-target_compile_definitions(stepmap-viewer PRIVATE STEPMAP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "app.h"
+#include "assets.h"
 #include "viewer_log.h"
 
 using namespace stepmap;
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
     auto script = parseScript(options.script);
     if (!script) return fail(script.error().message);
 
-    std::vector<ModelEntry> models = listModels(findAssets(argv[0]), options.mesh);
+    std::vector<ModelEntry> models = listModels(cli::findAssets().path, options.mesh);
     // Files given on the command line are checked before any window opens.
     if (!options.mesh.empty()) {
         auto mesh = loadModel(models.back());

@@ -1,37 +1,11 @@
 #include "models.h"
 
-#include <cstdlib>
-
-#include <unistd.h>
-
 #include "scene/mesh_io.h"
 #include "scene/scene.h"
 
 namespace stepmap::viewer {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-fs::path executableDir(const char* argv0) {
-    std::error_code ec;
-    fs::path self = fs::read_symlink("/proc/self/exe", ec);
-    if (ec || self.empty()) self = fs::absolute(argv0, ec);
-    return self.parent_path();
-}
-
-} // namespace
-
-fs::path findAssets(const char* argv0) {
-    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) return fs::path(env);
-    std::error_code ec;
-    if (fs::is_directory(STEPMAP_ASSETS_DIR, ec)) return fs::path(STEPMAP_ASSETS_DIR).lexically_normal();
-    for (fs::path dir = executableDir(argv0); !dir.empty(); dir = dir.parent_path()) {
-        if (fs::is_directory(dir / "assets", ec)) return (dir / "assets").lexically_normal();
-        if (dir == dir.root_path()) break;
-    }
-    return {};
-}
 
 std::vector<ModelEntry> listModels(const fs::path& assets, const std::string& meshPath) {
     std::vector<ModelEntry> models;

@@ -21,11 +21,6 @@ struct ModelEntry {
     std::shared_ptr<const Scene> scene;
 };
 
-// The assets folder: $STEPMAP_ASSETS when set (even if it does not exist), else the source tree's
-// assets/ (STEPMAP_ASSETS_DIR, set by CMake) when it exists, else the first assets folder in the
-// executable's folder or any folder above it (a binary moved away from its source). Empty if none.
-std::filesystem::path findAssets(const char* argv0);
-
 // Procedural models first, then the assets' models that exist, then `meshPath` (as "mesh").
 std::vector<ModelEntry> listModels(const std::filesystem::path& assets, const std::string& meshPath);
 

@@ -1,4 +1,3 @@
 add_executable(stepmap-bench main.cpp options.cpp measure.cpp report.cpp)
 target_link_libraries(stepmap-bench PRIVATE stepmap_engine stepmap_cli nlohmann_json::nlohmann_json)
 # The Stanford meshes are looked up in the source tree's assets/ (also $STEPMAP_ASSETS).
-target_compile_definitions(stepmap-bench PRIVATE STEPMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

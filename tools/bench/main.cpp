@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "assets.h"
 #include "command_line.h"
 #include "gpu/context.h"
 #include "measure.h"
@@ -45,24 +46,6 @@ const char* kAbout =
 
 constexpr const char* kStanford[] = {"bunny", "bunny_lo", "dragon", "dragon_lo", "buddha", "buddha_lo"};
 constexpr const char* kProcedural[] = {"sphere", "torus", "plate", "box"};
-
-// The assets folder: $STEPMAP_ASSETS, else the source tree's assets/, else ./assets from the current
-// folder. Empty when none exists.
-fs::path findAssets(std::vector<std::string>& looked) {
-    std::vector<fs::path> candidates;
-    if (const char* env = std::getenv("STEPMAP_ASSETS"); env && *env) {
-        candidates.emplace_back(env); // set: the only place to look
-    } else {
-        candidates.push_back(fs::path(STEPMAP_SOURCE_DIR) / "assets");
-        candidates.emplace_back("assets");
-    }
-    std::error_code ec;
-    for (const fs::path& c : candidates) {
-        looked.push_back(c.lexically_normal().string());
-        if (fs::is_directory(c, ec)) return c.lexically_normal();
-    }
-    return {};
-}
 
 Expected<Model> loadModel(const std::string& name, const fs::path& assets,
                           const std::vector<std::string>& looked) {
@@ -120,8 +103,9 @@ Status checkWritable(const std::string& option, const fs::path& path) {
 
 // The models of --models (or the default ones) and the scenes of --scene.
 int loadModels(const Command& c, const cli::CommandLine& line, std::vector<Model>& models) {
-    std::vector<std::string> looked;
-    const fs::path assets = findAssets(looked);
+    const cli::AssetsFolder found = cli::findAssets();
+    const fs::path& assets = found.path;
+    const std::vector<std::string>& looked = found.looked;
     std::vector<std::string> names = c.modelNames;
     if (names.empty() && c.sceneFiles.empty()) {
         names = {"torus", "sphere"};

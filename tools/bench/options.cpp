@@ -26,7 +26,7 @@ void addWhatOptions(CLI::App& app, Command& c) {
         },
         "comma list: sphere, torus, plate, box (procedural); bunny, bunny_lo, dragon, dragon_lo, buddha, "
         "buddha_lo (Stanford meshes from the assets folder: $STEPMAP_ASSETS, else the source tree's assets/, "
-        "else ./assets); or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist");
+        "else an assets folder beside or above the executable, else ./assets); or .glb/.gltf paths. Default torus,sphere, plus bunny_lo when assets exist");
     app.add_option(
            "--scene", c.sceneFiles,
            "time this scene file (mesh, material, light, camera and image size; --size overrides the size) "

@@ -2,11 +2,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "assets.h"
 #include "gpu/context.h"
 #include "options.h"
 #include "render/auto_res.h"
@@ -28,20 +28,18 @@ using stepmap::render::Command;
 
 const char* kAbout =
     "Renders a translucent object with the voxel step map (Ozawa et al.) headless, to PNG or EXR. With no "
-    "scene file it renders the default scene: the Stanford bunny (from the assets folder, $STEPMAP_ASSETS or "
-    "the source tree's assets/) in skin (skin1), 60 mm tall, framed and back-lit, by the fluence method with "
+    "scene file it renders the default scene: the Stanford bunny (from the assets folder: $STEPMAP_ASSETS, else "
+    "the source tree's assets/, else an assets folder beside or above the executable, else ./assets) in skin (skin1), 60 mm tall, framed and back-lit, by the fluence method with "
     "--exposure auto; the built-in torus where there is no assets folder. The default scene and --mesh use "
     "the fluence method and --exposure auto unless the command line picks a method (--propagation, "
     "--softmin, --multi, --calibration) or an exposure or tone map.";
 
-// The default scene of a first run: the Stanford bunny from the assets folder ($STEPMAP_ASSETS,
-// else the source tree's assets/), framed, in skin (the skin1 preset); false (the built-in torus
-// stays) without it.
+// The default scene of a first run: the Stanford bunny from the assets folder (cli::findAssets),
+// framed, in skin (the skin1 preset); false (the built-in torus stays) without it.
 constexpr double kShowcaseSizeMm = 60.0;
 bool loadShowcase(stepmap::Scene& scene) {
-    const char* env = std::getenv("STEPMAP_ASSETS");
-    const std::filesystem::path folder =
-        env && *env ? std::filesystem::path(env) : std::filesystem::path(STEPMAP_ASSETS_DIR);
+    const std::filesystem::path folder = stepmap::cli::findAssets().path;
+    if (folder.empty()) return false;
     const std::filesystem::path file = folder / "bunny.glb";
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec)) return false;
