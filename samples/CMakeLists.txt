@@ -16,6 +16,7 @@ add_executable(stepmap-viewer
   viewer/motion.cpp
   viewer/session.cpp
   viewer/headless.cpp
+  viewer/soak_report.cpp
   viewer/window.cpp
   viewer/swapchain.cpp
   viewer/frame_record.cpp

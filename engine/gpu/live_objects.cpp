@@ -1,18 +1,25 @@
 #include "gpu/live_objects.h"
 
 #include <atomic>
+#include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <unordered_map>
 
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 namespace stepmap::gpu {
 
 namespace {
 
 std::array<std::atomic<int64_t>, kObjectKindCount> gCounts{};
+std::array<std::atomic<int64_t>, kObjectKindCount> gCreated{};
 std::mutex gMemoryMutex;
 std::unordered_map<uint64_t, VkDeviceSize> gAllocations; // by the VkDeviceMemory handle
 uint64_t gAllocatedBytes = 0;
@@ -35,11 +42,18 @@ const char* objectKindName(ObjectKind kind) {
     case ObjectKind::Fence: return "fence";
     case ObjectKind::Semaphore: return "semaphore";
     case ObjectKind::QueryPool: return "query_pool";
+    case ObjectKind::Swapchain: return "swapchain";
+    case ObjectKind::SwapchainImage: return "swapchain_image";
+    case ObjectKind::Framebuffer: return "framebuffer";
+    case ObjectKind::RenderPass: return "render_pass";
     }
     return "unknown";
 }
 
-void countCreated(ObjectKind kind, int64_t n) { gCounts[size_t(kind)].fetch_add(n, std::memory_order_relaxed); }
+void countCreated(ObjectKind kind, int64_t n) {
+    gCounts[size_t(kind)].fetch_add(n, std::memory_order_relaxed);
+    gCreated[size_t(kind)].fetch_add(n, std::memory_order_relaxed);
+}
 
 void countDestroyed(ObjectKind kind, int64_t n) { gCounts[size_t(kind)].fetch_sub(n, std::memory_order_relaxed); }
 
@@ -67,6 +81,8 @@ int64_t LiveObjects::total() const {
     return sum;
 }
 
+int64_t createdCount(ObjectKind kind) { return gCreated[size_t(kind)].load(std::memory_order_relaxed); }
+
 LiveObjects liveObjects() {
     LiveObjects o;
     for (size_t i = 0; i < kObjectKindCount; ++i)
@@ -93,10 +109,36 @@ MemoryBudget memoryBudget(const Context& context) {
 
 ProcessUsage processUsage() {
     ProcessUsage p;
-    // statm: size resident shared ... in pages.
+    // statm: size resident shared (resident and file-backed) ... in pages.
     std::ifstream statm("/proc/self/statm");
-    int64_t sizePages = 0, residentPages = 0;
-    if (statm >> sizePages >> residentPages) p.residentBytes = residentPages * int64_t(sysconf(_SC_PAGESIZE));
+    int64_t sizePages = 0, residentPages = 0, sharedPages = 0;
+    if (statm >> sizePages >> residentPages >> sharedPages) {
+        p.residentBytes = residentPages * int64_t(sysconf(_SC_PAGESIZE));
+        p.residentFileBytes = sharedPages * int64_t(sysconf(_SC_PAGESIZE));
+    }
+    // smaps: a header line per mapping ("start-end perms offset dev inode [path]"), then its
+    // figures ("Rss:  12 kB"); anonymous mappings have inode 0 and no path.
+    std::ifstream smaps("/proc/self/smaps");
+    bool jit = false;
+    int64_t jitKiB = 0;
+    for (std::string line; smaps && std::getline(smaps, line);) {
+        const bool mapping = !line.empty() && std::isxdigit(static_cast<unsigned char>(line[0])) &&
+                             line.find('-') < line.find(' ');
+        if (mapping) {
+            std::istringstream header(line);
+            std::string range, perms, offset, dev, inode, path;
+            header >> range >> perms >> offset >> dev >> inode >> path;
+            jit = perms.size() > 2 && perms[2] == 'x' && inode == "0" && path.empty();
+        } else if (jit && line.rfind("Rss:", 0) == 0) {
+            jitKiB += std::strtoll(line.c_str() + 4, nullptr, 10);
+        }
+    }
+    if (smaps.eof()) p.residentJitBytes = jitKiB * 1024;
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 33))
+    const struct mallinfo2 heap = mallinfo2();
+    p.heapInUseBytes = int64_t(heap.uordblks + heap.hblkhd); // in arenas + mmapped blocks
+    p.heapFreeBytes = int64_t(heap.fordblks);
+#endif
     std::error_code ec;
     int64_t files = 0;
     for (std::filesystem::directory_iterator it("/proc/self/fd", ec), end; !ec && it != end; it.increment(ec))
@@ -119,7 +161,12 @@ std::string usageJson(const LiveObjects& objects, const MemoryBudget& budget, co
         s += ", \"budget_bytes\": " + std::to_string(budget.budgetBytes);
     }
     s += ", \"rss_bytes\": " + std::to_string(process.residentBytes);
-    s += ", \"fds\": " + std::to_string(process.openFiles) + "}";
+    s += ", \"rss_file_bytes\": " + std::to_string(process.residentFileBytes);
+    s += ", \"rss_jit_bytes\": " + std::to_string(process.residentJitBytes);
+    s += ", \"heap_in_use_bytes\": " + std::to_string(process.heapInUseBytes);
+    s += ", \"heap_free_bytes\": " + std::to_string(process.heapFreeBytes);
+    s += ", \"fds\": " + std::to_string(process.openFiles);
+    s += ", \"pipelines_created\": " + std::to_string(createdCount(ObjectKind::Pipeline)) + "}";
     return s;
 }
 

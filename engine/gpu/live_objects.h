@@ -17,9 +17,11 @@ namespace stepmap::gpu {
 
 // The kinds counted. engine/gpu's functions count what they make (buffers, images, views,
 // pipelines and layouts, command buffers, fences, query pools: gpu/resources.h, gpu/pipeline.h,
-// gpu/context.h, gpu/graph_vulkan.h); objects made elsewhere by direct Vulkan calls (the
-// viewer's swapchain and its frames' command buffers) count only where they call countCreated /
-// countDestroyed.
+// gpu/context.h, gpu/graph_vulkan.h); objects made elsewhere by direct Vulkan calls count where
+// they call countCreated / countDestroyed (the viewer's window counts its swapchain, the
+// swapchain's images, views, framebuffers and semaphores, its render pass, its frames' command
+// buffer, fence and semaphore and Dear ImGui's descriptor pool; not the objects inside Dear
+// ImGui's Vulkan backend).
 enum class ObjectKind : uint8_t {
     Buffer,
     BufferView,
@@ -35,8 +37,12 @@ enum class ObjectKind : uint8_t {
     Fence,
     Semaphore,
     QueryPool,
+    Swapchain,
+    SwapchainImage, // the images a swapchain owns (vkGetSwapchainImagesKHR)
+    Framebuffer,
+    RenderPass,
 };
-inline constexpr size_t kObjectKindCount = size_t(ObjectKind::QueryPool) + 1;
+inline constexpr size_t kObjectKindCount = size_t(ObjectKind::RenderPass) + 1;
 // "buffer", "buffer_view", ... (the JSON keys of the soak report).
 const char* objectKindName(ObjectKind kind);
 
@@ -57,6 +63,8 @@ struct LiveObjects {
 };
 // The counts now.
 LiveObjects liveObjects();
+// How many objects of `kind` were made since the process started (destroyed or not).
+int64_t createdCount(ObjectKind kind);
 
 // VK_EXT_memory_budget's figures, summed over the device-local heaps: what this process uses and
 // what the driver says it may use. available is false on a device without the extension.
@@ -67,16 +75,27 @@ struct MemoryBudget {
 };
 MemoryBudget memoryBudget(const Context& context);
 
-// The process as the kernel sees it (Linux /proc/self): resident memory and open file descriptors;
-// -1 where /proc cannot be read.
+// The process as the kernel sees it (Linux /proc/self): resident memory, the part of it backed by
+// files (the program, the libraries, the driver's), and open file descriptors; and the C heap as
+// glibc's malloc sees it (mallinfo2, all arenas): the bytes handed out and not freed, and the freed
+// bytes malloc keeps in its arenas. Resident memory that grows while the heap in use does not is
+// freed memory the allocator keeps, not live allocations. -1 where a figure cannot be read.
 struct ProcessUsage {
     int64_t residentBytes = -1;
+    int64_t residentFileBytes = -1;
+    // Resident anonymous executable memory (/proc/self/smaps): code made at run time. On lavapipe
+    // that is llvmpipe's machine code for the shaders it compiled.
+    int64_t residentJitBytes = -1;
     int64_t openFiles = -1;
+    int64_t heapInUseBytes = -1;
+    int64_t heapFreeBytes = -1;
 };
 ProcessUsage processUsage();
 
 // One JSON object with every figure above: {"objects": {"buffer": 12, ...}, "device_bytes": ...,
-// "budget_usage_bytes": ... (only when available), "rss_bytes": ..., "fds": ...}, no newline.
+// "budget_usage_bytes": ... (only when available), "rss_bytes": ..., "rss_file_bytes": ...,
+// "rss_jit_bytes": ..., "heap_in_use_bytes": ..., "heap_free_bytes": ..., "fds": ...,
+// "pipelines_created": ...}, no newline.
 std::string usageJson(const LiveObjects& objects, const MemoryBudget& budget, const ProcessUsage& process);
 
 } // namespace stepmap::gpu

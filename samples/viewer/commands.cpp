@@ -256,11 +256,16 @@ Expected<Command> parseCommand(const std::string& text) {
         st = parseMaterialOrRes(w);
     else if (c.verb == "exposure" || c.verb == "tonemap")
         st = parseLook(w);
-    else
+    else if (c.verb == "devices") {
+        st = w.numbers(0, 1, {1.0f, 8.0f}, "number (devices, 1 to 8)");
+        if (st && c.numbers[0] != float(int(c.numbers[0])))
+            return w.bad("the number of devices is a whole number");
+    } else
         return makeError(
             "unknown action \"" + c.verb +
-            "\" (drag, lightdrag, scroll, key, resize, light, orbit-speed, propagation, calibration, "
-            "density, rgb, sigma_s, sigma_a, transmittance, colour, res)");
+            "\" (drag, lightdrag, scroll, key, resize, minimise, light, orbit-speed, propagation, "
+            "calibration, density, rgb, sigma_s, sigma_a, transmittance, colour, res, exposure, tonemap, "
+            "devices)");
     if (!st) return st.error();
     return c;
 }
@@ -411,6 +416,8 @@ Status applyCommand(ViewerState& state, const Command& c) {
     } else if (c.verb == "tonemap") {
         parseTonemap(c.word, s.tonemap);
         if (s.autoExposure) state.measureExposure = true;
+    } else if (c.verb == "devices") {
+        state.devices = int(c.numbers[0]);
     } else if (c.verb == "res") {
         if (c.word == "auto")
             state.chooseResolution = true;

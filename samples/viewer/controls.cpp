@@ -362,6 +362,10 @@ Expected<std::vector<ScriptAction>> parseScript(const std::string& text) {
             a.kind = ScriptAction::Kind::Resize;
             if (!numbers(2) || a.x < 16 || a.y < 16 || a.x > 16384 || a.y > 16384)
                 return bad("resize takes a width and a height in 16..16384");
+        } else if (verb == "minimise") {
+            a.kind = ScriptAction::Kind::Minimise;
+            if (!numbers(1) || a.x < 1 || a.x > 60000)
+                return bad("minimise takes a time in milliseconds in 1..60000");
         } else if (verb == "key") {
             a.kind = ScriptAction::Kind::Key;
             if (args.size() != 1) return bad("key takes one key");
@@ -409,6 +413,9 @@ Status applyScript(const std::vector<ScriptAction>& actions, int frame, ViewerSt
             break;
         case ScriptAction::Kind::Resize:
             state.resize = glm::ivec2(int(a.x), int(a.y));
+            break;
+        case ScriptAction::Kind::Minimise:
+            state.minimiseMs = int(a.x);
             break;
         case ScriptAction::Kind::Command:
             if (Status s = applyCommand(state, a.command); !s)

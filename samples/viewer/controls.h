@@ -149,6 +149,8 @@ struct ViewerState {
     bool step = false;
     bool measureExposure = false; // choose settings.exposureEv from the next frame (auto exposure)
     glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
+    int minimiseMs = 0;   // a scripted minimise (windowed mode): for this many milliseconds, 0 = none
+    int devices = 0;      // a scripted device count (headless): this many from now on, 0 = as they are
     // The panel's .npy path field and the last load's error ("" when it loaded).
     std::string npyInput, npyError;
     // Camera::imageShift of the frames shown: the window sets it from where the panel is
@@ -189,7 +191,7 @@ Expected<Command> parseCommand(const std::string& text);
 Status applyCommand(ViewerState& state, const Command& command);
 
 struct ScriptAction {
-    enum class Kind { Drag, LightDrag, Scroll, Key, Resize, Command };
+    enum class Kind { Drag, LightDrag, Scroll, Key, Resize, Minimise, Command };
     int frame = 0;
     Kind kind = Kind::Key;
     float x = 0.0f, y = 0.0f;
@@ -199,7 +201,8 @@ struct ScriptAction {
 };
 
 // "FRAME:ACTION;..." with actions "drag DX DY", "lightdrag DX DY", "scroll STEPS", "key K" (K one
-// character, or space, tab, esc, period), "resize W H" (the window; ignored headless), and the
+// character, or space, tab, esc, period), "resize W H" (the window; ignored headless), "minimise
+// MS" (the window minimised for MS milliseconds, then restored; ignored headless), and the
 // commands of parseCommand:
 //   light add directional|point|spot, light remove, light select I (1-based), light type T,
 //   light intensity X, light colour R G B, light angles AZIMUTH ELEVATION (degrees, the way towards
@@ -209,7 +212,9 @@ struct ScriptAction {
 //   density uniform|core|veins|shell [KEY VALUE]... (the scene format's keys), density npy [PATH]
 //   [[scale] S] (PATH: one word, read when the script is read; without it the volume loaded
 //   last), rgb on|off,
-//   sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto.
+//   sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto, devices N
+//   (headless: the frames from now on rendered on N devices in turn, as --devices N; the window
+//   ignores it).
 // Errors name the part that is wrong.
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text);
 // Apply the actions scheduled for `frame`. A command the state refuses is an error naming it.

@@ -6,6 +6,7 @@
 #include <imgui.h>
 #include <imgui_impl_vulkan.h>
 
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 #include "passes/draw.h"
 #include "render/image_io.h"
@@ -28,10 +29,13 @@ Status createFrameRecorder(const gpu::Context& ctx, FrameRecorder& r) {
     ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     ai.commandBufferCount = 1;
     VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &r.cmd));
+    gpu::countCreated(gpu::ObjectKind::CommandBuffer);
     VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &r.fence));
+    gpu::countCreated(gpu::ObjectKind::Fence);
     VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
     VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &r.imageAcquired));
+    gpu::countCreated(gpu::ObjectKind::Semaphore);
     gpu::setName(ctx, VK_OBJECT_TYPE_SEMAPHORE, uint64_t(r.imageAcquired), "imageAcquired");
     return {};
 }
@@ -40,9 +44,18 @@ void destroyFrameRecorder(const gpu::Context& ctx, FrameRecorder& r) {
     if (!ctx.device) return;
     vkDeviceWaitIdle(ctx.device);
     gpu::destroyBuffer(ctx, r.screenshot);
-    if (r.imageAcquired) vkDestroySemaphore(ctx.device, r.imageAcquired, nullptr);
-    if (r.fence) vkDestroyFence(ctx.device, r.fence, nullptr);
-    if (r.cmd) vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &r.cmd);
+    if (r.imageAcquired) {
+        vkDestroySemaphore(ctx.device, r.imageAcquired, nullptr);
+        gpu::countDestroyed(gpu::ObjectKind::Semaphore);
+    }
+    if (r.fence) {
+        vkDestroyFence(ctx.device, r.fence, nullptr);
+        gpu::countDestroyed(gpu::ObjectKind::Fence);
+    }
+    if (r.cmd) {
+        vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &r.cmd);
+        gpu::countDestroyed(gpu::ObjectKind::CommandBuffer);
+    }
     r = {};
 }
 

@@ -5,10 +5,9 @@
 #include <memory>
 
 #include "app.h"
-#include "gpu/allocation.h"
-#include "gpu/live_objects.h"
 #include "render/image_io.h"
 #include "session.h"
+#include "soak_report.h"
 #include "viewer_log.h"
 
 namespace stepmap::viewer {
@@ -21,45 +20,20 @@ double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-const char* propagationName(PropagationMethod m) {
-    switch (m) {
-    case PropagationMethod::Softmin: return "softmin";
-    case PropagationMethod::Multi: return "multi";
-    case PropagationMethod::Fluence: return "fluence";
-    default: return "exact";
-    }
-}
-
-// One --soak-report line: the frame, its times, the scene as the settings have it, and what is alive.
-void writeSoakSample(std::FILE* report, int frame, double syncMs, double frameMs, const ViewerState& state,
-                     Session& session) {
-    const Settings& s = state.settings;
-    std::fprintf(report,
-                 "{\"frame\": %d, \"sync_ms\": %.3f, \"frame_ms\": %.3f, \"model\": \"%s\", \"n\": %d, "
-                 "\"propagation\": \"%s\", \"calibration\": \"%s\", \"density\": \"%s\", \"lights\": %zu, "
-                 "\"deform\": \"%s\", \"rgb\": %s, \"validation\": %u, \"allocations\": %llu, \"usage\": %s}\n",
-                 frame, syncMs, frameMs, session.models()[size_t(s.model)].name.c_str(), s.resolution,
-                 propagationName(s.propagation), calibrationName(s.calibration), densityKindName(s.density.kind),
-                 s.lights.size(), deformKindName(s.motion.deform.kind), s.rgb ? "true" : "false",
-                 gpu::validationMessageCount(), static_cast<unsigned long long>(gpu::allocationCount()),
-                 gpu::usageJson(gpu::liveObjects(), gpu::memoryBudget(session.rendererContext()), gpu::processUsage())
-                     .c_str());
-    std::fflush(report);
-}
-
-// One context per --devices, each a device of its own (on lavapipe, its own threads).
-Expected<std::vector<gpu::Context*>> createContexts(const Options& o) {
+// `devices` contexts (--devices, or a script's "devices N"), each a device of its own (on
+// lavapipe, its own threads).
+Expected<std::vector<gpu::Context*>> createContexts(const Options& o, int devices) {
     gpu::ContextOptions copt;
     copt.deviceSubstring = o.device;
     copt.validation = o.validation;
     std::vector<gpu::Context*> contexts;
-    for (int d = 0; d < o.devices; ++d) {
+    for (int d = 0; d < devices; ++d) {
         auto ctx = gpu::createContext(copt);
         if (!ctx) {
             for (gpu::Context* c : contexts) gpu::destroyContext(c);
             return makeError(d == 0 ? ctx.error().message
-                                    : "--devices " + std::to_string(o.devices) + ": device " + std::to_string(d + 1) +
-                                          ": " + ctx.error().message);
+                                    : "--devices " + std::to_string(devices) + ": device " +
+                                          std::to_string(d + 1) + ": " + ctx.error().message);
         }
         contexts.push_back(*ctx);
     }
@@ -83,7 +57,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     fs::path out(o.outDir);
     if (fs::exists(out, ec) && !fs::is_directory(out, ec))
         return fail("--out " + o.outDir + ": exists and is not a folder");
-    auto created = createContexts(o);
+    auto created = createContexts(o, o.devices);
     if (!created) return fail(created.error().message);
     std::vector<gpu::Context*> contexts = std::move(*created);
     auto destroyContexts = [&contexts] {
@@ -126,12 +100,38 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 code = fail(applied.error().message);
                 break;
             }
+            if (state.devices > 0 && size_t(state.devices) != contexts.size()) {
+                // "devices N": the frames before this one written, then N new contexts and a new
+                // session on them for the same settings, as --devices N would start.
+                while (s && session->inFlight() > 0) {
+                    s = session->showOldest(state.settings);
+                    if (s) s = writeShown();
+                }
+                if (!s) {
+                    code = fail(s.error().message);
+                    break;
+                }
+                const Session::Clock clock = session->clock();
+                session.reset();
+                destroyContexts();
+                created = createContexts(o, state.devices);
+                if (!created) {
+                    code = fail("devices " + std::to_string(state.devices) + ": " + created.error().message);
+                    break;
+                }
+                contexts = std::move(*created);
+                session = std::make_unique<Session>(contexts, models);
+                session->setClock(clock);
+                shownBase = i;
+            }
+            state.devices = 0;
             auto syncStart = std::chrono::steady_clock::now();
             s = session->sync(state, o.size);
             const double syncMs = msSince(syncStart);
             auto t0 = std::chrono::steady_clock::now();
+            const Session::Clock frameClock = session->clock(); // before this frame's step
             if (s) s = session->frame(state, i == 0 ? 0.0 : o.dt);
-            if (!s && s.error().kind == ErrorKind::OutOfMemory && o.devices == 1) {
+            if (!s && s.error().kind == ErrorKind::OutOfMemory && contexts.size() == 1) {
                 // An allocation failed while the scene grew (a new renderer, a pipeline for more
                 // lights): the renderer that drew the last frame is intact. Back to the settings it
                 // drew, and this frame with them.
@@ -143,21 +143,23 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             }
             const double frameMs = msSince(t0);
             totalMs += frameMs;
-            if (!s && anyLost(contexts) && recoveries < kMaxRecoveries && o.devices == 1) {
+            if (!s && anyLost(contexts) && recoveries < kMaxRecoveries && contexts.size() == 1) {
                 // The device is gone with everything on it: a new context and renderer for the
                 // same scene, and this frame again.
                 std::fprintf(stderr, "stepmap-viewer: frame %d: %s; recreating the Vulkan context and the renderer\n",
                              i, s.error().message.c_str());
                 ++recoveries;
+                const int devices = int(contexts.size());
                 session.reset();
                 destroyContexts();
-                created = createContexts(o);
+                created = createContexts(o, devices);
                 if (!created) {
                     code = fail("after a lost device: " + created.error().message);
                     break;
                 }
                 contexts = std::move(*created);
                 session = std::make_unique<Session>(contexts, models);
+                session->setClock(frameClock); // this frame again, from where it started
                 shownBase = i;
                 retry = true;
                 --i;
@@ -192,7 +194,9 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                          "(waited for), %.1f ms a frame in all\n",
                          o.frames, o.outDir.c_str(), o.size.x, o.size.y, state.settings.resolution,
                          session->models()[size_t(state.settings.model)].name.c_str(),
-                         o.devices > 1 ? (", " + std::to_string(o.devices) + " devices in turn").c_str() : "",
+                         contexts.size() > 1
+                             ? (", " + std::to_string(contexts.size()) + " devices in turn").c_str()
+                             : "",
                          totalMs / o.frames, allMs / o.frames);
     }
     if (code == 0 && gpu::validationMessageCount() > 0)

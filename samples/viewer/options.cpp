@@ -22,16 +22,19 @@ const char* kAbout =
     "PNG instead (no window).";
 
 const char* kScriptHelp =
-    "replay input actions, e.g. \"3:drag 40 0;5:key L;8:scroll 2\" (frame:action; --script @FILE reads them "
-    "from FILE, separated by ';' or new lines; actions: drag DX DY, lightdrag DX DY, scroll STEPS, key K, "
-    "resize W H, and settings by name: light add point|spot|directional, light remove, light select I, light "
-    "type T, light intensity X, light colour R G B, light angles AZ EL, light direction X Y Z, light "
-    "position X Y Z, light distance D, light cone ANGLE SOFT, light orbit on|off, orbit-speed DEG, "
-    "propagation exact | softmin TAU | multi K | fluence, calibration NAME, density uniform|core|veins|shell "
-    "[KEY VALUE]... (the scene format's keys), density npy FILE [[scale] S] (a .npy volume over the object's "
-    "box, its values times S; a file that cannot be read is refused with its name and what is wrong; without "
-    "FILE the volume loaded last), rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G "
-    "B, res N | res auto, exposure EV | exposure auto, tonemap none|neutral|aces). A refused action is a runtime error (exit status 1), as a bad scene file is";
+    "replay input actions, e.g. \"3:drag 40 0;5:key L;8:scroll 2\" (frame:action; --script @FILE reads "
+    "them from FILE, separated by ';' or new lines; actions: drag DX DY, lightdrag DX DY, scroll STEPS, "
+    "key K, resize W H, minimise MS (the window minimised for MS milliseconds, then restored), and "
+    "settings by name: light add point|spot|directional, light remove, light select I, light type T, "
+    "light intensity X, light colour R G B, light angles AZ EL, light direction X Y Z, light position X Y "
+    "Z, light distance D, light cone ANGLE SOFT, light orbit on|off, orbit-speed DEG, propagation exact | "
+    "softmin TAU | multi K | fluence, calibration NAME, density uniform|core|veins|shell [KEY VALUE]... "
+    "(the scene format's keys), density npy FILE [[scale] S] (a .npy volume over the object's box, its "
+    "values times S; a file that cannot be read is refused with its name and what is wrong; without FILE "
+    "the volume loaded last), rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G "
+    "B, res N | res auto, exposure EV | exposure auto, tonemap none|neutral|aces, devices N (headless: "
+    "the frames from then on on N devices in turn, as --devices N; the window ignores it)). A refused "
+    "action is a runtime error (exit status 1), as a bad scene file is";
 
 const char* kControls = R"(  left drag           orbit the camera
   shift + left drag   move the light (also right drag)
@@ -136,10 +139,11 @@ void addDeviceOptions(CLI::App& app, Options& o, Parsed& p) {
         "frames by itself. The frames are the ones one device would draw (headless: the same files)");
     cli::addText(
         app, "--soak-report", "FILE", o.soakReport,
-        "headless: write one JSON line a frame to FILE: the frame's time, the scene, the live Vulkan objects "
-        "by kind and the device memory the engine allocated, VK_EXT_memory_budget's usage where the device "
-        "has it, resident memory, open file descriptors and validation messages (tools/soak/soak.py reads "
-        "it)");
+        "write one JSON line a frame (in a window, a presented frame) to FILE: the frame's time, the scene, "
+        "the window's size, present mode and minimise count, the live Vulkan objects by kind and the device "
+        "memory the engine allocated, VK_EXT_memory_budget's usage where the device "
+        "has it, resident memory, the C heap, open file descriptors and validation messages "
+        "(tools/soak/soak.py reads it)");
 }
 
 // --script @FILE: the actions from FILE (tools/soak/soak.py's scripts), separated by ';' or lines.
@@ -161,7 +165,6 @@ Status checkCombinations(const Options& o) {
         return makeError("--screenshot is for the window; --headless writes every frame to --out");
     if (!o.headless && !o.outDir.empty())
         return makeError("--out is for --headless; in a window use --screenshot FILE");
-    if (!o.headless && !o.soakReport.empty()) return makeError("--soak-report is for --headless");
     return {};
 }
 

@@ -35,7 +35,7 @@ struct Options {
     int litMesh = 0;        // --lit-mesh (RenderOptions::litMesh)
     int drawMesh = 0;       // --draw-mesh (RenderOptions::drawMesh)
     int devices = 1;        // --devices: renderers on devices of their own, taking the frames in turn
-    std::string soakReport; // headless: one JSON line a frame of live objects and memory (--soak-report)
+    std::string soakReport; // one JSON line a frame of live objects and memory (--soak-report)
     // --exposure EV|auto and --tonemap none|neutral|aces: the look of the displayed image, as in
     // stepmap-render (cli::imageLook).
     cli::ExposureChoice exposure;

@@ -4,12 +4,27 @@
 #include <cmath>
 #include <cstdio>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "scene/framing.h"
 #include "scene/mesh_io.h"
 
 namespace stepmap::viewer {
 
 namespace {
+
+// Gives the pages malloc keeps of freed memory back to the system. glibc keeps what is freed in
+// its arenas, and returns it only from the top of an arena; a renderer is tens of megabytes of
+// host memory on lavapipe (its device memory is host memory) freed at once, amid what lives on,
+// so without this the process's resident memory stays at the largest it has been (the soak,
+// docs/testing.md). It takes a few milliseconds, once per new renderer.
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+}
 
 // Everything but the density field, which may change live (Session::sync).
 bool needsNewRenderer(const Settings& a, const Settings& b) {
@@ -230,7 +245,8 @@ Status Session::sync(ViewerState& state, glm::ivec2 imageSize) {
         scene.transform = spunTransform(rest, spinDegrees_);
         auto renderer = Renderer::create(*r.ctx, scene, renderOptionsOf(s));
         if (!renderer) return renderer.error();
-        r.renderer = std::move(*renderer);
+        r.renderer = std::move(*renderer); // the last one freed
+        releaseFreedMemory();
         r.framesSinceRenderer = 0;
         if (&r == &shown()) timedPasses_.clear();
         r.renderer->setRadianceOnly(s.radianceOnly);

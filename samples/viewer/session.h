@@ -70,6 +70,17 @@ class Session {
     gpu::Context& rendererContext() { return *shown().ctx; }
     const Scene& scene() const { return shown().scene; }
     double time() const { return time_; }
+    // The clock the motion runs on: the time and the object's spin. A session made on new devices
+    // (headless "devices N", a lost device) takes the old one's, so the frames go on where they were.
+    struct Clock {
+        double time = 0.0;
+        double spinDegrees = 0.0;
+    };
+    Clock clock() const { return {time_, spinDegrees_}; }
+    void setClock(Clock c) {
+        time_ = c.time;
+        spinDegrees_ = c.spinDegrees;
+    }
     // The passes of the last frame that timed them on the GPU: one frame in kTimedFrameEvery, since
     // the timestamps themselves cost lavapipe time (RenderOptions::timePasses), and the FPS shown
     // is that of every frame. Empty before the first.

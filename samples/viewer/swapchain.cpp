@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "gpu/live_objects.h"
 #include "gpu/vk_check.h"
 
 namespace stepmap::viewer {
@@ -55,6 +56,7 @@ VkRenderPass createPanelRenderPass(const gpu::Context& ctx, VkFormat format) {
     info.pDependencies = &dep;
     VkRenderPass pass = VK_NULL_HANDLE;
     VK_CHECK(vkCreateRenderPass(ctx.device, &info, nullptr, &pass));
+    gpu::countCreated(gpu::ObjectKind::RenderPass);
     gpu::setName(ctx, VK_OBJECT_TYPE_RENDER_PASS, uint64_t(pass), "panel");
     return pass;
 }
@@ -62,6 +64,10 @@ VkRenderPass createPanelRenderPass(const gpu::Context& ctx, VkFormat format) {
 namespace {
 
 void destroyImageObjects(const gpu::Context& ctx, Swapchain& sc) {
+    gpu::countDestroyed(gpu::ObjectKind::Framebuffer, int64_t(sc.framebuffers.size()));
+    gpu::countDestroyed(gpu::ObjectKind::ImageView, int64_t(sc.views.size()));
+    gpu::countDestroyed(gpu::ObjectKind::Semaphore, int64_t(sc.renderDone.size()));
+    gpu::countDestroyed(gpu::ObjectKind::SwapchainImage, int64_t(sc.images.size()));
     for (VkFramebuffer f : sc.framebuffers)
         vkDestroyFramebuffer(ctx.device, f, nullptr);
     for (VkImageView v : sc.views)
@@ -152,7 +158,11 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
     info.clipped = VK_TRUE;
     info.oldSwapchain = old;
     r = vkCreateSwapchainKHR(ctx.device, &info, nullptr, &sc.swapchain);
-    if (old) vkDestroySwapchainKHR(ctx.device, old, nullptr);
+    if (r == VK_SUCCESS) gpu::countCreated(gpu::ObjectKind::Swapchain);
+    if (old) {
+        vkDestroySwapchainKHR(ctx.device, old, nullptr);
+        gpu::countDestroyed(gpu::ObjectKind::Swapchain);
+    }
     if (r != VK_SUCCESS) {
         sc.swapchain = VK_NULL_HANDLE;
         return makeError(std::string("creating the window's swapchain failed with ") + gpu::resultName(r));
@@ -161,6 +171,7 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
     VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, sc.swapchain, &n, nullptr));
     sc.images.resize(n);
     VK_CHECK(vkGetSwapchainImagesKHR(ctx.device, sc.swapchain, &n, sc.images.data()));
+    gpu::countCreated(gpu::ObjectKind::SwapchainImage, n);
     for (uint32_t i = 0; i < n; ++i) {
         VkImageViewCreateInfo vi{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
         vi.image = sc.images[i];
@@ -169,6 +180,7 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
         vi.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
         VkImageView view;
         VK_CHECK(vkCreateImageView(ctx.device, &vi, nullptr, &view));
+        gpu::countCreated(gpu::ObjectKind::ImageView);
         sc.views.push_back(view);
         VkFramebufferCreateInfo fi{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
         fi.renderPass = renderPass;
@@ -179,10 +191,12 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
         fi.layers = 1;
         VkFramebuffer fb;
         VK_CHECK(vkCreateFramebuffer(ctx.device, &fi, nullptr, &fb));
+        gpu::countCreated(gpu::ObjectKind::Framebuffer);
         sc.framebuffers.push_back(fb);
         VkSemaphoreCreateInfo si{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
         VkSemaphore sem;
         VK_CHECK(vkCreateSemaphore(ctx.device, &si, nullptr, &sem));
+        gpu::countCreated(gpu::ObjectKind::Semaphore);
         sc.renderDone.push_back(sem);
         gpu::setName(ctx, VK_OBJECT_TYPE_IMAGE, uint64_t(sc.images[i]),
                      "swapchain image " + std::to_string(i));
@@ -193,7 +207,10 @@ Status createSwapchain(const gpu::Context& ctx, Swapchain& sc, VkExtent2D size, 
 void destroySwapchain(const gpu::Context& ctx, Swapchain& sc) {
     vkDeviceWaitIdle(ctx.device);
     destroyImageObjects(ctx, sc);
-    if (sc.swapchain) vkDestroySwapchainKHR(ctx.device, sc.swapchain, nullptr);
+    if (sc.swapchain) {
+        vkDestroySwapchainKHR(ctx.device, sc.swapchain, nullptr);
+        gpu::countDestroyed(gpu::ObjectKind::Swapchain);
+    }
     sc.swapchain = VK_NULL_HANDLE;
 }
 

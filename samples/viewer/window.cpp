@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #define GLFW_INCLUDE_NONE
 #define GLFW_INCLUDE_VULKAN
@@ -12,12 +13,14 @@
 
 #include "app.h"
 #include "frame_record.h"
+#include "gpu/live_objects.h"
 #include "gpu/resources.h"
 #include "gpu/vk_check.h"
 #include "overlay.h"
 #include "panel.h"
 #include "render/image_io.h"
 #include "session.h"
+#include "soak_report.h"
 #include "swapchain.h"
 #include "viewer_log.h"
 
@@ -129,6 +132,7 @@ Status setUpImGui(GLFWwindow* window, gpu::Context& ctx, const Swapchain& sc, Vk
     pi.poolSizeCount = 1;
     pi.pPoolSizes = &poolSize;
     VK_CHECK(vkCreateDescriptorPool(ctx.device, &pi, nullptr, &pool));
+    gpu::countCreated(gpu::ObjectKind::DescriptorPool);
     ImGui_ImplVulkan_InitInfo ii{};
     ii.Instance = ctx.instance;
     ii.PhysicalDevice = ctx.physicalDevice;
@@ -162,8 +166,14 @@ struct FrameLoop {
     VkSurfaceFormatKHR format;
     VkRenderPass renderPass;
 
+    std::FILE* report = nullptr; // --soak-report
+
     Clock::time_point last = Clock::now(), lastResize = Clock::now();
     int frame = 0, shotCounter = 0, timed = 0;
+    int scripted = -1; // the last frame whose script actions ran (a frame not presented is tried again)
+    std::optional<Clock::time_point> restoreAt; // while minimised by the script: when to restore the window
+    int minimised = 0;                          // times minimised
+    double syncMs = 0.0, renderMs = 0.0;        // this frame's Session::sync and Session::frame
     double emaMs = 0.0, sumMs = 0.0;
     bool recreate = false;
     std::string lastError;
@@ -184,10 +194,23 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
         w.recreate = false;
         w.lastResize = Clock::now();
     }
-    if (Status applied = applyScript(w.script, w.frame, w.state); !applied) return applied;
+    if (w.frame > w.scripted) {
+        if (Status applied = applyScript(w.script, w.frame, w.state); !applied) return applied;
+        w.scripted = w.frame;
+    }
     if (w.state.resize.x > 0) {
         glfwSetWindowSize(w.window, w.state.resize.x, w.state.resize.y);
         w.state.resize = glm::ivec2(0);
+    }
+    if (w.state.minimiseMs > 0) {
+        // Iconified and unmapped, as a window manager unmaps an iconified window (under Xvfb there
+        // is no window manager to do it): nothing is drawn or presented until runFrameLoop restores it.
+        glfwIconifyWindow(w.window);
+        glfwHideWindow(w.window);
+        w.restoreAt = Clock::now() + std::chrono::milliseconds(w.state.minimiseMs);
+        w.state.minimiseMs = 0;
+        ++w.minimised;
+        return {};
     }
     // A new renderer image size only once the window has stopped changing size for a moment; until
     // then the old image is scaled into the window.
@@ -195,6 +218,7 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
     if (glm::ivec2(w.sc.extent.width, w.sc.extent.height) != imageSize &&
         std::chrono::duration<double>(Clock::now() - w.lastResize).count() > 0.3)
         imageSize = {int(w.sc.extent.width), int(w.sc.extent.height)};
+    auto syncStart = Clock::now();
     if (Status s = w.session.sync(w.state, imageSize); !s) {
         w.lastError = s.error().message;
         warn(w.lastError);
@@ -213,7 +237,10 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
             ++w.timed;
         }
     }
-    return w.session.frame(w.state, w.frame == 0 ? 0.0 : dt);
+    w.syncMs = std::chrono::duration<double, std::milli>(now - syncStart).count();
+    Status rendered = w.session.frame(w.state, w.frame == 0 ? 0.0 : dt);
+    w.renderMs = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
+    return rendered;
 }
 
 // The panel and the overlay drawn over the frame, the whole presented, and the screenshot written
@@ -262,6 +289,11 @@ Status presentFrame(FrameLoop& w) {
     } else if (shoot && w.frame == w.autoShotFrame) {
         ++w.autoShotFrame; // the image was not presented (swapchain out of date): try the next frame
     }
+    if (fr.presented && w.report) {
+        const WindowSample window{w.sc.extent.width, w.sc.extent.height, presentModeName(w.sc.presentMode),
+                                  w.minimised};
+        writeSoakSample(w.report, w.frame, w.syncMs, w.renderMs, w.state, w.session, &window);
+    }
     if (fr.presented) ++w.frame;
     if (w.o.frames > 0 && w.frame >= w.o.frames && w.autoShotFrame < w.frame) w.state.quit = true;
     return {};
@@ -271,6 +303,16 @@ Status presentFrame(FrameLoop& w) {
 int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
     while (!glfwWindowShouldClose(w.window) && !w.state.quit) {
         glfwPollEvents();
+        if (w.restoreAt) {
+            if (Clock::now() < *w.restoreAt) {
+                glfwWaitEventsTimeout(0.02);
+                continue;
+            }
+            glfwShowWindow(w.window);
+            glfwRestoreWindow(w.window);
+            w.restoreAt.reset();
+            continue; // the events of the window shown again first
+        }
         int fw = 0, fh = 0;
         glfwGetFramebufferSize(w.window, &fw, &fh);
         if (fw == 0 || fh == 0) { // minimised: nothing to present to
@@ -278,7 +320,7 @@ int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
             continue;
         }
         Status s = prepareFrame(w, fw, fh);
-        if (s) s = presentFrame(w);
+        if (s && !w.restoreAt) s = presentFrame(w);
         if (!s) return fail(s.error().message);
     }
     if (w.timed > 0)
@@ -326,7 +368,10 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
     }
     if (code == 0) {
         FrameLoop loop{o, state, script, window, ctx, session, sc, recorder, upload, *format, renderPass};
-        code = runFrameLoop(loop, deviceLabel);
+        if (!o.soakReport.empty() && !(loop.report = std::fopen(o.soakReport.c_str(), "w")))
+            code = fail("--soak-report " + o.soakReport + ": cannot write the file");
+        if (code == 0) code = runFrameLoop(loop, deviceLabel);
+        if (loop.report) std::fclose(loop.report);
     }
     vkDeviceWaitIdle(ctx.device);
     if (imguiUp) {
@@ -334,11 +379,15 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
         ImGui_ImplGlfw_Shutdown();
         ImGui::DestroyContext();
     }
-    if (imguiPool) vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
+    if (imguiPool) {
+        vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
+        gpu::countDestroyed(gpu::ObjectKind::DescriptorPool);
+    }
     destroyFrameRecorder(ctx, recorder);
     destroyImageUpload(ctx, upload);
     destroySwapchain(ctx, sc);
     vkDestroyRenderPass(ctx.device, renderPass, nullptr);
+    gpu::countDestroyed(gpu::ObjectKind::RenderPass);
     return code;
 }
 
