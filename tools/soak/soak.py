@@ -26,7 +26,7 @@ back on the first scene:
     (the same scene makes the same objects: any difference is a leak or a stale object);
   - open file descriptors equal cycle 1's;
   - resident memory is within --rss-bound-mib of cycle 1's (the allocator may keep freed pages),
-    plus --driver-bytes-per-pipeline for each pipeline made since (what the driver keeps of it);
+    plus --driver-bytes-per-frame for each frame rendered since (what the driver keeps of it);
   - windowed: the window is back at its first size and present mode, minimised once more;
   - no validation message at any frame (the viewer also exits 1 on one);
   - the first scene's median frame time at the last cycle is within --time-ratio of cycle 1's (a
@@ -186,18 +186,19 @@ def check(samples, settles, args):
             failures.append(f"cycle {c}: open file descriptors {ref['usage']['fds']} -> {e['usage']['fds']}")
     rss_growth = ends[-1]["usage"]["rss_bytes"] - ref["usage"]["rss_bytes"]
     summary["rss_growth_bytes"] = rss_growth
-    # What the driver keeps of every pipeline it compiled (see --driver-bytes-per-pipeline), for the
-    # pipelines made from cycle 1's end to the last cycle's.
-    pipelines = ends[-1]["usage"].get("pipelines_created", 0) - ref["usage"].get("pipelines_created", 0)
-    allowance = pipelines * args.driver_bytes_per_pipeline
-    summary["pipelines_created_after_cycle_1"] = pipelines
-    summary["rss_bound_bytes"] = int(args.rss_bound_mib * 2**20 + allowance)
+    # What the driver keeps of every frame it rendered (see --driver-bytes-per-frame), for the frames
+    # from cycle 1's end to the last cycle's.
+    frames = ends[-1]["frame"] - ref["frame"]
+    summary["frames_after_cycle_1"] = frames
+    summary["pipelines_created_after_cycle_1"] = (ends[-1]["usage"].get("pipelines_created", 0) -
+                                                  ref["usage"].get("pipelines_created", 0))
+    summary["rss_bound_bytes"] = int(args.rss_bound_mib * 2**20 + frames * args.driver_bytes_per_frame)
     for key in ("heap_in_use_bytes", "rss_jit_bytes"):
         if ref["usage"].get(key, -1) >= 0 and ends[-1]["usage"].get(key, -1) >= 0:
             summary[key.replace("_bytes", "_growth_bytes")] = ends[-1]["usage"][key] - ref["usage"][key]
     if rss_growth > summary["rss_bound_bytes"]:
         failures.append(f"resident memory grew {mib(rss_growth)} from cycle 1 to the last (bound "
-                        f"{args.rss_bound_mib} MiB + {pipelines} pipelines x {args.driver_bytes_per_pipeline} bytes "
+                        f"{args.rss_bound_mib} MiB + {frames} frames x {args.driver_bytes_per_frame} bytes "
                         f"= {mib(summary['rss_bound_bytes'])})")
     if ref["usage"].get("budget_usage_bytes") is not None:
         budget_growth = ends[-1]["usage"]["budget_usage_bytes"] - ref["usage"]["budget_usage_bytes"]
@@ -233,10 +234,10 @@ def main():
                         "window's swapchain and frames are counted with the rest")
     p.add_argument("--rss-bound-mib", type=float, default=32.0,
                    help="most resident memory may grow from cycle 1's end to the last cycle's")
-    p.add_argument("--driver-bytes-per-pipeline", type=int, default=2048,
-                   help="resident memory the driver may keep for every pipeline compiled, added to the bound: "
-                        "lavapipe (Mesa 22.3.6, LLVM 15) keeps about 2 KB of each compute pipeline after it is "
-                        "destroyed (its JIT code and allocations on its threads; docs/testing.md)")
+    p.add_argument("--driver-bytes-per-frame", type=int, default=16384,
+                   help="resident memory the driver may keep for every frame rendered, added to the bound: "
+                        "lavapipe (Mesa 22.3.6, LLVM 15) never frees about 11.5 KB of heap and 4 KB of machine "
+                        "code a frame of the voxel technique (docs/testing.md)")
     p.add_argument("--time-ratio", type=float, default=3.0,
                    help="most the first scene's median frame time may grow (last cycle over cycle 1)")
     p.add_argument("--procedural-only", action="store_true",
