@@ -9,7 +9,8 @@
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 layout(constant_id = 0) const bool HETEROGENEOUS = false;
 
-layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
+// A storage buffer, not a uniform buffer: see createVoxelizePass (passes/voxelize.cpp).
+layout(std430, binding = 0) readonly buffer GridBlock { GridParams grid; };
 layout(std430, binding = 1) readonly buffer ColumnBits { uint columnBits[]; };
 layout(std430, binding = 2) writeonly buffer Flags { uint flags[]; };
 layout(std430, binding = 3) buffer Counters { GridCounters counters; };

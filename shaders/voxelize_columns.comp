@@ -16,7 +16,8 @@
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
-layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
+// A storage buffer, not a uniform buffer: see createVoxelizePass (passes/voxelize.cpp).
+layout(std430, binding = 0) readonly buffer GridBlock { GridParams grid; };
 // The welded mesh as texel buffers: lavapipe gathers a texel load for all lanes at once.
 layout(binding = 1, rgba32f) uniform readonly imageBuffer positions;
 layout(binding = 2, r32ui) uniform readonly uimageBuffer indices;

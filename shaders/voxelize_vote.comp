@@ -8,7 +8,8 @@
 
 layout(local_size_x = STEPMAP_WG_LINEAR) in;
 
-layout(std140, binding = 0) uniform GridBlock { GridParams grid; };
+// A storage buffer, not a uniform buffer: see createVoxelizePass (passes/voxelize.cpp).
+layout(std430, binding = 0) readonly buffer GridBlock { GridParams grid; };
 layout(std430, binding = 1) buffer ColumnBits { uint columnBits[]; };  // rays along z: (x, y) columns
 layout(std430, binding = 2) readonly buffer RaysX { uint raysX[]; };    // rays along x: (y, z) rows
 layout(std430, binding = 3) readonly buffer RaysY { uint raysY[]; };    // rays along y: (z, x) rows

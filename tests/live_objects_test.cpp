@@ -51,8 +51,8 @@ TEST_F(LiveObjects, AnImageAndItsViewCountWhileTheyLive) {
 
 TEST_F(LiveObjects, AComputePipelineCountsItsLayouts) {
     const gpu::LiveObjects before = gpu::liveObjects();
-    constexpr VkDescriptorType UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    auto p = gpu::createComputePipeline(ctx(), {"voxelize_vote.comp", {UB, SB, SB, SB}, 0}); // as passes/voxelize.cpp
+    constexpr VkDescriptorType SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    auto p = gpu::createComputePipeline(ctx(), {"voxelize_vote.comp", {SB, SB, SB, SB}, 0}); // as passes/voxelize.cpp
     ASSERT_TRUE(p.ok()) << p.error().message;
     const gpu::LiveObjects alive = gpu::liveObjects();
     EXPECT_EQ(alive.of(ObjectKind::Pipeline), before.of(ObjectKind::Pipeline) + 1);

@@ -39,7 +39,7 @@ namespace stepmap::passes {
 // Buffers a scene does not use are 16-byte placeholders. The shorthands are frame_resources.cpp's.
 // multiShares: the host zeroes it when it is made, as radiance binds it with a single map too.
 #define STEPMAP_BUFFERS(X)                                                                                               \
-    X(gridParams, sizeof(shader::GridParams), UB | (s.deforming ? SB : 0), HostVisible, NoTexels, HostWritesAndReads)  \
+    X(gridParams, sizeof(shader::GridParams), UB | SB, HostVisible, NoTexels, HostWritesAndReads)                      \
     X(lightList, sizeof(shader::LightList), UB, HostVisible, NoTexels, HostWrites)                                     \
     X(weldedPositions, s.weldedVertices * 16, SB | TB, DeviceLocal, RGBA32F, Uploaded)                                 \
     X(weldedIndices, s.litIndices * 4, SB | TB, DeviceLocal, R32UI, Uploaded)                                          \

@@ -9,13 +9,18 @@ namespace stepmap::passes {
 
 Expected<VoxelizePass> createVoxelizePass(const gpu::Context& ctx, bool heterogeneous) {
     VoxelizePass p;
-    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, UB = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    // The grid's parameters are a storage buffer here, not a uniform buffer: lavapipe (Mesa 22.3)
+    // inlines the uniform-buffer values a loop bound uses (voxelize_classify.comp's loop over a
+    // column's words) and compiles a new variant of the shader each time the pass runs again,
+    // keeping every variant until the pipeline goes: about 340 KB of heap and 4 KB of machine
+    // code for each frame in which the object moved.
+    const auto SB = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     const auto TB = VK_DESCRIPTOR_TYPE_STORAGE_TEXEL_BUFFER;
     const gpu::ComputePipelineDesc descs[4] = {
-        {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 0}},
-        {"voxelize_columns.comp", {UB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 1}},
-        {"voxelize_classify.comp", {UB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}},
-        {"voxelize_vote.comp", {UB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}}};
+        {"voxelize_columns.comp", {SB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 0}},
+        {"voxelize_columns.comp", {SB, TB, TB, SB, SB}, sizeof(shader::VoxelizePush), {STEPMAP_WG_LINEAR, 1, 1}, {/* LISTED = */ 1}},
+        {"voxelize_classify.comp", {SB, SB, SB, SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {/* HETEROGENEOUS = */ heterogeneous}},
+        {"voxelize_vote.comp", {SB, SB, SB, SB}, 0, {STEPMAP_WG_LINEAR, 1, 1}, {}}};
     gpu::ComputePipeline* targets[4] = {&p.columns, &p.columnsListed, &p.classify, &p.vote};
     for (int i = 0; i < 4; ++i) {
         auto pipeline = gpu::createComputePipeline(ctx, descs[i]);
@@ -121,8 +126,7 @@ graph::PassId addVoxelizePass(PassGraph& graph, VoxelizePass& p) {
     PassDeclaration pass = graph.addPass("voxelize", [&p](RecordContext& r) { recordVoxelize(r, p); });
     const std::initializer_list<Res> bits = {Res::columnBits, Res::raysX, Res::raysY};
     pass.read({Res::geometry, Res::medium}, Usage::ParameterRead)
-        .read(Res::gridParams, Usage::UniformRead)
-        .read({Res::weldedPositions, Res::weldedIndices, Res::density}, Usage::StorageRead)
+        .read({Res::gridParams, Res::weldedPositions, Res::weldedIndices, Res::density}, Usage::StorageRead)
         .write(bits, Usage::StorageWrite)
         .write({Res::rayTriangles, Res::voxelFlags, Res::surfaceBits, Res::stepCost, Res::voxelCounters},
                Usage::StorageWrite);
