@@ -5,7 +5,7 @@ changes on the procedural models with resizes, vsync off and on and a minimise e
 the bounds soak.py states and checks: the live Vulkan objects, kind by kind (the window's
 swapchain and frames among them), and the engine's device memory back to the same figures on the
 first scene every cycle after the warm-up; open file descriptors constant; resident memory within
-32 MiB plus 16 KiB a frame rendered (what lavapipe keeps of each, docs/testing.md); no validation
+32 MiB plus 16 KiB a frame rendered (docs/testing.md says where it goes); no validation
 message; the first scene's frame time within 3x of its start (a gross-slowdown check, not a speed
 test). The long run is the same tool with more cycles (docs/testing.md).
 

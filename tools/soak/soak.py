@@ -235,9 +235,8 @@ def main():
     p.add_argument("--rss-bound-mib", type=float, default=32.0,
                    help="most resident memory may grow from cycle 1's end to the last cycle's")
     p.add_argument("--driver-bytes-per-frame", type=int, default=16384,
-                   help="resident memory the driver may keep for every frame rendered, added to the bound: "
-                        "lavapipe (Mesa 22.3.6, LLVM 15) never frees about 11.5 KB of heap and 4 KB of machine "
-                        "code a frame of the voxel technique (docs/testing.md)")
+                   help="resident memory the driver may keep for every frame rendered, added to the bound "
+                        "(docs/testing.md says what lavapipe keeps)")
     p.add_argument("--time-ratio", type=float, default=3.0,
                    help="most the first scene's median frame time may grow (last cycle over cycle 1)")
     p.add_argument("--procedural-only", action="store_true",
