@@ -187,8 +187,6 @@ void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& p, glm::uvec3 t
     vkCmdDispatch(cmd, groups.x, groups.y, groups.z);
 }
 
-namespace {
-
 void memoryBarrier(const Context& ctx, VkCommandBuffer cmd, VkPipelineStageFlags2 srcStages, VkAccessFlags2 srcAccess,
                    VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess) {
     VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
@@ -201,6 +199,8 @@ void memoryBarrier(const Context& ctx, VkCommandBuffer cmd, VkPipelineStageFlags
     dep.pMemoryBarriers = &mb;
     ctx.cmdPipelineBarrier2(cmd, &dep);
 }
+
+namespace {
 
 constexpr VkPipelineStageFlags2 kDispatchStages = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT;
 constexpr VkAccessFlags2 kDispatchAccess =

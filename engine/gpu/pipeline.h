@@ -94,6 +94,10 @@ void dispatchThreads(VkCommandBuffer cmd, const ComputePipeline& pipeline, glm::
 
 // For work recorded outside the frame graph (Renderer::readGrid's whole-grid readout); a frame's
 // passes get every barrier from the graph, between their steps too (graph/framegraph.h).
+// One global memory barrier (vkCmdPipelineBarrier2) from the source stages and accesses to the
+// destination ones.
+void memoryBarrier(const Context& ctx, VkCommandBuffer cmd, VkPipelineStageFlags2 srcStages, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess);
 // One compute-to-compute memory barrier.
 void computeToComputeBarrier(const Context& ctx, VkCommandBuffer cmd);
 // Compute shader reads and writes, and indirect dispatches' reads of their arguments, before later

@@ -7,6 +7,7 @@
 #include <imgui_impl_vulkan.h>
 
 #include "gpu/live_objects.h"
+#include "gpu/pipeline.h"
 #include "gpu/vk_check.h"
 #include "passes/draw.h"
 #include "render/image_io.h"
@@ -169,15 +170,7 @@ void recordScreenshotCopy(const gpu::Context& ctx, VkCommandBuffer cmd, VkImage 
                            &region);
     imageBarrier(ctx, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, T,
                  0, VK_PIPELINE_STAGE_2_NONE, 0);
-    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
-    mb.srcStageMask = T;
-    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
-    mb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
-    mb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.memoryBarrierCount = 1;
-    dep.pMemoryBarriers = &mb;
-    ctx.cmdPipelineBarrier2(cmd, &dep);
+    gpu::memoryBarrier(ctx, cmd, T, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT, VK_ACCESS_2_HOST_READ_BIT);
 }
 
 // Submits the recorded frame (after the acquire semaphore), presents image `index` and waits for
