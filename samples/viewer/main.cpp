@@ -6,12 +6,14 @@
 
 #include "app.h"
 #include "assets.h"
+#include "session.h"
 #include "viewer_log.h"
 
 using namespace stepmap;
 using namespace stepmap::viewer;
 
 int main(int argc, char** argv) {
+    configureHostAllocator();
     Options options;
     if (int code = parseOptions(argc, argv, options); code >= 0) return code;
     auto script = parseScript(options.script);

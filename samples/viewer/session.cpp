@@ -26,6 +26,21 @@ void releaseFreedMemory() {
 #endif
 }
 
+} // namespace
+
+void configureHostAllocator() {
+#ifdef __GLIBC__
+    // Blocks of 256 KiB and more get pages of their own (mmap), given back as soon as they are
+    // freed. Without a fixed threshold glibc raises it to the largest block freed so far (up to
+    // 32 MiB), after which lavapipe's device memory and the renderers' large arrays are carved
+    // from the arenas among small blocks that live on; the freed space then stays resident: the
+    // hour-long soak grew by hundreds of megabytes that way (docs/testing.md).
+    mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+#endif
+}
+
+namespace {
+
 // Everything but the density field, which may change live (Session::sync).
 bool needsNewRenderer(const Settings& a, const Settings& b) {
     bool softA = a.propagation == PropagationMethod::Softmin, softB = b.propagation == PropagationMethod::Softmin;

@@ -15,6 +15,10 @@
 
 namespace stepmap::viewer {
 
+// Sets up glibc's malloc for a process that makes and frees renderers for hours: large blocks are
+// returned to the system when freed instead of kept in its arenas. Call once, first thing in main.
+void configureHostAllocator();
+
 class Session {
   public:
     // One renderer per context, taking the frames in turn (alternate-frame rendering): with two,
