@@ -2,6 +2,9 @@
 // (tests/soak_test.py) can show that nothing grows. A buffer, an image and a pipeline each move
 // their kinds' counts and the device memory by what they made, and back; a Renderer made and
 // destroyed leaves every count as it found them, and makes the same objects every time.
+#include <cstdint>
+#include <cstring>
+
 #include <gtest/gtest.h>
 
 #include "gpu/live_objects.h"
@@ -79,6 +82,41 @@ TEST_F(LiveObjects, ARendererLeavesNothingBehindAndMakesTheSameObjectsEachTime) 
     EXPECT_GT(alive[0].of(ObjectKind::Buffer), before.of(ObjectKind::Buffer));
     EXPECT_GT(alive[0].of(ObjectKind::Pipeline), before.of(ObjectKind::Pipeline));
     EXPECT_GT(alive[0].deviceMemoryBytes, before.deviceMemoryBytes);
+}
+
+// What a driver allocates through the counting callbacks for an object made by a direct Vulkan
+// call (as Dear ImGui's backend makes its own) stays counted while the object lives, and is freed
+// with it; the blocks it hands out have the alignment asked for and keep their bytes on reallocation.
+TEST_F(LiveObjects, TheCountingCallbacksCountWhatADriverHoldsForAnObject) {
+    const VkAllocationCallbacks* callbacks = gpu::countingHostCallbacks();
+    const gpu::HostAllocations before = gpu::countedHostAllocations();
+    VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    bi.size = 256;
+    bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    VkBuffer buffer = VK_NULL_HANDLE;
+    ASSERT_EQ(vkCreateBuffer(ctx().device, &bi, callbacks, &buffer), VK_SUCCESS);
+    const gpu::HostAllocations alive = gpu::countedHostAllocations();
+    EXPECT_GT(alive.count, before.count);
+    EXPECT_GT(alive.bytes, before.bytes);
+    vkDestroyBuffer(ctx().device, buffer, callbacks);
+    EXPECT_EQ(gpu::countedHostAllocations().count, before.count);
+    EXPECT_EQ(gpu::countedHostAllocations().bytes, before.bytes);
+
+    void* a = callbacks->pfnAllocation(nullptr, 24, 256, VK_SYSTEM_ALLOCATION_SCOPE_OBJECT);
+    ASSERT_NE(a, nullptr);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(a) % 256, 0u);
+    std::memset(a, 0x5a, 24);
+    EXPECT_EQ(gpu::countedHostAllocations().bytes, before.bytes + 24);
+    void* b = callbacks->pfnReallocation(nullptr, a, 4096, 64, VK_SYSTEM_ALLOCATION_SCOPE_OBJECT);
+    ASSERT_NE(b, nullptr);
+    EXPECT_EQ(reinterpret_cast<uintptr_t>(b) % 64, 0u);
+    for (int i = 0; i < 24; ++i)
+        EXPECT_EQ(static_cast<unsigned char*>(b)[i], 0x5a);
+    EXPECT_EQ(gpu::countedHostAllocations().count, before.count + 1);
+    EXPECT_EQ(gpu::countedHostAllocations().bytes, before.bytes + 4096);
+    EXPECT_EQ(callbacks->pfnReallocation(nullptr, b, 0, 64, VK_SYSTEM_ALLOCATION_SCOPE_OBJECT), nullptr);
+    EXPECT_EQ(gpu::countedHostAllocations().count, before.count);
+    EXPECT_EQ(gpu::countedHostAllocations().bytes, before.bytes);
 }
 
 TEST(ProcessUsage, ReadsResidentMemoryAndOpenFiles) {

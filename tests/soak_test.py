@@ -39,7 +39,9 @@ def test_windowed_soak_nothing_grows(viewer, tmp_path):
     # meshes): each cycle resizes the window three times, turns vsync off and on, hides and shows
     # the panel and minimises the window for 0.3 s, besides the scene changes. The same bounds, and
     # the swapchain, its images, views, framebuffers and semaphores, the render pass and the frame's
-    # command buffer, fence and semaphore are among the objects counted.
+    # command buffer, fence and semaphore are among the objects counted, and what the driver holds
+    # for Dear ImGui's own objects (its font image, pipeline, vertex and index buffers) is counted
+    # through the allocation callbacks the viewer gives it.
     if not shutil.which("xvfb-run"):
         pytest.skip("xvfb-run is not installed (Debian: apt-get install xvfb xauth)")
     summary = tmp_path / "summary.json"
@@ -51,6 +53,8 @@ def test_windowed_soak_nothing_grows(viewer, tmp_path):
     ends = figures["cycle_ends"]
     assert figures["windowed"] and all(e["objects"] == ends[1]["objects"] for e in ends[1:])
     assert all(ends[0]["objects"][k] > 0 for k in ("swapchain", "swapchain_image", "framebuffer", "render_pass"))
+    assert ends[1]["imgui_driver_allocations"] > 0
+    assert all(e["imgui_driver_allocations"] == ends[1]["imgui_driver_allocations"] for e in ends[1:])
 
 
 def test_rgb_on_with_grey_coefficients_then_unequal_channels_renders(viewer, tmp_path):

@@ -1,8 +1,11 @@
 #include "gpu/live_objects.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -24,7 +27,62 @@ std::mutex gMemoryMutex;
 std::unordered_map<uint64_t, VkDeviceSize> gAllocations; // by the VkDeviceMemory handle
 uint64_t gAllocatedBytes = 0;
 
+std::atomic<int64_t> gHostCount{0}, gHostBytes{0};
+
+// Each block starts `header` bytes before the pointer handed out: the header is the alignment
+// asked for (at least 16 bytes), and its last 16 bytes hold the block's size and the header's.
+struct BlockInfo {
+    size_t size;
+    size_t header;
+};
+
+BlockInfo* infoOf(void* memory) { return static_cast<BlockInfo*>(memory) - 1; }
+
+void* VKAPI_CALL countedAllocation(void*, size_t size, size_t alignment, VkSystemAllocationScope) {
+    const size_t header = std::max<size_t>(alignment, sizeof(BlockInfo));
+    if (size > SIZE_MAX - 2 * header) return nullptr;
+    const size_t total = (header + size + header - 1) / header * header; // aligned_alloc: a multiple
+    char* block = static_cast<char*>(std::aligned_alloc(header, total));
+    if (!block) return nullptr;
+    void* memory = block + header;
+    *infoOf(memory) = {size, header};
+    gHostCount.fetch_add(1, std::memory_order_relaxed);
+    gHostBytes.fetch_add(int64_t(size), std::memory_order_relaxed);
+    return memory;
+}
+
+void VKAPI_CALL countedFree(void*, void* memory) {
+    if (!memory) return;
+    const BlockInfo info = *infoOf(memory);
+    gHostCount.fetch_sub(1, std::memory_order_relaxed);
+    gHostBytes.fetch_sub(int64_t(info.size), std::memory_order_relaxed);
+    std::free(static_cast<char*>(memory) - info.header);
+}
+
+void* VKAPI_CALL countedReallocation(void* user, void* original, size_t size, size_t alignment,
+                                     VkSystemAllocationScope scope) {
+    if (!original) return countedAllocation(user, size, alignment, scope);
+    if (size == 0) {
+        countedFree(user, original);
+        return nullptr;
+    }
+    void* memory = countedAllocation(user, size, alignment, scope);
+    if (!memory) return nullptr; // the original stays valid, as the specification asks
+    std::memcpy(memory, original, std::min(size, infoOf(original)->size));
+    countedFree(user, original);
+    return memory;
+}
+
+const VkAllocationCallbacks kCountingCallbacks{nullptr, countedAllocation, countedReallocation, countedFree,
+                                               nullptr, nullptr};
+
 } // namespace
+
+const VkAllocationCallbacks* countingHostCallbacks() { return &kCountingCallbacks; }
+
+HostAllocations countedHostAllocations() {
+    return {gHostCount.load(std::memory_order_relaxed), gHostBytes.load(std::memory_order_relaxed)};
+}
 
 const char* objectKindName(ObjectKind kind) {
     switch (kind) {

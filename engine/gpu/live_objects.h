@@ -20,8 +20,9 @@ namespace stepmap::gpu {
 // gpu/context.h, gpu/graph_vulkan.h); objects made elsewhere by direct Vulkan calls count where
 // they call countCreated / countDestroyed (the viewer's window counts its swapchain, the
 // swapchain's images, views, framebuffers and semaphores, its render pass, its frames' command
-// buffer, fence and semaphore and Dear ImGui's descriptor pool; not the objects inside Dear
-// ImGui's Vulkan backend).
+// buffer, fence and semaphore and Dear ImGui's descriptor pool). Code that makes objects with no
+// place to count them (Dear ImGui's Vulkan backend) passes countingHostCallbacks() below, and
+// what the driver holds for those objects is counted instead.
 enum class ObjectKind : uint8_t {
     Buffer,
     BufferView,
@@ -65,6 +66,17 @@ struct LiveObjects {
 LiveObjects liveObjects();
 // How many objects of `kind` were made since the process started (destroyed or not).
 int64_t createdCount(ObjectKind kind);
+
+// Host-memory callbacks (VkAllocationCallbacks) that count what the driver allocates through
+// them and has not freed: the viewer gives them to Dear ImGui's Vulkan backend, whose vkCreate*
+// calls engine/gpu does not see, so that an object it leaves alive shows as an allocation that
+// stays. Thread-safe; alignment as the driver asks.
+const VkAllocationCallbacks* countingHostCallbacks();
+struct HostAllocations {
+    int64_t count = 0; // allocations made through countingHostCallbacks() and not freed
+    int64_t bytes = 0; // their sizes, summed
+};
+HostAllocations countedHostAllocations();
 
 // VK_EXT_memory_budget's figures, summed over the device-local heaps: what this process uses and
 // what the driver says it may use. available is false on a device without the extension.

@@ -33,8 +33,9 @@ void writeSoakSample(std::FILE* report, int frame, double syncMs, double frameMs
     if (window)
         std::fprintf(report,
                      "\"window\": {\"width\": %u, \"height\": %u, \"present_mode\": \"%s\", "
-                     "\"minimised\": %d}, ",
-                     window->width, window->height, window->presentMode, window->minimised);
+                     "\"minimised\": %d, \"imgui_driver_allocations\": %lld, \"imgui_driver_bytes\": %lld}, ",
+                     window->width, window->height, window->presentMode, window->minimised,
+                     static_cast<long long>(window->imgui.count), static_cast<long long>(window->imgui.bytes));
     std::fprintf(report, "\"usage\": %s}\n",
                  gpu::usageJson(gpu::liveObjects(), gpu::memoryBudget(session.rendererContext()),
                                 gpu::processUsage())

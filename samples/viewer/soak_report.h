@@ -4,16 +4,19 @@
 #include <cstdio>
 
 #include "controls.h"
+#include "gpu/live_objects.h"
 #include "session.h"
 
 namespace stepmap::viewer {
 
 // The window's side of a windowed frame: its swapchain's size and present mode, and how many times
-// the window was minimised so far.
+// the window was minimised so far, and what the driver holds for Dear ImGui's objects.
 struct WindowSample {
     unsigned width = 0, height = 0;
     const char* presentMode = "";
     int minimised = 0;
+    // What the driver holds for Dear ImGui's own Vulkan objects (gpu::countingHostCallbacks).
+    gpu::HostAllocations imgui;
 };
 
 // One line: the frame, its times (bringing the session in line, rendering), the scene as the

@@ -144,6 +144,7 @@ Status setUpImGui(GLFWwindow* window, gpu::Context& ctx, const Swapchain& sc, Vk
     ii.ImageCount = uint32_t(sc.images.size());
     ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
     ii.CheckVkResultFn = checkVk;
+    ii.Allocator = gpu::countingHostCallbacks(); // its objects counted (the soak report's imgui_driver_allocations)
     ImGui_ImplVulkan_Init(&ii, renderPass);
     Status s = gpu::submitAndWait(ctx, [](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
     ImGui_ImplVulkan_DestroyFontUploadObjects();
@@ -291,7 +292,7 @@ Status presentFrame(FrameLoop& w) {
     }
     if (fr.presented && w.report) {
         const WindowSample window{w.sc.extent.width, w.sc.extent.height, presentModeName(w.sc.presentMode),
-                                  w.minimised};
+                                  w.minimised, gpu::countedHostAllocations()};
         writeSoakSample(w.report, w.frame, w.syncMs, w.renderMs, w.state, w.session, &window);
     }
     if (fr.presented) ++w.frame;

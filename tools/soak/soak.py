@@ -27,7 +27,8 @@ back on the first scene:
   - open file descriptors equal cycle 1's;
   - resident memory is within --rss-bound-mib of cycle 1's (the allocator may keep freed pages),
     plus --driver-bytes-per-frame for each frame rendered since (what the driver keeps of it);
-  - windowed: the window is back at its first size and present mode, minimised once more;
+  - windowed: the window is back at its first size and present mode, minimised once more, and
+    the driver holds as many allocations for Dear ImGui's own Vulkan objects as at cycle 1;
   - no validation message at any frame (the viewer also exits 1 on one);
   - the first scene's median frame time at the last cycle is within --time-ratio of cycle 1's (a
     gross-slowdown check only: the machine may be shared; the figures are reported).
@@ -132,7 +133,8 @@ def figures(sample):
     return {"objects": u["objects"], "device_bytes": u["device_bytes"], "rss_bytes": u["rss_bytes"],
             "rss_file_bytes": u.get("rss_file_bytes"), "heap_in_use_bytes": u.get("heap_in_use_bytes"),
             "heap_free_bytes": u.get("heap_free_bytes"), "fds": u["fds"],
-            "budget_usage_bytes": u.get("budget_usage_bytes")}
+            "budget_usage_bytes": u.get("budget_usage_bytes"),
+            "imgui_driver_allocations": sample.get("window", {}).get("imgui_driver_allocations")}
 
 
 def mib(b):
@@ -182,6 +184,9 @@ def check(samples, settles, args):
         if e["usage"]["device_bytes"] != ref["usage"]["device_bytes"]:
             failures.append(f"cycle {c}: engine device memory {ref['usage']['device_bytes']} -> "
                             f"{e['usage']['device_bytes']} bytes")
+        ri, ei = (x.get("window", {}).get("imgui_driver_allocations") for x in (ref, e))
+        if ri != ei:
+            failures.append(f"cycle {c}: the driver's allocations for Dear ImGui's objects {ri} -> {ei}")
         if e["usage"]["fds"] != ref["usage"]["fds"]:
             failures.append(f"cycle {c}: open file descriptors {ref['usage']['fds']} -> {e['usage']['fds']}")
     rss_growth = ends[-1]["usage"]["rss_bytes"] - ref["usage"]["rss_bytes"]
@@ -298,7 +303,9 @@ def main():
               f"last {total(last)} (peak {summary['peak_objects_total']}); engine device memory "
               f"{mib(ref['device_bytes'])} -> {mib(last['device_bytes'])} (peak {mib(summary['peak_device_bytes'])}); "
               f"resident {mib(first['rss_bytes'])} / {mib(ref['rss_bytes'])} -> {mib(last['rss_bytes'])}; "
-              f"fds {ref['fds']} -> {last['fds']}")
+              f"fds {ref['fds']} -> {last['fds']}" +
+              (f"; Dear ImGui's driver allocations {ref['imgui_driver_allocations']} -> "
+               f"{last['imgui_driver_allocations']}" if args.windowed else ""))
         if "first_scene_ms" in summary:
             t = summary["first_scene_ms"]
             print(f"soak: first scene median frame {t['cycle_1']:.1f} ms at cycle 1, {t['last']:.1f} ms at the last "
