@@ -183,6 +183,11 @@ void injectDeviceLost(uint64_t nth) { gWaitsUntilLost.store(nth); }
 
 bool deviceLost(const Context& context) { return context.lost; }
 
+VkResult noteDeviceLost(const Context& context, VkResult result) {
+    if (result == VK_ERROR_DEVICE_LOST) context.lost = true;
+    return result;
+}
+
 Expected<Context*> createContext(const ContextOptions& options, const std::vector<const char*>& instanceExtensions,
                                  bool needSwapchain) {
     std::call_once(gFaultFromEnvironment, [] {
@@ -459,7 +464,7 @@ Status submitAndWaitImpl(const Context& context, void (*record)(VkCommandBuffer,
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
     Status status;
-    VkResult r = vkQueueSubmit(context.queue, 1, &si, fence);
+    VkResult r = noteDeviceLost(context, vkQueueSubmit(context.queue, 1, &si, fence));
     if (r == VK_ERROR_DEVICE_LOST) status = makeError("submitting GPU work: the Vulkan device was lost");
     else if (r != VK_SUCCESS) status = makeError(std::string("submitting GPU work failed with ") + resultName(r));
     else status = waitForFence(context, fence, timeoutSeconds, "GPU work");

@@ -98,6 +98,9 @@ Status waitForFence(const Context& context, VkFence fence, double timeoutSeconds
 // Whether the context's device was lost (a wait returned VK_ERROR_DEVICE_LOST, or the fault hook
 // said so). Its objects may still be destroyed; a program that goes on makes a new context.
 bool deviceLost(const Context& context);
+// Marks the context lost when a call on its queue or swapchain (vkQueueSubmit, vkQueuePresentKHR,
+// vkAcquireNextImageKHR) returned VK_ERROR_DEVICE_LOST; returns `result`.
+VkResult noteDeviceLost(const Context& context, VkResult result);
 
 // The fault hook for tests: the `nth` fence wait from now on (1-based, every context's counted
 // together) reports VK_ERROR_DEVICE_LOST, and so does every later wait on that context; contexts

@@ -322,7 +322,7 @@ Status Renderer::Impl::submitOnce(FrameStats& stats) {
     VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     si.commandBufferCount = 1;
     si.pCommandBuffers = &cmd;
-    VkResult r = vkQueueSubmit(ctx.queue, 1, &si, fence);
+    VkResult r = gpu::noteDeviceLost(ctx, vkQueueSubmit(ctx.queue, 1, &si, fence));
     if (r == VK_ERROR_DEVICE_LOST) return makeError("rendering a frame: the Vulkan device was lost");
     if (r != VK_SUCCESS) return makeError(std::string("rendering a frame: vkQueueSubmit failed with ") + gpu::resultName(r));
     if (!(s = gpu::waitForFence(ctx, fence, 120.0, "rendering a frame"))) return s;

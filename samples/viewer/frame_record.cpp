@@ -188,7 +188,7 @@ void submitAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc, 
     si.pCommandBuffers = &cmd;
     si.signalSemaphoreCount = 1;
     si.pSignalSemaphores = &sc.renderDone[index];
-    VkResult sr = vkQueueSubmit(ctx.queue, 1, &si, r.fence);
+    VkResult sr = gpu::noteDeviceLost(ctx, vkQueueSubmit(ctx.queue, 1, &si, r.fence));
     if (sr != VK_SUCCESS) {
         result.status =
             makeError(std::string("submitting the window's frame failed with ") + gpu::resultName(sr));
@@ -200,7 +200,7 @@ void submitAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchain& sc, 
     pi.swapchainCount = 1;
     pi.pSwapchains = &sc.swapchain;
     pi.pImageIndices = &index;
-    VkResult pr = vkQueuePresentKHR(ctx.queue, &pi);
+    VkResult pr = gpu::noteDeviceLost(ctx, vkQueuePresentKHR(ctx.queue, &pi));
     Status waited = gpu::waitForFence(ctx, r.fence, 120.0, "drawing the window");
     if (!waited) {
         result.status = waited;
@@ -222,8 +222,8 @@ FrameResult recordAndPresent(const gpu::Context& ctx, FrameRecorder& r, Swapchai
                              const ViewRect& view, glm::vec3 background, ImDrawData* panel, bool screenshot) {
     FrameResult result;
     uint32_t index = 0;
-    VkResult ar =
-        vkAcquireNextImageKHR(ctx.device, sc.swapchain, UINT64_MAX, r.imageAcquired, VK_NULL_HANDLE, &index);
+    VkResult ar = gpu::noteDeviceLost(
+        ctx, vkAcquireNextImageKHR(ctx.device, sc.swapchain, UINT64_MAX, r.imageAcquired, VK_NULL_HANDLE, &index));
     if (ar == VK_ERROR_OUT_OF_DATE_KHR) {
         result.swapchainStale = true;
         return result;

@@ -117,14 +117,9 @@ int openWindow(const Options& o, GLFWwindow*& window) {
     return 0;
 }
 
-// Dear ImGui on the window and the swapchain's render pass, its fonts uploaded.
-Status setUpImGui(GLFWwindow* window, gpu::Context& ctx, const Swapchain& sc, VkRenderPass renderPass,
-                  VkDescriptorPool& pool) {
-    IMGUI_CHECKVERSION();
-    ImGui::CreateContext();
-    ImGui::GetIO().IniFilename = nullptr; // no imgui.ini in the user's folder
-    ImGui::StyleColorsDark();
-    ImGui_ImplGlfw_InitForVulkan(window, true); // chains to the callbacks set before
+// Dear ImGui's Vulkan backend on `ctx` and the swapchain's render pass, its fonts uploaded (its
+// context and GLFW backend are made once for the window, in runWindowed).
+Status setUpImGuiVulkan(gpu::Context& ctx, const Swapchain& sc, VkRenderPass renderPass, VkDescriptorPool& pool) {
     VkDescriptorPoolSize poolSize{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 16};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
@@ -153,22 +148,9 @@ Status setUpImGui(GLFWwindow* window, gpu::Context& ctx, const Swapchain& sc, Vk
 
 using Clock = std::chrono::steady_clock;
 
-// What the frame loop works with, and what it keeps from frame to frame.
-struct FrameLoop {
-    const Options& o;
-    ViewerState& state;
-    const std::vector<ScriptAction>& script;
-    GLFWwindow* window;
-    gpu::Context& ctx;
-    Session& session;
-    Swapchain& sc;
-    FrameRecorder& recorder;
-    ImageUpload& upload;
-    VkSurfaceFormatKHR format;
-    VkRenderPass renderPass;
-
-    std::FILE* report = nullptr; // --soak-report
-
+// What the frame loop keeps from frame to frame, and keeps when a lost device makes it start again
+// on a new context: the frame count, the script's progress, the frame times, the soak report.
+struct Progress {
     Clock::time_point last = Clock::now(), lastResize = Clock::now();
     int frame = 0, shotCounter = 0, timed = 0;
     int scripted = -1; // the last frame whose script actions ran (a frame not presented is tried again)
@@ -176,10 +158,30 @@ struct FrameLoop {
     int minimised = 0;                          // times minimised
     double syncMs = 0.0, renderMs = 0.0;        // this frame's Session::sync and Session::frame
     double emaMs = 0.0, sumMs = 0.0;
-    bool recreate = false;
     std::string lastError;
-    Settings good = state.settings; // the last settings that worked
-    int autoShotFrame = o.screenshot.empty() ? -1 : (o.frames > 0 ? o.frames - 1 : 5);
+    Settings good;      // the last settings that worked
+    int autoShotFrame;  // the frame --screenshot (or --frames) takes its screenshot at; -1: none
+    std::FILE* report = nullptr; // --soak-report
+    std::optional<Session::Clock> clock; // the motion's clock when the last session ended
+    int recoveries = 0;                  // lost devices recreated since the last frame presented
+};
+
+// What the frame loop works with on one context.
+struct FrameLoop {
+    const Options& o;
+    ViewerState& state;
+    const std::vector<ScriptAction>& script;
+    GLFWwindow* window;
+    gpu::Context& ctx;
+    const std::vector<gpu::Context*>& contexts; // the session's: ctx itself, or the --devices N others
+    Session& session;
+    Swapchain& sc;
+    FrameRecorder& recorder;
+    ImageUpload& upload;
+    VkSurfaceFormatKHR format;
+    VkRenderPass renderPass;
+    Progress& p;
+    bool recreate = false; // the swapchain is out of date
 };
 
 // The swapchain to the window's size, the script's input for this frame, the session in line with
@@ -193,11 +195,11 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
             return s;
         ImGui_ImplVulkan_SetMinImageCount(w.sc.minImageCount);
         w.recreate = false;
-        w.lastResize = Clock::now();
+        w.p.lastResize = Clock::now();
     }
-    if (w.frame > w.scripted) {
-        if (Status applied = applyScript(w.script, w.frame, w.state); !applied) return applied;
-        w.scripted = w.frame;
+    if (w.p.frame > w.p.scripted) {
+        if (Status applied = applyScript(w.script, w.p.frame, w.state); !applied) return applied;
+        w.p.scripted = w.p.frame;
     }
     if (w.state.resize.x > 0) {
         glfwSetWindowSize(w.window, w.state.resize.x, w.state.resize.y);
@@ -208,39 +210,39 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
         // is no window manager to do it): nothing is drawn or presented until runFrameLoop restores it.
         glfwIconifyWindow(w.window);
         glfwHideWindow(w.window);
-        w.restoreAt = Clock::now() + std::chrono::milliseconds(w.state.minimiseMs);
+        w.p.restoreAt = Clock::now() + std::chrono::milliseconds(w.state.minimiseMs);
         w.state.minimiseMs = 0;
-        ++w.minimised;
+        ++w.p.minimised;
         return {};
     }
     // A new renderer image size only once the window has stopped changing size for a moment; until
     // then the old image is scaled into the window.
     glm::ivec2 imageSize = w.session.renderer() ? w.session.renderer()->imageSize() : glm::ivec2(fw, fh);
     if (glm::ivec2(w.sc.extent.width, w.sc.extent.height) != imageSize &&
-        std::chrono::duration<double>(Clock::now() - w.lastResize).count() > 0.3)
+        std::chrono::duration<double>(Clock::now() - w.p.lastResize).count() > 0.3)
         imageSize = {int(w.sc.extent.width), int(w.sc.extent.height)};
     auto syncStart = Clock::now();
     if (Status s = w.session.sync(w.state, imageSize); !s) {
-        w.lastError = s.error().message;
-        warn(w.lastError);
-        w.state.settings = w.good; // back to what worked
+        w.p.lastError = s.error().message;
+        warn(w.p.lastError);
+        w.state.settings = w.p.good; // back to what worked
         if (!(s = w.session.sync(w.state, imageSize))) return s;
     } else {
-        w.good = w.state.settings;
+        w.p.good = w.state.settings;
     }
     auto now = Clock::now();
-    double dt = std::chrono::duration<double>(now - w.last).count();
-    w.last = now;
-    if (w.frame > 0) {
-        w.emaMs = w.emaMs == 0.0 ? dt * 1e3 : 0.9 * w.emaMs + 0.1 * dt * 1e3;
-        if (w.frame > 5) {
-            w.sumMs += dt * 1e3;
-            ++w.timed;
+    double dt = std::chrono::duration<double>(now - w.p.last).count();
+    w.p.last = now;
+    if (w.p.frame > 0) {
+        w.p.emaMs = w.p.emaMs == 0.0 ? dt * 1e3 : 0.9 * w.p.emaMs + 0.1 * dt * 1e3;
+        if (w.p.frame > 5) {
+            w.p.sumMs += dt * 1e3;
+            ++w.p.timed;
         }
     }
-    w.syncMs = std::chrono::duration<double, std::milli>(now - syncStart).count();
-    Status rendered = w.session.frame(w.state, w.frame == 0 ? 0.0 : dt);
-    w.renderMs = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
+    w.p.syncMs = std::chrono::duration<double, std::milli>(now - syncStart).count();
+    Status rendered = w.session.frame(w.state, w.p.frame == 0 ? 0.0 : dt);
+    w.p.renderMs = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
     return rendered;
 }
 
@@ -254,17 +256,17 @@ Status presentFrame(FrameLoop& w) {
         fitImage(w.session.renderer()->imageSize(), {int(w.sc.extent.width), int(w.sc.extent.height)});
     drawDebugOverlay(ImGui::GetBackgroundDrawList(), w.session, w.state, view);
     PanelInfo info;
-    info.fps = w.emaMs > 0.0 ? 1000.0 / w.emaMs : 0.0;
-    info.frameMs = w.emaMs;
+    info.fps = w.p.emaMs > 0.0 ? 1000.0 / w.p.emaMs : 0.0;
+    info.frameMs = w.p.emaMs;
     info.presentMode = presentModeName(w.sc.presentMode);
     info.device = w.ctx.properties.deviceName;
-    info.error = w.lastError;
+    info.error = w.p.lastError;
     const PanelSpan panel = drawPanel(w.state, w.session, info);
     ImGui::Render();
     // The next frames centre the object beside the panel where it is now.
     w.state.imageShift.x = framingShift(panel.left, panel.right, float(view.origin.x), float(view.size.x));
 
-    bool shoot = w.state.screenshot || w.frame == w.autoShotFrame;
+    bool shoot = w.state.screenshot || w.p.frame == w.p.autoShotFrame;
     if (shoot && !w.sc.canReadBack) {
         warn("this swapchain's images cannot be read back; no screenshot");
         shoot = false;
@@ -281,37 +283,51 @@ Status presentFrame(FrameLoop& w) {
     if (!fr.status) return fr.status;
     w.recreate = fr.swapchainStale;
     if (shoot && fr.presented) {
-        std::string name = screenshotName(w.o, w.shotCounter);
+        std::string name = screenshotName(w.o, w.p.shotCounter);
         if (Status s = writeScreenshot(w.recorder, w.sc, name); !s) return s;
         std::fprintf(stderr, "stepmap-viewer: wrote %s (%ux%u)\n", name.c_str(), w.sc.extent.width,
                      w.sc.extent.height);
         w.state.screenshot = false;
-        if (w.frame == w.autoShotFrame) w.state.quit = true;
-    } else if (shoot && w.frame == w.autoShotFrame) {
-        ++w.autoShotFrame; // the image was not presented (swapchain out of date): try the next frame
+        if (w.p.frame == w.p.autoShotFrame) w.state.quit = true;
+    } else if (shoot && w.p.frame == w.p.autoShotFrame) {
+        ++w.p.autoShotFrame; // the image was not presented (swapchain out of date): try the next frame
     }
-    if (fr.presented && w.report) {
+    if (fr.presented && w.p.report) {
         const WindowSample window{w.sc.extent.width, w.sc.extent.height, presentModeName(w.sc.presentMode),
-                                  w.minimised, gpu::countedHostAllocations()};
-        writeSoakSample(w.report, w.frame, w.syncMs, w.renderMs, w.state, w.session, &window);
+                                  w.p.minimised, gpu::countedHostAllocations()};
+        writeSoakSample(w.p.report, w.p.frame, w.p.syncMs, w.p.renderMs, w.state, w.session, &window);
     }
-    if (fr.presented) ++w.frame;
-    if (w.o.frames > 0 && w.frame >= w.o.frames && w.autoShotFrame < w.frame) w.state.quit = true;
+    if (fr.presented) ++w.p.frame;
+    if (w.o.frames > 0 && w.p.frame >= w.o.frames && w.p.autoShotFrame < w.p.frame) w.state.quit = true;
     return {};
 }
 
-// Frames until the window closes, Q / esc, or --frames; then the mean FPS on stderr.
+bool anyLost(const gpu::Context& ctx, const std::vector<gpu::Context*>& contexts) {
+    if (gpu::deviceLost(ctx)) return true;
+    for (const gpu::Context* c : contexts)
+        if (gpu::deviceLost(*c)) return true;
+    return false;
+}
+
+// runFrameLoop's and showWindow's result when a device was lost: runWindowed makes new contexts
+// and starts again.
+constexpr int kDeviceLost = -1;
+// How many times in a row a lost device is recreated before the viewer gives up.
+constexpr int kMaxRecoveries = 3;
+
+// Frames until the window closes, Q / esc, or --frames; then the mean FPS on stderr. A lost device
+// is one line and kDeviceLost.
 int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
     while (!glfwWindowShouldClose(w.window) && !w.state.quit) {
         glfwPollEvents();
-        if (w.restoreAt) {
-            if (Clock::now() < *w.restoreAt) {
+        if (w.p.restoreAt) {
+            if (Clock::now() < *w.p.restoreAt) {
                 glfwWaitEventsTimeout(0.02);
                 continue;
             }
             glfwShowWindow(w.window);
             glfwRestoreWindow(w.window);
-            w.restoreAt.reset();
+            w.p.restoreAt.reset();
             continue; // the events of the window shown again first
         }
         int fw = 0, fh = 0;
@@ -321,21 +337,28 @@ int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
             continue;
         }
         Status s = prepareFrame(w, fw, fh);
-        if (s && !w.restoreAt) s = presentFrame(w);
+        if (s && !w.p.restoreAt) s = presentFrame(w);
+        if (!s && anyLost(w.ctx, w.contexts)) {
+            std::fprintf(stderr, "stepmap-viewer: frame %d: %s; recreating the Vulkan context and the renderer\n",
+                         w.p.frame, s.error().message.c_str());
+            return kDeviceLost;
+        }
         if (!s) return fail(s.error().message);
+        w.p.recoveries = 0;
     }
-    if (w.timed > 0)
+    if (w.p.timed > 0)
         std::fprintf(stderr, "stepmap-viewer: %d frames, %.1f FPS (mean over frames 6-%d), N=%d, %s, %s\n",
-                     w.frame, 1000.0 * w.timed / w.sumMs, w.frame, w.state.settings.resolution,
+                     w.p.frame, 1000.0 * w.p.timed / w.p.sumMs, w.p.frame, w.state.settings.resolution,
                      w.session.models()[size_t(w.state.settings.model)].name.c_str(), deviceLabel.c_str());
     return 0;
 }
 
-// The window's swapchain, the session on `contexts`, the input callbacks and Dear ImGui, then the
-// frame loop; everything made here is destroyed before it returns.
+// The window's swapchain, the session on `contexts` and Dear ImGui's Vulkan backend, then the
+// frame loop; everything made here is destroyed before it returns. kDeviceLost when a device was
+// lost.
 int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
                const std::vector<ScriptAction>& script, GLFWwindow* window, gpu::Context& ctx,
-               const std::vector<gpu::Context*>& contexts) {
+               const std::vector<gpu::Context*>& contexts, Progress& progress) {
     const std::string deviceLabel =
         std::string(ctx.properties.deviceName) +
         (o.devices > 1 ? ", " + std::to_string(o.devices) + " devices taking frames in turn" : "");
@@ -345,8 +368,7 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
     ImageUpload upload;
     Swapchain sc;
     Session session(contexts, std::move(models));
-    WindowInput input;
-    input.state = &state;
+    if (progress.clock) session.setClock(*progress.clock); // after a lost device: where the motion was
     VkRenderPass renderPass = createPanelRenderPass(ctx, format->format);
     VkDescriptorPool imguiPool = VK_NULL_HANDLE;
     int fw = 0, fh = 0;
@@ -355,31 +377,27 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
                                state.settings.vsync, *format, renderPass);
     if (s) s = createFrameRecorder(ctx, recorder);
     if (s) s = session.sync(state, {int(sc.extent.width), int(sc.extent.height)});
-    int code = s ? 0 : fail(s.error().message);
     bool imguiUp = false;
-    if (code == 0) {
-        glfwSetWindowUserPointer(window, &input);
-        glfwSetMouseButtonCallback(window, onMouseButton);
-        glfwSetCursorPosCallback(window, onCursor);
-        glfwSetScrollCallback(window, onScroll);
-        glfwSetKeyCallback(window, onKey);
+    if (s) {
         imguiUp = true;
-        if (Status up = setUpImGui(window, ctx, sc, renderPass, imguiPool); !up)
-            code = fail(up.error().message);
+        s = setUpImGuiVulkan(ctx, sc, renderPass, imguiPool);
+    }
+    int code = 0;
+    if (!s && anyLost(ctx, contexts)) {
+        std::fprintf(stderr, "stepmap-viewer: %s; recreating the Vulkan context and the renderer\n",
+                     s.error().message.c_str());
+        code = kDeviceLost;
+    } else if (!s) {
+        code = fail(s.error().message);
     }
     if (code == 0) {
-        FrameLoop loop{o, state, script, window, ctx, session, sc, recorder, upload, *format, renderPass};
-        if (!o.soakReport.empty() && !(loop.report = std::fopen(o.soakReport.c_str(), "w")))
-            code = fail("--soak-report " + o.soakReport + ": cannot write the file");
-        if (code == 0) code = runFrameLoop(loop, deviceLabel);
-        if (loop.report) std::fclose(loop.report);
+        FrameLoop loop{o, state, script, window, ctx, contexts, session, sc, recorder, upload, *format, renderPass,
+                       progress};
+        code = runFrameLoop(loop, deviceLabel);
     }
+    progress.clock = session.clock();
     vkDeviceWaitIdle(ctx.device);
-    if (imguiUp) {
-        ImGui_ImplVulkan_Shutdown();
-        ImGui_ImplGlfw_Shutdown();
-        ImGui::DestroyContext();
-    }
+    if (imguiUp) ImGui_ImplVulkan_Shutdown();
     if (imguiPool) {
         vkDestroyDescriptorPool(ctx.device, imguiPool, nullptr);
         gpu::countDestroyed(gpu::ObjectKind::DescriptorPool);
@@ -392,16 +410,13 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
     return code;
 }
 
-} // namespace
-
-int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
-                const std::vector<ScriptAction>& script) {
-    if (!o.screenshot.empty()) {
-        Status s = checkImagePath(o.screenshot);
-        if (!s) return fail("--screenshot: " + s.error().message);
-    }
-    GLFWwindow* window = nullptr;
-    if (int code = openWindow(o, window); code != 0) return code;
+// The window's context (with its surface) and, with --devices N > 1, N more contexts, each a
+// device of its own (on lavapipe, its own threads), rendering every N-th frame; their frames reach
+// the window's device through host memory, and the window's device only shows them. (Were it one
+// of the N, showing another device's frame would wait on its queue behind the frame it is
+// rendering.)
+int createWindowContexts(const Options& o, GLFWwindow* window, gpu::Context*& ctx,
+                         std::vector<gpu::Context*>& contexts) {
     uint32_t extCount = 0;
     const char** exts = glfwGetRequiredInstanceExtensions(&extCount);
     gpu::ContextOptions copt;
@@ -410,39 +425,81 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     copt.createSurface = [window](VkInstance instance, VkSurfaceKHR* surface) {
         return glfwCreateWindowSurface(instance, window, nullptr, surface);
     };
-    auto ctxOr = gpu::createContext(copt, std::vector<const char*>(exts, exts + extCount), true);
-    if (!ctxOr) {
-        glfwDestroyWindow(window);
-        glfwTerminate();
-        return fail(ctxOr.error().message);
-    }
-    gpu::Context& ctx = **ctxOr;
-    int code = 0;
-    // --devices N > 1: N more contexts, each a device of its own (on lavapipe, its own threads),
-    // rendering every N-th frame; their frames reach the window's device through host memory, and
-    // the window's device only shows them. (Were it one of the N, showing another device's frame
-    // would wait on its queue behind the frame it is rendering.)
-    std::vector<gpu::Context*> contexts;
-    if (o.devices == 1) contexts.push_back(&ctx);
+    auto made = gpu::createContext(copt, std::vector<const char*>(exts, exts + extCount), true);
+    if (!made) return fail(made.error().message);
+    ctx = *made;
+    if (o.devices == 1) contexts.push_back(ctx);
     gpu::ContextOptions moreOptions = copt;
     moreOptions.createSurface = nullptr;
-    for (int d = 0; code == 0 && o.devices > 1 && d < o.devices; ++d) {
+    for (int d = 0; o.devices > 1 && d < o.devices; ++d) {
         auto more = gpu::createContext(moreOptions);
         if (!more)
-            code = fail("--devices " + std::to_string(o.devices) + ": device " + std::to_string(d + 1) + ": " +
+            return fail("--devices " + std::to_string(o.devices) + ": device " + std::to_string(d + 1) + ": " +
                         more.error().message);
-        else
-            contexts.push_back(*more);
+        contexts.push_back(*more);
     }
-    if (code == 0) code = showWindow(o, state, std::move(models), script, window, ctx, contexts);
+    return 0;
+}
+
+void destroyWindowContexts(gpu::Context*& ctx, std::vector<gpu::Context*>& contexts) {
+    for (gpu::Context* c : contexts)
+        if (c != ctx) gpu::destroyContext(c);
+    contexts.clear();
+    if (ctx) gpu::destroyContext(ctx);
+    ctx = nullptr;
+}
+
+} // namespace
+
+int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
+                const std::vector<ScriptAction>& script) {
+    if (!o.screenshot.empty()) {
+        Status s = checkImagePath(o.screenshot);
+        if (!s) return fail("--screenshot: " + s.error().message);
+    }
+    Progress progress;
+    progress.good = state.settings;
+    progress.autoShotFrame = o.screenshot.empty() ? -1 : (o.frames > 0 ? o.frames - 1 : 5);
+    if (!o.soakReport.empty() && !(progress.report = std::fopen(o.soakReport.c_str(), "w")))
+        return fail("--soak-report " + o.soakReport + ": cannot write the file");
+    GLFWwindow* window = nullptr;
+    int code = openWindow(o, window);
+    if (code == 0) {
+        // The input callbacks, then Dear ImGui's context and GLFW backend (which chains to them),
+        // once for the window; its Vulkan backend is made on each context (showWindow).
+        WindowInput input;
+        input.state = &state;
+        glfwSetWindowUserPointer(window, &input);
+        glfwSetMouseButtonCallback(window, onMouseButton);
+        glfwSetCursorPosCallback(window, onCursor);
+        glfwSetScrollCallback(window, onScroll);
+        glfwSetKeyCallback(window, onKey);
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr; // no imgui.ini in the user's folder
+        ImGui::StyleColorsDark();
+        ImGui_ImplGlfw_InitForVulkan(window, true);
+        for (;;) {
+            gpu::Context* ctx = nullptr;
+            std::vector<gpu::Context*> contexts;
+            code = createWindowContexts(o, window, ctx, contexts);
+            if (code == 0) code = showWindow(o, state, models, script, window, *ctx, contexts, progress);
+            destroyWindowContexts(ctx, contexts);
+            if (code != kDeviceLost) break;
+            if (++progress.recoveries > kMaxRecoveries) {
+                code = fail("the device was lost " + std::to_string(kMaxRecoveries + 1) + " times in a row");
+                break;
+            }
+        }
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+        glfwDestroyWindow(window);
+        glfwTerminate();
+    }
+    if (progress.report) std::fclose(progress.report);
     if (code == 0 && gpu::validationMessageCount() > 0)
         code =
             fail(std::to_string(gpu::validationMessageCount()) + " Vulkan validation message(s), see above");
-    for (gpu::Context* c : contexts)
-        if (c != &ctx) gpu::destroyContext(c);
-    gpu::destroyContext(&ctx);
-    glfwDestroyWindow(window);
-    glfwTerminate();
     return code;
 }
 
