@@ -33,8 +33,8 @@ void configureHostAllocator() {
     // Blocks of 256 KiB and more get pages of their own (mmap), given back as soon as they are
     // freed. Without a fixed threshold glibc raises it to the largest block freed so far (up to
     // 32 MiB), after which lavapipe's device memory and the renderers' large arrays are carved
-    // from the arenas among small blocks that live on; the freed space then stays resident: the
-    // hour-long soak grew by hundreds of megabytes that way (docs/testing.md).
+    // from the arenas among small blocks that live on, and the freed space then stays resident
+    // (docs/testing.md, Reliability).
     mallopt(M_MMAP_THRESHOLD, 256 * 1024);
 #endif
 }
