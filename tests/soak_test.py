@@ -80,3 +80,30 @@ def test_devices_changed_live_writes_the_frames_one_device_writes(viewer, tmp_pa
         runs[name] = [(out / f"frame_{i:04d}.png").read_bytes() for i in range(9)]
     assert runs["live"] == runs["one"]
 
+
+
+def test_windowed_devices_changed_live_goes_on_with_the_same_scene(viewer, tmp_path):
+    # "devices N" in the window (the script's or the panel's): the window's context, swapchain and
+    # Dear ImGui backend made again beside N new devices, every frame presented once, the script's
+    # later changes applied, and back on one device the same objects alive as in a run that never
+    # left it.
+    xvfb = shutil.which("xvfb-run")
+    if not xvfb:
+        pytest.skip("xvfb-run is not installed (Debian: apt-get install xvfb xauth)")
+    samples = {}
+    for name, script in (("one", "5:res 24"), ("live", "2:devices 2;5:res 24;8:devices 1")):
+        report = tmp_path / f"{name}.jsonl"
+        run = subprocess.run([xvfb, "-a", "-s", "-screen 0 1280x800x24", viewer, "--model", "sphere", "--res", "16",
+                              "--size", "320x240", "--frames", "12", "--validation", "--script", script,
+                              "--soak-report", str(report), "--screenshot", str(tmp_path / f"{name}.png")],
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        assert (tmp_path / f"{name}.png").exists()
+        samples[name] = [json.loads(line) for line in report.read_text().splitlines()]
+        assert [s["frame"] for s in samples[name]] == list(range(12)), run.stderr
+    one, live = samples["one"], samples["live"]
+    # Frames 2 to 7 on two devices: a second renderer's objects alive beside the window's.
+    assert all(live[f]["usage"]["objects"]["pipeline"] > one[f]["usage"]["objects"]["pipeline"] for f in (4, 7))
+    assert live[-1]["n"] == 24
+    assert live[-1]["usage"]["objects"] == one[-1]["usage"]["objects"]
+    assert live[-1]["window"]["imgui_driver_allocations"] == one[-1]["window"]["imgui_driver_allocations"]

@@ -150,7 +150,7 @@ struct ViewerState {
     bool measureExposure = false; // choose settings.exposureEv from the next frame (auto exposure)
     glm::ivec2 resize{0}; // a scripted window resize (windowed mode), 0 = none
     int minimiseMs = 0;   // a scripted minimise (windowed mode): for this many milliseconds, 0 = none
-    int devices = 0;      // a scripted device count (headless): this many from now on, 0 = as they are
+    int devices = 0;      // a device count asked for (script, panel): this many from now on, 0 = as they are
     // The panel's .npy path field and the last load's error ("" when it loaded).
     std::string npyInput, npyError;
     // Camera::imageShift of the frames shown: the window sets it from where the panel is
@@ -213,8 +213,8 @@ struct ScriptAction {
 //   [[scale] S] (PATH: one word, read when the script is read; without it the volume loaded
 //   last), rgb on|off,
 //   sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G B, res N | res auto, devices N
-//   (headless: the frames from now on rendered on N devices in turn, as --devices N; the window
-//   ignores it).
+//   (the frames from now on rendered on N devices in turn, as --devices N: new devices and
+//   renderers for the same scene).
 // Errors name the part that is wrong.
 Expected<std::vector<ScriptAction>> parseScript(const std::string& text);
 // Apply the actions scheduled for `frame`. A command the state refuses is an error naming it.

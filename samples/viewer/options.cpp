@@ -32,9 +32,9 @@ const char* kScriptHelp =
     "(the scene format's keys), density npy FILE [[scale] S] (a .npy volume over the object's box, its "
     "values times S; a file that cannot be read is refused with its name and what is wrong; without FILE "
     "the volume loaded last), rgb on|off, sigma_s X [Y Z], sigma_a X [Y Z], transmittance T, colour R G "
-    "B, res N | res auto, exposure EV | exposure auto, tonemap none|neutral|aces, devices N (headless: "
-    "the frames from then on on N devices in turn, as --devices N; the window ignores it)). A refused "
-    "action is a runtime error (exit status 1), as a bad scene file is";
+    "B, res N | res auto, exposure EV | exposure auto, tonemap none|neutral|aces, devices N (the frames "
+    "from then on on N devices in turn, as --devices N: new devices and renderers for the same scene)). "
+    "A refused action is a runtime error (exit status 1), as a bad scene file is";
 
 const char* kControls = R"(  left drag           orbit the camera
   shift + left drag   move the light (also right drag)

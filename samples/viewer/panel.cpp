@@ -371,13 +371,14 @@ PanelSpan drawPanel(ViewerState& state, Session& session, const PanelInfo& info)
     ImGui::PushItemWidth(-110); // room for the labels
     ImGui::Text("%.1f FPS (%.1f ms)  %s", info.fps, info.frameMs, info.presentMode);
     ImGui::TextDisabled("%s", info.device);
-    if (session.devices() > 1) {
-        ImGui::TextDisabled("%zu devices taking frames in turn", session.devices());
-        if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("--devices: each frame renders on its own device while the others render theirs; "
-                              "the image shown is %zu frame(s) behind",
-                              session.devices() - 1);
-    }
+    int devices = int(session.devices());
+    if (ImGui::InputInt("devices", &devices, 1, 1, ImGuiInputTextFlags_EnterReturnsTrue) &&
+        devices != int(session.devices()))
+        state.devices = std::clamp(devices, 1, 8);
+    if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("the devices taking the frames in turn (--devices, 1 to 8): each frame renders on its "
+                          "own device while the others render theirs, and the image shown is a frame behind for "
+                          "each device past the first; a change makes new devices and renderers");
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
 
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timingsSection(session);

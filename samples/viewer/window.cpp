@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <utility>
 
 #define GLFW_INCLUDE_NONE
 #define GLFW_INCLUDE_VULKAN
@@ -164,6 +165,7 @@ struct Progress {
     std::FILE* report = nullptr; // --soak-report
     std::optional<Session::Clock> clock; // the motion's clock when the last session ended
     int recoveries = 0;                  // lost devices recreated since the last frame presented
+    int devices = 1;                     // the devices the frames render on (--devices, "devices N")
 };
 
 // What the frame loop works with on one context.
@@ -181,7 +183,8 @@ struct FrameLoop {
     VkSurfaceFormatKHR format;
     VkRenderPass renderPass;
     Progress& p;
-    bool recreate = false; // the swapchain is out of date
+    bool recreate = false;    // the swapchain is out of date
+    bool newDevices = false;  // "devices N" asked for another count: p.devices holds it
 };
 
 // The swapchain to the window's size, the script's input for this frame, the session in line with
@@ -200,6 +203,16 @@ Status prepareFrame(FrameLoop& w, int fw, int fh) {
     if (w.p.frame > w.p.scripted) {
         if (Status applied = applyScript(w.script, w.p.frame, w.state); !applied) return applied;
         w.p.scripted = w.p.frame;
+    }
+    if (w.state.devices > 0) {
+        // "devices N" (the script or the panel): runWindowed makes N new devices and a new session
+        // on them for the same settings, and this frame renders there.
+        const int n = std::exchange(w.state.devices, 0);
+        if (n != w.p.devices) {
+            w.p.devices = n;
+            w.newDevices = true;
+            return {};
+        }
     }
     if (w.state.resize.x > 0) {
         glfwSetWindowSize(w.window, w.state.resize.x, w.state.resize.y);
@@ -309,9 +322,10 @@ bool anyLost(const gpu::Context& ctx, const std::vector<gpu::Context*>& contexts
     return false;
 }
 
-// runFrameLoop's and showWindow's result when a device was lost: runWindowed makes new contexts
-// and starts again.
+// runFrameLoop's and showWindow's result when a device was lost, or when the frames are to render
+// on another number of devices: runWindowed makes new contexts and starts again.
 constexpr int kDeviceLost = -1;
+constexpr int kNewDevices = -2;
 // How many times in a row a lost device is recreated before the viewer gives up.
 constexpr int kMaxRecoveries = 3;
 
@@ -337,6 +351,7 @@ int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
             continue;
         }
         Status s = prepareFrame(w, fw, fh);
+        if (s && w.newDevices) return kNewDevices;
         if (s && !w.p.restoreAt) s = presentFrame(w);
         if (!s && anyLost(w.ctx, w.contexts)) {
             std::fprintf(stderr, "stepmap-viewer: frame %d: %s; recreating the Vulkan context and the renderer\n",
@@ -361,14 +376,14 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
                const std::vector<gpu::Context*>& contexts, Progress& progress) {
     const std::string deviceLabel =
         std::string(ctx.properties.deviceName) +
-        (o.devices > 1 ? ", " + std::to_string(o.devices) + " devices taking frames in turn" : "");
+        (progress.devices > 1 ? ", " + std::to_string(progress.devices) + " devices taking frames in turn" : "");
     auto format = chooseSurfaceFormat(ctx);
     if (!format) return fail(format.error().message);
     FrameRecorder recorder;
     ImageUpload upload;
     Swapchain sc;
     Session session(contexts, std::move(models));
-    if (progress.clock) session.setClock(*progress.clock); // after a lost device: where the motion was
+    if (progress.clock) session.setClock(*progress.clock); // on new devices: where the motion was
     VkRenderPass renderPass = createPanelRenderPass(ctx, format->format);
     VkDescriptorPool imguiPool = VK_NULL_HANDLE;
     int fw = 0, fh = 0;
@@ -410,12 +425,12 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
     return code;
 }
 
-// The window's context (with its surface) and, with --devices N > 1, N more contexts, each a
-// device of its own (on lavapipe, its own threads), rendering every N-th frame; their frames reach
-// the window's device through host memory, and the window's device only shows them. (Were it one
-// of the N, showing another device's frame would wait on its queue behind the frame it is
-// rendering.)
-int createWindowContexts(const Options& o, GLFWwindow* window, gpu::Context*& ctx,
+// The window's context (with its surface) and, with `devices` > 1 (--devices N, "devices N"), N
+// more contexts, each a device of its own (on lavapipe, its own threads), rendering every N-th
+// frame; their frames reach the window's device through host memory, and the window's device only
+// shows them. (Were it one of the N, showing another device's frame would wait on its queue behind
+// the frame it is rendering.)
+int createWindowContexts(const Options& o, int devices, GLFWwindow* window, gpu::Context*& ctx,
                          std::vector<gpu::Context*>& contexts) {
     uint32_t extCount = 0;
     const char** exts = glfwGetRequiredInstanceExtensions(&extCount);
@@ -428,14 +443,14 @@ int createWindowContexts(const Options& o, GLFWwindow* window, gpu::Context*& ct
     auto made = gpu::createContext(copt, std::vector<const char*>(exts, exts + extCount), true);
     if (!made) return fail(made.error().message);
     ctx = *made;
-    if (o.devices == 1) contexts.push_back(ctx);
+    if (devices == 1) contexts.push_back(ctx);
     gpu::ContextOptions moreOptions = copt;
     moreOptions.createSurface = nullptr;
-    for (int d = 0; o.devices > 1 && d < o.devices; ++d) {
+    for (int d = 0; devices > 1 && d < devices; ++d) {
         auto more = gpu::createContext(moreOptions);
         if (!more)
-            return fail("--devices " + std::to_string(o.devices) + ": device " + std::to_string(d + 1) + ": " +
-                        more.error().message);
+            return fail(std::string(devices == o.devices ? "--devices " : "devices ") + std::to_string(devices) +
+                        ": device " + std::to_string(d + 1) + ": " + more.error().message);
         contexts.push_back(*more);
     }
     return 0;
@@ -459,6 +474,7 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     }
     Progress progress;
     progress.good = state.settings;
+    progress.devices = o.devices;
     progress.autoShotFrame = o.screenshot.empty() ? -1 : (o.frames > 0 ? o.frames - 1 : 5);
     if (!o.soakReport.empty() && !(progress.report = std::fopen(o.soakReport.c_str(), "w")))
         return fail("--soak-report " + o.soakReport + ": cannot write the file");
@@ -482,9 +498,10 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
         for (;;) {
             gpu::Context* ctx = nullptr;
             std::vector<gpu::Context*> contexts;
-            code = createWindowContexts(o, window, ctx, contexts);
+            code = createWindowContexts(o, progress.devices, window, ctx, contexts);
             if (code == 0) code = showWindow(o, state, models, script, window, *ctx, contexts, progress);
             destroyWindowContexts(ctx, contexts);
+            if (code == kNewDevices) continue;
             if (code != kDeviceLost) break;
             if (++progress.recoveries > kMaxRecoveries) {
                 code = fail("the device was lost " + std::to_string(kMaxRecoveries + 1) + " times in a row");

@@ -12,7 +12,7 @@ goes through every model the viewer lists (torus, sphere, box, plate and, with t
 Stanford bunny, dragon and buddha, CesiumMan, the morph sphere) and, spread over the models,
 every live change: N (16 to 128 and auto), propagation (exact, softmin, multi, fluence),
 calibration, density kind, lights added and removed, deformers, rgb on and off, the device count
-(two devices taking the frames in turn, then one again; headless), with frames rendered between
+(two devices taking the frames in turn, then one again), with frames rendered between
 changes. --windowed soaks the window under Xvfb instead of --headless and starts each cycle with
 the window's own changes (resizes, vsync off and on, the panel hidden and shown, a minimise).
 stepmap-viewer --soak-report writes one JSON line a frame (the live Vulkan objects by kind, the
@@ -63,11 +63,11 @@ CHANGES = [
     ["rgb on", "sigma_s 120 140 160", "sigma_a 3 4 5", "sigma_a 4", "rgb off", "sigma_s 140"],
     ["key D", "key D", "key D", "key D", "key D"],  # deformers round; the checker sees where it ends
     ["light angles 120 30", "light intensity 0.5", "light orbit on", "light orbit off", "key L", "key R"],
-    # Headless only: the frames from here on two devices taking them in turn, then one again (on
-    # lavapipe, which has one physical device, two logical devices on it, each its own threads).
+    # The frames from here on two devices taking them in turn, then one again (on lavapipe, which
+    # has one physical device, two logical devices on it, each its own threads; the window makes its
+    # own context, swapchain and Dear ImGui backend again each time).
     ["devices 2", "propagation softmin 0.05", "propagation exact", "devices 1"],
 ]
-HEADLESS_ONLY = {"devices 2"}
 # Models whose renderers are slow to rebuild on lavapipe (a million triangles): one change each.
 HEAVY = {"dragon", "buddha"}
 # --windowed: the window's changes, once a cycle at its start on the first scene, ending where they
@@ -112,8 +112,7 @@ def make_script(models, cycles, between, window=None):
             if i > 0:
                 act("key M")
             for _ in range(1 if model in HEAVY else 2 if i > 0 else 3):
-                changes = [c for c in CHANGES if not (window and c[0] in HEADLESS_ONLY)]
-                steps = changes[change % len(changes)]
+                steps = CHANGES[change % len(CHANGES)]
                 change += 1
                 # A deformer round on a mesh without an animation comes back in four presses
                 # (the fifth kind is skipped): keep the fifth only for the glTF animations.
