@@ -20,35 +20,6 @@ double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// `devices` contexts (--devices, or a script's "devices N"), each a device of its own (on
-// lavapipe, its own threads).
-Expected<std::vector<gpu::Context*>> createContexts(const Options& o, int devices) {
-    gpu::ContextOptions copt;
-    copt.deviceSubstring = o.device;
-    copt.validation = o.validation;
-    std::vector<gpu::Context*> contexts;
-    for (int d = 0; d < devices; ++d) {
-        auto ctx = gpu::createContext(copt);
-        if (!ctx) {
-            for (gpu::Context* c : contexts) gpu::destroyContext(c);
-            return makeError(d == 0 ? ctx.error().message
-                                    : "--devices " + std::to_string(devices) + ": device " +
-                                          std::to_string(d + 1) + ": " + ctx.error().message);
-        }
-        contexts.push_back(*ctx);
-    }
-    return contexts;
-}
-
-bool anyLost(const std::vector<gpu::Context*>& contexts) {
-    for (const gpu::Context* c : contexts)
-        if (gpu::deviceLost(*c)) return true;
-    return false;
-}
-
-// How many times in a row a lost device is recreated before the run gives up.
-constexpr int kMaxRecoveries = 3;
-
 } // namespace
 
 int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> models,
@@ -57,7 +28,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
     fs::path out(o.outDir);
     if (fs::exists(out, ec) && !fs::is_directory(out, ec))
         return fail("--out " + o.outDir + ": exists and is not a folder");
-    auto created = createContexts(o, o.devices);
+    auto created = createRenderContexts(o, o.devices);
     if (!created) return fail(created.error().message);
     std::vector<gpu::Context*> contexts = std::move(*created);
     auto destroyContexts = [&contexts] {
@@ -114,9 +85,9 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 const Session::Clock clock = session->clock();
                 session.reset();
                 destroyContexts();
-                created = createContexts(o, state.devices);
+                created = createRenderContexts(o, state.devices);
                 if (!created) {
-                    code = fail("devices " + std::to_string(state.devices) + ": " + created.error().message);
+                    code = fail(created.error().message);
                     break;
                 }
                 contexts = std::move(*created);
@@ -143,7 +114,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             }
             const double frameMs = msSince(t0);
             totalMs += frameMs;
-            if (!s && anyLost(contexts) && recoveries < kMaxRecoveries && contexts.size() == 1) {
+            if (!s && anyDeviceLost(contexts) && recoveries < kMaxDeviceRecoveries && contexts.size() == 1) {
                 // The device is gone with everything on it: a new context and renderer for the
                 // same scene, and this frame again.
                 std::fprintf(stderr, "stepmap-viewer: frame %d: %s; recreating the Vulkan context and the renderer\n",
@@ -152,7 +123,7 @@ int runHeadless(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
                 const int devices = int(contexts.size());
                 session.reset();
                 destroyContexts();
-                created = createContexts(o, devices);
+                created = createRenderContexts(o, devices);
                 if (!created) {
                     code = fail("after a lost device: " + created.error().message);
                     break;

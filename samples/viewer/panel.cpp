@@ -6,6 +6,7 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include "command_line.h"
 #include "options.h"
 #include "scene/material_presets.h"
 
@@ -374,11 +375,12 @@ PanelSpan drawPanel(ViewerState& state, Session& session, const PanelInfo& info)
     int devices = int(session.devices());
     if (ImGui::InputInt("devices", &devices, 1, 1, ImGuiInputTextFlags_EnterReturnsTrue) &&
         devices != int(session.devices()))
-        state.devices = std::clamp(devices, 1, 8);
+        state.devices = std::clamp(devices, 1, cli::kMaxDevices);
     if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("the devices taking the frames in turn (--devices, 1 to 8): each frame renders on its "
+        ImGui::SetTooltip("the devices taking the frames in turn (--devices, 1 to %d): each frame renders on its "
                           "own device while the others render theirs, and the image shown is a frame behind for "
-                          "each device past the first; a change makes new devices and renderers");
+                          "each device past the first; a change makes new devices and renderers",
+                          cli::kMaxDevices);
     if (!info.error.empty()) ImGui::TextColored(ImVec4(1.0f, 0.4f, 0.3f, 1.0f), "%s", info.error.c_str());
 
     if (ImGui::CollapsingHeader("Timings", ImGuiTreeNodeFlags_DefaultOpen)) timingsSection(session);

@@ -8,6 +8,7 @@
 #include <malloc.h>
 #endif
 
+#include "app.h"
 #include "scene/framing.h"
 #include "scene/mesh_io.h"
 
@@ -389,6 +390,30 @@ Status Session::show(size_t i, const Settings& s, Status rendered) {
         gridStale_ = false;
     }
     return {};
+}
+
+Expected<std::vector<gpu::Context*>> createRenderContexts(const Options& o, int devices) {
+    gpu::ContextOptions copt;
+    copt.deviceSubstring = o.device;
+    copt.validation = o.validation;
+    std::vector<gpu::Context*> contexts;
+    for (int d = 0; d < devices; ++d) {
+        auto ctx = gpu::createContext(copt);
+        if (!ctx) {
+            for (gpu::Context* c : contexts) gpu::destroyContext(c);
+            if (devices == 1 && devices == o.devices) return makeError(ctx.error().message);
+            return makeError(std::string(devices == o.devices ? "--devices " : "devices ") + std::to_string(devices) +
+                             ": device " + std::to_string(d + 1) + ": " + ctx.error().message);
+        }
+        contexts.push_back(*ctx);
+    }
+    return contexts;
+}
+
+bool anyDeviceLost(const std::vector<gpu::Context*>& contexts) {
+    for (const gpu::Context* c : contexts)
+        if (gpu::deviceLost(*c)) return true;
+    return false;
 }
 
 } // namespace stepmap::viewer

@@ -315,19 +315,10 @@ Status presentFrame(FrameLoop& w) {
     return {};
 }
 
-bool anyLost(const gpu::Context& ctx, const std::vector<gpu::Context*>& contexts) {
-    if (gpu::deviceLost(ctx)) return true;
-    for (const gpu::Context* c : contexts)
-        if (gpu::deviceLost(*c)) return true;
-    return false;
-}
-
 // runFrameLoop's and showWindow's result when a device was lost, or when the frames are to render
 // on another number of devices: runWindowed makes new contexts and starts again.
 constexpr int kDeviceLost = -1;
 constexpr int kNewDevices = -2;
-// How many times in a row a lost device is recreated before the viewer gives up.
-constexpr int kMaxRecoveries = 3;
 
 // Frames until the window closes, Q / esc, or --frames; then the mean FPS on stderr. A lost device
 // is one line and kDeviceLost.
@@ -353,7 +344,7 @@ int runFrameLoop(FrameLoop& w, const std::string& deviceLabel) {
         Status s = prepareFrame(w, fw, fh);
         if (s && w.newDevices) return kNewDevices;
         if (s && !w.p.restoreAt) s = presentFrame(w);
-        if (!s && anyLost(w.ctx, w.contexts)) {
+        if (!s && (gpu::deviceLost(w.ctx) || anyDeviceLost(w.contexts))) {
             std::fprintf(stderr, "stepmap-viewer: frame %d: %s; recreating the Vulkan context and the renderer\n",
                          w.p.frame, s.error().message.c_str());
             return kDeviceLost;
@@ -398,7 +389,7 @@ int showWindow(const Options& o, ViewerState& state, std::vector<ModelEntry> mod
         s = setUpImGuiVulkan(ctx, sc, renderPass, imguiPool);
     }
     int code = 0;
-    if (!s && anyLost(ctx, contexts)) {
+    if (!s && (gpu::deviceLost(ctx) || anyDeviceLost(contexts))) {
         std::fprintf(stderr, "stepmap-viewer: %s; recreating the Vulkan context and the renderer\n",
                      s.error().message.c_str());
         code = kDeviceLost;
@@ -443,16 +434,13 @@ int createWindowContexts(const Options& o, int devices, GLFWwindow* window, gpu:
     auto made = gpu::createContext(copt, std::vector<const char*>(exts, exts + extCount), true);
     if (!made) return fail(made.error().message);
     ctx = *made;
-    if (devices == 1) contexts.push_back(ctx);
-    gpu::ContextOptions moreOptions = copt;
-    moreOptions.createSurface = nullptr;
-    for (int d = 0; devices > 1 && d < devices; ++d) {
-        auto more = gpu::createContext(moreOptions);
-        if (!more)
-            return fail(std::string(devices == o.devices ? "--devices " : "devices ") + std::to_string(devices) +
-                        ": device " + std::to_string(d + 1) + ": " + more.error().message);
-        contexts.push_back(*more);
+    if (devices == 1) {
+        contexts.push_back(ctx);
+        return 0;
     }
+    auto more = createRenderContexts(o, devices);
+    if (!more) return fail(more.error().message);
+    contexts = std::move(*more);
     return 0;
 }
 
@@ -503,8 +491,8 @@ int runWindowed(const Options& o, ViewerState& state, std::vector<ModelEntry> mo
             destroyWindowContexts(ctx, contexts);
             if (code == kNewDevices) continue;
             if (code != kDeviceLost) break;
-            if (++progress.recoveries > kMaxRecoveries) {
-                code = fail("the device was lost " + std::to_string(kMaxRecoveries + 1) + " times in a row");
+            if (++progress.recoveries > kMaxDeviceRecoveries) {
+                code = fail("the device was lost " + std::to_string(kMaxDeviceRecoveries + 1) + " times in a row");
                 break;
             }
         }
